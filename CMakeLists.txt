@@ -1,0 +1,59 @@
+cmake_minimum_required(VERSION 3.18)
+project(ste VERSION 0.1.0 LANGUAGES CXX)
+
+# STE drag-polar engine: a static library (ste::ste), CLI tools, tests, benchmarks.
+option(STE_BUILD_TESTS "Build the test suite" ON)
+option(STE_BUILD_APPS "Build the command-line tools" ON)
+option(STE_BUILD_BENCHMARKS "Build the benchmarks (google/benchmark)" OFF)
+option(STE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(SteHelpers)
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres 2.1 REQUIRED)
+# Debian ships the C++ build of NLopt as its own package directory.
+find_package(NLopt 2.7 REQUIRED CONFIG NAMES nlopt_cxx CONFIGS NLoptConfig.cmake)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Threads REQUIRED)
+
+# The aircraft and engine tables are compiled into the library so that a static
+# link needs no data directory at run time.
+ste_embed_text_files(STE_EMBEDDED_SOURCE
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/aircraft.csv
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/engines.csv)
+
+file(GLOB_RECURSE STE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
+add_library(ste STATIC ${STE_SOURCES} ${STE_EMBEDDED_SOURCE})
+add_library(ste::ste ALIAS ste)
+target_compile_features(ste PUBLIC cxx_std_17)
+target_include_directories(ste
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(ste
+  PUBLIC Eigen3::Eigen Ceres::ceres Threads::Threads
+  PRIVATE nlohmann_json::nlohmann_json NLopt::nlopt_cxx)
+set_target_properties(ste PROPERTIES POSITION_INDEPENDENT_CODE ON)
+ste_target_warnings(ste)
+ste_target_sanitizers(ste)
+
+if(STE_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+
+if(STE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(test)
+endif()
+
+if(STE_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+include(SteInstall)

@@ -1,0 +1,61 @@
+// Trajectory data as the estimator sees it: raw rows converted to SI, and the
+// preprocessed climb segment on a uniform time grid.
+#pragma once
+
+#include <cmath>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace ste::trajectory {
+
+inline constexpr double kMissing = std::nan("");
+
+// One file's rows, in file order after parsing, converted to SI. Optional
+// columns are empty vectors when the file lacks them; a missing cell is NaN.
+struct RawTrajectory {
+  std::string file;                 // path as given by the user
+  std::string typecode, icao24, callsign;  // first non-empty value of each column
+  std::vector<int> line;            // 1-based source line of each row
+  std::vector<double> time_s;       // seconds since the Unix epoch (UTC)
+  std::vector<double> altitude_m;   // barometric (pressure) altitude
+  std::vector<double> groundspeed_mps;
+  std::vector<double> vertical_rate_mps;
+  std::vector<double> track_rad;    // clockwise from true north
+  // Optional columns.
+  std::vector<double> latitude_deg, longitude_deg, geoaltitude_m;
+  std::vector<double> tas_mps, cas_mps, mach, heading_rad, temperature_K;
+  std::vector<double> wind_speed_mps, wind_direction_rad;  // direction wind comes FROM
+  std::vector<double> mass_kg;      // recorder data only (QAR), never used by the fit
+  std::map<std::string, int> dropped;  // rows dropped while reading, by reason
+  std::vector<std::string> warnings;   // non-fatal findings, human readable
+};
+
+// A preprocessed climb segment on a uniform grid (SI units, time from t0).
+struct FlightSeries {
+  std::string file, typecode, icao24, callsign;
+  double t0_epoch_s = 0.0;  // epoch time of grid point 0
+  double dt_s = 1.0;        // grid step
+  std::vector<double> time_s;         // i * dt_s
+  // Smoothed states and their derivatives (local polynomial fit).
+  std::vector<double> altitude_m;     // pressure altitude
+  std::vector<double> tas_mps;        // true airspeed (or path speed, see airspeed_source)
+  std::vector<double> accel_mps2;     // d tas / dt
+  std::vector<double> vs_mps;         // d altitude / dt
+  std::vector<double> gamma_rad;      // flight-path angle asin(vs / tas)
+  std::vector<double> track_rate_radps;  // d track / dt; empty if no track column
+  // Observations interpolated onto the grid, not smoothed (NaN where missing).
+  std::vector<double> altitude_obs_m;
+  std::vector<double> tas_obs_mps;
+  std::vector<double> vs_obs_mps;     // reported vertical rate; empty if none
+  std::vector<double> groundspeed_obs_mps;
+  std::vector<double> temperature_obs_K;  // empty if the file has no temperature
+  std::vector<double> mass_obs_kg;        // recorder mass if present (validation only)
+  std::string airspeed_source;  // "tas" (a TAS column) or "groundspeed" (no-wind assumption)
+  std::vector<std::string> assumptions;    // stated in the output
+  std::map<std::string, int> dropped;      // rows dropped (reading + preprocessing), by reason
+  std::vector<std::string> warnings;
+  size_t size() const { return time_s.size(); }
+};
+
+}  // namespace ste::trajectory

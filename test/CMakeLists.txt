@@ -1,0 +1,28 @@
+# One GoogleTest executable per folder of test/unit (ctest label "unit"),
+# one for test/slow (label "slow": recovery and calibration studies),
+# CLI tests (label "cli") and the find_package consumer test (label "package").
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB unit_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*)
+foreach(dir ${unit_dirs})
+  if(IS_DIRECTORY ${dir})
+    get_filename_component(name ${dir} NAME)
+    file(GLOB srcs CONFIGURE_DEPENDS ${dir}/*_test.cc)
+    if(srcs)
+      ste_add_test(NAME ste_test_${name} SOURCES ${srcs} LABELS unit)
+    endif()
+  endif()
+endforeach()
+
+file(GLOB slow_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/slow/*_test.cc)
+if(slow_srcs)
+  ste_add_test(NAME ste_test_slow SOURCES ${slow_srcs} LABELS slow)
+endif()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt)
+  add_subdirectory(cli)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/consumer/CMakeLists.txt)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/consumer/consumer_test.cmake OPTIONAL)
+endif()
