@@ -29,6 +29,9 @@ struct RawTrajectory {
   std::vector<double> mass_kg;      // recorder data only (QAR), never used by the fit
   std::map<std::string, int> dropped;  // rows dropped while reading, by reason
   std::vector<std::string> warnings;   // non-fatal findings, human readable
+  // Cells read as missing (NaN) while the row was kept, by reason ("non-finite track", ...).
+  std::map<std::string, int> bad_cells;
+  size_t size() const { return time_s.size(); }
 };
 
 // A preprocessed climb segment on a uniform grid (SI units, time from t0).

@@ -1,0 +1,124 @@
+// No-U-Turn sampler with multinomial trajectory sampling (Betancourt 2017,
+// "A Conceptual Introduction to Hamiltonian Monte Carlo", App. A), following the
+// algorithm of stan-dev/stan src/stan/mcmc/hmc/nuts/base_nuts.hpp:
+//  - the trajectory doubles forward or backward at random up to max_depth;
+//  - the state is drawn multinomially: uniformly within a new sub-tree and with
+//    the biased progressive rule min(1, w_new / w_old) at the top level;
+//  - generalised no-U-turn criterion on p_sharp = M^{-1} p and the summed
+//    momentum rho, including the extra checks across merged sub-trees;
+//  - a leapfrog whose energy error H - H0 exceeds max_energy_error (1000), or whose
+//    log density/gradient is not finite, is a divergence and ends the trajectory.
+// Euclidean metric, diagonal (default) or dense. With adaptation engaged, each
+// transition also updates the step size (dual averaging) and the inverse metric
+// (windowed variance), as Stan's adapt_diag_e_nuts / adapt_dense_e_nuts.
+// All vectors are allocated at construction: no allocation while building trees.
+//
+// Example:
+//   ste::mcmc::NutsOptions opts;  opts.dense_metric = true;
+//   ste::mcmc::NutsSampler nuts(density, opts);
+//   (see sampler.h for the transition loop)
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "ste/mcmc/adaptation.h"
+#include "ste/mcmc/sampler.h"
+
+namespace ste::mcmc {
+
+struct NutsOptions {
+  int max_depth = 10;
+  double max_energy_error = 1000.0;
+  bool dense_metric = false;
+  double initial_step_size = 1.0;
+  AdaptationOptions adaptation;
+};
+
+class NutsSampler : public Sampler {
+ public:
+  // @throw std::invalid_argument if density.Dimension() < 1 or max_depth < 1 or
+  //        initial_step_size is not positive.
+  NutsSampler(const LogDensity& density, const NutsOptions& options);
+
+  void Transition(Draw& draw, Rng& rng) override;
+
+  std::vector<std::string> StatNames() const override;
+  std::vector<double> Stats() const override;
+
+  void EngageAdaptation(int num_warmup, const Draw& init, Rng& rng) override;
+  void DisengageAdaptation() override;
+  AdaptationInfo Adaptation() const override;
+
+  bool LastDivergent() const override { return divergent_; }
+  bool LastHitMaxDepth() const override { return depth_ >= options_.max_depth; }
+
+  double step_size() const { return step_size_; }
+  void set_step_size(double step_size) { step_size_ = step_size; }
+  // @throw std::invalid_argument on a size mismatch or non-positive entries.
+  void SetInverseMetricDiag(const Eigen::VectorXd& inv_metric);
+  // @throw std::invalid_argument on a size mismatch or a matrix that is not SPD.
+  void SetInverseMetricDense(const Eigen::MatrixXd& inv_metric);
+
+  // Stan's step-size heuristic: doubles or halves the step size until the
+  // acceptance of one leapfrog from `at` crosses 0.8. Returns false (keeping
+  // the last value) if the step size runs away (> 1e7) or underflows.
+  bool InitStepSize(const Draw& at, Rng& rng);
+
+ private:
+  struct PhasePoint {
+    Eigen::VectorXd q, p, grad;
+    double log_density = -INFINITY;
+  };
+  struct TreeWork {  // locals of one recursion level of BuildTree
+    PhasePoint z_propose_final;
+    Eigen::VectorXd p_init_end, p_sharp_init_end, rho_init;
+    Eigen::VectorXd p_final_beg, p_sharp_final_beg, rho_final, rho_extended;
+  };
+
+  void ResizePoint(PhasePoint* z) const;
+  void SampleMomentum(PhasePoint* z, Rng& rng);
+  void PSharp(const Eigen::VectorXd& p, Eigen::VectorXd* p_sharp) const;
+  double Hamiltonian(const PhasePoint& z);
+  void Leapfrog(PhasePoint* z, double epsilon);
+  bool Criterion(const Eigen::VectorXd& p_sharp_minus, const Eigen::VectorXd& p_sharp_plus,
+                 const Eigen::VectorXd& rho) const;
+  bool BuildTree(int depth, PhasePoint* z_propose, Eigen::VectorXd* p_sharp_beg, Eigen::VectorXd* p_sharp_end,
+                 Eigen::VectorXd* rho, Eigen::VectorXd* p_beg, Eigen::VectorXd* p_end, double H0, double sign,
+                 int* n_leapfrog, double* log_sum_weight, double* sum_metro_prob, Rng& rng);
+
+  const LogDensity& density_;
+  NutsOptions options_;
+  int dim_;
+  double step_size_;
+  Eigen::VectorXd inv_metric_diag_;
+  Eigen::VectorXd inv_metric_sqrt_diag_;  // 1 / sqrt for momentum draws
+  Eigen::MatrixXd inv_metric_dense_;
+  Eigen::LLT<Eigen::MatrixXd> inv_metric_llt_;
+
+  // Work space (allocated once).
+  PhasePoint z_, z_fwd_, z_bck_, z_sample_, z_propose_, z_init_;
+  Eigen::VectorXd p_fwd_fwd_, p_sharp_fwd_fwd_, p_fwd_bck_, p_sharp_fwd_bck_;
+  Eigen::VectorXd p_bck_fwd_, p_sharp_bck_fwd_, p_bck_bck_, p_sharp_bck_bck_;
+  Eigen::VectorXd rho_, rho_fwd_, rho_bck_, rho_extended_, tmp_;
+  std::vector<TreeWork> work_;
+
+  // Statistics of the last transition.
+  double accept_stat_ = 0.0;
+  int depth_ = 0;
+  int n_leapfrog_ = 0;
+  bool divergent_ = false;
+  double energy_ = 0.0;
+  double last_step_size_ = 0.0;
+
+  // Adaptation.
+  bool adapting_ = false;
+  StepSizeAdaptation step_adaptation_;
+  VarianceAdaptation var_adaptation_;
+  CovarianceAdaptation covar_adaptation_;
+};
+
+}  // namespace ste::mcmc

@@ -1,0 +1,79 @@
+// Stan CSV output of one chain, readable unchanged by cmdstanpy.from_csv() and
+// arviz.from_cmdstan(), in the layout of shared/data/reference/stan_csv_template_chain1.csv:
+//   "# key = value" configuration comments (model, method = sample, num_samples,
+//   num_warmup, save_warmup, thin, adapt engaged/delta, algorithm = hmc, engine,
+//   max_depth, metric, id, seed, output file), the header (lp__ first, then the
+//   sampler's __ columns, then parameters with dots for containers: m.1, m.2),
+//   for HMC output (>= 7 __ columns) the "# Adaptation terminated" block with
+//   step size and inverse metric (diagonal: one line; dense: n lines), the draw
+//   rows, and the "#  Elapsed Time:" block.
+// Values are written in shortest round-trip form (std::to_chars), so reading
+// a file back gives bit-identical doubles. Files are written to "<path>.tmp.<n>"
+// and renamed over <path>, so readers never see a half-written file.
+//
+// Example:
+//   ste::mcmc::StanCsvChain csv = ste::mcmc::MakeStanCsvChain(result, 0, "ste_b744");
+//   csv.values.rightCols(n) = constrained_draws;   // optional: write constrained values
+//   ste::mcmc::WriteStanCsv("out/ste_b744_1.csv", csv);
+//   ste::mcmc::StanCsvChain back = ste::mcmc::ReadStanCsv("out/ste_b744_1.csv");
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "ste/mcmc/run.h"
+
+namespace ste::mcmc {
+
+struct StanCsvChain {
+  // Configuration written as comments (and filled from them by the reader).
+  std::string model = "ste";
+  int num_samples = 0;
+  int num_warmup = 0;
+  int thin = 1;
+  bool save_warmup = false;
+  double delta = 0.8;
+  std::string engine = "nuts";
+  int max_depth = 10;
+  std::string metric = "diag_e";  // "diag_e" or "dense_e"
+  int id = 1;                     // 1-based chain id
+  uint64_t seed = 0;
+  std::string output_file;
+  std::vector<std::pair<std::string, std::string>> extra_config;  // more "# key = value" lines
+  std::map<std::string, std::string> config;                      // reader: every key found
+
+  std::vector<std::string> column_names;  // lp__, ..__, parameters
+  Eigen::MatrixXd values;                 // num_samples x column_names.size()
+
+  bool has_adaptation = true;  // write/read the "# Adaptation terminated" block
+  double step_size = 0.0;
+  Eigen::VectorXd inv_metric_diag;   // metric == "diag_e"
+  Eigen::MatrixXd inv_metric_dense;  // metric == "dense_e"
+
+  double warmup_seconds = 0.0;
+  double sampling_seconds = 0.0;
+};
+
+// "m[1,2]" -> "m.1.2"; other names unchanged.
+std::string StanColumnName(const std::string& name);
+
+// Chain `chain_index` of `result` (unconstrained draws) with its statistics,
+// adaptation and timings. has_adaptation is true when the sampler wrote at least
+// 7 "__" columns (NUTS); for Metropolis the file is read as fixed-param output.
+// @throw std::out_of_range if chain_index is not a chain of result.
+StanCsvChain MakeStanCsvChain(const SampleResult& result, int chain_index, const std::string& model);
+
+// @throw std::invalid_argument if values' shape does not match column_names or
+//        the inverse metric has the wrong size; std::runtime_error if the file
+//        cannot be written or renamed (the message names the path).
+void WriteStanCsv(const std::string& path, const StanCsvChain& chain);
+
+// Reads a file written by WriteStanCsv (or by CmdStan for the same layout).
+// @throw std::runtime_error naming file, line and column on malformed input.
+StanCsvChain ReadStanCsv(const std::string& path);
+
+}  // namespace ste::mcmc

@@ -1,0 +1,135 @@
+// Bijections between constrained parameters x and unconstrained u in R,
+// with log|dx/du| for the change of variables, written once for double and
+// for ceres::Jet (call with any scalar T that has exp/log/log1p/abs).
+//
+//   identity     x = u                               log J = 0
+//   lower bound  x = lo + exp(u)                     log J = u
+//   interval     x = lo + (hi - lo) * logistic(u)    log J = log(hi - lo) - |u| - 2 log1p(exp(-|u|))
+//
+// For each: Value(u), Inverse(x), LogJacobian(u), DxDu(u), DLogJacobianDu(u) so a
+// hand-written gradient can apply the chain rule:
+//   d/du [log p(x(u)) + log J(u)] = (d log p / dx) * DxDu(u) + DLogJacobianDu(u).
+// The interval form never evaluates exp of a positive number, so it is finite
+// for all finite u (x saturates to lo or hi only when |u| > ~37).
+//
+// Example:
+//   using namespace ste::mcmc;
+//   const Bijection e_tf = Bijection::Interval(0.5, 1.2);
+//   double u = e_tf.Inverse(0.85);
+//   double x = e_tf.Value(u);                 // 0.85
+//   double lp = log_prior(x) + e_tf.LogJacobian(u);
+#pragma once
+
+#include <cmath>
+#include <limits>
+
+namespace ste::mcmc {
+
+// Numerically stable logistic 1 / (1 + exp(-u)). Kink at u = 0 (branch only, smooth).
+template <typename T>
+T Logistic(const T& u) {
+  using std::exp;
+  if (u >= T(0.0)) return T(1.0) / (T(1.0) + exp(-u));
+  const T e = exp(u);
+  return e / (T(1.0) + e);
+}
+
+// log(logistic(u)) = -log1p(exp(-u)), stable for both signs.
+template <typename T>
+T LogLogistic(const T& u) {
+  using std::exp;
+  using std::log1p;
+  if (u >= T(0.0)) return -log1p(exp(-u));
+  return u - log1p(exp(u));
+}
+
+struct IdentityTransform {
+  template <typename T> T Value(const T& u) const { return u; }
+  double Inverse(double x) const { return x; }
+  template <typename T> T LogJacobian(const T& /*u*/) const { return T(0.0); }
+  template <typename T> T DxDu(const T& /*u*/) const { return T(1.0); }
+  template <typename T> T DLogJacobianDu(const T& /*u*/) const { return T(0.0); }
+};
+
+// x = lo + exp(u), x in (lo, inf).
+struct LowerBoundTransform {
+  double lo = 0.0;
+  template <typename T> T Value(const T& u) const { using std::exp; return T(lo) + exp(u); }
+  // Precondition x > lo; returns -inf at x == lo, NaN below.
+  double Inverse(double x) const { return std::log(x - lo); }
+  template <typename T> T LogJacobian(const T& u) const { return u; }
+  template <typename T> T DxDu(const T& u) const { using std::exp; return exp(u); }
+  template <typename T> T DLogJacobianDu(const T& /*u*/) const { return T(1.0); }
+};
+
+// x = lo + (hi - lo) * logistic(u), x in (lo, hi); precondition hi > lo.
+struct IntervalTransform {
+  double lo = 0.0;
+  double hi = 1.0;
+  template <typename T> T Value(const T& u) const { return T(lo) + T(hi - lo) * Logistic(u); }
+  // Precondition lo < x < hi; logit of the scaled value, stable near both ends.
+  double Inverse(double x) const {
+    const double width = hi - lo;
+    return std::log((x - lo) / width) - std::log1p(-(x - lo) / width);
+  }
+  template <typename T> T LogJacobian(const T& u) const {
+    using std::log;
+    return T(log(hi - lo)) + LogLogistic(u) + LogLogistic(T(-u));
+  }
+  template <typename T> T DxDu(const T& u) const {
+    return T(hi - lo) * Logistic(u) * Logistic(T(-u));
+  }
+  template <typename T> T DLogJacobianDu(const T& u) const {
+    return T(1.0) - T(2.0) * Logistic(u);
+  }
+};
+
+// Run-time choice of one of the three transforms (e.g. from a prior table).
+struct Bijection {
+  enum class Kind { kIdentity, kLowerBound, kInterval };
+  Kind kind = Kind::kIdentity;
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+
+  static Bijection Identity() { return {}; }
+  static Bijection LowerBound(double lo) { return {Kind::kLowerBound, lo, std::numeric_limits<double>::infinity()}; }
+  static Bijection Interval(double lo, double hi) { return {Kind::kInterval, lo, hi}; }
+
+  template <typename T> T Value(const T& u) const {
+    switch (kind) {
+      case Kind::kLowerBound: return LowerBoundTransform{lo}.Value(u);
+      case Kind::kInterval: return IntervalTransform{lo, hi}.Value(u);
+      default: return u;
+    }
+  }
+  double Inverse(double x) const {
+    switch (kind) {
+      case Kind::kLowerBound: return LowerBoundTransform{lo}.Inverse(x);
+      case Kind::kInterval: return IntervalTransform{lo, hi}.Inverse(x);
+      default: return x;
+    }
+  }
+  template <typename T> T LogJacobian(const T& u) const {
+    switch (kind) {
+      case Kind::kLowerBound: return LowerBoundTransform{lo}.LogJacobian(u);
+      case Kind::kInterval: return IntervalTransform{lo, hi}.LogJacobian(u);
+      default: return T(0.0);
+    }
+  }
+  template <typename T> T DxDu(const T& u) const {
+    switch (kind) {
+      case Kind::kLowerBound: return LowerBoundTransform{lo}.DxDu(u);
+      case Kind::kInterval: return IntervalTransform{lo, hi}.DxDu(u);
+      default: return T(1.0);
+    }
+  }
+  template <typename T> T DLogJacobianDu(const T& u) const {
+    switch (kind) {
+      case Kind::kLowerBound: return T(1.0);
+      case Kind::kInterval: return IntervalTransform{lo, hi}.DLogJacobianDu(u);
+      default: return T(0.0);
+    }
+  }
+};
+
+}  // namespace ste::mcmc

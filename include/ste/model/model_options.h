@@ -1,0 +1,69 @@
+// Options of the stochastic total-energy (STE) model: which model, its priors
+// and noise levels. Defaults and their reasons are in docs/model.md.
+#pragma once
+
+#include <string>
+
+#include "ste/aircraft/aircraft_db.h"
+#include "ste/physics/thrust.h"
+
+namespace ste::model {
+
+// kPaper: Sun et al. (2018) section III-A as printed: independent latent
+//   V, a, VS, tau, h, gamma per step with Normal priors centred on the
+//   observations, and one mass per step with the type's prior.
+// kKinematic: one latent trajectory (h_t, V_t) per flight; vertical speed,
+//   acceleration and path angle are its finite-difference derivatives, observed
+//   with noise; one mass per flight less the fuel burned. Default.
+enum class ModelKind { kPaper, kKinematic };
+
+// How mass enters: kPerStep (the paper: m_t i.i.d. with the type prior),
+// kPerFlight (one m_f per flight, m_t = m_f - fuel burned up to t), kTied
+// (m_t ~ Normal(m_f - burned, sigma_within), the two others as its limits).
+enum class MassModel { kPerStep, kPerFlight, kTied };
+
+const char* ToString(ModelKind k);
+bool FromString(const std::string& s, ModelKind* k);
+const char* ToString(MassModel m);
+bool FromString(const std::string& s, MassModel* m);
+
+struct ModelOptions {
+  ModelKind kind = ModelKind::kKinematic;
+  MassModel mass_model = MassModel::kPerFlight;  // set by SetKind(); kPaper uses kPerStep
+
+  // Priors on the polar (paper Table VI): C_D0 ~ Normal(0.02, 0.1), e ~ Uniform(0.85, 0.99).
+  double cd0_prior_mean = 0.02, cd0_prior_sd = 0.1;
+  double e_min = 0.85, e_max = 0.99;
+
+  // Noise of Delta C_D = C_D(energy) - C_D(polar). The paper does not state it.
+  double sigma_cd = 0.005;
+  bool estimate_sigma_cd = false;  // MAP: profiled (never optimised jointly: unbounded density)
+
+  // Paper model: observation sigmas of Table VI (B744 example).
+  double sigma_v_mps = 5.0, sigma_a_mps2 = 0.5, sigma_vs_mps = 2.0, sigma_tau_K = 2.0;
+  double sigma_h_m = 20.0, sigma_gamma_deg = 2.0;
+
+  // Kinematic model: observation noise of the latent trajectory and its
+  // smoothness (random-walk acceleration and vertical acceleration per sqrt(s)).
+  double obs_sigma_h_m = 7.5;        // 25 ft quantisation (2.2 m sd) plus barometric noise
+  double obs_sigma_v_mps = 1.0;      // 1 kt quantisation plus unmodelled wind variation
+  double obs_sigma_vs_mps = 0.6;     // 64 ft/min quantisation plus latency of the vertical rate
+  double accel_walk_sd_mps2 = 0.08;  // change of dV/dt per sqrt(second)
+  double vaccel_walk_sd_mps2 = 0.25; // change of dh/dt per second, per sqrt(second)
+
+  // Mass: within-flight spread (kTied) and fuel burn (kPerFlight, kTied).
+  double mass_within_sd_kg = 0.0;
+  bool fuel_burn = true;  // m_t = m_f - burned; flow from ICAO climb-out flow scaled by thrust
+
+  double dT_K = 0.0;  // ISA deviation assumed when the data have no temperature
+  physics::ThrustForm thrust_form = physics::ThrustForm::kSmooth;
+
+  // Switches kind and the mass model that goes with it.
+  void SetKind(ModelKind k) {
+    kind = k;
+    mass_model = (k == ModelKind::kPaper) ? MassModel::kPerStep : MassModel::kPerFlight;
+  }
+  bool Validate(std::string* why) const;
+};
+
+}  // namespace ste::model

@@ -1,0 +1,69 @@
+// A model as data: parameter blocks in one flat vector, and residual terms
+// (ceres::CostFunction over some of those blocks). The negative log density is
+// 0.5 * sum of squared residuals (+ const); bounds live on the blocks.
+//
+// One program feeds both the Ceres MAP (MakeProblem) and the sampler
+// (CostAndGradient evaluates the same cost functions with their block-sized
+// Jets), so the physics has one source of truth.
+#pragma once
+
+#include <ceres/ceres.h>
+
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace ste::model {
+
+struct ParameterBlock {
+  std::string name;  // e.g. "polar", "mass.2", "state.1.37"
+  int offset = 0;    // into the flat vector
+  int size = 0;
+  std::vector<double> lower, upper;  // per element; +-inf when unbounded
+};
+
+struct ResidualTerm {
+  std::shared_ptr<ceres::CostFunction> cost;
+  std::vector<int> blocks;  // indices into ModelProgram::blocks, in the functor's order
+  int flight = -1;          // flight the term belongs to (-1: shared)
+  int step = -1;            // time step within the flight (-1: none)
+  enum Kind { kDragCoefficient, kObservation, kSmoothness, kPrior } kind = kPrior;
+};
+
+class ModelProgram {
+ public:
+  // Adds a block and returns its index; initial values are appended to initial().
+  int AddBlock(const std::string& name, const std::vector<double>& initial);
+  void SetBounds(int block, int element, double lower, double upper);
+  void AddTerm(ceres::CostFunction* cost, std::vector<int> blocks, ResidualTerm::Kind kind, int flight = -1,
+               int step = -1);
+
+  int num_parameters() const { return static_cast<int>(initial_.size()); }
+  const std::vector<ParameterBlock>& blocks() const { return blocks_; }
+  const std::vector<ResidualTerm>& terms() const { return terms_; }
+  const std::vector<double>& initial() const { return initial_; }
+  std::vector<double>& mutable_initial() { return initial_; }
+  const ParameterBlock& block(int i) const { return blocks_[i]; }
+  int max_residuals_per_term() const { return max_residuals_; }
+
+  // 0.5 * sum r^2 at x. Returns false if any term cannot be evaluated.
+  bool Cost(const double* x, double* cost) const;
+  // Cost and its gradient d cost / d x (grad has num_parameters() entries).
+  bool CostAndGradient(const double* x, double* cost, double* grad) const;
+  // Residuals of one term at x (size = term's num_residuals).
+  bool TermResiduals(int term, const double* x, double* residuals) const;
+
+  // A Ceres problem whose parameter blocks point into x (which must outlive it).
+  // Cost functions are shared, not owned, by the problem.
+  std::unique_ptr<ceres::Problem> MakeProblem(double* x) const;
+
+ private:
+  std::vector<ParameterBlock> blocks_;
+  std::vector<ResidualTerm> terms_;
+  std::vector<double> initial_;
+  int max_residuals_ = 0;
+  int max_block_size_ = 0;
+};
+
+}  // namespace ste::model

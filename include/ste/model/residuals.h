@@ -1,0 +1,213 @@
+// Residual functors of the STE model, one per time step (Ceres idiom: fixed
+// data as double members, templated operator() with parameter blocks first and
+// the residual last, `false` where the physics cannot be evaluated).
+//
+// All residuals are whitened: the negative log density of the model is
+// 0.5 * sum(r^2) + const, so the same functors serve the Ceres MAP and the
+// sampler's log density (through ceres::CostFunction::Evaluate).
+#pragma once
+
+#include <ceres/ceres.h>
+
+#include <cmath>
+#include <vector>
+
+#include "ste/physics/atmosphere.h"
+#include "ste/physics/drag_polar.h"
+#include "ste/physics/thrust.h"
+
+namespace ste::model {
+
+// Aircraft constants one step needs.
+struct AeroContext {
+  double wing_area_m2 = 0.0;
+  double aspect_ratio = 0.0;
+  physics::TurbofanThrust thrust;
+};
+
+// The quantities of one step of the energy balance (paper eq. 9-13).
+template <typename T>
+struct StepAero {
+  T thrust_N, qs_N, cl, cd_energy, cd_polar;
+  T delta_cd() const { return cd_energy - cd_polar; }
+};
+
+// Evaluates eq. 10-13 at one step. tau_K is the static air temperature, h_m the
+// pressure altitude; the thrust model sees the deviation tau - T_isa(h).
+template <typename T>
+StepAero<T> EvaluateStep(const AeroContext& ctx, const T& cd0, const T& oswald_e, const T& mass_kg,
+                         const T& tas_mps, const T& accel_mps2, const T& vs_mps, const T& tau_K, const T& h_m,
+                         const T& gamma_rad) {
+  using physics::IsaAtmosphere;
+  StepAero<T> s;
+  const T dT = tau_K - IsaAtmosphere::StandardTemperature(h_m);
+  const T rho = IsaAtmosphere::Pressure(h_m) / (T(physics::kGasConstantAir) * tau_K);  // eq. 14 with tau
+  s.qs_N = physics::DynamicPressureArea(rho, tas_mps, ctx.wing_area_m2);
+  s.thrust_N = ctx.thrust.Climb(tas_mps, h_m, vs_mps, dT);                              // eq. 10
+  s.cd_energy = physics::EnergyDragCoefficient(s.thrust_N, mass_kg, accel_mps2, vs_mps, tas_mps, s.qs_N);  // eq. 11
+  s.cl = physics::LiftCoefficient(mass_kg, gamma_rad, s.qs_N);                           // eq. 12
+  const T k = physics::InducedDragFactor(oswald_e, ctx.aspect_ratio);                     // eq. 5
+  s.cd_polar = physics::PolarDragCoefficient(cd0, k, s.cl);                              // eq. 13
+  return s;
+}
+
+template <typename T>
+bool IsPlausibleState(const T& tas_mps, const T& tau_K, const T& h_m) {
+  // Outside these the physics is undefined (negative speed or temperature,
+  // altitude beyond the 20 km atmosphere); the evaluation fails instead of clamping.
+  return tas_mps > T(1.0) && tau_K > T(100.0) && h_m > T(-2000.0) && h_m < T(20000.0);
+}
+
+// Paper model, eq. 15: Delta C_D at one step, whitened by sigma_cd.
+// Blocks: {cd0, e}, {mass_kg}, {V, a, VS, tau, h, gamma} (the step's latent states).
+class PaperDragResidual {
+ public:
+  PaperDragResidual(const AeroContext& ctx, double sigma_cd) : ctx_(ctx), inv_sigma_(1.0 / sigma_cd) {}
+  template <typename T>
+  bool operator()(const T* const polar, const T* const mass, const T* const x, T* residual) const {
+    if (!IsPlausibleState(x[0], x[3], x[4])) return false;
+    const StepAero<T> s = EvaluateStep(ctx_, polar[0], polar[1], mass[0], x[0], x[1], x[2], x[3], x[4], x[5]);
+    residual[0] = s.delta_cd() * T(inv_sigma_);
+    return true;
+  }
+  static ceres::CostFunction* Create(const AeroContext& ctx, double sigma_cd) {
+    return new ceres::AutoDiffCostFunction<PaperDragResidual, 1, 2, 1, 6>(new PaperDragResidual(ctx, sigma_cd));
+  }
+
+ private:
+  AeroContext ctx_;
+  double inv_sigma_;
+};
+
+// Kinematic model: Delta C_D at interior step t of a latent trajectory.
+// Blocks: {cd0, e}, {mass_kg}, {h, V} at t-1, t, t+1. Vertical speed and
+// acceleration are central differences, gamma = asin(VS / V).
+// The step's mass is mass - burned_kg (fuel burned since the flight's start).
+// tau_obs_K < 0 means "no temperature observed": ISA(h) + dT is used.
+class KinematicDragResidual {
+ public:
+  KinematicDragResidual(const AeroContext& ctx, double sigma_cd, double dt_s, double burned_kg, double tau_obs_K,
+                        double dT_K)
+      : ctx_(ctx), inv_sigma_(1.0 / sigma_cd), inv_2dt_(0.5 / dt_s), burned_kg_(burned_kg),
+        tau_obs_K_(tau_obs_K), dT_K_(dT_K) {}
+  template <typename T>
+  bool operator()(const T* const polar, const T* const mass, const T* const prev, const T* const cur,
+                  const T* const next, T* residual) const {
+    using std::asin;
+    const T& h = cur[0];
+    const T& v = cur[1];
+    const T vs = (next[0] - prev[0]) * T(inv_2dt_);
+    const T accel = (next[1] - prev[1]) * T(inv_2dt_);
+    const T tau = tau_obs_K_ > 0 ? T(tau_obs_K_) : physics::IsaAtmosphere::Temperature(h, T(dT_K_));
+    if (!IsPlausibleState(v, tau, h)) return false;
+    const T sin_gamma = vs / v;
+    if (!(sin_gamma < T(0.7) && sin_gamma > T(-0.7))) return false;  // |gamma| > 44 deg: not a climb
+    const T gamma = asin(sin_gamma);
+    const T m = mass[0] - T(burned_kg_);
+    const StepAero<T> s = EvaluateStep(ctx_, polar[0], polar[1], m, v, accel, vs, tau, h, gamma);
+    residual[0] = s.delta_cd() * T(inv_sigma_);
+    return true;
+  }
+  static ceres::CostFunction* Create(const AeroContext& ctx, double sigma_cd, double dt_s, double burned_kg,
+                                     double tau_obs_K, double dT_K) {
+    return new ceres::AutoDiffCostFunction<KinematicDragResidual, 1, 2, 1, 2, 2, 2>(
+        new KinematicDragResidual(ctx, sigma_cd, dt_s, burned_kg, tau_obs_K, dT_K));
+  }
+
+ private:
+  AeroContext ctx_;
+  double inv_sigma_, inv_2dt_, burned_kg_, tau_obs_K_, dT_K_;
+};
+
+// Independent Normal terms on the elements of one block: r_i = (x_i - mu_i) / sigma_i.
+// Elements with sigma_i <= 0 are skipped (residual 0). Serves the paper's
+// observation priors (eq. 16), C_D0 and mass priors (eq. 17), and the
+// kinematic model's altitude and speed observations.
+template <int N>
+class NormalPrior {
+ public:
+  NormalPrior(const double* mean, const double* sigma) {
+    for (int i = 0; i < N; ++i) {
+      mean_[i] = mean[i];
+      inv_sigma_[i] = sigma[i] > 0 ? 1.0 / sigma[i] : 0.0;
+    }
+  }
+  template <typename T>
+  bool operator()(const T* const x, T* residual) const {
+    for (int i = 0; i < N; ++i) residual[i] = (x[i] - T(mean_[i])) * T(inv_sigma_[i]);
+    return true;
+  }
+  static ceres::CostFunction* Create(const double* mean, const double* sigma) {
+    return new ceres::AutoDiffCostFunction<NormalPrior<N>, N, N>(new NormalPrior<N>(mean, sigma));
+  }
+
+ private:
+  double mean_[N], inv_sigma_[N];
+};
+
+// Observed element `index` of block x, offset by a known constant:
+// r = (x[index] - offset - obs) / sigma. Serves the kinematic model's tied mass
+// (m_t ~ Normal(m_f - burned, sigma_within)) through a two-block variant below.
+class TiedMassResidual {
+ public:
+  TiedMassResidual(double burned_kg, double sigma_kg) : burned_kg_(burned_kg), inv_sigma_(1.0 / sigma_kg) {}
+  template <typename T>
+  bool operator()(const T* const flight_mass, const T* const step_mass, T* residual) const {
+    residual[0] = (step_mass[0] - (flight_mass[0] - T(burned_kg_))) * T(inv_sigma_);
+    return true;
+  }
+  static ceres::CostFunction* Create(double burned_kg, double sigma_kg) {
+    return new ceres::AutoDiffCostFunction<TiedMassResidual, 1, 1, 1>(new TiedMassResidual(burned_kg, sigma_kg));
+  }
+
+ private:
+  double burned_kg_, inv_sigma_;
+};
+
+// Kinematic model: the observed vertical rate against the central difference
+// of latent altitude. Blocks: {h, V} at t-1 and t+1.
+class VerticalRateObservation {
+ public:
+  VerticalRateObservation(double vs_obs_mps, double sigma_mps, double dt_s)
+      : vs_obs_(vs_obs_mps), inv_sigma_(1.0 / sigma_mps), inv_2dt_(0.5 / dt_s) {}
+  template <typename T>
+  bool operator()(const T* const prev, const T* const next, T* residual) const {
+    residual[0] = ((next[0] - prev[0]) * T(inv_2dt_) - T(vs_obs_)) * T(inv_sigma_);
+    return true;
+  }
+  static ceres::CostFunction* Create(double vs_obs_mps, double sigma_mps, double dt_s) {
+    return new ceres::AutoDiffCostFunction<VerticalRateObservation, 1, 2, 2>(
+        new VerticalRateObservation(vs_obs_mps, sigma_mps, dt_s));
+  }
+
+ private:
+  double vs_obs_, inv_sigma_, inv_2dt_;
+};
+
+// Kinematic model smoothness: the change of the first derivatives of h and V
+// between consecutive half steps is a random walk,
+//   (x_{t+1} - 2 x_t + x_{t-1}) / dt ~ Normal(0, sd^2 dt)   (x = h, V).
+// Blocks: {h, V} at t-1, t, t+1.
+class TrajectorySmoothness {
+ public:
+  TrajectorySmoothness(double dt_s, double vaccel_sd, double accel_sd) {
+    const double sqrt_dt = std::sqrt(dt_s);
+    w_h_ = 1.0 / (dt_s * vaccel_sd * sqrt_dt);
+    w_v_ = 1.0 / (dt_s * accel_sd * sqrt_dt);
+  }
+  template <typename T>
+  bool operator()(const T* const prev, const T* const cur, const T* const next, T* residual) const {
+    residual[0] = (next[0] - T(2.0) * cur[0] + prev[0]) * T(w_h_);
+    residual[1] = (next[1] - T(2.0) * cur[1] + prev[1]) * T(w_v_);
+    return true;
+  }
+  static ceres::CostFunction* Create(double dt_s, double vaccel_sd, double accel_sd) {
+    return new ceres::AutoDiffCostFunction<TrajectorySmoothness, 2, 2, 2, 2>(
+        new TrajectorySmoothness(dt_s, vaccel_sd, accel_sd));
+  }
+
+ private:
+  double w_h_, w_v_;
+};
+
+}  // namespace ste::model

@@ -1,0 +1,68 @@
+// The STE model of one aircraft type over one or more flights, as a
+// ModelProgram plus the layout needed to read results back.
+//
+//   auto spec = aircraft::AircraftDatabase::Builtin().Find("B744");
+//   model::ModelOptions opts;                       // kinematic model by default
+//   model::SteModel m = model::BuildSteModel(spec, flights, opts);
+//   fit::MapResult r = fit::FitMap(m, {});          // MAP point, Laplace sd
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "ste/aircraft/aircraft_db.h"
+#include "ste/model/model_options.h"
+#include "ste/model/program.h"
+#include "ste/model/residuals.h"
+#include "ste/trajectory/flight.h"
+
+namespace ste::model {
+
+struct FlightLayout {
+  int mass_block = -1;               // per-flight mass (kPerFlight, kTied); -1 otherwise
+  std::vector<int> step_mass_blocks;  // per-step masses (kPerStep, kTied)
+  std::vector<int> state_blocks;      // per-step latent states
+  std::vector<int> drag_terms;        // index of the Delta C_D term of each step (-1: none)
+  std::vector<double> burned_kg;      // fuel burned since the first step
+  std::vector<double> tau_K;          // temperature used (observed, or ISA + dT)
+};
+
+// Everything one step of the fit says, for the per-step output.
+struct StepRecord {
+  double time_s = 0;
+  double h_obs_m = 0, h_m = 0, tas_obs_mps = 0, tas_mps = 0, accel_obs_mps2 = 0, accel_mps2 = 0;
+  double vs_obs_mps = 0, vs_mps = 0, gamma_obs_rad = 0, gamma_rad = 0, tau_K = 0;
+  double mass_kg = 0, thrust_N = 0, cl = 0, cd_energy = 0, cd_polar = 0, delta_cd = 0;
+  bool has_drag_term = false;
+};
+
+struct SteModel {
+  aircraft::AircraftSpec aircraft;
+  ModelOptions options;
+  AeroContext context;
+  std::vector<trajectory::FlightSeries> flights;
+  ModelProgram program;
+  int polar_block = -1;  // {cd0, e}
+  std::vector<FlightLayout> layout;
+
+  double Cd0(const double* x) const { return x[program.block(polar_block).offset]; }
+  double Oswald(const double* x) const { return x[program.block(polar_block).offset + 1]; }
+  double K(const double* x) const { return physics::InducedDragFactor(Oswald(x), aircraft.aspect_ratio); }
+  // Mass of flight f at step t, and averaged over the flight's window.
+  double StepMass(const double* x, int f, int t) const;
+  double MeanMass(const double* x, int f) const;
+  std::vector<StepRecord> Steps(const double* x, int f) const;
+  int num_steps() const;
+  int num_drag_terms() const;
+};
+
+// Builds the model. @throw std::invalid_argument on invalid options or an
+// empty flight list (options are validated with ModelOptions::Validate).
+SteModel BuildSteModel(const aircraft::AircraftSpec& aircraft, std::vector<trajectory::FlightSeries> flights,
+                       const ModelOptions& options);
+
+// Rebuilds with other options, keeping the parameter values x where the layout
+// is the same (used to profile sigma_cd).
+SteModel RebuildWithOptions(const SteModel& m, const ModelOptions& options);
+
+}  // namespace ste::model

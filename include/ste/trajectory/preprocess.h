@@ -1,0 +1,72 @@
+// Preprocessing: a RawTrajectory (one file, SI) -> the climb segment on a uniform
+// time grid with smoothed states and derivatives (FlightSeries).
+//
+//   ste::trajectory::PreprocessOptions opts;          // 3,000-10,000 ft, auto grid step
+//   std::string why;
+//   if (!opts.Validate(&why)) ...                      // configuration error
+//   ste::trajectory::FlightSeries s = ste::trajectory::Preprocess(raw, opts);
+//
+// Steps (each drop counted in FlightSeries::dropped by reason):
+//  1. rows without time, altitude or airspeed; rows outside the physical domain
+//     (altitude outside [-1,500 ft, 20 km], airspeed outside (10 kt, 700 kt)); altitude
+//     spikes (> 500 ft off a detrended 7-row running median, or a jump between consecutive
+//     rows faster than 15,000 ft/min), vertical-rate spikes (> 3,000 ft/min off the 7-row
+//     running median), airspeed spikes (> 30 kt off a detrended 7-row running median).
+//     Altitudes reported 1 ft below a multiple of 25 ft in 25-ft-quantised files are
+//     raised by 1 ft (a known rounding artefact of the feeds).
+//  2. the climb: from the last row at or below the floor to the first row at or above the
+//     ceiling after it, on a 5-row running median of altitude.
+//  3. a uniform grid over it; grid points inside a gap longer than max_gap_s are not
+//     interpolated: the segment is cut there and the longest piece kept.
+//  4. local polynomial fits (smoothing.h) on the raw cleaned samples for altitude, airspeed
+//     and unwrapped track: altitude_m, vs_mps, tas_mps, accel_mps2, gamma_rad, track_rate_radps.
+//  5. observations linearly interpolated onto the grid (the *_obs_* fields).
+#pragma once
+
+#include <string>
+
+#include "ste/io/errors.h"
+#include "ste/trajectory/flight.h"
+
+namespace ste::trajectory {
+
+struct PreprocessOptions {
+  double climb_floor_ft = 3000.0;    // climb window, pressure altitude
+  double climb_ceiling_ft = 10000.0;
+  int climb_index = 0;               // which climb through the window (0 = the first)
+  double grid_step_s = 0.0;          // 0 = auto: median sampling interval rounded to whole s, >= 1
+  // Full width of the local polynomial window. With 25 ft quantisation (white, sigma =
+  // 25/sqrt(12) ft = 2.2 m) at 1 s sampling, the vertical-speed noise of a centred quadratic
+  // fit is sigma * sqrt(12 dt / W^3) ~ 2.2 m * sqrt(12 / 20^3) = 0.085 m/s (17 ft/min) for
+  // W = 20 s: under 1 % of a 2,000 ft/min climb, where W = 10 s would give 0.24 m/s. For
+  // airspeed quantised to 1 kt (sigma 0.15 m/s) the acceleration noise is 0.006 m/s^2.
+  // The price of a wider window is bias from the third derivative (c3 * 3 W^2 / 20 for a
+  // quadratic fit), which grows with W^2 and blurs level-offs of stepped climbs; 20 s keeps
+  // that to a few seconds of smearing. Sparse data widen the window to (poly_order + 2)
+  // sampling intervals (40 s for 10 s data) so each fit keeps spare samples.
+  double smoothing_window_s = 20.0;
+  int poly_order = 2;                // 2 or 3 (1 is allowed but gives no acceleration of vs)
+  double max_gap_s = 30.0;           // longer gaps cut the segment; the longest piece is kept
+  bool use_tas_column = true;        // use a TAS column when the file has one
+  // Scale of the spike thresholds (500 ft, 15,000 ft/min, 3,000 ft/min, 30 kt); 0 disables
+  // outlier removal (domain guard still applies).
+  double outlier_threshold = 1.0;
+  bool fix_quantisation_artefact = true;  // raise x24 ft values to x25 in 25-ft-quantised files
+  int min_grid_points = 10;          // fewer grid points -> DataError "no usable climb segment"
+
+  // false with *why for an empty or inverted climb window, negative steps/windows, an
+  // order outside 1..3, max_gap_s below the grid step, and so on.
+  bool Validate(std::string* why) const;
+};
+
+// @param raw   one file's rows (ReadTrajectoryCsv); times strictly increasing
+// @param opts  must satisfy opts.Validate()
+// @return the climb segment on a uniform grid; dropped = reader's + preprocessing's
+//         counts; assumptions state the window, grid, smoothing and airspeed source.
+// @throw io::DataError  (kExitData, file = raw.file) no climb through the window ("no climb
+//        through 3000-10000 ft: altitude range 224-2400 ft"), no speed values, or fewer than
+//        min_grid_points usable grid points ("no usable climb segment: ...").
+// @throw std::invalid_argument  opts fails Validate().
+FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts = {});
+
+}  // namespace ste::trajectory

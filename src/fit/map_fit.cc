@@ -1,0 +1,264 @@
+#include "ste/fit/map_fit.h"
+
+#include <nlopt.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace ste::fit {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Seconds(Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); }
+
+// Sets every mass parameter (per-flight and per-step) to OEW + f (MTOW - OEW).
+void SetMassLevel(const model::SteModel& m, double fraction, double* x) {
+  const aircraft::MassPrior p = m.aircraft.mass_prior();
+  const double mass = p.lower_kg + fraction * (p.upper_kg - p.lower_kg);
+  for (size_t fi = 0; fi < m.layout.size(); ++fi) {
+    const auto& lay = m.layout[fi];
+    if (lay.mass_block >= 0) x[m.program.block(lay.mass_block).offset] = mass;
+    for (int b : lay.step_mass_blocks) x[m.program.block(b).offset] = mass;
+  }
+}
+
+double RmsDeltaCd(const model::SteModel& m, const double* x) {
+  double sum = 0;
+  int n = 0;
+  double r[8];
+  for (size_t k = 0; k < m.program.terms().size(); ++k) {
+    if (m.program.terms()[k].kind != model::ResidualTerm::kDragCoefficient) continue;
+    if (!m.program.TermResiduals(static_cast<int>(k), x, r)) continue;
+    const double d = r[0] * m.options.sigma_cd;
+    sum += d * d;
+    ++n;
+  }
+  return n ? std::sqrt(sum / n) : NAN;
+}
+
+bool PolarOnBound(const model::SteModel& m, const double* x) {
+  const double e = m.Oswald(x), cd0 = m.Cd0(x);
+  const double span = m.options.e_max - m.options.e_min;
+  return e - m.options.e_min < 1e-4 * span || m.options.e_max - e < 1e-4 * span || cd0 < 1e-5;
+}
+
+void ComputeLaplace(const model::SteModel& m, std::vector<double>& x, const MapOptions& o, MapResult* r) {
+  auto problem = m.program.MakeProblem(x.data());
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::SPARSE_QR;
+  co.num_threads = o.threads;
+  co.apply_loss_function = false;
+  ceres::Covariance cov(co);
+  double* polar = x.data() + m.program.block(m.polar_block).offset;
+  std::vector<std::pair<const double*, const double*>> pairs = {{polar, polar}};
+  for (const auto& lay : m.layout)
+    if (lay.mass_block >= 0) {
+      const double* mb = x.data() + m.program.block(lay.mass_block).offset;
+      pairs.emplace_back(mb, mb);
+    }
+  LaplaceResult& L = r->laplace;
+  L.flight_mass_sd_kg.assign(m.layout.size(), NAN);
+  if (!cov.Compute(pairs, problem.get())) {
+    L.ok = false;
+    L.message = "covariance could not be computed (Jacobian rank-deficient at the MAP point)";
+    return;
+  }
+  double c[4];
+  cov.GetCovarianceBlock(polar, polar, c);
+  L.ok = std::isfinite(c[0]) && std::isfinite(c[3]) && c[0] >= 0 && c[3] >= 0;
+  L.cd0_sd = std::sqrt(c[0]);
+  L.e_sd = std::sqrt(c[3]);
+  L.cd0_e_corr = c[1] / (L.cd0_sd * L.e_sd);
+  // k = 1 / (pi A e): delta method, sd_k = k sd_e / e.
+  L.k_sd = r->k * L.e_sd / r->e;
+  for (size_t fi = 0; fi < m.layout.size(); ++fi) {
+    if (m.layout[fi].mass_block < 0) continue;
+    const double* mb = x.data() + m.program.block(m.layout[fi].mass_block).offset;
+    double v;
+    cov.GetCovarianceBlock(mb, mb, &v);
+    L.flight_mass_sd_kg[fi] = v >= 0 ? std::sqrt(v) : NAN;
+  }
+  if (!L.ok) L.message = "covariance of the polar is not positive";
+}
+
+}  // namespace
+
+const char* ToString(GlobalStart g) {
+  switch (g) {
+    case GlobalStart::kAuto: return "auto";
+    case GlobalStart::kAlways: return "always";
+    case GlobalStart::kNever: return "never";
+  }
+  return "?";
+}
+
+bool FromString(const std::string& s, GlobalStart* g) {
+  if (s == "auto") { *g = GlobalStart::kAuto; return true; }
+  if (s == "always") { *g = GlobalStart::kAlways; return true; }
+  if (s == "never") { *g = GlobalStart::kNever; return true; }
+  return false;
+}
+
+bool MapOptions::Validate(std::string* why) const {
+  auto fail = [&](const char* s) {
+    if (why) *why = s;
+    return false;
+  };
+  if (max_iterations < 1) return fail("max_iterations must be at least 1");
+  if (threads < 1) return fail("threads must be at least 1");
+  if (!(function_tolerance > 0 && gradient_tolerance > 0 && parameter_tolerance > 0))
+    return fail("tolerances must be positive");
+  if (global_evaluations < 10) return fail("global_evaluations must be at least 10");
+  if (sigma_profile_iterations < 1) return fail("sigma_profile_iterations must be at least 1");
+  if (!(sigma_cd_floor > 0)) return fail("sigma_cd_floor must be positive");
+  return true;
+}
+
+LocalSolve SolveLocal(const model::SteModel& m, std::vector<double>* x, const MapOptions& o) {
+  auto problem = m.program.MakeProblem(x->data());
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  so.max_num_iterations = o.max_iterations;
+  so.function_tolerance = o.function_tolerance;
+  so.gradient_tolerance = o.gradient_tolerance;
+  so.parameter_tolerance = o.parameter_tolerance;
+  so.num_threads = o.threads;
+  so.minimizer_progress_to_stdout = o.verbose;
+  so.logging_type = o.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  ceres::Solver::Summary s;
+  ceres::Solve(so, problem.get(), &s);
+  LocalSolve r;
+  r.initial_cost = s.initial_cost;
+  r.final_cost = s.final_cost;
+  r.usable = s.IsSolutionUsable();
+  r.converged = s.termination_type == ceres::CONVERGENCE;
+  r.iterations = static_cast<int>(s.iterations.size());
+  r.termination = ceres::TerminationTypeToString(s.termination_type);
+  r.report = s.BriefReport();
+  return r;
+}
+
+double GlobalStartSearch(const model::SteModel& m, std::vector<double>* x, const MapOptions& o, std::string* note) {
+  struct Ctx {
+    const model::SteModel* m;
+    std::vector<double> work;
+  } ctx{&m, *x};
+  const int polar = m.program.block(m.polar_block).offset;
+  auto objective = [](unsigned, const double* p, double*, void* data) -> double {
+    auto* c = static_cast<Ctx*>(data);
+    c->work[c->m->program.block(c->m->polar_block).offset] = p[0];
+    c->work[c->m->program.block(c->m->polar_block).offset + 1] = p[1];
+    SetMassLevel(*c->m, p[2], c->work.data());
+    double cost;
+    if (!c->m->program.Cost(c->work.data(), &cost)) return 1e300;
+    return cost;
+  };
+  nlopt::opt opt(nlopt::GN_DIRECT_L, 3);
+  opt.set_lower_bounds({1e-3, m.options.e_min, 0.0});
+  opt.set_upper_bounds({0.15, m.options.e_max, 1.0});
+  opt.set_min_objective(objective, &ctx);
+  opt.set_maxeval(o.global_evaluations);
+  std::vector<double> p = {(*x)[polar], (*x)[polar + 1], 0.5};
+  p[0] = std::min(std::max(p[0], 1e-3), 0.15);
+  double best = NAN;
+  try {
+    opt.optimize(p, best);
+    *note = "NLopt GN_DIRECT_L, " + std::to_string(o.global_evaluations) + " evaluations";
+  } catch (const nlopt::roundoff_limited&) {
+    // The point reached is usually fine: NLopt only could not improve further.
+    *note = "NLopt stopped on round-off; its best point is used";
+  } catch (const std::exception& e) {
+    *note = std::string("NLopt failed: ") + e.what();
+    return NAN;
+  }
+  (*x)[polar] = p[0];
+  (*x)[polar + 1] = p[1];
+  SetMassLevel(m, p[2], x->data());
+  return best;
+}
+
+MapResult FitMap(model::SteModel& m, const MapOptions& o) {
+  std::string why;
+  if (!o.Validate(&why)) throw std::invalid_argument("FitMap: " + why);
+  MapResult r;
+  const auto t0 = Clock::now();
+  std::vector<double> x = m.program.initial();
+  if (!m.program.Cost(x.data(), &r.initial_cost)) {
+    r.warnings.push_back("the model cannot be evaluated at its starting point (implausible states in the data)");
+    r.initial_cost = NAN;
+  }
+
+  auto solve_once = [&](std::vector<double>* xx) {
+    LocalSolve best = SolveLocal(m, xx, o);
+    const bool need_global = o.global_start == GlobalStart::kAlways ||
+                             (o.global_start == GlobalStart::kAuto && (!best.converged || PolarOnBound(m, xx->data())));
+    if (need_global) {
+      const auto tg = Clock::now();
+      std::vector<double> xg = m.program.initial();
+      // Keep the latent states of the local solution; search the shared parameters.
+      xg = *xx;
+      std::string note;
+      GlobalStartSearch(m, &xg, o, &note);
+      LocalSolve second = SolveLocal(m, &xg, o);
+      r.global_start_used = true;
+      r.global_start_note = note;
+      r.global_seconds += Seconds(tg);
+      if (second.usable && (!best.usable || second.final_cost < best.final_cost - 1e-9 * std::fabs(best.final_cost))) {
+        r.global_start_improved = true;
+        *xx = xg;
+        best = second;
+      }
+    }
+    return best;
+  };
+
+  LocalSolve s = solve_once(&x);
+  r.sigma_cd = m.options.sigma_cd;
+  if (m.options.estimate_sigma_cd) {
+    // Profile: alternate MAP and sigma_cd = RMS(Delta C_D). Optimising sigma_cd
+    // jointly would be unbounded (the latents can drive Delta C_D to zero).
+    for (int it = 0; it < o.sigma_profile_iterations; ++it) {
+      const double rms = RmsDeltaCd(m, x.data());
+      const double next = std::max(rms, o.sigma_cd_floor);
+      ++r.sigma_profile_steps;
+      if (!std::isfinite(rms) || std::fabs(next - r.sigma_cd) < 0.01 * r.sigma_cd) break;
+      model::ModelOptions opts = m.options;
+      opts.sigma_cd = next;
+      m = model::RebuildWithOptions(m, opts);
+      r.sigma_cd = next;
+      s = solve_once(&x);
+    }
+    if (r.sigma_cd <= o.sigma_cd_floor * 1.0001)
+      r.warnings.push_back("sigma_cd hit its floor: the model can absorb Delta C_D in its latent states");
+  }
+  r.map_seconds = Seconds(t0);
+  r.x = x;
+  r.cost = s.final_cost;
+  r.converged = s.converged;
+  r.termination = s.termination;
+  r.solver_report = s.report;
+  r.iterations = s.iterations;
+  r.cd0 = m.Cd0(x.data());
+  r.e = m.Oswald(x.data());
+  r.k = m.K(x.data());
+  r.rms_delta_cd = RmsDeltaCd(m, x.data());
+  for (size_t f = 0; f < m.flights.size(); ++f) r.flight_mass_kg.push_back(m.MeanMass(x.data(), static_cast<int>(f)));
+  if (!s.usable) r.warnings.push_back("the solver returned no usable solution: " + s.termination);
+  else if (!s.converged) r.warnings.push_back("the solver stopped before convergence: " + s.termination);
+  const double span = m.options.e_max - m.options.e_min;
+  if (r.e - m.options.e_min < 1e-3 * span || m.options.e_max - r.e < 1e-3 * span)
+    r.warnings.push_back("e sits on a bound of its prior (" + std::to_string(r.e) +
+                         "): the data do not identify it; its value and sd reflect the prior");
+  if (o.compute_covariance) {
+    const auto tc = Clock::now();
+    ComputeLaplace(m, x, o, &r);
+    r.covariance_seconds = Seconds(tc);
+    if (!r.laplace.ok) r.warnings.push_back("Laplace approximation failed: " + r.laplace.message);
+  }
+  return r;
+}
+
+}  // namespace ste::fit

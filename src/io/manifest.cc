@@ -1,0 +1,149 @@
+// Manifest and input-list expansion.
+#include "ste/io/manifest.h"
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "ste/io/trajectory_csv.h"
+
+namespace ste::io {
+namespace fs = std::filesystem;
+namespace {
+
+std::string Trim(const std::string& s) {
+  size_t b = 0, e = s.size();
+  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
+  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
+  return s.substr(b, e - b);
+}
+
+std::string Lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// Header fields of a CSV file (empty if it cannot be read).
+std::vector<std::string> ReadHeader(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return {};
+  CsvRecordReader reader(in, ',');
+  std::string first;
+  if (!reader.PeekFirstLine(&first)) return {};
+  reader.set_delimiter(DetectDelimiter(first));
+  std::vector<std::string> header;
+  reader.Next(&header);
+  for (auto& h : header) h = Lower(Trim(h));
+  return header;
+}
+
+bool HasColumn(const std::vector<std::string>& header, const std::string& name) {
+  return std::find(header.begin(), header.end(), name) != header.end();
+}
+
+std::string Key(const std::string& path) {
+  std::error_code ec;
+  const fs::path c = fs::weakly_canonical(path, ec);
+  return ec ? path : c.string();
+}
+
+}  // namespace
+
+bool IsManifest(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return false;
+  return HasColumn(ReadHeader(path), "file");
+}
+
+std::vector<InputFile> ReadManifest(const std::string& manifest_path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(manifest_path, ec))
+    throw DataError(manifest_path, 0, 0, "manifest not found or not a file", kExitNoInput);
+  std::ifstream in(manifest_path, std::ios::binary);
+  if (!in) throw DataError(manifest_path, 0, 0, "cannot open manifest", kExitNoInput);
+  CsvRecordReader reader(in, ',');
+  std::string first;
+  if (!reader.PeekFirstLine(&first)) throw DataError(manifest_path, 0, 0, "empty manifest (no header line)");
+  reader.set_delimiter(DetectDelimiter(first));
+  std::vector<std::string> header;
+  reader.Next(&header);
+  int file_col = -1, type_col = -1;
+  std::string found;
+  for (size_t i = 0; i < header.size(); ++i) {
+    const std::string h = Lower(Trim(header[i]));
+    if (h == "file" && file_col < 0) file_col = static_cast<int>(i);
+    if (h == "typecode" && type_col < 0) type_col = static_cast<int>(i);
+    found += (i ? ", " : "") + Trim(header[i]);
+  }
+  if (file_col < 0) throw DataError(manifest_path, 1, 0, "manifest has no 'file' column; columns found: " + found);
+
+  const fs::path folder = fs::path(manifest_path).parent_path();
+  std::vector<InputFile> out;
+  std::vector<std::string> row;
+  while (reader.Next(&row)) {
+    const int line = reader.line();
+    bool blank = true;
+    for (const auto& f : row)
+      if (!Trim(f).empty()) { blank = false; break; }
+    if (blank) continue;
+    const std::string file = static_cast<int>(row.size()) > file_col ? Trim(row[file_col]) : "";
+    if (file.empty()) throw DataError(manifest_path, line, file_col + 1, "empty 'file' cell");
+    const fs::path p = fs::path(file).is_absolute() ? fs::path(file) : folder / file;
+    if (!fs::is_regular_file(p, ec))
+      throw DataError(manifest_path, line, file_col + 1, "listed file '" + p.string() + "' does not exist",
+                      kExitNoInput);
+    InputFile f;
+    f.path = p.lexically_normal().string();
+    if (type_col >= 0 && static_cast<int>(row.size()) > type_col) f.typecode = Trim(row[type_col]);
+    f.source = manifest_path;
+    f.line = line;
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+std::vector<InputFile> ListInputs(const std::vector<std::string>& args, std::vector<std::string>* notes) {
+  std::vector<InputFile> out;
+  std::set<std::string> seen;
+  auto add = [&](InputFile f) {
+    if (seen.insert(Key(f.path)).second) out.push_back(std::move(f));
+  };
+  for (const auto& arg : args) {
+    std::error_code ec;
+    if (fs::is_directory(arg, ec)) {
+      std::vector<fs::path> csvs;
+      for (const auto& e : fs::directory_iterator(arg, ec)) {
+        if (!e.is_regular_file()) continue;
+        if (Lower(e.path().extension().string()) == ".csv") csvs.push_back(e.path());
+      }
+      std::sort(csvs.begin(), csvs.end());
+      // Manifests first so that their typecodes win over a bare listing of the same file.
+      std::vector<fs::path> plain;
+      for (const auto& p : csvs) {
+        const auto header = ReadHeader(p.string());
+        if (HasColumn(header, "file")) {
+          for (auto& f : ReadManifest(p.string())) add(std::move(f));
+        } else if (HasColumn(header, "timestamp") && HasColumn(header, "altitude")) {
+          plain.push_back(p);
+        } else if (notes) {
+          notes->push_back(p.string() + ": skipped (neither a trajectory nor a manifest)");
+        }
+      }
+      for (const auto& p : plain) add(InputFile{p.string(), "", "", 0});
+    } else if (fs::exists(arg, ec)) {
+      if (IsManifest(arg)) {
+        for (auto& f : ReadManifest(arg)) add(std::move(f));
+      } else {
+        add(InputFile{arg, "", "", 0});
+      }
+    } else {
+      throw DataError(arg, 0, 0, "no such file or directory", kExitNoInput);
+    }
+  }
+  // Directory order is by name; keep manifest order but list files named directly as given.
+  return out;
+}
+
+}  // namespace ste::io

@@ -1,0 +1,731 @@
+// Trajectory CSV reader: one streaming pass, SI conversion at the boundary.
+#include "ste/io/trajectory_csv.h"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "ste/units.h"
+
+namespace ste::io {
+namespace {
+
+using trajectory::RawTrajectory;
+
+// ---------------------------------------------------------------- text helpers
+
+std::string Trim(const std::string& s) {
+  size_t b = 0, e = s.size();
+  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
+  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
+  return s.substr(b, e - b);
+}
+
+std::string Lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+bool ValidUtf8(const std::string& s) {
+  size_t i = 0;
+  while (i < s.size()) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    int extra;
+    if (c < 0x80) extra = 0;
+    else if (c >= 0xC2 && c <= 0xDF) extra = 1;
+    else if (c >= 0xE0 && c <= 0xEF) extra = 2;
+    else if (c >= 0xF0 && c <= 0xF4) extra = 3;
+    else return false;
+    for (int k = 1; k <= extra; ++k) {
+      if (i + k >= s.size()) return false;
+      const unsigned char cc = static_cast<unsigned char>(s[i + k]);
+      if ((cc & 0xC0) != 0x80) return false;
+    }
+    i += extra + 1;
+  }
+  return true;
+}
+
+bool HasControlBytes(const std::string& s) {
+  for (char ch : s) {
+    const unsigned char c = static_cast<unsigned char>(ch);
+    if (c == 0 || (c < 0x20 && c != '\t' && c != '\r' && c != '\n')) return true;
+  }
+  return false;
+}
+
+std::string Quoted(const std::string& s) {
+  std::string shown = s.size() > 40 ? s.substr(0, 40) + "..." : s;
+  return "'" + shown + "'";
+}
+
+enum class NumParse { kOk, kMissing, kNonFinite, kGarbage };
+
+// Numbers as written by pandas/traffic; "NaN", "inf", "None", "NA" are missing values.
+NumParse ParseNumber(const std::string& raw, bool decimal_comma, double* out) {
+  std::string s = Trim(raw);
+  *out = trajectory::kMissing;
+  if (s.empty()) return NumParse::kMissing;
+  const std::string l = Lower(s);
+  if (l == "na" || l == "n/a" || l == "none" || l == "null") return NumParse::kNonFinite;
+  if (decimal_comma && s.find(',') != std::string::npos && s.find('.') == std::string::npos)
+    std::replace(s.begin(), s.end(), ',', '.');
+  const char* b = s.data();
+  const char* e = s.data() + s.size();
+  if (*b == '+') ++b;
+  double v = 0.0;
+  auto [ptr, ec] = std::from_chars(b, e, v);
+  if (ec == std::errc::result_out_of_range) return NumParse::kNonFinite;
+  if (ec != std::errc() || ptr != e) return NumParse::kGarbage;
+  if (!std::isfinite(v)) return NumParse::kNonFinite;
+  *out = v;
+  return NumParse::kOk;
+}
+
+// ---------------------------------------------------------------- timestamps
+
+// Days since 1970-01-01 of a proleptic Gregorian date (era arithmetic, 400-year cycles).
+long long DaysFromCivil(long long y, int m, int d) {
+  y -= m <= 2 ? 1 : 0;
+  const long long era = (y >= 0 ? y : y - 399) / 400;
+  const long long yoe = y - era * 400;
+  const long long doy = (153 * (m + (m > 2 ? -3 : 9)) + 2) / 5 + d - 1;
+  const long long doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+  return era * 146097 + doe - 719468;
+}
+
+int DaysInMonth(int y, int m) {
+  static const int kDays[] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+  const bool leap = (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
+  return m == 2 && leap ? 29 : kDays[m - 1];
+}
+
+bool ReadDigits(const std::string& s, size_t* i, int n, int* out) {
+  if (*i + n > s.size()) return false;
+  int v = 0;
+  for (int k = 0; k < n; ++k) {
+    const char c = s[*i + k];
+    if (c < '0' || c > '9') return false;
+    v = v * 10 + (c - '0');
+  }
+  *i += n;
+  *out = v;
+  return true;
+}
+
+bool ParseIso(const std::string& s, double* epoch_s) {
+  size_t i = 0;
+  int y = 0, mo = 0, d = 0, h = 0, mi = 0, sec = 0;
+  if (!ReadDigits(s, &i, 4, &y) || i >= s.size() || s[i++] != '-') return false;
+  if (!ReadDigits(s, &i, 2, &mo) || i >= s.size() || s[i++] != '-') return false;
+  if (!ReadDigits(s, &i, 2, &d)) return false;
+  if (i >= s.size() || (s[i] != 'T' && s[i] != 't' && s[i] != ' ')) return false;
+  ++i;
+  if (!ReadDigits(s, &i, 2, &h) || i >= s.size() || s[i++] != ':') return false;
+  if (!ReadDigits(s, &i, 2, &mi)) return false;
+  double frac = 0.0;
+  if (i < s.size() && s[i] == ':') {
+    ++i;
+    if (!ReadDigits(s, &i, 2, &sec)) return false;
+    if (i < s.size() && (s[i] == '.' || s[i] == ',')) {
+      ++i;
+      double scale = 0.1;
+      const size_t start = i;
+      while (i < s.size() && s[i] >= '0' && s[i] <= '9') {
+        frac += (s[i] - '0') * scale;
+        scale *= 0.1;
+        ++i;
+      }
+      if (i == start) return false;
+    }
+  }
+  if (mo < 1 || mo > 12 || d < 1 || d > DaysInMonth(y, mo) || h > 23 || mi > 59 || sec > 60) return false;
+  while (i < s.size() && s[i] == ' ') ++i;
+  int offset_s = 0;
+  if (i < s.size()) {
+    const std::string rest = s.substr(i);
+    if (rest == "Z" || rest == "z" || rest == "UTC" || rest == "GMT") {
+      i = s.size();
+    } else if (s[i] == '+' || s[i] == '-') {
+      const int sign = s[i] == '+' ? 1 : -1;
+      ++i;
+      int oh = 0, om = 0;
+      if (!ReadDigits(s, &i, 2, &oh)) return false;
+      if (i < s.size() && s[i] == ':') ++i;
+      if (i < s.size() && !ReadDigits(s, &i, 2, &om)) return false;
+      if (i != s.size() || oh > 23 || om > 59) return false;
+      offset_s = sign * (oh * 3600 + om * 60);
+    } else {
+      return false;
+    }
+  }
+  const long long days = DaysFromCivil(y, mo, d);
+  // Local time = UTC + offset, so UTC = local - offset.
+  *epoch_s = static_cast<double>(days * 86400LL + h * 3600LL + mi * 60LL + sec - offset_s) + frac;
+  return true;
+}
+
+// ---------------------------------------------------------------- column table
+
+enum class Kind { kTime, kText, kNumeric };
+enum class Dim { kNone, kTime, kLength, kSpeed, kVerticalRate, kAngle, kTemperature, kMass, kPlain };
+
+struct ColumnDef {
+  const char* name;
+  std::vector<std::string> aliases;  // header names, by priority
+  Kind kind;
+  Dim dim;
+  std::vector<double> RawTrajectory::*target;  // numeric columns
+  std::string RawTrajectory::*text_target;     // text columns
+};
+
+const std::vector<ColumnDef>& Columns() {
+  static const std::vector<ColumnDef> kCols = {
+      {"timestamp", {"timestamp"}, Kind::kTime, Dim::kTime, &RawTrajectory::time_s, nullptr},
+      {"altitude", {"altitude"}, Kind::kNumeric, Dim::kLength, &RawTrajectory::altitude_m, nullptr},
+      {"groundspeed", {"groundspeed"}, Kind::kNumeric, Dim::kSpeed, &RawTrajectory::groundspeed_mps, nullptr},
+      {"vertical_rate", {"vertical_rate"}, Kind::kNumeric, Dim::kVerticalRate, &RawTrajectory::vertical_rate_mps,
+       nullptr},
+      {"track", {"track"}, Kind::kNumeric, Dim::kAngle, &RawTrajectory::track_rad, nullptr},
+      {"typecode", {"typecode"}, Kind::kText, Dim::kNone, nullptr, &RawTrajectory::typecode},
+      {"icao24", {"icao24"}, Kind::kText, Dim::kNone, nullptr, &RawTrajectory::icao24},
+      {"callsign", {"callsign"}, Kind::kText, Dim::kNone, nullptr, &RawTrajectory::callsign},
+      {"latitude", {"latitude"}, Kind::kNumeric, Dim::kPlain, &RawTrajectory::latitude_deg, nullptr},
+      {"longitude", {"longitude"}, Kind::kNumeric, Dim::kPlain, &RawTrajectory::longitude_deg, nullptr},
+      {"geoaltitude", {"geoaltitude"}, Kind::kNumeric, Dim::kLength, &RawTrajectory::geoaltitude_m, nullptr},
+      {"tas", {"TAS", "tas"}, Kind::kNumeric, Dim::kSpeed, &RawTrajectory::tas_mps, nullptr},
+      {"cas", {"CAS", "cas", "IAS", "ias"}, Kind::kNumeric, Dim::kSpeed, &RawTrajectory::cas_mps, nullptr},
+      {"mach", {"Mach", "mach"}, Kind::kNumeric, Dim::kPlain, &RawTrajectory::mach, nullptr},
+      {"heading", {"heading"}, Kind::kNumeric, Dim::kAngle, &RawTrajectory::heading_rad, nullptr},
+      {"temperature", {"temperature"}, Kind::kNumeric, Dim::kTemperature, &RawTrajectory::temperature_K, nullptr},
+      {"wind_speed", {"wind_speed", "windspeed"}, Kind::kNumeric, Dim::kSpeed, &RawTrajectory::wind_speed_mps,
+       nullptr},
+      {"wind_direction", {"wind_direction", "winddirection"}, Kind::kNumeric, Dim::kAngle,
+       &RawTrajectory::wind_direction_rad, nullptr},
+      {"mass", {"mass"}, Kind::kNumeric, Dim::kMass, &RawTrajectory::mass_kg, nullptr},
+  };
+  return kCols;
+}
+
+const ColumnDef* FindDef(const std::string& name) {
+  for (const auto& c : Columns())
+    if (name == c.name) return &c;
+  return nullptr;
+}
+
+// Linear map value -> SI: si = scale * v + offset.
+struct UnitMap {
+  double scale = 1.0, offset = 0.0;
+  bool epoch_ms = false;
+};
+
+bool LookupUnit(Dim dim, const std::string& unit_in, UnitMap* out) {
+  const std::string u = Lower(Trim(unit_in));
+  UnitMap m;
+  auto set = [&](double s) { m.scale = s; return true; };
+  bool ok = false;
+  switch (dim) {
+    case Dim::kTime:
+      if (u == "iso" || u == "s" || u == "epoch") ok = true;
+      else if (u == "ms") { m.epoch_ms = true; ok = true; }
+      break;
+    case Dim::kLength:
+      if (u == "ft") ok = set(units::kFoot_m);
+      else if (u == "m") ok = set(1.0);
+      else if (u == "km") ok = set(1000.0);
+      break;
+    case Dim::kSpeed:
+      if (u == "kt" || u == "kts" || u == "knot" || u == "knots") ok = set(units::kKnot_mps);
+      else if (u == "m/s" || u == "mps") ok = set(1.0);
+      else if (u == "km/h" || u == "kmh" || u == "kph") ok = set(1.0 / 3.6);
+      else if (u == "mph") ok = set(0.44704);
+      break;
+    case Dim::kVerticalRate:
+      if (u == "ft/min" || u == "fpm") ok = set(units::kFootPerMinute_mps);
+      else if (u == "m/s" || u == "mps") ok = set(1.0);
+      else if (u == "ft/s" || u == "fps") ok = set(units::kFoot_m);
+      break;
+    case Dim::kAngle:
+      if (u == "deg") ok = set(units::kDeg_rad);
+      else if (u == "rad") ok = set(1.0);
+      break;
+    case Dim::kTemperature:
+      if (u == "k") ok = set(1.0);
+      else if (u == "degc" || u == "c") { m.offset = 273.15; ok = true; }
+      break;
+    case Dim::kMass:
+      if (u == "kg") ok = set(1.0);
+      else if (u == "t") ok = set(1000.0);
+      else if (u == "lb" || u == "lbs") ok = set(0.45359237);
+      break;
+    case Dim::kPlain:
+      ok = u.empty() || u == "1" || u == "deg";
+      break;
+    case Dim::kNone:
+      break;
+  }
+  if (ok) *out = m;
+  return ok;
+}
+
+UnitMap DefaultUnit(Dim dim) {
+  UnitMap m;
+  switch (dim) {
+    case Dim::kLength: m.scale = units::kFoot_m; break;
+    case Dim::kSpeed: m.scale = units::kKnot_mps; break;
+    case Dim::kVerticalRate: m.scale = units::kFootPerMinute_mps; break;
+    case Dim::kAngle: m.scale = units::kDeg_rad; break;
+    default: break;
+  }
+  return m;
+}
+
+bool SplitSpec(const std::string& spec, std::string* key, std::string* value, std::string* why) {
+  const size_t eq = spec.find('=');
+  if (eq == std::string::npos) {
+    if (why) *why = "expected name=value, got '" + spec + "'";
+    return false;
+  }
+  *key = Lower(Trim(spec.substr(0, eq)));
+  *value = Trim(spec.substr(eq + 1));
+  if (key->empty() || value->empty()) {
+    if (why) *why = "expected name=value with both parts non-empty, got '" + spec + "'";
+    return false;
+  }
+  return true;
+}
+
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string s;
+  for (size_t i = 0; i < names.size(); ++i) {
+    if (i) s += ", ";
+    s += names[i].empty() ? "(unnamed)" : names[i];
+  }
+  return s;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- options
+
+const std::vector<std::string>& TrajectoryColumnNames() {
+  static const std::vector<std::string> kNames = [] {
+    std::vector<std::string> v;
+    for (const auto& c : Columns()) v.push_back(c.name);
+    return v;
+  }();
+  return kNames;
+}
+
+bool CsvReadOptions::AddColumnSpec(const std::string& spec, std::string* why) {
+  std::string key, value;
+  if (!SplitSpec(spec, &key, &value, why)) return false;
+  if (!FindDef(key)) {
+    if (why) *why = "unknown column name '" + key + "' in '" + spec + "'; known: " + JoinNames(TrajectoryColumnNames());
+    return false;
+  }
+  columns[key] = value;
+  return true;
+}
+
+bool CsvReadOptions::AddUnitSpec(const std::string& spec, std::string* why) {
+  std::string key, value;
+  if (!SplitSpec(spec, &key, &value, why)) return false;
+  units[key] = value;
+  return Validate(why);
+}
+
+bool CsvReadOptions::Validate(std::string* why) const {
+  for (const auto& [name, source] : columns) {
+    if (!FindDef(name)) {
+      if (why) *why = "column map: unknown column name '" + name + "'; known: " + JoinNames(TrajectoryColumnNames());
+      return false;
+    }
+    if (Trim(source).empty()) {
+      if (why) *why = "column map: empty header name for '" + name + "'";
+      return false;
+    }
+  }
+  for (const auto& [name, unit] : units) {
+    const ColumnDef* def = FindDef(name);
+    if (!def) {
+      if (why) *why = "unit override: unknown column name '" + name + "'";
+      return false;
+    }
+    UnitMap m;
+    if (!LookupUnit(def->dim, unit, &m)) {
+      if (why) *why = "unit override: unit '" + unit + "' not accepted for column '" + name + "'";
+      return false;
+    }
+  }
+  if (delimiter == '"' || delimiter == '\n' || delimiter == '\r') {
+    if (why) *why = "delimiter must not be a quote or a line break";
+    return false;
+  }
+  return true;
+}
+
+// ---------------------------------------------------------------- CSV records
+
+bool CsvRecordReader::ReadLine(std::string* s) {
+  if (!std::getline(in_, *s)) return false;
+  if (next_line_ == 1 && s->size() >= 3 && s->compare(0, 3, "\xEF\xBB\xBF") == 0) s->erase(0, 3);
+  if (!s->empty() && s->back() == '\r') s->pop_back();
+  ++next_line_;
+  return true;
+}
+
+bool CsvRecordReader::PeekFirstLine(std::string* text) {
+  if (!have_pending_) {
+    if (!ReadLine(&pending_)) return false;
+    have_pending_ = true;
+  }
+  *text = pending_;
+  return true;
+}
+
+bool CsvRecordReader::Next(std::vector<std::string>* fields) {
+  fields->clear();
+  std::string line;
+  if (have_pending_) {
+    line = std::move(pending_);
+    have_pending_ = false;
+    record_line_ = next_line_ - 1;
+  } else {
+    if (!ReadLine(&line)) return false;
+    record_line_ = next_line_ - 1;
+  }
+  std::string field;
+  bool in_quotes = false;
+  unterminated_quote_ = false;
+  size_t i = 0;
+  while (true) {
+    if (i >= line.size()) {
+      if (in_quotes) {
+        std::string more;
+        if (ReadLine(&more)) {  // quoted field spanning lines
+          field += '\n';
+          line = std::move(more);
+          i = 0;
+          continue;
+        }
+        unterminated_quote_ = true;
+      }
+      break;
+    }
+    const char c = line[i];
+    if (in_quotes) {
+      if (c == '"') {
+        if (i + 1 < line.size() && line[i + 1] == '"') {
+          field += '"';
+          ++i;
+        } else {
+          in_quotes = false;
+        }
+      } else {
+        field += c;
+      }
+    } else if (c == '"') {
+      in_quotes = true;
+    } else if (c == delimiter_) {
+      fields->push_back(std::move(field));
+      field.clear();
+    } else {
+      field += c;
+    }
+    ++i;
+  }
+  fields->push_back(std::move(field));
+  return true;
+}
+
+char DetectDelimiter(const std::string& header_line) {
+  int comma = 0, semi = 0, tab = 0;
+  bool q = false;
+  for (char c : header_line) {
+    if (c == '"') q = !q;
+    else if (!q && c == ',') ++comma;
+    else if (!q && c == ';') ++semi;
+    else if (!q && c == '\t') ++tab;
+  }
+  if (semi > comma && semi >= tab) return ';';
+  if (tab > comma && tab > semi) return '\t';
+  return ',';
+}
+
+bool ParseTimestamp(const std::string& text, double* epoch_s) {
+  const std::string s = Trim(text);
+  double v;
+  if (ParseNumber(s, false, &v) == NumParse::kOk) {
+    *epoch_s = v;
+    return true;
+  }
+  return ParseIso(s, epoch_s);
+}
+
+// ---------------------------------------------------------------- reader
+
+RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const std::string& name, const CsvReadOptions& opts) {
+  std::string why;
+  if (!opts.Validate(&why)) throw std::invalid_argument("ReadTrajectoryCsv: invalid CsvReadOptions: " + why);
+
+  RawTrajectory raw;
+  raw.file = name;
+  CsvRecordReader reader(in, ',');
+
+  std::string first;
+  if (!reader.PeekFirstLine(&first)) throw DataError(name, 0, 0, "empty file (no header line)");
+  if (HasControlBytes(first) || !ValidUtf8(first))
+    throw DataError(name, 1, 0, "binary data: the header line holds NUL/control bytes or invalid UTF-8 "
+                                "(is this a CSV text file?)");
+  if (Trim(first).empty()) throw DataError(name, 1, 0, "empty file or blank header line (expected column names)");
+  const char delim = opts.delimiter ? opts.delimiter : DetectDelimiter(first);
+  reader.set_delimiter(delim);
+
+  std::vector<std::string> header;
+  reader.Next(&header);
+  for (auto& h : header) h = Trim(h);
+  for (size_t i = 0; i < header.size(); ++i) {
+    if (header[i].empty()) continue;  // unnamed index columns from pandas
+    for (size_t j = i + 1; j < header.size(); ++j) {
+      if (header[j] == header[i])
+        throw DataError(name, 1, static_cast<int>(j + 1),
+                        "duplicated column name '" + header[i] + "' (columns " + std::to_string(i + 1) + " and " +
+                            std::to_string(j + 1) + ")");
+    }
+  }
+
+  // Resolve our columns to header indices.
+  const auto find_header = [&](const std::string& want) -> int {
+    for (size_t i = 0; i < header.size(); ++i)
+      if (header[i] == want) return static_cast<int>(i);
+    const std::string lw = Lower(want);
+    for (size_t i = 0; i < header.size(); ++i)
+      if (Lower(header[i]) == lw) return static_cast<int>(i);
+    return -1;
+  };
+  struct Bound {
+    const ColumnDef* def;
+    int index;
+    UnitMap unit;
+    bool required;
+  };
+  std::vector<Bound> bound;
+  for (const auto& def : Columns()) {
+    int idx = -1;
+    auto it = opts.columns.find(def.name);
+    if (it != opts.columns.end()) {
+      idx = find_header(it->second);
+      if (idx < 0)
+        throw DataError(name, 1, 0,
+                        "column '" + it->second + "' (given for " + def.name + ") not found; columns found: " +
+                            JoinNames(header));
+    } else {
+      for (const auto& a : def.aliases) {  // exact spelling of any alias first
+        for (size_t i = 0; i < header.size() && idx < 0; ++i)
+          if (header[i] == a) idx = static_cast<int>(i);
+      }
+      for (const auto& a : def.aliases) {
+        if (idx >= 0) break;
+        idx = find_header(a);
+      }
+    }
+    if (idx < 0) continue;
+    UnitMap unit = DefaultUnit(def.dim);
+    auto u = opts.units.find(def.name);
+    if (u != opts.units.end()) LookupUnit(def.dim, u->second, &unit);
+    bound.push_back({&def, idx, unit, false});
+  }
+  auto bound_of = [&](const char* n) -> Bound* {
+    for (auto& b : bound)
+      if (std::string(b.def->name) == n) return &b;
+    return nullptr;
+  };
+  std::vector<std::string> missing;
+  if (!bound_of("timestamp")) missing.push_back("timestamp");
+  if (!bound_of("altitude")) missing.push_back("altitude");
+  if (!bound_of("groundspeed") && !bound_of("tas")) missing.push_back("a speed (groundspeed or TAS)");
+  if (!missing.empty())
+    throw DataError(name, 1, 0,
+                    "missing required column" + std::string(missing.size() > 1 ? "s " : " ") + JoinNames(missing) +
+                        "; columns found: " + JoinNames(header));
+  bound_of("timestamp")->required = true;
+  bound_of("altitude")->required = true;
+  (bound_of("groundspeed") ? bound_of("groundspeed") : bound_of("tas"))->required = true;
+  Bound* ts_col = bound_of("timestamp");
+  Bound* type_col = bound_of("typecode");
+
+  const bool decimal_comma = delim == ';';
+  std::vector<double> values(bound.size());
+  std::vector<std::string> row;
+  int n_records = 0;
+  int first_bad_line = 0, first_bad_col = 0;
+  std::string first_bad_what;
+  int typecode_line = 0;
+  double last_time = -INFINITY;
+  int last_time_line = 0;
+  std::map<std::string, int> first_line_of_bad_cell;
+  std::string other_icao24;
+
+  auto note_bad = [&](int line, int col, const std::string& what) {
+    if (first_bad_line == 0) {
+      first_bad_line = line;
+      first_bad_col = col;
+      first_bad_what = what;
+    }
+  };
+
+  while (reader.Next(&row)) {
+    const int line = reader.line();
+    bool blank = true;
+    for (const auto& f : row)
+      if (!Trim(f).empty()) { blank = false; break; }
+    if (blank) continue;  // blank or trailing empty lines
+    ++n_records;
+    bool has_binary = false;
+    for (const auto& f : row)
+      if (HasControlBytes(f)) { has_binary = true; break; }
+    if (has_binary || reader.unterminated_quote()) {
+      const std::string reason = has_binary ? "binary data" : "unterminated quote";
+      ++raw.dropped[reason];
+      note_bad(line, 0, reason);
+      continue;
+    }
+    if (row.size() != header.size()) {
+      ++raw.dropped["wrong number of fields"];
+      note_bad(line, 0,
+               "wrong number of fields: " + std::to_string(row.size()) + " instead of " +
+                   std::to_string(header.size()));
+      continue;
+    }
+    // Typecode consistency is a property of the file, checked on every row.
+    if (type_col) {
+      const std::string tc = Trim(row[type_col->index]);
+      if (!tc.empty()) {
+        if (raw.typecode.empty()) {
+          raw.typecode = tc;
+          typecode_line = line;
+        } else if (tc != raw.typecode) {
+          throw DataError(name, line, type_col->index + 1,
+                          "mixed aircraft types: typecode '" + tc + "' here, '" + raw.typecode + "' since line " +
+                              std::to_string(typecode_line) + " (one aircraft per file)");
+        }
+      }
+    }
+    bool drop = false;
+    for (size_t k = 0; k < bound.size() && !drop; ++k) {
+      const Bound& b = bound[k];
+      const std::string& cell = row[b.index];
+      const int col = b.index + 1;
+      const std::string label = b.def->name;
+      if (b.def->kind == Kind::kText) {
+        const std::string v = Trim(cell);
+        std::string& dst = raw.*(b.def->text_target);
+        if (dst.empty()) dst = v;
+        else if (!v.empty() && v != dst && label == "icao24" && other_icao24.empty()) other_icao24 = v;
+        continue;
+      }
+      if (b.def->kind == Kind::kTime) {
+        const std::string s = Trim(cell);
+        double t;
+        if (s.empty()) {
+          ++raw.dropped["missing timestamp"];
+          note_bad(line, col, "missing timestamp");
+          drop = true;
+        } else if (b.unit.epoch_ms ? ParseNumber(s, false, &t) != NumParse::kOk : !ParseTimestamp(s, &t)) {
+          ++raw.dropped["invalid timestamp"];
+          note_bad(line, col, "invalid timestamp " + Quoted(s) + " in column " + std::to_string(col) + " (" +
+                                  header[b.index] + ")");
+          drop = true;
+        } else {
+          values[k] = b.unit.epoch_ms ? t / 1000.0 : t;
+        }
+        continue;
+      }
+      double v;
+      switch (ParseNumber(cell, decimal_comma, &v)) {
+        case NumParse::kOk:
+          values[k] = b.unit.scale * v + b.unit.offset;
+          break;
+        case NumParse::kMissing:
+          values[k] = trajectory::kMissing;
+          break;
+        case NumParse::kNonFinite: {
+          values[k] = trajectory::kMissing;
+          const std::string reason = "non-finite " + label;
+          if (++raw.bad_cells[reason] == 1) first_line_of_bad_cell[reason] = line;
+          break;
+        }
+        case NumParse::kGarbage:
+          if (b.required) {
+            ++raw.dropped["non-numeric " + label];
+            note_bad(line, col, "non-numeric " + label + " " + Quoted(Trim(cell)) + " in column " +
+                                    std::to_string(col) + " (" + header[b.index] + ")");
+            drop = true;
+          } else {
+            values[k] = trajectory::kMissing;
+            const std::string reason = "non-numeric " + label;
+            if (++raw.bad_cells[reason] == 1) first_line_of_bad_cell[reason] = line;
+          }
+          break;
+      }
+    }
+    if (drop) continue;
+    const size_t ts_k = static_cast<size_t>(ts_col - bound.data());
+    const double t = values[ts_k];
+    if (t < last_time) {
+      std::ostringstream msg;
+      msg.precision(15);
+      msg << "timestamp goes backwards: " << Quoted(Trim(row[ts_col->index])) << " is " << (last_time - t)
+          << " s before the row on line " << last_time_line << " (rows must be sorted by time)";
+      throw DataError(name, line, ts_col->index + 1, msg.str());
+    }
+    if (t == last_time) {
+      ++raw.dropped["duplicate timestamp"];
+      continue;
+    }
+    last_time = t;
+    last_time_line = line;
+    raw.line.push_back(line);
+    for (size_t k = 0; k < bound.size(); ++k)
+      if (bound[k].def->target) (raw.*(bound[k].def->target)).push_back(values[k]);
+  }
+
+  if (raw.time_s.empty()) {
+    if (n_records == 0) throw DataError(name, 1, 0, "header only: no data rows");
+    throw DataError(name, first_bad_line, first_bad_col, "no usable row; first problem: " + first_bad_what);
+  }
+  for (const auto& [reason, n] : raw.bad_cells)
+    raw.warnings.push_back(std::to_string(n) + " cell(s) with " + reason + " read as missing (first on line " +
+                           std::to_string(first_line_of_bad_cell[reason]) + ")");
+  for (const auto& [reason, n] : raw.dropped)
+    raw.warnings.push_back(std::to_string(n) + " row(s) dropped: " + reason);
+  if (!other_icao24.empty())
+    raw.warnings.push_back("several icao24 addresses in one file ('" + raw.icao24 + "', '" + other_icao24 +
+                           "', ...): is it one aircraft?");
+  return raw;
+}
+
+RawTrajectory ReadTrajectoryCsv(const std::string& path, const CsvReadOptions& opts) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec))
+    throw DataError(path, 0, 0, "no such file", kExitNoInput);
+  if (std::filesystem::is_directory(path, ec))
+    throw DataError(path, 0, 0, "is a directory, not a CSV file", kExitNoInput);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw DataError(path, 0, 0, "cannot open file (permission denied or unreadable)", kExitNoInput);
+  return ReadTrajectoryCsvFromStream(in, path, opts);
+}
+
+RawTrajectory ReadTrajectoryCsvFromString(const std::string& text, const std::string& name,
+                                          const CsvReadOptions& opts) {
+  std::istringstream in(text);
+  return ReadTrajectoryCsvFromStream(in, name, opts);
+}
+
+}  // namespace ste::io

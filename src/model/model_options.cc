@@ -1,0 +1,53 @@
+#include "ste/model/model_options.h"
+
+#include <cmath>
+
+namespace ste::model {
+
+const char* ToString(ModelKind k) { return k == ModelKind::kPaper ? "paper" : "kinematic"; }
+
+bool FromString(const std::string& s, ModelKind* k) {
+  if (s == "paper") { *k = ModelKind::kPaper; return true; }
+  if (s == "kinematic") { *k = ModelKind::kKinematic; return true; }
+  return false;
+}
+
+const char* ToString(MassModel m) {
+  switch (m) {
+    case MassModel::kPerStep: return "per-step";
+    case MassModel::kPerFlight: return "per-flight";
+    case MassModel::kTied: return "tied";
+  }
+  return "?";
+}
+
+bool FromString(const std::string& s, MassModel* m) {
+  if (s == "per-step") { *m = MassModel::kPerStep; return true; }
+  if (s == "per-flight") { *m = MassModel::kPerFlight; return true; }
+  if (s == "tied") { *m = MassModel::kTied; return true; }
+  return false;
+}
+
+bool ModelOptions::Validate(std::string* why) const {
+  auto fail = [&](const std::string& s) {
+    if (why) *why = s;
+    return false;
+  };
+  auto positive = [](double v) { return std::isfinite(v) && v > 0; };
+  if (!positive(cd0_prior_sd)) return fail("cd0 prior sd must be positive");
+  if (!std::isfinite(cd0_prior_mean)) return fail("cd0 prior mean must be finite");
+  if (!(e_min > 0 && e_min < e_max && e_max <= 1.5)) return fail("need 0 < e_min < e_max <= 1.5");
+  if (!positive(sigma_cd)) return fail("sigma_cd must be positive");
+  for (double s : {sigma_v_mps, sigma_a_mps2, sigma_vs_mps, sigma_tau_K, sigma_h_m, sigma_gamma_deg})
+    if (!positive(s)) return fail("paper-model observation sigmas must be positive");
+  for (double s : {obs_sigma_h_m, obs_sigma_v_mps, obs_sigma_vs_mps, accel_walk_sd_mps2, vaccel_walk_sd_mps2})
+    if (!positive(s)) return fail("kinematic-model noise levels must be positive");
+  if (mass_model == MassModel::kTied && !positive(mass_within_sd_kg))
+    return fail("the tied mass model needs a positive within-flight mass sd");
+  if (kind == ModelKind::kKinematic && mass_model == MassModel::kPerStep)
+    return fail("the kinematic model takes per-flight or tied masses, not per-step masses");
+  if (!(std::fabs(dT_K) <= 40)) return fail("ISA deviation must be within +-40 K");
+  return true;
+}
+
+}  // namespace ste::model

@@ -1,0 +1,267 @@
+#include "ste/model/ste_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "ste/units.h"
+
+namespace ste::model {
+namespace {
+
+using physics::IsaAtmosphere;
+
+// Fuel burned since the first step [kg]: the ICAO climb-out flow (85 % of rated
+// thrust at sea level) scaled by the ratio of available climb thrust to 85 % of
+// rated thrust, integrated with the trapezoidal rule on the observed states.
+std::vector<double> FuelBurned(const aircraft::AircraftSpec& ac, const AeroContext& ctx,
+                               const trajectory::FlightSeries& f, bool enabled) {
+  std::vector<double> burned(f.size(), 0.0);
+  const double ff_ref = ac.engine.fuel_flow_climb_kg_s;
+  if (!enabled || ff_ref <= 0) return burned;
+  const double f85 = 0.85 * ac.engine.max_thrust_N * ac.n_engines;
+  auto flow = [&](size_t t) {
+    const double thrust = ctx.thrust.Climb(f.tas_mps[t], f.altitude_m[t], f.vs_mps[t], 0.0);
+    return ac.n_engines * ff_ref * thrust / f85;
+  };
+  for (size_t t = 1; t < f.size(); ++t) burned[t] = burned[t - 1] + 0.5 * (flow(t - 1) + flow(t)) * f.dt_s;
+  return burned;
+}
+
+std::vector<double> Temperatures(const trajectory::FlightSeries& f, double dT_K) {
+  std::vector<double> tau(f.size());
+  for (size_t t = 0; t < f.size(); ++t) {
+    const bool has_obs = !f.temperature_obs_K.empty() && std::isfinite(f.temperature_obs_K[t]);
+    tau[t] = has_obs ? f.temperature_obs_K[t] : IsaAtmosphere::Temperature(f.altitude_m[t], dT_K);
+  }
+  return tau;
+}
+
+void CheckFlight(const trajectory::FlightSeries& f) {
+  const size_t n = f.size();
+  if (n < 3) throw std::invalid_argument("BuildSteModel: flight '" + f.file + "' has fewer than 3 steps");
+  for (const auto* v : {&f.altitude_m, &f.tas_mps, &f.accel_mps2, &f.vs_mps, &f.gamma_rad})
+    if (v->size() != n) throw std::invalid_argument("BuildSteModel: inconsistent series lengths in '" + f.file + "'");
+  if (!(f.dt_s > 0)) throw std::invalid_argument("BuildSteModel: non-positive time step in '" + f.file + "'");
+}
+
+double ObsOr(const std::vector<double>& obs, size_t t, double fallback) {
+  return (t < obs.size() && std::isfinite(obs[t])) ? obs[t] : fallback;
+}
+
+void AddPolarBlock(SteModel& m) {
+  const ModelOptions& o = m.options;
+  m.polar_block = m.program.AddBlock("polar", {o.cd0_prior_mean, 0.5 * (o.e_min + o.e_max)});
+  // C_D0 > 0 physically; e ~ Uniform(e_min, e_max) is flat inside its bounds (eq. 17).
+  m.program.SetBounds(m.polar_block, 0, 0.0, std::numeric_limits<double>::infinity());
+  m.program.SetBounds(m.polar_block, 1, o.e_min, o.e_max);
+  const double mean[1] = {o.cd0_prior_mean}, sd[1] = {o.cd0_prior_sd};
+  // The prior acts on element 0 only: a two-element prior with sd <= 0 skipping e.
+  const double mean2[2] = {mean[0], 0.0}, sd2[2] = {sd[0], 0.0};
+  m.program.AddTerm(NormalPrior<2>::Create(mean2, sd2), {m.polar_block}, ResidualTerm::kPrior);
+}
+
+int AddMassBlock(SteModel& m, const std::string& name, int flight, int step) {
+  const aircraft::MassPrior p = m.aircraft.mass_prior();
+  const int b = m.program.AddBlock(name, {p.mean_kg});
+  m.program.SetBounds(b, 0, p.lower_kg, p.upper_kg);
+  const double mean[1] = {p.mean_kg}, sd[1] = {p.sd_kg};
+  m.program.AddTerm(NormalPrior<1>::Create(mean, sd), {b}, ResidualTerm::kPrior, flight, step);
+  return b;
+}
+
+void BuildPaperFlight(SteModel& m, int fi) {
+  const trajectory::FlightSeries& f = m.flights[fi];
+  const ModelOptions& o = m.options;
+  FlightLayout& lay = m.layout[fi];
+  const double sig[6] = {o.sigma_v_mps, o.sigma_a_mps2, o.sigma_vs_mps, o.sigma_tau_K, o.sigma_h_m,
+                         o.sigma_gamma_deg * units::kDeg_rad};
+  if (o.mass_model != MassModel::kPerStep) lay.mass_block = AddMassBlock(m, "mass." + std::to_string(fi), fi, -1);
+  for (size_t t = 0; t < f.size(); ++t) {
+    const double obs[6] = {f.tas_mps[t], f.accel_mps2[t], f.vs_mps[t], lay.tau_K[t], f.altitude_m[t], f.gamma_rad[t]};
+    const int sb = m.program.AddBlock("state." + std::to_string(fi) + "." + std::to_string(t),
+                                      std::vector<double>(obs, obs + 6));
+    lay.state_blocks.push_back(sb);
+    m.program.AddTerm(NormalPrior<6>::Create(obs, sig), {sb}, ResidualTerm::kObservation, fi, static_cast<int>(t));
+    int mass_b = lay.mass_block;
+    if (o.mass_model == MassModel::kPerStep) {
+      mass_b = AddMassBlock(m, "mass." + std::to_string(fi) + "." + std::to_string(t), fi, static_cast<int>(t));
+      lay.step_mass_blocks.push_back(mass_b);
+    } else if (o.mass_model == MassModel::kTied) {
+      const aircraft::MassPrior p = m.aircraft.mass_prior();
+      mass_b = m.program.AddBlock("mass." + std::to_string(fi) + "." + std::to_string(t), {p.mean_kg - lay.burned_kg[t]});
+      m.program.SetBounds(mass_b, 0, p.lower_kg, p.upper_kg);
+      m.program.AddTerm(TiedMassResidual::Create(lay.burned_kg[t], o.mass_within_sd_kg), {lay.mass_block, mass_b},
+                        ResidualTerm::kPrior, fi, static_cast<int>(t));
+      lay.step_mass_blocks.push_back(mass_b);
+    }
+    // kPerFlight in the paper's state model: the step mass is m_f itself (no
+    // fuel term, the paper has none); the fuel burn enters only the kinematic model.
+    lay.drag_terms.push_back(static_cast<int>(m.program.terms().size()));
+    m.program.AddTerm(PaperDragResidual::Create(m.context, o.sigma_cd), {m.polar_block, mass_b, sb},
+                      ResidualTerm::kDragCoefficient, fi, static_cast<int>(t));
+  }
+}
+
+void BuildKinematicFlight(SteModel& m, int fi) {
+  const trajectory::FlightSeries& f = m.flights[fi];
+  const ModelOptions& o = m.options;
+  FlightLayout& lay = m.layout[fi];
+  const size_t n = f.size();
+  lay.mass_block = AddMassBlock(m, "mass." + std::to_string(fi), fi, -1);
+  for (size_t t = 0; t < n; ++t) {
+    const int sb = m.program.AddBlock("state." + std::to_string(fi) + "." + std::to_string(t),
+                                      {f.altitude_m[t], f.tas_mps[t]});
+    lay.state_blocks.push_back(sb);
+    const double h_obs = ObsOr(f.altitude_obs_m, t, f.altitude_m[t]);
+    const double v_obs = ObsOr(f.tas_obs_mps, t, f.tas_mps[t]);
+    const double mean[2] = {h_obs, v_obs}, sd[2] = {o.obs_sigma_h_m, o.obs_sigma_v_mps};
+    m.program.AddTerm(NormalPrior<2>::Create(mean, sd), {sb}, ResidualTerm::kObservation, fi, static_cast<int>(t));
+  }
+  const bool tau_observed = !f.temperature_obs_K.empty();
+  for (size_t t = 0; t < n; ++t) {
+    if (t == 0 || t + 1 == n) {
+      lay.drag_terms.push_back(-1);
+      continue;
+    }
+    const int prev = lay.state_blocks[t - 1], cur = lay.state_blocks[t], next = lay.state_blocks[t + 1];
+    const int step = static_cast<int>(t);
+    m.program.AddTerm(TrajectorySmoothness::Create(f.dt_s, o.vaccel_walk_sd_mps2, o.accel_walk_sd_mps2),
+                      {prev, cur, next}, ResidualTerm::kSmoothness, fi, step);
+    if (t < f.vs_obs_mps.size() && std::isfinite(f.vs_obs_mps[t]))
+      m.program.AddTerm(VerticalRateObservation::Create(f.vs_obs_mps[t], o.obs_sigma_vs_mps, f.dt_s), {prev, next},
+                        ResidualTerm::kObservation, fi, step);
+    int mass_b = lay.mass_block;
+    double burned = lay.burned_kg[t];
+    if (o.mass_model == MassModel::kTied) {
+      const aircraft::MassPrior p = m.aircraft.mass_prior();
+      mass_b = m.program.AddBlock("mass." + std::to_string(fi) + "." + std::to_string(t), {p.mean_kg - burned});
+      m.program.SetBounds(mass_b, 0, p.lower_kg, p.upper_kg);
+      m.program.AddTerm(TiedMassResidual::Create(burned, o.mass_within_sd_kg), {lay.mass_block, mass_b},
+                        ResidualTerm::kPrior, fi, step);
+      lay.step_mass_blocks.push_back(mass_b);
+      burned = 0.0;  // the step mass already carries it
+    }
+    const double tau_obs = tau_observed && std::isfinite(f.temperature_obs_K[t]) ? f.temperature_obs_K[t] : -1.0;
+    lay.drag_terms.push_back(static_cast<int>(m.program.terms().size()));
+    m.program.AddTerm(KinematicDragResidual::Create(m.context, o.sigma_cd, f.dt_s, burned, tau_obs, o.dT_K),
+                      {m.polar_block, mass_b, prev, cur, next}, ResidualTerm::kDragCoefficient, fi, step);
+  }
+}
+
+}  // namespace
+
+SteModel BuildSteModel(const aircraft::AircraftSpec& aircraft, std::vector<trajectory::FlightSeries> flights,
+                       const ModelOptions& options) {
+  std::string why;
+  if (!options.Validate(&why)) throw std::invalid_argument("BuildSteModel: " + why);
+  if (flights.empty()) throw std::invalid_argument("BuildSteModel: no flights");
+  SteModel m;
+  m.aircraft = aircraft;
+  m.options = options;
+  m.context.wing_area_m2 = aircraft.wing_area_m2;
+  m.context.aspect_ratio = aircraft.aspect_ratio;
+  m.context.thrust = aircraft.MakeThrust(options.thrust_form);
+  m.flights = std::move(flights);
+  m.layout.resize(m.flights.size());
+  AddPolarBlock(m);
+  for (size_t fi = 0; fi < m.flights.size(); ++fi) {
+    CheckFlight(m.flights[fi]);
+    FlightLayout& lay = m.layout[fi];
+    lay.tau_K = Temperatures(m.flights[fi], options.dT_K);
+    const bool burn = options.fuel_burn && options.kind == ModelKind::kKinematic;
+    lay.burned_kg = FuelBurned(aircraft, m.context, m.flights[fi], burn);
+    if (options.kind == ModelKind::kPaper)
+      BuildPaperFlight(m, static_cast<int>(fi));
+    else
+      BuildKinematicFlight(m, static_cast<int>(fi));
+  }
+  return m;
+}
+
+SteModel RebuildWithOptions(const SteModel& m, const ModelOptions& options) {
+  SteModel r = BuildSteModel(m.aircraft, m.flights, options);
+  if (r.program.num_parameters() == m.program.num_parameters()) r.program.mutable_initial() = m.program.initial();
+  return r;
+}
+
+double SteModel::StepMass(const double* x, int f, int t) const {
+  const FlightLayout& lay = layout[f];
+  if (!lay.step_mass_blocks.empty()) {
+    // Per-step masses exist for every step (paper) or for interior steps (kinematic, tied).
+    const int offset = options.kind == ModelKind::kKinematic ? 1 : 0;
+    int idx = std::clamp(t - offset, 0, static_cast<int>(lay.step_mass_blocks.size()) - 1);
+    return x[program.block(lay.step_mass_blocks[idx]).offset];
+  }
+  return x[program.block(lay.mass_block).offset] - lay.burned_kg[t];
+}
+
+double SteModel::MeanMass(const double* x, int f) const {
+  const int n = static_cast<int>(flights[f].size());
+  double s = 0;
+  for (int t = 0; t < n; ++t) s += StepMass(x, f, t);
+  return s / n;
+}
+
+int SteModel::num_steps() const {
+  int n = 0;
+  for (const auto& f : flights) n += static_cast<int>(f.size());
+  return n;
+}
+
+int SteModel::num_drag_terms() const {
+  int n = 0;
+  for (const auto& l : layout)
+    for (int d : l.drag_terms) n += d >= 0;
+  return n;
+}
+
+std::vector<StepRecord> SteModel::Steps(const double* x, int fi) const {
+  const trajectory::FlightSeries& f = flights[fi];
+  const FlightLayout& lay = layout[fi];
+  const size_t n = f.size();
+  std::vector<StepRecord> out(n);
+  const double cd0 = Cd0(x), e = Oswald(x);
+  for (size_t t = 0; t < n; ++t) {
+    StepRecord& r = out[t];
+    r.time_s = f.time_s[t];
+    r.h_obs_m = ObsOr(f.altitude_obs_m, t, f.altitude_m[t]);
+    r.tas_obs_mps = ObsOr(f.tas_obs_mps, t, f.tas_mps[t]);
+    r.accel_obs_mps2 = f.accel_mps2[t];
+    r.vs_obs_mps = ObsOr(f.vs_obs_mps, t, f.vs_mps[t]);
+    r.gamma_obs_rad = f.gamma_rad[t];
+    r.mass_kg = StepMass(x, fi, static_cast<int>(t));
+    const double* s = x + program.block(lay.state_blocks[t]).offset;
+    if (options.kind == ModelKind::kPaper) {
+      r.tas_mps = s[0];
+      r.accel_mps2 = s[1];
+      r.vs_mps = s[2];
+      r.tau_K = s[3];
+      r.h_m = s[4];
+      r.gamma_rad = s[5];
+    } else {
+      r.h_m = s[0];
+      r.tas_mps = s[1];
+      const size_t lo = t == 0 ? 0 : t - 1, hi = t + 1 == n ? t : t + 1;
+      const double* sl = x + program.block(lay.state_blocks[lo]).offset;
+      const double* sh = x + program.block(lay.state_blocks[hi]).offset;
+      const double span = (hi - lo) * f.dt_s;
+      r.vs_mps = (sh[0] - sl[0]) / span;
+      r.accel_mps2 = (sh[1] - sl[1]) / span;
+      r.gamma_rad = std::asin(std::clamp(r.vs_mps / r.tas_mps, -1.0, 1.0));
+      const bool has_tau = !f.temperature_obs_K.empty() && std::isfinite(f.temperature_obs_K[t]);
+      r.tau_K = has_tau ? f.temperature_obs_K[t] : IsaAtmosphere::Temperature(r.h_m, options.dT_K);
+    }
+    const StepAero<double> a =
+        EvaluateStep(context, cd0, e, r.mass_kg, r.tas_mps, r.accel_mps2, r.vs_mps, r.tau_K, r.h_m, r.gamma_rad);
+    r.thrust_N = a.thrust_N;
+    r.cl = a.cl;
+    r.cd_energy = a.cd_energy;
+    r.cd_polar = a.cd_polar;
+    r.delta_cd = a.delta_cd();
+    r.has_drag_term = lay.drag_terms[t] >= 0;
+  }
+  return out;
+}
+
+}  // namespace ste::model

@@ -1,0 +1,515 @@
+// Climb-segment preprocessing: cleaning, segmentation, uniform grid, local fits.
+#include "ste/trajectory/preprocess.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+#include "ste/trajectory/smoothing.h"
+#include "ste/units.h"
+
+namespace ste::trajectory {
+namespace {
+
+using io::DataError;
+using units::kFoot_m;
+using units::kKnot_mps;
+
+constexpr double kMinAltitude_m = -1500.0 * kFoot_m;  // below the Dead Sea with margin
+constexpr double kMaxAltitude_m = 20000.0;            // above airliner ceilings
+constexpr double kMinAirspeed_mps = 10.0 * kKnot_mps;
+constexpr double kMaxAirspeed_mps = 700.0 * kKnot_mps;
+constexpr double kAltitudeSpike_m = 500.0 * kFoot_m;
+constexpr double kMaxJumpRate_mps = 15000.0 * units::kFootPerMinute_mps;  // twice any airliner climb
+constexpr double kJumpAllowance_m = 50.0 * kFoot_m;  // two 25 ft quantisation steps
+constexpr double kVrSpike_mps = 3000.0 * units::kFootPerMinute_mps;
+constexpr double kSpeedSpike_mps = 30.0 * kKnot_mps;
+
+double At(const std::vector<double>& v, size_t i) { return v.empty() ? std::nan("") : v[i]; }
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  const size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + m, v.end());
+  double hi = v[m];
+  if (v.size() % 2) return hi;
+  const double lo = *std::max_element(v.begin(), v.begin() + m);
+  return 0.5 * (lo + hi);
+}
+
+// Window of up to 2*half+1 rows around i, shifted inwards at the ends.
+void Window(size_t i, size_t n, size_t half, size_t* lo, size_t* hi) {
+  const size_t w = std::min(n, 2 * half + 1);
+  size_t a = i >= half ? i - half : 0;
+  if (a + w > n) a = n - w;
+  *lo = a;
+  *hi = a + w;  // exclusive
+}
+
+// Plain centred running median (truncated at the ends), skipping NaN.
+std::vector<double> RunningMedian(const std::vector<double>& v, size_t half) {
+  std::vector<double> out(v.size(), std::nan(""));
+  std::vector<double> w;
+  for (size_t i = 0; i < v.size(); ++i) {
+    w.clear();
+    const size_t lo = i >= half ? i - half : 0, hi = std::min(v.size(), i + half + 1);
+    for (size_t k = lo; k < hi; ++k)
+      if (std::isfinite(v[k])) w.push_back(v[k]);
+    out[i] = Median(w);
+  }
+  return out;
+}
+
+// Deviation of each sample from a robust local line through its 7-row window: median of the
+// values and times plus the median slope. A spike moves one value and two of six slopes,
+// none of the medians; the trend term keeps end rows and sparse (10 s) climbs from
+// looking like spikes.
+std::vector<double> DetrendedDeviation(const std::vector<double>& t, const std::vector<double>& y) {
+  const size_t n = t.size();
+  std::vector<double> dev(n, 0.0);
+  std::vector<double> wy, wt, ws;
+  for (size_t i = 0; i < n; ++i) {
+    size_t lo, hi;
+    Window(i, n, 3, &lo, &hi);
+    if (hi - lo < 3) continue;
+    wy.clear(); wt.clear(); ws.clear();
+    for (size_t k = lo; k < hi; ++k) {
+      wy.push_back(y[k]);
+      wt.push_back(t[k]);
+      if (k + 1 < hi) ws.push_back((y[k + 1] - y[k]) / (t[k + 1] - t[k]));
+    }
+    const double pred = Median(wy) + Median(ws) * (t[i] - Median(wt));
+    dev[i] = y[i] - pred;
+  }
+  return dev;
+}
+
+std::string Fmt(double v, int digits = 0) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+std::string Utc(double epoch_s) {
+  const long long s = static_cast<long long>(std::floor(epoch_s));
+  const long long d = ((s % 86400) + 86400) % 86400;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%02lld:%02lld:%02lld", d / 3600, (d / 60) % 60, d % 60);
+  return buf;
+}
+
+// Linear interpolation of (t, y) at te; NaN outside or next to a NaN sample.
+double Interp(const std::vector<double>& t, const std::vector<double>& y, double te) {
+  if (y.empty() || t.empty() || te < t.front() - 1e-9 || te > t.back() + 1e-9) return std::nan("");
+  size_t j = std::upper_bound(t.begin(), t.end(), te) - t.begin();
+  if (j == 0) return y[0];
+  if (j >= t.size()) return std::abs(te - t.back()) < 1e-9 ? y.back() : std::nan("");
+  const size_t i = j - 1;
+  if (std::abs(te - t[i]) < 1e-9) return y[i];
+  const double w = (te - t[i]) / (t[j] - t[i]);
+  return (1.0 - w) * y[i] + w * y[j];
+}
+
+// Longest run of true in mask: [*b, *e).
+void LongestRun(const std::vector<bool>& mask, size_t* b, size_t* e) {
+  *b = *e = 0;
+  size_t i = 0;
+  while (i < mask.size()) {
+    if (!mask[i]) { ++i; continue; }
+    size_t j = i;
+    while (j < mask.size() && mask[j]) ++j;
+    if (j - i > *e - *b) { *b = i; *e = j; }
+    i = j;
+  }
+}
+
+}  // namespace
+
+bool PreprocessOptions::Validate(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = "PreprocessOptions: " + m;
+    return false;
+  };
+  if (!(climb_floor_ft < climb_ceiling_ft))
+    return fail("climb_floor_ft (" + Fmt(climb_floor_ft) + ") must be below climb_ceiling_ft (" +
+                Fmt(climb_ceiling_ft) + ")");
+  if (!std::isfinite(climb_floor_ft) || !std::isfinite(climb_ceiling_ft)) return fail("climb window must be finite");
+  if (climb_index < 0) return fail("climb_index must be >= 0");
+  if (!(grid_step_s >= 0.0) || !std::isfinite(grid_step_s)) return fail("grid_step_s must be >= 0 (0 = auto)");
+  if (!(smoothing_window_s > 0.0) || !std::isfinite(smoothing_window_s))
+    return fail("smoothing_window_s must be > 0");
+  if (poly_order < 1 || poly_order > 3) return fail("poly_order must be 1, 2 or 3");
+  if (!(max_gap_s > 0.0)) return fail("max_gap_s must be > 0");
+  if (grid_step_s > 0.0 && max_gap_s < grid_step_s) return fail("max_gap_s must be >= grid_step_s");
+  if (!(outlier_threshold >= 0.0) || !std::isfinite(outlier_threshold))
+    return fail("outlier_threshold must be >= 0 (0 = no outlier removal)");
+  if (min_grid_points < 2) return fail("min_grid_points must be >= 2");
+  return true;
+}
+
+FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts) {
+  std::string why;
+  if (!opts.Validate(&why)) throw std::invalid_argument("Preprocess: " + why);
+  FlightSeries out;
+  out.file = raw.file;
+  out.typecode = raw.typecode;
+  out.icao24 = raw.icao24;
+  out.callsign = raw.callsign;
+  out.dropped = raw.dropped;
+  out.warnings = raw.warnings;
+  const size_t n_raw = raw.time_s.size();
+  auto need = [&](const std::vector<double>& v, const char* name) {
+    if (!v.empty() && v.size() != n_raw)
+      throw std::invalid_argument(std::string("Preprocess: RawTrajectory::") + name + " has " +
+                                  std::to_string(v.size()) + " rows, time_s has " + std::to_string(n_raw));
+  };
+  need(raw.altitude_m, "altitude_m");
+  need(raw.groundspeed_mps, "groundspeed_mps");
+  need(raw.tas_mps, "tas_mps");
+  need(raw.vertical_rate_mps, "vertical_rate_mps");
+  need(raw.track_rad, "track_rad");
+  need(raw.temperature_K, "temperature_K");
+  need(raw.mass_kg, "mass_kg");
+  if (raw.altitude_m.size() != n_raw) throw std::invalid_argument("Preprocess: RawTrajectory has no altitude_m");
+
+  // ---- airspeed source
+  auto any_finite = [](const std::vector<double>& v) {
+    return std::any_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+  };
+  const bool have_tas = any_finite(raw.tas_mps);
+  const bool have_gs = any_finite(raw.groundspeed_mps);
+  bool use_tas = have_tas && (opts.use_tas_column || !have_gs);
+  if (have_tas && !opts.use_tas_column && !have_gs)
+    out.warnings.push_back("use_tas_column is off but the file has no groundspeed values: TAS used");
+  if (!have_tas && !have_gs)
+    throw DataError(raw.file, 0, 0,
+                    "no airspeed: the " + std::string(raw.groundspeed_mps.empty() ? "TAS" : "groundspeed") +
+                        " column has no values in " + std::to_string(n_raw) + " rows");
+  const std::vector<double>& speed = use_tas ? raw.tas_mps : raw.groundspeed_mps;
+  out.airspeed_source = use_tas ? "tas" : "groundspeed";
+  const std::vector<double>& vr = raw.vertical_rate_mps;
+
+  // ---- 1. cleaning
+  std::vector<size_t> idx;
+  idx.reserve(n_raw);
+  for (size_t i = 0; i < n_raw; ++i) {
+    const double t = raw.time_s[i], h = raw.altitude_m[i], v = speed[i];
+    if (!std::isfinite(t)) { ++out.dropped["missing time"]; continue; }
+    if (!std::isfinite(h)) { ++out.dropped["missing altitude"]; continue; }
+    if (!std::isfinite(v)) { ++out.dropped["missing speed"]; continue; }
+    if (h < kMinAltitude_m || h > kMaxAltitude_m) { ++out.dropped["altitude out of range [-1500 ft, 20 km]"]; continue; }
+    if (!(v > kMinAirspeed_mps && v < kMaxAirspeed_mps)) { ++out.dropped["speed out of range (10 kt, 700 kt)"]; continue; }
+    if (!idx.empty() && !(t > raw.time_s[idx.back()]))
+      throw std::invalid_argument("Preprocess: time_s not strictly increasing at row " + std::to_string(i));
+    idx.push_back(i);
+  }
+  if (idx.empty())
+    throw DataError(raw.file, 0, 0, "no usable climb segment: no row has time, altitude and speed in range");
+
+  std::vector<double> t, h, v;
+  auto rebuild = [&]() {
+    t.resize(idx.size()); v.resize(idx.size());
+    for (size_t k = 0; k < idx.size(); ++k) { t[k] = raw.time_s[idx[k]]; v[k] = speed[idx[k]]; }
+  };
+  rebuild();
+  h.resize(idx.size());
+  for (size_t k = 0; k < idx.size(); ++k) h[k] = raw.altitude_m[idx[k]];
+
+  // 25-ft feeds report some values 1 ft low (x24 instead of x25); undo it only when the file
+  // is clearly quantised to 25 ft, so genuine 1-ft data are left alone.
+  if (opts.fix_quantisation_artefact && h.size() >= 20) {
+    size_t on_grid = 0, low = 0;
+    for (double x : h) {
+      const double ft = x / kFoot_m;
+      const double r = ft - 25.0 * std::floor(ft / 25.0 + 1e-9);
+      if (std::abs(r) < 1e-6 || std::abs(r - 25.0) < 1e-6) ++on_grid;
+      else if (std::abs(r - 24.0) < 1e-6) ++low;
+    }
+    if (low > 0 && on_grid + low >= 0.9 * h.size() && low >= 0.02 * h.size()) {
+      for (double& x : h) {
+        const double ft = x / kFoot_m;
+        const double r = ft - 25.0 * std::floor(ft / 25.0 + 1e-9);
+        if (std::abs(r - 24.0) < 1e-6) x += kFoot_m;
+      }
+      out.assumptions.push_back("altitude: " + std::to_string(low) + " of " + std::to_string(h.size()) +
+                                " values 1 ft below a multiple of 25 ft raised by 1 ft (rounding artefact of "
+                                "25-ft-quantised feeds)");
+    }
+  }
+
+  auto keep_if = [&](const std::vector<bool>& bad, const std::string& reason) {
+    size_t w = 0;
+    int n_bad = 0;
+    for (size_t k = 0; k < idx.size(); ++k) {
+      if (bad[k]) { ++n_bad; continue; }
+      idx[w] = idx[k]; h[w] = h[k];
+      ++w;
+    }
+    idx.resize(w); h.resize(w);
+    if (n_bad) out.dropped[reason] += n_bad;
+    rebuild();
+  };
+
+  const double s = opts.outlier_threshold;
+  if (s > 0.0 && idx.size() >= 7) {
+    {  // altitude spikes
+      const auto dev = DetrendedDeviation(t, h);
+      std::vector<bool> bad(idx.size());
+      for (size_t k = 0; k < idx.size(); ++k) bad[k] = std::abs(dev[k]) > s * kAltitudeSpike_m;
+      keep_if(bad, "altitude spike (> 500 ft off running median)");
+    }
+    for (int pass = 0; pass < 5 && idx.size() >= 7; ++pass) {  // jumps between consecutive rows
+      const auto dev = DetrendedDeviation(t, h);
+      std::vector<bool> bad(idx.size(), false);
+      bool any = false;
+      for (size_t k = 1; k < idx.size(); ++k) {
+        const double dt = t[k] - t[k - 1];
+        if (std::abs(h[k] - h[k - 1]) > s * (kMaxJumpRate_mps * dt + kJumpAllowance_m)) {
+          bad[std::abs(dev[k]) >= std::abs(dev[k - 1]) ? k : k - 1] = true;
+          any = true;
+        }
+      }
+      if (!any) break;
+      keep_if(bad, "altitude jump (implausible vertical speed)");
+    }
+    if (!vr.empty() && idx.size() >= 7) {  // vertical-rate spikes
+      std::vector<double> r(idx.size());
+      for (size_t k = 0; k < idx.size(); ++k) r[k] = vr[idx[k]];
+      const auto med = RunningMedian(r, 3);
+      std::vector<bool> bad(idx.size());
+      for (size_t k = 0; k < idx.size(); ++k)
+        bad[k] = std::isfinite(r[k]) && std::abs(r[k] - med[k]) > s * kVrSpike_mps;
+      keep_if(bad, "vertical-rate spike (> 3000 ft/min off running median)");
+    }
+    if (idx.size() >= 7) {  // airspeed spikes
+      const auto dev = DetrendedDeviation(t, v);
+      std::vector<bool> bad(idx.size());
+      for (size_t k = 0; k < idx.size(); ++k) bad[k] = std::abs(dev[k]) > s * kSpeedSpike_mps;
+      keep_if(bad, std::string(use_tas ? "TAS" : "groundspeed") + " spike (> 30 kt off running median)");
+    }
+  }
+  const size_t n = idx.size();
+
+  // ---- 2. climb segmentation on a 5-row running median
+  const double floor_m = opts.climb_floor_ft * kFoot_m, ceil_m = opts.climb_ceiling_ft * kFoot_m;
+  const auto hmed = RunningMedian(h, 2);
+  std::vector<std::pair<size_t, size_t>> climbs;
+  long last_below = -1;
+  for (size_t k = 0; k < n; ++k) {
+    if (hmed[k] <= floor_m) last_below = static_cast<long>(k);
+    else if (hmed[k] >= ceil_m && last_below >= 0) {
+      climbs.emplace_back(static_cast<size_t>(last_below), k);
+      last_below = -1;
+    }
+  }
+  const std::string window = Fmt(opts.climb_floor_ft) + "-" + Fmt(opts.climb_ceiling_ft) + " ft";
+  if (climbs.size() <= static_cast<size_t>(opts.climb_index)) {
+    const double lo = *std::min_element(h.begin(), h.end()) / kFoot_m;
+    const double hi = *std::max_element(h.begin(), h.end()) / kFoot_m;
+    std::string msg = climbs.empty() ? "no climb through " + window
+                                     : "climb " + std::to_string(opts.climb_index) + " through " + window +
+                                           " requested, the file has " + std::to_string(climbs.size());
+    msg += ": altitude range " + Fmt(lo) + "-" + Fmt(hi) + " ft";
+    if (climbs.empty() && lo <= opts.climb_floor_ft && hi >= opts.climb_ceiling_ft)
+      msg += " (the window is crossed, but not climbing)";
+    throw DataError(raw.file, 0, 0, msg);
+  }
+  const size_t seg_b = climbs[opts.climb_index].first, seg_e = climbs[opts.climb_index].second;
+  out.assumptions.push_back("climb window " + window + ": segment from the last row at or below " +
+                            Fmt(opts.climb_floor_ft) + " ft (line " + std::to_string(raw.line.empty() ? 0 : raw.line[idx[seg_b]]) +
+                            ", " + Utc(t[seg_b]) + " UTC) to the first at or above " + Fmt(opts.climb_ceiling_ft) +
+                            " ft (line " + std::to_string(raw.line.empty() ? 0 : raw.line[idx[seg_e]]) + ", " +
+                            Utc(t[seg_e]) + " UTC), on a 5-row running median of altitude");
+  if (climbs.size() > 1)
+    out.warnings.push_back("the file has " + std::to_string(climbs.size()) + " climbs through " + window +
+                           "; climb " + std::to_string(opts.climb_index) + " used");
+
+  // ---- unit sanity (warnings only): altitude rate vs the reported vertical rate, speed level
+  if (!vr.empty()) {
+    double dh = 0.0, dvr = 0.0;
+    for (size_t k = seg_b; k < seg_e; ++k) {
+      const double a = vr[idx[k]], b = vr[idx[k + 1]], dt = t[k + 1] - t[k];
+      if (!std::isfinite(a) || !std::isfinite(b) || dt > opts.max_gap_s) continue;
+      dh += h[k + 1] - h[k];
+      dvr += 0.5 * (a + b) * dt;
+    }
+    if (std::abs(dvr) > 300.0) {
+      const double ratio = dh / dvr;
+      if (ratio > 0.2 && ratio < 0.45)
+        out.warnings.push_back("altitudes look like metres labelled as feet: altitude rate / vertical_rate = " +
+                               Fmt(ratio, 2) + " (0.3048 expected for metres); check --unit altitude=m");
+      else if (ratio < 0.7 || ratio > 1.4)
+        out.warnings.push_back("altitude rate and vertical_rate column disagree (ratio " + Fmt(ratio, 2) +
+                               "): check the units of both columns");
+    }
+  }
+  {
+    std::vector<double> seg_v(v.begin() + seg_b, v.begin() + seg_e + 1);
+    const double med_kt = Median(seg_v) / kKnot_mps;
+    if (med_kt < 80.0 || med_kt > 450.0)
+      out.warnings.push_back("airspeeds look absurd for a climb through " + window + " (median " + Fmt(med_kt) +
+                             " kt): check the speed unit");
+  }
+
+  // ---- 3. uniform grid over the segment
+  std::vector<double> seg_dt;
+  for (size_t k = seg_b; k < seg_e; ++k) seg_dt.push_back(t[k + 1] - t[k]);
+  const double median_dt = Median(seg_dt);
+  const double dt = opts.grid_step_s > 0.0 ? opts.grid_step_s : std::max(1.0, std::round(median_dt));
+  const double t_b = t[seg_b], t_e = t[seg_e];
+  const size_t n_grid = static_cast<size_t>(std::floor((t_e - t_b) / dt + 1e-9)) + 1;
+  std::vector<double> grid(n_grid);
+  for (size_t g = 0; g < n_grid; ++g) grid[g] = t_b + g * dt;
+  // Gap runs: rows split where consecutive samples are more than max_gap_s apart.
+  std::vector<size_t> run_of(n, 0);
+  for (size_t k = 1; k < n; ++k) run_of[k] = run_of[k - 1] + (t[k] - t[k - 1] > opts.max_gap_s ? 1 : 0);
+  std::vector<bool> valid(n_grid, true);
+  std::vector<size_t> grid_run(n_grid, 0);
+  size_t n_gap_points = 0;
+  for (size_t g = 0; g < n_grid; ++g) {
+    size_t j = std::upper_bound(t.begin(), t.end(), grid[g] + 1e-9) - t.begin();  // first row after
+    const size_t i = j == 0 ? 0 : j - 1;                                           // last row at/before
+    grid_run[g] = run_of[i];
+    if (std::abs(grid[g] - t[i]) < 1e-9) continue;  // on a sample
+    if (j >= n || t[j] - t[i] > opts.max_gap_s) { valid[g] = false; ++n_gap_points; }
+  }
+  // A valid stretch never spans a gap, but guard the run change explicitly.
+  for (size_t g = 1; g < n_grid; ++g)
+    if (valid[g] && valid[g - 1] && grid_run[g] != grid_run[g - 1]) valid[g] = false;
+  size_t gb, ge;
+  LongestRun(valid, &gb, &ge);
+  if (n_gap_points > 0) {
+    const std::string reason = "grid points in gaps > " + Fmt(opts.max_gap_s) + " s";
+    out.dropped[reason] += static_cast<int>(n_gap_points);
+    const size_t outside = n_grid - (ge - gb) - n_gap_points;
+    if (outside) out.dropped["grid points outside the longest gap-free piece"] += static_cast<int>(outside);
+    out.warnings.push_back("segment cut at gaps longer than " + Fmt(opts.max_gap_s) + " s: kept " +
+                           std::to_string(ge - gb) + " of " + std::to_string(n_grid) + " grid points (" +
+                           Utc(ge > gb ? grid[gb] : t_b) + "-" + Utc(ge > gb ? grid[ge - 1] : t_e) + " UTC)");
+  }
+  if (ge - gb < static_cast<size_t>(opts.min_grid_points))
+    throw DataError(raw.file, 0, 0,
+                    "no usable climb segment: " + std::to_string(ge - gb) + " grid points (minimum " +
+                        std::to_string(opts.min_grid_points) + ") after cutting at gaps > " + Fmt(opts.max_gap_s) +
+                        " s");
+  const size_t run = grid_run[gb];
+  // Samples of this gap-free run feed the fits, including those just outside the segment.
+  size_t rb = 0;
+  while (run_of[rb] != run) ++rb;
+  size_t re = rb;
+  while (re < n && run_of[re] == run) ++re;
+  const double t_ref = grid[gb];
+  std::vector<double> rt, rh, rv, rtrk;
+  for (size_t k = rb; k < re; ++k) {
+    rt.push_back(t[k] - t_ref);
+    rh.push_back(h[k]);
+    rv.push_back(v[k]);
+    rtrk.push_back(At(raw.track_rad, idx[k]));
+  }
+  std::vector<double> te;
+  for (size_t g = gb; g < ge; ++g) te.push_back(grid[g] - t_ref);
+
+  // ---- 4. local polynomial fits
+  LocalFitOptions fo;
+  fo.order = opts.poly_order;
+  // Sparse data: keep poly_order + 2 sampling intervals in the window.
+  fo.window_s = std::max(opts.smoothing_window_s, (opts.poly_order + 2) * median_dt);
+  fo.max_window_s = 3.0 * fo.window_s;
+  const auto fh = LocalPolynomialFit(rt, rh, te, fo);
+  const auto fv = LocalPolynomialFit(rt, rv, te, fo);
+  const bool have_track = any_finite(rtrk);
+  std::vector<LocalFit> ftrk;
+  if (have_track) ftrk = LocalPolynomialFit(rt, UnwrapAngles(rtrk), te, fo);
+
+  const size_t m = te.size();
+  std::vector<double> alt(m), vs(m), tas(m), acc(m), gam(m), trate(m);
+  std::vector<bool> ok(m, true);
+  size_t n_nofit = 0, n_steep = 0;
+  for (size_t g = 0; g < m; ++g) {
+    if (fh[g].n == 0 || fv[g].n == 0) { ok[g] = false; ++n_nofit; continue; }
+    alt[g] = fh[g].value;
+    vs[g] = fh[g].d1;
+    if (use_tas) {
+      tas[g] = fv[g].value;
+      acc[g] = fv[g].d1;
+    } else {  // path speed with no wind; d/dt by the chain rule
+      const double gs = fv[g].value;
+      tas[g] = std::sqrt(gs * gs + vs[g] * vs[g]);
+      acc[g] = (gs * fv[g].d1 + vs[g] * fh[g].d2) / tas[g];
+    }
+    if (!(tas[g] > std::abs(vs[g]))) { ok[g] = false; ++n_steep; continue; }
+    gam[g] = std::asin(vs[g] / tas[g]);
+    trate[g] = have_track && ftrk[g].n > 0 ? ftrk[g].d1 : std::nan("");
+  }
+  if (n_nofit) out.dropped["grid points without enough samples for the fit"] += static_cast<int>(n_nofit);
+  if (n_steep) out.dropped["grid points with |vs| >= airspeed"] += static_cast<int>(n_steep);
+  size_t ob, oe;
+  LongestRun(ok, &ob, &oe);
+  if (oe - ob < m) {
+    const size_t outside = m - (oe - ob) - n_nofit - n_steep;
+    if (outside) out.dropped["grid points outside the longest gap-free piece"] += static_cast<int>(outside);
+  }
+  if (oe - ob < static_cast<size_t>(opts.min_grid_points))
+    throw DataError(raw.file, 0, 0,
+                    "no usable climb segment: " + std::to_string(oe - ob) + " usable grid points (minimum " +
+                        std::to_string(opts.min_grid_points) + ")");
+
+  // ---- 5. outputs and observations
+  const double t0 = t_ref + te[ob];
+  out.t0_epoch_s = t0;
+  out.dt_s = dt;
+  std::vector<double> abs_t(rt.size());
+  for (size_t k = 0; k < rt.size(); ++k) abs_t[k] = rt[k] + t_ref - t0;
+  auto obs = [&](const std::vector<double>& col) {
+    std::vector<double> y(re - rb);
+    for (size_t k = rb; k < re; ++k) y[k - rb] = At(col, idx[k]);
+    std::vector<double> r;
+    for (size_t g = ob; g < oe; ++g) r.push_back(Interp(abs_t, y, te[g] + t_ref - t0));
+    return r;
+  };
+  for (size_t g = ob; g < oe; ++g) {
+    out.time_s.push_back(te[g] + t_ref - t0);
+    out.altitude_m.push_back(alt[g]);
+    out.tas_mps.push_back(tas[g]);
+    out.accel_mps2.push_back(acc[g]);
+    out.vs_mps.push_back(vs[g]);
+    out.gamma_rad.push_back(gam[g]);
+    if (have_track) out.track_rate_radps.push_back(trate[g]);
+  }
+  {
+    std::vector<double> y(rh.begin(), rh.end());  // cleaned (artefact-corrected) altitudes
+    for (size_t g = ob; g < oe; ++g) out.altitude_obs_m.push_back(Interp(abs_t, y, te[g] + t_ref - t0));
+  }
+  out.groundspeed_obs_mps = obs(raw.groundspeed_mps);
+  if (out.groundspeed_obs_mps.empty() || raw.groundspeed_mps.empty())
+    out.groundspeed_obs_mps.assign(out.size(), std::nan(""));
+  if (!vr.empty()) out.vs_obs_mps = obs(vr);
+  if (!raw.temperature_K.empty()) out.temperature_obs_K = obs(raw.temperature_K);
+  if (!raw.mass_kg.empty()) out.mass_obs_kg = obs(raw.mass_kg);
+  if (use_tas) {
+    out.tas_obs_mps = obs(raw.tas_mps);
+  } else {  // the observed counterpart of the path speed
+    out.tas_obs_mps.resize(out.size());
+    for (size_t g = 0; g < out.size(); ++g) {
+      const double gs = out.groundspeed_obs_mps[g];
+      const double w = !out.vs_obs_mps.empty() && std::isfinite(out.vs_obs_mps[g]) ? out.vs_obs_mps[g] : out.vs_mps[g];
+      out.tas_obs_mps[g] = std::sqrt(gs * gs + w * w);
+    }
+  }
+
+  out.assumptions.push_back("uniform grid: dt = " + Fmt(dt, dt == std::round(dt) ? 0 : 3) + " s" +
+                            (opts.grid_step_s > 0.0 ? "" : " (median sampling interval " + Fmt(median_dt, 1) + " s)") +
+                            ", " + std::to_string(out.size()) + " points from " + Utc(t0) + " UTC");
+  out.assumptions.push_back("smoothing: local polynomial of order " + std::to_string(opts.poly_order) +
+                            " fitted by least squares to the raw samples within " + Fmt(fo.window_s, 0) +
+                            " s around each grid point");
+  if (use_tas)
+    out.assumptions.push_back("airspeed: TAS column");
+  else
+    out.assumptions.push_back("no wind: airspeed taken as sqrt(groundspeed^2 + vertical_speed^2)");
+  return out;
+}
+
+}  // namespace ste::trajectory

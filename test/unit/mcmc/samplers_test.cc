@@ -1,0 +1,202 @@
+// NUTS and Metropolis on targets with known moments. Tolerances are 4 Monte Carlo
+// standard errors (MCSE from the ESS of the chains themselves), seeds are fixed.
+#include <chrono>
+#include <cmath>
+#include <iostream>
+
+#include <gtest/gtest.h>
+
+#include "mcmc_test_targets.h"
+#include "ste/diagnostics/diagnostics.h"
+#include "ste/mcmc/nuts.h"
+#include "ste/mcmc/run.h"
+
+namespace ste::mcmc {
+namespace {
+
+using diagnostics::EssBulk;
+using diagnostics::McseMean;
+using diagnostics::RankRhat;
+using testing::Derived;
+using testing::ZScore;
+
+constexpr double kZ = 4.0;
+
+SamplerOptions Options(int warmup, int draws, uint64_t seed) {
+  SamplerOptions o;
+  o.chains = 4;
+  o.warmup = warmup;
+  o.draws = draws;
+  o.seed = seed;
+  o.threads = 2;
+  return o;
+}
+
+double MeanStat(const SampleResult& r, const std::string& name) {
+  return r.StatDraws(name).mean();
+}
+
+TEST(Nuts, StandardNormal100D) {
+  const int dim = 100;
+  testing::DiagNormal target(Eigen::VectorXd::Ones(dim));
+  const auto start = std::chrono::steady_clock::now();
+  const SampleResult r = RunChains(target, Eigen::VectorXd::Zero(dim), Options(500, 1000, 11), nullptr, nullptr);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  for (const ChainResult& c : r.chains) ASSERT_TRUE(c.error.empty()) << c.error;
+  int worst_mean = 0, worst_var = 0;
+  double min_ess = INFINITY, max_z_mean = 0, max_z_var = 0;
+  for (int i = 0; i < dim; ++i) {
+    const Eigen::MatrixXd x = r.ParameterDraws(i);
+    const Eigen::MatrixXd x2 = x.array().square().matrix();
+    const double z_mean = ZScore(x, 0.0), z_var = ZScore(x2, 1.0);
+    if (z_mean > max_z_mean) { max_z_mean = z_mean; worst_mean = i; }
+    if (z_var > max_z_var) { max_z_var = z_var; worst_var = i; }
+    min_ess = std::min(min_ess, EssBulk(x));
+    EXPECT_LT(RankRhat(x), 1.01) << i;
+  }
+  EXPECT_LT(max_z_mean, kZ) << "mean of theta." << worst_mean + 1;
+  EXPECT_LT(max_z_var, kZ) << "variance of theta." << worst_var + 1;
+  EXPECT_GT(min_ess, 1000.0);
+  EXPECT_EQ(r.TotalDivergent(), 0);
+  const double leapfrogs = MeanStat(r, "n_leapfrog__");
+  const double accept = MeanStat(r, "accept_stat__");
+  EXPECT_NEAR(accept, 0.8, 0.1);
+  double sampling_s = 0;
+  int64_t grads = 0;
+  for (const ChainResult& c : r.chains) { sampling_s += c.sampling_seconds; grads += c.num_evaluations; }
+  std::cout << "[100-D normal] min bulk ESS " << min_ess << ", ESS/s (min ESS / chain-summed sampling s) "
+            << min_ess / sampling_s << ", leapfrogs/draw " << leapfrogs << ", accept " << accept
+            << ", step size " << r.chains[0].adaptation.step_size << ", gradient evals " << grads
+            << ", wall " << seconds << " s\n";
+  RecordProperty("min_ess_bulk", std::to_string(min_ess));
+  RecordProperty("leapfrogs_per_draw", std::to_string(leapfrogs));
+}
+
+class CorrelatedGaussian : public ::testing::TestWithParam<SamplerOptions::Metric> {};
+
+TEST_P(CorrelatedGaussian, MomentsWithinMcse) {
+  const double rho = 0.99;
+  Eigen::MatrixXd cov(2, 2);
+  cov << 1.0, rho, rho, 1.0;
+  Eigen::VectorXd mu(2);
+  mu << 1.0, -2.0;
+  testing::Gaussian target(mu, cov);
+  SamplerOptions o = Options(1000, 1000, 21);
+  o.metric = GetParam();
+  const SampleResult r = RunChains(target, Eigen::VectorXd::Zero(2), o, nullptr, nullptr);
+  for (const ChainResult& c : r.chains) ASSERT_TRUE(c.error.empty()) << c.error;
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::MatrixXd x = r.ParameterDraws(i);
+    EXPECT_LT(ZScore(x, mu[i]), kZ) << "mean " << i;
+    const Eigen::MatrixXd dev2 = (x.array() - mu[i]).square().matrix();
+    EXPECT_LT(ZScore(dev2, 1.0), kZ) << "variance " << i;
+    EXPECT_LT(RankRhat(x), 1.01);
+  }
+  const Eigen::MatrixXd cross = Derived(r, [&](const Eigen::RowVectorXd& t) { return (t[0] - mu[0]) * (t[1] - mu[1]); });
+  EXPECT_LT(ZScore(cross, rho), kZ) << "covariance";
+  const double leapfrogs = MeanStat(r, "n_leapfrog__");
+  std::cout << "[rho 0.99, " << ToString(o.metric) << "] leapfrogs/draw " << leapfrogs << ", bulk ESS x1 "
+            << EssBulk(r.ParameterDraws(0)) << ", step " << r.chains[0].adaptation.step_size << "\n";
+  if (o.metric == SamplerOptions::kDense) {
+    // The dense metric learns the correlation: few leapfrogs, covariance close to cov.
+    EXPECT_LT(leapfrogs, 10.0);
+    const Eigen::MatrixXd& m = r.chains[0].adaptation.inv_metric_dense;
+    ASSERT_EQ(m.rows(), 2);
+    EXPECT_NEAR(m(0, 1) / std::sqrt(m(0, 0) * m(1, 1)), rho, 0.01);
+  } else {
+    EXPECT_GT(leapfrogs, 10.0);  // diagonal metric cannot undo the correlation
+    EXPECT_EQ(r.chains[0].adaptation.inv_metric_diag.size(), 2);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Metrics, CorrelatedGaussian,
+                         ::testing::Values(SamplerOptions::kDiag, SamplerOptions::kDense),
+                         [](const ::testing::TestParamInfo<SamplerOptions::Metric>& p) {
+                           return std::string(p.param == SamplerOptions::kDiag ? "Diag" : "Dense");
+                         });
+
+TEST(Nuts, FunnelCountsDivergences) {
+  testing::Funnel target(10);
+  const SampleResult r = RunChains(target, Eigen::VectorXd::Zero(10), Options(500, 1000, 31), nullptr, nullptr);
+  int divergent = 0;
+  for (const ChainResult& c : r.chains) {
+    ASSERT_TRUE(c.error.empty()) << c.error;
+    EXPECT_EQ(c.draws.rows(), 1000);
+    EXPECT_TRUE(c.draws.allFinite());
+    EXPECT_TRUE(c.stats.allFinite());
+    EXPECT_TRUE(std::isfinite(c.adaptation.step_size));
+    divergent += c.num_divergent;
+    // The counter agrees with the divergent__ column.
+    const int col = r.StatIndex("divergent__");
+    EXPECT_EQ(c.num_divergent, static_cast<int>(c.stats.col(col).sum()));
+  }
+  std::cout << "[funnel 10-D] divergent transitions (4 x 1000 draws): " << divergent << "\n";
+  EXPECT_GT(divergent, 0);
+  EXPECT_EQ(divergent, r.TotalDivergent());
+}
+
+TEST(Nuts, BananaMomentsWithinMcse) {
+  const double b = 1.0, s = 0.5;
+  testing::Banana target(b, s);
+  const SampleResult r = RunChains(target, Eigen::VectorXd::Zero(2), Options(1000, 2000, 41), nullptr, nullptr);
+  for (const ChainResult& c : r.chains) ASSERT_TRUE(c.error.empty()) << c.error;
+  const Eigen::MatrixXd x1 = r.ParameterDraws(0), x2 = r.ParameterDraws(1);
+  EXPECT_LT(ZScore(x1, 0.0), kZ);
+  EXPECT_LT(ZScore(x2, b), kZ);
+  EXPECT_LT(ZScore(x1.array().square().matrix(), 1.0), kZ);
+  EXPECT_LT(ZScore((x2.array() - b).square().matrix(), s * s + 2 * b * b), kZ);
+  EXPECT_LT(RankRhat(x2), 1.01);
+}
+
+TEST(Nuts, MaxDepthIsCountedAsSaturation) {
+  testing::DiagNormal target(Eigen::VectorXd::Ones(3));
+  SamplerOptions o = Options(0, 50, 5);
+  o.max_depth = 1;
+  const SampleResult r = RunChains(target, Eigen::VectorXd::Zero(3), o, nullptr, nullptr);
+  const int col = r.StatIndex("treedepth__");
+  for (const ChainResult& c : r.chains) {
+    EXPECT_LE(c.stats.col(col).maxCoeff(), 1.0);
+    EXPECT_EQ(c.num_max_depth, static_cast<int>((c.stats.col(col).array() >= 1.0).count()));
+  }
+}
+
+TEST(Nuts, RejectsBadConstruction) {
+  testing::DiagNormal target(Eigen::VectorXd::Ones(2));
+  NutsOptions o;
+  o.max_depth = 0;
+  EXPECT_THROW(NutsSampler(target, o), std::invalid_argument);
+  NutsSampler ok(target, {});
+  EXPECT_THROW(ok.SetInverseMetricDiag(Eigen::VectorXd::Ones(3)), std::invalid_argument);
+  Eigen::MatrixXd not_spd(2, 2);
+  not_spd << 1, 2, 2, 1;
+  EXPECT_THROW(ok.SetInverseMetricDense(not_spd), std::invalid_argument);
+}
+
+TEST(Metropolis, Normal5DMomentsWithinMcse) {
+  Eigen::VectorXd sd(5);
+  sd << 1.0, 2.0, 0.5, 3.0, 0.1;
+  testing::DiagNormal target(sd);
+  SamplerOptions o = Options(2000, 5000, 51);
+  o.algorithm = SamplerOptions::kMetropolis;
+  const SampleResult r = RunChains(target, Eigen::VectorXd::Zero(5), o, nullptr, nullptr);
+  ASSERT_EQ(r.stat_names.front(), "lp__");
+  ASSERT_EQ(r.StatIndex("accept_stat__"), 1);
+  for (const ChainResult& c : r.chains) {
+    ASSERT_TRUE(c.error.empty()) << c.error;
+    // The warm-up proposal variance recovers the target variances (to ~20%).
+    for (int i = 0; i < 5; ++i) EXPECT_NEAR(c.adaptation.inv_metric_diag[i] / (sd[i] * sd[i]), 1.0, 0.3) << i;
+  }
+  for (int i = 0; i < 5; ++i) {
+    const Eigen::MatrixXd x = r.ParameterDraws(i);
+    EXPECT_LT(ZScore(x, 0.0), kZ) << "mean " << i;
+    EXPECT_LT(ZScore(x.array().square().matrix(), sd[i] * sd[i]), kZ) << "variance " << i;
+    EXPECT_LT(RankRhat(x), 1.02) << i;
+  }
+  const double accept = MeanStat(r, "accept_stat__");
+  std::cout << "[RWM 5-D] mean accept_stat " << accept << ", bulk ESS x1 " << EssBulk(r.ParameterDraws(0))
+            << ", scale " << r.chains[0].adaptation.step_size << "\n";
+  EXPECT_NEAR(accept, 0.3, 0.1);  // 0.234 target for the accept rate; accept_stat = E[min(1, ratio)]
+}
+
+}  // namespace
+}  // namespace ste::mcmc

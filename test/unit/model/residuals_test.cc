@@ -1,0 +1,155 @@
+// STE residual functors: a hand-computed Delta C_D, and every autodiff cost
+// against central finite differences (ceres::GradientChecker) at ordinary and
+// edge points.
+#include "ste/model/residuals.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "ste/aircraft/aircraft_db.h"
+#include "test_util.h"
+
+namespace ste::model {
+namespace {
+
+AeroContext B744Context(physics::ThrustForm form = physics::ThrustForm::kSmooth) {
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("B744");
+  AeroContext c;
+  c.wing_area_m2 = ac.wing_area_m2;
+  c.aspect_ratio = ac.aspect_ratio;
+  c.thrust = ac.MakeThrust(form);
+  return c;
+}
+
+TEST(PaperDragResidual, MatchesHandComputation) {
+  const AeroContext ctx = B744Context(physics::ThrustForm::kExact);
+  // State: 150 m/s, 0.2 m/s^2, 8 m/s climb, 5 K above ISA at 2000 m, gamma from VS/V.
+  const double v = 150, a = 0.2, vs = 8, h = 2000, tau = 288.15 - 0.0065 * 2000 + 5, gamma = std::asin(vs / v);
+  const double polar[2] = {0.025, 0.9}, mass[1] = {300000}, x[6] = {v, a, vs, tau, h, gamma};
+  // Independent arithmetic of eq. 9-14 (troposphere pressure formula written out).
+  const double p = 101325.0 * std::pow(1 - 0.0065 * h / 288.15, 9.80665 / (0.0065 * 287.05287));
+  const double rho = p / (287.05287 * tau);
+  const double qs = 0.5 * rho * v * v * 525.6;
+  const double thrust = ctx.thrust.Climb(v, h, vs, 5.0);  // validated against OpenAP in thrust_test
+  const double cd = (thrust - 300000 * a - 300000 * 9.80665 * vs / v) / qs;
+  const double cl = 300000 * 9.80665 * std::cos(gamma) / qs;
+  const double cd_star = 0.025 + cl * cl / (M_PI * 7.891 * 0.9);
+  PaperDragResidual f(ctx, 0.005);
+  double r;
+  ASSERT_TRUE(f(polar, mass, x, &r));
+  EXPECT_TRUE(test::NearRel(r, (cd - cd_star) / 0.005, 1e-10));
+  // And a sanity magnitude: a B744 climbing at 150 m/s has C_L near 0.9 here.
+  EXPECT_GT(cl, 0.5);
+  EXPECT_LT(cl, 1.2);
+}
+
+TEST(PaperDragResidual, RejectsImplausibleStates) {
+  PaperDragResidual f(B744Context(), 0.005);
+  const double polar[2] = {0.025, 0.9}, mass[1] = {300000};
+  double r;
+  const double neg_speed[6] = {-5, 0, 5, 280, 2000, 0.05};
+  EXPECT_FALSE(f(polar, mass, neg_speed, &r));
+  const double space[6] = {150, 0, 5, 280, 25000, 0.05};
+  EXPECT_FALSE(f(polar, mass, space, &r));
+}
+
+// Compares the autodiff Jacobian of a cost with central finite differences.
+// Step h = 1e-6 max(1, |x|) per parameter, or `abs_step` for the parameters that
+// set the vertical speed (`vs_params`: block, element) when given: near ROC = 0
+// the smooth |x| bends within 1e-3 ft/min (5e-6 m/s), so the step must stay
+// below that scale or the difference straddles the bend.
+// Tolerance: tol relative, plus the round-off bound 100 eps |r| / h.
+void ExpectGradientOk(ceres::CostFunction* cost, std::vector<std::vector<double>> blocks, double abs_step = 0,
+                      std::vector<std::pair<size_t, size_t>> vs_params = {}, double tol = 1e-6) {
+  std::unique_ptr<ceres::CostFunction> owned(cost);
+  const int nr = cost->num_residuals();
+  std::vector<const double*> params;
+  for (auto& b : blocks) params.push_back(b.data());
+  std::vector<std::vector<double>> jac(blocks.size());
+  std::vector<double*> jac_ptrs;
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    jac[i].resize(nr * blocks[i].size());
+    jac_ptrs.push_back(jac[i].data());
+  }
+  std::vector<double> r0(nr), rp(nr), rm(nr);
+  ASSERT_TRUE(cost->Evaluate(params.data(), r0.data(), jac_ptrs.data()));
+  for (size_t i = 0; i < blocks.size(); ++i)
+    for (size_t c = 0; c < blocks[i].size(); ++c) {
+      const double x0 = blocks[i][c];
+      const bool sets_vs = std::find(vs_params.begin(), vs_params.end(), std::make_pair(i, c)) != vs_params.end();
+      const double h = (abs_step > 0 && sets_vs) ? abs_step : 1e-6 * std::max(1.0, std::fabs(x0));
+      blocks[i][c] = x0 + h;
+      ASSERT_TRUE(cost->Evaluate(params.data(), rp.data(), nullptr));
+      blocks[i][c] = x0 - h;
+      ASSERT_TRUE(cost->Evaluate(params.data(), rm.data(), nullptr));
+      blocks[i][c] = x0;
+      for (int j = 0; j < nr; ++j) {
+        const double fd = (rp[j] - rm[j]) / (2 * h);
+        const double ad = jac[i][j * blocks[i].size() + c];
+        const double roundoff = 100 * 2.2e-16 * std::fabs(r0[j]) / h;
+        EXPECT_LE(std::fabs(fd - ad), tol * std::max(std::fabs(fd), std::fabs(ad)) + roundoff)
+            << "block " << i << " element " << c << " residual " << j << ": autodiff " << ad << " vs fd " << fd;
+      }
+    }
+}
+
+TEST(ResidualGradients, PaperDragAtOrdinaryAndEdgePoints) {
+  const AeroContext ctx = B744Context();
+  const double tau0 = 288.15;
+  // Ordinary point; near the 10 000 ft thrust segment boundary; ROC near 0;
+  // e at its bounds; heavy and light masses.
+  const std::vector<std::vector<double>> states = {
+      {150, 0.2, 8, tau0 - 13, 2000, 0.053},  {160, 0.0, 6, tau0 - 19.8, 3048, 0.0375},
+      {140, 0.5, 1e-4, tau0 - 6, 900, 1e-6},  {130, -0.3, 12, tau0 - 10, 1500, 0.09}};
+  for (const auto& s : states)
+    for (double e : {0.85, 0.92, 0.99})
+      for (double m : {182400.0, 396800.0}) {
+        const double step = std::fabs(s[2]) < 1e-3 ? 1e-7 : 0.0;  // VS near 0: stay inside the |ROC| bend
+        ExpectGradientOk(PaperDragResidual::Create(ctx, 0.005), {{0.025, e}, {m}, s}, step, {{2, 2}});
+      }
+}
+
+TEST(ResidualGradients, KinematicDragAtOrdinaryAndEdgePoints) {
+  const AeroContext ctx = B744Context();
+  for (double h : {1500.0, 3047.0, 3048.0})
+    for (double dh : {8.0, 1e-5})
+      for (double tau_obs : {-1.0, 275.0}) {
+        ExpectGradientOk(KinematicDragResidual::Create(ctx, 0.005, 1.0, 120.0, tau_obs, 3.0),
+                         {{0.025, 0.9}, {300000}, {h - dh, 149.8}, {h, 150.0}, {h + dh, 150.3}},
+                         dh < 1e-3 ? 1e-7 : 0.0, {{2, 0}, {4, 0}});
+      }
+}
+
+TEST(ResidualGradients, PriorsObservationsAndSmoothness) {
+  const double mean6[6] = {150, 0.1, 8, 275, 2000, 0.05}, sd6[6] = {5, 0.5, 2, 2, 20, 0.035};
+  ExpectGradientOk(NormalPrior<6>::Create(mean6, sd6), {{151, 0.0, 7, 276, 1990, 0.06}});
+  const double mean2[2] = {0.02, 0}, sd2[2] = {0.1, 0};
+  ExpectGradientOk(NormalPrior<2>::Create(mean2, sd2), {{0.03, 0.9}});
+  ExpectGradientOk(TiedMassResidual::Create(150.0, 500.0), {{300000}, {299700}});
+  ExpectGradientOk(VerticalRateObservation::Create(8.0, 0.6, 1.0), {{1990, 150}, {2007, 151}});
+  ExpectGradientOk(TrajectorySmoothness::Create(1.0, 0.25, 0.08), {{1990, 150}, {1999, 150.4}, {2007, 151}});
+}
+
+TEST(NormalPrior, SkipsElementsWithoutSigma) {
+  const double mean[2] = {0.02, 0}, sd[2] = {0.1, 0};
+  NormalPrior<2> p(mean, sd);
+  const double x[2] = {0.05, 0.9};
+  double r[2];
+  ASSERT_TRUE(p(x, r));
+  EXPECT_DOUBLE_EQ(r[0], 0.3);
+  EXPECT_DOUBLE_EQ(r[1], 0.0);
+}
+
+TEST(TrajectorySmoothness, WeightsFollowRandomWalkVariance) {
+  // Second difference of 1 m over dt = 2 s: (1 / 2) / (sd sqrt(2)).
+  TrajectorySmoothness s(2.0, 0.25, 0.08);
+  const double a[2] = {0, 0}, b[2] = {0, 0}, c[2] = {1, 1};
+  double r[2];
+  s(a, b, c, r);
+  EXPECT_NEAR(r[0], 0.5 / (0.25 * std::sqrt(2.0)), 1e-12);
+  EXPECT_NEAR(r[1], 0.5 / (0.08 * std::sqrt(2.0)), 1e-12);
+}
+
+}  // namespace
+}  // namespace ste::model

@@ -1,0 +1,314 @@
+// Preprocessing on analytic climbs (known derivatives), segmentation, gaps, spikes,
+// and the bundled example files.
+#include "ste/trajectory/preprocess.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <random>
+
+#include "ste/io/trajectory_csv.h"
+#include "ste/trajectory/smoothing.h"
+#include "ste/units.h"
+#include "test_util.h"
+
+namespace ste::trajectory {
+namespace {
+
+using units::kFoot_m;
+using units::kKnot_mps;
+constexpr double kT0 = 1.6e9;
+
+// Analytic climb: h(t) = 600 + 10 t + 0.02 t^2 m, V(t) = 130 + 0.3 t m/s.
+double H(double t) { return 600.0 + 10.0 * t + 0.02 * t * t; }
+double Vs(double t) { return 10.0 + 0.04 * t; }
+double V(double t) { return 130.0 + 0.3 * t; }
+
+struct Synth {
+  double dt_s = 1.0;
+  double t_end_s = 240.0;
+  double jitter_s = 0.0;      // uniform +-jitter on sample times
+  bool quantise = false;      // altitude to 25 ft, speed to 1 kt
+  bool tas_column = true;     // V as TAS (else as groundspeed)
+  unsigned seed = 1;
+};
+
+RawTrajectory MakeRaw(const Synth& s) {
+  std::mt19937_64 rng(s.seed);
+  std::uniform_real_distribution<double> jit(-s.jitter_s, s.jitter_s);
+  RawTrajectory raw;
+  raw.file = "synthetic.csv";
+  int line = 2;
+  for (double tn = 0.0; tn <= s.t_end_s + 1e-9; tn += s.dt_s) {
+    const double t = tn + (s.jitter_s > 0 ? jit(rng) : 0.0);
+    double h = H(t), v = V(t);
+    if (s.quantise) {
+      h = 25.0 * kFoot_m * std::round(h / (25.0 * kFoot_m));
+      v = kKnot_mps * std::round(v / kKnot_mps);
+    }
+    raw.time_s.push_back(kT0 + t);
+    raw.line.push_back(line++);
+    raw.altitude_m.push_back(h);
+    raw.vertical_rate_mps.push_back(Vs(t));
+    raw.track_rad.push_back(0.0);
+    if (s.tas_column) raw.tas_mps.push_back(v);
+    raw.groundspeed_mps.push_back(v);
+  }
+  return raw;
+}
+
+double Rms(const std::vector<double>& e) {
+  double s = 0;
+  for (double x : e) s += x * x;
+  return std::sqrt(s / e.size());
+}
+
+void ExpectDataError(const std::function<void()>& f, const std::string& text) {
+  try {
+    f();
+    ADD_FAILURE() << "no DataError; expected '" << text << "'";
+  } catch (const io::DataError& e) {
+    EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+    EXPECT_EQ(e.exit_code(), io::kExitData);
+  }
+}
+
+TEST(Preprocess, NoiselessQuadraticReproduced) {
+  const FlightSeries s = Preprocess(MakeRaw(Synth{}));
+  ASSERT_GT(s.size(), 100u);
+  EXPECT_EQ(s.airspeed_source, "tas");
+  EXPECT_DOUBLE_EQ(s.dt_s, 1.0);
+  for (size_t i = 0; i < s.size(); ++i) {
+    const double t = s.t0_epoch_s - kT0 + s.time_s[i];
+    ASSERT_NEAR(s.altitude_m[i], H(t), 1e-9 * H(t));
+    ASSERT_NEAR(s.vs_mps[i], Vs(t), 1e-9);
+    ASSERT_NEAR(s.tas_mps[i], V(t), 1e-9);
+    ASSERT_NEAR(s.accel_mps2[i], 0.3, 1e-9);
+    ASSERT_NEAR(s.gamma_rad[i], std::asin(Vs(t) / V(t)), 1e-9);
+    ASSERT_NEAR(s.track_rate_radps[i], 0.0, 1e-12);
+    ASSERT_NEAR(s.altitude_obs_m[i], H(t), 1e-9 * H(t));
+    ASSERT_NEAR(s.tas_obs_mps[i], V(t), 1e-9);
+  }
+  EXPECT_TRUE(s.temperature_obs_K.empty());
+  EXPECT_TRUE(s.mass_obs_kg.empty());
+  EXPECT_EQ(s.vs_obs_mps.size(), s.size());
+}
+
+TEST(Preprocess, GroundspeedPathSpeedAndChainRule) {
+  Synth syn;
+  syn.tas_column = false;
+  const FlightSeries s = Preprocess(MakeRaw(syn));
+  EXPECT_EQ(s.airspeed_source, "groundspeed");
+  bool stated = false;
+  for (const auto& a : s.assumptions) stated |= a == "no wind: airspeed taken as sqrt(groundspeed^2 + vertical_speed^2)";
+  EXPECT_TRUE(stated);
+  for (size_t i = 0; i < s.size(); ++i) {
+    const double t = s.t0_epoch_s - kT0 + s.time_s[i];
+    const double path = std::hypot(V(t), Vs(t));
+    ASSERT_NEAR(s.tas_mps[i], path, 1e-9);
+    ASSERT_NEAR(s.accel_mps2[i], (V(t) * 0.3 + Vs(t) * 0.04) / path, 1e-9);
+  }
+}
+
+TEST(Preprocess, SegmentationPicksTheCrossingRows) {
+  const FlightSeries s = Preprocess(MakeRaw(Synth{}));
+  // h(t) = 914.4 m (3000 ft) at t = (-10 + sqrt(100 + 0.08 * 314.4)) / 0.04 = 29.68 s;
+  // h(t) = 3048 m (10000 ft) at t = (-10 + sqrt(100 + 0.08 * 2448)) / 0.04 = 180.6... s.
+  const double ta = (-10 + std::sqrt(100 + 0.08 * (914.4 - 600))) / 0.04;
+  const double tb = (-10 + std::sqrt(100 + 0.08 * (3048 - 600))) / 0.04;
+  EXPECT_DOUBLE_EQ(s.t0_epoch_s, kT0 + std::floor(ta));
+  EXPECT_DOUBLE_EQ(s.t0_epoch_s + s.time_s.back(), kT0 + std::ceil(tb));
+  EXPECT_LE(s.altitude_obs_m.front(), 914.4);
+  EXPECT_GE(s.altitude_obs_m.back(), 3048.0);
+  EXPECT_NE(s.assumptions[0].find("climb window 3000-10000 ft"), std::string::npos) << s.assumptions[0];
+
+  PreprocessOptions o;
+  o.climb_floor_ft = 5000;
+  o.climb_ceiling_ft = 8000;
+  const FlightSeries w = Preprocess(MakeRaw(Synth{}), o);
+  EXPECT_GT(w.t0_epoch_s, s.t0_epoch_s);
+  EXPECT_LT(w.size(), s.size());
+}
+
+// RMS error bound from white quantisation noise: q / sqrt(12) / sqrt(sum t_k^2) over the
+// effective window, times 2 for irregular sampling and the finite sample.
+double Bound(double q, double dt, double window) { return 2.0 * LocalDerivativeNoise(q / std::sqrt(12.0), dt, window); }
+
+TEST(Preprocess, QuantisedOneSecondRecoversDerivatives) {
+  Synth syn;
+  syn.quantise = true;
+  syn.jitter_s = 0.2;
+  const FlightSeries s = Preprocess(MakeRaw(syn));
+  std::vector<double> evs, eacc, eh;
+  for (size_t i = 0; i < s.size(); ++i) {
+    const double t = s.t0_epoch_s - kT0 + s.time_s[i];
+    evs.push_back(s.vs_mps[i] - Vs(t));
+    eacc.push_back(s.accel_mps2[i] - 0.3);
+    eh.push_back(s.altitude_m[i] - H(t));
+  }
+  // 25 ft = 7.62 m: bound 2 * 2.2 m / sqrt(770) = 0.16 m/s; 1 kt: 2 * 0.149 / sqrt(770) = 0.011 m/s^2.
+  EXPECT_LT(Rms(evs), Bound(25 * kFoot_m, 1.0, 20.0));
+  EXPECT_LT(Rms(eacc), Bound(kKnot_mps, 1.0, 20.0));
+  EXPECT_LT(Rms(eh), 25 * kFoot_m / std::sqrt(12.0));  // smoothing beats the raw quantisation
+  // Sanity: the error is not trivially zero (quantisation was applied).
+  EXPECT_GT(Rms(evs), 0.01);
+}
+
+TEST(Preprocess, QuantisedTenSecondRecoversDerivatives) {
+  Synth syn;
+  syn.quantise = true;
+  syn.dt_s = 10.0;
+  syn.t_end_s = 300.0;
+  const FlightSeries s = Preprocess(MakeRaw(syn));
+  EXPECT_DOUBLE_EQ(s.dt_s, 10.0);
+  ASSERT_GE(s.size(), 10u);
+  std::vector<double> evs, eacc;
+  for (size_t i = 0; i < s.size(); ++i) {
+    const double t = s.t0_epoch_s - kT0 + s.time_s[i];
+    evs.push_back(s.vs_mps[i] - Vs(t));
+    eacc.push_back(s.accel_mps2[i] - 0.3);
+  }
+  // Window widened to (2 + 2) * 10 s = 40 s: 5 samples, sum t^2 = 1000 s^2.
+  EXPECT_LT(Rms(evs), Bound(25 * kFoot_m, 10.0, 40.0));
+  EXPECT_LT(Rms(eacc), Bound(kKnot_mps, 10.0, 40.0));
+}
+
+TEST(Preprocess, NoClimb) {
+  RawTrajectory descent = MakeRaw(Synth{});
+  std::reverse(descent.altitude_m.begin(), descent.altitude_m.end());
+  ExpectDataError([&] { Preprocess(descent); },
+                  "synthetic.csv: no climb through 3000-10000 ft: altitude range 1969-13620 ft (the window is "
+                  "crossed, but not climbing)");
+  RawTrajectory ground = MakeRaw(Synth{});
+  for (size_t i = 0; i < ground.size(); ++i) {
+    ground.altitude_m[i] = (i % 5) * 20 * kFoot_m;
+    ground.tas_mps[i] = 20 * kKnot_mps;
+  }
+  ExpectDataError([&] { Preprocess(ground); }, "no climb through 3000-10000 ft: altitude range 0-80 ft");
+}
+
+TEST(Preprocess, LongGapCutsTheSegment) {
+  RawTrajectory a = MakeRaw(Synth{});
+  // Shift every row after t = 80 s by 10 h: the climb continues after the gap.
+  for (size_t i = 0; i < a.size(); ++i)
+    if (a.time_s[i] - kT0 > 80.5) a.time_s[i] += 36000.0;
+  const FlightSeries s = Preprocess(a);
+  // Grid from t = 29 to 36181: points 81..36080 lie inside the gap; the piece after it
+  // (36081..36181, 101 points) is longer than the one before (29..80, 52 points).
+  EXPECT_EQ(s.dropped.at("grid points in gaps > 30 s"), 35999);
+  EXPECT_EQ(s.dropped.at("grid points outside the longest gap-free piece"), 52);
+  EXPECT_DOUBLE_EQ(s.t0_epoch_s, kT0 + 36081.0);
+  EXPECT_EQ(s.size(), 101u);
+  EXPECT_FALSE(s.warnings.empty());
+  for (size_t i = 0; i < s.size(); ++i) {
+    const double t = s.t0_epoch_s - kT0 - 36000.0 + s.time_s[i];
+    ASSERT_NEAR(s.vs_mps[i], Vs(t), 1e-9);
+  }
+}
+
+TEST(Preprocess, SpikesRemovedAndCounted) {
+  RawTrajectory a = MakeRaw(Synth{});
+  a.altitude_m[100] += 20000 * kFoot_m;            // the E190 / A319 kind
+  a.altitude_m[120] -= 700 * kFoot_m;
+  a.vertical_rate_mps[60] = -17536 * 0.00508;      // the B789 kind
+  a.tas_mps[140] += 80 * kKnot_mps;
+  a.altitude_m[10] = std::nan("");
+  a.tas_mps[11] = std::nan("");
+  a.tas_mps[12] = 5 * kKnot_mps;                   // below 10 kt
+  a.altitude_m[13] = 25 * 1000.0;                  // above 20 km
+  const FlightSeries s = Preprocess(a);
+  EXPECT_EQ(s.dropped.at("altitude spike (> 500 ft off running median)"), 2);
+  EXPECT_EQ(s.dropped.at("vertical-rate spike (> 3000 ft/min off running median)"), 1);
+  EXPECT_EQ(s.dropped.at("TAS spike (> 30 kt off running median)"), 1);
+  EXPECT_EQ(s.dropped.at("missing altitude"), 1);
+  EXPECT_EQ(s.dropped.at("missing speed"), 1);
+  EXPECT_EQ(s.dropped.at("speed out of range (10 kt, 700 kt)"), 1);
+  EXPECT_EQ(s.dropped.at("altitude out of range [-1500 ft, 20 km]"), 1);
+  for (size_t i = 0; i < s.size(); ++i) {
+    const double t = s.t0_epoch_s - kT0 + s.time_s[i];
+    ASSERT_NEAR(s.vs_mps[i], Vs(t), 1e-9);  // the remaining samples are exact
+    ASSERT_NEAR(s.accel_mps2[i], 0.3, 1e-9);
+  }
+  PreprocessOptions off;
+  off.outlier_threshold = 0;
+  EXPECT_EQ(Preprocess(a, off).dropped.count("altitude spike (> 500 ft off running median)"), 0u);
+}
+
+TEST(Preprocess, UnitWarnings) {
+  // Metres labelled as feet: the altitude rate is 0.3048 of the vertical_rate column.
+  RawTrajectory m;
+  m.file = "m.csv";
+  for (int i = 0; i <= 1200; ++i) {
+    const double h_ft = 1000.0 + 2000.0 / 60.0 * i;  // 2000 ft/min
+    m.time_s.push_back(kT0 + i);
+    m.altitude_m.push_back(h_ft * kFoot_m * kFoot_m);  // metres value read as feet
+    m.groundspeed_mps.push_back(250 * kKnot_mps);
+    m.vertical_rate_mps.push_back(2000.0 * 0.00508);
+  }
+  const FlightSeries s = Preprocess(m);
+  bool warned = false;
+  for (const auto& w : s.warnings) warned |= w.find("metres labelled as feet") != std::string::npos;
+  EXPECT_TRUE(warned);
+  // Speeds in km/h read as kt: 480 "kt" below 10,000 ft.
+  for (auto& v : m.groundspeed_mps) v = 480 * kKnot_mps;
+  const FlightSeries k = Preprocess(m);
+  warned = false;
+  for (const auto& w : k.warnings) warned |= w.find("airspeeds look absurd") != std::string::npos;
+  EXPECT_TRUE(warned);
+}
+
+TEST(Preprocess, OptionsValidate) {
+  std::string why;
+  EXPECT_TRUE(PreprocessOptions{}.Validate(&why));
+  PreprocessOptions o;
+  o.climb_floor_ft = 12000;
+  EXPECT_FALSE(o.Validate(&why));
+  EXPECT_NE(why.find("climb_floor_ft"), std::string::npos);
+  o = PreprocessOptions{};
+  o.poly_order = 5;
+  EXPECT_FALSE(o.Validate(&why));
+  EXPECT_THROW(Preprocess(MakeRaw(Synth{}), o), std::invalid_argument);
+  o = PreprocessOptions{};
+  o.grid_step_s = 60;
+  EXPECT_FALSE(o.Validate(&why));  // max_gap_s 30 < step
+}
+
+TEST(Preprocess, TooShortSegment) {
+  Synth syn;
+  syn.dt_s = 30.0;  // 3000-10000 ft in ~150 s -> 6 grid points
+  ExpectDataError([&] { Preprocess(MakeRaw(syn)); }, "no usable climb segment");
+}
+
+TEST(Preprocess, BundledExamples) {
+  struct Case { const char* file; size_t grid; const char* source; };
+  // Grid sizes: crossing times in /work/shared/data/real/manifest.csv (e.g. B744 06:02:50-06:06:10
+  // = 200 s / 10 s + 1 = 21 points; A319 14:19:36-14:22:33 = 178 points).
+  const Case cases[] = {
+      {"B744_7c4779_202007220528_climb.csv", 21, "groundspeed"},
+      {"A319_3944e4_202110071409_climb.csv", 178, "groundspeed"},
+      {"A320_qar2023_climb.csv", 198, "tas"},
+      {"A320_qar2023_climb_adsb.csv", 198, "groundspeed"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.file);
+    const auto raw = io::ReadTrajectoryCsv(test::SourcePath(std::string("data/examples/") + c.file));
+    const FlightSeries s = Preprocess(raw);
+    EXPECT_EQ(s.size(), c.grid);
+    EXPECT_EQ(s.airspeed_source, c.source);
+    for (size_t i = 0; i < s.size(); ++i) {
+      ASSERT_TRUE(std::isfinite(s.vs_mps[i]) && std::isfinite(s.accel_mps2[i]) && std::isfinite(s.gamma_rad[i]));
+      ASSERT_GT(s.tas_mps[i], 60.0);
+    }
+    // Smoothed vs agrees with the broadcast vertical rate to ~1 m/s (ADS-B rates are coarse).
+    std::vector<double> e;
+    for (size_t i = 0; i < s.size(); ++i) e.push_back(s.vs_mps[i] - s.vs_obs_mps[i]);
+    EXPECT_LT(Rms(e), 2.0);
+  }
+  const auto qar = Preprocess(io::ReadTrajectoryCsv(test::SourcePath("data/examples/A320_qar2023_climb.csv")));
+  ASSERT_EQ(qar.mass_obs_kg.size(), qar.size());
+  EXPECT_NEAR(qar.mass_obs_kg.front(), 69509, 5);  // README: 69,509 kg at 3,000 ft
+}
+
+}  // namespace
+}  // namespace ste::trajectory
