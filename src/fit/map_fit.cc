@@ -38,11 +38,7 @@ double RmsDeltaCd(const model::SteModel& m, const double* x) {
   return n ? std::sqrt(sum / n) : NAN;
 }
 
-bool PolarOnBound(const model::SteModel& m, const double* x) {
-  const double e = m.Oswald(x), cd0 = m.Cd0(x);
-  const double span = m.options.e_max - m.options.e_min;
-  return e - m.options.e_min < 1e-4 * span || m.options.e_max - e < 1e-4 * span || cd0 < 1e-5;
-}
+bool Cd0OnBound(const model::SteModel& m, const double* x) { return m.Cd0(x) < 1e-5; }
 
 void ComputeLaplace(const model::SteModel& m, std::vector<double>& x, const MapOptions& o, MapResult* r) {
   auto problem = m.program.MakeProblem(x.data());
@@ -194,7 +190,7 @@ MapResult FitMap(model::SteModel& m, const MapOptions& o) {
   auto solve_once = [&](std::vector<double>* xx) {
     LocalSolve best = SolveLocal(m, xx, o);
     const bool need_global = o.global_start == GlobalStart::kAlways ||
-                             (o.global_start == GlobalStart::kAuto && (!best.converged || PolarOnBound(m, xx->data())));
+                             (o.global_start == GlobalStart::kAuto && (!best.converged || Cd0OnBound(m, xx->data())));
     if (need_global) {
       const auto tg = Clock::now();
       std::vector<double> xg = m.program.initial();

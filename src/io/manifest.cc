@@ -142,7 +142,6 @@ std::vector<InputFile> ListInputs(const std::vector<std::string>& args, std::vec
       throw DataError(arg, 0, 0, "no such file or directory", kExitNoInput);
     }
   }
-  // Directory order is by name; keep manifest order but list files named directly as given.
   return out;
 }
 

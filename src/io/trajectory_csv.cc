@@ -68,23 +68,33 @@ enum class NumParse { kOk, kMissing, kNonFinite, kGarbage };
 
 // Numbers as written by pandas/traffic; "NaN", "inf", "None", "NA" are missing values.
 NumParse ParseNumber(const std::string& raw, bool decimal_comma, double* out) {
-  std::string s = Trim(raw);
   *out = trajectory::kMissing;
-  if (s.empty()) return NumParse::kMissing;
-  const std::string l = Lower(s);
-  if (l == "na" || l == "n/a" || l == "none" || l == "null") return NumParse::kNonFinite;
-  if (decimal_comma && s.find(',') != std::string::npos && s.find('.') == std::string::npos)
-    std::replace(s.begin(), s.end(), ',', '.');
-  const char* b = s.data();
-  const char* e = s.data() + s.size();
+  const char* b = raw.data();
+  const char* e = raw.data() + raw.size();
+  while (b < e && std::isspace(static_cast<unsigned char>(*b))) ++b;
+  while (e > b && std::isspace(static_cast<unsigned char>(e[-1]))) --e;
+  if (b == e) return NumParse::kMissing;
   if (*b == '+') ++b;
   double v = 0.0;
   auto [ptr, ec] = std::from_chars(b, e, v);
+  if (ec == std::errc() && ptr == e) {
+    if (!std::isfinite(v)) return NumParse::kNonFinite;
+    *out = v;
+    return NumParse::kOk;
+  }
   if (ec == std::errc::result_out_of_range) return NumParse::kNonFinite;
-  if (ec != std::errc() || ptr != e) return NumParse::kGarbage;
-  if (!std::isfinite(v)) return NumParse::kNonFinite;
-  *out = v;
-  return NumParse::kOk;
+  std::string s(b, e);
+  const std::string l = Lower(s);
+  if (l == "na" || l == "n/a" || l == "none" || l == "null") return NumParse::kNonFinite;
+  if (decimal_comma && s.find(',') != std::string::npos && s.find('.') == std::string::npos) {
+    std::replace(s.begin(), s.end(), ',', '.');
+    auto [p2, ec2] = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (ec2 == std::errc() && p2 == s.data() + s.size() && std::isfinite(v)) {
+      *out = v;
+      return NumParse::kOk;
+    }
+  }
+  return NumParse::kGarbage;
 }
 
 // ---------------------------------------------------------------- timestamps

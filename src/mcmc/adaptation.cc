@@ -122,6 +122,7 @@ bool CovarianceAdaptation::Learn(const Eigen::VectorXd& q, Eigen::MatrixXd* cova
     estimator_.SampleCovariance(&c);
     const double n = estimator_.NumSamples();
     c = (n / (n + 5.0)) * c + 1e-3 * (5.0 / (n + 5.0)) * Eigen::MatrixXd::Identity(dim_, dim_);
+    c = 0.5 * (c + c.transpose()).eval();  // exact symmetry (Welford's update is not)
     if (c.allFinite()) *covar = c;
     estimator_.Restart(dim_);
     ++window_counter_;

@@ -21,7 +21,7 @@ std::string FormatDouble(double x) {
 
 std::string FormatSeconds(double s) {
   char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.6g", s);
+  std::snprintf(buf, sizeof(buf), "%.6f", s);
   return buf;
 }
 
@@ -90,7 +90,9 @@ StanCsvChain MakeStanCsvChain(const SampleResult& result, int chain_index, const
   csv.num_samples = static_cast<int>(c.draws.rows());
   csv.num_warmup = c.num_warmup_done;
   csv.delta = o.target_accept;
-  csv.engine = o.algorithm == SamplerOptions::kNuts ? "nuts" : "rwm";
+  // Metropolis output has < 7 "__" columns and is read as fixed_param; the engine
+  // key is optional, so it is left out rather than given a value Stan does not know.
+  csv.engine = o.algorithm == SamplerOptions::kNuts ? "nuts" : "";
   csv.max_depth = o.max_depth;
   csv.metric = ToString(o.metric);
   csv.id = c.chain_id + 1;
@@ -149,7 +151,7 @@ void WriteStanCsv(const std::string& path, const StanCsvChain& chain) {
   out << "#       delta = " << FormatDouble(chain.delta) << "\n";
   out << "#     algorithm = hmc\n";
   out << "#       hmc\n";
-  out << "#         engine = " << chain.engine << "\n";
+  if (!chain.engine.empty()) out << "#         engine = " << chain.engine << "\n";
   out << "#           nuts\n";
   out << "#             max_depth = " << chain.max_depth << "\n";
   out << "#         metric = " << chain.metric << "\n";

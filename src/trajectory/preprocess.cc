@@ -26,6 +26,8 @@ constexpr double kMaxJumpRate_mps = 15000.0 * units::kFootPerMinute_mps;  // twi
 constexpr double kJumpAllowance_m = 50.0 * kFoot_m;  // two 25 ft quantisation steps
 constexpr double kVrSpike_mps = 3000.0 * units::kFootPerMinute_mps;
 constexpr double kSpeedSpike_mps = 30.0 * kKnot_mps;
+// Epoch times near 1.6e9 s carry ~2e-7 s of rounding: sample/grid coincidence within 1 us.
+constexpr double kTimeTol_s = 1e-6;
 
 double At(const std::vector<double>& v, size_t i) { return v.empty() ? std::nan("") : v[i]; }
 
@@ -102,12 +104,12 @@ std::string Utc(double epoch_s) {
 
 // Linear interpolation of (t, y) at te; NaN outside or next to a NaN sample.
 double Interp(const std::vector<double>& t, const std::vector<double>& y, double te) {
-  if (y.empty() || t.empty() || te < t.front() - 1e-9 || te > t.back() + 1e-9) return std::nan("");
+  if (y.empty() || t.empty() || te < t.front() - kTimeTol_s || te > t.back() + kTimeTol_s) return std::nan("");
   size_t j = std::upper_bound(t.begin(), t.end(), te) - t.begin();
   if (j == 0) return y[0];
-  if (j >= t.size()) return std::abs(te - t.back()) < 1e-9 ? y.back() : std::nan("");
+  if (j >= t.size()) return std::abs(te - t.back()) < kTimeTol_s ? y.back() : std::nan("");
   const size_t i = j - 1;
-  if (std::abs(te - t[i]) < 1e-9) return y[i];
+  if (std::abs(te - t[i]) < kTimeTol_s) return y[i];
   const double w = (te - t[i]) / (t[j] - t[i]);
   return (1.0 - w) * y[i] + w * y[j];
 }
@@ -359,7 +361,7 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
   const double median_dt = Median(seg_dt);
   const double dt = opts.grid_step_s > 0.0 ? opts.grid_step_s : std::max(1.0, std::round(median_dt));
   const double t_b = t[seg_b], t_e = t[seg_e];
-  const size_t n_grid = static_cast<size_t>(std::floor((t_e - t_b) / dt + 1e-9)) + 1;
+  const size_t n_grid = static_cast<size_t>(std::floor((t_e - t_b + kTimeTol_s) / dt)) + 1;
   std::vector<double> grid(n_grid);
   for (size_t g = 0; g < n_grid; ++g) grid[g] = t_b + g * dt;
   // Gap runs: rows split where consecutive samples are more than max_gap_s apart.
@@ -369,10 +371,10 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
   std::vector<size_t> grid_run(n_grid, 0);
   size_t n_gap_points = 0;
   for (size_t g = 0; g < n_grid; ++g) {
-    size_t j = std::upper_bound(t.begin(), t.end(), grid[g] + 1e-9) - t.begin();  // first row after
+    size_t j = std::upper_bound(t.begin(), t.end(), grid[g] + kTimeTol_s) - t.begin();  // first row after
     const size_t i = j == 0 ? 0 : j - 1;                                           // last row at/before
     grid_run[g] = run_of[i];
-    if (std::abs(grid[g] - t[i]) < 1e-9) continue;  // on a sample
+    if (std::abs(grid[g] - t[i]) < kTimeTol_s) continue;  // on a sample
     if (j >= n || t[j] - t[i] > opts.max_gap_s) { valid[g] = false; ++n_gap_points; }
   }
   // A valid stretch never spans a gap, but guard the run change explicitly.
@@ -482,9 +484,7 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
     std::vector<double> y(rh.begin(), rh.end());  // cleaned (artefact-corrected) altitudes
     for (size_t g = ob; g < oe; ++g) out.altitude_obs_m.push_back(Interp(abs_t, y, te[g] + t_ref - t0));
   }
-  out.groundspeed_obs_mps = obs(raw.groundspeed_mps);
-  if (out.groundspeed_obs_mps.empty() || raw.groundspeed_mps.empty())
-    out.groundspeed_obs_mps.assign(out.size(), std::nan(""));
+  out.groundspeed_obs_mps = obs(raw.groundspeed_mps);  // NaN throughout if the file has none
   if (!vr.empty()) out.vs_obs_mps = obs(vr);
   if (!raw.temperature_K.empty()) out.temperature_obs_K = obs(raw.temperature_K);
   if (!raw.mass_kg.empty()) out.mass_obs_kg = obs(raw.mass_kg);

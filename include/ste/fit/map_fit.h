@@ -20,13 +20,16 @@ bool FromString(const std::string& s, GlobalStart* g);
 
 struct MapOptions {
   int max_iterations = 200;
-  double function_tolerance = 1e-10;
+  // Ceres' defaults for gradient and parameter tolerance; a relative cost
+  // change of 1e-9 moves C_D0 by far less than its Laplace sd.
+  double function_tolerance = 1e-9;
   double gradient_tolerance = 1e-10;
-  double parameter_tolerance = 1e-10;
+  double parameter_tolerance = 1e-8;
   int threads = 1;
   // kAuto: after the local solve, restart from an NLopt global search over
-  // (C_D0, e, mass level) if the local solve did not converge or the polar sits
-  // on a bound, and keep the better of the two.
+  // (C_D0, e, mass level) if the local solve did not converge or C_D0 ends on
+  // its lower bound (e on a bound is the usual sign of weak identification, not
+  // of a poor basin), and keep the better of the two.
   GlobalStart global_start = GlobalStart::kAuto;
   int global_evaluations = 400;
   // Profile sigma_cd (model option estimate_sigma_cd): at most this many

@@ -37,7 +37,7 @@ struct StanCsvChain {
   int thin = 1;
   bool save_warmup = false;
   double delta = 0.8;
-  std::string engine = "nuts";
+  std::string engine = "nuts";    // empty: no engine line (Metropolis)
   int max_depth = 10;
   std::string metric = "diag_e";  // "diag_e" or "dense_e"
   int id = 1;                     // 1-based chain id

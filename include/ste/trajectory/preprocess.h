@@ -35,15 +35,18 @@ struct PreprocessOptions {
   double climb_ceiling_ft = 10000.0;
   int climb_index = 0;               // which climb through the window (0 = the first)
   double grid_step_s = 0.0;          // 0 = auto: median sampling interval rounded to whole s, >= 1
-  // Full width of the local polynomial window. With 25 ft quantisation (white, sigma =
-  // 25/sqrt(12) ft = 2.2 m) at 1 s sampling, the vertical-speed noise of a centred quadratic
-  // fit is sigma * sqrt(12 dt / W^3) ~ 2.2 m * sqrt(12 / 20^3) = 0.085 m/s (17 ft/min) for
-  // W = 20 s: under 1 % of a 2,000 ft/min climb, where W = 10 s would give 0.24 m/s. For
-  // airspeed quantised to 1 kt (sigma 0.15 m/s) the acceleration noise is 0.006 m/s^2.
-  // The price of a wider window is bias from the third derivative (c3 * 3 W^2 / 20 for a
-  // quadratic fit), which grows with W^2 and blurs level-offs of stepped climbs; 20 s keeps
-  // that to a few seconds of smearing. Sparse data widen the window to (poly_order + 2)
-  // sampling intervals (40 s for 10 s data) so each fit keeps spare samples.
+  // Full width of the local polynomial window. 25 ft quantisation is uniform noise of
+  // sigma = 25/sqrt(12) ft = 2.2 m, roughly white at 1 s sampling while climbing (the
+  // altitude moves one or more steps per sample). A centred fit's derivative then has
+  // sigma_vs = sigma / sqrt(sum t_k^2) (even terms are orthogonal to t), sum t_k^2 =
+  // dt^2 m(m+1)(2m+1)/3 ~ W^3 / (12 dt): for dt = 1 s, W = 20 s (m = 10, 770 s^2) that is
+  // 2.2 / sqrt(770) = 0.079 m/s (16 ft/min), under 1 % of a 2,000 ft/min climb, where
+  // W = 10 s gives 0.21 m/s and W = 30 s 0.044 m/s. Airspeed quantised to 1 kt (sigma
+  // 0.15 m/s) gives 0.0054 m/s^2 of acceleration noise at W = 20 s. A wider window costs bias
+  // from the third derivative (c3 * sum t^4 / sum t^2 ~ c3 * 3 W^2 / 20 for order 2), which
+  // grows as W^2 and smears the level-offs of stepped climbs; 20 s balances the two. Sparse
+  // data widen the window to (poly_order + 2) sampling intervals (40 s for 10 s data) so
+  // every fit keeps spare samples. preprocess_test.cc checks these noise levels.
   double smoothing_window_s = 20.0;
   int poly_order = 2;                // 2 or 3 (1 is allowed but gives no acceleration of vs)
   double max_gap_s = 30.0;           // longer gaps cut the segment; the longest piece is kept

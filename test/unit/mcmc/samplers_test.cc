@@ -195,7 +195,7 @@ TEST(Metropolis, Normal5DMomentsWithinMcse) {
   const double accept = MeanStat(r, "accept_stat__");
   std::cout << "[RWM 5-D] mean accept_stat " << accept << ", bulk ESS x1 " << EssBulk(r.ParameterDraws(0))
             << ", scale " << r.chains[0].adaptation.step_size << "\n";
-  EXPECT_NEAR(accept, 0.3, 0.1);  // 0.234 target for the accept rate; accept_stat = E[min(1, ratio)]
+  EXPECT_NEAR(accept, 0.234, 0.05);  // warm-up target; accept_stat = min(1, ratio) estimates the rate
 }
 
 }  // namespace

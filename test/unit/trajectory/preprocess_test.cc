@@ -114,7 +114,7 @@ TEST(Preprocess, GroundspeedPathSpeedAndChainRule) {
 TEST(Preprocess, SegmentationPicksTheCrossingRows) {
   const FlightSeries s = Preprocess(MakeRaw(Synth{}));
   // h(t) = 914.4 m (3000 ft) at t = (-10 + sqrt(100 + 0.08 * 314.4)) / 0.04 = 29.68 s;
-  // h(t) = 3048 m (10000 ft) at t = (-10 + sqrt(100 + 0.08 * 2448)) / 0.04 = 180.6... s.
+  // h(t) = 3048 m (10000 ft) at t = (-10 + sqrt(100 + 0.08 * 2448)) / 0.04 = 180 s.
   const double ta = (-10 + std::sqrt(100 + 0.08 * (914.4 - 600))) / 0.04;
   const double tb = (-10 + std::sqrt(100 + 0.08 * (3048 - 600))) / 0.04;
   EXPECT_DOUBLE_EQ(s.t0_epoch_s, kT0 + std::floor(ta));
@@ -178,7 +178,7 @@ TEST(Preprocess, NoClimb) {
   RawTrajectory descent = MakeRaw(Synth{});
   std::reverse(descent.altitude_m.begin(), descent.altitude_m.end());
   ExpectDataError([&] { Preprocess(descent); },
-                  "synthetic.csv: no climb through 3000-10000 ft: altitude range 1969-13620 ft (the window is "
+                  "synthetic.csv: no climb through 3000-10000 ft: altitude range 1969-13622 ft (the window is "
                   "crossed, but not climbing)");
   RawTrajectory ground = MakeRaw(Synth{});
   for (size_t i = 0; i < ground.size(); ++i) {
@@ -194,12 +194,13 @@ TEST(Preprocess, LongGapCutsTheSegment) {
   for (size_t i = 0; i < a.size(); ++i)
     if (a.time_s[i] - kT0 > 80.5) a.time_s[i] += 36000.0;
   const FlightSeries s = Preprocess(a);
-  // Grid from t = 29 to 36181: points 81..36080 lie inside the gap; the piece after it
-  // (36081..36181, 101 points) is longer than the one before (29..80, 52 points).
-  EXPECT_EQ(s.dropped.at("grid points in gaps > 30 s"), 35999);
+  // h = 3048 m exactly at t = 180 s (sqrt(295.84) = 17.2). Grid from t = 29 to 36180:
+  // points 81..36080 (36000) lie inside the gap; the piece after it (36081..36180, 100
+  // points) is longer than the one before (29..80, 52 points).
+  EXPECT_EQ(s.dropped.at("grid points in gaps > 30 s"), 36000);
   EXPECT_EQ(s.dropped.at("grid points outside the longest gap-free piece"), 52);
   EXPECT_DOUBLE_EQ(s.t0_epoch_s, kT0 + 36081.0);
-  EXPECT_EQ(s.size(), 101u);
+  EXPECT_EQ(s.size(), 100u);
   EXPECT_FALSE(s.warnings.empty());
   for (size_t i = 0; i < s.size(); ++i) {
     const double t = s.t0_epoch_s - kT0 - 36000.0 + s.time_s[i];
@@ -275,9 +276,9 @@ TEST(Preprocess, OptionsValidate) {
 }
 
 TEST(Preprocess, TooShortSegment) {
-  Synth syn;
-  syn.dt_s = 30.0;  // 3000-10000 ft in ~150 s -> 6 grid points
-  ExpectDataError([&] { Preprocess(MakeRaw(syn)); }, "no usable climb segment");
+  PreprocessOptions o;
+  o.climb_ceiling_ft = 3200;  // 61 m at 11 m/s: about 7 grid points
+  ExpectDataError([&] { Preprocess(MakeRaw(Synth{}), o); }, "synthetic.csv: no usable climb segment: ");
 }
 
 TEST(Preprocess, BundledExamples) {
@@ -308,6 +309,19 @@ TEST(Preprocess, BundledExamples) {
   const auto qar = Preprocess(io::ReadTrajectoryCsv(test::SourcePath("data/examples/A320_qar2023_climb.csv")));
   ASSERT_EQ(qar.mass_obs_kg.size(), qar.size());
   EXPECT_NEAR(qar.mass_obs_kg.front(), 69509, 5);  // README: 69,509 kg at 3,000 ft
+}
+
+TEST(Preprocess, FullFlightClimbIndex) {
+  // The belevingsvlucht has six climbs through 3,000-10,000 ft; the manifest puts the sixth
+  // crossing at 19:14:00-19:20:50 UTC (2018-05-30 19:14:00 = 17681 days + 68040 s).
+  const auto raw = io::ReadTrajectoryCsv(test::SharedPath("data/real/B738_484506_201805301521_full.csv"));
+  PreprocessOptions o;
+  o.climb_index = 5;
+  const FlightSeries s = Preprocess(raw, o);
+  EXPECT_DOUBLE_EQ(s.t0_epoch_s, 17681.0 * 86400 + 68040);
+  EXPECT_EQ(s.size(), 411u);
+  o.climb_index = 6;
+  ExpectDataError([&] { Preprocess(raw, o); }, "climb 6 through 3000-10000 ft requested, the file has 6");
 }
 
 }  // namespace

@@ -1,0 +1,176 @@
+// ste_fit: drag polar (C_D0, e, k) and masses of an aircraft type from ADS-B
+// climbs, with the stochastic total-energy model. Thin front end: parse,
+// validate, call the library, print, return an exit code (README "Exit codes").
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <set>
+
+#include "ste/fit/pipeline.h"
+#include "ste/fit/report.h"
+#include "ste/io/atomic_file.h"
+#include "ste/io/errors.h"
+
+namespace {
+
+using namespace ste;
+
+struct CliOptions {
+  std::vector<std::string> inputs;
+  std::string manifest;
+  std::string out_dir;
+  std::string model = "kinematic";
+  std::string mass_model;
+  std::string engine = "default";
+  std::string thrust = "smooth";
+  std::string global_start = "auto";
+  std::vector<std::string> columns, units;
+  double sigma_cd = 0.005;
+  bool estimate_sigma_cd = false;
+  bool map_only = false;
+  bool quiet = false;
+  bool no_fuel_burn = false;
+};
+
+int Fail(int code, const std::string& msg) {
+  std::cerr << "ste_fit: " << msg << "\n";
+  return code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const auto t0 = std::chrono::steady_clock::now();
+  CliOptions cli;
+  fit::FitRequest req;
+  CLI::App app{"ste_fit " STE_VERSION
+               ": estimate the drag polar C_D = C_D0 + k C_L^2 (k = 1/(pi A e)) and the masses of one or more\n"
+               "aircraft types from ADS-B climbs with the stochastic total-energy (STE) model.\n"
+               "Inputs: trajectory CSV files (traffic/OpenSky export), directories of them, or a manifest CSV\n"
+               "with a `file` column. Flights are grouped by type and each type is fitted jointly."};
+  app.add_option("inputs", cli.inputs, "Trajectory CSV files, directories or manifests");
+  app.add_option("--manifest", cli.manifest, "Manifest CSV (columns file, typecode; paths relative to it)");
+  app.add_option("--type", req.type_override, "ICAO type designator for files without a typecode column (forces it)");
+  app.add_option("--out", cli.out_dir, "Output directory: summary.json and steps.csv (per type in a subfolder if several)");
+  app.add_option("--model", cli.model, "Model: kinematic (default; latent trajectory, per-flight mass) or paper "
+                                       "(Sun et al. 2018 as printed)")
+      ->check(CLI::IsMember({"kinematic", "paper"}));
+  app.add_option("--mass-model", cli.mass_model, "Override the model's mass structure: per-step, per-flight, tied")
+      ->check(CLI::IsMember({"per-step", "per-flight", "tied"}));
+  app.add_option("--mass-within-sd", req.model.mass_within_sd_kg, "Within-flight mass sd for --mass-model tied [kg]");
+  app.add_flag("--no-fuel-burn", cli.no_fuel_burn, "Kinematic model: constant mass within a flight");
+  app.add_option("--engine", cli.engine, "Engine: default (OpenAP's default), max-thrust (the paper's choice) or an "
+                                         "engine name from data/engines.csv");
+  app.add_option("--thrust-form", cli.thrust, "Thrust model form: smooth (default, differentiable) or exact (OpenAP)")
+      ->check(CLI::IsMember({"smooth", "exact"}));
+  app.add_option("--sigma-cd", cli.sigma_cd, "Noise of Delta C_D (dimensionless), default 0.005")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--estimate-sigma-cd", cli.estimate_sigma_cd, "Profile sigma_cd in the MAP (RMS of Delta C_D)");
+  app.add_option("--cd0-prior", req.model.cd0_prior_mean, "Prior mean of C_D0, default 0.02");
+  app.add_option("--cd0-prior-sd", req.model.cd0_prior_sd, "Prior sd of C_D0, default 0.1");
+  app.add_option("--e-min", req.model.e_min, "Lower bound of the uniform prior of e, default 0.85");
+  app.add_option("--e-max", req.model.e_max, "Upper bound of the uniform prior of e, default 0.99");
+  app.add_option("--dT", req.model.dT_K, "ISA temperature deviation assumed without temperature data [K], default 0");
+  app.add_option("--climb-floor", req.preprocess.climb_floor_ft, "Lower end of the climb window [ft], default 3000");
+  app.add_option("--climb-ceiling", req.preprocess.climb_ceiling_ft, "Upper end of the climb window [ft], default 10000");
+  app.add_option("--grid-step", req.preprocess.grid_step_s, "Resampling step [s]; 0 = the median sampling interval");
+  app.add_option("--smoothing-window", req.preprocess.smoothing_window_s, "Local-polynomial window [s], default 20");
+  app.add_option("--column", cli.columns, "Map a column: NAME=HEADER (e.g. altitude=ALT_STD_FT); repeatable");
+  app.add_option("--unit", cli.units, "Unit of a column: NAME=UNIT (e.g. altitude=m, groundspeed=km/h); repeatable");
+  app.add_option("--global-start", cli.global_start, "NLopt global start: auto (when the local solve ends on a bound "
+                                                     "or fails), always, never")
+      ->check(CLI::IsMember({"auto", "always", "never"}));
+  app.add_option("--max-iterations", req.map.max_iterations, "Ceres iterations, default 200");
+  app.add_option("--threads", req.map.threads, "Threads for the Ceres solve, default 1");
+  app.add_flag("--map-only", cli.map_only, "Stop after the MAP point (Laplace uncertainty only)");
+  app.add_flag("-q,--quiet", cli.quiet, "Print nothing but errors");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : io::kExitUsage;
+  }
+
+  // Options into the request, each validated.
+  model::ModelKind kind;
+  model::FromString(cli.model, &kind);
+  req.model.SetKind(kind);
+  if (!cli.mass_model.empty()) model::FromString(cli.mass_model, &req.model.mass_model);
+  req.model.sigma_cd = cli.sigma_cd;
+  req.model.estimate_sigma_cd = cli.estimate_sigma_cd;
+  req.model.fuel_burn = !cli.no_fuel_burn;
+  physics::FromString(cli.thrust, &req.model.thrust_form);
+  fit::FromString(cli.global_start, &req.map.global_start);
+  if (!aircraft::FromString(cli.engine, &req.engine_choice)) req.engine_name = cli.engine;
+  std::string why;
+  for (const auto& c : cli.columns)
+    if (!req.csv.AddColumnSpec(c, &why)) return Fail(io::kExitUsage, "--column " + c + ": " + why);
+  for (const auto& u : cli.units)
+    if (!req.csv.AddUnitSpec(u, &why)) return Fail(io::kExitUsage, "--unit " + u + ": " + why);
+  if (!req.csv.Validate(&why)) return Fail(io::kExitUsage, why);
+  if (!req.model.Validate(&why)) return Fail(io::kExitConfig, "model options: " + why);
+  if (!req.map.Validate(&why)) return Fail(io::kExitConfig, "solver options: " + why);
+  if (!req.preprocess.Validate(&why)) return Fail(io::kExitConfig, "preprocessing options: " + why);
+  req.inputs = cli.inputs;
+  if (!cli.manifest.empty()) req.inputs.push_back(cli.manifest);
+  if (req.inputs.empty()) return Fail(io::kExitUsage, "no input files (see --help)");
+  if (!req.type_override.empty() && !aircraft::AircraftDatabase::Builtin().Has(req.type_override)) {
+    try {
+      aircraft::AircraftDatabase::Builtin().Find(req.type_override);
+    } catch (const aircraft::UnknownAircraftError& e) {
+      return Fail(io::kExitConfig, e.what());
+    }
+  }
+
+  try {
+    fit::LoadResult loaded = fit::LoadFlights(req);
+    int first_error = 0;
+    for (const auto& f : loaded.flights)
+      if (!f.usable) {
+        std::cerr << "ste_fit: skipped " << f.error << "\n";
+        if (!first_error) first_error = f.exit_code;
+      }
+    std::vector<fit::TypeGroup> groups = fit::GroupByType(loaded);
+    if (groups.empty()) return Fail(first_error ? first_error : io::kExitData, "no usable flight in the input");
+    if (!cli.out_dir.empty()) io::MakeDirectories(cli.out_dir);
+    int failed_types = 0, last_code = 0;
+    for (const auto& g : groups) {
+      fit::TypeFit tf;
+      try {
+        tf = fit::FitType(loaded, g, req);
+      } catch (const aircraft::UnknownAircraftError& e) {
+        std::cerr << "ste_fit: type " << g.typecode << ": " << e.what() << "\n";
+        ++failed_types;
+        last_code = io::kExitConfig;
+        continue;
+      }
+      fit::RunInfo run;
+      run.version = STE_VERSION;
+      for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);
+      run.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (!cli.quiet) std::cout << fit::HumanSummary(loaded, tf);
+      if (!cli.out_dir.empty()) {
+        const std::string dir = groups.size() == 1 ? cli.out_dir : cli.out_dir + "/" + g.typecode;
+        io::MakeDirectories(dir);
+        fit::WriteStepsCsv(tf, dir + "/steps.csv");
+        io::WriteFileAtomically(dir + "/summary.json", fit::SummaryJson(req, loaded, tf, run));
+      }
+      if (!tf.map.converged) {
+        ++failed_types;
+        last_code = io::kExitSoftware;
+        std::cerr << "ste_fit: type " << g.typecode << ": the MAP solve did not converge (" << tf.map.termination
+                  << "); results written are marked converged=false\n";
+      }
+    }
+    if (failed_types) return last_code;
+    return 0;
+  } catch (const io::DataError& e) {
+    return Fail(e.exit_code(), e.what());
+  } catch (const std::invalid_argument& e) {
+    return Fail(io::kExitConfig, e.what());
+  } catch (const std::exception& e) {
+    return Fail(io::kExitSoftware, std::string("internal error: ") + e.what());
+  }
+}

@@ -1,0 +1,315 @@
+// ste_sim: simulate ADS-B climbs of one aircraft type from a known drag polar.
+//
+//   ste_sim --type B744 --flights 10 --seed 7 --out sim/ [--effect wind=25 --effect bank=25 ...]
+//
+// Writes DIR/<TYPE>_sim<seed>_<i>.csv (the trajectory CSV input format), DIR/manifest.csv
+// (file,typecode) and DIR/truth.json (every true value), all atomically. Same seed, same bytes.
+// Exit codes: 0 ok, 64 bad options, 73 output not writable, 78 unknown type or a configuration
+// the aircraft cannot fly (e.g. too heavy to climb), 70 internal error.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "ste/aircraft/aircraft_db.h"
+#include "ste/io/atomic_file.h"
+#include "ste/io/errors.h"
+#include "ste/io/trajectory_writer.h"
+#include "ste/sim/simulator.h"
+#include "ste/units.h"
+
+namespace {
+
+using nlohmann::json;
+using ste::units::kFoot_m;
+using ste::units::kKnot_mps;
+
+json ScheduleJson(const ste::sim::SpeedSchedule& s) {
+  json j;
+  j["description"] = s.Describe();
+  j["initial_cas_mps"] = s.initial_cas_mps;
+  j["initial_cas_kt"] = s.initial_cas_mps / kKnot_mps;
+  j["segments"] = json::array();
+  for (const auto& seg : s.segments) {
+    json g;
+    g["kind"] = ste::sim::ToString(seg.kind);
+    g["cas_mps"] = seg.cas_mps;
+    g["cas_kt"] = seg.cas_mps / kKnot_mps;
+    if (seg.kind == ste::sim::SpeedSegmentKind::kHoldCas) {
+      g["end_alt_m"] = std::isfinite(seg.end_alt_m) ? json(seg.end_alt_m) : json(nullptr);  // null: to the end
+      g["end_alt_ft"] = std::isfinite(seg.end_alt_m) ? json(seg.end_alt_m / kFoot_m) : json(nullptr);
+    } else {
+      g["climb_share"] = seg.climb_share;
+    }
+    j["segments"].push_back(g);
+  }
+  return j;
+}
+
+json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json EffectsJson(const ste::sim::EffectRecord& r) {
+  const auto& e = r.effects;
+  json j;
+  j["active"] = e.ActiveNames();
+  j["wind_ref_mps"] = e.wind_ref_mps;
+  j["wind_ref_alt_m"] = e.wind_ref_alt_m;
+  j["wind_shear_inertia"] = e.wind_shear_inertia;
+  j["temperature_dT_K"] = e.temperature_dT_K;
+  j["derate"] = e.derate;
+  j["bank_rad"] = e.bank_rad;
+  j["bank_deg"] = e.bank_rad / ste::units::kDeg_rad;
+  j["bank_duration_s"] = e.bank_duration_s;
+  j["bank_roll_rate_radps"] = e.bank_roll_rate_radps;
+  j["bank_trigger_alt_m"] = Num(r.bank_trigger_alt_m);
+  j["bank_start_time_s"] = Num(r.bank_start_s);
+  j["bank_end_time_s"] = Num(r.bank_end_s);
+  j["config_dcd0"] = e.config_dcd0;
+  j["config_k_factor"] = e.config_k_factor;
+  j["config_retract_alt_m"] = e.config_retract_alt_m;
+  j["config_retract_time_s"] = Num(r.config_retract_time_s);
+  j["fuelburn"] = e.fuelburn;
+  j["fuel_burnt_kg"] = r.fuel_burnt_kg;
+  j["lag_s"] = e.lag_s;
+  j["lag_stream"] = ste::sim::ToString(e.lag_stream);
+  return j;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace ste;
+  CLI::App app{
+      "ste_sim " STE_VERSION
+      ": simulate ADS-B climbs of one aircraft type from a known drag polar (C_D = C_D0 + k C_L^2,\n"
+      "k = 1/(pi A e)) with a point-mass total-energy model (exact OpenAP/Bartel-Young climb thrust, ISA).\n"
+      "Writes DIR/<TYPE>_sim<seed>_<i>.csv, DIR/manifest.csv and DIR/truth.json.\n"
+      "Exit codes: 0 ok, 64 bad options, 73 output not writable, 78 unknown type or unflyable configuration."};
+  std::string type, engine_s = "default", out_dir, mass_range_s;
+  int n_flights = 10;
+  uint64_t seed = 0;
+  double cd0 = sim::FleetOptions::kUseDatabase(), e = sim::FleetOptions::kUseDatabase();
+  double dT = 0.0, thrust_factor = 1.0, start_alt_ft = 1500.0, end_alt_ft = 11500.0;
+  double obs_interval_s = 1.0, dt_s = 0.1, spacing_s = 3600.0;
+  double gap_probability = 0.01, jitter_s = 0.2;
+  bool tas = false, temperature = false, no_quantise = false, no_noise = false, fixed_schedule = false;
+  std::vector<std::string> effect_specs;
+  app.add_option("--type", type, "ICAO aircraft type designator, e.g. B744")->required();
+  app.add_option("--flights", n_flights, "number of flights (1-100000)")->capture_default_str();
+  app.add_option("--seed", seed, "random seed; flight i is the same whatever --flights")->capture_default_str();
+  app.add_option("--cd0", cd0, "true zero-lift drag coefficient C_D0 [-] (default: the type's OpenAP value, else 0.02)");
+  app.add_option("--e", e, "true Oswald factor e [-] (default: the type's OpenAP value, else 0.8)");
+  app.add_option("--mass-range", mass_range_s,
+                 "initial mass range MIN,MAX [kg], uniform (default: OEW + [0.3, 0.8] (MTOW - OEW))");
+  app.add_option("--engine", engine_s, "engine choice: default (OpenAP's) or max-thrust")->capture_default_str();
+  app.add_option("--dT", dT, "ISA temperature deviation of the day [K]")->capture_default_str();
+  app.add_option("--thrust-factor", thrust_factor, "normal climb thrust as a fraction of max climb thrust [-]")
+      ->capture_default_str();
+  app.add_option("--start-alt", start_alt_ft, "start pressure altitude [ft]")->capture_default_str();
+  app.add_option("--end-alt", end_alt_ft, "end pressure altitude [ft]")->capture_default_str();
+  app.add_option("--obs-interval", obs_interval_s, "mean ADS-B update interval [s]")->capture_default_str();
+  app.add_option("--jitter", jitter_s, "update interval jitter, uniform +- [s]")->capture_default_str();
+  app.add_option("--gap-probability", gap_probability, "probability of a 3-8 s gap after each update [-]")
+      ->capture_default_str();
+  app.add_option("--dt", dt_s, "integration step [s]")->capture_default_str();
+  app.add_option("--spacing", spacing_s, "time between flight starts [s] (flight 0 starts 2018-05-30 15:21:38 UTC)")
+      ->capture_default_str();
+  app.add_flag("--tas", tas, "add a Mode-S-like TAS column [kt, 1 kt steps]");
+  app.add_flag("--temperature", temperature, "add a static air temperature column [K, 0.25 K steps]");
+  app.add_flag("--no-quantise", no_quantise, "report values unrounded (noise still added)");
+  app.add_flag("--no-noise", no_noise, "no observation noise (quantisation still applies)");
+  app.add_flag("--fixed-schedule", fixed_schedule,
+               "every flight flies the default speed schedule (185 kt to 3000 ft, accelerate to 250 kt, 250 kt to "
+               "10000 ft, accelerate to 300 kt) instead of a randomised one");
+  app.add_option("--effect", effect_specs,
+                 "unmodelled effect NAME=VALUE[,KEY=VALUE...], repeatable:\n"
+                 "  wind=KT         tailwind at 10000 ft, linear in altitude (keys ref_ft, inertia=0|1)\n"
+                 "  temperature=K   extra ISA deviation (density, Mach, thrust)\n"
+                 "  derate=FRAC     thrust reduction, 0.1 = 90 % climb thrust\n"
+                 "  bank=DEG        one coordinated turn (keys duration [s, 60], roll_rate [deg/s, 5])\n"
+                 "  config=DCD0     flaps below 4000 ft add DCD0 to C_D0 (keys alt_ft, k = factor on k)\n"
+                 "  fuelburn=MULT   mass falls at MULT x ICAO climb-out fuel flow x thrust ratio\n"
+                 "  lag=S           velocity stream S seconds late (key stream=velocity|vertical_rate|\n"
+                 "                  groundspeed|altitude)");
+  app.add_option("--out", out_dir, "output directory (created if missing)")->required();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& err) {
+    const int rc = app.exit(err);
+    return rc == 0 ? 0 : io::kExitUsage;
+  }
+
+  try {
+    sim::FleetOptions fo;
+    fo.typecode = type;
+    fo.n_flights = n_flights;
+    fo.seed = seed;
+    fo.cd0 = cd0;
+    fo.oswald_e = e;
+    fo.randomise_schedule = !fixed_schedule;
+    fo.flight_spacing_s = spacing_s;
+    if (!aircraft::FromString(engine_s, &fo.engine)) {
+      std::cerr << "ste_sim: --engine '" << engine_s << "' unknown (default, max-thrust)\n";
+      return io::kExitUsage;
+    }
+    if (!mass_range_s.empty()) {
+      double lo, hi;
+      char extra;
+      if (std::sscanf(mass_range_s.c_str(), "%lf,%lf%c", &lo, &hi, &extra) != 2) {
+        std::cerr << "ste_sim: --mass-range '" << mass_range_s << "' must be MIN,MAX in kg, e.g. 250000,350000\n";
+        return io::kExitUsage;
+      }
+      fo.mass_min_kg = lo;
+      fo.mass_max_kg = hi;
+    }
+    sim::SimOptions& so = fo.base;
+    so.typecode = type;
+    so.dT_K = dT;
+    so.thrust_factor = thrust_factor;
+    so.start_alt_ft = start_alt_ft;
+    so.end_alt_ft = end_alt_ft;
+    so.obs_interval_s = obs_interval_s;
+    so.integration_dt_s = dt_s;
+    so.obs.interval_jitter_s = jitter_s;
+    so.obs.gap_probability = gap_probability;
+    so.obs.tas = tas;
+    so.obs.temperature = temperature;
+    so.obs.quantise = !no_quantise;
+    if (no_noise) {
+      so.obs.sigma_altitude_ft = so.obs.sigma_groundspeed_kt = so.obs.sigma_vertical_rate_fpm = 0;
+      so.obs.sigma_track_deg = so.obs.sigma_position_m = so.obs.sigma_tas_kt = so.obs.sigma_temperature_K = 0;
+    }
+    for (const auto& spec : effect_specs) {
+      std::string why;
+      if (!sim::ParseEffect(spec, &so.effects, &why)) {
+        std::cerr << "ste_sim: --effect " << why << "\n";
+        return io::kExitUsage;
+      }
+    }
+
+    const auto& db = aircraft::AircraftDatabase::Builtin();
+    aircraft::AircraftSpec ac;
+    try {
+      ac = db.Find(type, fo.engine);
+    } catch (const aircraft::UnknownAircraftError& err) {
+      std::string known;
+      for (const auto& t : db.Typecodes()) known += (known.empty() ? "" : ", ") + t;
+      std::cerr << "ste_sim: unknown aircraft type '" << type << "' (known: " << known << ")\n";
+      return io::kExitConfig;
+    }
+    so.typecode = ac.typecode;
+    // Validate everything before touching the disk.
+    {
+      std::string why;
+      if (!fo.Validate(&why)) {
+        std::cerr << "ste_sim: " << why << "\n";
+        return io::kExitUsage;
+      }
+      sim::SimOptions probe = so;
+      probe.cd0 = std::isnan(cd0) ? sim::DefaultCd0(ac) : cd0;
+      probe.oswald_e = std::isnan(e) ? sim::DefaultOswald(ac) : e;
+      probe.mass_kg = 1.0;
+      if (!probe.Validate(&why)) {
+        std::cerr << "ste_sim: " << why << "\n";
+        return io::kExitUsage;
+      }
+    }
+
+    std::vector<sim::SimulatedFlight> flights;
+    try {
+      flights = sim::SimulateFleet(ac, fo);
+    } catch (const std::runtime_error& err) {
+      std::cerr << "ste_sim: " << err.what() << "\n";
+      return io::kExitConfig;
+    }
+
+    io::MakeDirectories(out_dir);
+    const std::string dir = out_dir.empty() || out_dir.back() == '/' ? out_dir : out_dir + "/";
+    double m_lo = fo.mass_min_kg, m_hi = fo.mass_max_kg;
+    if (std::isnan(m_lo)) sim::DefaultMassRange(ac, &m_lo, &m_hi);
+    const double k = flights.front().k;
+
+    json truth;
+    truth["generator"] = std::string("ste_sim ") + STE_VERSION;
+    truth["typecode"] = ac.typecode;
+    truth["engine"] = ac.engine.name;
+    truth["engine_choice"] = aircraft::ToString(fo.engine);
+    truth["seed"] = seed;
+    truth["n_flights"] = n_flights;
+    truth["polar"] = {{"cd0", flights.front().options.cd0},
+                      {"e", flights.front().options.oswald_e},
+                      {"k", k},
+                      {"aspect_ratio", ac.aspect_ratio}};
+    truth["aircraft"] = {{"wing_area_m2", ac.wing_area_m2}, {"oew_kg", ac.oew_kg}, {"mtow_kg", ac.mtow_kg},
+                         {"n_engines", ac.n_engines}};
+    truth["model"] = {{"thrust_form", "exact"},
+                      {"atmosphere", "isa"},
+                      {"integration_dt_s", dt_s},
+                      {"vertical_rate", "pressure-altitude rate (barometric)"},
+                      {"mass_kg", "true mass interpolated at each observation time (row order)"}};
+    truth["mass_range_kg"] = {m_lo, m_hi};
+    truth["randomised_schedule"] = !fixed_schedule;
+    truth["effect_specs"] = effect_specs;
+    const auto& ob = so.obs;
+    truth["observation"] = {{"obs_interval_s", obs_interval_s},  {"interval_jitter_s", ob.interval_jitter_s},
+                            {"gap_probability", ob.gap_probability}, {"gap_min_s", ob.gap_min_s},
+                            {"gap_max_s", ob.gap_max_s},            {"quantise", ob.quantise},
+                            {"sigma_altitude_ft", ob.sigma_altitude_ft},
+                            {"sigma_groundspeed_kt", ob.sigma_groundspeed_kt},
+                            {"sigma_vertical_rate_fpm", ob.sigma_vertical_rate_fpm},
+                            {"sigma_track_deg", ob.sigma_track_deg},  {"sigma_position_m", ob.sigma_position_m},
+                            {"sigma_tas_kt", ob.sigma_tas_kt},       {"sigma_temperature_K", ob.sigma_temperature_K},
+                            {"tas", ob.tas},                         {"temperature", ob.temperature}};
+    truth["flights"] = json::array();
+    std::ostringstream manifest;
+    manifest << "file,typecode\n";
+    for (size_t i = 0; i < flights.size(); ++i) {
+      sim::SimulatedFlight& f = flights[i];
+      const std::string name = ac.typecode + "_sim" + std::to_string(seed) + "_" + std::to_string(i) + ".csv";
+      f.observed.file = name;
+      io::WriteTrajectoryCsv(f.observed, dir + name);
+      manifest << name << "," << ac.typecode << "\n";
+      json fj;
+      fj["file"] = name;
+      fj["index"] = i;
+      fj["seed"] = f.options.seed;
+      fj["icao24"] = f.options.icao24;
+      fj["callsign"] = f.options.callsign;
+      fj["n_rows"] = f.observed.size();
+      fj["start_time_s"] = f.truth.time_s.front();
+      fj["end_time_s"] = f.truth.time_s.back();
+      fj["mass_start_kg"] = f.truth.mass_kg.front();
+      fj["mass_end_kg"] = f.truth.mass_kg.back();
+      fj["mass_kg"] = f.mass_at_obs_kg;
+      fj["thrust_factor"] = f.options.thrust_factor;
+      fj["thrust_factor_effective"] = f.effects.thrust_factor_effective;
+      fj["dT_K"] = f.options.dT_K;
+      fj["total_dT_K"] = f.effects.total_dT_K;
+      fj["start_heading_deg"] = f.options.start_heading_deg;
+      fj["start_alt_ft"] = f.options.start_alt_ft;
+      fj["end_alt_ft"] = f.options.end_alt_ft;
+      fj["schedule"] = ScheduleJson(f.schedule);
+      fj["effects"] = EffectsJson(f.effects);
+      truth["flights"].push_back(fj);
+    }
+    io::WriteFileAtomically(dir + "manifest.csv", manifest.str());
+    io::WriteFileAtomically(dir + "truth.json", truth.dump(1) + "\n");
+    std::cout << "ste_sim: wrote " << flights.size() << " " << ac.typecode << " flights (cd0 " << flights.front().options.cd0
+              << ", e " << flights.front().options.oswald_e << ", k " << k << ") to " << out_dir << "\n";
+    return io::kExitOk;
+  } catch (const io::DataError& err) {
+    std::cerr << "ste_sim: " << err.what() << "\n";
+    return err.exit_code();
+  } catch (const std::invalid_argument& err) {
+    std::cerr << "ste_sim: " << err.what() << "\n";
+    return io::kExitUsage;
+  } catch (const std::exception& err) {
+    std::cerr << "ste_sim: internal error: " << err.what() << "\n";
+    return io::kExitSoftware;
+  }
+}

@@ -1,0 +1,91 @@
+// The fitting pipeline behind `ste_fit` (and other tools): inputs -> flights
+// read and preprocessed -> grouped by aircraft type -> one joint STE fit per
+// type. What was used, dropped and assumed is kept for the output.
+//
+//   fit::FitRequest req;
+//   req.inputs = {"data/examples/B744_7c4779_202007220528_climb.csv"};
+//   fit::LoadResult loaded = fit::LoadFlights(req);      // never throws on a bad file
+//   for (auto& group : fit::GroupByType(loaded, req)) {
+//     fit::TypeFit tf = fit::FitType(group, req);
+//   }
+#pragma once
+
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "ste/aircraft/aircraft_db.h"
+#include "ste/fit/map_fit.h"
+#include "ste/io/trajectory_csv.h"
+#include "ste/model/ste_model.h"
+#include "ste/trajectory/preprocess.h"
+
+namespace ste::fit {
+
+struct FitRequest {
+  std::vector<std::string> inputs;  // files, directories, manifests
+  std::string type_override;        // --type: used when a file has no typecode (or to force one)
+  aircraft::EngineChoice engine_choice = aircraft::EngineChoice::kDefault;
+  std::string engine_name;          // --engine NAME (overrides engine_choice)
+  io::CsvReadOptions csv;
+  trajectory::PreprocessOptions preprocess;
+  model::ModelOptions model;
+  MapOptions map;
+};
+
+// One input file and what became of it.
+struct FlightInput {
+  std::string file;
+  std::string typecode;        // resolved type (file, manifest or --type)
+  bool usable = false;
+  std::string error;           // why it was skipped
+  int exit_code = 0;           // the error's exit code when skipped
+  trajectory::FlightSeries series;
+  int rows_read = 0;
+};
+
+struct LoadResult {
+  std::vector<FlightInput> flights;  // in input order
+  std::vector<std::string> notes;    // e.g. files in a directory that are not trajectories
+  double read_seconds = 0, preprocess_seconds = 0;
+};
+
+// Reads and preprocesses every input; errors of one file are recorded in its
+// FlightInput, not thrown. @throw io::DataError only when the input list itself
+// cannot be formed (a missing argument, a broken manifest).
+LoadResult LoadFlights(const FitRequest& req);
+
+struct TypeGroup {
+  std::string typecode;
+  std::vector<int> flight_indices;  // into LoadResult::flights
+};
+// Groups usable flights by type, types sorted by name.
+std::vector<TypeGroup> GroupByType(const LoadResult& loaded);
+
+struct TypeFit {
+  std::string typecode;
+  aircraft::AircraftSpec aircraft;
+  std::vector<int> flight_indices;
+  model::SteModel model;
+  MapResult map;
+  std::vector<std::string> assumptions;
+};
+
+// Builds the model of one type and finds its MAP point.
+// @throw aircraft::UnknownAircraftError for a type not in the database.
+TypeFit FitType(const LoadResult& loaded, const TypeGroup& group, const FitRequest& req);
+
+// Resolves the aircraft of a type with the request's engine choice.
+aircraft::AircraftSpec ResolveAircraft(const std::string& typecode, const FitRequest& req);
+
+// Prior-to-posterior contraction 1 - var_post / var_prior of C_D0 and e under
+// the Laplace approximation (0: the data say nothing beyond the prior, 1: the
+// data determine the value). NaN if the Laplace sd is not available.
+struct Identifiability {
+  double cd0_contraction = NAN, e_contraction = NAN;
+  std::string verdict;  // one sentence for the output
+};
+Identifiability AssessIdentifiability(const TypeFit& fit);
+
+}  // namespace ste::fit

@@ -1,0 +1,28 @@
+// Output of a fit: summary.json (schema in README.md, "Output files"), the
+// per-step CSV, and the short human summary printed by ste_fit.
+#pragma once
+
+#include <string>
+
+#include "ste/fit/pipeline.h"
+
+namespace ste::fit {
+
+struct RunInfo {
+  std::string tool = "ste_fit";
+  std::string version;
+  std::string command_line;
+  double total_seconds = 0;
+};
+
+// summary.json for one type's fit (2-space indented JSON text).
+std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const TypeFit& fit, const RunInfo& run);
+
+// Per-step table: one row per time step of every flight of the fit, SI units
+// named in the header. Written atomically. @throw io::DataError on failure.
+void WriteStepsCsv(const TypeFit& fit, const std::string& path);
+
+// A few lines for a terminal.
+std::string HumanSummary(const LoadResult& loaded, const TypeFit& fit);
+
+}  // namespace ste::fit

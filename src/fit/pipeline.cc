@@ -1,0 +1,130 @@
+#include "ste/fit/pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "ste/io/manifest.h"
+
+namespace ste::fit {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Seconds(Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); }
+
+std::string Upper(std::string s) {
+  for (auto& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::string Fixed(double v, int digits) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+LoadResult LoadFlights(const FitRequest& req) {
+  LoadResult out;
+  const std::vector<io::InputFile> inputs = io::ListInputs(req.inputs, &out.notes);
+  for (const io::InputFile& in : inputs) {
+    FlightInput f;
+    f.file = in.path;
+    try {
+      const auto t_read = Clock::now();
+      trajectory::RawTrajectory raw = io::ReadTrajectoryCsv(in.path, req.csv);
+      out.read_seconds += Seconds(t_read);
+      f.rows_read = static_cast<int>(raw.time_s.size());
+      // Type: --type forces; else the file's typecode column; else the manifest's.
+      f.typecode = Upper(!req.type_override.empty() ? req.type_override
+                                                    : (!raw.typecode.empty() ? raw.typecode : in.typecode));
+      if (f.typecode.empty())
+        throw io::DataError(in.path, 0, 0, "no typecode column and no --type given", io::kExitUsage);
+      const auto t_pre = Clock::now();
+      f.series = trajectory::Preprocess(raw, req.preprocess);
+      out.preprocess_seconds += Seconds(t_pre);
+      f.series.typecode = f.typecode;
+      f.usable = true;
+    } catch (const io::DataError& e) {
+      f.error = e.what();
+      f.exit_code = e.exit_code();
+    } catch (const std::exception& e) {
+      f.error = f.file + ": " + e.what();
+      f.exit_code = io::kExitData;
+    }
+    out.flights.push_back(std::move(f));
+  }
+  return out;
+}
+
+std::vector<TypeGroup> GroupByType(const LoadResult& loaded) {
+  std::map<std::string, TypeGroup> groups;
+  for (size_t i = 0; i < loaded.flights.size(); ++i) {
+    const FlightInput& f = loaded.flights[i];
+    if (!f.usable) continue;
+    TypeGroup& g = groups[f.typecode];
+    g.typecode = f.typecode;
+    g.flight_indices.push_back(static_cast<int>(i));
+  }
+  std::vector<TypeGroup> out;
+  for (auto& kv : groups) out.push_back(std::move(kv.second));
+  return out;
+}
+
+aircraft::AircraftSpec ResolveAircraft(const std::string& typecode, const FitRequest& req) {
+  const auto& db = aircraft::AircraftDatabase::Builtin();
+  return req.engine_name.empty() ? db.Find(typecode, req.engine_choice) : db.FindWithEngine(typecode, req.engine_name);
+}
+
+TypeFit FitType(const LoadResult& loaded, const TypeGroup& group, const FitRequest& req) {
+  TypeFit tf;
+  tf.typecode = group.typecode;
+  tf.aircraft = ResolveAircraft(group.typecode, req);
+  tf.flight_indices = group.flight_indices;
+  std::vector<trajectory::FlightSeries> series;
+  for (int i : group.flight_indices) series.push_back(loaded.flights[i].series);
+  tf.model = model::BuildSteModel(tf.aircraft, std::move(series), req.model);
+  tf.map = FitMap(tf.model, req.map);
+  // Assumptions common to the fit, in addition to each flight's own.
+  const aircraft::MassPrior mp = tf.aircraft.mass_prior();
+  tf.assumptions.push_back("engine " + tf.aircraft.engine.name + " (" +
+                           (req.engine_name.empty() ? ToString(req.engine_choice) : "named") + " choice), " +
+                           std::to_string(tf.aircraft.n_engines) + " engines, maximum climb thrust (Bartel & Young, " +
+                           physics::ToString(req.model.thrust_form) + " form), no derate");
+  tf.assumptions.push_back("mass prior Normal(" + Fixed(mp.mean_kg, 0) + ", " + Fixed(mp.sd_kg, 0) +
+                           ") kg truncated to [OEW " + Fixed(mp.lower_kg, 0) + ", MTOW " + Fixed(mp.upper_kg, 0) + "]");
+  tf.assumptions.push_back("Delta C_D noise sigma_cd = " + Fixed(tf.map.sigma_cd, 4) +
+                           (req.model.estimate_sigma_cd ? " (profiled)" : " (fixed)"));
+  bool any_tau = false;
+  for (const auto& f : tf.model.flights) any_tau |= !f.temperature_obs_K.empty();
+  if (!any_tau)
+    tf.assumptions.push_back("no temperature data: ISA temperature with deviation " + Fixed(req.model.dT_K, 1) + " K");
+  if (req.model.kind == model::ModelKind::kKinematic && req.model.fuel_burn)
+    tf.assumptions.push_back("fuel burn from the engine's ICAO climb-out fuel flow scaled by available thrust");
+  return tf;
+}
+
+Identifiability AssessIdentifiability(const TypeFit& fit) {
+  Identifiability id;
+  const auto& o = fit.model.options;
+  const double e_prior_sd = (o.e_max - o.e_min) / std::sqrt(12.0);
+  if (fit.map.laplace.ok) {
+    id.cd0_contraction = 1.0 - std::pow(fit.map.laplace.cd0_sd / o.cd0_prior_sd, 2);
+    id.e_contraction = 1.0 - std::pow(fit.map.laplace.e_sd / e_prior_sd, 2);
+  }
+  std::string v;
+  if (!std::isfinite(id.e_contraction) || id.e_contraction < 0.5)
+    v = "e is weakly identified (prior-dominated): report k and e with their prior in mind";
+  else
+    v = "e is constrained by the data beyond its prior";
+  for (const auto& w : fit.map.warnings)
+    if (w.find("e sits on a bound") != std::string::npos) v = "e sits on a prior bound: not identified by these data";
+  id.verdict = v;
+  return id;
+}
+
+}  // namespace ste::fit

@@ -1,0 +1,195 @@
+#include "ste/fit/report.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "ste/io/atomic_file.h"
+#include "ste/units.h"
+
+namespace ste::fit {
+namespace {
+
+using nlohmann::json;
+
+// JSON has no NaN: unknown numbers are null.
+json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+std::string Format(const char* fmt, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, v);
+  return buf;
+}
+
+json FlightJson(const LoadResult& loaded, const TypeFit& fit, int local_index) {
+  const FlightInput& in = loaded.flights[fit.flight_indices[local_index]];
+  const trajectory::FlightSeries& s = fit.model.flights[local_index];
+  json f;
+  f["file"] = in.file;
+  f["used"] = true;
+  f["rows_read"] = in.rows_read;
+  f["steps"] = static_cast<int>(s.size());
+  f["dt_s"] = s.dt_s;
+  f["dropped"] = json::object();
+  for (const auto& kv : s.dropped) f["dropped"][kv.first] = kv.second;
+  f["airspeed_source"] = s.airspeed_source;
+  f["icao24"] = s.icao24;
+  f["callsign"] = s.callsign;
+  f["start_epoch_s"] = s.t0_epoch_s;
+  if (s.size()) {
+    f["altitude_range_ft"] = {s.altitude_m.front() / units::kFoot_m, s.altitude_m.back() / units::kFoot_m};
+  }
+  f["mass_kg"] = Num(fit.map.flight_mass_kg[local_index]);
+  const auto& sd = fit.map.laplace.flight_mass_sd_kg;
+  f["mass_sd_kg"] = Num(local_index < static_cast<int>(sd.size()) ? sd[local_index] : NAN);
+  // Mass relative to its prior range: near 0 or 1 means the prior bound holds it.
+  const aircraft::MassPrior mp = fit.aircraft.mass_prior();
+  f["mass_fraction_of_range"] = Num((fit.map.flight_mass_kg[local_index] - mp.lower_kg) / (mp.upper_kg - mp.lower_kg));
+  if (!s.mass_obs_kg.empty()) {
+    double sum = 0;
+    int n = 0;
+    for (double m : s.mass_obs_kg)
+      if (std::isfinite(m)) sum += m, ++n;
+    if (n) f["recorded_mass_kg"] = sum / n;
+  }
+  f["assumptions"] = s.assumptions;
+  f["warnings"] = s.warnings;
+  return f;
+}
+
+}  // namespace
+
+std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const TypeFit& fit, const RunInfo& run) {
+  json j;
+  j["tool"] = run.tool;
+  j["version"] = run.version;
+  j["command"] = run.command_line;
+  j["type"] = fit.typecode;
+  const auto& ac = fit.aircraft;
+  const aircraft::MassPrior mp = ac.mass_prior();
+  j["aircraft"] = {{"name", ac.name},
+                   {"wing_area_m2", ac.wing_area_m2},
+                   {"aspect_ratio", ac.aspect_ratio},
+                   {"engine", ac.engine.name},
+                   {"engine_choice", req.engine_name.empty() ? ToString(req.engine_choice) : "named"},
+                   {"n_engines", ac.n_engines},
+                   {"mass_prior_kg", {{"mean", mp.mean_kg}, {"sd", mp.sd_kg}, {"lower", mp.lower_kg}, {"upper", mp.upper_kg}}}};
+  const auto& mo = fit.model.options;
+  j["model"] = model::ToString(mo.kind);
+  j["mass_model"] = model::ToString(mo.mass_model);
+  j["model_options"] = {{"cd0_prior", {{"mean", mo.cd0_prior_mean}, {"sd", mo.cd0_prior_sd}}},
+                        {"e_prior", {{"min", mo.e_min}, {"max", mo.e_max}}},
+                        {"sigma_cd", fit.map.sigma_cd},
+                        {"sigma_cd_estimated", mo.estimate_sigma_cd},
+                        {"thrust_form", physics::ToString(mo.thrust_form)},
+                        {"dT_K", mo.dT_K},
+                        {"fuel_burn", mo.fuel_burn}};
+  if (mo.kind == model::ModelKind::kPaper)
+    j["model_options"]["observation_sigmas"] = {{"v_mps", mo.sigma_v_mps}, {"a_mps2", mo.sigma_a_mps2},
+                                                {"vs_mps", mo.sigma_vs_mps}, {"tau_K", mo.sigma_tau_K},
+                                                {"h_m", mo.sigma_h_m}, {"gamma_deg", mo.sigma_gamma_deg}};
+  else
+    j["model_options"]["observation_sigmas"] = {{"h_m", mo.obs_sigma_h_m}, {"v_mps", mo.obs_sigma_v_mps},
+                                                {"vs_mps", mo.obs_sigma_vs_mps},
+                                                {"accel_walk_mps2", mo.accel_walk_sd_mps2},
+                                                {"vaccel_walk_mps2", mo.vaccel_walk_sd_mps2}};
+  j["flights"] = json::array();
+  for (int i = 0; i < static_cast<int>(fit.flight_indices.size()); ++i) j["flights"].push_back(FlightJson(loaded, fit, i));
+  j["skipped"] = json::array();
+  for (const auto& f : loaded.flights)
+    if (!f.usable && (f.typecode.empty() || f.typecode == fit.typecode))
+      j["skipped"].push_back({{"file", f.file}, {"reason", f.error}, {"exit_code", f.exit_code}});
+  j["steps_used"] = fit.model.num_steps();
+  j["drag_terms"] = fit.model.num_drag_terms();
+  j["parameters"] = fit.model.program.num_parameters();
+  j["assumptions"] = fit.assumptions;
+  const MapResult& m = fit.map;
+  j["map"] = {{"cd0", Num(m.cd0)},
+              {"e", Num(m.e)},
+              {"k", Num(m.k)},
+              {"cd0_sd", Num(m.laplace.cd0_sd)},
+              {"e_sd", Num(m.laplace.e_sd)},
+              {"k_sd", Num(m.laplace.k_sd)},
+              {"cd0_e_corr", Num(m.laplace.cd0_e_corr)},
+              {"laplace_ok", m.laplace.ok},
+              {"cost", Num(m.cost)},
+              {"initial_cost", Num(m.initial_cost)},
+              {"rms_delta_cd", Num(m.rms_delta_cd)},
+              {"converged", m.converged},
+              {"termination", m.termination},
+              {"iterations", m.iterations},
+              {"global_start", {{"used", m.global_start_used}, {"improved", m.global_start_improved},
+                                {"note", m.global_start_note}}},
+              {"sigma_profile_steps", m.sigma_profile_steps},
+              {"solver_report", m.solver_report}};
+  const Identifiability id = AssessIdentifiability(fit);
+  j["identifiability"] = {{"cd0_contraction", Num(id.cd0_contraction)},
+                          {"e_contraction", Num(id.e_contraction)},
+                          {"verdict", id.verdict}};
+  j["warnings"] = m.warnings;
+  j["notes"] = loaded.notes;
+  j["timing"] = {{"read_s", loaded.read_seconds},
+                 {"preprocess_s", loaded.preprocess_seconds},
+                 {"map_s", m.map_seconds},
+                 {"global_start_s", m.global_seconds},
+                 {"covariance_s", m.covariance_seconds},
+                 {"total_s", run.total_seconds}};
+  return j.dump(2) + "\n";
+}
+
+void WriteStepsCsv(const TypeFit& fit, const std::string& path) {
+  io::AtomicFile out(path);
+  std::ostream& s = out.stream();
+  s << "flight,file,time_s,h_obs_m,h_m,tas_obs_mps,tas_mps,accel_obs_mps2,accel_mps2,vs_obs_mps,vs_mps,"
+       "gamma_obs_rad,gamma_rad,tau_K,mass_kg,thrust_N,cl,cd,cd_polar,delta_cd,in_fit\n";
+  char buf[512];
+  for (int f = 0; f < static_cast<int>(fit.model.flights.size()); ++f) {
+    const auto steps = fit.model.Steps(fit.map.x.data(), f);
+    const std::string& file = fit.model.flights[f].file;
+    for (const auto& r : steps) {
+      std::snprintf(buf, sizeof buf,
+                    "%.3f,%.3f,%.3f,%.4f,%.4f,%.5f,%.5f,%.4f,%.4f,%.6f,%.6f,%.4f,%.2f,%.1f,%.6f,%.6f,%.6f,%.6f,%d",
+                    r.time_s, r.h_obs_m, r.h_m, r.tas_obs_mps, r.tas_mps, r.accel_obs_mps2, r.accel_mps2,
+                    r.vs_obs_mps, r.vs_mps, r.gamma_obs_rad, r.gamma_rad, r.tau_K, r.mass_kg, r.thrust_N, r.cl,
+                    r.cd_energy, r.cd_polar, r.delta_cd, r.has_drag_term ? 1 : 0);
+      std::string quoted = file;
+      if (quoted.find_first_of(",\"") != std::string::npos) {
+        std::string q = "\"";
+        for (char c : quoted) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+        quoted = q + "\"";
+      }
+      s << f << ',' << quoted << ',' << buf << '\n';
+    }
+  }
+  out.Commit();
+}
+
+std::string HumanSummary(const LoadResult& loaded, const TypeFit& fit) {
+  std::ostringstream o;
+  const MapResult& m = fit.map;
+  o << fit.typecode << " (" << fit.aircraft.name << "), model " << model::ToString(fit.model.options.kind) << ", "
+    << fit.flight_indices.size() << (fit.flight_indices.size() == 1 ? " flight, " : " flights, ")
+    << fit.model.num_steps() << " steps\n";
+  auto pm = [](double v, double sd, const char* fmt) {
+    std::string s = Format(fmt, v);
+    if (std::isfinite(sd)) s += " +- " + Format(fmt, sd);
+    return s;
+  };
+  o << "  C_D0 = " << pm(m.cd0, m.laplace.cd0_sd, "%.4f") << "\n";
+  o << "  k    = " << pm(m.k, m.laplace.k_sd, "%.4f") << "\n";
+  o << "  e    = " << pm(m.e, m.laplace.e_sd, "%.3f") << "   (MAP +- Laplace sd)\n";
+  for (size_t i = 0; i < fit.flight_indices.size(); ++i) {
+    const auto& sd = m.laplace.flight_mass_sd_kg;
+    o << "  mass " << loaded.flights[fit.flight_indices[i]].file << ": "
+      << pm(m.flight_mass_kg[i], i < sd.size() ? sd[i] : NAN, "%.0f") << " kg\n";
+  }
+  o << "  " << AssessIdentifiability(fit).verdict << "\n";
+  for (const auto& w : m.warnings) o << "  warning: " << w << "\n";
+  o << "  MAP in " << Format("%.3f", m.map_seconds) << " s (" << m.termination << ", " << m.iterations
+    << " iterations)\n";
+  return o.str();
+}
+
+}  // namespace ste::fit

@@ -1,0 +1,179 @@
+// Same seed -> bit-identical chains whatever the thread count; interruption and progress.
+#include <atomic>
+#include <mutex>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "mcmc_test_targets.h"
+#include "ste/mcmc/rng.h"
+#include "ste/mcmc/run.h"
+
+namespace ste::mcmc {
+namespace {
+
+SamplerOptions Small(uint64_t seed, int threads, SamplerOptions::Algorithm algorithm) {
+  SamplerOptions o;
+  o.chains = 4;
+  o.warmup = 150;
+  o.draws = 200;
+  o.seed = seed;
+  o.threads = threads;
+  o.algorithm = algorithm;
+  return o;
+}
+
+void ExpectIdentical(const SampleResult& a, const SampleResult& b) {
+  ASSERT_EQ(a.chains.size(), b.chains.size());
+  for (size_t c = 0; c < a.chains.size(); ++c) {
+    const ChainResult& x = a.chains[c];
+    const ChainResult& y = b.chains[c];
+    ASSERT_EQ(x.draws.rows(), y.draws.rows());
+    // Bitwise equality (operator== on Eigen compares exactly).
+    EXPECT_TRUE(x.draws == y.draws) << "chain " << c;
+    EXPECT_TRUE(x.stats == y.stats) << "chain " << c;
+    EXPECT_TRUE(x.init == y.init);
+    EXPECT_EQ(x.adaptation.step_size, y.adaptation.step_size);
+    EXPECT_EQ(x.num_evaluations, y.num_evaluations);
+  }
+}
+
+class Reproducible : public ::testing::TestWithParam<SamplerOptions::Algorithm> {};
+
+TEST_P(Reproducible, SameSeedSameDrawsForOneOrTwoThreads) {
+  Eigen::MatrixXd cov(3, 3);
+  cov << 1, 0.5, 0.2, 0.5, 2, 0.3, 0.2, 0.3, 0.7;
+  testing::Gaussian target(Eigen::VectorXd::Ones(3), cov);
+  const Eigen::VectorXd init = Eigen::VectorXd::Zero(3);
+  const SampleResult one = RunChains(target, init, Small(99, 1, GetParam()), nullptr, nullptr);
+  const SampleResult two = RunChains(target, init, Small(99, 2, GetParam()), nullptr, nullptr);
+  const SampleResult again = RunChains(target, init, Small(99, 2, GetParam()), nullptr, nullptr);
+  ExpectIdentical(one, two);
+  ExpectIdentical(two, again);
+  // Chains differ from each other and a different seed gives different draws.
+  EXPECT_FALSE(one.chains[0].draws == one.chains[1].draws);
+  const SampleResult other = RunChains(target, init, Small(100, 2, GetParam()), nullptr, nullptr);
+  for (size_t c = 0; c < 4; ++c) EXPECT_FALSE(other.chains[c].draws == one.chains[c].draws) << c;
+}
+
+INSTANTIATE_TEST_SUITE_P(Algorithms, Reproducible,
+                         ::testing::Values(SamplerOptions::kNuts, SamplerOptions::kMetropolis),
+                         [](const ::testing::TestParamInfo<SamplerOptions::Algorithm>& p) {
+                           return std::string(ToString(p.param));
+                         });
+
+TEST(Rng, ChainSeedsAreDistinctAndStable) {
+  EXPECT_NE(ChainSeed(1, 0), ChainSeed(1, 1));
+  EXPECT_NE(ChainSeed(1, 0), ChainSeed(2, 0));
+  EXPECT_EQ(ChainSeed(7, 3), ChainSeed(7, 3));
+  Rng rng = MakeChainRng(5, 0);
+  double sum = 0, sum2 = 0, umin = 1, umax = 0;
+  const int n = 200000;
+  for (int i = 0; i < n; ++i) {
+    const double z = StdNormal(rng);
+    sum += z;
+    sum2 += z * z;
+    const double u = Uniform01(rng);
+    umin = std::min(umin, u);
+    umax = std::max(umax, u);
+  }
+  // Mean within 4 standard errors of 0, variance within 4 of 1 (sd of z^2 mean = sqrt(2/n)).
+  EXPECT_LT(std::abs(sum / n), 4.0 / std::sqrt(n));
+  EXPECT_LT(std::abs(sum2 / n - 1.0), 4.0 * std::sqrt(2.0 / n));
+  EXPECT_GE(umin, 0.0);
+  EXPECT_LT(umax, 1.0);
+}
+
+TEST(RunChains, StopFlagInterruptsAndKeepsDraws) {
+  testing::DiagNormal target(Eigen::VectorXd::Ones(4));
+  SamplerOptions o = Small(3, 2, SamplerOptions::kNuts);
+  std::atomic<bool> stop{false};
+  // Stop once any chain reports a sampling iteration past the middle.
+  ProgressCallback progress = [&](int chain, int iteration, int total, Phase phase) {
+    if (phase == Phase::kSampling && iteration >= o.warmup + o.draws / 2) stop = true;
+  };
+  const SampleResult r = RunChains(target, Eigen::VectorXd::Zero(4), o, progress, &stop);
+  EXPECT_TRUE(r.interrupted);
+  bool some_short = false;
+  for (const ChainResult& c : r.chains) {
+    EXPECT_LE(c.draws.rows(), o.draws);
+    EXPECT_EQ(c.draws.rows(), c.stats.rows());
+    EXPECT_TRUE(c.draws.allFinite());
+    some_short = some_short || c.draws.rows() < o.draws;
+  }
+  EXPECT_TRUE(some_short);
+  std::atomic<bool> stop_now{true};
+  const SampleResult none = RunChains(target, Eigen::VectorXd::Zero(4), o, nullptr, &stop_now);
+  EXPECT_TRUE(none.interrupted);
+  for (const ChainResult& c : none.chains) {
+    EXPECT_EQ(c.draws.rows(), 0);
+    EXPECT_EQ(c.num_warmup_done, 0);
+  }
+}
+
+TEST(RunChains, ProgressIsThrottledAndComplete) {
+  testing::DiagNormal target(Eigen::VectorXd::Ones(2));
+  SamplerOptions o = Small(4, 2, SamplerOptions::kNuts);
+  o.warmup = 300;
+  o.draws = 700;
+  std::mutex mu;
+  std::vector<int> calls(o.chains, 0), last(o.chains, 0);
+  bool monotone = true;
+  ProgressCallback progress = [&](int chain, int iteration, int total, Phase phase) {
+    std::lock_guard<std::mutex> lock(mu);
+    EXPECT_EQ(total, 1000);
+    EXPECT_EQ(phase == Phase::kWarmup, iteration <= o.warmup);
+    monotone = monotone && iteration > last[chain];
+    last[chain] = iteration;
+    ++calls[chain];
+  };
+  RunChains(target, Eigen::VectorXd::Zero(2), o, progress, nullptr);
+  EXPECT_TRUE(monotone);
+  for (int c = 0; c < o.chains; ++c) {
+    EXPECT_EQ(last[c], 1000);
+    EXPECT_LE(calls[c], 102);
+    EXPECT_GE(calls[c], 90);
+  }
+}
+
+TEST(RunChains, ValidatesOptionsAndInit) {
+  SamplerOptions o;
+  std::string why;
+  EXPECT_TRUE(o.Validate(&why)) << why;
+  o.chains = 0;
+  EXPECT_FALSE(o.Validate(&why));
+  EXPECT_NE(why.find("chains"), std::string::npos);
+  o = SamplerOptions();
+  o.target_accept = 1.0;
+  EXPECT_FALSE(o.Validate(&why));
+  testing::DiagNormal target(Eigen::VectorXd::Ones(2));
+  EXPECT_THROW(RunChains(target, Eigen::VectorXd::Zero(2), o, nullptr, nullptr), std::invalid_argument);
+  EXPECT_THROW(RunChains(target, Eigen::VectorXd::Zero(3), SamplerOptions(), nullptr, nullptr),
+               std::invalid_argument);
+  SamplerOptions::Metric m;
+  EXPECT_TRUE(FromString("dense_e", &m));
+  EXPECT_EQ(m, SamplerOptions::kDense);
+  EXPECT_FALSE(FromString("euclid", &m));
+}
+
+// Density that is -inf everywhere: chains report an error, no crash.
+class Nowhere : public LogDensity {
+ public:
+  int Dimension() const override { return 2; }
+  double Evaluate(const Eigen::VectorXd&, Eigen::VectorXd* g) const override {
+    if (g) g->setZero(2);
+    return -INFINITY;
+  }
+};
+
+TEST(RunChains, UnusableInitIsAnErrorNotACrash) {
+  SamplerOptions o = Small(1, 2, SamplerOptions::kNuts);
+  const SampleResult r = RunChains(Nowhere(), Eigen::VectorXd::Zero(2), o, nullptr, nullptr);
+  for (const ChainResult& c : r.chains) {
+    EXPECT_FALSE(c.error.empty());
+    EXPECT_EQ(c.draws.rows(), 0);
+  }
+}
+
+}  // namespace
+}  // namespace ste::mcmc

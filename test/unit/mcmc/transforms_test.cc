@@ -1,0 +1,82 @@
+// Bijections: round trips and log|Jacobian| against numerical derivatives.
+#include "ste/mcmc/transforms.h"
+
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace ste::mcmc {
+namespace {
+
+// Central difference of f at u.
+template <typename F>
+double NumDiff(F f, double u, double h = 1e-5) {
+  return (f(u + h) - f(u - h)) / (2.0 * h);
+}
+
+void CheckBijection(const Bijection& b, const std::vector<double>& us) {
+  for (double u : us) {
+    const double x = b.Value(u);
+    ASSERT_TRUE(std::isfinite(x)) << u;
+    if (b.kind == Bijection::Kind::kLowerBound) {
+      EXPECT_GT(x, b.lo);
+    }
+    if (b.kind == Bijection::Kind::kInterval) {
+      EXPECT_GT(x, b.lo);
+      EXPECT_LT(x, b.hi);
+    }
+    // Round trip u -> x -> u.
+    EXPECT_NEAR(b.Inverse(x), u, 1e-9 * std::max(1.0, std::abs(u))) << u;
+    // dx/du and log|dx/du|.
+    const double dxdu_num = NumDiff([&](double v) { return b.Value(v); }, u);
+    EXPECT_NEAR(b.DxDu(u), dxdu_num, 1e-7 * std::max(1.0, std::abs(dxdu_num))) << u;
+    EXPECT_NEAR(b.LogJacobian(u), std::log(std::abs(b.DxDu(u))), 1e-12 * std::max(1.0, std::abs(u))) << u;
+    EXPECT_NEAR(b.LogJacobian(u), std::log(std::abs(dxdu_num)), 1e-6) << u;
+    // d logJ / du.
+    const double dlj_num = NumDiff([&](double v) { return b.LogJacobian(v); }, u);
+    EXPECT_NEAR(b.DLogJacobianDu(u), dlj_num, 1e-7) << u;
+  }
+}
+
+TEST(Transforms, Identity) { CheckBijection(Bijection::Identity(), {-3.0, 0.0, 2.5}); }
+
+TEST(Transforms, LowerBound) {
+  CheckBijection(Bijection::LowerBound(0.0), {-5.0, -1.0, 0.0, 0.7, 3.0});
+  CheckBijection(Bijection::LowerBound(-2.5), {-5.0, 0.0, 4.0});
+}
+
+TEST(Transforms, Interval) {
+  CheckBijection(Bijection::Interval(0.5, 1.2), {-8.0, -2.0, -0.3, 0.0, 0.4, 2.0, 8.0});
+  CheckBijection(Bijection::Interval(-10.0, 30.0), {-5.0, 0.0, 5.0});
+}
+
+TEST(Transforms, IntervalIsStableInTheTails) {
+  const IntervalTransform t{0.0, 1.0};
+  for (double u : {-800.0, -50.0, 50.0, 800.0}) {
+    EXPECT_TRUE(std::isfinite(t.LogJacobian(u))) << u;
+    EXPECT_NEAR(t.LogJacobian(u), -std::abs(u), 1e-12 * std::abs(u)) << u;
+    EXPECT_TRUE(std::isfinite(t.Value(u)));
+    EXPECT_TRUE(std::isfinite(t.DLogJacobianDu(u)));
+  }
+  EXPECT_DOUBLE_EQ(Logistic(0.0), 0.5);
+  EXPECT_NEAR(LogLogistic(-40.0), -40.0, 1e-15);
+  EXPECT_NEAR(t.Inverse(1e-12), std::log(1e-12), 1e-9);
+}
+
+TEST(Transforms, DensityChangeOfVariablesIntegratesToOne) {
+  // x ~ Uniform(2, 5): p_u(u) = (1/3) |dx/du| must integrate to 1 over R.
+  const Bijection b = Bijection::Interval(2.0, 5.0);
+  double sum = 0.0;
+  const double h = 1e-3;
+  for (double u = -40.0; u < 40.0; u += h) sum += std::exp(std::log(1.0 / 3.0) + b.LogJacobian(u)) * h;
+  EXPECT_NEAR(sum, 1.0, 1e-6);
+  // x ~ Exponential(1) on (0, inf) through exp.
+  const Bijection e = Bijection::LowerBound(0.0);
+  sum = 0.0;
+  for (double u = -40.0; u < 5.0; u += h) sum += std::exp(-e.Value(u) + e.LogJacobian(u)) * h;
+  EXPECT_NEAR(sum, 1.0, 1e-6);
+}
+
+}  // namespace
+}  // namespace ste::mcmc
