@@ -20,6 +20,7 @@
 #include "ste/io/atomic_file.h"
 #include "ste/io/errors.h"
 #include "ste/io/trajectory_writer.h"
+#include "ste/physics/drag_polar.h"
 #include "ste/sim/simulator.h"
 #include "ste/units.h"
 
@@ -167,6 +168,7 @@ int main(int argc, char** argv) {
       fo.mass_min_kg = lo;
       fo.mass_max_kg = hi;
     }
+    const bool custom_mass = !mass_range_s.empty();
     sim::SimOptions& so = fo.base;
     so.typecode = type;
     so.dT_K = dT;
@@ -187,7 +189,7 @@ int main(int argc, char** argv) {
     for (const auto& spec : effect_specs) {
       std::string why;
       if (!sim::ParseEffect(spec, &so.effects, &why)) {
-        std::cerr << "ste_sim: --effect " << why << "\n";
+        std::cerr << "ste_sim: --" << why << "\n";
         return io::kExitUsage;
       }
     }
@@ -206,6 +208,12 @@ int main(int argc, char** argv) {
     // Validate everything before touching the disk.
     {
       std::string why;
+      if (custom_mass && !(fo.mass_min_kg >= 0.5 * ac.oew_kg && fo.mass_max_kg <= 1.2 * ac.mtow_kg)) {
+        std::cerr << "ste_sim: --mass-range " << mass_range_s << " kg must lie within [0.5 OEW, 1.2 MTOW] = ["
+                  << 0.5 * ac.oew_kg << ", " << 1.2 * ac.mtow_kg << "] kg for " << ac.typecode << " (OEW "
+                  << ac.oew_kg << " kg, MTOW " << ac.mtow_kg << " kg)\n";
+        return io::kExitUsage;
+      }
       if (!fo.Validate(&why)) {
         std::cerr << "ste_sim: " << why << "\n";
         return io::kExitUsage;
@@ -220,19 +228,12 @@ int main(int argc, char** argv) {
       }
     }
 
-    std::vector<sim::SimulatedFlight> flights;
-    try {
-      flights = sim::SimulateFleet(ac, fo);
-    } catch (const std::runtime_error& err) {
-      std::cerr << "ste_sim: " << err.what() << "\n";
-      return io::kExitConfig;
-    }
-
-    io::MakeDirectories(out_dir);
     const std::string dir = out_dir.empty() || out_dir.back() == '/' ? out_dir : out_dir + "/";
     double m_lo = fo.mass_min_kg, m_hi = fo.mass_max_kg;
     if (std::isnan(m_lo)) sim::DefaultMassRange(ac, &m_lo, &m_hi);
-    const double k = flights.front().k;
+    const double cd0_true = std::isnan(cd0) ? sim::DefaultCd0(ac) : cd0;
+    const double e_true = std::isnan(e) ? sim::DefaultOswald(ac) : e;
+    const double k = physics::InducedDragFactor(e_true, ac.aspect_ratio);
 
     json truth;
     truth["generator"] = std::string("ste_sim ") + STE_VERSION;
@@ -241,8 +242,8 @@ int main(int argc, char** argv) {
     truth["engine_choice"] = aircraft::ToString(fo.engine);
     truth["seed"] = seed;
     truth["n_flights"] = n_flights;
-    truth["polar"] = {{"cd0", flights.front().options.cd0},
-                      {"e", flights.front().options.oswald_e},
+    truth["polar"] = {{"cd0", cd0_true},
+                      {"e", e_true},
                       {"k", k},
                       {"aspect_ratio", ac.aspect_ratio}};
     truth["aircraft"] = {{"wing_area_m2", ac.wing_area_m2}, {"oew_kg", ac.oew_kg}, {"mtow_kg", ac.mtow_kg},
@@ -268,11 +269,20 @@ int main(int argc, char** argv) {
     truth["flights"] = json::array();
     std::ostringstream manifest;
     manifest << "file,typecode\n";
-    for (size_t i = 0; i < flights.size(); ++i) {
-      sim::SimulatedFlight& f = flights[i];
+    // Simulate everything first (keeping only the observations and the truth summary), so that
+    // a flight the aircraft cannot fly leaves no partial output behind.
+    std::vector<trajectory::RawTrajectory> observed;
+    observed.reserve(static_cast<size_t>(n_flights));
+    for (int i = 0; i < n_flights; ++i) {
+      sim::SimulatedFlight f;
+      try {
+        f = sim::SimulateFleetFlight(ac, fo, i);
+      } catch (const std::runtime_error& err) {
+        std::cerr << "ste_sim: flight " << i << ": " << err.what() << "\n";
+        return io::kExitConfig;
+      }
       const std::string name = ac.typecode + "_sim" + std::to_string(seed) + "_" + std::to_string(i) + ".csv";
       f.observed.file = name;
-      io::WriteTrajectoryCsv(f.observed, dir + name);
       manifest << name << "," << ac.typecode << "\n";
       json fj;
       fj["file"] = name;
@@ -296,11 +306,14 @@ int main(int argc, char** argv) {
       fj["schedule"] = ScheduleJson(f.schedule);
       fj["effects"] = EffectsJson(f.effects);
       truth["flights"].push_back(fj);
+      observed.push_back(std::move(f.observed));
     }
+    io::MakeDirectories(out_dir);
+    for (const auto& obs : observed) io::WriteTrajectoryCsv(obs, dir + obs.file);
     io::WriteFileAtomically(dir + "manifest.csv", manifest.str());
     io::WriteFileAtomically(dir + "truth.json", truth.dump(1) + "\n");
-    std::cout << "ste_sim: wrote " << flights.size() << " " << ac.typecode << " flights (cd0 " << flights.front().options.cd0
-              << ", e " << flights.front().options.oswald_e << ", k " << k << ") to " << out_dir << "\n";
+    std::cout << "ste_sim: wrote " << n_flights << " " << ac.typecode << " flights (cd0 " << cd0_true << ", e "
+              << e_true << ", k " << k << ") to " << out_dir << "\n";
     return io::kExitOk;
   } catch (const io::DataError& err) {
     std::cerr << "ste_sim: " << err.what() << "\n";

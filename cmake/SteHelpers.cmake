@@ -42,5 +42,5 @@ function(ste_add_test)
     STE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     STE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
   ste_target_warnings(${T_NAME})
-  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
+  gtest_discover_tests(${T_NAME} TEST_PREFIX "${T_NAME}." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
 endfunction()

@@ -216,10 +216,11 @@ class Model {
     Point p;
     Evaluate(t_rel, s, mode, &p);  // fills thrust and drag of the last iterate
     std::ostringstream msg;
-    msg << "SimulateClimb: " << opt_.typecode << " cannot climb at t = " << t_rel << " s, h = "
+    msg << "SimulateClimb: " << opt_.typecode << " cannot fly the schedule at t = " << t_rel << " s, h = "
         << s.h / kFoot_m << " ft, TAS = " << s.v / kKnot_mps << " kt, mass " << s.m << " kg: thrust "
-        << p.thrust_N << " N vs drag " << p.drag_N
-        << " N (lower the mass, raise thrust_factor, or reduce derate/config drag)";
+        << p.thrust_N << " N vs drag " << p.drag_N << " N"
+        << (p.thrust_N > p.drag_N ? ": excess power too large for this mass (climb path would be vertical)"
+                                  : ": cannot climb (lower the mass, raise thrust_factor, or reduce derate/config drag)");
     throw std::runtime_error(msg.str());
   }
 
@@ -850,29 +851,34 @@ std::vector<SimulatedFlight> SimulateFleet(const FleetOptions& opt) {
   return SimulateFleet(ac, opt);
 }
 
+SimulatedFlight SimulateFleetFlight(const aircraft::AircraftSpec& ac, const FleetOptions& opt, int i) {
+  std::string why;
+  if (!opt.Validate(&why)) throw std::invalid_argument("SimulateFleet: " + why);
+  if (i < 0) throw std::invalid_argument("SimulateFleetFlight: index " + std::to_string(i) + " must be >= 0");
+  double m_lo = opt.mass_min_kg, m_hi = opt.mass_max_kg;
+  if (std::isnan(m_lo)) DefaultMassRange(ac, &m_lo, &m_hi);
+  const uint64_t fs = FlightSeed(opt.seed, i);
+  Rng rng(SubSeed(fs, 3));
+  SimOptions so = opt.base;
+  so.typecode = ac.typecode;
+  so.engine = opt.engine;
+  so.cd0 = std::isnan(opt.cd0) ? DefaultCd0(ac) : opt.cd0;
+  so.oswald_e = std::isnan(opt.oswald_e) ? DefaultOswald(ac) : opt.oswald_e;
+  so.seed = fs;
+  const double u_mass = Uniform01(rng), u_head = Uniform01(rng);
+  so.mass_kg = m_lo + (m_hi - m_lo) * u_mass;
+  if (opt.randomise_heading) so.start_heading_deg = 360.0 * u_head;
+  if (opt.randomise_schedule) so.schedule = SpeedSchedule::Randomised(fs);
+  so.start_epoch_s = opt.base.start_epoch_s + static_cast<double>(i) * opt.flight_spacing_s;
+  return SimulateClimb(ac, so);
+}
+
 std::vector<SimulatedFlight> SimulateFleet(const aircraft::AircraftSpec& ac, const FleetOptions& opt) {
   std::string why;
   if (!opt.Validate(&why)) throw std::invalid_argument("SimulateFleet: " + why);
-  double m_lo = opt.mass_min_kg, m_hi = opt.mass_max_kg;
-  if (std::isnan(m_lo)) DefaultMassRange(ac, &m_lo, &m_hi);
   std::vector<SimulatedFlight> flights;
   flights.reserve(static_cast<size_t>(opt.n_flights));
-  for (int i = 0; i < opt.n_flights; ++i) {
-    const uint64_t fs = FlightSeed(opt.seed, i);
-    Rng rng(SubSeed(fs, 3));
-    SimOptions so = opt.base;
-    so.typecode = ac.typecode;
-    so.engine = opt.engine;
-    so.cd0 = std::isnan(opt.cd0) ? DefaultCd0(ac) : opt.cd0;
-    so.oswald_e = std::isnan(opt.oswald_e) ? DefaultOswald(ac) : opt.oswald_e;
-    so.seed = fs;
-    const double u_mass = Uniform01(rng), u_head = Uniform01(rng);
-    so.mass_kg = m_lo + (m_hi - m_lo) * u_mass;
-    if (opt.randomise_heading) so.start_heading_deg = 360.0 * u_head;
-    if (opt.randomise_schedule) so.schedule = SpeedSchedule::Randomised(fs);
-    so.start_epoch_s = opt.base.start_epoch_s + static_cast<double>(i) * opt.flight_spacing_s;
-    flights.push_back(SimulateClimb(ac, so));
-  }
+  for (int i = 0; i < opt.n_flights; ++i) flights.push_back(SimulateFleetFlight(ac, opt, i));
   return flights;
 }
 

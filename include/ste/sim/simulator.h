@@ -249,7 +249,7 @@ struct SimulatedFlight {
 
 // Simulates one climb from start_alt_ft to the first integration step above end_alt_ft.
 // @throw std::invalid_argument if opt.Validate fails or opt.typecode differs from ac.typecode.
-// @throw std::runtime_error if the aircraft cannot climb (T <= D with the schedule) or
+// @throw std::runtime_error if the aircraft cannot fly the schedule (T <= D, or VS >= V) or
 //        max_duration_s is exceeded (message names time, altitude, thrust and drag).
 SimulatedFlight SimulateClimb(const aircraft::AircraftSpec& ac, const SimOptions& opt);
 
@@ -281,6 +281,9 @@ uint64_t FlightSeed(uint64_t seed, int index);
 std::vector<SimulatedFlight> SimulateFleet(const FleetOptions& opt);
 // Same, with an explicit aircraft (e.g. from another database).
 std::vector<SimulatedFlight> SimulateFleet(const aircraft::AircraftSpec& ac, const FleetOptions& opt);
+// Flight `index` of the fleet alone (what SimulateFleet returns at that index; index may be
+// >= n_flights). Lets callers stream large fleets without holding every truth series.
+SimulatedFlight SimulateFleetFlight(const aircraft::AircraftSpec& ac, const FleetOptions& opt, int index);
 
 // Resolved defaults of a fleet (what SimulateFleet uses).
 double DefaultCd0(const aircraft::AircraftSpec& ac);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <set>
 
 #include "ste/aircraft/aircraft_db.h"
 #include "ste/physics/atmosphere.h"
@@ -239,8 +240,10 @@ TEST(SimulatorTest, Determinism) {
     EXPECT_LE(f.options.mass_kg, hi);
     EXPECT_EQ(f.options.cd0, B744().openap_cd0);
     EXPECT_EQ(f.options.oswald_e, B744().openap_e);
-    EXPECT_NE(f.options.icao24, f10[0].options.icao24 + (&f == &f10[0] ? "" : "x"));
   }
+  std::set<std::string> addresses;
+  for (const auto& f : f10) addresses.insert(f.options.icao24);
+  EXPECT_EQ(addresses.size(), f10.size());
   EXPECT_NE(f10[0].options.mass_kg, f10[1].options.mass_kg);
   EXPECT_NE(f10[0].schedule.initial_cas_mps, f10[1].schedule.initial_cas_mps);
 }
@@ -316,10 +319,11 @@ TEST(SimulatorTest, NoiseFreeUnquantisedObservationsMatchTruth) {
   const SimulatedFlight f = SimulateClimb(B744(), CleanObs(BaseOptions()));
   const auto& r = f.observed;
   const auto& t = f.truth;
+  // Epoch times carry 2.4e-7 s resolution, i.e. ~3e-6 m of altitude at 12 m/s.
   for (size_t i = 0; i < r.size(); i += 17) {
-    EXPECT_NEAR(r.altitude_m[i], Interp(t.time_s, t.altitude_m, r.time_s[i]), 1e-6);
-    EXPECT_NEAR(r.vertical_rate_mps[i], Interp(t.time_s, t.hdot_mps, r.time_s[i]), 1e-6);
-    EXPECT_NEAR(r.groundspeed_mps[i], Interp(t.time_s, t.groundspeed_mps, r.time_s[i]), 1e-6);
+    EXPECT_NEAR(r.altitude_m[i], Interp(t.time_s, t.altitude_m, r.time_s[i]), 1e-4);
+    EXPECT_NEAR(r.vertical_rate_mps[i], Interp(t.time_s, t.hdot_mps, r.time_s[i]), 1e-4);
+    EXPECT_NEAR(r.groundspeed_mps[i], Interp(t.time_s, t.groundspeed_mps, r.time_s[i]), 1e-4);
   }
 }
 
@@ -373,18 +377,21 @@ TEST(EffectsTest, WindChangesGroundspeedNotTheAirspeedSchedule) {
   // Observed groundspeed: truth groundspeed at the same time.
   const auto& r = windy.observed;
   for (size_t i = 0; i < r.size(); i += 13)
-    EXPECT_NEAR(r.groundspeed_mps[i], Interp(t.time_s, t.groundspeed_mps, r.time_s[i]), 1e-6);
-  // An increasing tailwind takes energy: climb rate at 8000 ft lower than in calm air, by the
-  // shear term m V W' VS over m g VS + m V V' VS (hand formula).
+    EXPECT_NEAR(r.groundspeed_mps[i], Interp(t.time_s, t.groundspeed_mps, r.time_s[i]), 1e-4);
+  // An increasing tailwind takes energy: at 8000 ft (CAS hold) the climb rate follows from
+  // m V (V' + cos(gamma) W') hdot + m g hdot = (T - D) V, with V' and W' = w_ref / h_ref by hand.
   const double h8 = 8000 * kFoot_m;
   const double hd_calm = Interp(calm.truth.altitude_m, calm.truth.hdot_mps, h8);
   const double hd_wind = Interp(t.altitude_m, t.hdot_mps, h8);
   const double v = Interp(t.altitude_m, t.tas_mps, h8);
   const double dvdh = (Interp(t.altitude_m, t.tas_mps, h8 + 30) - Interp(t.altitude_m, t.tas_mps, h8 - 30)) / 60;
-  const double expected_ratio = (kG0_mps2 + v * dvdh) / (kG0_mps2 + v * dvdh + v * w_ref / h_ref);
-  std::printf("wind 40 kt: climb rate at 8000 ft %.1f vs %.1f ft/min calm (ratio %.4f, hand %.4f)\n",
-              hd_wind / kFootPerMinute_mps, hd_calm / kFootPerMinute_mps, hd_wind / hd_calm, expected_ratio);
-  EXPECT_NEAR(hd_wind / hd_calm, expected_ratio, 0.01);
+  const double cg = std::cos(Interp(t.altitude_m, t.gamma_rad, h8));
+  const double excess = Interp(t.altitude_m, t.thrust_N, h8) - Interp(t.altitude_m, t.drag_N, h8);
+  const double hd_hand = excess * v / (o.mass_kg * (v * dvdh + v * cg * w_ref / h_ref + kG0_mps2));
+  std::printf("wind 40 kt: climb rate at 8000 ft %.1f ft/min (hand %.1f), calm %.1f ft/min\n",
+              hd_wind / kFootPerMinute_mps, hd_hand / kFootPerMinute_mps, hd_calm / kFootPerMinute_mps);
+  EXPECT_NEAR(hd_wind / hd_hand, 1.0, 1e-4);
+  EXPECT_LT(hd_wind, 0.95 * hd_calm);
   // With the inertial term off, the vertical profile equals the calm one.
   o.effects = Parse({"wind=40,inertia=0"});
   const SimulatedFlight noin = SimulateClimb(B744(), o);
@@ -423,18 +430,23 @@ TEST(EffectsTest, DerateLowersThrustByTheFactorAndTheClimbRate) {
   const SimulatedFlight der = SimulateClimb(B744(), o);
   for (size_t i = 0; i < der.truth.size(); ++i)
     EXPECT_NEAR(der.truth.thrust_N[i] / der.truth.thrust_max_N[i], 0.9, 1e-14);
-  // At the same altitude in a CAS hold (same V, so the same drag up to gamma): hdot ratio
-  // = (0.9 T - D) / (T - D) to the accuracy of Tmax(ROC) and cos(gamma) changes.
+  // At the same altitude in a CAS hold (same V, V', so the climb rate scales with the excess
+  // thrust): hdot ratio = (0.9 Tmax(VS_derated) - D) / (T - D), Tmax from the library.
+  const auto thrust = B744().MakeThrust(physics::ThrustForm::kExact);
   for (double h_ft : {6000.0, 8000.0}) {
     const double h = h_ft * kFoot_m;
     const auto& a = full.truth;
     const auto& b = der.truth;
     const double t_full = Interp(a.altitude_m, a.thrust_N, h), d_full = Interp(a.altitude_m, a.drag_N, h);
+    const double v = Interp(b.altitude_m, b.tas_mps, h), vs = Interp(b.altitude_m, b.vs_mps, h);
+    const double t_der = 0.9 * thrust.Climb(v, h, vs, 0.0);
     const double ratio = Interp(b.altitude_m, b.hdot_mps, h) / Interp(a.altitude_m, a.hdot_mps, h);
-    const double hand = (0.9 * t_full - d_full) / (t_full - d_full);
-    std::printf("derate 0.1 at %.0f ft: climb-rate ratio %.4f, hand (0.9T - D)/(T - D) = %.4f\n", h_ft, ratio, hand);
-    EXPECT_NEAR(ratio, hand, 0.01);
-    EXPECT_NEAR(Interp(b.altitude_m, b.thrust_N, h) / t_full, 0.9, 0.005);
+    const double hand = (t_der - Interp(b.altitude_m, b.drag_N, h)) / (t_full - d_full);
+    std::printf("derate 0.1 at %.0f ft: thrust ratio %.4f, climb-rate ratio %.4f, hand %.4f\n", h_ft, t_der / t_full,
+                ratio, hand);
+    EXPECT_NEAR(ratio, hand, 1e-4);
+    EXPECT_NEAR(Interp(b.altitude_m, b.thrust_N, h) / t_der, 1.0, 1e-6);
+    EXPECT_LT(ratio, 0.9);
   }
   EXPECT_GT(der.truth.time_s.back() - der.truth.time_s.front(), full.truth.time_s.back() - full.truth.time_s.front());
 }
@@ -506,6 +518,7 @@ TEST(EffectsTest, FuelburnDecreasesMassAtTheFuelFlowRate) {
   const auto& eng = B744().engine;
   double max_err = 0;
   for (size_t i = 1; i + 1 < t.size(); ++i) {
+    if (!Interior(f, i)) continue;  // thrust jumps with VS where the schedule switches
     const double rate = -(t.mass_kg[i + 1] - t.mass_kg[i - 1]) / (2 * o.integration_dt_s);
     // All engines: n ff_co (T / n) / (0.85 F00).
     const double expected = eng.fuel_flow_climb_kg_s * t.thrust_N[i] / (0.85 * eng.max_thrust_N);
@@ -513,7 +526,7 @@ TEST(EffectsTest, FuelburnDecreasesMassAtTheFuelFlowRate) {
   }
   std::printf("fuelburn: %.1f kg burnt in %.0f s; max |dm/dt / fuel flow - 1| = %.3g\n", f.effects.fuel_burnt_kg,
               t.time_s.back() - t.time_s.front(), max_err);
-  EXPECT_LT(max_err, 1e-3);
+  EXPECT_LT(max_err, 1e-5);
   EXPECT_GT(f.effects.fuel_burnt_kg, 500.0);
   EXPECT_LT(f.effects.fuel_burnt_kg, 5000.0);
   EXPECT_LT(f.mass_at_obs_kg.back(), f.mass_at_obs_kg.front());

@@ -313,12 +313,12 @@ TEST(Preprocess, BundledExamples) {
 
 TEST(Preprocess, FullFlightClimbIndex) {
   // The belevingsvlucht has six climbs through 3,000-10,000 ft; the manifest puts the sixth
-  // crossing at 19:14:00-19:20:50 UTC (2018-05-30 19:14:00 = 17681 days + 68040 s).
+  // crossing at 19:14:00-19:20:50 UTC (2018-05-30 19:14:00 = 17681 days + 69240 s).
   const auto raw = io::ReadTrajectoryCsv(test::SharedPath("data/real/B738_484506_201805301521_full.csv"));
   PreprocessOptions o;
   o.climb_index = 5;
   const FlightSeries s = Preprocess(raw, o);
-  EXPECT_DOUBLE_EQ(s.t0_epoch_s, 17681.0 * 86400 + 68040);
+  EXPECT_DOUBLE_EQ(s.t0_epoch_s, 17681.0 * 86400 + 69240);
   EXPECT_EQ(s.size(), 411u);
   o.climb_index = 6;
   ExpectDataError([&] { Preprocess(raw, o); }, "climb 6 through 3000-10000 ft requested, the file has 6");
