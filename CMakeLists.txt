@@ -6,6 +6,7 @@ option(STE_BUILD_TESTS "Build the test suite" ON)
 option(STE_BUILD_APPS "Build the command-line tools" ON)
 option(STE_BUILD_BENCHMARKS "Build the benchmarks (google/benchmark)" OFF)
 option(STE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(STE_FUZZ "Build the libFuzzer targets in fuzz/ (clang)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -54,6 +55,10 @@ endif()
 
 if(STE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+
+if(STE_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 include(SteInstall)

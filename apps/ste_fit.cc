@@ -3,7 +3,9 @@
 // validate, call the library, print, return an exit code (README "Exit codes").
 #include <CLI/CLI.hpp>
 
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <set>
@@ -12,6 +14,8 @@
 #include "ste/fit/report.h"
 #include "ste/io/atomic_file.h"
 #include "ste/io/errors.h"
+#include "ste/io/manifest.h"
+#include "ste/io/progress.h"
 
 namespace {
 
@@ -32,7 +36,12 @@ struct CliOptions {
   bool map_only = false;
   bool quiet = false;
   bool no_fuel_burn = false;
+  std::string sampler = "nuts";
+  std::string metric = "diag";
 };
+
+std::atomic<bool> g_stop{false};
+extern "C" void OnSignal(int) { g_stop.store(true); }
 
 int Fail(int code, const std::string& msg) {
   std::cerr << "ste_fit: " << msg << "\n";
@@ -85,6 +94,18 @@ int main(int argc, char** argv) {
   app.add_option("--max-iterations", req.map.max_iterations, "Ceres iterations, default 200");
   app.add_option("--threads", req.map.threads, "Threads for the Ceres solve, default 1");
   app.add_flag("--map-only", cli.map_only, "Stop after the MAP point (Laplace uncertainty only)");
+  app.add_option("--sampler", cli.sampler, "Posterior sampler: nuts (default) or metropolis")
+      ->check(CLI::IsMember({"nuts", "metropolis"}));
+  app.add_option("--chains", req.sampler.chains, "Chains, default 4")->check(CLI::Range(1, 256));
+  app.add_option("--warmup", req.sampler.warmup, "Warm-up iterations per chain, default 500")->check(CLI::Range(0, 10000000));
+  app.add_option("--draws", req.sampler.draws, "Kept draws per chain, default 2000")->check(CLI::Range(1, 10000000));
+  app.add_option("--seed", req.sampler.seed, "Random seed (same seed, same draws, whatever the threads)");
+  app.add_option("--target-accept", req.sampler.target_accept, "NUTS target acceptance, default 0.8")
+      ->check(CLI::Range(0.05, 0.999));
+  app.add_option("--max-depth", req.sampler.max_depth, "NUTS maximum tree depth, default 10")->check(CLI::Range(1, 20));
+  app.add_option("--metric", cli.metric, "NUTS metric: diag (default) or dense")->check(CLI::IsMember({"diag", "dense"}));
+  app.add_option("--sampler-threads", req.sampler.threads, "Threads for the chains; 0 = one per core (default)")
+      ->check(CLI::Range(0, 256));
   app.add_flag("-q,--quiet", cli.quiet, "Print nothing but errors");
   try {
     app.parse(argc, argv);
@@ -101,6 +122,9 @@ int main(int argc, char** argv) {
   req.model.sigma_cd = cli.sigma_cd;
   req.model.estimate_sigma_cd = cli.estimate_sigma_cd;
   req.model.fuel_burn = !cli.no_fuel_burn;
+  req.sample = !cli.map_only;
+  req.sampler.algorithm = cli.sampler == "nuts" ? mcmc::SamplerOptions::kNuts : mcmc::SamplerOptions::kMetropolis;
+  req.sampler.metric = cli.metric == "dense" ? mcmc::SamplerOptions::kDense : mcmc::SamplerOptions::kDiag;
   physics::FromString(cli.thrust, &req.model.thrust_form);
   fit::FromString(cli.global_start, &req.map.global_start);
   if (!aircraft::FromString(cli.engine, &req.engine_choice)) req.engine_name = cli.engine;
@@ -113,6 +137,7 @@ int main(int argc, char** argv) {
   if (!req.model.Validate(&why)) return Fail(io::kExitConfig, "model options: " + why);
   if (!req.map.Validate(&why)) return Fail(io::kExitConfig, "solver options: " + why);
   if (!req.preprocess.Validate(&why)) return Fail(io::kExitConfig, "preprocessing options: " + why);
+  if (!req.sampler.Validate(&why)) return Fail(io::kExitConfig, "sampler options: " + why);
   req.inputs = cli.inputs;
   if (!cli.manifest.empty()) req.inputs.push_back(cli.manifest);
   if (req.inputs.empty()) return Fail(io::kExitUsage, "no input files (see --help)");
@@ -125,10 +150,20 @@ int main(int argc, char** argv) {
   }
 
   try {
+    // --manifest names a manifest: report it as one (not as a trajectory without columns).
+    if (!cli.manifest.empty() && !io::IsManifest(cli.manifest)) io::ReadManifest(cli.manifest);
     fit::LoadResult loaded = fit::LoadFlights(req);
+    if (loaded.flights.empty()) {  // e.g. an empty directory: nothing to read is "no input", not bad data
+      std::string args;
+      for (const auto& a : req.inputs) args += (args.empty() ? "" : ", ") + a;
+      for (const auto& n : loaded.notes) std::cerr << "ste_fit: " << n << "\n";
+      return Fail(io::kExitNoInput, "no trajectory files found in " + args);
+    }
     int first_error = 0;
     for (const auto& f : loaded.flights)
-      if (!f.usable) {
+      if (f.usable && !cli.quiet) {  // input findings (units, gaps, ...) the human summary does not show
+        for (const auto& w : f.series.warnings) std::cerr << "ste_fit: warning: " << f.file << ": " << w << "\n";
+      } else if (!f.usable) {
         std::cerr << "ste_fit: skipped " << f.error << "\n";
         if (!first_error) first_error = f.exit_code;
       }
@@ -150,12 +185,34 @@ int main(int argc, char** argv) {
       run.version = STE_VERSION;
       for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);
       run.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      if (!cli.quiet) std::cout << fit::HumanSummary(loaded, tf);
+      std::unique_ptr<fit::Posterior> post;
+      if (req.sample && !g_stop.load()) {
+        std::signal(SIGINT, OnSignal);
+        std::signal(SIGTERM, OnSignal);
+        io::ProgressBar bar("ste_fit " + g.typecode + " sampling", req.sampler.chains);
+        const int warmup = req.sampler.warmup;
+        auto progress = [&bar, warmup](int chain, int it, int total, mcmc::Phase ph) {
+          bar.Update(chain, it, total, it <= warmup ? "warmup" : "sample");
+          (void)ph;
+        };
+        post = std::make_unique<fit::Posterior>(fit::SamplePosterior(tf.model, tf.map, req.sampler, progress, &g_stop));
+        bar.Finish();
+      }
+      run.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (!cli.quiet) std::cout << fit::HumanSummary(loaded, tf, post.get());
       if (!cli.out_dir.empty()) {
         const std::string dir = groups.size() == 1 ? cli.out_dir : cli.out_dir + "/" + g.typecode;
         io::MakeDirectories(dir);
         fit::WriteStepsCsv(tf, dir + "/steps.csv");
-        io::WriteFileAtomically(dir + "/summary.json", fit::SummaryJson(req, loaded, tf, run));
+        if (post)
+          for (size_t c = 0; c < post->values.size(); ++c)
+            mcmc::WriteStanCsv(dir + "/draws_" + std::to_string(c + 1) + ".csv",
+                               fit::PosteriorStanCsv(*post, static_cast<int>(c), "ste_" + g.typecode));
+        io::WriteFileAtomically(dir + "/summary.json", fit::SummaryJson(req, loaded, tf, run, post.get()));
+      }
+      if (post && post->interrupted) {
+        std::cerr << "ste_fit: interrupted; the draws made so far are saved and marked incomplete\n";
+        return io::kExitInterrupted;
       }
       if (!tf.map.converged) {
         ++failed_types;

@@ -59,9 +59,60 @@ json FlightJson(const LoadResult& loaded, const TypeFit& fit, int local_index) {
   return f;
 }
 
+json SummaryJsonOf(const diagnostics::ParameterSummary& s) {
+  return {{"mean", Num(s.mean)}, {"sd", Num(s.sd)},         {"q05", Num(s.q05)},
+          {"q50", Num(s.q50)},   {"q95", Num(s.q95)},       {"rhat", Num(s.rhat)},
+          {"ess_bulk", Num(s.ess_bulk)}, {"ess_tail", Num(s.ess_tail)}, {"mcse", Num(s.mcse_mean)},
+          {"mcse_sd", Num(s.mcse_sd)}};
+}
+
+json PosteriorJson(const Posterior& p, const mcmc::SamplerOptions& o) {
+  json j;
+  j["cd0"] = SummaryJsonOf(p.cd0);
+  j["e"] = SummaryJsonOf(p.e);
+  j["k"] = SummaryJsonOf(p.k);
+  j["flight_mass_kg"] = json::array();
+  for (const auto& s : p.flight_mass) j["flight_mass_kg"].push_back(SummaryJsonOf(s));
+  if (!p.step_mass.empty()) {
+    j["step_mass_kg"] = json::array();
+    for (const auto& s : p.step_mass) {
+      json e = SummaryJsonOf(s);
+      e["name"] = s.name;
+      j["step_mass_kg"].push_back(e);
+    }
+  }
+  j["draws_per_chain"] = p.draws_per_chain;
+  j["interrupted"] = p.interrupted;
+  j["settings"] = {{"algorithm", mcmc::ToString(o.algorithm)}, {"chains", o.chains}, {"warmup", o.warmup},
+                   {"draws", o.draws}, {"target_accept", o.target_accept}, {"max_depth", o.max_depth},
+                   {"metric", mcmc::ToString(o.metric)}, {"seed", o.seed}, {"init_jitter", o.init_jitter}};
+  return j;
+}
+
+json DiagnosticsJson(const Posterior& p) {
+  json j;
+  j["chains"] = json::array();
+  int div = 0, depth = 0;
+  for (const auto& c : p.chains) {
+    div += c.divergences;
+    depth += c.max_depth_hits;
+    j["chains"].push_back({{"divergences", c.divergences}, {"divergences_warmup", c.divergences_warmup},
+                           {"max_depth_hits", c.max_depth_hits}, {"ebfmi", Num(c.ebfmi)},
+                           {"step_size", Num(c.step_size)}, {"mean_leapfrogs", Num(c.mean_leapfrogs)},
+                           {"mean_accept_stat", Num(c.mean_accept)}, {"warmup_s", c.warmup_seconds},
+                           {"sampling_s", c.sampling_seconds}, {"gradient_evaluations", c.evaluations},
+                           {"interrupted", c.interrupted}, {"error", c.error}});
+  }
+  j["divergences"] = div;
+  j["max_depth_hits"] = depth;
+  j["warnings"] = p.warnings;
+  return j;
+}
+
 }  // namespace
 
-std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const TypeFit& fit, const RunInfo& run) {
+std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const TypeFit& fit, const RunInfo& run,
+                        const Posterior* posterior) {
   json j;
   j["tool"] = run.tool;
   j["version"] = run.version;
@@ -129,12 +180,20 @@ std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const T
                           {"e_contraction", Num(id.e_contraction)},
                           {"verdict", id.verdict}};
   j["warnings"] = m.warnings;
+  if (posterior) {
+    j["posterior"] = PosteriorJson(*posterior, req.sampler);
+    j["diagnostics"] = DiagnosticsJson(*posterior);
+    for (const auto& w : posterior->warnings) j["warnings"].push_back(w);
+    for (size_t i = 0; i < posterior->flight_mass.size() && i < j["flights"].size(); ++i)
+      j["flights"][i]["mass_posterior_kg"] = SummaryJsonOf(posterior->flight_mass[i]);
+  }
   j["notes"] = loaded.notes;
   j["timing"] = {{"read_s", loaded.read_seconds},
                  {"preprocess_s", loaded.preprocess_seconds},
                  {"map_s", m.map_seconds},
                  {"global_start_s", m.global_seconds},
                  {"covariance_s", m.covariance_seconds},
+                 {"sampling_s", posterior ? posterior->seconds : 0.0},
                  {"total_s", run.total_seconds}};
   return j.dump(2) + "\n";
 }
@@ -166,7 +225,7 @@ void WriteStepsCsv(const TypeFit& fit, const std::string& path) {
   out.Commit();
 }
 
-std::string HumanSummary(const LoadResult& loaded, const TypeFit& fit) {
+std::string HumanSummary(const LoadResult& loaded, const TypeFit& fit, const Posterior* post) {
   std::ostringstream o;
   const MapResult& m = fit.map;
   o << fit.typecode << " (" << fit.aircraft.name << "), model " << model::ToString(fit.model.options.kind) << ", "
@@ -184,6 +243,22 @@ std::string HumanSummary(const LoadResult& loaded, const TypeFit& fit) {
     const auto& sd = m.laplace.flight_mass_sd_kg;
     o << "  mass " << loaded.flights[fit.flight_indices[i]].file << ": "
       << pm(m.flight_mass_kg[i], i < sd.size() ? sd[i] : NAN, "%.0f") << " kg\n";
+  }
+  if (post && post->draws_per_chain >= 4) {
+    auto q = [](const diagnostics::ParameterSummary& s, const char* fmt) {
+      return Format(fmt, s.mean) + " +- " + Format(fmt, s.sd) + "  [" + Format(fmt, s.q05) + ", " +
+             Format(fmt, s.q95) + "]  R-hat " + Format("%.3f", s.rhat) + ", ESS " + Format("%.0f", s.ess_bulk);
+    };
+    o << "  posterior (" << post->chains.size() << " chains x " << post->draws_per_chain << " draws, mean +- sd [5%, 95%]):\n";
+    o << "    C_D0 = " << q(post->cd0, "%.4f") << "\n";
+    o << "    k    = " << q(post->k, "%.4f") << "\n";
+    o << "    e    = " << q(post->e, "%.3f") << "\n";
+    for (size_t i = 0; i < post->flight_mass.size(); ++i)
+      o << "    mass " << (i + 1) << " = " << q(post->flight_mass[i], "%.0f") << " kg\n";
+    int div = 0;
+    for (const auto& c : post->chains) div += c.divergences;
+    o << "    " << div << " divergences, sampling " << Format("%.2f", post->seconds) << " s\n";
+    for (const auto& w : post->warnings) o << "  warning: " << w << "\n";
   }
   o << "  " << AssessIdentifiability(fit).verdict << "\n";
   for (const auto& w : m.warnings) o << "  warning: " << w << "\n";

@@ -32,6 +32,8 @@ constexpr double kEarthRadius_m = 6371000.0;
 constexpr double kTwoPi = 6.283185307179586476925286766559;
 // ICAO engine certification: the climb-out mode is 85 % of rated thrust.
 constexpr double kClimbOutThrustShare = 0.85;
+// Fleet schedules stay this far below the type's VMO.
+constexpr double kVmoMargin_kt = 10.0;
 
 // ----- Random numbers: raw 64-bit words turned into variates by hand (portable bit for bit).
 using Rng = std::mt19937_64;
@@ -486,6 +488,30 @@ bool SpeedSchedule::Validate(std::string* why) const {
   return true;
 }
 
+SpeedSchedule SpeedSchedule::Capped(double max_cas_mps) const {
+  SpeedSchedule out;
+  out.initial_cas_mps = std::min(initial_cas_mps, max_cas_mps);
+  double cas = out.initial_cas_mps;
+  for (const auto& s : segments) {
+    SpeedSegment c = s;
+    if (s.kind == SpeedSegmentKind::kAccelerate) {
+      c.cas_mps = std::min(s.cas_mps, max_cas_mps);
+      if (!(c.cas_mps > cas)) continue;  // nothing left to accelerate
+      cas = c.cas_mps;
+    } else {
+      c.cas_mps = cas;
+      // Merge consecutive holds (their CAS became equal).
+      if (!out.segments.empty() && out.segments.back().kind == SpeedSegmentKind::kHoldCas) {
+        out.segments.back().end_alt_m = c.end_alt_m;
+        continue;
+      }
+    }
+    out.segments.push_back(c);
+  }
+  if (out.segments.empty()) out.segments.push_back(SpeedSegment::Hold(cas, std::numeric_limits<double>::infinity()));
+  return out;
+}
+
 std::string SpeedSchedule::Describe() const {
   std::string out = "start " + Fmt("%.1f", initial_cas_mps / kKnot_mps) + " kt";
   for (const auto& s : segments) {
@@ -869,6 +895,7 @@ SimulatedFlight SimulateFleetFlight(const aircraft::AircraftSpec& ac, const Flee
   so.mass_kg = m_lo + (m_hi - m_lo) * u_mass;
   if (opt.randomise_heading) so.start_heading_deg = 360.0 * u_head;
   if (opt.randomise_schedule) so.schedule = SpeedSchedule::Randomised(fs);
+  if (ac.vmo_kt > 0) so.schedule = so.schedule.Capped((ac.vmo_kt - kVmoMargin_kt) * kKnot_mps);
   so.start_epoch_s = opt.base.start_epoch_s + static_cast<double>(i) * opt.flight_spacing_s;
   return SimulateClimb(ac, so);
 }

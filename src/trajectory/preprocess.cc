@@ -316,6 +316,20 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
     msg += ": altitude range " + Fmt(lo) + "-" + Fmt(hi) + " ft";
     if (climbs.empty() && lo <= opts.climb_floor_ft && hi >= opts.climb_ceiling_ft)
       msg += " (the window is crossed, but not climbing)";
+    // Metres labelled as feet stay below the window: say so when the vertical rate agrees.
+    if (!vr.empty() && hi < opts.climb_ceiling_ft) {
+      double dh = 0.0, dvr = 0.0;
+      for (size_t k = 0; k + 1 < n; ++k) {
+        const double a = vr[idx[k]], b = vr[idx[k + 1]], dt = t[k + 1] - t[k];
+        if (!std::isfinite(a) || !std::isfinite(b) || dt > opts.max_gap_s) continue;
+        dh += h[k + 1] - h[k];
+        dvr += 0.5 * (a + b) * dt;
+      }
+      const double ratio = dh / dvr;
+      if (std::abs(dvr) > 300.0 && ratio > 0.2 && ratio < 0.45)
+        msg += "; the altitudes look like metres labelled as feet (altitude rate / vertical_rate = " +
+               Fmt(ratio, 2) + ", 0.3048 expected for metres): check --unit altitude=m";
+    }
     throw DataError(raw.file, 0, 0, msg);
   }
   const size_t seg_b = climbs[opts.climb_index].first, seg_e = climbs[opts.climb_index].second;
@@ -395,7 +409,11 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
     throw DataError(raw.file, 0, 0,
                     "no usable climb segment: " + std::to_string(ge - gb) + " grid points (minimum " +
                         std::to_string(opts.min_grid_points) + ") after cutting at gaps > " + Fmt(opts.max_gap_s) +
-                        " s");
+                        " s" +
+                        // Epoch milliseconds read as seconds make every interval 1000 s.
+                        (median_dt > opts.max_gap_s && std::abs(median_dt / 1000.0 - std::round(median_dt / 1000.0)) < 0.05
+                             ? "; median sampling interval " + Fmt(median_dt) + " s: milliseconds? (--unit timestamp=ms)"
+                             : std::string()));
   const size_t run = grid_run[gb];
   // Samples of this gap-free run feed the fits, including those just outside the segment.
   size_t rb = 0;

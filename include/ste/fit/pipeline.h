@@ -18,6 +18,7 @@
 #include "ste/aircraft/aircraft_db.h"
 #include "ste/fit/map_fit.h"
 #include "ste/io/trajectory_csv.h"
+#include "ste/mcmc/run.h"
 #include "ste/model/ste_model.h"
 #include "ste/trajectory/preprocess.h"
 
@@ -32,6 +33,8 @@ struct FitRequest {
   trajectory::PreprocessOptions preprocess;
   model::ModelOptions model;
   MapOptions map;
+  mcmc::SamplerOptions sampler;
+  bool sample = true;  // false: MAP only
 };
 
 // One input file and what became of it.

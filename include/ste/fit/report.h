@@ -5,6 +5,7 @@
 #include <string>
 
 #include "ste/fit/pipeline.h"
+#include "ste/fit/posterior.h"
 
 namespace ste::fit {
 
@@ -15,14 +16,16 @@ struct RunInfo {
   double total_seconds = 0;
 };
 
-// summary.json for one type's fit (2-space indented JSON text).
-std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const TypeFit& fit, const RunInfo& run);
+// summary.json for one type's fit (2-space indented JSON text). `posterior`
+// may be null (MAP only).
+std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const TypeFit& fit, const RunInfo& run,
+                        const Posterior* posterior = nullptr);
 
 // Per-step table: one row per time step of every flight of the fit, SI units
 // named in the header. Written atomically. @throw io::DataError on failure.
 void WriteStepsCsv(const TypeFit& fit, const std::string& path);
 
 // A few lines for a terminal.
-std::string HumanSummary(const LoadResult& loaded, const TypeFit& fit);
+std::string HumanSummary(const LoadResult& loaded, const TypeFit& fit, const Posterior* posterior = nullptr);
 
 }  // namespace ste::fit

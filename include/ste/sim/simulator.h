@@ -87,6 +87,9 @@ struct SpeedSchedule {
   // Holds must hold the CAS reached before them; accelerations must increase CAS with
   // 0 < climb_share < 1; hold altitudes must increase; at least one segment.
   bool Validate(std::string* why) const;
+  // The schedule with every CAS limited to max_cas_mps (accelerations that no longer increase
+  // CAS dropped, holds merged). SimulateFleet caps at VMO - 10 kt of the type.
+  SpeedSchedule Capped(double max_cas_mps) const;
   std::string Describe() const;  // e.g. "hold 185 kt to 3000 ft; accelerate to 250 kt (f=0.50); ..."
 };
 
@@ -276,7 +279,7 @@ struct FleetOptions {
 uint64_t FlightSeed(uint64_t seed, int index);
 
 // n flights of one type: per-flight mass and (optionally) schedule and heading randomised from
-// FlightSeed(seed, i), the same true polar for all. Flight i is identical whatever n_flights.
+// FlightSeed(seed, i), the same true polar for all; schedules capped at the type's VMO - 10 kt. Flight i is identical whatever n_flights.
 // @throw aircraft::UnknownAircraftError for an unknown type; std::invalid_argument on bad options.
 std::vector<SimulatedFlight> SimulateFleet(const FleetOptions& opt);
 // Same, with an explicit aircraft (e.g. from another database).

@@ -3,13 +3,15 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
 
 namespace ste::trajectory {
 
-inline constexpr double kMissing = std::nan("");
+// numeric_limits, not std::nan(""): std::nan is not constexpr (GCC folds it, clang rejects it).
+inline constexpr double kMissing = std::numeric_limits<double>::quiet_NaN();
 
 // One file's rows, in file order after parsing, converted to SI. Optional
 // columns are empty vectors when the file lacks them; a missing cell is NaN.

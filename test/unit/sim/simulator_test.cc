@@ -617,3 +617,33 @@ TEST(SimulatorTest, ValidationAndFailures) {
 
 }  // namespace
 }  // namespace ste::sim
+
+namespace ste::sim {
+namespace {
+
+TEST(SpeedScheduleTest, CappedAtVmo) {
+  const SpeedSchedule s = SpeedSchedule::Default().Capped(260 * kKnot_mps);
+  std::string why;
+  ASSERT_TRUE(s.Validate(&why)) << why << " / " << s.Describe();
+  ASSERT_EQ(s.segments.size(), 5u) << s.Describe();
+  EXPECT_DOUBLE_EQ(s.segments[1].cas_mps, 250 * kKnot_mps);
+  EXPECT_DOUBLE_EQ(s.segments[3].cas_mps, 260 * kKnot_mps);
+  EXPECT_EQ(s.segments[4].kind, SpeedSegmentKind::kHoldCas);
+  const SpeedSchedule c = SpeedSchedule::Default().Capped(240 * kKnot_mps);
+  ASSERT_TRUE(c.Validate(&why)) << why;
+  EXPECT_EQ(c.segments.size(), 3u) << c.Describe();
+  EXPECT_DOUBLE_EQ(c.segments.back().cas_mps, 240 * kKnot_mps);
+  // Fleet schedules stay 10 kt below VMO (a B744 with a fictitious 270 kt VMO).
+  aircraft::AircraftSpec slow = B744();
+  slow.vmo_kt = 270;
+  FleetOptions fo;
+  fo.typecode = "B744";
+  fo.n_flights = 2;
+  const auto flights = SimulateFleet(slow, fo);
+  const double vmo = 270 * kKnot_mps;
+  for (const auto& f : flights)
+    for (double cas : f.truth.cas_mps) EXPECT_LE(cas, vmo - 10 * kKnot_mps + 1e-9);
+}
+
+}  // namespace
+}  // namespace ste::sim

@@ -1,0 +1,26 @@
+# libFuzzer targets (-DSTE_FUZZ=ON, clang only): one per input entry point. Run them with
+# scripts/fuzz.sh; seed corpora come from fuzz/make_corpus.sh.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "STE_FUZZ=ON needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+endif()
+
+# The input layer only (reader, manifest, preprocessing), built with coverage instrumentation:
+# quicker to build than the whole library and the fuzzer's coverage stays on the code under
+# test. The fuzzer runtime (main) is linked only into the targets.
+set(STE_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+add_library(ste_fuzz_input STATIC
+  ${PROJECT_SOURCE_DIR}/src/io/trajectory_csv.cc
+  ${PROJECT_SOURCE_DIR}/src/io/manifest.cc
+  ${PROJECT_SOURCE_DIR}/src/trajectory/preprocess.cc
+  ${PROJECT_SOURCE_DIR}/src/trajectory/smoothing.cc)
+target_compile_features(ste_fuzz_input PUBLIC cxx_std_17)
+target_include_directories(ste_fuzz_input PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(ste_fuzz_input PUBLIC Eigen3::Eigen)
+target_compile_options(ste_fuzz_input PRIVATE -fsanitize=fuzzer-no-link ${STE_FUZZ_SANITIZERS})
+
+foreach(name fuzz_trajectory_csv fuzz_preprocess fuzz_manifest)
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE ste_fuzz_input)
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer ${STE_FUZZ_SANITIZERS})
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+endforeach()

@@ -1,0 +1,58 @@
+// Posterior sampling of a fitted STE model, started from its MAP point:
+// NUTS (default) or random-walk Metropolis over the unconstrained parameters,
+// then summaries of C_D0, e, k and the masses on their natural scale, with
+// convergence diagnostics and warnings.
+//
+//   mcmc::SamplerOptions so;            // 4 chains, 500 warm-up, 2000 draws
+//   fit::Posterior p = fit::SamplePosterior(model, map, so, {}, nullptr);
+//   std::cout << p.cd0.mean << " +- " << p.cd0.sd << "\n";
+#pragma once
+
+#include <atomic>
+#include <string>
+#include <vector>
+
+#include "ste/diagnostics/diagnostics.h"
+#include "ste/fit/map_fit.h"
+#include "ste/mcmc/run.h"
+#include "ste/mcmc/stan_csv.h"
+#include "ste/model/ste_model.h"
+
+namespace ste::fit {
+
+struct ChainDiagnostics {
+  int divergences = 0, divergences_warmup = 0, max_depth_hits = 0;
+  double ebfmi = NAN, step_size = NAN, mean_leapfrogs = NAN, mean_accept = NAN;
+  double warmup_seconds = 0, sampling_seconds = 0;
+  int64_t evaluations = 0;
+  bool interrupted = false;
+  std::string error;
+};
+
+struct Posterior {
+  mcmc::SampleResult raw;  // unconstrained draws and sampler statistics
+  // Quantities written per draw (constrained scale): cd0, e, k, then one mean
+  // mass per flight ("mass.<f>"), then per-step masses ("mass.<f>.<t>") when the
+  // model has them.
+  std::vector<std::string> names;
+  std::vector<Eigen::MatrixXd> values;  // per chain: draws x names.size()
+  diagnostics::ParameterSummary cd0, e, k;
+  std::vector<diagnostics::ParameterSummary> flight_mass;   // per flight
+  std::vector<diagnostics::ParameterSummary> step_mass;     // every per-step mass, if any
+  std::vector<ChainDiagnostics> chains;
+  int draws_per_chain = 0;  // complete draws in every chain (fewer if interrupted)
+  bool interrupted = false;
+  std::vector<std::string> warnings;
+  double seconds = 0;
+};
+
+// Samples the posterior. `stop` may be null; when it turns true the chains stop
+// and what was drawn is summarised (interrupted = true).
+// @throw std::invalid_argument if the options are invalid.
+Posterior SamplePosterior(const model::SteModel& model, const MapResult& map, const mcmc::SamplerOptions& options,
+                          const mcmc::ProgressCallback& progress, const std::atomic<bool>* stop);
+
+// One chain as Stan CSV with the constrained quantities of Posterior::names.
+mcmc::StanCsvChain PosteriorStanCsv(const Posterior& p, int chain, const std::string& model_name);
+
+}  // namespace ste::fit

@@ -1,0 +1,170 @@
+#include "ste/fit/posterior.h"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "ste/model/log_density.h"
+
+namespace ste::fit {
+namespace {
+
+std::string Fmt(double v, int prec = 4) {
+  std::ostringstream s;
+  s.precision(prec);
+  s << v;
+  return s.str();
+}
+
+// Pools chain c's column j over the first n draws into an (n x chains) matrix.
+Eigen::MatrixXd Column(const std::vector<Eigen::MatrixXd>& values, int j, int n) {
+  Eigen::MatrixXd m(n, values.size());
+  for (size_t c = 0; c < values.size(); ++c) m.col(c) = values[c].col(j).head(n);
+  return m;
+}
+
+void CheckSummary(const diagnostics::ParameterSummary& s, std::vector<std::string>* w) {
+  if (std::isfinite(s.rhat) && s.rhat > 1.01)
+    w->push_back(s.name + ": R-hat " + Fmt(s.rhat) + " > 1.01 (chains disagree; run longer or reparameterise)");
+  if (std::isfinite(s.ess_bulk) && s.ess_bulk < 400) w->push_back(s.name + ": bulk ESS " + Fmt(s.ess_bulk, 3) + " < 400");
+  if (std::isfinite(s.ess_tail) && s.ess_tail < 400) w->push_back(s.name + ": tail ESS " + Fmt(s.ess_tail, 3) + " < 400");
+  if (!std::isfinite(s.rhat)) w->push_back(s.name + ": R-hat not available (constant or non-finite draws)");
+}
+
+// Share of draws within 1 % of the bound's width from a bound.
+double ShareNearBound(const Eigen::MatrixXd& d, double lo, double hi) {
+  const double tol = 0.01 * (hi - lo);
+  int n = 0;
+  for (int i = 0; i < d.size(); ++i) n += (d.data()[i] - lo < tol) || (hi - d.data()[i] < tol);
+  return d.size() ? static_cast<double>(n) / d.size() : 0.0;
+}
+
+}  // namespace
+
+Posterior SamplePosterior(const model::SteModel& m, const MapResult& map, const mcmc::SamplerOptions& options,
+                          const mcmc::ProgressCallback& progress, const std::atomic<bool>* stop) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Posterior p;
+  model::SteLogDensity target(m);
+  const Eigen::VectorXd u0 = target.ToUnconstrained(map.x);
+  p.raw = mcmc::RunChains(target, u0, options, progress, stop);
+  p.interrupted = p.raw.interrupted;
+
+  // Names of the recorded quantities.
+  const int nf = static_cast<int>(m.flights.size());
+  p.names = {"cd0", "e", "k"};
+  for (int f = 0; f < nf; ++f) p.names.push_back("mass." + std::to_string(f + 1));
+  std::vector<std::pair<int, int>> step_masses;  // (flight, step index within step_mass_blocks)
+  for (int f = 0; f < nf; ++f)
+    for (size_t t = 0; t < m.layout[f].step_mass_blocks.size(); ++t) {
+      p.names.push_back("mass." + std::to_string(f + 1) + "." + std::to_string(t + 1));
+      step_masses.emplace_back(f, static_cast<int>(t));
+    }
+
+  // Constrained values per draw.
+  int n_min = -1;
+  std::vector<double> x;
+  for (const auto& chain : p.raw.chains) {
+    const int n = static_cast<int>(chain.draws.rows());
+    Eigen::MatrixXd v(n, p.names.size());
+    for (int i = 0; i < n; ++i) {
+      target.ToConstrained(chain.draws.row(i).transpose(), &x);
+      int j = 0;
+      v(i, j++) = m.Cd0(x.data());
+      v(i, j++) = m.Oswald(x.data());
+      v(i, j++) = m.K(x.data());
+      for (int f = 0; f < nf; ++f) v(i, j++) = m.MeanMass(x.data(), f);
+      for (const auto& [f, t] : step_masses) v(i, j++) = x[m.program.block(m.layout[f].step_mass_blocks[t]).offset];
+    }
+    p.values.push_back(std::move(v));
+    n_min = n_min < 0 ? n : std::min(n_min, n);
+  }
+  p.draws_per_chain = std::max(n_min, 0);
+
+  // Per-chain diagnostics.
+  const int i_leap = p.raw.StatIndex("n_leapfrog__"), i_acc = p.raw.StatIndex("accept_stat__");
+  const Eigen::MatrixXd energy = p.raw.StatDraws("energy__");
+  const Eigen::VectorXd bfmi = energy.size() ? diagnostics::Ebfmi(energy) : Eigen::VectorXd();
+  for (size_t c = 0; c < p.raw.chains.size(); ++c) {
+    const auto& ch = p.raw.chains[c];
+    ChainDiagnostics d;
+    d.divergences = ch.num_divergent;
+    d.divergences_warmup = ch.num_divergent_warmup;
+    d.max_depth_hits = ch.num_max_depth;
+    d.step_size = ch.adaptation.step_size;
+    d.warmup_seconds = ch.warmup_seconds;
+    d.sampling_seconds = ch.sampling_seconds;
+    d.evaluations = ch.num_evaluations;
+    d.interrupted = ch.interrupted;
+    d.error = ch.error;
+    if (ch.stats.rows() > 0) {
+      if (i_leap >= 0) d.mean_leapfrogs = ch.stats.col(i_leap).mean();
+      if (i_acc >= 0) d.mean_accept = ch.stats.col(i_acc).mean();
+    }
+    if (static_cast<int>(c) < bfmi.size()) d.ebfmi = bfmi[c];
+    p.chains.push_back(d);
+  }
+
+  // Summaries (need at least 4 draws in every chain).
+  const int n = p.draws_per_chain;
+  auto summarize = [&](int j) {
+    return n >= 4 ? diagnostics::Summarize(Column(p.values, j, n), p.names[j])
+                  : diagnostics::ParameterSummary{p.names[j], NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN};
+  };
+  p.cd0 = summarize(0);
+  p.e = summarize(1);
+  p.k = summarize(2);
+  for (int f = 0; f < nf; ++f) p.flight_mass.push_back(summarize(3 + f));
+  for (size_t s = 0; s < step_masses.size(); ++s) p.step_mass.push_back(summarize(3 + nf + static_cast<int>(s)));
+
+  // Warnings.
+  for (const auto* s : {&p.cd0, &p.e, &p.k}) CheckSummary(*s, &p.warnings);
+  for (const auto& s : p.flight_mass) CheckSummary(s, &p.warnings);
+  int div = 0, depth = 0;
+  for (const auto& d : p.chains) {
+    div += d.divergences;
+    depth += d.max_depth_hits;
+    if (std::isfinite(d.ebfmi) && d.ebfmi < 0.3)
+      p.warnings.push_back("E-BFMI " + Fmt(d.ebfmi, 3) + " < 0.3 in a chain: the energy is poorly explored");
+    if (!d.error.empty()) p.warnings.push_back("a chain failed: " + d.error);
+  }
+  if (div) p.warnings.push_back(std::to_string(div) + " divergent transitions after warm-up: the posterior has regions "
+                                "the sampler cannot follow; results may be biased");
+  if (depth) p.warnings.push_back(std::to_string(depth) + " transitions hit the maximum tree depth " +
+                                  std::to_string(options.max_depth));
+  if (n >= 4) {
+    const double e_near = ShareNearBound(Column(p.values, 1, n), m.options.e_min, m.options.e_max);
+    if (e_near > 0.1)
+      p.warnings.push_back("e piles against a bound of its prior (" + Fmt(100 * e_near, 3) +
+                           " % of draws within 1 % of it): the data do not identify e");
+    const aircraft::MassPrior mp = m.aircraft.mass_prior();
+    for (int f = 0; f < nf; ++f) {
+      const double near = ShareNearBound(Column(p.values, 3 + f, n), mp.lower_kg, mp.upper_kg);
+      if (near > 0.1)
+        p.warnings.push_back("mass of flight " + std::to_string(f + 1) + " piles against the OEW/MTOW bound (" +
+                             Fmt(100 * near, 3) + " % of draws)");
+    }
+  }
+  if (p.interrupted) p.warnings.push_back("sampling was interrupted: summaries use the draws made so far");
+  p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return p;
+}
+
+mcmc::StanCsvChain PosteriorStanCsv(const Posterior& p, int chain, const std::string& model_name) {
+  mcmc::StanCsvChain csv = mcmc::MakeStanCsvChain(p.raw, chain, model_name);
+  // Keep the sampler's columns (lp__ and the __ statistics), replace the
+  // unconstrained parameters by the constrained quantities.
+  const int n_stats = static_cast<int>(p.raw.stat_names.size());
+  const Eigen::MatrixXd& v = p.values[chain];
+  Eigen::MatrixXd values(v.rows(), n_stats + v.cols());
+  values.leftCols(n_stats) = csv.values.leftCols(n_stats).topRows(v.rows());
+  values.rightCols(v.cols()) = v;
+  std::vector<std::string> names(csv.column_names.begin(), csv.column_names.begin() + n_stats);
+  for (const auto& nm : p.names) names.push_back(mcmc::StanColumnName(nm));
+  csv.column_names = std::move(names);
+  csv.values = std::move(values);
+  csv.num_samples = static_cast<int>(v.rows());
+  return csv;
+}
+
+}  // namespace ste::fit

@@ -1,0 +1,34 @@
+# CLI tests of ste_fit on hostile and awkward inputs (label "cli"; the 5-million-row case
+# "slow"). The table lives in bad_inputs.cc; each row becomes ctest test cli.bad_input.<case>.
+# Fixtures are generated at test time under the build directory (nothing large is committed).
+if(NOT TARGET ste_fit)
+  return()
+endif()
+
+add_executable(ste_cli_bad_inputs bad_inputs.cc)
+target_link_libraries(ste_cli_bad_inputs PRIVATE nlohmann_json::nlohmann_json)
+target_compile_features(ste_cli_bad_inputs PRIVATE cxx_std_17)
+ste_target_warnings(ste_cli_bad_inputs)
+ste_target_sanitizers(ste_cli_bad_inputs)
+
+# Case names from the table: lines of the form `  {"name", false|true, ...`.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs.cc)
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs.cc case_lines REGEX "^  {\"[a-z0-9_A-Z]+\", (true|false),")
+set(n_cases 0)
+foreach(line ${case_lines})
+  string(REGEX MATCH "^  {\"([a-z0-9_A-Z]+)\", (true|false)," _ "${line}")
+  set(case ${CMAKE_MATCH_1})
+  set(slow ${CMAKE_MATCH_2})
+  add_test(NAME cli.bad_input.${case}
+           COMMAND ste_cli_bad_inputs ${case} $<TARGET_FILE:ste_fit>
+                   ${CMAKE_CURRENT_BINARY_DIR}/work/${case} ${PROJECT_SOURCE_DIR}/data)
+  if(slow)
+    set_tests_properties(cli.bad_input.${case} PROPERTIES LABELS slow TIMEOUT 900)
+  else()
+    set_tests_properties(cli.bad_input.${case} PROPERTIES LABELS cli TIMEOUT 120 SKIP_RETURN_CODE 77)
+  endif()
+  math(EXPR n_cases "${n_cases} + 1")
+endforeach()
+if(n_cases LESS 40)
+  message(FATAL_ERROR "test/cli: found only ${n_cases} cases in bad_inputs.cc")
+endif()
