@@ -1,9 +1,11 @@
 #include "ste/fit/posterior.h"
 
 #include <chrono>
+#include <memory>
 #include <cmath>
 #include <sstream>
 
+#include "ste/model/laplace_preconditioner.h"
 #include "ste/model/log_density.h"
 
 namespace ste::fit {
@@ -42,12 +44,22 @@ double ShareNearBound(const Eigen::MatrixXd& d, double lo, double hi) {
 }  // namespace
 
 Posterior SamplePosterior(const model::SteModel& m, const MapResult& map, const mcmc::SamplerOptions& options,
-                          const mcmc::ProgressCallback& progress, const std::atomic<bool>* stop) {
+                          const mcmc::ProgressCallback& progress, const std::atomic<bool>* stop,
+                          bool reparameterise) {
   const auto t0 = std::chrono::steady_clock::now();
   Posterior p;
   model::SteLogDensity target(m);
-  const Eigen::VectorXd u0 = target.ToUnconstrained(map.x);
-  p.raw = mcmc::RunChains(target, u0, options, progress, stop);
+  // Start strictly inside the bounds (2 % of a bounded range): a MAP on the
+  // bound of e has no unconstrained image and a flat, misleading curvature there.
+  const Eigen::VectorXd u0 = target.ToUnconstrained(map.x, 0.02);
+  std::unique_ptr<model::LaplacePreconditioned> pre;
+  if (reparameterise) {
+    pre = std::make_unique<model::LaplacePreconditioned>(target, u0);
+    p.raw = mcmc::RunChains(*pre, Eigen::VectorXd::Zero(u0.size()), options, progress, stop);
+  } else {
+    p.raw = mcmc::RunChains(target, u0, options, progress, stop);
+  }
+  p.reparameterised = reparameterise;
   p.interrupted = p.raw.interrupted;
 
   // Names of the recorded quantities.
@@ -68,7 +80,8 @@ Posterior SamplePosterior(const model::SteModel& m, const MapResult& map, const 
     const int n = static_cast<int>(chain.draws.rows());
     Eigen::MatrixXd v(n, p.names.size());
     for (int i = 0; i < n; ++i) {
-      target.ToConstrained(chain.draws.row(i).transpose(), &x);
+      const Eigen::VectorXd draw = chain.draws.row(i).transpose();
+      target.ToConstrained(pre ? pre->ToBase(draw) : draw, &x);
       int j = 0;
       v(i, j++) = m.Cd0(x.data());
       v(i, j++) = m.Oswald(x.data());

@@ -28,6 +28,8 @@ constexpr double kVrSpike_mps = 3000.0 * units::kFootPerMinute_mps;
 constexpr double kSpeedSpike_mps = 30.0 * kKnot_mps;
 // Epoch times near 1.6e9 s carry ~2e-7 s of rounding: sample/grid coincidence within 1 us.
 constexpr double kTimeTol_s = 1e-6;
+// Grid points over one climb segment: 10 million is 116 days at 1 s, far beyond any climb.
+constexpr double kMaxGridPoints = 1e7;
 
 double At(const std::vector<double>& v, size_t i) { return v.empty() ? std::nan("") : v[i]; }
 
@@ -375,7 +377,15 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
   const double median_dt = Median(seg_dt);
   const double dt = opts.grid_step_s > 0.0 ? opts.grid_step_s : std::max(1.0, std::round(median_dt));
   const double t_b = t[seg_b], t_e = t[seg_e];
-  const size_t n_grid = static_cast<size_t>(std::floor((t_e - t_b + kTimeTol_s) / dt)) + 1;
+  // A timestamp jump inside the segment (years, or garbage epochs) would ask for billions of
+  // grid points (15 GB for 1e9 s at 1 s): refuse before allocating, and before the cast.
+  const double n_grid_d = std::floor((t_e - t_b + kTimeTol_s) / dt) + 1.0;
+  if (!(n_grid_d <= kMaxGridPoints))
+    throw DataError(raw.file, raw.line.empty() ? 0 : raw.line[idx[seg_e]], 0,
+                    "climb segment spans " + Fmt(t_e - t_b) + " s (" + Fmt(n_grid_d) + " grid points of " +
+                        Fmt(dt) + " s, limit " + Fmt(kMaxGridPoints) +
+                        "): timestamps jump; is the file one flight with sorted times?");
+  const size_t n_grid = static_cast<size_t>(n_grid_d);
   std::vector<double> grid(n_grid);
   for (size_t g = 0; g < n_grid; ++g) grid[g] = t_b + g * dt;
   // Gap runs: rows split where consecutive samples are more than max_gap_s apart.

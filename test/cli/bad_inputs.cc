@@ -371,6 +371,11 @@ const std::vector<Case>& Cases() {
    65, R"(back\.csv:103:1: timestamp goes backwards: '2021-10-07 14:20:16\+00:00' is 1 s before the row on line 102)", Kept::kNoSummary, nullptr},
   {"duplicate_timestamps", false, Edited("duptime.csv", [](Table& t) { for (size_t i = 100; i < 110; ++i) t.rows[i + 1][kTs] = t.rows[i][kTs], ++i; }),
    0, nullptr, Kept::kSummary, Dropped("duplicate timestamp", 5)},
+  {"timestamp_jump_decades", false, Edited("jump.csv", [](Table& t) {  // was: 15 GB and 71 s, exit 0
+     for (size_t i = 150; i < t.rows.size(); ++i) t.rows[i][kTs] = std::to_string(Epoch(t.rows[i][kTs]) + 1000000000LL); }),
+   65, R"(jump\.csv:\d+: climb segment spans 1000000\d\d\d s \(1000000\d\d\d grid points of 1 s, limit 10000000\): timestamps jump)",
+   Kept::kNoSummary, [](const Env&, const Run& r, const json&) {
+     return Expect(r.max_rss_kb < 200 * 1024, "peak RSS " + std::to_string(r.max_rss_kb) + " kB"); }},
   {"gap_10h_mid_climb", false, Edited("gap.csv", [](Table& t) {
      for (size_t i = 150; i < t.rows.size(); ++i) t.rows[i][kTs] = Iso(Epoch(t.rows[i][kTs]) + 36000); }),
    0, nullptr, Kept::kSummary, Warned("segment cut at gaps longer than 30 s")},

@@ -42,15 +42,20 @@ struct Posterior {
   std::vector<ChainDiagnostics> chains;
   int draws_per_chain = 0;  // complete draws in every chain (fewer if interrupted)
   bool interrupted = false;
+  bool reparameterised = false;
   std::vector<std::string> warnings;
   double seconds = 0;
 };
 
 // Samples the posterior. `stop` may be null; when it turns true the chains stop
-// and what was drawn is summarised (interrupted = true).
+// and what was drawn is summarised (interrupted = true). With `reparameterise`
+// (default) the sampler runs on z = L^T P (u - u_MAP), the Laplace-whitened
+// coordinates (model/laplace_preconditioner.h): an exact linear change of
+// variables, so the posterior is the same; the draws mix far better.
 // @throw std::invalid_argument if the options are invalid.
 Posterior SamplePosterior(const model::SteModel& model, const MapResult& map, const mcmc::SamplerOptions& options,
-                          const mcmc::ProgressCallback& progress, const std::atomic<bool>* stop);
+                          const mcmc::ProgressCallback& progress, const std::atomic<bool>* stop,
+                          bool reparameterise = true);
 
 // One chain as Stan CSV with the constrained quantities of Posterior::names.
 mcmc::StanCsvChain PosteriorStanCsv(const Posterior& p, int chain, const std::string& model_name);

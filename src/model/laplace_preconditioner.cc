@@ -1,0 +1,116 @@
+#include "ste/model/laplace_preconditioner.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+namespace ste::model {
+
+Eigen::SparseMatrix<double> GaussNewtonHessian(const SteLogDensity& base, const Eigen::VectorXd& u, double ridge) {
+  const SteModel& m = base.model();
+  const ModelProgram& prog = m.program;
+  const int n = prog.num_parameters();
+  std::vector<double> x;
+  base.ToConstrained(u, &x);
+  // dx/du per parameter, and the interval transforms' log-Jacobian curvature.
+  Eigen::VectorXd dxdu(n), jac_curv = Eigen::VectorXd::Zero(n);
+  {
+    Eigen::VectorXd up = u;
+    for (const ParameterBlock& b : prog.blocks())
+      for (int i = 0; i < b.size; ++i) {
+        const int k = b.offset + i;
+        const double lo = b.lower[i], hi = b.upper[i];
+        if (std::isfinite(lo) && std::isfinite(hi)) {
+          const double s = 1.0 / (1.0 + std::exp(-u[k]));
+          dxdu[k] = (hi - lo) * s * (1 - s);
+          jac_curv[k] = 2 * s * (1 - s);  // -d^2/du^2 [log s + log(1 - s)]
+        } else if (std::isfinite(lo)) {
+          dxdu[k] = std::exp(u[k]);
+        } else {
+          dxdu[k] = 1.0;
+        }
+      }
+  }
+  // Accumulate J^T J term by term from the cost functions' block Jacobians.
+  std::vector<Eigen::Triplet<double>> trip;
+  std::vector<double> r(prog.max_residuals_per_term());
+  std::vector<std::vector<double>> jac(8);
+  const double* params[8];
+  double* jptr[8];
+  for (const ResidualTerm& t : prog.terms()) {
+    const int nr = t.cost->num_residuals();
+    const int nb = static_cast<int>(t.blocks.size());
+    for (int i = 0; i < nb; ++i) {
+      const ParameterBlock& b = prog.block(t.blocks[i]);
+      params[i] = x.data() + b.offset;
+      jac[i].resize(static_cast<size_t>(nr) * b.size);
+      jptr[i] = jac[i].data();
+    }
+    if (!t.cost->Evaluate(params, r.data(), jptr)) continue;  // a failed term adds no curvature
+    for (int i = 0; i < nb; ++i) {
+      const ParameterBlock& bi = prog.block(t.blocks[i]);
+      for (int j = 0; j < nb; ++j) {
+        const ParameterBlock& bj = prog.block(t.blocks[j]);
+        for (int ci = 0; ci < bi.size; ++ci)
+          for (int cj = 0; cj < bj.size; ++cj) {
+            const int gi = bi.offset + ci, gj = bj.offset + cj;
+            if (gj > gi) continue;  // lower triangle only
+            double s = 0;
+            for (int k = 0; k < nr; ++k) s += jac[i][k * bi.size + ci] * jac[j][k * bj.size + cj];
+            s *= dxdu[gi] * dxdu[gj];
+            if (s != 0) trip.emplace_back(gi, gj, s);
+          }
+      }
+    }
+  }
+  for (int k = 0; k < n; ++k) trip.emplace_back(k, k, jac_curv[k] + ridge);
+  Eigen::SparseMatrix<double> h(n, n);
+  h.setFromTriplets(trip.begin(), trip.end());  // duplicates are summed
+  return h;
+}
+
+LaplacePreconditioned::LaplacePreconditioned(const SteLogDensity& base, const Eigen::VectorXd& u0)
+    : base_(base), u0_(u0) {
+  // A small ridge keeps flat directions (e.g. e under a uniform prior far from
+  // the data's reach) factorisable; grow it until the factorisation succeeds.
+  for (double ridge : {1e-8, 1e-6, 1e-4, 1e-2, 1.0}) {
+    Eigen::SparseMatrix<double> h = GaussNewtonHessian(base, u0, ridge);
+    llt_.compute(h.selfadjointView<Eigen::Lower>());
+    if (llt_.info() == Eigen::Success) {
+      ridge_ = ridge;
+      return;
+    }
+  }
+  throw std::runtime_error("LaplacePreconditioned: the Hessian at the MAP point cannot be factorised");
+}
+
+std::vector<std::string> LaplacePreconditioned::ParameterNames() const {
+  std::vector<std::string> names;
+  for (int i = 0; i < Dimension(); ++i) names.push_back("z." + std::to_string(i + 1));
+  return names;
+}
+
+Eigen::VectorXd LaplacePreconditioned::ToBase(const Eigen::VectorXd& z) const {
+  // u = u0 + P^T L^{-T} z.
+  Eigen::VectorXd w = llt_.matrixU().solve(z);
+  return u0_ + llt_.permutationPinv() * w;
+}
+
+Eigen::VectorXd LaplacePreconditioned::FromBase(const Eigen::VectorXd& u) const {
+  // z = L^T P (u - u0).
+  Eigen::VectorXd w = llt_.permutationP() * (u - u0_);
+  return llt_.matrixU() * w;
+}
+
+double LaplacePreconditioned::Evaluate(const Eigen::VectorXd& z, Eigen::VectorXd* grad) const {
+  const Eigen::VectorXd u = ToBase(z);
+  if (grad == nullptr) return base_.Evaluate(u, nullptr);
+  Eigen::VectorXd gu;
+  const double lp = base_.Evaluate(u, &gu);
+  if (!std::isfinite(lp)) return lp;
+  // d/dz = (dU/dz)^T grad_u = L^{-1} P grad_u.
+  *grad = llt_.matrixL().solve(llt_.permutationP() * gu);
+  return lp;
+}
+
+}  // namespace ste::model
