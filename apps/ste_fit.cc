@@ -11,6 +11,7 @@
 #include <set>
 
 #include "ste/fit/pipeline.h"
+#include "ste/fit/plots.h"
 #include "ste/fit/report.h"
 #include "ste/io/atomic_file.h"
 #include "ste/io/errors.h"
@@ -34,6 +35,7 @@ struct CliOptions {
   double sigma_cd = 0.005;
   bool estimate_sigma_cd = false;
   bool map_only = false;
+  bool plots = false;
   bool quiet = false;
   bool no_fuel_burn = false;
   std::string sampler = "nuts";
@@ -94,6 +96,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-iterations", req.map.max_iterations, "Ceres iterations, default 200");
   app.add_option("--threads", req.map.threads, "Threads for the Ceres solve, default 1");
   app.add_flag("--map-only", cli.map_only, "Stop after the MAP point (Laplace uncertainty only)");
+  app.add_flag("--plots", cli.plots, "Also write PNG plots into --out (needs gnuplot, package gnuplot-nox): "
+                                     "trace_density, joint_cd0_k, mass, drag_polar, residuals; a plot failure "
+                                     "is reported on stderr and does not change the exit code");
   app.add_option("--sampler", cli.sampler, "Posterior sampler: nuts (default) or metropolis")
       ->check(CLI::IsMember({"nuts", "metropolis"}));
   app.add_option("--chains", req.sampler.chains, "Chains, default 4")->check(CLI::Range(1, 256));
@@ -141,6 +146,7 @@ int main(int argc, char** argv) {
   req.inputs = cli.inputs;
   if (!cli.manifest.empty()) req.inputs.push_back(cli.manifest);
   if (req.inputs.empty()) return Fail(io::kExitUsage, "no input files (see --help)");
+  if (cli.plots && cli.out_dir.empty()) return Fail(io::kExitUsage, "--plots needs --out DIR (where the PNGs go)");
   if (!req.type_override.empty() && !aircraft::AircraftDatabase::Builtin().Has(req.type_override)) {
     try {
       aircraft::AircraftDatabase::Builtin().Find(req.type_override);
@@ -209,6 +215,12 @@ int main(int argc, char** argv) {
             mcmc::WriteStanCsv(dir + "/draws_" + std::to_string(c + 1) + ".csv",
                                fit::PosteriorStanCsv(*post, static_cast<int>(c), "ste_" + g.typecode));
         io::WriteFileAtomically(dir + "/summary.json", fit::SummaryJson(req, loaded, tf, run, post.get()));
+        if (cli.plots) {  // an extra: a failure is reported, the fit's exit code stays
+          const fit::PlotResult pr = fit::WritePlots(tf, post.get(), dir);
+          if (!cli.quiet)
+            for (const auto& f : pr.files) std::cout << "  plot " << f << "\n";
+          if (!pr.error.empty()) std::cerr << "ste_fit: plots: " << pr.error << "\n";
+        }
       }
       if (post && post->interrupted) {
         std::cerr << "ste_fit: interrupted; the draws made so far are saved and marked incomplete\n";

@@ -189,13 +189,12 @@ MapResult FitMap(model::SteModel& m, const MapOptions& o) {
 
   auto solve_once = [&](std::vector<double>* xx) {
     LocalSolve best = SolveLocal(m, xx, o);
-    const bool need_global = o.global_start == GlobalStart::kAlways ||
-                             (o.global_start == GlobalStart::kAuto && (!best.converged || Cd0OnBound(m, xx->data())));
+    const bool auto_global = m.num_steps() <= o.auto_global_max_steps || !best.converged || Cd0OnBound(m, xx->data());
+    const bool need_global = o.global_start == GlobalStart::kAlways || (o.global_start == GlobalStart::kAuto && auto_global);
     if (need_global) {
       const auto tg = Clock::now();
-      std::vector<double> xg = m.program.initial();
       // Keep the latent states of the local solution; search the shared parameters.
-      xg = *xx;
+      std::vector<double> xg = *xx;
       std::string note;
       GlobalStartSearch(m, &xg, o, &note);
       LocalSolve second = SolveLocal(m, &xg, o);

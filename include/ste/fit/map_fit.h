@@ -26,12 +26,16 @@ struct MapOptions {
   double gradient_tolerance = 1e-10;
   double parameter_tolerance = 1e-8;
   int threads = 1;
-  // kAuto: after the local solve, restart from an NLopt global search over
-  // (C_D0, e, mass level) if the local solve did not converge or C_D0 ends on
-  // its lower bound (e on a bound is the usual sign of weak identification, not
-  // of a poor basin), and keep the better of the two.
+  // After the local solve, an NLopt global search over (C_D0, e, mass level)
+  // with the latent states of the local solution, a second local solve from
+  // its best point, and the better of the two is kept. kAuto does this for
+  // problems up to auto_global_max_steps time steps (measured: on the bundled
+  // 10 s B744 climb the local solve from the prior mean ends in a basin with
+  // cost 157.2, the global start finds 141.9), and beyond that only when the
+  // local solve did not converge or C_D0 ends on its lower bound.
   GlobalStart global_start = GlobalStart::kAuto;
   int global_evaluations = 400;
+  int auto_global_max_steps = 20000;
   // Profile sigma_cd (model option estimate_sigma_cd): at most this many
   // alternations between the MAP and sigma_cd = RMS(Delta C_D).
   int sigma_profile_iterations = 6;

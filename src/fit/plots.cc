@@ -1,0 +1,667 @@
+#include "ste/fit/plots.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "ste/io/atomic_file.h"
+
+namespace ste::fit {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kMaxScatterPoints = 4000;
+constexpr int kMaxLegendEntries = 12;  // more flights or chains: one unlabelled colour each
+constexpr int kGridPoints = 200;
+constexpr double kKgPerTonne = 1000.0;
+const char* const kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b",
+                                "#e377c2", "#7f7f7f", "#bcbd22", "#17becf", "#393b79", "#637939"};
+constexpr int kNumColours = sizeof(kColours) / sizeof(kColours[0]);
+
+const char* Colour(int i) { return kColours[i % kNumColours]; }
+
+// ---- text helpers ----
+
+std::string Fmt(const char* fmt, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, v);
+  return buf;
+}
+
+// A shell word: '...' with embedded quotes as '\''.
+std::string ShellQuote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// A gnuplot double-quoted string literal: backslash, quote and newline escaped
+// (so "\n" in titles breaks the line and "\\_" reaches enhanced text as "\_").
+std::string GpString(const std::string& s) {
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '\\' || c == '"') q += '\\';
+    if (c == '\n') {
+      q += "\\n";
+      continue;
+    }
+    q += c;
+  }
+  return q + "\"";
+}
+
+// Text from the data (type names, aircraft names) made literal for enhanced text mode.
+std::string EnhancedLiteral(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (std::strchr("_^{}@&~\\", c)) out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+// ---- numerics ----
+
+double Quantile(std::vector<double> v, double p) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double pos = p * (v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(pos));
+  const size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - lo) * (v[hi] - v[lo]);
+}
+
+double StdDev(const std::vector<double>& v) {
+  if (v.size() < 2) return 0;
+  double m = 0;
+  for (double x : v) m += x;
+  m /= v.size();
+  double s = 0;
+  for (double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / (v.size() - 1));
+}
+
+// Silverman's rule of thumb; a small positive width for (near-)constant samples.
+double Bandwidth(const std::vector<double>& v) {
+  const double sd = StdDev(v);
+  const double iqr = Quantile(v, 0.75) - Quantile(v, 0.25);
+  double spread = sd;
+  if (iqr > 0) spread = std::min(sd, iqr / 1.34);
+  if (!(spread > 0)) spread = std::max(std::fabs(v.empty() ? 1.0 : v[0]) * 1e-6, 1e-12);
+  return 0.9 * spread * std::pow(static_cast<double>(std::max<size_t>(v.size(), 1)), -0.2);
+}
+
+// Gaussian kernel density of `v` at `x`.
+double Kde(const std::vector<double>& v, double h, double x) {
+  if (v.empty()) return 0;
+  double s = 0;
+  for (double xi : v) {
+    const double z = (x - xi) / h;
+    s += std::exp(-0.5 * z * z);
+  }
+  return s / (v.size() * h * std::sqrt(2 * M_PI));
+}
+
+double NormalCdf(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
+
+// ---- gnuplot ----
+
+std::string FindOnPath(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  if (!path) return "";
+  std::stringstream ss(path);
+  std::string dir;
+  while (std::getline(ss, dir, ':')) {
+    if (dir.empty()) continue;
+    const std::string candidate = dir + "/" + name;
+    std::error_code ec;
+    if (fs::is_regular_file(candidate, ec) && ::access(candidate.c_str(), X_OK) == 0) return candidate;
+  }
+  return "";
+}
+
+// "pngcairo" if this gnuplot has it, else "png".
+std::string DetectTerminal(const std::string& gnuplot) {
+  const std::string cmd = ShellQuote(gnuplot) + " -e 'set terminal' 2>&1 </dev/null";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return "png";
+  std::string out;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  ::pclose(p);
+  return out.find("pngcairo") != std::string::npos ? "pngcairo" : "png";
+}
+
+bool IsPng(const std::string& path) {
+  static const unsigned char kSig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  std::ifstream in(path, std::ios::binary);
+  unsigned char got[8] = {0};
+  in.read(reinterpret_cast<char*>(got), 8);
+  return in.gcount() == 8 && std::memcmp(got, kSig, 8) == 0;
+}
+
+// A private temporary directory, removed with its contents on destruction.
+class TempDir {
+ public:
+  TempDir() {
+    const char* base = std::getenv("TMPDIR");
+    std::string tmpl = std::string(base && *base ? base : "/tmp") + "/ste_plots.XXXXXX";
+    std::vector<char> buf(tmpl.begin(), tmpl.end());
+    buf.push_back('\0');
+    if (::mkdtemp(buf.data())) path_ = buf.data();
+  }
+  ~TempDir() {
+    if (path_.empty()) return;
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  bool ok() const { return !path_.empty(); }
+  std::string File(const std::string& name) const { return path_ + "/" + name; }
+
+ private:
+  std::string path_;
+};
+
+struct Plotter {
+  std::string gnuplot, terminal;
+  const TempDir* tmp = nullptr;
+  std::string out_dir;
+  PlotResult* result = nullptr;
+  int failures = 0;
+
+  // Writes a data file into the temporary directory; returns its path for the script.
+  std::string Data(const std::string& name, const std::string& text) const {
+    const std::string path = tmp->File(name);
+    std::ofstream(path) << text;
+    return path;
+  }
+
+  void Fail(const std::string& what) {
+    if (result->error.empty()) result->error = what;
+    ++failures;
+  }
+
+  // Runs `body` (everything after terminal and output) and moves the PNG into place.
+  void Run(const std::string& png_name, int width, int height, const std::string& body) {
+    const std::string final_path = out_dir + "/" + png_name;
+    const std::string tmp_png = final_path + ".tmp." + std::to_string(::getpid());
+    std::ostringstream s;
+    if (terminal == "pngcairo")
+      s << "set terminal pngcairo enhanced size " << width << "," << height << " font 'Sans,13' linewidth 1.3\n";
+    else
+      s << "set terminal png enhanced size " << width << "," << height << "\n";
+    s << "set output " << GpString(tmp_png) << "\n"
+      << "set encoding utf8\nset grid lc rgb '#dddddd' lw 1\nset border lw 1.2\n"
+      << body << "\nunset output\n";
+    const std::string script = Data(png_name + ".gp", s.str());
+    const std::string err = tmp->File(png_name + ".err");
+    const std::string cmd = ShellQuote(gnuplot) + " " + ShellQuote(script) + " >/dev/null 2>" + ShellQuote(err) +
+                            " </dev/null";
+    const int rc = std::system(cmd.c_str());
+    std::error_code ec;
+    if (rc != 0 || !IsPng(tmp_png) || fs::file_size(tmp_png, ec) == 0) {
+      std::ifstream in(err);
+      std::string msg((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      while (!msg.empty() && (msg.back() == '\n' || msg.back() == ' ')) msg.pop_back();
+      if (msg.size() > 600) msg = "..." + msg.substr(msg.size() - 600);
+      fs::remove(tmp_png, ec);
+      Fail(png_name + ": gnuplot failed (exit status " + std::to_string(rc) + ")" + (msg.empty() ? "" : ": " + msg));
+      return;
+    }
+    fs::rename(tmp_png, final_path, ec);
+    if (ec) {
+      fs::remove(tmp_png, ec);
+      Fail(png_name + ": cannot rename into " + final_path);
+      return;
+    }
+    result->files.push_back(final_path);
+  }
+};
+
+// ---- what the plots show ----
+
+struct FitData {
+  std::vector<std::vector<model::StepRecord>> steps;  // per flight, at the MAP point
+  int num_flights = 0;
+  std::string header;  // "B744 (Boeing 747-400), model kinematic, 10 flights"
+  std::string chains_note;  // ", 4 chains x 2000 draws" or ", MAP + Laplace"
+};
+
+FitData Collect(const TypeFit& fit, const Posterior* post) {
+  FitData d;
+  d.num_flights = static_cast<int>(fit.model.flights.size());
+  for (int f = 0; f < d.num_flights; ++f) d.steps.push_back(fit.model.Steps(fit.map.x.data(), f));
+  std::string name = fit.aircraft.name.empty() ? "" : " (" + fit.aircraft.name + ")";
+  d.header = EnhancedLiteral(fit.typecode + name) + ", model " + model::ToString(fit.model.options.kind) + ", " +
+             std::to_string(d.num_flights) + (d.num_flights == 1 ? " flight" : " flights");
+  if (post && post->draws_per_chain > 0)
+    d.chains_note = ", " + std::to_string(post->values.size()) + " chains × " +
+                    std::to_string(post->draws_per_chain) + " draws";
+  else
+    d.chains_note = ", MAP + Laplace";
+  return d;
+}
+
+// A pooled column of the posterior, every chain's complete draws, thinned to at most max_points.
+std::vector<double> Pooled(const Posterior& p, int col, int max_points = 0) {
+  std::vector<double> v;
+  const int n = p.draws_per_chain, nc = static_cast<int>(p.values.size());
+  const int total = n * nc;
+  const int stride = max_points > 0 && total > max_points ? (total + max_points - 1) / max_points : 1;
+  int i = 0;
+  for (int c = 0; c < nc; ++c)
+    for (int r = 0; r < n; ++r, ++i)
+      if (i % stride == 0) v.push_back(p.values[c](r, col));
+  return v;
+}
+
+std::string ColourWords(int n) {
+  std::string w;
+  for (int i = 0; i < n; ++i) w += std::string(i ? " " : "") + Colour(i);
+  return GpString(w);
+}
+
+// 1. Traces (right) and kernel densities (left) per chain of C_D0, e, k: the paper's Fig. 4.
+void PlotTraceDensity(Plotter& pl, const TypeFit& fit, const Posterior& p, const FitData& d) {
+  const int nc = static_cast<int>(p.values.size()), n = p.draws_per_chain;
+  const char* names[3] = {"C_{D0}", "e", "k"};
+  const double map_values[3] = {fit.map.cd0, fit.map.e, fit.map.k};
+  std::ostringstream trace;
+  for (int c = 0; c < nc; ++c) {
+    for (int r = 0; r < n; ++r)
+      trace << r + 1 << ' ' << Fmt("%.9g", p.values[c](r, 0)) << ' ' << Fmt("%.9g", p.values[c](r, 1)) << ' '
+            << Fmt("%.9g", p.values[c](r, 2)) << '\n';
+    trace << "\n\n";
+  }
+  const std::string trace_file = pl.Data("trace.dat", trace.str());
+  std::ostringstream s;
+  s << "colours = " << ColourWords(nc) << "\n";
+  s << "set multiplot layout 3,2 columnsfirst title " << GpString(d.header + d.chains_note + ": posterior by chain")
+    << " font ',15'\n";
+  s << "set key top right font ',11' opaque box lc rgb '#bbbbbb' samplen 2\n";
+  std::ostringstream right;
+  for (int j = 0; j < 3; ++j) {
+    // Densities: one block per chain on a shared grid.
+    double lo = INFINITY, hi = -INFINITY;
+    std::vector<std::vector<double>> chain_values(nc);
+    std::vector<double> hs(nc);
+    for (int c = 0; c < nc; ++c) {
+      for (int r = 0; r < n; ++r) chain_values[c].push_back(p.values[c](r, j));
+      hs[c] = Bandwidth(chain_values[c]);
+      for (double v : chain_values[c]) lo = std::min(lo, v - 3 * hs[c]), hi = std::max(hi, v + 3 * hs[c]);
+    }
+    std::ostringstream kde;
+    for (int c = 0; c < nc; ++c) {
+      for (int g = 0; g < kGridPoints; ++g) {
+        const double x = lo + (hi - lo) * g / (kGridPoints - 1);
+        kde << Fmt("%.9g", x) << ' ' << Fmt("%.9g", Kde(chain_values[c], hs[c], x)) << '\n';
+      }
+      kde << "\n\n";
+    }
+    const std::string kde_file = pl.Data("kde_" + std::to_string(j) + ".dat", kde.str());
+    const std::string label = std::string(names[j]) + " [-]";
+    s << "set xlabel " << GpString(label) << "\nset ylabel 'density'\nset format x '%g'\nset xrange [*:*]\n";
+    s << "unset arrow\n";
+    if (std::isfinite(map_values[j]))
+      s << "set arrow from " << Fmt("%.9g", map_values[j]) << ", graph 0 to " << Fmt("%.9g", map_values[j])
+        << ", graph 1 nohead dt 2 lc rgb 'black' lw 1.5\n";
+    if (j == 1) {  // the uniform prior's bounds of e, when in view
+      for (double b : {fit.model.options.e_min, fit.model.options.e_max})
+        if (b > lo && b < hi)
+          s << "set arrow from " << b << ", graph 0 to " << b << ", graph 1 nohead dt 3 lc rgb '#888888' lw 2\n";
+    }
+    s << (j == 0 ? "set key\n" : "unset key\n");
+    s << "plot for [c=0:" << nc - 1 << "] " << GpString(kde_file)
+      << " index c using 1:2 with lines lw 2 lc rgb word(colours, c+1) "
+      << (nc <= kMaxLegendEntries ? "title sprintf('chain %d', c+1)" : "notitle")
+      << ", NaN with lines dt 2 lc rgb 'black' lw 1.5 title 'MAP'\n";
+    right << "set xlabel 'draw (after warm-up)'\nset ylabel " << GpString(label) << "\nunset arrow\nunset key\n"
+          << "set xrange [1:" << std::max(n, 2) << "]\n"
+          << "plot for [c=0:" << nc - 1 << "] " << GpString(trace_file) << " index c using 1:" << j + 2
+          << " with lines lw 0.8 lc rgb word(colours, c+1) notitle\n";
+  }
+  s << right.str() << "unset multiplot\n";
+  pl.Run("trace_density.png", 1400, 1000, s.str());
+}
+
+// 2. Joint posterior of (C_D0, k), thinned, MAP marked: the paper's Fig. 5.
+void PlotJoint(Plotter& pl, const TypeFit& fit, const Posterior& p, const FitData& d) {
+  const int nc = static_cast<int>(p.values.size()), n = p.draws_per_chain;
+  const int total = n * nc;
+  const int stride = total > kMaxScatterPoints ? (total + kMaxScatterPoints - 1) / kMaxScatterPoints : 1;
+  std::ostringstream pts;
+  int i = 0, shown = 0;
+  for (int c = 0; c < nc; ++c) {
+    for (int r = 0; r < n; ++r, ++i)
+      if (i % stride == 0) {
+        pts << Fmt("%.9g", p.values[c](r, 0)) << ' ' << Fmt("%.9g", p.values[c](r, 2)) << '\n';
+        ++shown;
+      }
+    pts << "\n\n";
+  }
+  const std::string file = pl.Data("joint.dat", pts.str());
+  const std::vector<double> cd0 = Pooled(p, 0), k = Pooled(p, 2);
+  double corr = NAN;
+  if (cd0.size() > 2) {
+    double mx = 0, my = 0;
+    for (size_t j = 0; j < cd0.size(); ++j) mx += cd0[j], my += k[j];
+    mx /= cd0.size(), my /= cd0.size();
+    double sxy = 0, sxx = 0, syy = 0;
+    for (size_t j = 0; j < cd0.size(); ++j)
+      sxy += (cd0[j] - mx) * (k[j] - my), sxx += (cd0[j] - mx) * (cd0[j] - mx), syy += (k[j] - my) * (k[j] - my);
+    corr = sxy / std::sqrt(sxx * syy);
+  }
+  std::ostringstream s;
+  s << "colours = " << ColourWords(nc) << "\n";
+  s << "set title " << GpString(d.header + d.chains_note + "\njoint posterior of C_{D0} and k (" +
+                                std::to_string(shown) + " draws shown, correlation " + Fmt("%.2f", corr) + ")")
+    << "\n";
+  s << "set xlabel 'C_{D0} [-]'\nset ylabel 'k = 1/(π A e) [-]'\nset format x '%g'\nset format y '%g'\n";
+  s << "set key top right opaque box lc rgb '#bbbbbb' font ',12'\nset offsets graph 0.05, graph 0.05, graph 0.08, graph 0.05\n";
+  const std::string alpha = pl.terminal == "pngcairo" ? "#80" : "#";
+  s << "plot for [c=0:" << nc - 1 << "] " << GpString(file)
+    << " index c using 1:2 with points pt 7 ps 0.45 lc rgb ('" << alpha << "'.word(colours, c+1)[2:7]) "
+    << (nc <= kMaxLegendEntries ? "title sprintf('chain %d', c+1)" : "notitle");
+  if (std::isfinite(fit.map.cd0) && std::isfinite(fit.map.k))
+    s << ", '-' using 1:2 with points pt 2 ps 3.5 lw 3 lc rgb 'black' title sprintf('MAP (%.4f, %.4f)', "
+      << Fmt("%.9g", fit.map.cd0) << ", " << Fmt("%.9g", fit.map.k) << ")";
+  s << ", '-' using 1:2 with points pt 6 ps 3 lw 2.5 lc rgb '#e0a000' title 'posterior mean'\n";
+  if (std::isfinite(fit.map.cd0) && std::isfinite(fit.map.k))
+    s << Fmt("%.9g", fit.map.cd0) << ' ' << Fmt("%.9g", fit.map.k) << "\ne\n";
+  s << Fmt("%.9g", p.cd0.mean) << ' ' << Fmt("%.9g", p.k.mean) << "\ne\n";
+  pl.Run("joint_cd0_k.png", 1200, 900, s.str());
+}
+
+// 3. Per-flight masses within the prior range, and per-step mass bands over time: the paper's Figs 8-9.
+void PlotMass(Plotter& pl, const TypeFit& fit, const Posterior* p, const FitData& d) {
+  const aircraft::MassPrior mp = fit.aircraft.mass_prior();
+  const double lo_t = mp.lower_kg / kKgPerTonne, hi_t = mp.upper_kg / kKgPerTonne;
+  const double pad = 0.06 * (hi_t - lo_t);
+  const int nf = d.num_flights;
+  const bool have_draws = p && p->draws_per_chain >= 4;
+  const bool step_panel = have_draws && !p->step_mass.empty();
+  std::ostringstream s;
+  s << "colours = " << ColourWords(nf) << "\n";
+  if (step_panel)
+    s << "set multiplot layout 2,1 title " << GpString(d.header + d.chains_note + ": mass") << " font ',15'\n";
+  const std::string prior_label = "prior range [OEW, MTOW] = [" + Fmt("%.0f", lo_t) + ", " + Fmt("%.0f", hi_t) + "] t";
+  if (have_draws) {
+    // Densities per flight [1/t] on the prior range, with the truncated-normal prior.
+    std::ostringstream kde;
+    double peak = 0;
+    for (int f = 0; f < nf; ++f) {
+      std::vector<double> v = Pooled(*p, 3 + f);
+      for (double& x : v) x /= kKgPerTonne;
+      const double h = Bandwidth(v);
+      const double a = *std::min_element(v.begin(), v.end()) - 4 * h, b = *std::max_element(v.begin(), v.end()) + 4 * h;
+      for (int g = 0; g < kGridPoints; ++g) {
+        const double x = a + (b - a) * g / (kGridPoints - 1);
+        const double y = Kde(v, h, x);
+        peak = std::max(peak, y);
+        kde << Fmt("%.9g", x) << ' ' << Fmt("%.9g", y) << '\n';
+      }
+      kde << "\n\n";
+    }
+    const std::string kde_file = pl.Data("mass_kde.dat", kde.str());
+    std::ostringstream prior;
+    const double mu = mp.mean_kg / kKgPerTonne, sd = mp.sd_kg / kKgPerTonne;
+    const double z = NormalCdf((hi_t - mu) / sd) - NormalCdf((lo_t - mu) / sd);
+    for (int g = 0; g < kGridPoints; ++g) {
+      const double x = lo_t + (hi_t - lo_t) * g / (kGridPoints - 1);
+      const double u = (x - mu) / sd;
+      prior << Fmt("%.9g", x) << ' ' << Fmt("%.9g", std::exp(-0.5 * u * u) / (sd * std::sqrt(2 * M_PI) * z)) << '\n';
+    }
+    const std::string prior_file = pl.Data("mass_prior.dat", prior.str());
+    if (!step_panel) s << "set title " << GpString(d.header + d.chains_note + "\nposterior of the mean mass per flight") << "\n";
+    else s << "set title 'posterior of the mean mass per flight' font ',13'\n";
+    s << "set object 1 rect from " << lo_t << ", graph 0 to " << hi_t << ", graph 1 behind fc rgb '#eef3fa' fs solid 1.0 noborder\n";
+    s << "set xrange [" << lo_t - pad << ":" << hi_t + pad << "]\nset yrange [0:" << Fmt("%.6g", peak * 1.25) << "]\n";
+    s << "set xlabel 'mass m [t]'\nset ylabel 'density [1/t]'\nset format y '%g'\n";
+    s << "set key top right opaque box lc rgb '#bbbbbb' font ',11' samplen 2 maxrows 7\n";
+    for (double b : {lo_t, hi_t})
+      s << "set arrow from " << b << ", graph 0 to " << b << ", graph 1 nohead dt 2 lc rgb '#4a6fa5' lw 2\n";
+    s << "set label 1 'OEW' at " << lo_t << ", graph 0.96 right offset -0.5,0 tc rgb '#4a6fa5'\n";
+    s << "set label 2 'MTOW' at " << hi_t << ", graph 0.96 left offset 0.5,0 tc rgb '#4a6fa5'\n";
+    s << "plot " << GpString(prior_file) << " using 1:2 with lines dt 2 lw 2 lc rgb '#777777' title "
+      << GpString("prior (normal truncated to [OEW, MTOW])")
+      << ", for [f=0:" << nf - 1 << "] " << GpString(kde_file)
+      << " index f using 1:2 with lines lw 2.2 lc rgb word(colours, f+1) "
+      << (nf <= kMaxLegendEntries ? "title sprintf('flight %d', f+1)" : "notitle") << "\n";
+  } else {
+    // MAP +- Laplace 90 % interval per flight.
+    std::ostringstream pts;
+    const auto& sd = fit.map.laplace.flight_mass_sd_kg;
+    for (int f = 0; f < nf; ++f) {
+      const double m = fit.map.flight_mass_kg[f] / kKgPerTonne;
+      const double s_t = f < static_cast<int>(sd.size()) && std::isfinite(sd[f]) ? sd[f] / kKgPerTonne : 0.0;
+      pts << Fmt("%.9g", m) << ' ' << f + 1 << ' ' << Fmt("%.9g", m - 1.645 * s_t) << ' '
+          << Fmt("%.9g", m + 1.645 * s_t) << '\n';
+    }
+    const std::string file = pl.Data("mass_map.dat", pts.str());
+    s << "set title " << GpString(d.header + d.chains_note + "\nMAP mass per flight with Laplace 90 % interval") << "\n";
+    s << "set object 1 rect from " << lo_t << ", graph 0 to " << hi_t << ", graph 1 behind fc rgb '#eef3fa' fs solid 1.0 noborder\n";
+    s << "set xrange [" << lo_t - pad << ":" << hi_t + pad << "]\nset yrange [0.3:" << nf + 0.7 << "]\n";
+    s << "set ytics 1\nset xlabel 'mass m [t]'\nset ylabel 'flight'\nset key top right opaque box font ',11'\n";
+    s << "set label 1 " << GpString(prior_label) << " at graph 0.02, graph 0.96 tc rgb '#4a6fa5'\n";
+    s << "plot " << GpString(file) << " using 1:2:3:4 with xerrorbars pt 7 ps 1.5 lw 2 lc rgb '#1f77b4' title 'MAP ± 1.645 sd'\n";
+  }
+  if (step_panel) {
+    // Per-step masses: median and 5-95 % band over time, per flight.
+    std::ostringstream band;
+    size_t j = 0;
+    const int offset = fit.model.options.kind == model::ModelKind::kKinematic ? 1 : 0;
+    for (int f = 0; f < nf; ++f) {
+      const auto& steps = d.steps[f];
+      const double t0 = steps.empty() ? 0 : steps.front().time_s;
+      const size_t ns = fit.model.layout[f].step_mass_blocks.size();
+      for (size_t t = 0; t < ns && j < p->step_mass.size(); ++t, ++j) {
+        const size_t st = std::min(t + offset, steps.size() - 1);
+        const auto& sm = p->step_mass[j];
+        band << Fmt("%.3f", steps[st].time_s - t0) << ' ' << Fmt("%.6g", sm.q05 / kKgPerTonne) << ' '
+             << Fmt("%.6g", sm.q50 / kKgPerTonne) << ' ' << Fmt("%.6g", sm.q95 / kKgPerTonne) << ' '
+             << Fmt("%.6g", steps[st].mass_kg / kKgPerTonne) << '\n';
+      }
+      band << "\n\n";
+    }
+    const std::string file = pl.Data("mass_steps.dat", band.str());
+    s << "unset object 1\nunset arrow\nunset label\nset title 'per-step mass: median and 5-95 % band' font ',13'\n";
+    s << "set xrange [*:*]\nset yrange [" << lo_t - pad << ":" << hi_t + pad << "]\nset ytics auto\n";
+    s << "set xlabel 'time since start of the climb window [s]'\nset ylabel 'mass m_t [t]'\n";
+    s << "set arrow from graph 0, first " << lo_t << " to graph 1, first " << lo_t << " nohead dt 2 lc rgb '#4a6fa5' lw 2\n";
+    s << "set arrow from graph 0, first " << hi_t << " to graph 1, first " << hi_t << " nohead dt 2 lc rgb '#4a6fa5' lw 2\n";
+    s << "set label 1 'MTOW' at graph 0.01, first " << hi_t << " offset 0,0.7 tc rgb '#4a6fa5'\n";
+    s << "set label 2 'OEW' at graph 0.01, first " << lo_t << " offset 0,-0.9 tc rgb '#4a6fa5'\n";
+    s << "set key top right opaque box font ',11' maxrows 4\n";
+    const std::string fill = pl.terminal == "pngcairo" ? "fs transparent solid 0.25 noborder" : "fs pattern 4";
+    s << "plot for [f=0:" << nf - 1 << "] " << GpString(file) << " index f using 1:2:4 with filledcurves " << fill
+      << " lc rgb word(colours, f+1) " << (nf == 1 ? "title '5-95 %'" : "notitle")
+      << ", for [f=0:" << nf - 1 << "] " << GpString(file)
+      << " index f using 1:3 with lines lw 2 lc rgb word(colours, f+1) "
+      << (nf == 1 ? "title 'median'" : nf <= kMaxLegendEntries ? "title sprintf('flight %d median', f+1)" : "notitle")
+      << ", for [f=0:" << nf - 1 << "] " << GpString(file)
+      << " index f using 1:5 with lines dt 3 lw 1.5 lc rgb 'black' " << (nf == 1 ? "title 'MAP'" : "notitle") << "\n";
+    s << "unset multiplot\n";
+  }
+  pl.Run("mass.png", 1200, step_panel ? 1100 : 800, s.str());
+}
+
+// 4. C_D against C_L: per-step data cloud, MAP polar and its 5-95 % band.
+void PlotPolar(Plotter& pl, const TypeFit& fit, const Posterior* p, const FitData& d) {
+  const int nf = d.num_flights;
+  std::vector<double> cls, cds;
+  std::ostringstream cloud;
+  for (int f = 0; f < nf; ++f) {
+    for (const auto& r : d.steps[f])
+      if (r.has_drag_term && std::isfinite(r.cl) && std::isfinite(r.cd_energy)) {
+        cloud << Fmt("%.7g", r.cl) << ' ' << Fmt("%.7g", r.cd_energy) << '\n';
+        cls.push_back(r.cl);
+        cds.push_back(r.cd_energy);
+      }
+    cloud << "\n\n";
+  }
+  const std::string cloud_file = pl.Data("polar_cloud.dat", cloud.str());
+  const double cl_hi = cls.empty() ? 1.0 : std::max(0.1, Quantile(cls, 1.0) * 1.1);
+  const double cd0 = fit.map.cd0, k = fit.map.k;
+  // Band on a C_L grid.
+  const bool have_draws = p && p->draws_per_chain >= 4;
+  std::vector<double> d_cd0, d_k;
+  if (have_draws) d_cd0 = Pooled(*p, 0, kMaxScatterPoints), d_k = Pooled(*p, 2, kMaxScatterPoints);
+  const auto& lp = fit.map.laplace;
+  // Var(cd0 + k cl^2) under the Laplace approximation; dk/de < 0, so corr(cd0, k) = -corr(cd0, e).
+  const bool laplace_band = !have_draws && std::isfinite(lp.cd0_sd) && std::isfinite(lp.k_sd);
+  const double corr_k = std::isfinite(lp.cd0_e_corr) ? -lp.cd0_e_corr : 0.0;
+  std::ostringstream grid;
+  double curve_hi = -INFINITY, curve_lo = INFINITY;
+  std::vector<double> vals(d_cd0.size());
+  for (int g = 0; g < kGridPoints; ++g) {
+    const double cl = cl_hi * g / (kGridPoints - 1), cl2 = cl * cl;
+    const double y = cd0 + k * cl2;
+    double lo = NAN, hi = NAN;
+    if (have_draws) {
+      for (size_t j = 0; j < d_cd0.size(); ++j) vals[j] = d_cd0[j] + d_k[j] * cl2;
+      lo = Quantile(vals, 0.05), hi = Quantile(vals, 0.95);
+    } else if (laplace_band) {
+      const double var = lp.cd0_sd * lp.cd0_sd + cl2 * cl2 * lp.k_sd * lp.k_sd + 2 * cl2 * corr_k * lp.cd0_sd * lp.k_sd;
+      const double sd = std::sqrt(std::max(var, 0.0));
+      lo = y - 1.645 * sd, hi = y + 1.645 * sd;
+    }
+    for (double v : {y, lo, hi})
+      if (std::isfinite(v)) curve_hi = std::max(curve_hi, v), curve_lo = std::min(curve_lo, v);
+    grid << Fmt("%.6g", cl) << ' ' << Fmt("%.9g", y) << ' ' << Fmt("%.9g", lo) << ' ' << Fmt("%.9g", hi) << '\n';
+  }
+  const std::string grid_file = pl.Data("polar_grid.dat", grid.str());
+  // y range: the curve and the central 98 % of the data, padded; points outside are counted.
+  double y_lo = std::min(0.0, curve_lo), y_hi = curve_hi;
+  if (!cds.empty()) y_lo = std::min(y_lo, Quantile(cds, 0.01)), y_hi = std::max(y_hi, Quantile(cds, 0.99));
+  if (!std::isfinite(y_hi)) y_hi = 0.1;
+  const double ypad = 0.08 * (y_hi - y_lo);
+  y_lo -= y_lo < 0 ? ypad : 0.0;
+  y_hi += ypad * 2.5;  // room for the key
+  int outside = 0;
+  for (double c : cds) outside += (c < y_lo || c > y_hi) ? 1 : 0;
+  std::ostringstream s;
+  s << "colours = " << ColourWords(nf) << "\n";
+  s << "set title " << GpString(d.header + d.chains_note + ", " + std::to_string(cls.size()) + " steps\ndrag polar C_D = C_{D0} + k C_L^2") << "\n";
+  s << "set xlabel 'lift coefficient C_L [-]'\nset ylabel 'drag coefficient C_D [-]'\n";
+  s << "set xrange [0:" << Fmt("%.4g", cl_hi) << "]\nset yrange [" << Fmt("%.5g", y_lo) << ":" << Fmt("%.5g", y_hi) << "]\n";
+  s << "set format y '%.3f'\nset key top left opaque box lc rgb '#bbbbbb' font ',12' samplen 2 maxrows 8\n";
+  s << "set xzeroaxis lt 1 lc rgb '#999999'\n";
+  if (outside)
+    s << "set label 1 " << GpString(std::to_string(outside) + " of " + std::to_string(cds.size()) +
+                                     " data points outside the plotted C_D range")
+      << " at graph 0.98, graph 0.04 right tc rgb '#555555'\n";
+  const std::string fill = pl.terminal == "pngcairo" ? "fs transparent solid 0.3 noborder" : "fs pattern 4";
+  const std::string band_title = have_draws ? "5-95 % posterior band" : "5-95 % Laplace band";
+  const std::string alpha = pl.terminal == "pngcairo" ? "#60" : "#";
+  s << "plot ";
+  if (have_draws || laplace_band)
+    s << GpString(grid_file) << " using 1:3:4 with filledcurves " << fill << " lc rgb '#ff9900' title "
+      << GpString(band_title) << ", ";
+  const bool cloud_legend = nf <= kMaxLegendEntries && nf > 1;
+  s << "for [f=0:" << nf - 1 << "] " << GpString(cloud_file) << " index f using 1:2 with points pt 7 ps 0.6 lc rgb ('"
+    << alpha << "'.word(colours, f+1)[2:7]) "
+    << (cloud_legend ? "title sprintf('C_D from energy balance, flight %d', f+1)" : "notitle");
+  if (!cloud_legend) s << ", NaN with points pt 7 ps 1 lc rgb '#1f77b4' title 'C_D from energy balance (per step, MAP)'";
+  s << ", " << GpString(grid_file) << " using 1:2 with lines lw 3 lc rgb 'black' title "
+    << GpString("MAP polar: C_{D0} = " + Fmt("%.4f", cd0) + ", k = " + Fmt("%.4f", k) + " (e = " +
+                Fmt("%.3f", fit.map.e) + ")")
+    << "\n";
+  pl.Run("drag_polar.png", 1200, 800, s.str());
+}
+
+// 5. Delta C_D over time per flight with +-sigma_cd.
+void PlotResiduals(Plotter& pl, const TypeFit& fit, const FitData& d) {
+  const int nf = d.num_flights;
+  std::ostringstream data;
+  std::vector<double> all;
+  for (int f = 0; f < nf; ++f) {
+    const auto& steps = d.steps[f];
+    const double t0 = steps.empty() ? 0 : steps.front().time_s;
+    for (const auto& r : steps)
+      if (r.has_drag_term && std::isfinite(r.delta_cd)) {
+        data << Fmt("%.3f", r.time_s - t0) << ' ' << Fmt("%.7g", r.delta_cd) << '\n';
+        all.push_back(r.delta_cd);
+      }
+    data << "\n\n";
+  }
+  const std::string file = pl.Data("residuals.dat", data.str());
+  const double sigma = fit.map.sigma_cd;
+  double lim = 2.0 * sigma;
+  if (!all.empty()) lim = std::max({lim, std::fabs(Quantile(all, 0.005)), std::fabs(Quantile(all, 0.995))});
+  lim *= 1.3;
+  int outside = 0;
+  for (double v : all) outside += std::fabs(v) > lim ? 1 : 0;
+  std::ostringstream s;
+  s << "colours = " << ColourWords(nf) << "\n";
+  s << "set title " << GpString(d.header + "\nΔC_D = C_D(energy) - C_D(polar) at the MAP, RMS " +
+                                Fmt("%.4f", fit.map.rms_delta_cd) + ", σ_{cd} = " + Fmt("%.4f", sigma))
+    << "\n";
+  s << "set xlabel 'time since start of the climb window [s]'\nset ylabel 'ΔC_D [-]'\n";
+  s << "set yrange [" << Fmt("%.5g", -lim) << ":" << Fmt("%.5g", lim) << "]\nset format y '%.3f'\n";
+  s << "set key top right opaque box lc rgb '#bbbbbb' font ',11' samplen 2 maxrows 6\n";
+  if (outside)
+    s << "set label 1 " << GpString(std::to_string(outside) + " points outside the plotted range")
+      << " at graph 0.98, graph 0.04 right tc rgb '#555555'\n";
+  s << "plot 0 with lines lc rgb '#555555' lw 1 notitle, " << sigma << " with lines dt 2 lw 2 lc rgb '#d62728' title '±σ_{cd}', "
+    << -sigma << " with lines dt 2 lw 2 lc rgb '#d62728' notitle, for [f=0:" << nf - 1 << "] " << GpString(file)
+    << " index f using 1:2 with linespoints pt 7 ps 0.5 lw 1 lc rgb word(colours, f+1) "
+    << (nf > 1 && nf <= kMaxLegendEntries ? "title sprintf('flight %d', f+1)" : "notitle") << "\n";
+  pl.Run("residuals.png", 1200, 800, s.str());
+}
+
+}  // namespace
+
+PlotResult WritePlots(const TypeFit& fit, const Posterior* posterior, const std::string& dir) {
+  PlotResult result;
+  Plotter pl;
+  pl.gnuplot = FindOnPath("gnuplot");
+  if (pl.gnuplot.empty()) {
+    result.error = "gnuplot not found: install gnuplot-nox (apt-get install gnuplot-nox) to get --plots";
+    return result;
+  }
+  try {
+    io::MakeDirectories(dir);
+  } catch (const std::exception& e) {
+    result.error = std::string("plots: ") + e.what();
+    return result;
+  }
+  TempDir tmp;
+  if (!tmp.ok()) {
+    result.error = std::string("plots: cannot create a temporary directory: ") + std::strerror(errno);
+    return result;
+  }
+  pl.terminal = DetectTerminal(pl.gnuplot);
+  pl.tmp = &tmp;
+  pl.out_dir = dir;
+  pl.result = &result;
+  if (fit.model.flights.empty() || fit.map.x.empty()) {
+    result.error = "plots: the fit has no flights or no MAP point";
+    return result;
+  }
+  const FitData d = Collect(fit, posterior);
+  const bool draws = posterior && posterior->draws_per_chain >= 4 && !posterior->values.empty();
+  if (draws) {
+    PlotTraceDensity(pl, fit, *posterior, d);
+    PlotJoint(pl, fit, *posterior, d);
+  }
+  PlotMass(pl, fit, draws ? posterior : nullptr, d);
+  PlotPolar(pl, fit, draws ? posterior : nullptr, d);
+  PlotResiduals(pl, fit, d);
+  if (pl.failures > 1) result.error += " (and " + std::to_string(pl.failures - 1) + " more plots failed)";
+  return result;
+}
+
+}  // namespace ste::fit

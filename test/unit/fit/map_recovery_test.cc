@@ -1,0 +1,125 @@
+// MAP recovery of known parameters from simulated ADS-B climbs (ste::sim:
+// point-mass energy integration with exact OpenAP thrust, ADS-B quantisation
+// and noise), and what the NLopt global start does.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+
+#include "ste/fit/map_fit.h"
+#include "ste/fit/pipeline.h"
+#include "ste/sim/simulator.h"
+#include "ste/trajectory/preprocess.h"
+
+namespace ste::fit {
+namespace {
+
+struct SimSet {
+  aircraft::AircraftSpec ac;
+  std::vector<trajectory::FlightSeries> flights;
+  std::vector<double> mean_mass_kg;  // true mass averaged over each flight's window
+};
+
+SimSet Simulate(const std::string& type, int n, uint64_t seed, double cd0, double e) {
+  SimSet s;
+  s.ac = aircraft::AircraftDatabase::Builtin().Find(type);
+  sim::FleetOptions fo;
+  fo.typecode = type;
+  fo.n_flights = n;
+  fo.seed = seed;
+  fo.cd0 = cd0;
+  fo.oswald_e = e;
+  for (const auto& f : sim::SimulateFleet(s.ac, fo)) {
+    s.flights.push_back(trajectory::Preprocess(f.observed, {}));
+    s.mean_mass_kg.push_back(std::accumulate(f.mass_at_obs_kg.begin(), f.mass_at_obs_kg.end(), 0.0) /
+                             f.mass_at_obs_kg.size());
+  }
+  return s;
+}
+
+TEST(MapRecovery, KinematicModelRecoversCd0AndMassOfFiveB744Flights) {
+  const SimSet s = Simulate("B744", 5, 11, 0.025, 0.92);
+  model::ModelOptions mo;  // kinematic, the default
+  model::SteModel m = model::BuildSteModel(s.ac, s.flights, mo);
+  const MapResult r = FitMap(m, {});
+  ASSERT_TRUE(r.converged) << r.termination;
+  ASSERT_TRUE(r.laplace.ok) << r.laplace.message;
+  // Tolerance: 4 Laplace sd (a 1-in-15,000 miss if the Laplace sd were exact)
+  // with a floor of 5 % of the value for the model error of a 1 s grid and 20 s smoothing.
+  EXPECT_NEAR(r.cd0, 0.025, std::max(4 * r.laplace.cd0_sd, 0.05 * 0.025)) << "sd " << r.laplace.cd0_sd;
+  for (size_t f = 0; f < s.flights.size(); ++f) {
+    const double sd = r.laplace.flight_mass_sd_kg[f];
+    EXPECT_NEAR(r.flight_mass_kg[f], s.mean_mass_kg[f], std::max(4 * sd, 0.05 * s.mean_mass_kg[f]))
+        << "flight " << f << " sd " << sd;
+  }
+  // e is weakly identified in a 3,000-10,000 ft climb: only its prior range is asserted.
+  EXPECT_GE(r.e, mo.e_min);
+  EXPECT_LE(r.e, mo.e_max);
+}
+
+TEST(MapRecovery, KinematicModelRecoversSmallTypeToo) {
+  const SimSet s = Simulate("E190", 3, 5, 0.020, 0.88);
+  model::SteModel m = model::BuildSteModel(s.ac, s.flights, {});
+  const MapResult r = FitMap(m, {});
+  ASSERT_TRUE(r.converged);
+  EXPECT_NEAR(r.cd0, 0.020, std::max(4 * r.laplace.cd0_sd, 0.05 * 0.020)) << "sd " << r.laplace.cd0_sd;
+}
+
+TEST(MapRecovery, PaperModelIsBiasedWhereKinematicIsNot) {
+  // The errors-in-variables trap: independent latent accelerations with
+  // sigma_a = 0.5 m/s^2 let each step absorb Delta C_D; measured here as a
+  // larger C_D0 error than the kinematic model's on the same flights.
+  const SimSet s = Simulate("B744", 5, 11, 0.025, 0.92);
+  model::ModelOptions paper;
+  paper.SetKind(model::ModelKind::kPaper);
+  model::SteModel mp = model::BuildSteModel(s.ac, s.flights, paper);
+  model::SteModel mk = model::BuildSteModel(s.ac, s.flights, {});
+  MapOptions o;
+  o.compute_covariance = false;
+  const double err_paper = std::fabs(FitMap(mp, o).cd0 - 0.025), err_kin = std::fabs(FitMap(mk, o).cd0 - 0.025);
+  EXPECT_GT(err_paper, 2 * err_kin) << "paper " << err_paper << " kinematic " << err_kin;
+}
+
+TEST(GlobalStart, NeverWorsensTheMapAndRescuesAPoorStart) {
+  const SimSet s = Simulate("A320", 2, 2, 0.022, 0.9);
+  model::SteModel m = model::BuildSteModel(s.ac, s.flights, {});
+  // A poor start: C_D0 at 0.3 and every mass at OEW.
+  auto& x0 = m.program.mutable_initial();
+  x0[m.program.block(m.polar_block).offset] = 0.3;
+  for (const auto& lay : m.layout) x0[m.program.block(lay.mass_block).offset] = m.aircraft.oew_kg;
+  MapOptions never, always;
+  never.global_start = GlobalStart::kNever;
+  always.global_start = GlobalStart::kAlways;
+  never.compute_covariance = always.compute_covariance = false;
+  const MapResult a = FitMap(m, always), n = FitMap(m, never);
+  ASSERT_TRUE(a.global_start_used);
+  EXPECT_LE(a.cost, n.cost * (1 + 1e-9));
+  // Both reach the same basin here (the problem is near-quadratic in C_D0 and
+  // mass once the states are set); the global start matters where the local
+  // solve stops on a bound, which kAuto detects.
+  EXPECT_NEAR(a.cd0, n.cd0, 1e-3);
+}
+
+}  // namespace
+}  // namespace ste::fit
+
+namespace ste::fit {
+namespace {
+
+TEST(GlobalStart, MattersOnTheBundledTenSecondB744Climb) {
+  // Measured: from the prior mean the local solve ends in a worse basin.
+  FitRequest req;
+  req.inputs = {std::string(STE_SOURCE_DIR) + "/data/examples/B744_7c4779_202007220528_climb.csv"};
+  const LoadResult loaded = LoadFlights(req);
+  ASSERT_TRUE(loaded.flights.at(0).usable) << loaded.flights[0].error;
+  const auto groups = GroupByType(loaded);
+  req.map.global_start = GlobalStart::kNever;
+  const TypeFit local = FitType(loaded, groups[0], req);
+  req.map.global_start = GlobalStart::kAuto;
+  const TypeFit global = FitType(loaded, groups[0], req);
+  EXPECT_TRUE(global.map.global_start_used);
+  EXPECT_LT(global.map.cost, local.map.cost - 1.0) << "global " << global.map.cost << " local " << local.map.cost;
+}
+
+}  // namespace
+}  // namespace ste::fit

@@ -1,0 +1,69 @@
+// Regression on the bundled real flights (data/examples): MAP results against
+// stored values (test/data/regression_map.csv). The stored values are this
+// engine's own output, kept to detect unintended changes; the tolerance (2 %
+// of the value, 5e-4 absolute on C_D0, 0.01 on e) covers the solver's
+// termination tolerances and floating-point differences across compilers, and
+// nothing more. Independent checks: the recorder (QAR) flight's fitted mass
+// against its recorded mass, and physical plausibility of every fit.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "ste/fit/pipeline.h"
+#include "ste/internal/csv_table.h"
+#include "test_util.h"
+
+namespace ste::fit {
+namespace {
+
+TypeFit FitFile(const std::string& file, const std::string& model) {
+  FitRequest req;
+  req.inputs = {test::SourcePath("data/examples/" + file)};
+  model::ModelKind kind;
+  model::FromString(model, &kind);
+  req.model.SetKind(kind);
+  const LoadResult loaded = LoadFlights(req);
+  EXPECT_TRUE(loaded.flights.at(0).usable) << loaded.flights[0].error;
+  return FitType(loaded, GroupByType(loaded).at(0), req);
+}
+
+TEST(RegressionReal, MapMatchesStoredValues) {
+  const auto t = internal::ReadCsvTable(test::SourcePath("test/data/regression_map.csv"));
+  ASSERT_GE(t.rows.size(), 12u);
+  for (size_t i = 0; i < t.rows.size(); ++i) {
+    const std::string file = t.Cell(i, "file"), model = t.Cell(i, "model");
+    SCOPED_TRACE(file + " " + model);
+    const TypeFit f = FitFile(file, model);
+    EXPECT_TRUE(f.map.converged);
+    const double cd0 = t.Number(i, "cd0", NAN), e = t.Number(i, "e", NAN), mass = t.Number(i, "mass_kg", NAN);
+    EXPECT_NEAR(f.map.cd0, cd0, std::max(5e-4, 0.02 * cd0));
+    EXPECT_NEAR(f.map.e, e, 0.01);
+    EXPECT_NEAR(f.map.flight_mass_kg[0], mass, 0.02 * mass);
+    // Plausibility: masses inside [OEW, MTOW], C_D0 non-negative and below 0.1.
+    EXPECT_GE(f.map.flight_mass_kg[0], f.aircraft.oew_kg);
+    EXPECT_LE(f.map.flight_mass_kg[0], f.aircraft.mtow_kg);
+    EXPECT_GE(f.map.cd0, 0.0);
+    EXPECT_LT(f.map.cd0, 0.1);
+  }
+}
+
+TEST(RegressionReal, RecorderFlightMassMatchesRecordedMass) {
+  // The A320 flight-recorder climb: recorded gross weight 69,509 -> 69,236 kg in
+  // the window. Fitted with its TAS column by the kinematic model, the mass must
+  // lie within 2 Laplace sd of the recorded mean (measured: +1.2 %).
+  const TypeFit f = FitFile("A320_qar2023_climb.csv", "kinematic");
+  const auto& series = f.model.flights[0];
+  ASSERT_FALSE(series.mass_obs_kg.empty());
+  double recorded = 0;
+  int n = 0;
+  for (double m : series.mass_obs_kg)
+    if (std::isfinite(m)) recorded += m, ++n;
+  recorded /= n;
+  EXPECT_NEAR(recorded, 69380, 200);  // independent: the file's own column
+  EXPECT_EQ(series.airspeed_source, "tas");
+  const double sd = f.map.laplace.flight_mass_sd_kg[0];
+  EXPECT_NEAR(f.map.flight_mass_kg[0], recorded, 2 * sd) << "sd " << sd;
+}
+
+}  // namespace
+}  // namespace ste::fit

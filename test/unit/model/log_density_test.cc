@@ -1,0 +1,102 @@
+// The sampler's log density is the negative Ceres cost plus the transforms'
+// log-Jacobians, its gradient matches central differences, and the
+// Laplace-whitened coordinates are an exact linear change of variables.
+#include "ste/model/log_density.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "ste/fit/map_fit.h"
+#include "ste/mcmc/gradient_check.h"
+#include "ste/model/laplace_preconditioner.h"
+#include "ste/sim/simulator.h"
+#include "ste/trajectory/preprocess.h"
+
+namespace ste::model {
+namespace {
+
+SteModel SmallModel(ModelKind kind) {
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  sim::FleetOptions fo;
+  fo.typecode = "A320";
+  fo.n_flights = 2;
+  fo.seed = 3;
+  fo.cd0 = 0.022;
+  fo.oswald_e = 0.9;
+  std::vector<trajectory::FlightSeries> flights;
+  for (const auto& f : sim::SimulateFleet(ac, fo)) {
+    trajectory::PreprocessOptions po;
+    po.climb_floor_ft = 6000;  // a short window keeps the test small
+    po.climb_ceiling_ft = 7000;
+    flights.push_back(trajectory::Preprocess(f.observed, po));
+  }
+  ModelOptions mo;
+  mo.SetKind(kind);
+  return BuildSteModel(ac, flights, mo);
+}
+
+class LogDensityTest : public ::testing::TestWithParam<ModelKind> {};
+
+TEST_P(LogDensityTest, EqualsNegativeCostPlusLogJacobian) {
+  const SteModel m = SmallModel(GetParam());
+  SteLogDensity target(m);
+  const Eigen::VectorXd u = target.ToUnconstrained(m.program.initial(), 0.05);
+  std::vector<double> x;
+  target.ToConstrained(u, &x);
+  double cost;
+  ASSERT_TRUE(m.program.Cost(x.data(), &cost));
+  // Log-Jacobian written out independently: interval log((hi-lo) s (1-s)), lower bound u.
+  double log_jac = 0;
+  for (const auto& b : m.program.blocks())
+    for (int i = 0; i < b.size; ++i) {
+      const double ui = u[b.offset + i];
+      if (std::isfinite(b.lower[i]) && std::isfinite(b.upper[i])) {
+        const double s = 1 / (1 + std::exp(-ui));
+        log_jac += std::log((b.upper[i] - b.lower[i]) * s * (1 - s));
+      } else if (std::isfinite(b.lower[i])) {
+        log_jac += ui;
+      }
+    }
+  EXPECT_NEAR(target.Evaluate(u, nullptr), -cost + log_jac, 1e-8 * std::fabs(cost));
+}
+
+TEST_P(LogDensityTest, GradientMatchesCentralDifferences) {
+  const SteModel m = SmallModel(GetParam());
+  SteLogDensity target(m);
+  const Eigen::VectorXd u = target.ToUnconstrained(m.program.initial(), 0.05);
+  const auto r = mcmc::CheckGradient(target, u, 1e-5);
+  EXPECT_TRUE(r.ok) << r.message;
+}
+
+TEST_P(LogDensityTest, LaplaceWhiteningIsAnExactLinearChangeOfVariables) {
+  SteModel m = SmallModel(GetParam());
+  fit::MapOptions mo;
+  mo.compute_covariance = false;
+  const fit::MapResult map = fit::FitMap(m, mo);
+  SteLogDensity base(m);
+  const Eigen::VectorXd u0 = base.ToUnconstrained(map.x, 0.02);
+  LaplacePreconditioned pre(base, u0);
+  // Round trip and equal densities (constant Jacobian: differences of log
+  // densities between two points agree exactly).
+  Eigen::VectorXd z1 = Eigen::VectorXd::Constant(pre.Dimension(), 0.3);
+  Eigen::VectorXd z2 = Eigen::VectorXd::Constant(pre.Dimension(), -0.2);
+  EXPECT_LT((pre.FromBase(pre.ToBase(z1)) - z1).norm(), 1e-8 * z1.norm());
+  const double d_pre = pre.Evaluate(z1, nullptr) - pre.Evaluate(z2, nullptr);
+  const double d_base = base.Evaluate(pre.ToBase(z1), nullptr) - base.Evaluate(pre.ToBase(z2), nullptr);
+  EXPECT_NEAR(d_pre, d_base, 1e-9 * std::max(1.0, std::fabs(d_base)));
+  const auto r = mcmc::CheckGradient(pre, z1 * 0.1, 1e-5);
+  EXPECT_TRUE(r.ok) << r.message;
+  // Near the mode the whitened density is close to a standard normal: the
+  // log density drops by about |z|^2 / 2 along a unit direction.
+  Eigen::VectorXd dir = Eigen::VectorXd::Zero(pre.Dimension());
+  dir[0] = 1.0;
+  const double drop = pre.Evaluate(Eigen::VectorXd::Zero(pre.Dimension()), nullptr) - pre.Evaluate(0.5 * dir, nullptr);
+  EXPECT_NEAR(drop, 0.125, 0.06);
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, LogDensityTest, ::testing::Values(ModelKind::kPaper, ModelKind::kKinematic),
+                         [](const auto& info) { return std::string(ToString(info.param)); });
+
+}  // namespace
+}  // namespace ste::model
