@@ -138,19 +138,32 @@ LocalSolve SolveLocal(const model::SteModel& m, std::vector<double>* x, const Ma
 }
 
 double GlobalStartSearch(const model::SteModel& m, std::vector<double>* x, const MapOptions& o, std::string* note) {
+  // With the latent states held fixed, only the Delta C_D terms and the priors
+  // depend on (C_D0, e, masses): the other terms add a constant, so they are
+  // left out of the search's objective.
   struct Ctx {
     const model::SteModel* m;
     std::vector<double> work;
-  } ctx{&m, *x};
+    std::vector<int> terms;
+    std::vector<double> r;
+  } ctx{&m, *x, {}, std::vector<double>(m.program.max_residuals_per_term())};
+  for (size_t k = 0; k < m.program.terms().size(); ++k) {
+    const auto kind = m.program.terms()[k].kind;
+    if (kind == model::ResidualTerm::kDragCoefficient || kind == model::ResidualTerm::kPrior)
+      ctx.terms.push_back(static_cast<int>(k));
+  }
   const int polar = m.program.block(m.polar_block).offset;
   auto objective = [](unsigned, const double* p, double*, void* data) -> double {
     auto* c = static_cast<Ctx*>(data);
     c->work[c->m->program.block(c->m->polar_block).offset] = p[0];
     c->work[c->m->program.block(c->m->polar_block).offset + 1] = p[1];
     SetMassLevel(*c->m, p[2], c->work.data());
-    double cost;
-    if (!c->m->program.Cost(c->work.data(), &cost)) return 1e300;
-    return cost;
+    double cost = 0;
+    for (int k : c->terms) {
+      if (!c->m->program.TermResiduals(k, c->work.data(), c->r.data())) return 1e300;
+      for (int j = 0; j < c->m->program.terms()[k].cost->num_residuals(); ++j) cost += c->r[j] * c->r[j];
+    }
+    return 0.5 * cost;
   };
   nlopt::opt opt(nlopt::GN_DIRECT_L, 3);
   opt.set_lower_bounds({1e-3, m.options.e_min, 0.0});

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "ste/io/atomic_file.h"
+#include "ste/physics/drag_polar.h"
 
 namespace ste::fit {
 namespace {
@@ -101,15 +102,43 @@ double Bandwidth(const std::vector<double>& v) {
   return 0.9 * spread * std::pow(static_cast<double>(std::max<size_t>(v.size(), 1)), -0.2);
 }
 
-// Gaussian kernel density of `v` at `x`.
-double Kde(const std::vector<double>& v, double h, double x) {
+// Gaussian kernel density of `v` at `x`, reflected at the support bounds [a, b]
+// (infinite: none) so that no density leaks past a bound the draws respect.
+double Kde(const std::vector<double>& v, double h, double x, double a = -INFINITY, double b = INFINITY) {
   if (v.empty()) return 0;
+  auto k = [h](double z) {
+    z /= h;
+    return std::exp(-0.5 * z * z);
+  };
   double s = 0;
   for (double xi : v) {
-    const double z = (x - xi) / h;
-    s += std::exp(-0.5 * z * z);
+    s += k(x - xi);
+    if (std::isfinite(a)) s += k(x - (2 * a - xi));
+    if (std::isfinite(b)) s += k(x - (2 * b - xi));
   }
   return s / (v.size() * h * std::sqrt(2 * M_PI));
+}
+
+// Kernel density of `v` on a grid, as "x y" lines; the grid spans the draws
+// +- 3 bandwidths, cut at the bounds. A bound the draws do not respect is ignored.
+std::string KdeTable(const std::vector<double>& v, double a, double b, double* grid_lo, double* grid_hi,
+                     double* peak = nullptr) {
+  std::ostringstream out;
+  if (v.empty()) return "";
+  const double h = Bandwidth(v);
+  const double vmin = *std::min_element(v.begin(), v.end()), vmax = *std::max_element(v.begin(), v.end());
+  if (vmin < a) a = -INFINITY;
+  if (vmax > b) b = INFINITY;
+  const double lo = std::max(vmin - 3 * h, a), hi = std::min(vmax + 3 * h, b);
+  for (int g = 0; g < kGridPoints; ++g) {
+    const double x = lo + (hi - lo) * g / (kGridPoints - 1);
+    const double y = Kde(v, h, x, a, b);
+    if (peak) *peak = std::max(*peak, y);
+    out << Fmt("%.9g", x) << ' ' << Fmt("%.9g", y) << '\n';
+  }
+  *grid_lo = std::min(*grid_lo, lo);
+  *grid_hi = std::max(*grid_hi, hi);
+  return out.str();
 }
 
 double NormalCdf(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
@@ -294,41 +323,40 @@ void PlotTraceDensity(Plotter& pl, const TypeFit& fit, const Posterior& p, const
   s << "set key top right font ',11' opaque box lc rgb '#bbbbbb' samplen 2\n";
   std::ostringstream right;
   for (int j = 0; j < 3; ++j) {
-    // Densities: one block per chain on a shared grid.
+    // Densities: one block per chain, reflected at the parameter's bounds.
+    const double a = j == 0 ? 0.0 : j == 1 ? fit.model.options.e_min : physics::InducedDragFactor(fit.model.options.e_max, fit.aircraft.aspect_ratio);
+    const double b = j == 0 ? INFINITY : j == 1 ? fit.model.options.e_max : physics::InducedDragFactor(fit.model.options.e_min, fit.aircraft.aspect_ratio);
     double lo = INFINITY, hi = -INFINITY;
-    std::vector<std::vector<double>> chain_values(nc);
-    std::vector<double> hs(nc);
-    for (int c = 0; c < nc; ++c) {
-      for (int r = 0; r < n; ++r) chain_values[c].push_back(p.values[c](r, j));
-      hs[c] = Bandwidth(chain_values[c]);
-      for (double v : chain_values[c]) lo = std::min(lo, v - 3 * hs[c]), hi = std::max(hi, v + 3 * hs[c]);
-    }
     std::ostringstream kde;
     for (int c = 0; c < nc; ++c) {
-      for (int g = 0; g < kGridPoints; ++g) {
-        const double x = lo + (hi - lo) * g / (kGridPoints - 1);
-        kde << Fmt("%.9g", x) << ' ' << Fmt("%.9g", Kde(chain_values[c], hs[c], x)) << '\n';
-      }
-      kde << "\n\n";
+      std::vector<double> v;
+      for (int r = 0; r < n; ++r) v.push_back(p.values[c](r, j));
+      kde << KdeTable(v, a, b, &lo, &hi) << "\n\n";
     }
+    if (std::isfinite(map_values[j])) lo = std::min(lo, map_values[j]), hi = std::max(hi, map_values[j]);
+    if (j == 1) lo = std::min(lo, a), hi = std::max(hi, b);  // show the whole uniform prior of e
+    const double xpad = 0.03 * (hi - lo > 0 ? hi - lo : std::fabs(hi) + 1e-9);
     const std::string kde_file = pl.Data("kde_" + std::to_string(j) + ".dat", kde.str());
     const std::string label = std::string(names[j]) + " [-]";
-    s << "set xlabel " << GpString(label) << "\nset ylabel 'density'\nset format x '%g'\nset xrange [*:*]\n";
+    s << "set xlabel " << GpString(label) << "\nset ylabel 'density'\nset format x '%g'\nset xrange ["
+      << Fmt("%.9g", lo - xpad) << ":" << Fmt("%.9g", hi + xpad) << "]\nset yrange [0:*]\n";
     s << "unset arrow\n";
     if (std::isfinite(map_values[j]))
       s << "set arrow from " << Fmt("%.9g", map_values[j]) << ", graph 0 to " << Fmt("%.9g", map_values[j])
         << ", graph 1 nohead dt 2 lc rgb 'black' lw 1.5\n";
     if (j == 1) {  // the uniform prior's bounds of e, when in view
-      for (double b : {fit.model.options.e_min, fit.model.options.e_max})
-        if (b > lo && b < hi)
-          s << "set arrow from " << b << ", graph 0 to " << b << ", graph 1 nohead dt 3 lc rgb '#888888' lw 2\n";
+      for (double bound : {a, b})
+        s << "set arrow from " << bound << ", graph 0 to " << bound << ", graph 1 nohead dt 3 lc rgb '#888888' lw 2\n";
     }
-    s << (j == 0 ? "set key\n" : "unset key\n");
+    s << (j <= 1 ? "set key\n" : "unset key\n");
     s << "plot for [c=0:" << nc - 1 << "] " << GpString(kde_file)
       << " index c using 1:2 with lines lw 2 lc rgb word(colours, c+1) "
-      << (nc <= kMaxLegendEntries ? "title sprintf('chain %d', c+1)" : "notitle")
-      << ", NaN with lines dt 2 lc rgb 'black' lw 1.5 title 'MAP'\n";
+      << (nc <= kMaxLegendEntries && j == 0 ? "title sprintf('chain %d', c+1)" : "notitle")
+      << (j == 0 ? ", NaN with lines dt 2 lc rgb 'black' lw 1.5 title 'MAP'"
+                 : ", NaN with lines dt 3 lc rgb '#888888' lw 2 title 'prior bounds'")
+      << "\n";
     right << "set xlabel 'draw (after warm-up)'\nset ylabel " << GpString(label) << "\nunset arrow\nunset key\n"
+          << "set yrange [*:*]\n"
           << "set xrange [1:" << std::max(n, 2) << "]\n"
           << "plot for [c=0:" << nc - 1 << "] " << GpString(trace_file) << " index c using 1:" << j + 2
           << " with lines lw 0.8 lc rgb word(colours, c+1) notitle\n";
@@ -370,10 +398,10 @@ void PlotJoint(Plotter& pl, const TypeFit& fit, const Posterior& p, const FitDat
                                 std::to_string(shown) + " draws shown, correlation " + Fmt("%.2f", corr) + ")")
     << "\n";
   s << "set xlabel 'C_{D0} [-]'\nset ylabel 'k = 1/(π A e) [-]'\nset format x '%g'\nset format y '%g'\n";
-  s << "set key top right opaque box lc rgb '#bbbbbb' font ',12'\nset offsets graph 0.05, graph 0.05, graph 0.08, graph 0.05\n";
+  s << "set key outside right top vertical font ',12' samplen 1\nset offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n";
   const std::string alpha = pl.terminal == "pngcairo" ? "#80" : "#";
   s << "plot for [c=0:" << nc - 1 << "] " << GpString(file)
-    << " index c using 1:2 with points pt 7 ps 0.45 lc rgb ('" << alpha << "'.word(colours, c+1)[2:7]) "
+    << " index c using 1:2 with points pt 7 ps 0.6 lc rgb ('" << alpha << "'.word(colours, c+1)[2:7]) "
     << (nc <= kMaxLegendEntries ? "title sprintf('chain %d', c+1)" : "notitle");
   if (std::isfinite(fit.map.cd0) && std::isfinite(fit.map.k))
     s << ", '-' using 1:2 with points pt 2 ps 3.5 lw 3 lc rgb 'black' title sprintf('MAP (%.4f, %.4f)', "
@@ -405,15 +433,8 @@ void PlotMass(Plotter& pl, const TypeFit& fit, const Posterior* p, const FitData
     for (int f = 0; f < nf; ++f) {
       std::vector<double> v = Pooled(*p, 3 + f);
       for (double& x : v) x /= kKgPerTonne;
-      const double h = Bandwidth(v);
-      const double a = *std::min_element(v.begin(), v.end()) - 4 * h, b = *std::max_element(v.begin(), v.end()) + 4 * h;
-      for (int g = 0; g < kGridPoints; ++g) {
-        const double x = a + (b - a) * g / (kGridPoints - 1);
-        const double y = Kde(v, h, x);
-        peak = std::max(peak, y);
-        kde << Fmt("%.9g", x) << ' ' << Fmt("%.9g", y) << '\n';
-      }
-      kde << "\n\n";
+      double glo = INFINITY, ghi = -INFINITY;
+      kde << KdeTable(v, lo_t, hi_t, &glo, &ghi, &peak) << "\n\n";
     }
     const std::string kde_file = pl.Data("mass_kde.dat", kde.str());
     std::ostringstream prior;
@@ -428,9 +449,14 @@ void PlotMass(Plotter& pl, const TypeFit& fit, const Posterior* p, const FitData
     if (!step_panel) s << "set title " << GpString(d.header + d.chains_note + "\nposterior of the mean mass per flight") << "\n";
     else s << "set title 'posterior of the mean mass per flight' font ',13'\n";
     s << "set object 1 rect from " << lo_t << ", graph 0 to " << hi_t << ", graph 1 behind fc rgb '#eef3fa' fs solid 1.0 noborder\n";
-    s << "set xrange [" << lo_t - pad << ":" << hi_t + pad << "]\nset yrange [0:" << Fmt("%.6g", peak * 1.25) << "]\n";
+    s << "set xrange [" << lo_t - pad << ":" << hi_t + pad << "]\nset yrange [0:" << Fmt("%.6g", peak * (nf > 4 ? 1.6 : 1.4)) << "]\n";
     s << "set xlabel 'mass m [t]'\nset ylabel 'density [1/t]'\nset format y '%g'\n";
-    s << "set key top right opaque box lc rgb '#bbbbbb' font ',11' samplen 2 maxrows 7\n";
+    s << "set key inside top center horizontal opaque box lc rgb '#bbbbbb' font ',11' samplen 2 maxrows 3 width -2\n";
+    for (int f = 0; f < nf && nf <= kMaxLegendEntries; ++f)
+      if (std::isfinite(fit.map.flight_mass_kg[f]))
+        s << "set arrow from " << Fmt("%.6g", fit.map.flight_mass_kg[f] / kKgPerTonne) << ", graph 0 to "
+          << Fmt("%.6g", fit.map.flight_mass_kg[f] / kKgPerTonne) << ", graph 0.85 nohead dt 3 lw 2 lc rgb '"
+          << Colour(f) << "'\n";
     for (double b : {lo_t, hi_t})
       s << "set arrow from " << b << ", graph 0 to " << b << ", graph 1 nohead dt 2 lc rgb '#4a6fa5' lw 2\n";
     s << "set label 1 'OEW' at " << lo_t << ", graph 0.96 right offset -0.5,0 tc rgb '#4a6fa5'\n";
@@ -439,7 +465,8 @@ void PlotMass(Plotter& pl, const TypeFit& fit, const Posterior* p, const FitData
       << GpString("prior (normal truncated to [OEW, MTOW])")
       << ", for [f=0:" << nf - 1 << "] " << GpString(kde_file)
       << " index f using 1:2 with lines lw 2.2 lc rgb word(colours, f+1) "
-      << (nf <= kMaxLegendEntries ? "title sprintf('flight %d', f+1)" : "notitle") << "\n";
+      << (nf <= kMaxLegendEntries ? "title sprintf('flight %d', f+1)" : "notitle")
+      << (nf <= kMaxLegendEntries ? ", NaN with lines dt 3 lw 2 lc rgb '#444444' title 'MAP (dotted)'" : "") << "\n";
   } else {
     // MAP +- Laplace 90 % interval per flight.
     std::ostringstream pts;
@@ -540,7 +567,9 @@ void PlotPolar(Plotter& pl, const TypeFit& fit, const Posterior* p, const FitDat
     }
     for (double v : {y, lo, hi})
       if (std::isfinite(v)) curve_hi = std::max(curve_hi, v), curve_lo = std::min(curve_lo, v);
-    grid << Fmt("%.6g", cl) << ' ' << Fmt("%.9g", y) << ' ' << Fmt("%.9g", lo) << ' ' << Fmt("%.9g", hi) << '\n';
+    const double med = have_draws ? Quantile(vals, 0.5) : NAN;
+    grid << Fmt("%.6g", cl) << ' ' << Fmt("%.9g", y) << ' ' << Fmt("%.9g", lo) << ' ' << Fmt("%.9g", hi) << ' '
+         << Fmt("%.9g", med) << '\n';
   }
   const std::string grid_file = pl.Data("polar_grid.dat", grid.str());
   // y range: the curve and the central 98 % of the data, padded; points outside are counted.
@@ -549,7 +578,7 @@ void PlotPolar(Plotter& pl, const TypeFit& fit, const Posterior* p, const FitDat
   if (!std::isfinite(y_hi)) y_hi = 0.1;
   const double ypad = 0.08 * (y_hi - y_lo);
   y_lo -= y_lo < 0 ? ypad : 0.0;
-  y_hi += ypad * 2.5;  // room for the key
+  y_hi += ypad * 3.5;  // room for the key
   int outside = 0;
   for (double c : cds) outside += (c < y_lo || c > y_hi) ? 1 : 0;
   std::ostringstream s;
@@ -571,10 +600,11 @@ void PlotPolar(Plotter& pl, const TypeFit& fit, const Posterior* p, const FitDat
     s << GpString(grid_file) << " using 1:3:4 with filledcurves " << fill << " lc rgb '#ff9900' title "
       << GpString(band_title) << ", ";
   const bool cloud_legend = nf <= kMaxLegendEntries && nf > 1;
-  s << "for [f=0:" << nf - 1 << "] " << GpString(cloud_file) << " index f using 1:2 with points pt 7 ps 0.6 lc rgb ('"
+  s << "for [f=0:" << nf - 1 << "] " << GpString(cloud_file) << " index f using 1:2 with points pt 7 ps " << (cls.size() <= 300 ? "1.1" : "0.6") << " lc rgb ('"
     << alpha << "'.word(colours, f+1)[2:7]) "
     << (cloud_legend ? "title sprintf('C_D from energy balance, flight %d', f+1)" : "notitle");
-  if (!cloud_legend) s << ", NaN with points pt 7 ps 1 lc rgb '#1f77b4' title 'C_D from energy balance (per step, MAP)'";
+  if (!cloud_legend) s << ", NaN with points pt 7 ps 1.1 lc rgb '#1f77b4' title 'C_D from the energy balance, per step (at the MAP)'";
+  if (have_draws) s << ", " << GpString(grid_file) << " using 1:5 with lines dt 2 lw 2.5 lc rgb '#c06000' title 'posterior median'";
   s << ", " << GpString(grid_file) << " using 1:2 with lines lw 3 lc rgb 'black' title "
     << GpString("MAP polar: C_{D0} = " + Fmt("%.4f", cd0) + ", k = " + Fmt("%.4f", k) + " (e = " +
                 Fmt("%.3f", fit.map.e) + ")")

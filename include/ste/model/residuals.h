@@ -40,10 +40,10 @@ StepAero<T> EvaluateStep(const AeroContext& ctx, const T& cd0, const T& oswald_e
                          const T& gamma_rad) {
   using physics::IsaAtmosphere;
   StepAero<T> s;
-  const T dT = tau_K - IsaAtmosphere::StandardTemperature(h_m);
-  const T rho = IsaAtmosphere::Pressure(h_m) / (T(physics::kGasConstantAir) * tau_K);  // eq. 14 with tau
+  const T p = IsaAtmosphere::Pressure(h_m);
+  const T rho = p / (T(physics::kGasConstantAir) * tau_K);  // eq. 14 with the latent temperature
   s.qs_N = physics::DynamicPressureArea(rho, tas_mps, ctx.wing_area_m2);
-  s.thrust_N = ctx.thrust.Climb(tas_mps, h_m, vs_mps, dT);                              // eq. 10
+  s.thrust_N = ctx.thrust.ClimbAt(tas_mps, h_m, vs_mps, p, rho, tau_K);  // eq. 10
   s.cd_energy = physics::EnergyDragCoefficient(s.thrust_N, mass_kg, accel_mps2, vs_mps, tas_mps, s.qs_N);  // eq. 11
   s.cl = physics::LiftCoefficient(mass_kg, gamma_rad, s.qs_N);                           // eq. 12
   const T k = physics::InducedDragFactor(oswald_e, ctx.aspect_ratio);                     // eq. 5

@@ -119,6 +119,18 @@ T MachToTas(const T& mach, const T& h_m, const U& dT_K) {
   return mach * SpeedOfSound<Atm>(h_m, dT_K);
 }
 
+// Calibrated airspeed [m/s] from true airspeed and the air's static pressure and
+// density (isentropic compressible flow; x^3.5 written as x^3 sqrt(x)).
+template <typename T>
+T CasFromState(const T& tas_mps, const T& p_Pa, const T& rho_kgpm3) {
+  using std::pow;
+  using std::sqrt;
+  const T x = T(1.0) + rho_kgpm3 * tas_mps * tas_mps / (T(7.0) * p_Pa);
+  const T qc = p_Pa * (x * x * x * sqrt(x) - T(1.0));
+  return sqrt(T(7.0 * kSeaLevelPressure_Pa / kSeaLevelDensity_kgpm3) *
+              (pow(qc / T(kSeaLevelPressure_Pa) + T(1.0), T(2.0 / 7.0)) - T(1.0)));
+}
+
 // Calibrated airspeed [m/s] from true airspeed, isentropic compressible flow
 // (impact pressure q_c = p[(1 + rho V^2/(7p))^3.5 - 1], then sea-level inversion).
 template <typename Atm = IsaAtmosphere, typename T, typename U>

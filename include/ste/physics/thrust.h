@@ -78,11 +78,35 @@ class TurbofanThrust {
   // rate of climb (sign ignored); @param dT_K ISA temperature deviation.
   template <typename Atm = IsaAtmosphere, typename T, typename U = double>
   T Climb(const T& tas_mps, const T& h_m, const T& roc_mps, const U& dT_K = 0.0) const {
+    const Refs ref = Atm::kReferencePressureDependsOnDeltaT ? References<Atm>(dT_K) : ref_;
+    const T p = Atm::Pressure(h_m, dT_K);
+    const T tau = Atm::Temperature(h_m, dT_K);
+    return ClimbAt(tas_mps, h_m, roc_mps, p, Atm::Density(h_m, dT_K), tau, ref);
+  }
+
+  // The same with the air's state given (static pressure, density and
+  // temperature at h_m), so a caller that has them does not recompute them;
+  // uses the standard-ISA reference quantities.
+  template <typename T>
+  T ClimbAt(const T& tas_mps, const T& h_m, const T& roc_mps, const T& p_Pa, const T& rho_kgpm3,
+            const T& tau_K) const {
+    return ClimbAt(tas_mps, h_m, roc_mps, p_Pa, rho_kgpm3, tau_K, ref_);
+  }
+
+  // Reference quantities of the in-flight model: p(h_cr), p(10 000 ft) and the
+  // CAS of (M_cr, h_cr). With the standard ISA they do not depend on dT.
+  struct Refs {
+    double p_cr_Pa = 0.0, p10_Pa = 0.0, v_ref_mps = 0.0;
+  };
+
+  template <typename T>
+  T ClimbAt(const T& tas_mps, const T& h_m, const T& roc_mps, const T& p_Pa, const T& rho_kgpm3, const T& tau_K,
+            const Refs& ref) const {
+    using std::exp;
     using std::log;
     using std::pow;
     using std::sqrt;
     using std::tanh;
-    const Refs ref = Atm::kReferencePressureDependsOnDeltaT ? References<Atm>(dT_K) : ref_;
     const T v_floor = T(10.0 * units::kKnot_mps);
     T v, r_fpm;
     const T roc_fpm = roc_mps / T(units::kFootPerMinute_mps);
@@ -94,34 +118,47 @@ class TurbofanThrust {
       v = T(0.5) * (tas_mps + v_floor + sqrt((tas_mps - v_floor) * (tas_mps - v_floor) + s_v * s_v));
       r_fpm = sqrt(roc_fpm * roc_fpm + T(1e-6));
     }
-    const T mach = v / SpeedOfSound<Atm>(h_m, dT_K);
-    const T vc = TasToCas<Atm>(v, h_m, dT_K);
+    const T mach = v / SpeedOfSoundFromTemperature(tau_K);
+    const T vc = CasFromState(v, p_Pa, rho_kgpm3);
     const T nu = vc / T(ref.v_ref_mps);
     const T zeta = mach / T(cruise_mach_);
-    const T pi = Atm::Pressure(h_m, dT_K) / T(ref.p_cr_Pa);
-    const T pi10 = T(ref.p10_Pa / ref.p_cr_Pa);
+    const T pi = p_Pa / T(ref.p_cr_Pa);
+    const double log_pi10 = std::log(ref.p10_Pa / ref.p_cr_Pa);
     const T n = T(2.667e-5) * r_fpm + T(0.8633);
     const T m = T(-0.12043) * nu - T(8.8889e-9) * r_fpm * r_fpm + T(2.4444e-5) * r_fpm + T(0.47379);
-    const T d = T(-0.4204) * zeta + T(1.0824);
-    const T nu_pow = pow(nu, T(-0.1));
-    const T seg2 = nu_pow * pow(pi, n - T(0.355) * nu);
-    const T seg1 = m * (pi - pi10) + nu_pow * pow(pi10, n - T(0.355) * nu);
+    const T nu_pow = exp(T(-0.1) * log(nu));
+    const T expo = n - T(0.355) * nu;
+    // Segment 1 (eq. 19): a line in pressure anchored at segment 2's value at 10 000 ft.
+    const T seg1 = m * (pi - T(ref.p10_Pa / ref.p_cr_Pa)) + nu_pow * exp(expo * T(log_pi10));
     const T h_ft = h_m / T(units::kFoot_m);
+    auto seg2 = [&] { return nu_pow * exp(expo * log(pi)); };  // eq. 17-18
+    auto seg3 = [&] {                                           // eq. 15-16
+      const T d = T(-0.4204) * zeta + T(1.0824);
+      return d * log(pi) + exp(T(-0.11) * log(zeta));
+    };
     T ratio;
     if (form_ == ThrustForm::kExact) {
       if (h_ft > T(30000.0)) {  // jump: segment 3 starts at 30 000 ft
-        ratio = d * log(pi) + pow(zeta, T(-0.11));
+        ratio = seg3();
       } else if (h_ft > T(10000.0)) {  // kink: slope changes at 10 000 ft
-        ratio = seg2;
+        ratio = seg2();
       } else {
         ratio = seg1;
       }
     } else {
-      const T w10 = T(0.5) * (T(1.0) + tanh((h_ft - T(10000.0)) / T(200.0)));
-      const T w30 = T(0.5) * (T(1.0) + tanh((h_ft - T(30000.0)) / T(200.0)));
-      // Segment 3 only where its weight matters: log(pi) is fine for pi > 0 anyway.
-      const T seg3 = d * log(pi) + pow(zeta, T(-0.11));
-      ratio = (T(1.0) - w10) * seg1 + w10 * ((T(1.0) - w30) * seg2 + w30 * seg3);
+      // Logistic blends 0.5 (1 + tanh((h - h_b) / 200 ft)). More than 18 blend
+      // widths (3 600 ft) below a boundary the upper weight and its derivative
+      // are below 1e-15, so the upper segment is not evaluated there.
+      ratio = seg1;
+      if (h_ft > T(10000.0 - 3600.0)) {
+        const T w10 = T(0.5) * (T(1.0) + tanh((h_ft - T(10000.0)) / T(200.0)));
+        T upper = seg2();
+        if (h_ft > T(30000.0 - 3600.0)) {
+          const T w30 = T(0.5) * (T(1.0) + tanh((h_ft - T(30000.0)) / T(200.0)));
+          upper = (T(1.0) - w30) * upper + w30 * seg3();
+        }
+        ratio = (T(1.0) - w10) * seg1 + w10 * upper;
+      }
     }
     return T(reference_thrust_N()) * ratio;
   }
@@ -151,11 +188,6 @@ class TurbofanThrust {
     return T(0.07) * Takeoff<Atm>(tas_mps, h_m, dT_K);
   }
 
-  // Reference quantities of the in-flight model: p(h_cr), p(10 000 ft) and the
-  // CAS of (M_cr, h_cr). With the standard ISA they do not depend on dT.
-  struct Refs {
-    double p_cr_Pa = 0.0, p10_Pa = 0.0, v_ref_mps = 0.0;
-  };
   template <typename Atm, typename U>
   Refs References(const U& dT_K) const {
     const double dt = Scalar(dT_K);
