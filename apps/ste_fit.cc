@@ -90,8 +90,9 @@ int main(int argc, char** argv) {
   app.add_option("--smoothing-window", req.preprocess.smoothing_window_s, "Local-polynomial window [s], default 20");
   app.add_option("--column", cli.columns, "Map a column: NAME=HEADER (e.g. altitude=ALT_STD_FT); repeatable");
   app.add_option("--unit", cli.units, "Unit of a column: NAME=UNIT (e.g. altitude=m, groundspeed=km/h); repeatable");
-  app.add_option("--global-start", cli.global_start, "NLopt global start: auto (when the local solve ends on a bound "
-                                                     "or fails), always, never")
+  app.add_option("--global-start", cli.global_start, "NLopt global start after the local solve: auto (always up to "
+                                                     "20,000 steps, beyond only if the local solve fails or C_D0 ends "
+                                                     "on 0), always, never")
       ->check(CLI::IsMember({"auto", "always", "never"}));
   app.add_option("--max-iterations", req.map.max_iterations, "Ceres iterations, default 200");
   app.add_option("--threads", req.map.threads, "Threads for the Ceres solve, default 1");

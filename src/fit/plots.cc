@@ -451,7 +451,7 @@ void PlotMass(Plotter& pl, const TypeFit& fit, const Posterior* p, const FitData
     s << "set object 1 rect from " << lo_t << ", graph 0 to " << hi_t << ", graph 1 behind fc rgb '#eef3fa' fs solid 1.0 noborder\n";
     s << "set xrange [" << lo_t - pad << ":" << hi_t + pad << "]\nset yrange [0:" << Fmt("%.6g", peak * (nf > 4 ? 1.6 : 1.4)) << "]\n";
     s << "set xlabel 'mass m [t]'\nset ylabel 'density [1/t]'\nset format y '%g'\n";
-    s << "set key inside top center horizontal opaque box lc rgb '#bbbbbb' font ',11' samplen 2 maxrows 3 width -2\n";
+    s << "set key inside top center horizontal opaque box lc rgb '#bbbbbb' font ',11' samplen 2 maxrows 3\n";
     for (int f = 0; f < nf && nf <= kMaxLegendEntries; ++f)
       if (std::isfinite(fit.map.flight_mass_kg[f]))
         s << "set arrow from " << Fmt("%.6g", fit.map.flight_mass_kg[f] / kKgPerTonne) << ", graph 0 to "
@@ -462,7 +462,7 @@ void PlotMass(Plotter& pl, const TypeFit& fit, const Posterior* p, const FitData
     s << "set label 1 'OEW' at " << lo_t << ", graph 0.96 right offset -0.5,0 tc rgb '#4a6fa5'\n";
     s << "set label 2 'MTOW' at " << hi_t << ", graph 0.96 left offset 0.5,0 tc rgb '#4a6fa5'\n";
     s << "plot " << GpString(prior_file) << " using 1:2 with lines dt 2 lw 2 lc rgb '#777777' title "
-      << GpString("prior (normal truncated to [OEW, MTOW])")
+      << GpString("prior (truncated normal)")
       << ", for [f=0:" << nf - 1 << "] " << GpString(kde_file)
       << " index f using 1:2 with lines lw 2.2 lc rgb word(colours, f+1) "
       << (nf <= kMaxLegendEntries ? "title sprintf('flight %d', f+1)" : "notitle")
@@ -599,11 +599,13 @@ void PlotPolar(Plotter& pl, const TypeFit& fit, const Posterior* p, const FitDat
   if (have_draws || laplace_band)
     s << GpString(grid_file) << " using 1:3:4 with filledcurves " << fill << " lc rgb '#ff9900' title "
       << GpString(band_title) << ", ";
-  const bool cloud_legend = nf <= kMaxLegendEntries && nf > 1;
+  const bool cloud_legend = false;  // one entry for the cloud; several flights are told apart by colour only
   s << "for [f=0:" << nf - 1 << "] " << GpString(cloud_file) << " index f using 1:2 with points pt 7 ps " << (cls.size() <= 300 ? "1.1" : "0.6") << " lc rgb ('"
     << alpha << "'.word(colours, f+1)[2:7]) "
     << (cloud_legend ? "title sprintf('C_D from energy balance, flight %d', f+1)" : "notitle");
-  if (!cloud_legend) s << ", NaN with points pt 7 ps 1.1 lc rgb '#1f77b4' title 'C_D from the energy balance, per step (at the MAP)'";
+  s << ", NaN with points pt 7 ps 1.1 lc rgb '#1f77b4' title "
+    << GpString(std::string("C_D from the energy balance, per step (at the MAP)") +
+                (nf > 1 ? ", one colour per flight" : ""));
   if (have_draws) s << ", " << GpString(grid_file) << " using 1:5 with lines dt 2 lw 2.5 lc rgb '#c06000' title 'posterior median'";
   s << ", " << GpString(grid_file) << " using 1:2 with lines lw 3 lc rgb 'black' title "
     << GpString("MAP polar: C_{D0} = " + Fmt("%.4f", cd0) + ", k = " + Fmt("%.4f", k) + " (e = " +

@@ -150,6 +150,10 @@ Posterior SamplePosterior(const model::SteModel& m, const MapResult& map, const 
     if (e_near > 0.1)
       p.warnings.push_back("e piles against a bound of its prior (" + Fmt(100 * e_near, 3) +
                            " % of draws within 1 % of it): the data do not identify e");
+    if (std::isfinite(p.cd0.q05) && p.cd0.q05 < 1e-3)
+      p.warnings.push_back("C_D0 piles against 0 (5 % quantile " + Fmt(p.cd0.q05, 3) +
+                           "): the data imply less drag than the thrust model allows; see the sim-to-real gap "
+                           "(wind, thrust setting, mass)");
     const aircraft::MassPrior mp = m.aircraft.mass_prior();
     for (int f = 0; f < nf; ++f) {
       const double near = ShareNearBound(Column(p.values, 3 + f, n), mp.lower_kg, mp.upper_kg);
