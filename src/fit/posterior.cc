@@ -43,15 +43,40 @@ double ShareNearBound(const Eigen::MatrixXd& d, double lo, double hi) {
 
 }  // namespace
 
-Posterior SamplePosterior(const model::SteModel& m, const MapResult& map, const mcmc::SamplerOptions& options,
+namespace {
+
+// The paper's model with z_t = Delta C_D_t / sigma_cd in place of a_t, and the
+// MAP point mapped into it.
+model::SteModel DeltaModel(const model::SteModel& m, const std::vector<double>& x_map, std::vector<double>* x_delta) {
+  model::ModelOptions o = m.options;
+  o.paper_delta_states = true;
+  model::SteModel d = model::BuildSteModel(m.aircraft, m.flights, o);
+  *x_delta = x_map;
+  for (size_t f = 0; f < m.flights.size(); ++f) {
+    const auto steps = m.Steps(x_map.data(), static_cast<int>(f));
+    for (size_t t = 0; t < steps.size(); ++t)
+      (*x_delta)[d.program.block(d.layout[f].state_blocks[t]).offset + 1] = steps[t].delta_cd / o.sigma_cd;
+  }
+  return d;
+}
+
+}  // namespace
+
+Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, const mcmc::SamplerOptions& options,
                           const mcmc::ProgressCallback& progress, const std::atomic<bool>* stop,
                           bool reparameterise) {
   const auto t0 = std::chrono::steady_clock::now();
   Posterior p;
+  // The paper's model is sampled with z = Delta C_D / sigma_cd in place of a.
+  const bool delta = reparameterise && m_in.options.kind == model::ModelKind::kPaper;
+  std::vector<double> x_start = map.x;
+  model::SteModel delta_model;
+  if (delta) delta_model = DeltaModel(m_in, map.x, &x_start);
+  const model::SteModel& m = delta ? delta_model : m_in;
   model::SteLogDensity target(m);
   // Start strictly inside the bounds (2 % of a bounded range): a MAP on the
   // bound of e has no unconstrained image and a flat, misleading curvature there.
-  const Eigen::VectorXd u0 = target.ToUnconstrained(map.x, 0.02);
+  const Eigen::VectorXd u0 = target.ToUnconstrained(x_start, 0.02);
   std::unique_ptr<model::LaplacePreconditioned> pre;
   if (reparameterise) {
     pre = std::make_unique<model::LaplacePreconditioned>(target, u0);

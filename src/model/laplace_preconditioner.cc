@@ -38,6 +38,7 @@ Eigen::SparseMatrix<double> GaussNewtonHessian(const SteLogDensity& base, const 
   const double* params[8];
   double* jptr[8];
   for (const ResidualTerm& t : prog.terms()) {
+    if (t.kind == ResidualTerm::kLogTerm) continue;  // not a square: no Gauss-Newton curvature
     const int nr = t.cost->num_residuals();
     const int nb = static_cast<int>(t.blocks.size());
     for (int i = 0; i < nb; ++i) {

@@ -36,6 +36,10 @@ void ModelProgram::AddTerm(ceres::CostFunction* cost, std::vector<int> blocks, R
       throw std::invalid_argument("ModelProgram::AddTerm: block size mismatch for " + blocks_[blocks[i]].name);
   t.blocks = std::move(blocks);
   t.kind = kind;
+  if (kind == ResidualTerm::kLogTerm) {
+    if (cost->num_residuals() != 1) throw std::invalid_argument("ModelProgram::AddTerm: a log term has one residual");
+    has_log_terms_ = true;
+  }
   t.flight = flight;
   t.step = step;
   max_residuals_ = std::max(max_residuals_, cost->num_residuals());
@@ -57,6 +61,10 @@ bool ModelProgram::Cost(const double* x, double* cost) const {
   double sum = 0.0;
   for (size_t k = 0; k < terms_.size(); ++k) {
     if (!TermResiduals(static_cast<int>(k), x, r.data())) return false;
+    if (terms_[k].kind == ResidualTerm::kLogTerm) {
+      sum += 2.0 * r[0];  // enters the cost as r, not r^2 / 2
+      continue;
+    }
     for (int i = 0; i < terms_[k].cost->num_residuals(); ++i) sum += r[i] * r[i];
   }
   *cost = 0.5 * sum;
@@ -79,10 +87,12 @@ bool ModelProgram::CostAndGradient(const double* x, double* cost, double* grad) 
       jacobians[i] = jac_storage.data() + static_cast<size_t>(i) * max_residuals_ * max_block_size_;
     }
     if (!t.cost->Evaluate(params, r.data(), jacobians)) return false;
+    const bool log_term = t.kind == ResidualTerm::kLogTerm;
     for (int j = 0; j < nr; ++j) {
       if (!std::isfinite(r[j])) return false;
-      sum += r[j] * r[j];
+      sum += log_term ? 2.0 * r[j] : r[j] * r[j];
     }
+    if (log_term) r[0] = 1.0;  // d cost / d x = J^T 1 for a log term
     // grad += J^T r, Jacobians row-major (nr x block size).
     for (int i = 0; i < nb; ++i) {
       const ParameterBlock& b = blocks_[t.blocks[i]];
@@ -101,6 +111,7 @@ bool ModelProgram::CostAndGradient(const double* x, double* cost, double* grad) 
 }
 
 std::unique_ptr<ceres::Problem> ModelProgram::MakeProblem(double* x) const {
+  if (has_log_terms_) throw std::logic_error("ModelProgram::MakeProblem: a program with log terms is not least squares");
   ceres::Problem::Options opts;
   opts.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   opts.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;

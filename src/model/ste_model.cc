@@ -77,12 +77,21 @@ void BuildPaperFlight(SteModel& m, int fi) {
   const double sig[6] = {o.sigma_v_mps, o.sigma_a_mps2, o.sigma_vs_mps, o.sigma_tau_K, o.sigma_h_m,
                          o.sigma_gamma_deg * units::kDeg_rad};
   if (o.mass_model != MassModel::kPerStep) lay.mass_block = AddMassBlock(m, "mass." + std::to_string(fi), fi, -1);
+  const bool delta = o.paper_delta_states;
   for (size_t t = 0; t < f.size(); ++t) {
     const double obs[6] = {f.tas_mps[t], f.accel_mps2[t], f.vs_mps[t], lay.tau_K[t], f.altitude_m[t], f.gamma_rad[t]};
     const int sb = m.program.AddBlock("state." + std::to_string(fi) + "." + std::to_string(t),
                                       std::vector<double>(obs, obs + 6));
     lay.state_blocks.push_back(sb);
-    m.program.AddTerm(NormalPrior<6>::Create(obs, sig), {sb}, ResidualTerm::kObservation, fi, static_cast<int>(t));
+    if (delta) {
+      // Element 1 is z ~ N(0, 1): the Delta C_D likelihood itself.
+      const double mean[6] = {obs[0], 0.0, obs[2], obs[3], obs[4], obs[5]};
+      const double sd[6] = {sig[0], 1.0, sig[2], sig[3], sig[4], sig[5]};
+      m.program.mutable_initial()[m.program.block(sb).offset + 1] = 0.0;
+      m.program.AddTerm(NormalPrior<6>::Create(mean, sd), {sb}, ResidualTerm::kObservation, fi, static_cast<int>(t));
+    } else {
+      m.program.AddTerm(NormalPrior<6>::Create(obs, sig), {sb}, ResidualTerm::kObservation, fi, static_cast<int>(t));
+    }
     int mass_b = lay.mass_block;
     if (o.mass_model == MassModel::kPerStep) {
       mass_b = AddMassBlock(m, "mass." + std::to_string(fi) + "." + std::to_string(t), fi, static_cast<int>(t));
@@ -98,8 +107,15 @@ void BuildPaperFlight(SteModel& m, int fi) {
     // kPerFlight in the paper's state model: the step mass is m_f itself (no
     // fuel term, the paper has none); the fuel burn enters only the kinematic model.
     lay.drag_terms.push_back(static_cast<int>(m.program.terms().size()));
-    m.program.AddTerm(PaperDragResidual::Create(m.context, o.sigma_cd), {m.polar_block, mass_b, sb},
-                      ResidualTerm::kDragCoefficient, fi, static_cast<int>(t));
+    if (delta) {
+      m.program.AddTerm(PaperDeltaAcceleration::Create(m.context, o.sigma_cd, obs[1], o.sigma_a_mps2),
+                        {m.polar_block, mass_b, sb}, ResidualTerm::kDragCoefficient, fi, static_cast<int>(t));
+      m.program.AddTerm(PaperDeltaLogJacobian::Create(m.aircraft.wing_area_m2), {mass_b, sb}, ResidualTerm::kLogTerm,
+                        fi, static_cast<int>(t));
+    } else {
+      m.program.AddTerm(PaperDragResidual::Create(m.context, o.sigma_cd), {m.polar_block, mass_b, sb},
+                        ResidualTerm::kDragCoefficient, fi, static_cast<int>(t));
+    }
   }
 }
 

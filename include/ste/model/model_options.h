@@ -56,6 +56,9 @@ struct ModelOptions {
   bool fuel_burn = true;  // m_t = m_f - burned; flow from ICAO climb-out flow scaled by thrust
 
   double dT_K = 0.0;  // ISA deviation assumed when the data have no temperature
+  // Paper model, for the sampler only: state element 1 is z = Delta C_D / sigma_cd
+  // instead of a (PaperDeltaAcceleration). Same posterior, no thin curved shell.
+  bool paper_delta_states = false;
   physics::ThrustForm thrust_form = physics::ThrustForm::kSmooth;
 
   // Switches kind and the mass model that goes with it.

@@ -28,7 +28,10 @@ struct ResidualTerm {
   std::vector<int> blocks;  // indices into ModelProgram::blocks, in the functor's order
   int flight = -1;          // flight the term belongs to (-1: shared)
   int step = -1;            // time step within the flight (-1: none)
-  enum Kind { kDragCoefficient, kObservation, kSmoothness, kPrior } kind = kPrior;
+  // kLogTerm: a one-residual term whose value r is added to the cost as is
+  // (not 0.5 r^2): the log-Jacobian of a change of variables. Such programs
+  // serve the sampler only; MakeProblem rejects them.
+  enum Kind { kDragCoefficient, kObservation, kSmoothness, kPrior, kLogTerm } kind = kPrior;
 };
 
 class ModelProgram {
@@ -54,8 +57,11 @@ class ModelProgram {
   // Residuals of one term at x (size = term's num_residuals).
   bool TermResiduals(int term, const double* x, double* residuals) const;
 
+  bool has_log_terms() const { return has_log_terms_; }
+
   // A Ceres problem whose parameter blocks point into x (which must outlive it).
   // Cost functions are shared, not owned, by the problem.
+  // @throw std::logic_error if the program has log terms (not a least-squares problem).
   std::unique_ptr<ceres::Problem> MakeProblem(double* x) const;
 
  private:
@@ -64,6 +70,7 @@ class ModelProgram {
   std::vector<double> initial_;
   int max_residuals_ = 0;
   int max_block_size_ = 0;
+  bool has_log_terms_ = false;
 };
 
 }  // namespace ste::model

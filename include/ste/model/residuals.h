@@ -79,6 +79,68 @@ class PaperDragResidual {
   double inv_sigma_;
 };
 
+// The paper's model with z_t = Delta C_D_t / sigma_cd sampled in place of a_t
+// (an exact change of variables; Delta C_D is linear in a). Given z, the
+// acceleration follows from the energy balance,
+//   a(z) = (T - m g VS / V - q S (C_D* + sigma_cd z)) / m,
+// and the density gains log N(a(z) | a_obs, sigma_a) (this term) and the
+// Jacobian |da/dz| = q S sigma_cd / m (PaperDeltaLogJacobian).
+// Blocks: {cd0, e}, {mass_kg}, {V, z, VS, tau, h, gamma}.
+class PaperDeltaAcceleration {
+ public:
+  PaperDeltaAcceleration(const AeroContext& ctx, double sigma_cd, double accel_obs, double sigma_a)
+      : ctx_(ctx), sigma_cd_(sigma_cd), accel_obs_(accel_obs), inv_sigma_a_(1.0 / sigma_a) {}
+  template <typename T>
+  static bool Acceleration(const AeroContext& ctx, double sigma_cd, const T* polar, const T* mass, const T* x,
+                           T* accel, T* qs) {
+    if (!IsPlausibleState(x[0], x[3], x[4])) return false;
+    // Evaluate with a = 0, then solve the linear equation for a.
+    const StepAero<T> s0 = EvaluateStep(ctx, polar[0], polar[1], mass[0], x[0], T(0.0), x[2], x[3], x[4], x[5]);
+    // Delta(a) = Delta(0) - m a / (q S)  =>  a = (Delta(0) - sigma z) q S / m.
+    *accel = (s0.delta_cd() - T(sigma_cd) * x[1]) * s0.qs_N / mass[0];
+    *qs = s0.qs_N;
+    return true;
+  }
+  template <typename T>
+  bool operator()(const T* const polar, const T* const mass, const T* const x, T* residual) const {
+    T a, qs;
+    if (!Acceleration(ctx_, sigma_cd_, polar, mass, x, &a, &qs)) return false;
+    residual[0] = (a - T(accel_obs_)) * T(inv_sigma_a_);
+    return true;
+  }
+  static ceres::CostFunction* Create(const AeroContext& ctx, double sigma_cd, double accel_obs, double sigma_a) {
+    return new ceres::AutoDiffCostFunction<PaperDeltaAcceleration, 1, 2, 1, 6>(
+        new PaperDeltaAcceleration(ctx, sigma_cd, accel_obs, sigma_a));
+  }
+
+ private:
+  AeroContext ctx_;
+  double sigma_cd_, accel_obs_, inv_sigma_a_;
+};
+
+// The negative log-Jacobian -log|da/dz| = -(log(q S) - log m) + const of the
+// change of variables above (a log term: added to the cost as is).
+// Blocks: {mass_kg}, {V, z, VS, tau, h, gamma}.
+class PaperDeltaLogJacobian {
+ public:
+  explicit PaperDeltaLogJacobian(double wing_area_m2) : wing_area_m2_(wing_area_m2) {}
+  template <typename T>
+  bool operator()(const T* const mass, const T* const x, T* residual) const {
+    using std::log;
+    if (!IsPlausibleState(x[0], x[3], x[4])) return false;
+    const T rho = physics::IsaAtmosphere::Pressure(x[4]) / (T(physics::kGasConstantAir) * x[3]);
+    const T qs = physics::DynamicPressureArea(rho, x[0], wing_area_m2_);
+    residual[0] = -(log(qs) - log(mass[0]));
+    return true;
+  }
+  static ceres::CostFunction* Create(double wing_area_m2) {
+    return new ceres::AutoDiffCostFunction<PaperDeltaLogJacobian, 1, 1, 6>(new PaperDeltaLogJacobian(wing_area_m2));
+  }
+
+ private:
+  double wing_area_m2_;
+};
+
 // Kinematic model: Delta C_D at interior step t of a latent trajectory.
 // Blocks: {cd0, e}, {mass_kg}, {h, V} at t-1, t, t+1. Vertical speed and
 // acceleration are central differences, gamma = asin(VS / V).

@@ -100,3 +100,45 @@ INSTANTIATE_TEST_SUITE_P(Models, LogDensityTest, ::testing::Values(ModelKind::kP
 
 }  // namespace
 }  // namespace ste::model
+
+namespace ste::model {
+namespace {
+
+TEST(PaperDeltaStates, ChangeOfVariablesPreservesTheDensity) {
+  // cost_delta(x_z) + sum_t (log qS_t - log m_t) must equal cost_paper(x) when
+  // z_t = Delta C_D_t / sigma_cd at x: the z prior is the Delta C_D likelihood,
+  // the acceleration prior is evaluated at a(z) = a, and the log term is
+  // -log|da/dz| up to the constant log sigma_cd.
+  SteModel paper = SmallModel(ModelKind::kPaper);
+  ModelOptions o = paper.options;
+  o.paper_delta_states = true;
+  const SteModel delta = BuildSteModel(paper.aircraft, paper.flights, o);
+  std::vector<double> x = paper.program.initial();
+  // Move off the observations so that every term is non-trivial.
+  x[paper.program.block(paper.polar_block).offset] = 0.03;
+  for (size_t i = paper.program.block(paper.polar_block).offset + 2; i < x.size(); ++i) x[i] *= 1.0 + 1e-3;
+  std::vector<double> xz = x;
+  double log_jac_sum = 0;
+  for (size_t f = 0; f < paper.flights.size(); ++f) {
+    const auto steps = paper.Steps(x.data(), static_cast<int>(f));
+    for (size_t t = 0; t < steps.size(); ++t) {
+      xz[delta.program.block(delta.layout[f].state_blocks[t]).offset + 1] = steps[t].delta_cd / o.sigma_cd;
+      // q S from the states, written out: p(h) / (R tau) * V^2 / 2 * S.
+      const double* s = x.data() + paper.program.block(paper.layout[f].state_blocks[t]).offset;
+      const double p = physics::IsaAtmosphere::Pressure(s[4]);
+      const double qs = 0.5 * p / (physics::kGasConstantAir * s[3]) * s[0] * s[0] * paper.aircraft.wing_area_m2;
+      log_jac_sum += std::log(qs) - std::log(steps[t].mass_kg);
+    }
+  }
+  double c_paper, c_delta;
+  ASSERT_TRUE(paper.program.Cost(x.data(), &c_paper));
+  ASSERT_TRUE(delta.program.Cost(xz.data(), &c_delta));
+  EXPECT_NEAR(c_delta + log_jac_sum, c_paper, 1e-7 * std::fabs(c_paper));
+  // And the sampler's gradient of the delta program is right.
+  SteLogDensity target(delta);
+  const auto r = mcmc::CheckGradient(target, target.ToUnconstrained(xz, 0.05), 1e-5);
+  EXPECT_TRUE(r.ok) << r.message;
+}
+
+}  // namespace
+}  // namespace ste::model
