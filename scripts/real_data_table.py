@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
-"""Real-data table: fit every type of /work/shared/data/real/manifest.csv and the A320 QAR flight.
+"""Real-data table: fit every type of ../shared/data/real/manifest.csv and the A320 QAR flight.
 
 What it does
-  1. Real ADS-B climbs.  Reads /work/shared/data/real/manifest.csv, keeps the rows with segment == climb
+  1. Real ADS-B climbs.  Reads ../shared/data/real/manifest.csv, keeps the rows with segment == climb
      (the `full` flights are not climb segments and are left out), groups them by typecode and fits each
      type jointly with ste_fit (one fit per type and model, from a generated per-type manifest
      OUT/<TYPE>/manifest.csv with absolute paths), MAP only (--map-only) unless --sample is given
@@ -11,7 +11,7 @@ What it does
      cd0_clean, k, e) and OpenAP (facts/aircraft.csv: openap_cd0, openap_k, openap_e) with the
      differences (ours - reference), the flights used and skipped (with ste_fit's reason), the mean
      fitted mass and its place in [OEW, MTOW] (0 = OEW, 1 = MTOW).
-  2. QAR check.  Fits /work/shared/data/qar/A320_qar2023_climb.csv (has TAS, which ste_fit uses) and
+  2. QAR check.  Fits ../shared/data/qar/A320_qar2023_climb.csv (has TAS, which ste_fit uses) and
      A320_qar2023_climb_adsb.csv (ADS-B columns only) with both models and compares the fitted mass with
      the recorded mass (flights[0].recorded_mass_kg of the TAS fit: the recorded mass averaged over the
      fitted window; the ADS-B variant is compared with the same value).
@@ -39,7 +39,7 @@ import sys
 from collections import OrderedDict
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-DATA = "/work/shared/data"
+DATA = os.environ.get("STE_SHARED_DATA", os.path.join(os.path.dirname(REPO), "shared", "data"))
 REAL = os.path.join(DATA, "real")
 QAR = os.path.join(DATA, "qar")
 

@@ -3,7 +3,7 @@
 
 What it does
   For each aircraft type and seed it simulates one set of climbs (``ste_sim``) with the true C_D0 of
-  the paper's Table VIII (``cd0_clean`` in /work/shared/data/facts/paper_table_viii_dragpolar.csv), a
+  the paper's Table VIII (``cd0_clean`` in ../shared/data/facts/paper_table_viii_dragpolar.csv), a
   true Oswald factor e drawn uniformly in the prior range [0.85, 0.99] from random.Random("TYPE-SEED"),
   and ste_sim's default mass range (OEW + [0.3, 0.8] (MTOW - OEW)).  Flight i of a seed is the same
   whatever the number of flights, so the 1-flight set is the first flight of the 5-flight set: one
@@ -54,7 +54,7 @@ import threading
 import time
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-FACTS = "/work/shared/data/facts"
+FACTS = os.path.join(os.environ.get("STE_SHARED_DATA", os.path.join(os.path.dirname(REPO), "shared", "data")), "facts")
 PAPER_TYPES = ("A319 A320 A321 A332 A333 A359 A388 B734 B737 B738 B739 B744 B748 B772 B77W B788 B789 "
                "E75L E190 E195").split()
 DEFAULT_EFFECTS = "none,wind=20,temperature=10,derate=0.1,bank=25,config=0.02,fuelburn=1,lag=2"

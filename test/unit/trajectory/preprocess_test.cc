@@ -283,7 +283,7 @@ TEST(Preprocess, TooShortSegment) {
 
 TEST(Preprocess, BundledExamples) {
   struct Case { const char* file; size_t grid; const char* source; };
-  // Grid sizes: crossing times in /work/shared/data/real/manifest.csv (e.g. B744 06:02:50-06:06:10
+  // Grid sizes: crossing times in ../shared/data/real/manifest.csv (e.g. B744 06:02:50-06:06:10
   // = 200 s / 10 s + 1 = 21 points; A319 14:19:36-14:22:33 = 178 points).
   const Case cases[] = {
       {"B744_7c4779_202007220528_climb.csv", 21, "groundspeed"},
