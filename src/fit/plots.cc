@@ -459,8 +459,8 @@ void PlotMass(Plotter& pl, const TypeFit& fit, const Posterior* p, const FitData
           << Colour(f) << "'\n";
     for (double b : {lo_t, hi_t})
       s << "set arrow from " << b << ", graph 0 to " << b << ", graph 1 nohead dt 2 lc rgb '#4a6fa5' lw 2\n";
-    s << "set label 1 'OEW' at " << lo_t << ", graph 0.96 right offset -0.5,0 tc rgb '#4a6fa5'\n";
-    s << "set label 2 'MTOW' at " << hi_t << ", graph 0.96 left offset 0.5,0 tc rgb '#4a6fa5'\n";
+    s << "set label 1 'OEW' at " << lo_t << ", graph 0.05 right offset -0.5,0 tc rgb '#4a6fa5'\n";
+    s << "set label 2 'MTOW' at " << hi_t << ", graph 0.05 left offset 0.5,0 tc rgb '#4a6fa5'\n";
     s << "plot " << GpString(prior_file) << " using 1:2 with lines dt 2 lw 2 lc rgb '#777777' title "
       << GpString("prior (truncated normal)")
       << ", for [f=0:" << nf - 1 << "] " << GpString(kde_file)

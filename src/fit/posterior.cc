@@ -90,11 +90,11 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
   // Names of the recorded quantities.
   const int nf = static_cast<int>(m.flights.size());
   p.names = {"cd0", "e", "k"};
-  for (int f = 0; f < nf; ++f) p.names.push_back("mass." + std::to_string(f + 1));
+  for (int f = 0; f < nf; ++f) p.names.push_back("mass_flight." + std::to_string(f + 1));
   std::vector<std::pair<int, int>> step_masses;  // (flight, step index within step_mass_blocks)
   for (int f = 0; f < nf; ++f)
     for (size_t t = 0; t < m.layout[f].step_mass_blocks.size(); ++t) {
-      p.names.push_back("mass." + std::to_string(f + 1) + "." + std::to_string(t + 1));
+      p.names.push_back("mass_step." + std::to_string(f + 1) + "." + std::to_string(t + 1));
       step_masses.emplace_back(f, static_cast<int>(t));
     }
 

@@ -32,7 +32,7 @@ struct ChainDiagnostics {
 struct Posterior {
   mcmc::SampleResult raw;  // unconstrained draws and sampler statistics
   // Quantities written per draw (constrained scale): cd0, e, k, then one mean
-  // mass per flight ("mass.<f>"), then per-step masses ("mass.<f>.<t>") when the
+  // mass per flight ("mass_flight.<f>"), then per-step masses ("mass_step.<f>.<t>") when the
   // model has them.
   std::vector<std::string> names;
   std::vector<Eigen::MatrixXd> values;  // per chain: draws x names.size()
