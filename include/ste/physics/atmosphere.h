@@ -131,17 +131,10 @@ T CasFromState(const T& tas_mps, const T& p_Pa, const T& rho_kgpm3) {
               (pow(qc / T(kSeaLevelPressure_Pa) + T(1.0), T(2.0 / 7.0)) - T(1.0)));
 }
 
-// Calibrated airspeed [m/s] from true airspeed, isentropic compressible flow
-// (impact pressure q_c = p[(1 + rho V^2/(7p))^3.5 - 1], then sea-level inversion).
+// Calibrated airspeed [m/s] from true airspeed at (h_m, dT_K).
 template <typename Atm = IsaAtmosphere, typename T, typename U>
 T TasToCas(const T& tas_mps, const T& h_m, const U& dT_K) {
-  using std::pow;
-  using std::sqrt;
-  const T p = Atm::Pressure(h_m, dT_K);
-  const T rho = Atm::Density(h_m, dT_K);
-  const T qc = p * (pow(T(1.0) + rho * tas_mps * tas_mps / (T(7.0) * p), T(3.5)) - T(1.0));
-  return sqrt(T(7.0 * kSeaLevelPressure_Pa / kSeaLevelDensity_kgpm3) *
-              (pow(qc / T(kSeaLevelPressure_Pa) + T(1.0), T(2.0 / 7.0)) - T(1.0)));
+  return CasFromState(tas_mps, Atm::Pressure(h_m, dT_K), Atm::Density(h_m, dT_K));
 }
 
 // True airspeed [m/s] from calibrated airspeed (inverse of TasToCas).
