@@ -156,6 +156,10 @@ int main(int argc, char** argv) {
     }
   }
 
+  // From here on SIGINT/SIGTERM stop cleanly: sampling ends at the next
+  // iteration, what exists is written and marked interrupted, exit 130.
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
   try {
     // --manifest names a manifest: report it as one (not as a trajectory without columns).
     if (!cli.manifest.empty() && !io::IsManifest(cli.manifest)) io::ReadManifest(cli.manifest);
@@ -194,8 +198,6 @@ int main(int argc, char** argv) {
       run.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       std::unique_ptr<fit::Posterior> post;
       if (req.sample && !g_stop.load()) {
-        std::signal(SIGINT, OnSignal);
-        std::signal(SIGTERM, OnSignal);
         io::ProgressBar bar("ste_fit " + g.typecode + " sampling", req.sampler.chains);
         const int warmup = req.sampler.warmup;
         auto progress = [&bar, warmup](int chain, int it, int total, mcmc::Phase ph) {
@@ -206,6 +208,7 @@ int main(int argc, char** argv) {
         bar.Finish();
       }
       run.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      run.interrupted = g_stop.load();
       if (!cli.quiet) std::cout << fit::HumanSummary(loaded, tf, post.get());
       if (!cli.out_dir.empty()) {
         const std::string dir = groups.size() == 1 ? cli.out_dir : cli.out_dir + "/" + g.typecode;
@@ -223,7 +226,7 @@ int main(int argc, char** argv) {
           if (!pr.error.empty()) std::cerr << "ste_fit: plots: " << pr.error << "\n";
         }
       }
-      if (post && post->interrupted) {
+      if (run.interrupted) {
         std::cerr << "ste_fit: interrupted; the draws made so far are saved and marked incomplete\n";
         return io::kExitInterrupted;
       }

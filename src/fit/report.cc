@@ -118,6 +118,7 @@ std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const T
   j["version"] = run.version;
   j["command"] = run.command_line;
   j["type"] = fit.typecode;
+  j["interrupted"] = run.interrupted;
   const auto& ac = fit.aircraft;
   const aircraft::MassPrior mp = ac.mass_prior();
   j["aircraft"] = {{"name", ac.name},

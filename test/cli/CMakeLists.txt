@@ -32,3 +32,9 @@ endforeach()
 if(n_cases LESS 40)
   message(FATAL_ERROR "test/cli: found only ${n_cases} cases in bad_inputs.cc")
 endif()
+
+# Interruption: SIGINT during sampling (label "cli").
+add_test(NAME cli.interrupt.sigint_during_sampling
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interrupt_test.sh $<TARGET_FILE:ste_fit> ${PROJECT_SOURCE_DIR}/data
+                 ${CMAKE_CURRENT_BINARY_DIR}/work/interrupt)
+set_tests_properties(cli.interrupt.sigint_during_sampling PROPERTIES LABELS cli TIMEOUT 120)

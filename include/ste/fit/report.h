@@ -14,6 +14,7 @@ struct RunInfo {
   std::string version;
   std::string command_line;
   double total_seconds = 0;
+  bool interrupted = false;  // stopped by SIGINT/SIGTERM: results are incomplete
 };
 
 // summary.json for one type's fit (2-space indented JSON text). `posterior`
