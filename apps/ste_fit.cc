@@ -10,6 +10,7 @@
 #include <iostream>
 #include <set>
 
+#include "ste/fit/phase_table.h"
 #include "ste/fit/pipeline.h"
 #include "ste/fit/plots.h"
 #include "ste/fit/report.h"
@@ -182,6 +183,7 @@ int main(int argc, char** argv) {
     if (groups.empty()) return Fail(first_error ? first_error : io::kExitData, "no usable flight in the input");
     if (!cli.out_dir.empty()) io::MakeDirectories(cli.out_dir);
     int failed_types = 0, last_code = 0;
+    std::vector<fit::PhaseRow> phase_rows;
     for (const auto& g : groups) {
       fit::TypeFit tf;
       try {
@@ -226,6 +228,15 @@ int main(int argc, char** argv) {
           if (!pr.error.empty()) std::cerr << "ste_fit: plots: " << pr.error << "\n";
         }
       }
+      // The all-phase drag-polar row of this type (posterior if sampled, else MAP).
+      const int n_flights = static_cast<int>(tf.flight_indices.size());
+      if (post && post->draws_per_chain >= 4)
+        phase_rows.push_back(fit::MakePhaseRow(tf.aircraft, post->cd0.mean, post->cd0.sd, post->k.mean, post->k.sd,
+                                               post->e.mean, post->e.sd, n_flights, {}, "posterior"));
+      else
+        phase_rows.push_back(fit::MakePhaseRow(tf.aircraft, tf.map.cd0, tf.map.laplace.cd0_sd, tf.map.k,
+                                               tf.map.laplace.k_sd, tf.map.e, tf.map.laplace.e_sd, n_flights, {},
+                                               "map"));
       if (run.interrupted) {
         std::cerr << "ste_fit: interrupted; the draws made so far are saved and marked incomplete\n";
         return io::kExitInterrupted;
@@ -236,6 +247,10 @@ int main(int argc, char** argv) {
         std::cerr << "ste_fit: type " << g.typecode << ": the MAP solve did not converge (" << tf.map.termination
                   << "); results written are marked converged=false\n";
       }
+    }
+    if (!cli.out_dir.empty() && !phase_rows.empty()) {
+      io::WriteFileAtomically(cli.out_dir + "/drag_polar_table.csv", fit::PhaseTableCsv(phase_rows));
+      io::WriteFileAtomically(cli.out_dir + "/drag_polar_table.json", fit::PhaseTableJson(phase_rows));
     }
     if (failed_types) return last_code;
     return 0;

@@ -1,0 +1,67 @@
+#include "ste/fit/phase_table.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+
+#include "ste/physics/constants.h"
+
+namespace ste::fit {
+
+double GearDragIncrement(const aircraft::AircraftSpec& ac, double k_uc) {
+  const double wing_loading = ac.mtow_kg * physics::kG0_mps2 / ac.wing_area_m2;
+  return wing_loading * k_uc * std::pow(ac.mtow_kg, -0.215);
+}
+
+PhaseRow MakePhaseRow(const aircraft::AircraftSpec& ac, double cd0, double cd0_sd, double k, double k_sd, double e,
+                      double e_sd, int n_flights, const PhaseIncrements& inc, const std::string& source) {
+  PhaseRow r;
+  r.typecode = ac.typecode;
+  r.n_flights = n_flights;
+  r.source = source;
+  r.gear_taxi = GearDragIncrement(ac, inc.kuc_taxi);
+  r.gear_to = GearDragIncrement(ac, inc.kuc_takeoff);
+  r.gear_ld = GearDragIncrement(ac, inc.kuc_landing);
+  r.cd0_clean = cd0;
+  r.cd0_taxi = cd0 + r.gear_taxi;                        // gear down, flaps up
+  r.cd0_to = cd0 + inc.flap_takeoff + r.gear_to;         // gear down, take-off flaps
+  r.cd0_ic = cd0 + inc.flap_initial_climb;               // gear up
+  r.cd0_ap = cd0 + inc.flap_approach;                    // gear up
+  r.cd0_ld = cd0 + inc.flap_landing + r.gear_ld;         // gear down, full flaps
+  r.cd0_sd = cd0_sd;
+  r.k = k;
+  r.k_sd = k_sd;
+  r.e = e;
+  r.e_sd = e_sd;
+  return r;
+}
+
+std::string PhaseTableCsv(const std::vector<PhaseRow>& rows) {
+  std::string s =
+      "typecode,n_flights,source,cd0_clean,cd0_taxi,cd0_to,cd0_ic,cd0_ap,cd0_ld,k,e,cd0_sd,k_sd,e_sd,"
+      "dcd0_gear_taxi,dcd0_gear_to,dcd0_gear_ld\n";
+  char buf[512];
+  for (const auto& r : rows) {
+    std::snprintf(buf, sizeof buf, "%s,%d,%s,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.5f,%.5f,%.4f,%.5f,%.5f,%.5f\n",
+                  r.typecode.c_str(), r.n_flights, r.source.c_str(), r.cd0_clean, r.cd0_taxi, r.cd0_to, r.cd0_ic,
+                  r.cd0_ap, r.cd0_ld, r.k, r.e, r.cd0_sd, r.k_sd, r.e_sd, r.gear_taxi, r.gear_to, r.gear_ld);
+    s += buf;
+  }
+  return s;
+}
+
+std::string PhaseTableJson(const std::vector<PhaseRow>& rows) {
+  nlohmann::json j = nlohmann::json::array();
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  for (const auto& r : rows)
+    j.push_back({{"typecode", r.typecode}, {"n_flights", r.n_flights}, {"source", r.source},
+                 {"cd0", {{"clean", num(r.cd0_clean)}, {"taxi", num(r.cd0_taxi)}, {"takeoff", num(r.cd0_to)},
+                          {"initial_climb", num(r.cd0_ic)}, {"approach", num(r.cd0_ap)}, {"landing", num(r.cd0_ld)}}},
+                 {"cd0_sd", num(r.cd0_sd)}, {"k", num(r.k)}, {"k_sd", num(r.k_sd)}, {"e", num(r.e)},
+                 {"e_sd", num(r.e_sd)},
+                 {"gear_dcd0", {{"taxi", r.gear_taxi}, {"takeoff", r.gear_to}, {"landing", r.gear_ld}}}});
+  return j.dump(2) + "\n";
+}
+
+}  // namespace ste::fit
