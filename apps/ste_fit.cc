@@ -41,6 +41,7 @@ struct CliOptions {
   bool no_fuel_burn = false;
   std::string sampler = "nuts";
   std::string metric = "diag";
+  int jobs = 0;
 };
 
 std::atomic<bool> g_stop{false};
@@ -96,7 +97,9 @@ int main(int argc, char** argv) {
                                                      "on 0), always, never")
       ->check(CLI::IsMember({"auto", "always", "never"}));
   app.add_option("--max-iterations", req.map.max_iterations, "Ceres iterations, default 200");
-  app.add_option("--threads", req.map.threads, "Threads for the Ceres solve, default 1");
+  app.add_option("--threads", req.map.threads, "Threads for one Ceres solve, default 1");
+  app.add_option("--jobs", cli.jobs, "Types whose MAP points are found in parallel; 0 = one per core (default)")
+      ->check(CLI::Range(0, 256));
   app.add_flag("--map-only", cli.map_only, "Stop after the MAP point (Laplace uncertainty only)");
   app.add_flag("--plots", cli.plots, "Also write PNG plots into --out (needs gnuplot, package gnuplot-nox): "
                                      "trace_density, joint_cd0_k, mass, drag_polar, residuals; a plot failure "
@@ -184,16 +187,21 @@ int main(int argc, char** argv) {
     if (!cli.out_dir.empty()) io::MakeDirectories(cli.out_dir);
     int failed_types = 0, last_code = 0;
     std::vector<fit::PhaseRow> phase_rows;
-    for (const auto& g : groups) {
-      fit::TypeFit tf;
-      try {
-        tf = fit::FitType(loaded, g, req);
-      } catch (const aircraft::UnknownAircraftError& e) {
-        std::cerr << "ste_fit: type " << g.typecode << ": " << e.what() << "\n";
+    // MAP points of all types, several types at a time; then sampling and
+    // output type by type (the chains of one type use the cores).
+    auto map_progress = [&](int done, int total, const std::string& type) {
+      if (!cli.quiet && total > 1) std::cerr << "ste_fit: MAP of " << type << " done (" << done << "/" << total << ")\n";
+    };
+    std::vector<fit::TypeOutcome> outcomes = fit::FitTypes(loaded, groups, req, cli.jobs, map_progress);
+    for (size_t gi = 0; gi < groups.size(); ++gi) {
+      const auto& g = groups[gi];
+      if (!outcomes[gi].ok) {
+        std::cerr << "ste_fit: type " << g.typecode << ": " << outcomes[gi].error << "\n";
         ++failed_types;
-        last_code = io::kExitConfig;
+        last_code = outcomes[gi].exit_code;
         continue;
       }
+      fit::TypeFit& tf = outcomes[gi].fit;
       fit::RunInfo run;
       run.version = STE_VERSION;
       for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);

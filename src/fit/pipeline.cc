@@ -1,6 +1,9 @@
 #include "ste/fit/pipeline.h"
 
 #include <algorithm>
+#include <atomic>
+#include <mutex>
+#include <thread>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -106,6 +109,46 @@ TypeFit FitType(const LoadResult& loaded, const TypeGroup& group, const FitReque
   if (req.model.kind == model::ModelKind::kKinematic && req.model.fuel_burn)
     tf.assumptions.push_back("fuel burn from the engine's ICAO climb-out fuel flow scaled by available thrust");
   return tf;
+}
+
+std::vector<TypeOutcome> FitTypes(const LoadResult& loaded, const std::vector<TypeGroup>& groups,
+                                  const FitRequest& req, int jobs,
+                                  const std::function<void(int, int, const std::string&)>& progress) {
+  std::vector<TypeOutcome> out(groups.size());
+  const int n = static_cast<int>(groups.size());
+  if (jobs <= 0) jobs = std::max(1u, std::thread::hardware_concurrency());
+  jobs = std::min(jobs, std::max(n, 1));
+  std::atomic<int> next{0};
+  std::atomic<int> done{0};
+  std::mutex progress_mutex;
+  auto worker = [&] {
+    for (int i = next++; i < n; i = next++) {
+      TypeOutcome& o = out[i];
+      try {
+        o.fit = FitType(loaded, groups[i], req);
+        o.ok = true;
+      } catch (const aircraft::UnknownAircraftError& e) {
+        o.error = e.what();
+        o.exit_code = io::kExitConfig;
+      } catch (const std::invalid_argument& e) {
+        o.error = e.what();
+        o.exit_code = io::kExitConfig;
+      } catch (const std::exception& e) {
+        o.error = std::string("internal error: ") + e.what();
+        o.exit_code = io::kExitSoftware;
+      }
+      const int d = ++done;
+      if (progress) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        progress(d, n, groups[i].typecode);
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < jobs; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  return out;
 }
 
 Identifiability AssessIdentifiability(const TypeFit& fit) {

@@ -79,6 +79,20 @@ struct TypeFit {
 // @throw aircraft::UnknownAircraftError for a type not in the database.
 TypeFit FitType(const LoadResult& loaded, const TypeGroup& group, const FitRequest& req);
 
+// One type's MAP fit, or why it failed (an unknown type, invalid options).
+struct TypeOutcome {
+  bool ok = false;
+  std::string error;
+  int exit_code = 0;
+  TypeFit fit;
+};
+// Fits every group's MAP point, `jobs` types at a time in threads (0: one per
+// core); one type failing does not stop the others. Results in group order.
+// `progress(done, total, typecode)` is called (serialised) after each type.
+std::vector<TypeOutcome> FitTypes(const LoadResult& loaded, const std::vector<TypeGroup>& groups,
+                                  const FitRequest& req, int jobs,
+                                  const std::function<void(int, int, const std::string&)>& progress = {});
+
 // Resolves the aircraft of a type with the request's engine choice.
 aircraft::AircraftSpec ResolveAircraft(const std::string& typecode, const FitRequest& req);
 
