@@ -38,3 +38,9 @@ add_test(NAME cli.interrupt.sigint_during_sampling
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interrupt_test.sh $<TARGET_FILE:ste_fit> ${PROJECT_SOURCE_DIR}/data
                  ${CMAKE_CURRENT_BINARY_DIR}/work/interrupt)
 set_tests_properties(cli.interrupt.sigint_during_sampling PROPERTIES LABELS cli TIMEOUT 120)
+
+# Reproducibility: identical outputs with 1 and 2 sampler threads (label "cli").
+add_test(NAME cli.reproducible.threads
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reproducible_test.sh $<TARGET_FILE:ste_fit> ${PROJECT_SOURCE_DIR}/data
+                 ${CMAKE_CURRENT_BINARY_DIR}/work/reproducible)
+set_tests_properties(cli.reproducible.threads PROPERTIES LABELS cli TIMEOUT 300)
