@@ -40,6 +40,25 @@ double RmsDeltaCd(const model::SteModel& m, const double* x) {
 
 bool Cd0OnBound(const model::SteModel& m, const double* x) { return m.Cd0(x) < 1e-5; }
 
+// Names the first term that cannot be evaluated at x: flight file and time step.
+std::string FirstFailure(const model::SteModel& m, const double* x) {
+  std::vector<double> r(m.program.max_residuals_per_term());
+  int failures = 0;
+  std::string first;
+  for (size_t k = 0; k < m.program.terms().size(); ++k) {
+    if (m.program.TermResiduals(static_cast<int>(k), x, r.data())) continue;
+    if (failures++ == 0) {
+      const auto& t = m.program.terms()[k];
+      first = t.flight >= 0 ? "flight " + m.flights[t.flight].file : std::string("a shared term");
+      if (t.flight >= 0 && t.step >= 0)
+        first += ", step " + std::to_string(t.step) + " (t = " + std::to_string(m.flights[t.flight].time_s[t.step]) +
+                 " s from the window's start)";
+    }
+  }
+  return first + "; " + std::to_string(failures) + " term(s) fail (non-physical state: speed, temperature or "
+         "altitude out of range, or a path angle above 44 deg)";
+}
+
 void ComputeLaplace(const model::SteModel& m, std::vector<double>& x, const MapOptions& o, MapResult* r) {
   auto problem = m.program.MakeProblem(x.data());
   ceres::Covariance::Options co;
@@ -196,8 +215,8 @@ MapResult FitMap(model::SteModel& m, const MapOptions& o) {
   const auto t0 = Clock::now();
   std::vector<double> x = m.program.initial();
   if (!m.program.Cost(x.data(), &r.initial_cost)) {
-    r.warnings.push_back("the model cannot be evaluated at its starting point (implausible states in the data)");
     r.initial_cost = NAN;
+    r.warnings.push_back("the model cannot be evaluated at its starting point: " + FirstFailure(m, x.data()));
   }
 
   auto solve_once = [&](std::vector<double>* xx) {
@@ -255,6 +274,10 @@ MapResult FitMap(model::SteModel& m, const MapOptions& o) {
   r.rms_delta_cd = RmsDeltaCd(m, x.data());
   for (size_t f = 0; f < m.flights.size(); ++f) r.flight_mass_kg.push_back(m.MeanMass(x.data(), static_cast<int>(f)));
   if (!s.usable) r.warnings.push_back("the solver returned no usable solution: " + s.termination);
+  if (!s.usable || !s.converged) {
+    double c;
+    if (!m.program.Cost(x.data(), &c)) r.warnings.push_back("at the last point: " + FirstFailure(m, x.data()));
+  }
   else if (!s.converged) r.warnings.push_back("the solver stopped before convergence: " + s.termination);
   const double span = m.options.e_max - m.options.e_min;
   if (r.e - m.options.e_min < 1e-3 * span || m.options.e_max - r.e < 1e-3 * span)

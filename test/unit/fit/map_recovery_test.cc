@@ -123,3 +123,24 @@ TEST(GlobalStart, MattersOnTheBundledTenSecondB744Climb) {
 
 }  // namespace
 }  // namespace ste::fit
+
+namespace ste::fit {
+namespace {
+
+TEST(MapFailure, NamesTheFlightAndStepThatCannotBeEvaluated) {
+  SimSet s = Simulate("A320", 1, 4, 0.022, 0.9);
+  s.flights[0].tas_mps[17] = -5.0;  // a non-physical starting state at step 17
+  s.flights[0].tas_obs_mps[17] = -5.0;
+  model::SteModel m = model::BuildSteModel(s.ac, s.flights, {});
+  MapOptions o;
+  o.compute_covariance = false;
+  o.global_start = GlobalStart::kNever;
+  const MapResult r = FitMap(m, o);
+  bool named = false;
+  for (const auto& w : r.warnings) named |= w.find("step 17") != std::string::npos;
+  EXPECT_TRUE(named) << (r.warnings.empty() ? "no warning" : r.warnings[0]);
+  EXPECT_TRUE(std::isnan(r.initial_cost));
+}
+
+}  // namespace
+}  // namespace ste::fit
