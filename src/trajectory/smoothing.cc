@@ -114,9 +114,10 @@ std::vector<double> UnwrapAngles(const std::vector<double>& angle_rad) {
     const double a = angle_rad[i];
     if (!std::isfinite(a)) continue;
     if (std::isfinite(prev)) {
-      double d = a - prev;
-      while (d > units::kPi) { offset -= 2.0 * units::kPi; d -= 2.0 * units::kPi; }
-      while (d < -units::kPi) { offset += 2.0 * units::kPi; d += 2.0 * units::kPi; }
+      // Shift by whole turns so the step lies in [-pi, pi]; remainder() does it
+      // in one operation (a loop of 2 pi steps never ends for absurd angles).
+      const double raw = a - prev;
+      offset += std::remainder(raw, 2.0 * units::kPi) - raw;
     }
     out[i] = a + offset;
     prev = a;

@@ -2,11 +2,13 @@
 // each input is inline, with the exact failure it must produce.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <string>
 
 #include "ste/io/trajectory_csv.h"
 #include "ste/trajectory/preprocess.h"
+#include "ste/trajectory/smoothing.h"
 
 namespace ste::trajectory {
 namespace {
@@ -69,6 +71,28 @@ TEST(HostileInput, EpochMillisecondsReadAsSecondsGetAHint) {
 TEST(HostileInput, MissingIsQuietNaN) {
   static_assert(kMissing != kMissing, "kMissing must be NaN");
   EXPECT_TRUE(std::isnan(kMissing));
+}
+
+}  // namespace
+}  // namespace ste::trajectory
+
+namespace ste::trajectory {
+namespace {
+
+// Found by fuzz_preprocess (a timeout): a track of 7.4e11 deg made UnwrapAngles
+// subtract 2 pi about 1e11 times. Now one remainder() per sample.
+TEST(HostileInput, AbsurdTrackAngleUnwrapsInConstantTime) {
+  std::string csv = "timestamp,altitude,groundspeed,vertical_rate,track\n";
+  for (int i = 0; i < 270; ++i)
+    csv += std::to_string(1633616316LL + i) + "," + std::to_string(2000.0 + i * 2000.0 / 60.0) + ",250,2000," +
+           (i == 50 ? std::string("738948579159") : std::string("74.1")) + "\n";
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(ErrorOf(csv), "");
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+  const auto u = UnwrapAngles({0.1, 1e12, 0.2});
+  for (double x : u) EXPECT_TRUE(std::isfinite(x));
+  EXPECT_LE(std::fabs(u[1] - u[0]), 3.1416);
+  EXPECT_LE(std::fabs(u[2] - u[1]), 3.1416);
 }
 
 }  // namespace
