@@ -55,10 +55,9 @@ void AddPolarBlock(SteModel& m) {
   // C_D0 > 0 physically; e ~ Uniform(e_min, e_max) is flat inside its bounds (eq. 17).
   m.program.SetBounds(m.polar_block, 0, 0.0, std::numeric_limits<double>::infinity());
   m.program.SetBounds(m.polar_block, 1, o.e_min, o.e_max);
-  const double mean[1] = {o.cd0_prior_mean}, sd[1] = {o.cd0_prior_sd};
-  // The prior acts on element 0 only: a two-element prior with sd <= 0 skipping e.
-  const double mean2[2] = {mean[0], 0.0}, sd2[2] = {sd[0], 0.0};
-  m.program.AddTerm(NormalPrior<2>::Create(mean2, sd2), {m.polar_block}, ResidualTerm::kPrior);
+  // C_D0 ~ Normal(mu, sigma); sd 0 leaves e to its uniform prior (the bounds).
+  const double mean[2] = {o.cd0_prior_mean, 0.0}, sd[2] = {o.cd0_prior_sd, 0.0};
+  m.program.AddTerm(NormalPrior<2>::Create(mean, sd), {m.polar_block}, ResidualTerm::kPrior);
 }
 
 int AddMassBlock(SteModel& m, const std::string& name, int flight, int step) {

@@ -207,9 +207,8 @@ class NormalPrior {
   double mean_[N], inv_sigma_[N];
 };
 
-// Observed element `index` of block x, offset by a known constant:
-// r = (x[index] - offset - obs) / sigma. Serves the kinematic model's tied mass
-// (m_t ~ Normal(m_f - burned, sigma_within)) through a two-block variant below.
+// Tied per-step mass: m_t ~ Normal(m_f - burned_t, sigma_within), i.e.
+// r = (m_t - (m_f - burned_t)) / sigma_within. Blocks: {m_f}, {m_t}.
 class TiedMassResidual {
  public:
   TiedMassResidual(double burned_kg, double sigma_kg) : burned_kg_(burned_kg), inv_sigma_(1.0 / sigma_kg) {}
