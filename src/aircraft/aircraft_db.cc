@@ -1,3 +1,4 @@
+#include "ste/internal/text.h"
 #include "ste/aircraft/aircraft_db.h"
 
 #include <algorithm>
@@ -10,10 +11,7 @@
 namespace ste::aircraft {
 namespace {
 
-std::string Upper(std::string s) {
-  for (auto& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  return s;
-}
+using internal::Upper;
 
 std::string JoinNames(const std::vector<std::string>& v) {
   std::string s;

@@ -1,3 +1,4 @@
+#include "ste/internal/text.h"
 #include "ste/fit/pipeline.h"
 
 #include <algorithm>
@@ -13,13 +14,10 @@
 namespace ste::fit {
 namespace {
 
+using internal::Upper;
+
 using Clock = std::chrono::steady_clock;
 double Seconds(Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); }
-
-std::string Upper(std::string s) {
-  for (auto& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  return s;
-}
 
 std::string Fixed(double v, int digits) {
   std::ostringstream s;

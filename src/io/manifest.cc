@@ -1,4 +1,5 @@
 // Manifest and input-list expansion.
+#include "ste/internal/text.h"
 #include "ste/io/manifest.h"
 
 #include <algorithm>
@@ -13,17 +14,8 @@ namespace ste::io {
 namespace fs = std::filesystem;
 namespace {
 
-std::string Trim(const std::string& s) {
-  size_t b = 0, e = s.size();
-  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
-  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
-  return s.substr(b, e - b);
-}
-
-std::string Lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
+using internal::Trim;
+using internal::Lower;
 
 // Header fields of a CSV file (empty if it cannot be read).
 std::vector<std::string> ReadHeader(const std::string& path) {

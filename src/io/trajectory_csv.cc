@@ -1,4 +1,5 @@
 // Trajectory CSV reader: one streaming pass, SI conversion at the boundary.
+#include "ste/internal/text.h"
 #include "ste/io/trajectory_csv.h"
 
 #include <algorithm>
@@ -15,21 +16,12 @@
 namespace ste::io {
 namespace {
 
+using internal::Trim;
+using internal::Lower;
+
 using trajectory::RawTrajectory;
 
 // ---------------------------------------------------------------- text helpers
-
-std::string Trim(const std::string& s) {
-  size_t b = 0, e = s.size();
-  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
-  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
-  return s.substr(b, e - b);
-}
-
-std::string Lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
 
 bool ValidUtf8(const std::string& s) {
   size_t i = 0;

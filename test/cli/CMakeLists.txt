@@ -21,7 +21,7 @@ foreach(line ${case_lines})
   set(slow ${CMAKE_MATCH_2})
   add_test(NAME cli.bad_input.${case}
            COMMAND ste_cli_bad_inputs ${case} $<TARGET_FILE:ste_fit>
-                   ${CMAKE_CURRENT_BINARY_DIR}/work/${case} ${PROJECT_SOURCE_DIR}/data)
+                   ${CMAKE_CURRENT_BINARY_DIR}/cases/${case} ${PROJECT_SOURCE_DIR}/data)
   if(slow)
     set_tests_properties(cli.bad_input.${case} PROPERTIES LABELS slow TIMEOUT 900)
   else()
@@ -36,11 +36,11 @@ endif()
 # Interruption: SIGINT during sampling (label "cli").
 add_test(NAME cli.interrupt.sigint_during_sampling
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interrupt_test.sh $<TARGET_FILE:ste_fit> ${PROJECT_SOURCE_DIR}/data
-                 ${CMAKE_CURRENT_BINARY_DIR}/work/interrupt)
+                 ${CMAKE_CURRENT_BINARY_DIR}/cases/interrupt)
 set_tests_properties(cli.interrupt.sigint_during_sampling PROPERTIES LABELS cli TIMEOUT 120)
 
 # Reproducibility: identical outputs with 1 and 2 sampler threads (label "cli").
 add_test(NAME cli.reproducible.threads
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reproducible_test.sh $<TARGET_FILE:ste_fit> ${PROJECT_SOURCE_DIR}/data
-                 ${CMAKE_CURRENT_BINARY_DIR}/work/reproducible)
+                 ${CMAKE_CURRENT_BINARY_DIR}/cases/reproducible)
 set_tests_properties(cli.reproducible.threads PROPERTIES LABELS cli TIMEOUT 300)
