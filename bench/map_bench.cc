@@ -1,6 +1,8 @@
 // MAP time of the STE model on simulated B744 climbs (3,000-10,000 ft, ~1 s
-// ADS-B updates): one flight and 20 flights, single-threaded; and one log
-// density + gradient evaluation per time step (the sampler's unit of work).
+// ADS-B updates): one flight and 20 flights, single-threaded; one log density
+// (+ gradient) evaluation per time step (the sampler's unit of work); and the
+// bare arithmetic of one kinematic step in doubles (the lower bound of the
+// gradient's cost: the same formulas without autodiff or term dispatch).
 #include <benchmark/benchmark.h>
 
 #include "ste/fit/map_fit.h"
@@ -60,6 +62,56 @@ void BM_LogDensityGradient(benchmark::State& state, model::ModelKind kind) {
                                                          benchmark::Counter::kInvert);
 }
 
+void BM_LogDensityValue(benchmark::State& state, model::ModelKind kind) {
+  const auto flights = Flights(static_cast<int>(state.range(0)));
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("B744");
+  model::ModelOptions mo;
+  mo.SetKind(kind);
+  const model::SteModel m = model::BuildSteModel(ac, flights, mo);
+  model::SteLogDensity target(m);
+  const Eigen::VectorXd u = target.ToUnconstrained(m.program.initial(), 0.05);
+  for (auto _ : state) benchmark::DoNotOptimize(target.Evaluate(u, nullptr));
+  state.counters["ns_per_step"] = benchmark::Counter(m.num_steps() * 1e-9,
+                                                     benchmark::Counter::kIsIterationInvariantRate |
+                                                         benchmark::Counter::kInvert);
+}
+
+// The kinematic model's per-step formulas written as one loop over doubles:
+// central differences, ISA temperature, the drag residual, the smoothness and
+// the observation residuals, summed as squares.
+void BM_BareStepArithmetic(benchmark::State& state) {
+  const auto flights = Flights(static_cast<int>(state.range(0)));
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("B744");
+  model::ModelOptions mo;
+  const model::SteModel m = model::BuildSteModel(ac, flights, mo);
+  const double cd0 = 0.025, e = 0.8;
+  for (auto _ : state) {
+    double sum = 0.0;
+    for (size_t fi = 0; fi < flights.size(); ++fi) {
+      const auto& f = flights[fi];
+      const double inv_2dt = 0.5 / f.dt_s, mass = ac.mass_prior().mean_kg;
+      for (size_t t = 1; t + 1 < f.size(); ++t) {
+        const double h = f.altitude_m[t], v = f.tas_mps[t];
+        const double vs = (f.altitude_m[t + 1] - f.altitude_m[t - 1]) * inv_2dt;
+        const double a = (f.tas_mps[t + 1] - f.tas_mps[t - 1]) * inv_2dt;
+        const double tau = physics::IsaAtmosphere::Temperature(h, 0.0);
+        const double gamma = std::asin(vs / v);
+        const auto s = model::EvaluateStep(m.context, cd0, e, mass - m.layout[fi].burned_kg[t], v, a, vs, tau, h, gamma);
+        const double r_drag = s.delta_cd() / mo.sigma_cd;
+        const double r_h = (f.altitude_m[t + 1] - 2 * h + f.altitude_m[t - 1]) * 0.3;
+        const double r_v = (f.tas_mps[t + 1] - 2 * v + f.tas_mps[t - 1]) * 0.7;
+        const double r_vs = (vs - f.vs_mps[t]) / mo.obs_sigma_vs_mps;
+        const double r_obs_h = (h - f.altitude_m[t]) / mo.obs_sigma_h_m, r_obs_v = (v - f.tas_mps[t]);
+        sum += r_drag * r_drag + r_h * r_h + r_v * r_v + r_vs * r_vs + r_obs_h * r_obs_h + r_obs_v * r_obs_v;
+      }
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+  state.counters["ns_per_step"] = benchmark::Counter(m.num_steps() * 1e-9,
+                                                     benchmark::Counter::kIsIterationInvariantRate |
+                                                         benchmark::Counter::kInvert);
+}
+
 BENCHMARK_CAPTURE(BM_Map, kinematic_local, model::ModelKind::kKinematic, fit::GlobalStart::kNever)
     ->Arg(1)->Arg(20)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Map, kinematic_auto, model::ModelKind::kKinematic, fit::GlobalStart::kAuto)
@@ -68,6 +120,8 @@ BENCHMARK_CAPTURE(BM_Map, paper_local, model::ModelKind::kPaper, fit::GlobalStar
     ->Arg(1)->Arg(20)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LogDensityGradient, kinematic, model::ModelKind::kKinematic)->Arg(1)->Arg(20);
 BENCHMARK_CAPTURE(BM_LogDensityGradient, paper, model::ModelKind::kPaper)->Arg(1)->Arg(20);
+BENCHMARK_CAPTURE(BM_LogDensityValue, kinematic, model::ModelKind::kKinematic)->Arg(20);
+BENCHMARK(BM_BareStepArithmetic)->Arg(20);
 
 }  // namespace
 

@@ -32,18 +32,61 @@ struct StepAero {
   T delta_cd() const { return cd_energy - cd_polar; }
 };
 
+// The air and the thrust at one step: the costly part of a step (pressure,
+// CAS, the thrust model's exponentials), a function of (V, VS, tau, h) only.
+template <typename T>
+struct StepAir {
+  T rho, qs_N, thrust_N;
+};
+
+template <typename T>
+StepAir<T> EvaluateAirDirect(const AeroContext& ctx, const T& tas_mps, const T& vs_mps, const T& tau_K,
+                             const T& h_m) {
+  StepAir<T> a;
+  const T p = physics::IsaAtmosphere::Pressure(h_m);
+  a.rho = p / (T(physics::kGasConstantAir) * tau_K);  // eq. 14 with the latent temperature
+  a.qs_N = physics::DynamicPressureArea(a.rho, tas_mps, ctx.wing_area_m2);
+  a.thrust_N = ctx.thrust.ClimbAt(tas_mps, h_m, vs_mps, p, a.rho, tau_K);  // eq. 10
+  return a;
+}
+
+template <typename T>
+StepAir<T> EvaluateAir(const AeroContext& ctx, const T& tas_mps, const T& vs_mps, const T& tau_K, const T& h_m) {
+  return EvaluateAirDirect(ctx, tas_mps, vs_mps, tau_K, h_m);
+}
+
+// The same for autodiff scalars of any width N: the air is differentiated with
+// respect to its four inputs only (Jets of width 4) and the result carried to
+// the N parameters by the chain rule. A drag term has 9 parameters, so this
+// does the long thrust computation at less than half the width.
+template <int N>
+StepAir<ceres::Jet<double, N>> EvaluateAir(const AeroContext& ctx, const ceres::Jet<double, N>& tas_mps,
+                                           const ceres::Jet<double, N>& vs_mps, const ceres::Jet<double, N>& tau_K,
+                                           const ceres::Jet<double, N>& h_m) {
+  using J4 = ceres::Jet<double, 4>;
+  using JN = ceres::Jet<double, N>;
+  if constexpr (N <= 4) return EvaluateAirDirect(ctx, tas_mps, vs_mps, tau_K, h_m);
+  const StepAir<J4> a =
+      EvaluateAirDirect(ctx, J4(tas_mps.a, 0), J4(vs_mps.a, 1), J4(tau_K.a, 2), J4(h_m.a, 3));
+  auto lift = [&](const J4& q) {
+    JN r;
+    r.a = q.a;
+    r.v = q.v[0] * tas_mps.v + q.v[1] * vs_mps.v + q.v[2] * tau_K.v + q.v[3] * h_m.v;
+    return r;
+  };
+  return {lift(a.rho), lift(a.qs_N), lift(a.thrust_N)};
+}
+
 // Evaluates eq. 10-13 at one step. tau_K is the static air temperature, h_m the
 // pressure altitude; the thrust model sees the deviation tau - T_isa(h).
 template <typename T>
 StepAero<T> EvaluateStep(const AeroContext& ctx, const T& cd0, const T& oswald_e, const T& mass_kg,
                          const T& tas_mps, const T& accel_mps2, const T& vs_mps, const T& tau_K, const T& h_m,
                          const T& gamma_rad) {
-  using physics::IsaAtmosphere;
+  const StepAir<T> air = EvaluateAir(ctx, tas_mps, vs_mps, tau_K, h_m);
   StepAero<T> s;
-  const T p = IsaAtmosphere::Pressure(h_m);
-  const T rho = p / (T(physics::kGasConstantAir) * tau_K);  // eq. 14 with the latent temperature
-  s.qs_N = physics::DynamicPressureArea(rho, tas_mps, ctx.wing_area_m2);
-  s.thrust_N = ctx.thrust.ClimbAt(tas_mps, h_m, vs_mps, p, rho, tau_K);  // eq. 10
+  s.qs_N = air.qs_N;
+  s.thrust_N = air.thrust_N;
   s.cd_energy = physics::EnergyDragCoefficient(s.thrust_N, mass_kg, accel_mps2, vs_mps, tas_mps, s.qs_N);  // eq. 11
   s.cl = physics::LiftCoefficient(mass_kg, gamma_rad, s.qs_N);                           // eq. 12
   const T k = physics::InducedDragFactor(oswald_e, ctx.aspect_ratio);                     // eq. 5

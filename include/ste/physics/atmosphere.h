@@ -41,10 +41,9 @@ struct IsaAtmosphere {
   template <typename T, typename U = double>
   static T Pressure(const T& h_m, const U& /*dT_K*/ = 0.0) {
     using std::exp;
-    using std::pow;
     if (h_m < T(kTropopause_m)) {
       return T(kSeaLevelPressure_Pa) *
-             pow(T(1.0) + T(kLapseRate_K_per_m / kSeaLevelTemp_K) * h_m, T(kTropoPressureExp));
+             PowConstant(T(1.0) + T(kLapseRate_K_per_m / kSeaLevelTemp_K) * h_m, kTropoPressureExp);
     }
     return T(kTropopausePressure_Pa()) *
            exp(-T(kG0_mps2 / (kGasConstantAir * kTropopauseTemp_K)) * (h_m - T(kTropopause_m)));
@@ -81,9 +80,8 @@ struct OpenapAtmosphere {
   template <typename T, typename U>
   static T Density(const T& h_m, const U& dT_K) {
     using std::exp;
-    using std::pow;
     const T t = Temperature(h_m, dT_K);
-    T rho = T(kSeaLevelDensity_kgpm3) * pow(t / (T(kSeaLevelTemp_K) + dT_K), T(4.256848030018761));
+    T rho = T(kSeaLevelDensity_kgpm3) * PowConstant(t / (T(kSeaLevelTemp_K) + dT_K), 4.256848030018761);
     if (h_m > T(kTropopause_m)) rho *= exp(-(h_m - T(kTropopause_m)) / T(6341.552161));
     return rho;
   }
@@ -123,12 +121,11 @@ T MachToTas(const T& mach, const T& h_m, const U& dT_K) {
 // density (isentropic compressible flow; x^3.5 written as x^3 sqrt(x)).
 template <typename T>
 T CasFromState(const T& tas_mps, const T& p_Pa, const T& rho_kgpm3) {
-  using std::pow;
   using std::sqrt;
   const T x = T(1.0) + rho_kgpm3 * tas_mps * tas_mps / (T(7.0) * p_Pa);
   const T qc = p_Pa * (x * x * x * sqrt(x) - T(1.0));
   return sqrt(T(7.0 * kSeaLevelPressure_Pa / kSeaLevelDensity_kgpm3) *
-              (pow(qc / T(kSeaLevelPressure_Pa) + T(1.0), T(2.0 / 7.0)) - T(1.0)));
+              (PowConstant(qc / T(kSeaLevelPressure_Pa) + T(1.0), 2.0 / 7.0) - T(1.0)));
 }
 
 // Calibrated airspeed [m/s] from true airspeed at (h_m, dT_K).
@@ -140,15 +137,14 @@ T TasToCas(const T& tas_mps, const T& h_m, const U& dT_K) {
 // True airspeed [m/s] from calibrated airspeed (inverse of TasToCas).
 template <typename Atm = IsaAtmosphere, typename T, typename U>
 T CasToTas(const T& cas_mps, const T& h_m, const U& dT_K) {
-  using std::pow;
   using std::sqrt;
   const T p = Atm::Pressure(h_m, dT_K);
   const T rho = Atm::Density(h_m, dT_K);
   const T qc = T(kSeaLevelPressure_Pa) *
-               (pow(T(1.0) + T(kSeaLevelDensity_kgpm3 / (7.0 * kSeaLevelPressure_Pa)) * cas_mps * cas_mps,
-                    T(3.5)) -
+               (PowConstant(T(1.0) + T(kSeaLevelDensity_kgpm3 / (7.0 * kSeaLevelPressure_Pa)) * cas_mps * cas_mps,
+                           3.5) -
                 T(1.0));
-  return sqrt(T(7.0) * p / rho * (pow(qc / p + T(1.0), T(2.0 / 7.0)) - T(1.0)));
+  return sqrt(T(7.0) * p / rho * (PowConstant(qc / p + T(1.0), 2.0 / 7.0) - T(1.0)));
 }
 
 }  // namespace ste::physics

@@ -5,6 +5,8 @@
 // holds to 1e-6; Table V's 287.05 is that value rounded.
 #pragma once
 
+#include <cmath>
+
 namespace ste::physics {
 inline constexpr double kG0_mps2 = 9.80665;
 inline constexpr double kGasConstantAir = 287.05287;  // J/(kg K)
@@ -18,4 +20,15 @@ inline constexpr double kTropopauseTemp_K = 216.65;
 inline constexpr double kIsaTopAltitude_m = 20000.0;  // the isothermal layer ends here
 // -g / (lambda R): the troposphere pressure exponent (5.25588).
 inline constexpr double kTropoPressureExp = -kG0_mps2 / (kLapseRate_K_per_m * kGasConstantAir);
+
+// x^c for a constant exponent c and x > 0. For autodiff scalars exp(c log x)
+// costs one exp and one log; pow(x, T(c)) would also differentiate with
+// respect to the constant exponent (an extra log and a full-width product).
+inline double PowConstant(double x, double c) { return std::pow(x, c); }
+template <typename T>
+T PowConstant(const T& x, double c) {
+  using std::exp;
+  using std::log;
+  return exp(T(c) * log(x));
+}
 }  // namespace ste::physics
