@@ -23,11 +23,13 @@ find_package(NLopt 2.7 REQUIRED CONFIG NAMES nlopt_cxx CONFIGS NLoptConfig.cmake
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
 
-# The aircraft and engine tables are compiled into the library so that a static
-# link needs no data directory at run time.
+# The aircraft and engine tables, and the paper's Table VIII that fitted polars
+# are compared with, are compiled into the library so that a static link needs
+# no data directory at run time.
 ste_embed_text_files(STE_EMBEDDED_SOURCE
   ${CMAKE_CURRENT_SOURCE_DIR}/data/aircraft.csv
-  ${CMAKE_CURRENT_SOURCE_DIR}/data/engines.csv)
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/engines.csv
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/reference/paper_table_viii.csv)
 
 file(GLOB_RECURSE STE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 add_library(ste STATIC ${STE_SOURCES} ${STE_EMBEDDED_SOURCE})

@@ -13,6 +13,7 @@
 #include "ste/fit/phase_table.h"
 #include "ste/fit/pipeline.h"
 #include "ste/fit/plots.h"
+#include "ste/fit/polar_comparison.h"
 #include "ste/fit/report.h"
 #include "ste/io/atomic_file.h"
 #include "ste/io/errors.h"
@@ -96,7 +97,7 @@ int main(int argc, char** argv) {
                                                      "20,000 steps, beyond only if the local solve fails or C_D0 ends "
                                                      "on 0), always, never")
       ->check(CLI::IsMember({"auto", "always", "never"}));
-  app.add_option("--max-iterations", req.map.max_iterations, "Ceres iterations, default 200");
+  app.add_option("--max-iterations", req.map.max_iterations, "Ceres iterations, default 500");
   app.add_option("--threads", req.map.threads, "Threads for one Ceres solve, default 1");
   app.add_option("--jobs", cli.jobs, "Types whose MAP points are found in parallel; 0 = one per core (default)")
       ->check(CLI::Range(0, 256));
@@ -259,6 +260,9 @@ int main(int argc, char** argv) {
     if (!cli.out_dir.empty() && !phase_rows.empty()) {
       io::WriteFileAtomically(cli.out_dir + "/drag_polar_table.csv", fit::PhaseTableCsv(phase_rows));
       io::WriteFileAtomically(cli.out_dir + "/drag_polar_table.json", fit::PhaseTableJson(phase_rows));
+      const auto compared = fit::ComparePolars(phase_rows, fit::PolarReferences::Builtin());
+      io::WriteFileAtomically(cli.out_dir + "/drag_polar_report.md", fit::PolarComparisonMarkdown(compared));
+      io::WriteFileAtomically(cli.out_dir + "/drag_polar_comparison.csv", fit::PolarComparisonCsv(compared));
     }
     if (failed_types) return last_code;
     return 0;

@@ -19,7 +19,7 @@ const char* ToString(GlobalStart g);
 bool FromString(const std::string& s, GlobalStart* g);
 
 struct MapOptions {
-  int max_iterations = 200;
+  int max_iterations = 500;
   // Ceres' defaults for gradient and parameter tolerance; a relative cost
   // change of 1e-9 moves C_D0 by far less than its Laplace sd.
   double function_tolerance = 1e-9;

@@ -1,4 +1,5 @@
-// Data files compiled into the library (data/aircraft.csv, data/engines.csv).
+// Data files compiled into the library (data/aircraft.csv, data/engines.csv,
+// data/reference/paper_table_viii.csv).
 #pragma once
 #include <string_view>
 
