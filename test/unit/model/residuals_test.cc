@@ -151,5 +151,27 @@ TEST(TrajectorySmoothness, WeightsFollowRandomWalkVariance) {
   EXPECT_NEAR(r[1], 0.5 / (0.08 * std::sqrt(2.0)), 1e-12);
 }
 
+// The width-4 air evaluation carried to 9 parameters by the chain rule must
+// equal the air differentiated directly at width 9, at points on each side of
+// the thrust model's segment blends (6,400 and 10,000 ft) and in between.
+TEST(EvaluateAir, ReducedWidthMatchesFullWidthJets) {
+  const AeroContext ctx = B744Context();
+  using J9 = ceres::Jet<double, 9>;
+  for (double h_m : {1200.0, 2100.0, 3000.0, 3500.0, 9500.0}) {
+    // Inputs that depend on several parameters, as in the kinematic model
+    // (vertical speed from two altitudes, temperature from altitude).
+    const J9 h = J9(h_m, 4) + 0.3 * J9(0.0, 0);
+    const J9 v = J9(150.0 + h_m / 100.0, 5) - 0.7 * J9(0.0, 1);
+    const J9 vs = 0.5 * (J9(h_m + 12.0, 6) - J9(h_m, 2));
+    const J9 tau = physics::IsaAtmosphere::Temperature(h, 3.0) + J9(0.0, 8);
+    const StepAir<J9> fast = EvaluateAir(ctx, v, vs, tau, h);
+    const StepAir<J9> full = EvaluateAirDirect(ctx, v, vs, tau, h);
+    for (auto [a, b] : {std::pair{fast.rho, full.rho}, {fast.qs_N, full.qs_N}, {fast.thrust_N, full.thrust_N}}) {
+      EXPECT_DOUBLE_EQ(a.a, b.a);
+      for (int i = 0; i < 9; ++i) EXPECT_NEAR(a.v[i], b.v[i], 1e-12 * (std::fabs(b.v[i]) + std::fabs(b.a))) << i;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace ste::model
