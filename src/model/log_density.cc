@@ -5,7 +5,7 @@
 
 namespace ste::model {
 
-SteLogDensity::SteLogDensity(const SteModel& model) : model_(model) {
+SteLogDensity::SteLogDensity(const SteModel& model) : model_(model), fused_(KinematicFusedGradient::Create(model)) {
   const int n = model.program.num_parameters();
   transforms_.resize(n);
   for (const ParameterBlock& b : model.program.blocks())
@@ -66,11 +66,14 @@ double SteLogDensity::Evaluate(const Eigen::VectorXd& u, Eigen::VectorXd* grad) 
   constexpr double kNegInf = -std::numeric_limits<double>::infinity();
   double cost = 0.0;
   if (grad == nullptr) {
-    if (!model_.program.Cost(x.data(), &cost) || !std::isfinite(cost)) return kNegInf;
+    const bool ok = fused_ ? fused_->CostAndGradient(x.data(), &cost, nullptr) : model_.program.Cost(x.data(), &cost);
+    if (!ok || !std::isfinite(cost)) return kNegInf;
     return -cost + log_jac;
   }
   gx.resize(n);
-  if (!model_.program.CostAndGradient(x.data(), &cost, gx.data()) || !std::isfinite(cost)) return kNegInf;
+  const bool ok = fused_ ? fused_->CostAndGradient(x.data(), &cost, gx.data())
+                         : model_.program.CostAndGradient(x.data(), &cost, gx.data());
+  if (!ok || !std::isfinite(cost)) return kNegInf;
   grad->resize(n);
   for (int i = 0; i < n; ++i) {
     const auto& t = transforms_[i];

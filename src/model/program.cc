@@ -74,24 +74,41 @@ bool ModelProgram::Cost(const double* x, double* cost) const {
 bool ModelProgram::CostAndGradient(const double* x, double* cost, double* grad) const {
   const int n = num_parameters();
   std::fill(grad, grad + n, 0.0);
-  std::vector<double> r(max_residuals_);
-  std::vector<double> jac_storage(static_cast<size_t>(max_residuals_) * max_block_size_ * 8);
+  *cost = 0.0;
+  thread_local std::vector<int> all;
+  if (all.size() != terms_.size()) {
+    all.resize(terms_.size());
+    for (size_t k = 0; k < terms_.size(); ++k) all[k] = static_cast<int>(k);
+  }
+  if (!AccumulateTerms(x, all, cost, grad)) return false;
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(grad[i])) return false;
+  return true;
+}
+
+bool ModelProgram::AccumulateTerms(const double* x, const std::vector<int>& terms, double* cost,
+                                   double* grad) const {
+  thread_local std::vector<double> r, jac_storage;
+  r.resize(max_residuals_);
+  jac_storage.resize(static_cast<size_t>(max_residuals_) * max_block_size_ * 8);
   double sum = 0.0;
   const double* params[8];
   double* jacobians[8];
-  for (const ResidualTerm& t : terms_) {
+  for (int k : terms) {
+    const ResidualTerm& t = terms_[k];
     const int nr = t.cost->num_residuals();
     const int nb = static_cast<int>(t.blocks.size());
     for (int i = 0; i < nb; ++i) {
       params[i] = x + blocks_[t.blocks[i]].offset;
       jacobians[i] = jac_storage.data() + static_cast<size_t>(i) * max_residuals_ * max_block_size_;
     }
-    if (!t.cost->Evaluate(params, r.data(), jacobians)) return false;
+    if (!t.cost->Evaluate(params, r.data(), grad ? jacobians : nullptr)) return false;
     const bool log_term = t.kind == ResidualTerm::kLogTerm;
     for (int j = 0; j < nr; ++j) {
       if (!std::isfinite(r[j])) return false;
       sum += log_term ? 2.0 * r[j] : r[j] * r[j];
     }
+    if (grad == nullptr) continue;
     if (log_term) r[0] = 1.0;  // d cost / d x = J^T 1 for a log term
     // grad += J^T r, Jacobians row-major (nr x block size).
     for (int i = 0; i < nb; ++i) {
@@ -104,9 +121,7 @@ bool ModelProgram::CostAndGradient(const double* x, double* cost, double* grad) 
       }
     }
   }
-  *cost = 0.5 * sum;
-  for (int i = 0; i < n; ++i)
-    if (!std::isfinite(grad[i])) return false;
+  *cost += 0.5 * sum;
   return true;
 }
 

@@ -2,7 +2,8 @@
 // parameters: bounded parameters (C_D0 > 0, e in (e_min, e_max), masses in
 // [OEW, MTOW]) are mapped through transforms with their log-Jacobians, and the
 // value and gradient come from the model program's cost functions, the same
-// ones Ceres minimises for the MAP point.
+// ones Ceres minimises for the MAP point (for the kinematic model through
+// their fused one-pass form, KinematicFusedGradient).
 //
 //   model::SteLogDensity target(model);
 //   Eigen::VectorXd u0 = target.ToUnconstrained(map.x);
@@ -11,11 +12,13 @@
 
 #include <Eigen/Core>
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "ste/mcmc/log_density.h"
 #include "ste/mcmc/transforms.h"
+#include "ste/model/kinematic_gradient.h"
 #include "ste/model/ste_model.h"
 
 namespace ste::model {
@@ -40,6 +43,7 @@ class SteLogDensity : public mcmc::LogDensity {
  private:
   const SteModel& model_;
   std::vector<mcmc::Bijection> transforms_;
+  std::unique_ptr<KinematicFusedGradient> fused_;  // null: the generic program path
 };
 
 }  // namespace ste::model

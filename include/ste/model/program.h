@@ -54,6 +54,9 @@ class ModelProgram {
   bool Cost(const double* x, double* cost) const;
   // Cost and its gradient d cost / d x (grad has num_parameters() entries).
   bool CostAndGradient(const double* x, double* cost, double* grad) const;
+  // Adds the cost and gradient of the listed terms only to *cost and grad (grad
+  // may be null for the cost alone).
+  bool AccumulateTerms(const double* x, const std::vector<int>& terms, double* cost, double* grad) const;
   // Residuals of one term at x (size = term's num_residuals).
   bool TermResiduals(int term, const double* x, double* residuals) const;
 

@@ -198,18 +198,23 @@ class KinematicDragResidual {
   template <typename T>
   bool operator()(const T* const polar, const T* const mass, const T* const prev, const T* const cur,
                   const T* const next, T* residual) const {
-    using std::asin;
-    const T& h = cur[0];
-    const T& v = cur[1];
     const T vs = (next[0] - prev[0]) * T(inv_2dt_);
     const T accel = (next[1] - prev[1]) * T(inv_2dt_);
+    return Residual(polar[0], polar[1], mass[0], cur[0], cur[1], vs, accel, residual);
+  }
+  // The residual as a function of the step's quantities (C_D0, e, flight
+  // mass, h, V, VS, a); the fused gradient (kinematic_gradient.h) calls it too.
+  template <typename T>
+  bool Residual(const T& cd0, const T& oswald_e, const T& flight_mass, const T& h, const T& v, const T& vs,
+                const T& accel, T* residual) const {
+    using std::asin;
     const T tau = tau_obs_K_ > 0 ? T(tau_obs_K_) : physics::IsaAtmosphere::Temperature(h, T(dT_K_));
     if (!IsPlausibleState(v, tau, h)) return false;
     const T sin_gamma = vs / v;
     if (!(sin_gamma < T(0.7) && sin_gamma > T(-0.7))) return false;  // |gamma| > 44 deg: not a climb
     const T gamma = asin(sin_gamma);
-    const T m = mass[0] - T(burned_kg_);
-    const StepAero<T> s = EvaluateStep(ctx_, polar[0], polar[1], m, v, accel, vs, tau, h, gamma);
+    const T m = flight_mass - T(burned_kg_);
+    const StepAero<T> s = EvaluateStep(ctx_, cd0, oswald_e, m, v, accel, vs, tau, h, gamma);
     residual[0] = s.delta_cd() * T(inv_sigma_);
     return true;
   }

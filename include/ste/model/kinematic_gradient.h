@@ -1,0 +1,55 @@
+// The kinematic model's log density and gradient in one pass over the time
+// steps, for the sampler. The generic path (ModelProgram::CostAndGradient)
+// calls each term's Ceres cost function and scatters its Jacobian; here the
+// observation, vertical-rate and smoothness terms are written out (they are
+// affine, their derivatives are constants) and the Delta C_D term is
+// differentiated with Jets over the 7 quantities it depends on (C_D0, e, mass,
+// h, V, VS, a) through the same KinematicDragResidual::Residual the Ceres cost
+// uses. Priors and anything else go through the generic path. Tests check the
+// result against ModelProgram::CostAndGradient.
+//
+//   auto fused = model::KinematicFusedGradient::Create(model);  // null if not applicable
+//   double cost; fused->CostAndGradient(x, &cost, grad);
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "ste/model/ste_model.h"
+
+namespace ste::model {
+
+class KinematicFusedGradient {
+ public:
+  // Null unless `model` is the kinematic model with one mass per flight (the
+  // tied per-step masses take the generic path). Keeps a reference to `model`.
+  static std::unique_ptr<KinematicFusedGradient> Create(const SteModel& model);
+
+  // 0.5 sum r^2 and its gradient (grad: num_parameters() entries, or null for
+  // the cost alone). False where the model cannot be evaluated.
+  bool CostAndGradient(const double* x, double* cost, double* grad) const;
+
+ private:
+  struct Step {
+    int state = 0;                 // offset of {h, V} at this step
+    double h_obs = 0, v_obs = 0;   // observation means
+    double vs_obs = 0;             // observed vertical rate (has_vs)
+    bool has_vs = false, has_drag = false;
+    int drag = -1;                 // index into drag_ (interior steps)
+  };
+  struct Flight {
+    int mass = 0;  // offset of the flight's mass
+    double inv_2dt = 0, w_h = 0, w_v = 0;
+    std::vector<Step> steps;
+  };
+  explicit KinematicFusedGradient(const SteModel& model) : model_(model) {}
+
+  const SteModel& model_;
+  int cd0_ = 0;  // offset of {cd0, e}
+  double inv_sigma_h_ = 0, inv_sigma_v_ = 0, inv_sigma_vs_ = 0;
+  std::vector<Flight> flights_;
+  std::vector<KinematicDragResidual> drag_;
+  std::vector<int> other_terms_;  // evaluated by the program
+};
+
+}  // namespace ste::model

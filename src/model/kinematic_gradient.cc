@@ -1,0 +1,141 @@
+#include "ste/model/kinematic_gradient.h"
+
+#include <ceres/jet.h>
+
+#include <cmath>
+
+namespace ste::model {
+namespace {
+
+double ObsOr(const std::vector<double>& obs, size_t t, double fallback) {
+  return (t < obs.size() && std::isfinite(obs[t])) ? obs[t] : fallback;
+}
+
+}  // namespace
+
+std::unique_ptr<KinematicFusedGradient> KinematicFusedGradient::Create(const SteModel& m) {
+  const ModelOptions& o = m.options;
+  if (o.kind != ModelKind::kKinematic || o.mass_model == MassModel::kTied) return nullptr;
+  std::unique_ptr<KinematicFusedGradient> g(new KinematicFusedGradient(m));
+  g->cd0_ = m.program.block(m.polar_block).offset;
+  g->inv_sigma_h_ = 1.0 / o.obs_sigma_h_m;
+  g->inv_sigma_v_ = 1.0 / o.obs_sigma_v_mps;
+  g->inv_sigma_vs_ = 1.0 / o.obs_sigma_vs_mps;
+  // The per-step data, as BuildKinematicFlight sets them.
+  for (size_t fi = 0; fi < m.flights.size(); ++fi) {
+    const trajectory::FlightSeries& f = m.flights[fi];
+    const FlightLayout& lay = m.layout[fi];
+    Flight fl;
+    fl.mass = m.program.block(lay.mass_block).offset;
+    fl.inv_2dt = 0.5 / f.dt_s;
+    const double sqrt_dt = std::sqrt(f.dt_s);
+    fl.w_h = 1.0 / (f.dt_s * o.vaccel_walk_sd_mps2 * sqrt_dt);
+    fl.w_v = 1.0 / (f.dt_s * o.accel_walk_sd_mps2 * sqrt_dt);
+    const size_t n = f.size();
+    for (size_t t = 0; t < n; ++t) {
+      Step s;
+      s.state = m.program.block(lay.state_blocks[t]).offset;
+      s.h_obs = ObsOr(f.altitude_obs_m, t, f.altitude_m[t]);
+      s.v_obs = ObsOr(f.tas_obs_mps, t, f.tas_mps[t]);
+      const bool interior = t > 0 && t + 1 < n;
+      s.has_vs = interior && t < f.vs_obs_mps.size() && std::isfinite(f.vs_obs_mps[t]);
+      if (s.has_vs) s.vs_obs = f.vs_obs_mps[t];
+      if (interior) {
+        const bool tau_observed = !f.temperature_obs_K.empty() && std::isfinite(f.temperature_obs_K[t]);
+        s.drag = static_cast<int>(g->drag_.size());
+        g->drag_.emplace_back(m.context, o.sigma_cd, f.dt_s, lay.burned_kg[t],
+                              tau_observed ? f.temperature_obs_K[t] : -1.0, o.dT_K);
+      }
+      fl.steps.push_back(s);
+    }
+    g->flights_.push_back(std::move(fl));
+  }
+  for (size_t k = 0; k < m.program.terms().size(); ++k) {
+    const ResidualTerm::Kind kind = m.program.terms()[k].kind;
+    if (kind != ResidualTerm::kDragCoefficient && kind != ResidualTerm::kObservation &&
+        kind != ResidualTerm::kSmoothness)
+      g->other_terms_.push_back(static_cast<int>(k));
+  }
+  return g;
+}
+
+bool KinematicFusedGradient::CostAndGradient(const double* x, double* cost, double* grad) const {
+  using J7 = ceres::Jet<double, 7>;
+  const int n_par = model_.program.num_parameters();
+  if (grad) std::fill(grad, grad + n_par, 0.0);
+  double sum = 0.0;  // sum of r^2
+  const double cd0 = x[cd0_], e = x[cd0_ + 1];
+  for (const Flight& fl : flights_) {
+    const double mass = x[fl.mass];
+    const size_t n = fl.steps.size();
+    for (size_t t = 0; t < n; ++t) {
+      const Step& s = fl.steps[t];
+      const double h = x[s.state], v = x[s.state + 1];
+      // Observations of h and V.
+      const double rh = (h - s.h_obs) * inv_sigma_h_, rv = (v - s.v_obs) * inv_sigma_v_;
+      sum += rh * rh + rv * rv;
+      if (grad) {
+        grad[s.state] += rh * inv_sigma_h_;
+        grad[s.state + 1] += rv * inv_sigma_v_;
+      }
+      if (s.drag < 0) continue;
+      const int ip = fl.steps[t - 1].state, in = fl.steps[t + 1].state;
+      // Smoothness (random walk of the first derivatives).
+      const double sh = (x[in] - 2.0 * h + x[ip]) * fl.w_h, sv = (x[in + 1] - 2.0 * v + x[ip + 1]) * fl.w_v;
+      sum += sh * sh + sv * sv;
+      const double vs = (x[in] - x[ip]) * fl.inv_2dt, accel = (x[in + 1] - x[ip + 1]) * fl.inv_2dt;
+      double gvs = 0.0, gaccel = 0.0;  // d cost / d VS and d a
+      if (grad) {
+        grad[ip] += sh * fl.w_h;
+        grad[in] += sh * fl.w_h;
+        grad[s.state] -= 2.0 * sh * fl.w_h;
+        grad[ip + 1] += sv * fl.w_v;
+        grad[in + 1] += sv * fl.w_v;
+        grad[s.state + 1] -= 2.0 * sv * fl.w_v;
+      }
+      if (s.has_vs) {
+        const double r = (vs - s.vs_obs) * inv_sigma_vs_;
+        sum += r * r;
+        gvs += r * inv_sigma_vs_;
+      }
+      // Delta C_D.
+      const KinematicDragResidual& d = drag_[s.drag];
+      if (grad) {
+        J7 r;
+        if (!d.Residual(J7(cd0, 0), J7(e, 1), J7(mass, 2), J7(h, 3), J7(v, 4), J7(vs, 5), J7(accel, 6), &r))
+          return false;
+        if (!std::isfinite(r.a)) return false;
+        sum += r.a * r.a;
+        grad[cd0_] += r.a * r.v[0];
+        grad[cd0_ + 1] += r.a * r.v[1];
+        grad[fl.mass] += r.a * r.v[2];
+        grad[s.state] += r.a * r.v[3];
+        grad[s.state + 1] += r.a * r.v[4];
+        gvs += r.a * r.v[5];
+        gaccel += r.a * r.v[6];
+        // VS and a are central differences of h and V.
+        grad[in] += gvs * fl.inv_2dt;
+        grad[ip] -= gvs * fl.inv_2dt;
+        grad[in + 1] += gaccel * fl.inv_2dt;
+        grad[ip + 1] -= gaccel * fl.inv_2dt;
+      } else {
+        double r;
+        if (!d.Residual(cd0, e, mass, h, v, vs, accel, &r) || !std::isfinite(r)) return false;
+        sum += r * r;
+      }
+    }
+  }
+  *cost = 0.5 * sum;
+  if (grad == nullptr) {
+    double rest = 0.0;
+    if (!model_.program.AccumulateTerms(x, other_terms_, &rest, nullptr)) return false;
+    *cost += rest;
+    return std::isfinite(*cost);
+  }
+  if (!model_.program.AccumulateTerms(x, other_terms_, cost, grad)) return false;
+  for (int i = 0; i < n_par; ++i)
+    if (!std::isfinite(grad[i])) return false;
+  return std::isfinite(*cost);
+}
+
+}  // namespace ste::model

@@ -1,0 +1,100 @@
+// The fused kinematic gradient equals the generic term-by-term program path
+// (cost and every gradient entry), with and without vertical-rate and
+// temperature observations and fuel burn, away from the MAP (where all terms
+// contribute), and fails where the generic path fails.
+#include "ste/model/kinematic_gradient.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "ste/sim/simulator.h"
+#include "ste/trajectory/preprocess.h"
+
+namespace ste::model {
+namespace {
+
+SteModel Model(int n_flights, bool temperature, bool fuel_burn, bool drop_vs) {
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  sim::FleetOptions fo;
+  fo.typecode = "A320";
+  fo.n_flights = n_flights;
+  fo.seed = 11;
+  fo.base.obs.temperature = temperature;
+  std::vector<trajectory::FlightSeries> flights;
+  for (const auto& f : sim::SimulateFleet(ac, fo)) {
+    trajectory::PreprocessOptions po;
+    po.climb_floor_ft = 5000;
+    po.climb_ceiling_ft = 6500;
+    flights.push_back(trajectory::Preprocess(f.observed, po));
+  }
+  if (drop_vs)  // some steps without a vertical-rate observation
+    for (auto& f : flights)
+      for (size_t t = 0; t < f.vs_obs_mps.size(); t += 3) f.vs_obs_mps[t] = std::nan("");
+  ModelOptions mo;
+  mo.fuel_burn = fuel_burn;
+  return BuildSteModel(ac, flights, mo);
+}
+
+void ExpectSameAsProgram(const SteModel& m, unsigned seed) {
+  auto fused = KinematicFusedGradient::Create(m);
+  ASSERT_NE(fused, nullptr);
+  std::vector<double> x = m.program.initial();
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> z(0.0, 1.0);
+  // Perturb states by a few observation sigmas and the globals off their priors.
+  for (const auto& b : m.program.blocks())
+    for (int i = 0; i < b.size; ++i) {
+      if (b.name == "polar") continue;
+      x[b.offset + i] += (b.name.rfind("mass", 0) == 0 ? 3000.0 : (i == 0 ? 10.0 : 0.8)) * z(rng);
+    }
+  x[m.program.block(m.polar_block).offset] = 0.024;
+  x[m.program.block(m.polar_block).offset + 1] = 0.91;
+  const int n = m.program.num_parameters();
+  std::vector<double> g_ref(n), g(n);
+  double c_ref, c, c_value;
+  ASSERT_TRUE(m.program.CostAndGradient(x.data(), &c_ref, g_ref.data()));
+  ASSERT_TRUE(fused->CostAndGradient(x.data(), &c, g.data()));
+  ASSERT_TRUE(fused->CostAndGradient(x.data(), &c_value, nullptr));
+  EXPECT_NEAR(c, c_ref, 1e-12 * c_ref);
+  EXPECT_NEAR(c_value, c_ref, 1e-12 * c_ref);
+  double g_scale = 0;
+  for (double v : g_ref) g_scale = std::max(g_scale, std::fabs(v));
+  for (int i = 0; i < n; ++i) EXPECT_NEAR(g[i], g_ref[i], 1e-11 * (std::fabs(g_ref[i]) + 1e-3 * g_scale)) << i;
+}
+
+TEST(KinematicFusedGradient, EqualsProgramPath) { ExpectSameAsProgram(Model(2, false, true, false), 1); }
+TEST(KinematicFusedGradient, EqualsProgramPathWithTemperatureNoFuelBurn) {
+  ExpectSameAsProgram(Model(1, true, false, false), 2);
+}
+TEST(KinematicFusedGradient, EqualsProgramPathWithMissingVerticalRates) {
+  ExpectSameAsProgram(Model(2, false, true, true), 3);
+}
+
+TEST(KinematicFusedGradient, NotUsedForOtherModels) {
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  SteModel base = Model(1, false, true, false);
+  ModelOptions tied = base.options;
+  tied.mass_model = MassModel::kTied;
+  tied.mass_within_sd_kg = 500.0;
+  EXPECT_EQ(KinematicFusedGradient::Create(BuildSteModel(ac, base.flights, tied)), nullptr);
+  ModelOptions paper;
+  paper.SetKind(ModelKind::kPaper);
+  EXPECT_EQ(KinematicFusedGradient::Create(BuildSteModel(ac, base.flights, paper)), nullptr);
+}
+
+TEST(KinematicFusedGradient, FailsWhereTheProgramFails) {
+  const SteModel m = Model(1, false, true, false);
+  auto fused = KinematicFusedGradient::Create(m);
+  std::vector<double> x = m.program.initial();
+  x[m.program.block(m.layout[0].state_blocks[5]).offset + 1] = -5.0;  // negative airspeed
+  std::vector<double> g(m.program.num_parameters());
+  double c;
+  EXPECT_FALSE(m.program.CostAndGradient(x.data(), &c, g.data()));
+  EXPECT_FALSE(fused->CostAndGradient(x.data(), &c, g.data()));
+  EXPECT_FALSE(fused->CostAndGradient(x.data(), &c, nullptr));
+}
+
+}  // namespace
+}  // namespace ste::model
