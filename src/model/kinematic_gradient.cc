@@ -15,7 +15,7 @@ double ObsOr(const std::vector<double>& obs, size_t t, double fallback) {
 
 std::unique_ptr<KinematicFusedGradient> KinematicFusedGradient::Create(const SteModel& m) {
   const ModelOptions& o = m.options;
-  if (o.kind != ModelKind::kKinematic || o.mass_model == MassModel::kTied) return nullptr;
+  if (o.kind != ModelKind::kKinematic || o.mass_model == MassModel::kTied || o.effects.any()) return nullptr;
   std::unique_ptr<KinematicFusedGradient> g(new KinematicFusedGradient(m));
   g->cd0_ = m.program.block(m.polar_block).offset;
   g->inv_sigma_h_ = 1.0 / o.obs_sigma_h_m;

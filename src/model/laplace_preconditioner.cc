@@ -34,9 +34,9 @@ Eigen::SparseMatrix<double> GaussNewtonHessian(const SteLogDensity& base, const 
   // Accumulate J^T J term by term from the cost functions' block Jacobians.
   std::vector<Eigen::Triplet<double>> trip;
   std::vector<double> r(prog.max_residuals_per_term());
-  std::vector<std::vector<double>> jac(8);
-  const double* params[8];
-  double* jptr[8];
+  std::vector<std::vector<double>> jac(ModelProgram::kMaxBlocksPerTerm);
+  const double* params[ModelProgram::kMaxBlocksPerTerm];
+  double* jptr[ModelProgram::kMaxBlocksPerTerm];
   for (const ResidualTerm& t : prog.terms()) {
     if (t.kind == ResidualTerm::kLogTerm) continue;  // not a square: no Gauss-Newton curvature
     const int nr = t.cost->num_residuals();

@@ -47,6 +47,8 @@ bool ModelOptions::Validate(std::string* why) const {
   if (kind == ModelKind::kKinematic && mass_model == MassModel::kPerStep)
     return fail("the kinematic model takes per-flight or tied masses, not per-step masses");
   if (!(std::fabs(dT_K) <= 40)) return fail("ISA deviation must be within +-40 K");
+  if (effects.any() && (kind != ModelKind::kKinematic || mass_model == MassModel::kTied))
+    return fail("effect terms extend the kinematic model with per-flight masses only");
   return true;
 }
 

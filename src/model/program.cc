@@ -31,6 +31,7 @@ void ModelProgram::AddTerm(ceres::CostFunction* cost, std::vector<int> blocks, R
   t.cost.reset(cost);
   const auto& sizes = cost->parameter_block_sizes();
   if (sizes.size() != blocks.size()) throw std::invalid_argument("ModelProgram::AddTerm: block count mismatch");
+  if (blocks.size() > kMaxBlocksPerTerm) throw std::invalid_argument("ModelProgram::AddTerm: too many blocks");
   for (size_t i = 0; i < blocks.size(); ++i)
     if (blocks_.at(blocks[i]).size != sizes[i])
       throw std::invalid_argument("ModelProgram::AddTerm: block size mismatch for " + blocks_[blocks[i]].name);
@@ -48,7 +49,7 @@ void ModelProgram::AddTerm(ceres::CostFunction* cost, std::vector<int> blocks, R
 
 bool ModelProgram::TermResiduals(int term, const double* x, double* residuals) const {
   const ResidualTerm& t = terms_[term];
-  const double* params[8];
+  const double* params[kMaxBlocksPerTerm];
   for (size_t i = 0; i < t.blocks.size(); ++i) params[i] = x + blocks_[t.blocks[i]].offset;
   if (!t.cost->Evaluate(params, residuals, nullptr)) return false;
   for (int i = 0; i < t.cost->num_residuals(); ++i)
@@ -90,10 +91,10 @@ bool ModelProgram::AccumulateTerms(const double* x, const std::vector<int>& term
                                    double* grad) const {
   thread_local std::vector<double> r, jac_storage;
   r.resize(max_residuals_);
-  jac_storage.resize(static_cast<size_t>(max_residuals_) * max_block_size_ * 8);
+  jac_storage.resize(static_cast<size_t>(max_residuals_) * max_block_size_ * kMaxBlocksPerTerm);
   double sum = 0.0;
-  const double* params[8];
-  double* jacobians[8];
+  const double* params[kMaxBlocksPerTerm];
+  double* jacobians[kMaxBlocksPerTerm];
   for (int k : terms) {
     const ResidualTerm& t = terms_[k];
     const int nr = t.cost->num_residuals();

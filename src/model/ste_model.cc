@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "ste/model/effect_residuals.h"
 #include "ste/units.h"
 
 namespace ste::model {
@@ -58,6 +59,24 @@ void AddPolarBlock(SteModel& m) {
   // C_D0 ~ Normal(mu, sigma); sd 0 leaves e to its uniform prior (the bounds).
   const double mean[2] = {o.cd0_prior_mean, 0.0}, sd[2] = {o.cd0_prior_sd, 0.0};
   m.program.AddTerm(NormalPrior<2>::Create(mean, sd), {m.polar_block}, ResidualTerm::kPrior);
+}
+
+// A one-element block with a Normal prior and bounds.
+int AddScalarBlock(SteModel& m, const std::string& name, double mean, double sd, double lo, double hi, int flight) {
+  const int b = m.program.AddBlock(name, {mean});
+  m.program.SetBounds(b, 0, lo, hi);
+  const double mu[1] = {mean}, sigma[1] = {sd};
+  m.program.AddTerm(NormalPrior<1>::Create(mu, sigma), {b}, ResidualTerm::kPrior, flight, -1);
+  return b;
+}
+
+void AddSharedEffectBlocks(SteModel& m) {
+  const EffectTerms& e = m.options.effects;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  if (e.derate) m.effect_blocks.thrust_factor = AddScalarBlock(m, "thrust_factor", 1.0, 0.1, 0.5, 1.3, -1);
+  if (e.config) m.effect_blocks.flap_dcd0 = AddScalarBlock(m, "flap_dcd0", 0.0, 0.05, 0.0, kInf, -1);
+  if (e.fuelburn) m.effect_blocks.fuel_factor = AddScalarBlock(m, "fuel_factor", 1.0, 1.0, 0.0, 5.0, -1);
+  if (e.compressibility) m.effect_blocks.critical_mach = AddScalarBlock(m, "critical_mach", 0.75, 0.05, 0.3, 1.0, -1);
 }
 
 int AddMassBlock(SteModel& m, const std::string& name, int flight, int step) {
@@ -124,14 +143,26 @@ void BuildKinematicFlight(SteModel& m, int fi) {
   FlightLayout& lay = m.layout[fi];
   const size_t n = f.size();
   lay.mass_block = AddMassBlock(m, "mass." + std::to_string(fi), fi, -1);
+  const EffectTerms& eff = o.effects;
+  if (eff.temperature && f.temperature_obs_K.empty())
+    lay.delta_t_block = AddScalarBlock(m, "dT." + std::to_string(fi), 0.0, 10.0, -40.0, 40.0, fi);
+  if (eff.wind && f.airspeed_source != "tas") {
+    lay.wind_block = m.program.AddBlock("wind." + std::to_string(fi), {0.0, 0.0});
+    const double mean[2] = {0.0, 0.0}, sd[2] = {15.0, 15.0};
+    m.program.AddTerm(NormalPrior<2>::Create(mean, sd), {lay.wind_block}, ResidualTerm::kPrior, fi, -1);
+  }
   for (size_t t = 0; t < n; ++t) {
     const int sb = m.program.AddBlock("state." + std::to_string(fi) + "." + std::to_string(t),
                                       {f.altitude_m[t], f.tas_mps[t]});
     lay.state_blocks.push_back(sb);
     const double h_obs = ObsOr(f.altitude_obs_m, t, f.altitude_m[t]);
     const double v_obs = ObsOr(f.tas_obs_mps, t, f.tas_mps[t]);
-    const double mean[2] = {h_obs, v_obs}, sd[2] = {o.obs_sigma_h_m, o.obs_sigma_v_mps};
+    const bool wind = lay.wind_block >= 0;  // the speed observed is groundspeed = V + w(h)
+    const double mean[2] = {h_obs, v_obs}, sd[2] = {o.obs_sigma_h_m, wind ? 0.0 : o.obs_sigma_v_mps};
     m.program.AddTerm(NormalPrior<2>::Create(mean, sd), {sb}, ResidualTerm::kObservation, fi, static_cast<int>(t));
+    if (wind)
+      m.program.AddTerm(WindSpeedObservation::Create(v_obs, o.obs_sigma_v_mps), {sb, lay.wind_block},
+                        ResidualTerm::kObservation, fi, static_cast<int>(t));
   }
   const bool tau_observed = !f.temperature_obs_K.empty();
   for (size_t t = 0; t < n; ++t) {
@@ -159,8 +190,33 @@ void BuildKinematicFlight(SteModel& m, int fi) {
     }
     const double tau_obs = tau_observed && std::isfinite(f.temperature_obs_K[t]) ? f.temperature_obs_K[t] : -1.0;
     lay.drag_terms.push_back(static_cast<int>(m.program.terms().size()));
-    m.program.AddTerm(KinematicDragResidual::Create(m.context, o.sigma_cd, f.dt_s, burned, tau_obs, o.dT_K),
-                      {m.polar_block, mass_b, prev, cur, next}, ResidualTerm::kDragCoefficient, fi, step);
+    if (!eff.any()) {
+      m.program.AddTerm(KinematicDragResidual::Create(m.context, o.sigma_cd, f.dt_s, burned, tau_obs, o.dT_K),
+                        {m.polar_block, mass_b, prev, cur, next}, ResidualTerm::kDragCoefficient, fi, step);
+      continue;
+    }
+    std::vector<int> blocks = {m.polar_block, mass_b, prev, cur, next};
+    EffectSlots slots;
+    auto slot = [&](int block, int* where) {
+      if (block < 0) return;
+      *where = static_cast<int>(blocks.size());
+      blocks.push_back(block);
+    };
+    slot(m.effect_blocks.thrust_factor, &slots.thrust_factor);
+    slot(m.effect_blocks.flap_dcd0, &slots.flap_dcd0);
+    slot(m.effect_blocks.fuel_factor, &slots.fuel_factor);
+    slot(m.effect_blocks.critical_mach, &slots.critical_mach);
+    slot(lay.delta_t_block, &slots.delta_t);
+    EffectStepData data;
+    data.burned_icao_kg = lay.burned_icao_kg[t];
+    data.fixed_fuel_factor = o.fuel_burn ? 1.0 : 0.0;
+    data.flap_alt_m = eff.config_alt_m;
+    if (eff.bank && t < f.track_rate_radps.size() && std::isfinite(f.track_rate_radps[t])) {
+      const double turn = f.tas_mps[t] * f.track_rate_radps[t] / physics::kG0_mps2;  // tan(bank)
+      data.load_factor = std::sqrt(1.0 + turn * turn);
+    }
+    m.program.AddTerm(KinematicEffectDragResidual::Create(m.context, o.sigma_cd, f.dt_s, tau_obs, o.dT_K, slots, data),
+                      blocks, ResidualTerm::kDragCoefficient, fi, step);
   }
 }
 
@@ -180,12 +236,14 @@ SteModel BuildSteModel(const aircraft::AircraftSpec& aircraft, std::vector<traje
   m.flights = std::move(flights);
   m.layout.resize(m.flights.size());
   AddPolarBlock(m);
+  AddSharedEffectBlocks(m);
   for (size_t fi = 0; fi < m.flights.size(); ++fi) {
     CheckFlight(m.flights[fi]);
     FlightLayout& lay = m.layout[fi];
     lay.tau_K = Temperatures(m.flights[fi], options.dT_K);
     const bool burn = options.fuel_burn && options.kind == ModelKind::kKinematic;
     lay.burned_kg = FuelBurned(aircraft, m.context, m.flights[fi], burn);
+    if (options.effects.any()) lay.burned_icao_kg = FuelBurned(aircraft, m.context, m.flights[fi], true);
     if (options.kind == ModelKind::kPaper)
       BuildPaperFlight(m, static_cast<int>(fi));
     else
@@ -208,7 +266,10 @@ double SteModel::StepMass(const double* x, int f, int t) const {
     int idx = std::clamp(t - offset, 0, static_cast<int>(lay.step_mass_blocks.size()) - 1);
     return x[program.block(lay.step_mass_blocks[idx]).offset];
   }
-  return x[program.block(lay.mass_block).offset] - lay.burned_kg[t];
+  const double m_f = x[program.block(lay.mass_block).offset];
+  if (effect_blocks.fuel_factor >= 0)
+    return m_f - x[program.block(effect_blocks.fuel_factor).offset] * lay.burned_icao_kg[t];
+  return m_f - lay.burned_kg[t];
 }
 
 double SteModel::MeanMass(const double* x, int f) const {

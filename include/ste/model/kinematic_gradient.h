@@ -21,8 +21,8 @@ namespace ste::model {
 
 class KinematicFusedGradient {
  public:
-  // Null unless `model` is the kinematic model with one mass per flight (the
-  // tied per-step masses take the generic path). Keeps a reference to `model`.
+  // Null unless `model` is the kinematic model with one mass per flight and no
+  // effect terms (the others take the generic path). Keeps a reference to `model`.
   static std::unique_ptr<KinematicFusedGradient> Create(const SteModel& model);
 
   // 0.5 sum r^2 and its gradient (grad: num_parameters() entries, or null for

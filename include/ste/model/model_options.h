@@ -27,6 +27,22 @@ bool FromString(const std::string& s, ModelKind* k);
 const char* ToString(MassModel m);
 bool FromString(const std::string& s, MassModel* m);
 
+// Candidate unmodelled effects (the sim-to-real diagnosis, ste_gap): each adds
+// a small parameterised term to the kinematic model, fitted with it. A time
+// lag between data streams is a shift of the data, not a model term.
+struct EffectTerms {
+  bool wind = false;         // per flight: along-track wind w(h) = w0 + w1 h / 3048 m [m/s],
+                             // prior N(0, 15) each; groundspeed = V + w(h). Flights without airspeed only.
+  bool temperature = false;  // per flight: ISA deviation dT [K], prior N(0, 10)
+  bool derate = false;       // shared: thrust factor, prior N(1, 0.1) in [0.5, 1.3]
+  bool bank = false;         // load factor sqrt(1 + (V dpsi/dt / g)^2) from the track rate; no parameter
+  bool config = false;       // shared: flap Delta C_D0 below config_alt_m, prior N(0, 0.05), >= 0
+  bool fuelburn = false;     // shared: factor on the ICAO fuel flow, prior N(1, 1) in [0, 5]
+  bool compressibility = false;  // shared: critical Mach of the wave drag 20 (M - M_cr)^4, prior N(0.75, 0.05)
+  double config_alt_m = 1219.2;  // 4,000 ft
+  bool any() const { return wind || temperature || derate || bank || config || fuelburn || compressibility; }
+};
+
 struct ModelOptions {
   ModelKind kind = ModelKind::kKinematic;
   MassModel mass_model = MassModel::kPerFlight;  // set by SetKind(); kPaper uses kPerStep
@@ -60,6 +76,7 @@ struct ModelOptions {
   // instead of a (PaperDeltaAcceleration). Same posterior, no thin curved shell.
   bool paper_delta_states = false;
   physics::ThrustForm thrust_form = physics::ThrustForm::kSmooth;
+  EffectTerms effects;  // kinematic model only
 
   // Switches kind and the mass model that goes with it.
   void SetKind(ModelKind k) {

@@ -36,6 +36,7 @@ struct ResidualTerm {
 
 class ModelProgram {
  public:
+  static constexpr int kMaxBlocksPerTerm = 12;
   // Adds a block and returns its index; initial values are appended to initial().
   int AddBlock(const std::string& name, const std::vector<double>& initial);
   void SetBounds(int block, int element, double lower, double upper);

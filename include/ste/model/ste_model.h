@@ -25,6 +25,15 @@ struct FlightLayout {
   std::vector<int> drag_terms;        // index of the Delta C_D term of each step (-1: none)
   std::vector<double> burned_kg;      // fuel burned since the first step
   std::vector<double> tau_K;          // temperature used (observed, or ISA + dT)
+  // Effect terms (ModelOptions::effects): per-flight blocks, -1 when absent.
+  int delta_t_block = -1;             // {dT}
+  int wind_block = -1;                // {w0, w1}
+  std::vector<double> burned_icao_kg; // ICAO-flow fuel burned (the fuel effect scales it)
+};
+
+// Shared effect blocks, -1 when absent.
+struct EffectBlocks {
+  int thrust_factor = -1, flap_dcd0 = -1, fuel_factor = -1, critical_mach = -1;
 };
 
 // Everything one step of the fit says, for the per-step output.
@@ -43,6 +52,7 @@ struct SteModel {
   std::vector<trajectory::FlightSeries> flights;
   ModelProgram program;
   int polar_block = -1;  // {cd0, e}
+  EffectBlocks effect_blocks;
   std::vector<FlightLayout> layout;
 
   double Cd0(const double* x) const { return x[program.block(polar_block).offset]; }

@@ -8,10 +8,12 @@
 #include <algorithm>
 
 #include "ste/aircraft/aircraft_db.h"
+#include "gradient_check_util.h"
 #include "test_util.h"
 
 namespace ste::model {
 namespace {
+using test_support::ExpectGradientOk;
 
 AeroContext B744Context(physics::ThrustForm form = physics::ThrustForm::kSmooth) {
   const auto ac = aircraft::AircraftDatabase::Builtin().Find("B744");
@@ -52,46 +54,6 @@ TEST(PaperDragResidual, RejectsImplausibleStates) {
   EXPECT_FALSE(f(polar, mass, neg_speed, &r));
   const double space[6] = {150, 0, 5, 280, 25000, 0.05};
   EXPECT_FALSE(f(polar, mass, space, &r));
-}
-
-// Compares the autodiff Jacobian of a cost with central finite differences.
-// Step h = 1e-6 max(1, |x|) per parameter, or `abs_step` for the parameters that
-// set the vertical speed (`vs_params`: block, element) when given: near ROC = 0
-// the smooth |x| bends within 1e-3 ft/min (5e-6 m/s), so the step must stay
-// below that scale or the difference straddles the bend.
-// Tolerance: tol relative, plus the round-off bound 100 eps |r| / h.
-void ExpectGradientOk(ceres::CostFunction* cost, std::vector<std::vector<double>> blocks, double abs_step = 0,
-                      std::vector<std::pair<size_t, size_t>> vs_params = {}, double tol = 1e-6) {
-  std::unique_ptr<ceres::CostFunction> owned(cost);
-  const int nr = cost->num_residuals();
-  std::vector<const double*> params;
-  for (auto& b : blocks) params.push_back(b.data());
-  std::vector<std::vector<double>> jac(blocks.size());
-  std::vector<double*> jac_ptrs;
-  for (size_t i = 0; i < blocks.size(); ++i) {
-    jac[i].resize(nr * blocks[i].size());
-    jac_ptrs.push_back(jac[i].data());
-  }
-  std::vector<double> r0(nr), rp(nr), rm(nr);
-  ASSERT_TRUE(cost->Evaluate(params.data(), r0.data(), jac_ptrs.data()));
-  for (size_t i = 0; i < blocks.size(); ++i)
-    for (size_t c = 0; c < blocks[i].size(); ++c) {
-      const double x0 = blocks[i][c];
-      const bool sets_vs = std::find(vs_params.begin(), vs_params.end(), std::make_pair(i, c)) != vs_params.end();
-      const double h = (abs_step > 0 && sets_vs) ? abs_step : 1e-6 * std::max(1.0, std::fabs(x0));
-      blocks[i][c] = x0 + h;
-      ASSERT_TRUE(cost->Evaluate(params.data(), rp.data(), nullptr));
-      blocks[i][c] = x0 - h;
-      ASSERT_TRUE(cost->Evaluate(params.data(), rm.data(), nullptr));
-      blocks[i][c] = x0;
-      for (int j = 0; j < nr; ++j) {
-        const double fd = (rp[j] - rm[j]) / (2 * h);
-        const double ad = jac[i][j * blocks[i].size() + c];
-        const double roundoff = 100 * 2.2e-16 * std::fabs(r0[j]) / h;
-        EXPECT_LE(std::fabs(fd - ad), tol * std::max(std::fabs(fd), std::fabs(ad)) + roundoff)
-            << "block " << i << " element " << c << " residual " << j << ": autodiff " << ad << " vs fd " << fd;
-      }
-    }
 }
 
 TEST(ResidualGradients, PaperDragAtOrdinaryAndEdgePoints) {
