@@ -138,6 +138,7 @@ std::unique_ptr<ceres::Problem> ModelProgram::MakeProblem(double* x) const {
       if (std::isfinite(b.lower[i])) problem->SetParameterLowerBound(x + b.offset, i, b.lower[i]);
       if (std::isfinite(b.upper[i])) problem->SetParameterUpperBound(x + b.offset, i, b.upper[i]);
     }
+    if (b.constant) problem->SetParameterBlockConstant(x + b.offset);
   }
   std::vector<double*> ptrs;
   for (const ResidualTerm& t : terms_) {

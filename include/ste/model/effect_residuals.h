@@ -77,10 +77,11 @@ class KinematicEffectDragResidual {
     return true;
   }
 
-  // blocks: the five base blocks, then one block of size 1 per present slot.
+  // blocks: the five base blocks, then one block of size 1 per present slot
+  // (at most 14 parameters: one pass of width-16 Jets).
   static ceres::CostFunction* Create(const AeroContext& ctx, double sigma_cd, double dt_s, double tau_obs_K,
                                      double dT_K, const EffectSlots& slots, const EffectStepData& data) {
-    auto* c = new ceres::DynamicAutoDiffCostFunction<KinematicEffectDragResidual, 4>(
+    auto* c = new ceres::DynamicAutoDiffCostFunction<KinematicEffectDragResidual, 16>(
         new KinematicEffectDragResidual(ctx, sigma_cd, dt_s, tau_obs_K, dT_K, slots, data));
     for (int s : {2, 1, 2, 2, 2}) c->AddParameterBlock(s);
     for (int i = 0; i < slots.count(); ++i) c->AddParameterBlock(1);

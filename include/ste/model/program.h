@@ -21,6 +21,7 @@ struct ParameterBlock {
   int offset = 0;    // into the flat vector
   int size = 0;
   std::vector<double> lower, upper;  // per element; +-inf when unbounded
+  bool constant = false;             // held at its value by the MAP solve (MakeProblem)
 };
 
 struct ResidualTerm {
@@ -40,6 +41,8 @@ class ModelProgram {
   // Adds a block and returns its index; initial values are appended to initial().
   int AddBlock(const std::string& name, const std::vector<double>& initial);
   void SetBounds(int block, int element, double lower, double upper);
+  // Holds a block at its value in the MAP (e.g. globals fixed from a training fit).
+  void SetConstant(int block, bool constant = true) { blocks_.at(block).constant = constant; }
   void AddTerm(ceres::CostFunction* cost, std::vector<int> blocks, ResidualTerm::Kind kind, int flight = -1,
                int step = -1);
 

@@ -1,0 +1,125 @@
+// ste_gap: where the kinematic STE model misses real flights, which unmodelled
+// effect explains it, and how far the gap shrinks once it is added. Thin front
+// end over ste::gap (README "ste_gap").
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "ste/fit/pipeline.h"
+#include "ste/gap/diagnose.h"
+#include "ste/gap/report.h"
+#include "ste/gap/validate.h"
+#include "ste/io/atomic_file.h"
+#include "ste/io/errors.h"
+#include "ste/io/manifest.h"
+
+namespace {
+
+using namespace ste;
+
+int Fail(int code, const std::string& msg) {
+  std::cerr << "ste_gap: " << msg << "\n";
+  return code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "ste_gap: diagnose the sim-to-real gap of the kinematic STE model on ADS-B climbs: measure how far the\n"
+      "flights are from flights simulated from the fitted model, locate the misfit, fit each candidate effect\n"
+      "(wind, temperature, derate, bank, config, fuelburn, lag, compressibility), score it by cross-validation\n"
+      "over flights and report the effect(s) that explain the gap. Writes DIR/gap.json and DIR/report.md.\n"
+      "Exit codes: 0 ok, 64 bad options, 65 bad data, 66 no input, 70 internal error, 73 cannot write, 78 config."};
+  std::vector<std::string> inputs;
+  std::string manifest, out_dir, type_override, effects;
+  bool quiet = false, validate = false, no_fuel_burn = false;
+  gap::GapOptions go;
+  gap::ValidateOptions vo;
+  fit::FitRequest req;
+  app.add_option("inputs", inputs, "Trajectory CSV files, directories or manifests");
+  app.add_option("--manifest", manifest, "Manifest CSV (columns file, typecode)");
+  app.add_option("--type", type_override, "ICAO type designator for files without a typecode column");
+  app.add_option("--out", out_dir, "Output directory (gap.json, report.md; per type in a subfolder if several)")
+      ->required();
+  app.add_option("--effects", effects, "Candidate effects, comma-separated (default: all)");
+  app.add_option("--folds", go.folds, "Cross-validation folds over flights, default 5")->check(CLI::Range(2, 100));
+  app.add_option("--seed", go.seed, "Seed of the reference simulation (and of --validate)");
+  app.add_option("--climb-floor", req.preprocess.climb_floor_ft, "Lower end of the climb window [ft], default 3000");
+  app.add_option("--climb-ceiling", req.preprocess.climb_ceiling_ft, "Upper end of the climb window [ft], default 10000");
+  app.add_flag("--no-fuel-burn", no_fuel_burn, "Base model without fuel burn (constant mass per flight)");
+  app.add_flag("--validate", validate,
+               "Blind study instead: simulate flight sets with each effect (and none), diagnose them without "
+               "saying which, write the confusion matrix (validation.json, validation.md)");
+  app.add_option("--validate-sets", vo.sets_per_effect, "Flight sets per effect in --validate, default 6");
+  app.add_option("--validate-flights", vo.flights_per_set, "Flights per set in --validate, default 5");
+  app.add_option("--validate-types", vo.types, "Aircraft types in --validate (default A320,B738,B744,E190)");
+  app.add_flag("-q,--quiet", quiet, "Print nothing but errors");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : io::kExitUsage;
+  }
+  try {
+    if (!effects.empty()) go.candidates = gap::ParseEffects(effects);
+  } catch (const std::invalid_argument& e) {
+    return Fail(io::kExitUsage, std::string("--effects: ") + e.what());
+  }
+  if (!quiet) go.progress = [](const std::string& s) { std::cerr << "ste_gap: " << s << "\n"; };
+  go.preprocess = req.preprocess;
+  req.model.fuel_burn = !no_fuel_burn;
+  req.type_override = type_override;
+  try {
+    io::MakeDirectories(out_dir);
+    if (validate) {
+      vo.gap = go;
+      vo.seed = go.seed;
+      const gap::ValidationResult v = gap::RunValidation(vo);
+      io::WriteFileAtomically(out_dir + "/validation.json", gap::ValidationJson(v));
+      io::WriteFileAtomically(out_dir + "/validation.md", gap::ValidationMarkdown(v));
+      if (!quiet) std::cout << gap::ValidationMarkdown(v);
+      return 0;
+    }
+    req.inputs = inputs;
+    if (!manifest.empty()) req.inputs.push_back(manifest);
+    if (req.inputs.empty()) return Fail(io::kExitUsage, "no input files (see --help)");
+    fit::LoadResult loaded = fit::LoadFlights(req);
+    int first_error = 0;
+    for (const auto& f : loaded.flights)
+      if (!f.usable) {
+        std::cerr << "ste_gap: skipped " << f.error << "\n";
+        if (!first_error) first_error = f.exit_code;
+      }
+    const auto groups = fit::GroupByType(loaded);
+    if (groups.empty()) return Fail(first_error ? first_error : io::kExitData, "no usable flight in the input");
+    int failed = 0;
+    for (const auto& g : groups) {
+      const std::string dir = groups.size() > 1 ? out_dir + "/" + g.typecode : out_dir;
+      try {
+        const auto ac = aircraft::AircraftDatabase::Builtin().Find(g.typecode);
+        std::vector<trajectory::FlightSeries> flights;
+        for (int i : g.flight_indices) flights.push_back(loaded.flights[i].series);
+        const gap::GapReport r = gap::Diagnose(ac, flights, req.model, go);
+        io::MakeDirectories(dir);
+        io::WriteFileAtomically(dir + "/gap.json", gap::GapJson(r));
+        io::WriteFileAtomically(dir + "/report.md", gap::GapMarkdown(r));
+        if (!quiet) {
+          std::cout << g.typecode << ": gap " << r.gap_before << " (reference " << r.reference.per_step << "), verdict";
+          for (const auto& v : r.verdict) std::cout << " " << v;
+          std::cout << ", shrink " << static_cast<int>(100 * r.shrink + 0.5) << " %, " << r.seconds << " s\n";
+        }
+      } catch (const aircraft::UnknownAircraftError& e) {
+        ++failed;
+        std::cerr << "ste_gap: type " << g.typecode << ": " << e.what() << "\n";
+      } catch (const std::invalid_argument& e) {
+        ++failed;
+        std::cerr << "ste_gap: type " << g.typecode << ": " << e.what() << "\n";
+      }
+    }
+    return failed ? io::kExitConfig : 0;
+  } catch (const io::DataError& e) {
+    return Fail(e.exit_code(), e.what());
+  } catch (const std::exception& e) {
+    return Fail(io::kExitSoftware, std::string("internal error: ") + e.what());
+  }
+}

@@ -1,0 +1,98 @@
+// The sim-to-real gap diagnosis behind `ste_gap`: measure the gap of a flight
+// set under the kinematic STE model, locate it, try each candidate effect,
+// score it out of sample and say which effect(s) explain the gap.
+//
+// Definitions (README, "ste_gap"):
+//  - misfit per step: sum of squared whitened residuals at the MAP (misfit.h);
+//  - reference: the same on flights simulated from the fitted model (its C_D0,
+//    e and masses, randomised speed schedules, the ADS-B observation model, no
+//    effect), fitted the same way;
+//  - gap = misfit - reference (per step); 0 means the data look simulated;
+//  - a candidate's score: the cross-validated gain in misfit per step over the
+//    base model (folds over flights; globals fitted on the training flights and
+//    held fixed on the held-out ones, whose per-flight parameters carry a BIC
+//    penalty), in units of its standard error over held-out flights;
+//  - verdict: effects chosen greedily while the next one's score exceeds
+//    `min_score` and its gain is at least `min_gain_share` of the gap; ["none"]
+//    when the gap is not significant or no effect passes.
+//
+//   gap::GapOptions o;
+//   gap::GapReport r = gap::Diagnose(spec, flights, model_options, o);
+#pragma once
+
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "ste/aircraft/aircraft_db.h"
+#include "ste/gap/effects.h"
+#include "ste/gap/misfit.h"
+#include "ste/gap/where.h"
+#include "ste/model/model_options.h"
+#include "ste/trajectory/flight.h"
+#include "ste/trajectory/preprocess.h"
+
+namespace ste::gap {
+
+struct GapOptions {
+  EffectSet candidates = AllEffects();
+  int folds = 5;                  // cross-validation folds over flights (at most one per flight)
+  int max_lag_steps = 4;          // lag candidates: velocity stream shifted by -4..4 steps
+  double min_score = 3.0;         // cross-validated gain / its standard error
+  double min_gain_share = 0.1;    // gain at least this share of the gap
+  double min_gap_share = 0.05;    // gap at least this share of the reference to call it a gap
+  double min_gap_se = 2.5;        // and at least this many standard errors
+  int reference_per_flight = 2;   // simulated reference flights per data flight
+  int max_effects = 3;            // greedy combination depth
+  uint64_t seed = 1;              // reference simulation
+  trajectory::PreprocessOptions preprocess;  // for the simulated reference flights
+  std::function<void(const std::string&)> progress;  // called between steps (may be empty)
+};
+
+struct FitSummary {
+  double cd0 = 0, e = 0, cost = 0;
+  GapMeasure misfit;
+  std::map<std::string, double> parameters;      // fitted effect parameters (shared; per-flight means)
+  std::map<std::string, double> parameter_sd;    // their Laplace sd where available
+  int lag_steps = 0;
+  bool converged = false;
+};
+
+struct Candidate {
+  std::string effect;              // vocabulary name, or "a+b" for a combination
+  double cv_gain = 0;              // cross-validated misfit gain per step (base - effect), penalised
+  double cv_gain_se = 0;
+  double score = 0;                // cv_gain / cv_gain_se (0 when not cross-validated)
+  bool cross_validated = false;    // false with one flight (in-sample gain less a BIC penalty)
+  double gap_after = 0;            // gap of the full-data fit with the effect
+  double cd0_shift = 0, e_shift = 0;
+  FitSummary fit;
+  std::string note;                // identifiability, prior shifts, why it is not applicable
+  bool applicable = true;
+};
+
+struct GapReport {
+  std::string typecode;
+  int flights = 0, steps = 0;
+  GapMeasure before, after, reference;
+  double gap_before = 0, gap_after = 0;   // misfit - reference, per step
+  double shrink = 0;                      // 1 - gap_after / gap_before (0 when no gap)
+  double gap_se = 0;                      // its standard error (30-step blocks, both sets)
+  bool gap_significant = false;
+  std::vector<std::string> verdict;       // ranked effect names, or {"none"}
+  std::vector<std::string> notes;         // what could not be diagnosed and why
+  std::vector<WhereEntry> where;
+  std::vector<Candidate> candidates;      // single effects, ranked by score
+  std::vector<Candidate> combination;     // the greedy steps after the first
+  FitSummary base;
+  std::vector<std::string> flight_names;
+  double seconds = 0;
+};
+
+// @throw std::invalid_argument for no flights or a model other than the
+// kinematic one with per-flight masses.
+GapReport Diagnose(const aircraft::AircraftSpec& aircraft, const std::vector<trajectory::FlightSeries>& flights,
+                   const model::ModelOptions& base, const GapOptions& options);
+
+}  // namespace ste::gap

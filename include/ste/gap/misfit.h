@@ -1,0 +1,42 @@
+// How far a fitted model misses the data, step by step and channel by channel.
+//
+// The misfit of a step is the sum of its squared whitened residuals at the MAP
+// point, per channel: `drag` (Delta C_D / sigma_cd), `altitude`, `speed` and
+// `vertical_rate` (each observation against the latent state, in units of its
+// sigma). The gap of a flight set is the mean misfit per step; the same number
+// on flights simulated from the fitted model is its reference level (what a
+// model that describes the data leaves), so gap - reference = 0 means the data
+// look like simulated data (see diagnose.h).
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "ste/model/ste_model.h"
+
+namespace ste::gap {
+
+enum Channel { kDrag = 0, kAltitude, kSpeed, kVerticalRate, kNumChannels };
+const char* ChannelName(int c);
+
+struct StepMisfit {
+  int flight = 0, step = 0;
+  std::array<double, kNumChannels> sq{};  // squared whitened residuals per channel
+  double total() const { return sq[0] + sq[1] + sq[2] + sq[3]; }
+  // Step features for the breakdown (from the MAP trajectory and the data).
+  double altitude_m = 0, tas_mps = 0, accel_mps2 = 0, track_rate_radps = 0, time_fraction = 0;
+};
+
+// One entry per interior step (the steps with a drag term) of every flight.
+std::vector<StepMisfit> Misfits(const model::SteModel& m, const double* x);
+
+struct GapMeasure {
+  double per_step = 0;                           // mean misfit per step
+  std::array<double, kNumChannels> channel{};    // its split by channel (sums to per_step)
+  std::vector<double> per_flight;                // mean misfit per step of each flight
+  int steps = 0;
+};
+GapMeasure Measure(const std::vector<StepMisfit>& misfits, int n_flights);
+
+}  // namespace ste::gap

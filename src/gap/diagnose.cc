@@ -1,0 +1,505 @@
+#include "ste/gap/diagnose.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <future>
+#include <memory>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+
+#include "ste/fit/map_fit.h"
+#include "ste/model/ste_model.h"
+#include "ste/sim/simulator.h"
+#include "ste/units.h"
+
+namespace ste::gap {
+namespace {
+
+// Where a fit starts and what it holds fixed.
+struct Start {
+  double cd0 = NAN, e = NAN;
+  std::map<std::string, double> mass_by_file;  // initial mass per flight file
+  // Globals held fixed (held-out flights): polar and shared effect parameters.
+  bool fix_globals = false;
+  std::map<std::string, double> globals;       // "cd0", "e", block names of shared effects
+};
+
+struct SetFit {
+  FitSummary summary;
+  std::vector<StepMisfit> misfits;
+  std::shared_ptr<model::SteModel> model;  // the fitted model and its MAP point
+  std::vector<double> x;
+  std::vector<double> flight_mass_kg;  // mean over each flight's window
+  std::map<std::string, double> globals;
+  std::vector<std::string> files;
+};
+
+const char* kSharedBlocks[] = {"thrust_factor", "flap_dcd0", "fuel_factor", "critical_mach"};
+
+// Prior (mean, sd) of each effect parameter (model/ste_model.cc).
+std::pair<double, double> Prior(const std::string& name) {
+  if (name == "thrust_factor") return {1.0, 0.1};
+  if (name == "flap_dcd0") return {0.0, 0.05};
+  if (name == "fuel_factor") return {1.0, 1.0};
+  if (name == "critical_mach") return {0.75, 0.05};
+  if (name == "dT_K") return {0.0, 10.0};
+  return {0.0, 15.0};  // wind
+}
+
+SetFit FitSet(const aircraft::AircraftSpec& ac, std::vector<trajectory::FlightSeries> flights,
+              const model::ModelOptions& options, int lag_steps, const Start& start, bool global) {
+  if (lag_steps != 0)
+    for (auto& f : flights) f = ShiftVelocityStream(f, lag_steps);
+  auto model_ptr = std::make_shared<model::SteModel>(model::BuildSteModel(ac, flights, options));
+  model::SteModel& m = *model_ptr;
+  std::vector<double>& x0 = m.program.mutable_initial();
+  const int polar = m.program.block(m.polar_block).offset;
+  if (std::isfinite(start.cd0)) x0[polar] = start.cd0;
+  if (std::isfinite(start.e)) x0[polar + 1] = start.e;
+  for (size_t f = 0; f < m.flights.size(); ++f) {
+    auto it = start.mass_by_file.find(m.flights[f].file);
+    if (it != start.mass_by_file.end()) x0[m.program.block(m.layout[f].mass_block).offset] = it->second;
+  }
+  if (start.fix_globals) {
+    x0[polar] = start.globals.at("cd0");
+    x0[polar + 1] = start.globals.at("e");
+    m.program.SetConstant(m.polar_block);
+    const int shared[] = {m.effect_blocks.thrust_factor, m.effect_blocks.flap_dcd0, m.effect_blocks.fuel_factor,
+                          m.effect_blocks.critical_mach};
+    for (int i = 0; i < 4; ++i) {
+      if (shared[i] < 0) continue;
+      x0[m.program.block(shared[i]).offset] = start.globals.at(kSharedBlocks[i]);
+      m.program.SetConstant(shared[i]);
+    }
+  }
+  fit::MapOptions mo;
+  mo.global_start = global ? fit::GlobalStart::kAuto : fit::GlobalStart::kNever;
+  mo.compute_covariance = false;
+  const fit::MapResult r = fit::FitMap(m, mo);
+  SetFit out;
+  FitSummary& s = out.summary;
+  s.cd0 = r.cd0;
+  s.e = r.e;
+  s.cost = r.cost;
+  s.converged = r.converged;
+  s.lag_steps = lag_steps;
+  out.misfits = Misfits(m, r.x.data());
+  out.model = model_ptr;
+  out.x = r.x;
+  s.misfit = Measure(out.misfits, static_cast<int>(m.flights.size()));
+  out.flight_mass_kg = r.flight_mass_kg;
+  out.globals["cd0"] = r.cd0;
+  out.globals["e"] = r.e;
+  const int shared[] = {m.effect_blocks.thrust_factor, m.effect_blocks.flap_dcd0, m.effect_blocks.fuel_factor,
+                        m.effect_blocks.critical_mach};
+  for (int i = 0; i < 4; ++i)
+    if (shared[i] >= 0) {
+      const double v = r.x[m.program.block(shared[i]).offset];
+      out.globals[kSharedBlocks[i]] = v;
+      s.parameters[kSharedBlocks[i]] = v;
+    }
+  // Per-flight effect parameters: their means over flights.
+  double dt_sum = 0, w0 = 0, w1 = 0;
+  int n_dt = 0, n_w = 0;
+  for (size_t f = 0; f < m.flights.size(); ++f) {
+    const model::FlightLayout& lay = m.layout[f];
+    if (lay.delta_t_block >= 0) {
+      dt_sum += r.x[m.program.block(lay.delta_t_block).offset];
+      ++n_dt;
+    }
+    if (lay.wind_block >= 0) {
+      w0 += r.x[m.program.block(lay.wind_block).offset];
+      w1 += r.x[m.program.block(lay.wind_block).offset + 1];
+      ++n_w;
+    }
+  }
+  if (n_dt) s.parameters["dT_K"] = dt_sum / n_dt;
+  if (n_w) {
+    s.parameters["wind_sea_level_mps"] = w0 / n_w;
+    s.parameters["wind_10000ft_mps"] = (w0 + w1) / n_w;  // w(h) = w0 + w1 h / 3048 m
+  }
+  if (lag_steps != 0) s.parameters["lag_s"] = lag_steps * flights.front().dt_s;
+  for (const auto& f : m.flights) out.files.push_back(f.file);
+  return out;
+}
+
+// Parameters each held-out flight fits on its own under an effect set (BIC penalty).
+int PerFlightParameters(const EffectSet& s, const trajectory::FlightSeries& f) {
+  int p = 0;
+  if (Contains(s, Effect::kWind) && f.airspeed_source != "tas") p += 2;
+  if (Contains(s, Effect::kTemperature) && f.temperature_obs_K.empty()) p += 1;
+  return p;
+}
+
+int SharedParameters(const EffectSet& s) {
+  return Contains(s, Effect::kDerate) + Contains(s, Effect::kConfig) + Contains(s, Effect::kFuelBurn) +
+         Contains(s, Effect::kCompressibility) + Contains(s, Effect::kLag);
+}
+
+struct Scored {
+  double gain = 0, se = 0, score = 0;
+  bool cross_validated = false;
+};
+
+class Diagnoser {
+ public:
+  Diagnoser(const aircraft::AircraftSpec& ac, const std::vector<trajectory::FlightSeries>& flights,
+            const model::ModelOptions& base, const GapOptions& o)
+      : ac_(ac), flights_(flights), base_(base), o_(o) {}
+
+  // Full-data fit of an effect set (the lag chosen by the best misfit).
+  SetFit FitAll(const EffectSet& s) const { return FitWithLag(s, flights_, StartFromBase(), true); }
+
+  // Held-out misfit per flight (penalised) of an effect set, by folds over
+  // flights. A lag is profiled on all flights once (lag_steps) and held.
+  std::vector<double> HeldOut(const EffectSet& s, int lag_steps = 0) const {
+    const int n = static_cast<int>(flights_.size());
+    const int k = std::min(o_.folds, n);
+    std::vector<double> out(n, NAN);
+    for (int fold = 0; fold < k; ++fold) {
+      std::vector<trajectory::FlightSeries> train, test;
+      std::vector<int> test_idx;
+      for (int i = 0; i < n; ++i) {
+        if (i % k == fold) {
+          test.push_back(flights_[i]);
+          test_idx.push_back(i);
+        } else {
+          train.push_back(flights_[i]);
+        }
+      }
+      const SetFit tr = FitSet(ac_, train, model_options(s), lag_steps, StartFromBase(), false);
+      Start st = StartFromBase();
+      st.fix_globals = true;
+      st.globals = tr.globals;
+      const SetFit te = FitSet(ac_, test, model_options(s), lag_steps, st, false);
+      for (size_t j = 0; j < test_idx.size(); ++j) {
+        const auto& f = flights_[test_idx[j]];
+        const double nf = std::max(1, static_cast<int>(f.size()) - 2);
+        out[test_idx[j]] = te.summary.misfit.per_flight[j] + PerFlightParameters(s, f) * std::log(nf) / nf;
+      }
+    }
+    return out;
+  }
+
+  // Gain of `s` over `reference_set` (held-out misfit per step).
+  Scored Score(const EffectSet& s, const std::vector<double>& reference_held_out, const SetFit& full,
+               const SetFit& reference_full) const {
+    Scored sc;
+    const int n = static_cast<int>(flights_.size());
+    if (n >= 2) {
+      const std::vector<double> h = HeldOut(s, full.summary.lag_steps);
+      std::vector<double> g(n);
+      for (int i = 0; i < n; ++i) g[i] = reference_held_out[i] - h[i];
+      const double mean = std::accumulate(g.begin(), g.end(), 0.0) / n;
+      double var = 0;
+      for (double v : g) var += (v - mean) * (v - mean);
+      var /= (n - 1);
+      sc.gain = mean;
+      sc.se = std::sqrt(var / n);
+      sc.score = sc.se > 0 ? mean / sc.se : (mean > 0 ? 1e9 : 0.0);
+      sc.cross_validated = true;
+    } else {  // one flight: in-sample gain less a BIC penalty for every added parameter
+      const double steps = std::max(1, full.summary.misfit.steps);
+      const int added = SharedParameters(s) + PerFlightParameters(s, flights_[0]) -
+                        (SharedParameters(reference_set_) + PerFlightParameters(reference_set_, flights_[0]));
+      sc.gain = reference_full.summary.misfit.per_step - full.summary.misfit.per_step - added * std::log(steps) / steps;
+    }
+    return sc;
+  }
+
+  void set_reference_set(const EffectSet& s) { reference_set_ = s; }
+  void set_base(const SetFit& b) { base_fit_ = b; }
+
+  model::ModelOptions model_options(const EffectSet& s) const { return WithEffects(base_, s); }
+
+ private:
+  Start StartFromBase() const {
+    Start st;
+    if (base_fit_.files.empty()) return st;
+    st.cd0 = std::max(base_fit_.summary.cd0, 1e-4);
+    st.e = base_fit_.summary.e;
+    for (size_t i = 0; i < base_fit_.files.size(); ++i) st.mass_by_file[base_fit_.files[i]] = base_fit_.flight_mass_kg[i];
+    return st;
+  }
+
+  SetFit FitWithLag(const EffectSet& s, const std::vector<trajectory::FlightSeries>& flights, const Start& st,
+                    bool global) const {
+    const model::ModelOptions mo = model_options(s);
+    if (!Contains(s, Effect::kLag)) return FitSet(ac_, flights, mo, 0, st, global);
+    SetFit best;
+    bool have = false;
+    for (int lag = -o_.max_lag_steps; lag <= o_.max_lag_steps; ++lag) {
+      SetFit f = FitSet(ac_, flights, mo, lag, st, global && lag == 0);
+      if (!have || f.summary.misfit.per_step < best.summary.misfit.per_step) {
+        best = std::move(f);
+        have = true;
+      }
+    }
+    return best;
+  }
+
+  const aircraft::AircraftSpec& ac_;
+  const std::vector<trajectory::FlightSeries>& flights_;
+  model::ModelOptions base_;
+  GapOptions o_;
+  EffectSet reference_set_;
+  SetFit base_fit_;
+};
+
+// The reference: flights simulated (ste_sim's physics and ADS-B observation
+// model) from the fitted base model: its C_D0 and e, each flight's fitted mass,
+// randomised speed schedules as in ste_sim, no unmodelled effect, fuel burn as
+// the model assumes it; `per_flight` simulated flights per data flight.
+std::vector<trajectory::FlightSeries> ReferenceFlights(const aircraft::AircraftSpec& ac, const SetFit& base,
+                                                        const model::ModelOptions& mo, const GapOptions& o,
+                                                        int per_flight) {
+  std::vector<trajectory::FlightSeries> out;
+  int index = 0;
+  for (size_t i = 0; i < base.flight_mass_kg.size(); ++i)
+    for (int k = 0; k < per_flight; ++k, ++index) {
+      sim::FleetOptions fo;
+      fo.typecode = ac.typecode;
+      fo.seed = o.seed;
+      fo.cd0 = std::max(base.summary.cd0, 0.005);
+      fo.oswald_e = base.summary.e;
+      fo.mass_min_kg = fo.mass_max_kg = std::clamp(base.flight_mass_kg[i], ac.oew_kg * 1.02, ac.mtow_kg);
+      fo.base.effects.fuelburn = mo.fuel_burn ? 1.0 : 0.0;
+      fo.base.start_alt_ft = std::min(o.preprocess.climb_floor_ft - 1000.0, 1500.0);
+      fo.base.end_alt_ft = o.preprocess.climb_ceiling_ft + 1500.0;
+      try {
+        const sim::SimulatedFlight sf = sim::SimulateFleetFlight(ac, fo, index);
+        trajectory::FlightSeries fs = trajectory::Preprocess(sf.observed, o.preprocess);
+        fs.file = "reference_" + std::to_string(index);
+        out.push_back(std::move(fs));
+      } catch (const std::exception&) {
+        // A reference the aircraft cannot fly (fitted mass or drag too high) is left out.
+      }
+    }
+  return out;
+}
+
+// Mean per step and its standard error, over blocks of 30 consecutive steps
+// (correlated residuals within a block, roughly independent between blocks).
+std::pair<double, double> BlockMean(const std::vector<StepMisfit>& m) {
+  std::vector<double> blocks;
+  double sum = 0;
+  int n = 0, prev_flight = -1;
+  for (const StepMisfit& s : m) {
+    if ((s.flight != prev_flight || n == 30) && n > 0) {
+      blocks.push_back(sum / n);
+      sum = 0;
+      n = 0;
+    }
+    prev_flight = s.flight;
+    sum += s.total();
+    ++n;
+  }
+  if (n) blocks.push_back(sum / n);
+  if (blocks.size() < 2) return {blocks.empty() ? NAN : blocks[0], INFINITY};
+  const double mean = std::accumulate(blocks.begin(), blocks.end(), 0.0) / blocks.size();
+  double var = 0;
+  for (double b : blocks) var += (b - mean) * (b - mean);
+  var /= blocks.size() - 1;
+  return {mean, std::sqrt(var / blocks.size())};
+}
+
+std::string Fmt(double v, int digits = 3) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+}  // namespace
+
+GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajectory::FlightSeries>& flights,
+                   const model::ModelOptions& base_options, const GapOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (flights.empty()) throw std::invalid_argument("Diagnose: no flights");
+  if (base_options.kind != model::ModelKind::kKinematic || base_options.mass_model != model::MassModel::kPerFlight)
+    throw std::invalid_argument("Diagnose: the diagnosis extends the kinematic model with per-flight masses");
+  auto progress = [&](const std::string& s) {
+    if (o.progress) o.progress(s);
+  };
+  GapReport rep;
+  rep.typecode = ac.typecode;
+  rep.flights = static_cast<int>(flights.size());
+  for (const auto& f : flights) {
+    rep.flight_names.push_back(f.file);
+    rep.steps += static_cast<int>(f.size());
+  }
+  Diagnoser d(ac, flights, base_options, o);
+
+  progress("base fit");
+  const SetFit base = d.FitAll({});
+  d.set_base(base);
+  rep.base = base.summary;
+  rep.before = base.summary.misfit;
+
+  progress("reference: flights simulated from the fitted model");
+  const auto ref_flights = ReferenceFlights(ac, base, base_options, o, o.reference_per_flight);
+  std::vector<StepMisfit> ref_misfits;
+  if (!ref_flights.empty()) {
+    model::SteModel rm = model::BuildSteModel(ac, ref_flights, base_options);
+    fit::MapOptions mo;
+    mo.compute_covariance = false;
+    const fit::MapResult r = fit::FitMap(rm, mo);
+    ref_misfits = Misfits(rm, r.x.data());
+    rep.reference = Measure(ref_misfits, static_cast<int>(ref_flights.size()));
+  } else {
+    rep.notes.push_back("no reference flight could be simulated from the fitted model (it cannot climb)");
+  }
+  const size_t wanted = flights.size() * o.reference_per_flight;
+  if (ref_flights.size() < wanted && !ref_flights.empty())
+    rep.notes.push_back(std::to_string(wanted - ref_flights.size()) +
+                        " reference flight(s) could not be simulated and were left out");
+
+  // The gap and whether it is significant (block means, both sets).
+  const std::vector<StepMisfit>& base_misfits = base.misfits;
+  rep.gap_before = rep.before.per_step - rep.reference.per_step;
+  const auto [mb, sb] = BlockMean(base_misfits);
+  const auto [mr, sr] = BlockMean(ref_misfits);
+  const double se = std::sqrt(sb * sb + sr * sr);
+  rep.gap_se = se;
+  rep.gap_significant = rep.gap_before > o.min_gap_se * se && rep.gap_before > o.min_gap_share * rep.reference.per_step;
+  rep.where = WhereIsTheGap(base_misfits, rep.reference.channel, rep.flight_names);
+
+  // Candidates, one at a time, against the base model.
+  std::vector<double> base_held_out;
+  if (flights.size() >= 2) {
+    progress("cross-validating the base model");
+    base_held_out = d.HeldOut({});
+  }
+  const bool any_airspeed_missing = std::any_of(flights.begin(), flights.end(),
+                                                [](const auto& f) { return f.airspeed_source != "tas"; });
+  const bool any_temperature_missing = std::any_of(flights.begin(), flights.end(),
+                                                   [](const auto& f) { return f.temperature_obs_K.empty(); });
+  const bool any_turn = std::any_of(base_misfits.begin(), base_misfits.end(), [](const StepMisfit& s) {
+    return std::fabs(s.track_rate_radps) > 0.5 * 0.017453292519943295;
+  });
+  std::vector<std::future<Candidate>> jobs;
+  auto evaluate = [&](Effect e) {
+    Candidate c;
+    c.effect = ToString(e);
+    if (e == Effect::kWind && !any_airspeed_missing) {
+      c.applicable = false;
+      c.note = "every flight has airspeed: the wind is measured (groundspeed - airspeed), not fitted";
+      return c;
+    }
+    if (e == Effect::kTemperature && !any_temperature_missing) {
+      c.applicable = false;
+      c.note = "every flight has a temperature column: no ISA deviation to fit";
+      return c;
+    }
+    const EffectSet s = {e};
+    const SetFit full = d.FitAll(s);
+    c.fit = full.summary;
+    c.gap_after = full.summary.misfit.per_step - rep.reference.per_step;
+    c.cd0_shift = full.summary.cd0 - base.summary.cd0;
+    c.e_shift = full.summary.e - base.summary.e;
+    Diagnoser local = d;
+    local.set_reference_set({});
+    const Scored sc = local.Score(s, base_held_out, full, base);
+    c.cv_gain = sc.gain;
+    c.cv_gain_se = sc.se;
+    c.score = sc.score;
+    c.cross_validated = sc.cross_validated;
+    // How far each parameter moved from its prior, in prior sd.
+    std::string shifts;
+    for (const auto& [name, v] : full.summary.parameters) {
+      const auto [mu, sd] = Prior(name);
+      const double z = (v - mu) / sd;
+      if (std::fabs(z) >= 2.0) shifts += (shifts.empty() ? "" : "; ") + name + " " + Fmt(v) + " (" + Fmt(z, 1) +
+                                         " prior sd from its prior mean)";
+    }
+    if (e == Effect::kBank && !any_turn) c.note = "no turns in the data (track rate below 0.5 deg/s): no mark possible";
+    if (e == Effect::kLag) c.note = "best shift " + std::to_string(full.summary.lag_steps) + " step(s) of the velocity stream";
+    if (!shifts.empty()) c.note += (c.note.empty() ? "" : "; ") + std::string("moves against its prior: ") + shifts;
+    return c;
+  };
+  // Two workers: each candidate's fits are independent.
+  std::vector<Effect> todo = o.candidates;
+  for (size_t i = 0; i < todo.size(); ++i) {
+    progress(std::string("candidate ") + ToString(todo[i]) + " (" + std::to_string(i + 1) + "/" +
+             std::to_string(todo.size()) + ")");
+    jobs.push_back(std::async(std::launch::async, evaluate, todo[i]));
+    if (jobs.size() == 2 || i + 1 == todo.size()) {
+      for (auto& j : jobs) rep.candidates.push_back(j.get());
+      jobs.clear();
+    }
+  }
+  std::stable_sort(rep.candidates.begin(), rep.candidates.end(), [](const Candidate& a, const Candidate& b) {
+    if (a.applicable != b.applicable) return a.applicable;
+    return a.cross_validated ? a.score > b.score : a.cv_gain > b.cv_gain;
+  });
+
+  auto passes = [&](const Candidate& c) {
+    if (!c.applicable || !(c.cv_gain > 0)) return false;
+    if (rep.gap_before <= 0 || c.cv_gain < o.min_gain_share * rep.gap_before) return false;
+    return c.cross_validated ? c.score >= o.min_score : true;
+  };
+  EffectSet chosen;
+  if (rep.gap_significant && !rep.candidates.empty() && passes(rep.candidates.front())) {
+    Effect e;
+    FromString(rep.candidates.front().effect, &e);
+    chosen.push_back(e);
+    // Greedy: the next effect given the ones chosen.
+    SetFit current = d.FitAll(chosen);
+    std::vector<double> current_held =
+        flights.size() >= 2 ? d.HeldOut(chosen, current.summary.lag_steps) : std::vector<double>{};
+    while (static_cast<int>(chosen.size()) < o.max_effects) {
+      Candidate best;
+      bool have = false;
+      for (const Candidate& c : rep.candidates) {
+        Effect ce;
+        if (!c.applicable || !FromString(c.effect, &ce) || Contains(chosen, ce)) continue;
+        EffectSet s = chosen;
+        s.push_back(ce);
+        progress("combination " + ToString(s));
+        const SetFit full = d.FitAll(s);
+        Diagnoser local = d;
+        local.set_reference_set(chosen);
+        const Scored sc = local.Score(s, current_held, full, current);
+        Candidate cc;
+        cc.effect = ToString(s);
+        cc.cv_gain = sc.gain;
+        cc.cv_gain_se = sc.se;
+        cc.score = sc.score;
+        cc.cross_validated = sc.cross_validated;
+        cc.fit = full.summary;
+        cc.gap_after = full.summary.misfit.per_step - rep.reference.per_step;
+        cc.cd0_shift = full.summary.cd0 - base.summary.cd0;
+        cc.e_shift = full.summary.e - base.summary.e;
+        rep.combination.push_back(cc);
+        const bool better = cc.cross_validated ? cc.score > best.score : cc.cv_gain > best.cv_gain;
+        if (passes(cc) && (!have || better)) {
+          best = cc;
+          have = true;
+        }
+      }
+      if (!have) break;
+      chosen.push_back(ParseEffects(best.effect.substr(best.effect.rfind('+') + 1)).front());
+      current = d.FitAll(chosen);
+      if (flights.size() >= 2) current_held = d.HeldOut(chosen, current.summary.lag_steps);
+    }
+    rep.after = current.summary.misfit;
+  } else {
+    rep.after = rep.before;
+  }
+  for (Effect e : chosen) rep.verdict.push_back(ToString(e));
+  if (rep.verdict.empty()) rep.verdict.push_back("none");
+  rep.gap_after = rep.after.per_step - rep.reference.per_step;
+  rep.shrink = rep.gap_before > 0 ? 1.0 - std::max(0.0, rep.gap_after) / rep.gap_before : 0.0;
+  if (!rep.gap_significant)
+    rep.notes.push_back("the misfit is within the reference level's noise: the data are consistent with the base model");
+  if (flights.size() < 2)
+    rep.notes.push_back("one flight: candidates are scored in sample with a BIC penalty, not cross-validated");
+  for (const Candidate& c : rep.candidates)
+    if (c.applicable && rep.gap_significant && !(c.cv_gain > 0) && c.note.find("prior") != std::string::npos)
+      rep.notes.push_back(c.effect + ": no mark on the residual, but " + c.note.substr(c.note.find("moves")));
+  rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return rep;
+}
+
+}  // namespace ste::gap

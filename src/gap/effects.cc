@@ -1,0 +1,100 @@
+#include "ste/gap/effects.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "ste/internal/text.h"
+
+namespace ste::gap {
+
+const std::vector<Effect>& AllEffects() {
+  static const std::vector<Effect> all = {Effect::kWind,   Effect::kTemperature, Effect::kDerate,
+                                          Effect::kBank,   Effect::kConfig,      Effect::kFuelBurn,
+                                          Effect::kLag,    Effect::kCompressibility};
+  return all;
+}
+
+const char* ToString(Effect e) {
+  switch (e) {
+    case Effect::kWind: return "wind";
+    case Effect::kTemperature: return "temperature";
+    case Effect::kDerate: return "derate";
+    case Effect::kBank: return "bank";
+    case Effect::kConfig: return "config";
+    case Effect::kFuelBurn: return "fuelburn";
+    case Effect::kLag: return "lag";
+    case Effect::kCompressibility: return "compressibility";
+  }
+  return "?";
+}
+
+bool FromString(const std::string& name, Effect* e) {
+  for (Effect x : AllEffects())
+    if (name == ToString(x)) {
+      *e = x;
+      return true;
+    }
+  return false;
+}
+
+std::string ToString(const EffectSet& s) {
+  if (s.empty()) return "none";
+  std::string out;
+  for (Effect e : s) out += (out.empty() ? "" : "+") + std::string(ToString(e));
+  return out;
+}
+
+EffectSet ParseEffects(const std::string& list) {
+  EffectSet out;
+  for (const std::string& raw : internal::Split(list, ',')) {
+    const std::string name = internal::Lower(internal::Trim(raw));
+    if (name.empty()) continue;
+    Effect e;
+    if (!FromString(name, &e)) {
+      std::string known;
+      for (Effect x : AllEffects()) known += std::string(known.empty() ? "" : ", ") + ToString(x);
+      throw std::invalid_argument("unknown effect '" + name + "' (known: " + known + ")");
+    }
+    if (!Contains(out, e)) out.push_back(e);
+  }
+  return out;
+}
+
+bool Contains(const EffectSet& s, Effect e) { return std::find(s.begin(), s.end(), e) != s.end(); }
+
+model::ModelOptions WithEffects(const model::ModelOptions& base, const EffectSet& s) {
+  model::ModelOptions o = base;
+  o.effects.wind = Contains(s, Effect::kWind);
+  o.effects.temperature = Contains(s, Effect::kTemperature);
+  o.effects.derate = Contains(s, Effect::kDerate);
+  o.effects.bank = Contains(s, Effect::kBank);
+  o.effects.config = Contains(s, Effect::kConfig);
+  o.effects.fuelburn = Contains(s, Effect::kFuelBurn);
+  o.effects.compressibility = Contains(s, Effect::kCompressibility);
+  return o;
+}
+
+trajectory::FlightSeries ShiftVelocityStream(const trajectory::FlightSeries& f, int shift) {
+  const int n = static_cast<int>(f.size());
+  const int m = n - std::abs(shift);
+  if (m < 5) throw std::invalid_argument("ShiftVelocityStream: too few steps left after the shift");
+  const int lo = std::max(0, -shift);  // first kept index of the other streams
+  trajectory::FlightSeries g = f;
+  auto take = [&](const std::vector<double>& v, int offset) {
+    if (v.empty()) return v;
+    return std::vector<double>(v.begin() + lo + offset, v.begin() + lo + offset + m);
+  };
+  for (auto* v : {&g.tas_mps, &g.accel_mps2, &g.tas_obs_mps, &g.groundspeed_obs_mps, &g.vs_obs_mps,
+                  &g.track_rate_radps})
+    *v = take(*v, shift);
+  for (auto* v : {&g.altitude_m, &g.vs_mps, &g.gamma_rad, &g.altitude_obs_m, &g.temperature_obs_K, &g.mass_obs_kg})
+    *v = take(*v, 0);
+  g.time_s.resize(m);
+  for (int t = 0; t < m; ++t) g.time_s[t] = t * f.dt_s;
+  g.t0_epoch_s = f.t0_epoch_s + lo * f.dt_s;
+  // gamma follows from the shifted speed
+  for (int t = 0; t < m; ++t) g.gamma_rad[t] = std::asin(std::clamp(g.vs_mps[t] / g.tas_mps[t], -1.0, 1.0));
+  return g;
+}
+
+}  // namespace ste::gap

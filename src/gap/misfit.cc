@@ -1,0 +1,78 @@
+#include "ste/gap/misfit.h"
+
+#include <cmath>
+
+namespace ste::gap {
+
+const char* ChannelName(int c) {
+  static const char* names[] = {"drag", "altitude", "speed", "vertical_rate"};
+  return c >= 0 && c < kNumChannels ? names[c] : "?";
+}
+
+std::vector<StepMisfit> Misfits(const model::SteModel& m, const double* x) {
+  // Index the misfit entry of each (flight, step): interior steps only.
+  std::vector<std::vector<int>> index(m.flights.size());
+  std::vector<StepMisfit> out;
+  for (size_t f = 0; f < m.flights.size(); ++f) {
+    const auto& fs = m.flights[f];
+    const auto steps = m.Steps(x, static_cast<int>(f));
+    index[f].assign(fs.size(), -1);
+    const double span = std::max(1.0, static_cast<double>(fs.size() - 1));
+    for (size_t t = 1; t + 1 < fs.size(); ++t) {
+      StepMisfit s;
+      s.flight = static_cast<int>(f);
+      s.step = static_cast<int>(t);
+      s.altitude_m = steps[t].h_m;
+      s.tas_mps = steps[t].tas_mps;
+      s.accel_mps2 = steps[t].accel_mps2;
+      s.track_rate_radps = t < fs.track_rate_radps.size() ? fs.track_rate_radps[t] : 0.0;
+      if (!std::isfinite(s.track_rate_radps)) s.track_rate_radps = 0.0;
+      s.time_fraction = t / span;
+      index[f][t] = static_cast<int>(out.size());
+      out.push_back(s);
+    }
+  }
+  std::vector<double> r(std::max(1, m.program.max_residuals_per_term()));
+  const auto& terms = m.program.terms();
+  for (size_t k = 0; k < terms.size(); ++k) {
+    const model::ResidualTerm& t = terms[k];
+    if (t.flight < 0 || t.step < 0) continue;
+    const int at = index[t.flight][t.step];
+    if (at < 0) continue;  // end points: observations only, no drag term
+    if (t.kind != model::ResidualTerm::kDragCoefficient && t.kind != model::ResidualTerm::kObservation) continue;
+    if (!m.program.TermResiduals(static_cast<int>(k), x, r.data())) continue;
+    StepMisfit& s = out[at];
+    if (t.kind == model::ResidualTerm::kDragCoefficient) {
+      s.sq[kDrag] += r[0] * r[0];
+    } else if (t.cost->num_residuals() == 2) {  // {h, V} observations
+      s.sq[kAltitude] += r[0] * r[0];
+      s.sq[kSpeed] += r[1] * r[1];
+    } else if (t.blocks.size() == 2 && t.blocks[1] == m.layout[t.flight].wind_block) {
+      s.sq[kSpeed] += r[0] * r[0];  // groundspeed against V + wind
+    } else {
+      s.sq[kVerticalRate] += r[0] * r[0];
+    }
+  }
+  return out;
+}
+
+GapMeasure Measure(const std::vector<StepMisfit>& misfits, int n_flights) {
+  GapMeasure g;
+  g.per_flight.assign(n_flights, 0.0);
+  std::vector<int> count(n_flights, 0);
+  for (const StepMisfit& s : misfits) {
+    for (int c = 0; c < kNumChannels; ++c) g.channel[c] += s.sq[c];
+    g.per_flight[s.flight] += s.total();
+    ++count[s.flight];
+  }
+  g.steps = static_cast<int>(misfits.size());
+  const double n = std::max(1, g.steps);
+  for (int c = 0; c < kNumChannels; ++c) {
+    g.channel[c] /= n;
+    g.per_step += g.channel[c];
+  }
+  for (int f = 0; f < n_flights; ++f) g.per_flight[f] = count[f] ? g.per_flight[f] / count[f] : NAN;
+  return g;
+}
+
+}  // namespace ste::gap

@@ -1,0 +1,68 @@
+// The diagnosis on simulated flight sets: without an effect the gap is within
+// its noise and the verdict is `none`; with flaps extended below 4,000 ft
+// (which the base model lacks) the gap is significant, `config` is diagnosed
+// and adding it removes most of the gap.
+#include "ste/gap/diagnose.h"
+
+#include <gtest/gtest.h>
+
+#include "ste/sim/simulator.h"
+
+namespace ste::gap {
+namespace {
+
+std::vector<trajectory::FlightSeries> Simulate(double flap_dcd0, uint64_t seed) {
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  sim::FleetOptions fo;
+  fo.typecode = "A320";
+  fo.n_flights = 4;
+  fo.seed = seed;
+  fo.base.effects.config_dcd0 = flap_dcd0;
+  std::vector<trajectory::FlightSeries> out;
+  for (const auto& f : sim::SimulateFleet(ac, fo)) {
+    out.push_back(trajectory::Preprocess(f.observed, {}));
+    out.back().file = "flight" + std::to_string(out.size());
+  }
+  return out;
+}
+
+GapOptions Options() {
+  GapOptions o;
+  o.candidates = {Effect::kConfig, Effect::kDerate};
+  o.folds = 4;
+  return o;
+}
+
+model::ModelOptions Base() {
+  model::ModelOptions m;
+  m.fuel_burn = false;  // the simulated flights keep their mass
+  return m;
+}
+
+TEST(Diagnose, NoEffectNoGap) {
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  const GapReport r = Diagnose(ac, Simulate(0.0, 21), Base(), Options());
+  EXPECT_FALSE(r.gap_significant) << "gap " << r.gap_before << " +- " << r.gap_se;
+  // Zero in expectation: within 3 standard errors of 0.
+  EXPECT_LT(std::fabs(r.gap_before), 3.0 * r.gap_se);
+  ASSERT_EQ(r.verdict.size(), 1u);
+  EXPECT_EQ(r.verdict[0], "none");
+}
+
+TEST(Diagnose, FlapsBelowTheRetractionAltitudeAreFound) {
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  const GapReport r = Diagnose(ac, Simulate(0.03, 22), Base(), Options());
+  EXPECT_TRUE(r.gap_significant) << "gap " << r.gap_before << " +- " << r.gap_se;
+  ASSERT_FALSE(r.verdict.empty());
+  EXPECT_EQ(r.verdict[0], "config");
+  EXPECT_GT(r.shrink, 0.7);
+  // The fitted increment is near the simulated 0.03.
+  const Candidate& c = r.candidates.front();
+  EXPECT_EQ(c.effect, "config");
+  EXPECT_NEAR(c.fit.parameters.at("flap_dcd0"), 0.03, 0.01);
+  // The misfit sits below 4,000 ft.
+  ASSERT_FALSE(r.where.empty());
+}
+
+}  // namespace
+}  // namespace ste::gap

@@ -1,0 +1,63 @@
+// Effect vocabulary parsing and the velocity-stream shift.
+#include "ste/gap/effects.h"
+
+#include <gtest/gtest.h>
+
+namespace ste::gap {
+namespace {
+
+TEST(Effects, ParsesNamesAndRejectsUnknownOnes) {
+  const EffectSet s = ParseEffects(" wind, Bank,wind,lag ");
+  ASSERT_EQ(s.size(), 3u);
+  EXPECT_EQ(ToString(s), "wind+bank+lag");
+  EXPECT_EQ(ToString(EffectSet{}), "none");
+  try {
+    ParseEffects("wind,flaps");
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'flaps'"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("compressibility"), std::string::npos);
+  }
+}
+
+TEST(Effects, SwitchesModelTermsAndLeavesLagToTheData) {
+  const model::ModelOptions o = WithEffects({}, {Effect::kDerate, Effect::kLag});
+  EXPECT_TRUE(o.effects.derate);
+  EXPECT_FALSE(o.effects.wind || o.effects.bank || o.effects.config || o.effects.fuelburn);
+  EXPECT_FALSE(WithEffects({}, {Effect::kLag}).effects.any());
+}
+
+trajectory::FlightSeries Ramp(int n) {
+  trajectory::FlightSeries f;
+  f.dt_s = 1.0;
+  for (int t = 0; t < n; ++t) {
+    f.time_s.push_back(t);
+    f.altitude_m.push_back(1000.0 + 10.0 * t);
+    f.altitude_obs_m.push_back(1000.0 + 10.0 * t);
+    f.vs_mps.push_back(10.0);
+    f.vs_obs_mps.push_back(100.0 + t);  // marks the index in the velocity stream
+    f.tas_mps.push_back(150.0 + t);
+    f.tas_obs_mps.push_back(150.0 + t);
+    f.accel_mps2.push_back(1.0);
+    f.gamma_rad.push_back(0.05);
+  }
+  return f;
+}
+
+TEST(Effects, ShiftReadsTheVelocityStreamLater) {
+  const trajectory::FlightSeries f = Ramp(20);
+  const trajectory::FlightSeries g = ShiftVelocityStream(f, 3);  // velocity lags by 3 s: read it 3 s later
+  ASSERT_EQ(g.size(), 17u);
+  EXPECT_DOUBLE_EQ(g.altitude_m[0], f.altitude_m[0]);
+  EXPECT_DOUBLE_EQ(g.tas_obs_mps[0], f.tas_obs_mps[3]);
+  EXPECT_DOUBLE_EQ(g.vs_obs_mps[16], f.vs_obs_mps[19]);
+  const trajectory::FlightSeries h = ShiftVelocityStream(f, -2);
+  ASSERT_EQ(h.size(), 18u);
+  EXPECT_DOUBLE_EQ(h.altitude_m[0], f.altitude_m[2]);
+  EXPECT_DOUBLE_EQ(h.tas_obs_mps[0], f.tas_obs_mps[0]);
+  EXPECT_DOUBLE_EQ(h.t0_epoch_s, f.t0_epoch_s + 2.0);
+  EXPECT_THROW(ShiftVelocityStream(Ramp(6), 2), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace ste::gap
