@@ -150,7 +150,10 @@ class Diagnoser {
       : ac_(ac), flights_(flights), base_(base), o_(o) {}
 
   // Full-data fit of an effect set (the lag chosen by the best misfit).
-  SetFit FitAll(const EffectSet& s) const { return FitWithLag(s, flights_, StartFromBase(), true); }
+  // The base fit uses the global start; the others start from the base MAP point.
+  SetFit FitAll(const EffectSet& s) const {
+    return FitWithLag(s, flights_, StartFromBase(), base_fit_.files.empty());
+  }
 
   // Held-out misfit per flight (penalised) of an effect set, by folds over
   // flights. A lag is profiled on all flights once (lag_steps) and held.
@@ -266,6 +269,7 @@ std::vector<trajectory::FlightSeries> ReferenceFlights(const aircraft::AircraftS
       fo.oswald_e = base.summary.e;
       fo.mass_min_kg = fo.mass_max_kg = std::clamp(base.flight_mass_kg[i], ac.oew_kg * 1.02, ac.mtow_kg);
       fo.base.effects.fuelburn = mo.fuel_burn ? 1.0 : 0.0;
+      fo.base.obs_interval_s = base.model->flights[i].dt_s;  // the data's update interval
       fo.base.start_alt_ft = std::min(o.preprocess.climb_floor_ft - 1000.0, 1500.0);
       fo.base.end_alt_ft = o.preprocess.climb_ceiling_ft + 1500.0;
       try {
@@ -280,14 +284,17 @@ std::vector<trajectory::FlightSeries> ReferenceFlights(const aircraft::AircraftS
   return out;
 }
 
-// Mean per step and its standard error, over blocks of 30 consecutive steps
-// (correlated residuals within a block, roughly independent between blocks).
+// Mean per step and its standard error, over blocks of consecutive steps
+// (correlated residuals within a block, roughly independent between blocks):
+// 30 steps, fewer for short sets so that there are at least 8 blocks (not
+// under 5 steps).
 std::pair<double, double> BlockMean(const std::vector<StepMisfit>& m) {
+  const int block = std::clamp(static_cast<int>(m.size()) / 8, 5, 30);
   std::vector<double> blocks;
   double sum = 0;
   int n = 0, prev_flight = -1;
   for (const StepMisfit& s : m) {
-    if ((s.flight != prev_flight || n == 30) && n > 0) {
+    if ((s.flight != prev_flight || n == block) && n > 0) {
       blocks.push_back(sum / n);
       sum = 0;
       n = 0;
@@ -491,7 +498,10 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   if (rep.verdict.empty()) rep.verdict.push_back("none");
   rep.gap_after = rep.after.per_step - rep.reference.per_step;
   rep.shrink = rep.gap_before > 0 ? 1.0 - std::max(0.0, rep.gap_after) / rep.gap_before : 0.0;
-  if (!rep.gap_significant)
+  if (!std::isfinite(rep.gap_se))
+    rep.notes.push_back("too few steps (" + std::to_string(base_misfits.size()) +
+                        ") to measure the noise of the gap: no effect can be diagnosed");
+  else if (!rep.gap_significant)
     rep.notes.push_back("the misfit is within the reference level's noise: the data are consistent with the base model");
   if (flights.size() < 2)
     rep.notes.push_back("one flight: candidates are scored in sample with a BIC penalty, not cross-validated");

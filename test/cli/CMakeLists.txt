@@ -44,3 +44,11 @@ add_test(NAME cli.reproducible.threads
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reproducible_test.sh $<TARGET_FILE:ste_fit> ${PROJECT_SOURCE_DIR}/data
                  ${CMAKE_CURRENT_BINARY_DIR}/cases/reproducible)
 set_tests_properties(cli.reproducible.threads PROPERTIES LABELS cli TIMEOUT 300)
+
+# ste_gap: option errors, a missing input, and the files of a run (label "cli").
+if(TARGET ste_gap)
+  add_test(NAME cli.gap.options_and_outputs
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gap_cli_test.sh $<TARGET_FILE:ste_gap> ${PROJECT_SOURCE_DIR}/data
+                   ${CMAKE_CURRENT_BINARY_DIR}/cases/gap)
+  set_tests_properties(cli.gap.options_and_outputs PROPERTIES LABELS cli TIMEOUT 300)
+endif()
