@@ -441,13 +441,16 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     return a.cross_validated ? a.score > b.score : a.cv_gain > b.cv_gain;
   });
 
+  // An effect explains part of the misfit when it improves the held-out fit
+  // clearly (score) and by a share of the misfit worth naming. The gap against
+  // the reference is not a gate: it is noisier than the paired comparison.
   auto passes = [&](const Candidate& c) {
     if (!c.applicable || !(c.cv_gain > 0)) return false;
-    if (rep.gap_before <= 0 || c.cv_gain < o.min_gain_share * rep.gap_before) return false;
+    if (c.cv_gain < o.min_gain_share * rep.before.per_step) return false;
     return c.cross_validated ? c.score >= o.min_score : true;
   };
   EffectSet chosen;
-  if (rep.gap_significant && !rep.candidates.empty() && passes(rep.candidates.front())) {
+  if (!rep.candidates.empty() && std::isfinite(rep.gap_se) && passes(rep.candidates.front())) {
     Effect e;
     FromString(rep.candidates.front().effect, &e);
     chosen.push_back(e);
@@ -501,12 +504,16 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   if (!std::isfinite(rep.gap_se))
     rep.notes.push_back("too few steps (" + std::to_string(base_misfits.size()) +
                         ") to measure the noise of the gap: no effect can be diagnosed");
+  else if (!rep.gap_significant && chosen.empty())
+    rep.notes.push_back("the misfit is within the reference level's noise and no effect improves the held-out fit: "
+                        "the data are consistent with the base model");
   else if (!rep.gap_significant)
-    rep.notes.push_back("the misfit is within the reference level's noise: the data are consistent with the base model");
+    rep.notes.push_back("the gap against the reference is within its noise, but the effect(s) improve the held-out "
+                        "fit of these flights");
   if (flights.size() < 2)
     rep.notes.push_back("one flight: candidates are scored in sample with a BIC penalty, not cross-validated");
   for (const Candidate& c : rep.candidates)
-    if (c.applicable && rep.gap_significant && !(c.cv_gain > 0) && c.note.find("prior") != std::string::npos)
+    if (c.applicable && !(c.cv_gain > 0) && c.note.find("moves against") != std::string::npos)
       rep.notes.push_back(c.effect + ": no mark on the residual, but " + c.note.substr(c.note.find("moves")));
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return rep;

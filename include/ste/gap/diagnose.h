@@ -13,8 +13,8 @@
 //    held fixed on the held-out ones, whose per-flight parameters carry a BIC
 //    penalty), in units of its standard error over held-out flights;
 //  - verdict: effects chosen greedily while the next one's score exceeds
-//    `min_score` and its gain is at least `min_gain_share` of the gap; ["none"]
-//    when the gap is not significant or no effect passes.
+//    `min_score` and its gain is at least `min_gain_share` of the base misfit;
+//    ["none"] when no effect passes.
 //
 //   gap::GapOptions o;
 //   gap::GapReport r = gap::Diagnose(spec, flights, model_options, o);
@@ -40,10 +40,10 @@ struct GapOptions {
   int folds = 5;                  // cross-validation folds over flights (at most one per flight)
   int max_lag_steps = 4;          // lag candidates: velocity stream shifted by -4..4 steps
   double min_score = 3.0;         // cross-validated gain / its standard error
-  double min_gain_share = 0.1;    // gain at least this share of the gap
+  double min_gain_share = 0.03;   // gain at least this share of the base misfit per step
   double min_gap_share = 0.05;    // gap at least this share of the reference to call it a gap
   double min_gap_se = 2.5;        // and at least this many standard errors
-  int reference_per_flight = 2;   // simulated reference flights per data flight
+  int reference_per_flight = 4;   // simulated reference flights per data flight
   int max_effects = 3;            // greedy combination depth
   uint64_t seed = 1;              // reference simulation
   trajectory::PreprocessOptions preprocess;  // for the simulated reference flights
