@@ -24,6 +24,10 @@ struct Start {
   // Globals held fixed (held-out flights): polar and shared effect parameters.
   bool fix_globals = false;
   std::map<std::string, double> globals;       // "cd0", "e", block names of shared effects
+  // Full-data fits: the base MAP point by block name (same flights, no shift),
+  // so that a model extended by an effect starts where the base model ended.
+  const model::SteModel* from = nullptr;
+  const std::vector<double>* from_x = nullptr;
 };
 
 struct SetFit {
@@ -56,6 +60,16 @@ SetFit FitSet(const aircraft::AircraftSpec& ac, std::vector<trajectory::FlightSe
   model::SteModel& m = *model_ptr;
   std::vector<double>& x0 = m.program.mutable_initial();
   const int polar = m.program.block(m.polar_block).offset;
+  if (start.from != nullptr && lag_steps == 0) {
+    std::map<std::string, int> by_name;
+    for (size_t b = 0; b < start.from->program.blocks().size(); ++b) by_name[start.from->program.block(b).name] = b;
+    for (const model::ParameterBlock& b : m.program.blocks()) {
+      auto it = by_name.find(b.name);
+      if (it == by_name.end() || start.from->program.block(it->second).size != b.size) continue;
+      const int off = start.from->program.block(it->second).offset;
+      for (int i = 0; i < b.size; ++i) x0[b.offset + i] = (*start.from_x)[off + i];
+    }
+  }
   if (std::isfinite(start.cd0)) x0[polar] = start.cd0;
   if (std::isfinite(start.e)) x0[polar + 1] = start.e;
   for (size_t f = 0; f < m.flights.size(); ++f) {
@@ -152,7 +166,12 @@ class Diagnoser {
   // Full-data fit of an effect set (the lag chosen by the best misfit).
   // The base fit uses the global start; the others start from the base MAP point.
   SetFit FitAll(const EffectSet& s) const {
-    return FitWithLag(s, flights_, StartFromBase(), base_fit_.files.empty());
+    Start st = StartFromBase();
+    if (base_fit_.model) {
+      st.from = base_fit_.model.get();
+      st.from_x = &base_fit_.x;
+    }
+    return FitWithLag(s, flights_, st, base_fit_.files.empty());
   }
 
   // Held-out misfit per flight (penalised) of an effect set, by folds over
@@ -355,7 +374,9 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     ref_misfits = Misfits(rm, r.x.data());
     rep.reference = Measure(ref_misfits, static_cast<int>(ref_flights.size()));
   } else {
-    rep.notes.push_back("no reference flight could be simulated from the fitted model (it cannot climb)");
+    rep.notes.push_back("no reference flight could be simulated from the fitted model (it cannot climb): "
+                        "the gap is not defined; candidates are still scored against the base model");
+    rep.reference.per_step = NAN;
   }
   const size_t wanted = flights.size() * o.reference_per_flight;
   if (ref_flights.size() < wanted && !ref_flights.empty())
@@ -446,11 +467,14 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   // the reference is not a gate: it is noisier than the paired comparison.
   auto passes = [&](const Candidate& c) {
     if (!c.applicable || !(c.cv_gain > 0)) return false;
-    if (c.cv_gain < o.min_gain_share * rep.before.per_step) return false;
+    // One flight: no cross-validation, so a larger in-sample gain is asked for.
+    const double share = c.cross_validated ? o.min_gain_share : 3.0 * o.min_gain_share;
+    if (c.cv_gain < share * rep.before.per_step) return false;
     return c.cross_validated ? c.score >= o.min_score : true;
   };
   EffectSet chosen;
-  if (!rep.candidates.empty() && std::isfinite(rep.gap_se) && passes(rep.candidates.front())) {
+  const bool measurable = std::isfinite(rep.gap_se) || ref_misfits.empty();
+  if (!rep.candidates.empty() && measurable && passes(rep.candidates.front())) {
     Effect e;
     FromString(rep.candidates.front().effect, &e);
     chosen.push_back(e);
@@ -501,7 +525,9 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   if (rep.verdict.empty()) rep.verdict.push_back("none");
   rep.gap_after = rep.after.per_step - rep.reference.per_step;
   rep.shrink = rep.gap_before > 0 ? 1.0 - std::max(0.0, rep.gap_after) / rep.gap_before : 0.0;
-  if (!std::isfinite(rep.gap_se))
+  if (ref_misfits.empty()) {
+    // said above
+  } else if (!std::isfinite(rep.gap_se))
     rep.notes.push_back("too few steps (" + std::to_string(base_misfits.size()) +
                         ") to measure the noise of the gap: no effect can be diagnosed");
   else if (!rep.gap_significant && chosen.empty())
