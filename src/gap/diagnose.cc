@@ -40,6 +40,10 @@ struct SetFit {
   std::vector<std::string> files;
 };
 
+// Cross-validation over flights needs at least this many (a standard error from
+// two held-out gains means nothing); fewer are scored in sample.
+constexpr size_t kMinCrossValidationFlights = 3;
+
 const char* kSharedBlocks[] = {"thrust_factor", "flap_dcd0", "fuel_factor", "critical_mach"};
 
 // Prior (mean, sd) of each effect parameter (model/ste_model.cc).
@@ -210,7 +214,7 @@ class Diagnoser {
                const SetFit& reference_full) const {
     Scored sc;
     const int n = static_cast<int>(flights_.size());
-    if (n >= 2) {
+    if (static_cast<size_t>(n) >= kMinCrossValidationFlights) {
       const std::vector<double> h = HeldOut(s, full.summary.lag_steps);
       std::vector<double> g(n);
       for (int i = 0; i < n; ++i) g[i] = reference_held_out[i] - h[i];
@@ -222,10 +226,10 @@ class Diagnoser {
       sc.se = std::sqrt(var / n);
       sc.score = sc.se > 0 ? mean / sc.se : (mean > 0 ? 1e9 : 0.0);
       sc.cross_validated = true;
-    } else {  // one flight: in-sample gain less a BIC penalty for every added parameter
+    } else {  // too few flights: in-sample gain less a BIC penalty for every added parameter
       const double steps = std::max(1, full.summary.misfit.steps);
-      const int added = SharedParameters(s) + PerFlightParameters(s, flights_[0]) -
-                        (SharedParameters(reference_set_) + PerFlightParameters(reference_set_, flights_[0]));
+      int added = SharedParameters(s) - SharedParameters(reference_set_);
+      for (const auto& f : flights_) added += PerFlightParameters(s, f) - PerFlightParameters(reference_set_, f);
       sc.gain = reference_full.summary.misfit.per_step - full.summary.misfit.per_step - added * std::log(steps) / steps;
     }
     return sc;
@@ -395,7 +399,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
 
   // Candidates, one at a time, against the base model.
   std::vector<double> base_held_out;
-  if (flights.size() >= 2) {
+  if (flights.size() >= kMinCrossValidationFlights) {
     progress("cross-validating the base model");
     base_held_out = d.HeldOut({});
   }
@@ -481,7 +485,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     // Greedy: the next effect given the ones chosen.
     SetFit current = d.FitAll(chosen);
     std::vector<double> current_held =
-        flights.size() >= 2 ? d.HeldOut(chosen, current.summary.lag_steps) : std::vector<double>{};
+        flights.size() >= kMinCrossValidationFlights ? d.HeldOut(chosen, current.summary.lag_steps) : std::vector<double>{};
     while (static_cast<int>(chosen.size()) < o.max_effects) {
       Candidate best;
       bool have = false;
@@ -515,7 +519,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
       if (!have) break;
       chosen.push_back(ParseEffects(best.effect.substr(best.effect.rfind('+') + 1)).front());
       current = d.FitAll(chosen);
-      if (flights.size() >= 2) current_held = d.HeldOut(chosen, current.summary.lag_steps);
+      if (flights.size() >= kMinCrossValidationFlights) current_held = d.HeldOut(chosen, current.summary.lag_steps);
     }
     rep.after = current.summary.misfit;
   } else {
@@ -536,11 +540,22 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   else if (!rep.gap_significant)
     rep.notes.push_back("the gap against the reference is within its noise, but the effect(s) improve the held-out "
                         "fit of these flights");
-  if (flights.size() < 2)
-    rep.notes.push_back("one flight: candidates are scored in sample with a BIC penalty, not cross-validated");
-  for (const Candidate& c : rep.candidates)
-    if (c.applicable && !(c.cv_gain > 0) && c.note.find("moves against") != std::string::npos)
-      rep.notes.push_back(c.effect + ": no mark on the residual, but " + c.note.substr(c.note.find("moves")));
+  if (flights.size() < kMinCrossValidationFlights)
+    rep.notes.push_back("fewer than 3 flights: candidates are scored in sample with a BIC penalty, not cross-validated");
+  for (Candidate& c : rep.candidates) {
+    if (!c.applicable || Contains(chosen, ParseEffects(c.effect).front())) continue;
+    const bool no_mark = c.cross_validated ? std::fabs(c.score) < 2.0 : std::fabs(c.cv_gain) < 0.01 * rep.before.per_step;
+    if (!no_mark) continue;
+    // The effect leaves no mark on the residuals of these data: not identifiable from them.
+    const std::string why = c.effect == "wind" ? " (without airspeed a wind trades off against the flight's mass and C_D0)"
+                            : c.effect == "derate" || c.effect == "fuelburn"
+                                ? " (it trades off against C_D0 and mass)"
+                                : "";
+    c.note += std::string(c.note.empty() ? "" : "; ") + "no mark on the residuals: not identifiable from these data" + why;
+    if (c.note.find("moves against") != std::string::npos)
+      rep.notes.push_back(c.effect + ": no mark on the residuals, but its parameter " +
+                          c.note.substr(c.note.find("moves against")));
+  }
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return rep;
 }
