@@ -24,7 +24,8 @@ NutsSampler::NutsSampler(const LogDensity& density, const NutsOptions& options)
       step_size_(options.initial_step_size),
       step_adaptation_(options.adaptation),
       var_adaptation_(density.Dimension()),
-      covar_adaptation_(density.Dimension()) {
+      // The dense estimator holds a dim x dim matrix: only with a dense metric.
+      covar_adaptation_(options.dense_metric ? density.Dimension() : 0) {
   if (dim_ < 1) {
     throw std::invalid_argument("NutsSampler: density.Dimension() = " + std::to_string(dim_) + ", must be >= 1");
   }
@@ -37,8 +38,10 @@ NutsSampler::NutsSampler(const LogDensity& density, const NutsOptions& options)
   }
   inv_metric_diag_ = Eigen::VectorXd::Ones(dim_);
   inv_metric_sqrt_diag_ = Eigen::VectorXd::Ones(dim_);
-  inv_metric_dense_ = Eigen::MatrixXd::Identity(dim_, dim_);
-  inv_metric_llt_.compute(inv_metric_dense_);
+  if (options_.dense_metric) {  // dim^2 memory, dim^3 work: never for the diagonal metric
+    inv_metric_dense_ = Eigen::MatrixXd::Identity(dim_, dim_);
+    inv_metric_llt_.compute(inv_metric_dense_);
+  }
   for (PhasePoint* z : {&z_, &z_fwd_, &z_bck_, &z_sample_, &z_propose_, &z_init_}) ResizePoint(z);
   for (Eigen::VectorXd* v : {&p_fwd_fwd_, &p_sharp_fwd_fwd_, &p_fwd_bck_, &p_sharp_fwd_bck_, &p_bck_fwd_,
                              &p_sharp_bck_fwd_, &p_bck_bck_, &p_sharp_bck_bck_, &rho_, &rho_fwd_, &rho_bck_,
@@ -68,8 +71,10 @@ void NutsSampler::SetInverseMetricDiag(const Eigen::VectorXd& inv_metric) {
   }
   inv_metric_diag_ = inv_metric;
   inv_metric_sqrt_diag_ = inv_metric.array().sqrt().inverse();
-  inv_metric_dense_ = inv_metric.asDiagonal();
-  inv_metric_llt_.compute(inv_metric_dense_);
+  if (options_.dense_metric) {
+    inv_metric_dense_ = inv_metric.asDiagonal();
+    inv_metric_llt_.compute(inv_metric_dense_);
+  }
 }
 
 void NutsSampler::SetInverseMetricDense(const Eigen::MatrixXd& inv_metric) {

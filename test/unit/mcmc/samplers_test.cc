@@ -72,6 +72,21 @@ TEST(Nuts, StandardNormal100D) {
   RecordProperty("leapfrogs_per_draw", std::to_string(leapfrogs));
 }
 
+// The diagonal metric must not allocate anything of size dim^2 (fleet-scale
+// models have 10^5-10^6 parameters): a 100,000-dimensional normal would need
+// 80 GB per dense matrix. The run is short; the moments are not the point.
+TEST(Nuts, DiagonalMetricScalesToVeryHighDimension) {
+  const int dim = 100000;
+  testing::DiagNormal target(Eigen::VectorXd::Ones(dim));
+  SamplerOptions o = Options(20, 5, 3);
+  o.chains = 2;
+  o.max_depth = 3;  // short trees: this checks memory, not mixing
+  const SampleResult r = RunChains(target, Eigen::VectorXd::Zero(dim), o, nullptr, nullptr);
+  for (const ChainResult& c : r.chains) ASSERT_TRUE(c.error.empty()) << c.error;
+  EXPECT_EQ(r.chains[0].draws.rows(), 5);
+  EXPECT_EQ(r.chains[0].draws.cols(), dim);
+}
+
 class CorrelatedGaussian : public ::testing::TestWithParam<SamplerOptions::Metric> {};
 
 TEST_P(CorrelatedGaussian, MomentsWithinMcse) {
