@@ -46,7 +46,12 @@ void BM_Map(benchmark::State& state, model::ModelKind kind, fit::GlobalStart glo
                                                                benchmark::Counter::kInvert);
 }
 
-void BM_LogDensityGradient(benchmark::State& state, model::ModelKind kind) {
+benchmark::Counter NsPerStep(int steps) {
+  return benchmark::Counter(steps * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+// One log density evaluation, with its gradient or without.
+void BM_LogDensity(benchmark::State& state, model::ModelKind kind, bool gradient) {
   const auto flights = Flights(static_cast<int>(state.range(0)));
   const auto ac = aircraft::AircraftDatabase::Builtin().Find("B744");
   model::ModelOptions mo;
@@ -55,25 +60,9 @@ void BM_LogDensityGradient(benchmark::State& state, model::ModelKind kind) {
   model::SteLogDensity target(m);
   const Eigen::VectorXd u = target.ToUnconstrained(m.program.initial(), 0.05);
   Eigen::VectorXd g;
-  for (auto _ : state) benchmark::DoNotOptimize(target.Evaluate(u, &g));
+  for (auto _ : state) benchmark::DoNotOptimize(target.Evaluate(u, gradient ? &g : nullptr));
   state.counters["steps"] = m.num_steps();
-  state.counters["ns_per_step"] = benchmark::Counter(m.num_steps() * 1e-9,
-                                                     benchmark::Counter::kIsIterationInvariantRate |
-                                                         benchmark::Counter::kInvert);
-}
-
-void BM_LogDensityValue(benchmark::State& state, model::ModelKind kind) {
-  const auto flights = Flights(static_cast<int>(state.range(0)));
-  const auto ac = aircraft::AircraftDatabase::Builtin().Find("B744");
-  model::ModelOptions mo;
-  mo.SetKind(kind);
-  const model::SteModel m = model::BuildSteModel(ac, flights, mo);
-  model::SteLogDensity target(m);
-  const Eigen::VectorXd u = target.ToUnconstrained(m.program.initial(), 0.05);
-  for (auto _ : state) benchmark::DoNotOptimize(target.Evaluate(u, nullptr));
-  state.counters["ns_per_step"] = benchmark::Counter(m.num_steps() * 1e-9,
-                                                     benchmark::Counter::kIsIterationInvariantRate |
-                                                         benchmark::Counter::kInvert);
+  state.counters["ns_per_step"] = NsPerStep(m.num_steps());
 }
 
 // The kinematic model's per-step formulas written as one loop over doubles:
@@ -107,9 +96,7 @@ void BM_BareStepArithmetic(benchmark::State& state) {
     }
     benchmark::DoNotOptimize(sum);
   }
-  state.counters["ns_per_step"] = benchmark::Counter(m.num_steps() * 1e-9,
-                                                     benchmark::Counter::kIsIterationInvariantRate |
-                                                         benchmark::Counter::kInvert);
+  state.counters["ns_per_step"] = NsPerStep(m.num_steps());
 }
 
 BENCHMARK_CAPTURE(BM_Map, kinematic_local, model::ModelKind::kKinematic, fit::GlobalStart::kNever)
@@ -118,9 +105,9 @@ BENCHMARK_CAPTURE(BM_Map, kinematic_auto, model::ModelKind::kKinematic, fit::Glo
     ->Arg(1)->Arg(20)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Map, paper_local, model::ModelKind::kPaper, fit::GlobalStart::kNever)
     ->Arg(1)->Arg(20)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_LogDensityGradient, kinematic, model::ModelKind::kKinematic)->Arg(1)->Arg(20);
-BENCHMARK_CAPTURE(BM_LogDensityGradient, paper, model::ModelKind::kPaper)->Arg(1)->Arg(20);
-BENCHMARK_CAPTURE(BM_LogDensityValue, kinematic, model::ModelKind::kKinematic)->Arg(20);
+BENCHMARK_CAPTURE(BM_LogDensity, gradient_kinematic, model::ModelKind::kKinematic, true)->Arg(1)->Arg(20);
+BENCHMARK_CAPTURE(BM_LogDensity, gradient_paper, model::ModelKind::kPaper, true)->Arg(1)->Arg(20);
+BENCHMARK_CAPTURE(BM_LogDensity, value_kinematic, model::ModelKind::kKinematic, false)->Arg(20);
 BENCHMARK(BM_BareStepArithmetic)->Arg(20);
 
 }  // namespace

@@ -184,14 +184,12 @@ def main():
         rec = {"replicate": r}
         for name in params:
             if name in cols:
-                vals = [row[cols.index(name)] for row in rows]
-                thin = [row[cols.index(name)] for row in thinned]
+                idx = [cols.index(name)]
             else:  # per-step masses (paper model): the flight's mean step mass
                 fi = name.split(".")[1]
                 idx = [j for j, c in enumerate(cols) if c.startswith(f"mass_step.{fi}.")]
-                vals = [sum(row[j] for j in idx) / len(idx) for row in rows]
-                thin = [sum(row[j] for j in idx) / len(idx) for row in thinned]
-            vals.sort()
+            vals = sorted(sum(row[j] for j in idx) / len(idx) for row in rows)
+            thin = [sum(row[j] for j in idx) / len(idx) for row in thinned]
             rec[f"{name}_truth"] = truth[name]
             rec[f"{name}_rank"] = sum(v < truth[name] for v in thin)
             rec[f"{name}_q05"] = vals[int(0.05 * (len(vals) - 1))]

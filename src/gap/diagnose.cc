@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "ste/fit/map_fit.h"
+#include "ste/model/effect_residuals.h"
 #include "ste/model/ste_model.h"
 #include "ste/sim/simulator.h"
 #include "ste/units.h"
@@ -46,14 +47,12 @@ constexpr size_t kMinCrossValidationFlights = 3;
 
 const char* kSharedBlocks[] = {"thrust_factor", "flap_dcd0", "fuel_factor", "critical_mach"};
 
-// Prior (mean, sd) of each effect parameter (model/ste_model.cc).
+// Prior (mean, sd) of each reported effect parameter (the model's table).
 std::pair<double, double> Prior(const std::string& name) {
-  if (name == "thrust_factor") return {1.0, 0.1};
-  if (name == "flap_dcd0") return {0.0, 0.05};
-  if (name == "fuel_factor") return {1.0, 1.0};
-  if (name == "critical_mach") return {0.75, 0.05};
-  if (name == "dT_K") return {0.0, 10.0};
-  return {0.0, 15.0};  // wind
+  for (const model::EffectPrior& p : {model::kThrustFactorPrior, model::kFlapDcd0Prior, model::kFuelFactorPrior,
+                                      model::kCriticalMachPrior, model::kDeltaTPrior})
+    if (name == p.name) return {p.mean, p.sd};
+  return {model::kWindPrior.mean, model::kWindPrior.sd};  // wind_sea_level_mps, wind_10000ft_mps
 }
 
 SetFit FitSet(const aircraft::AircraftSpec& ac, std::vector<trajectory::FlightSeries> flights,
@@ -210,8 +209,10 @@ class Diagnoser {
   }
 
   // Gain of `s` over `reference_set` (held-out misfit per step).
-  Scored Score(const EffectSet& s, const std::vector<double>& reference_held_out, const SetFit& full,
-               const SetFit& reference_full) const {
+  // reference_set: the effects of the model `s` is compared with (its added
+  // parameters carry the penalty when scored in sample).
+  Scored Score(const EffectSet& s, const EffectSet& reference_set, const std::vector<double>& reference_held_out,
+               const SetFit& full, const SetFit& reference_full) const {
     Scored sc;
     const int n = static_cast<int>(flights_.size());
     if (static_cast<size_t>(n) >= kMinCrossValidationFlights) {
@@ -228,14 +229,13 @@ class Diagnoser {
       sc.cross_validated = true;
     } else {  // too few flights: in-sample gain less a BIC penalty for every added parameter
       const double steps = std::max(1, full.summary.misfit.steps);
-      int added = SharedParameters(s) - SharedParameters(reference_set_);
-      for (const auto& f : flights_) added += PerFlightParameters(s, f) - PerFlightParameters(reference_set_, f);
+      int added = SharedParameters(s) - SharedParameters(reference_set);
+      for (const auto& f : flights_) added += PerFlightParameters(s, f) - PerFlightParameters(reference_set, f);
       sc.gain = reference_full.summary.misfit.per_step - full.summary.misfit.per_step - added * std::log(steps) / steps;
     }
     return sc;
   }
 
-  void set_reference_set(const EffectSet& s) { reference_set_ = s; }
   void set_base(const SetFit& b) { base_fit_ = b; }
 
   model::ModelOptions model_options(const EffectSet& s) const { return WithEffects(base_, s); }
@@ -270,7 +270,6 @@ class Diagnoser {
   const std::vector<trajectory::FlightSeries>& flights_;
   model::ModelOptions base_;
   GapOptions o_;
-  EffectSet reference_set_;
   SetFit base_fit_;
 };
 
@@ -430,9 +429,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     c.gap_after = full.summary.misfit.per_step - rep.reference.per_step;
     c.cd0_shift = full.summary.cd0 - base.summary.cd0;
     c.e_shift = full.summary.e - base.summary.e;
-    Diagnoser local = d;
-    local.set_reference_set({});
-    const Scored sc = local.Score(s, base_held_out, full, base);
+    const Scored sc = d.Score(s, {}, base_held_out, full, base);
     c.cv_gain = sc.gain;
     c.cv_gain_se = sc.se;
     c.score = sc.score;
@@ -496,9 +493,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
         s.push_back(ce);
         progress("combination " + ToString(s));
         const SetFit full = d.FitAll(s);
-        Diagnoser local = d;
-        local.set_reference_set(chosen);
-        const Scored sc = local.Score(s, current_held, full, current);
+        const Scored sc = d.Score(s, chosen, current_held, full, current);
         Candidate cc;
         cc.effect = ToString(s);
         cc.cv_gain = sc.gain;

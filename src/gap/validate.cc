@@ -78,7 +78,7 @@ ValidationResult RunValidation(const ValidateOptions& o) {
         c.true_cd0 = f.truth.cd0.back();  // clean C_D0 above the flap altitude
       }
       model::ModelOptions mo;
-      mo.fuel_burn = false;  // the simulator's "no effect" flies at constant mass... less the fuel effect
+      mo.fuel_burn = false;  // like the simulator without the fuel effect: constant mass
       GapOptions go = o.gap;
       go.progress = nullptr;
       go.seed = rng();

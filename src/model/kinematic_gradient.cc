@@ -5,14 +5,6 @@
 #include <cmath>
 
 namespace ste::model {
-namespace {
-
-double ObsOr(const std::vector<double>& obs, size_t t, double fallback) {
-  return (t < obs.size() && std::isfinite(obs[t])) ? obs[t] : fallback;
-}
-
-}  // namespace
-
 std::unique_ptr<KinematicFusedGradient> KinematicFusedGradient::Create(const SteModel& m) {
   const ModelOptions& o = m.options;
   if (o.kind != ModelKind::kKinematic || o.mass_model == MassModel::kTied || o.effects.any()) return nullptr;
@@ -35,8 +27,8 @@ std::unique_ptr<KinematicFusedGradient> KinematicFusedGradient::Create(const Ste
     for (size_t t = 0; t < n; ++t) {
       Step s;
       s.state = m.program.block(lay.state_blocks[t]).offset;
-      s.h_obs = ObsOr(f.altitude_obs_m, t, f.altitude_m[t]);
-      s.v_obs = ObsOr(f.tas_obs_mps, t, f.tas_mps[t]);
+      s.h_obs = trajectory::ObservedOr(f.altitude_obs_m, t, f.altitude_m[t]);
+      s.v_obs = trajectory::ObservedOr(f.tas_obs_mps, t, f.tas_mps[t]);
       const bool interior = t > 0 && t + 1 < n;
       s.has_vs = interior && t < f.vs_obs_mps.size() && std::isfinite(f.vs_obs_mps[t]);
       if (s.has_vs) s.vs_obs = f.vs_obs_mps[t];

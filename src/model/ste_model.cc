@@ -46,10 +46,6 @@ void CheckFlight(const trajectory::FlightSeries& f) {
   if (!(f.dt_s > 0)) throw std::invalid_argument("BuildSteModel: non-positive time step in '" + f.file + "'");
 }
 
-double ObsOr(const std::vector<double>& obs, size_t t, double fallback) {
-  return (t < obs.size() && std::isfinite(obs[t])) ? obs[t] : fallback;
-}
-
 void AddPolarBlock(SteModel& m) {
   const ModelOptions& o = m.options;
   m.polar_block = m.program.AddBlock("polar", {o.cd0_prior_mean, 0.5 * (o.e_min + o.e_max)});
@@ -62,21 +58,21 @@ void AddPolarBlock(SteModel& m) {
 }
 
 // A one-element block with a Normal prior and bounds.
-int AddScalarBlock(SteModel& m, const std::string& name, double mean, double sd, double lo, double hi, int flight) {
-  const int b = m.program.AddBlock(name, {mean});
-  m.program.SetBounds(b, 0, lo, hi);
-  const double mu[1] = {mean}, sigma[1] = {sd};
+int AddScalarBlock(SteModel& m, const std::string& name, const EffectPrior& p, int flight) {
+  const int b = m.program.AddBlock(name, {p.mean});
+  m.program.SetBounds(b, 0, p.lower, p.upper);
+  const double mu[1] = {p.mean}, sigma[1] = {p.sd};
   m.program.AddTerm(NormalPrior<1>::Create(mu, sigma), {b}, ResidualTerm::kPrior, flight, -1);
   return b;
 }
 
 void AddSharedEffectBlocks(SteModel& m) {
   const EffectTerms& e = m.options.effects;
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  if (e.derate) m.effect_blocks.thrust_factor = AddScalarBlock(m, "thrust_factor", 1.0, 0.1, 0.5, 1.3, -1);
-  if (e.config) m.effect_blocks.flap_dcd0 = AddScalarBlock(m, "flap_dcd0", 0.0, 0.05, 0.0, kInf, -1);
-  if (e.fuelburn) m.effect_blocks.fuel_factor = AddScalarBlock(m, "fuel_factor", 1.0, 1.0, 0.0, 5.0, -1);
-  if (e.compressibility) m.effect_blocks.critical_mach = AddScalarBlock(m, "critical_mach", 0.75, 0.05, 0.3, 1.0, -1);
+  EffectBlocks& b = m.effect_blocks;
+  if (e.derate) b.thrust_factor = AddScalarBlock(m, kThrustFactorPrior.name, kThrustFactorPrior, -1);
+  if (e.config) b.flap_dcd0 = AddScalarBlock(m, kFlapDcd0Prior.name, kFlapDcd0Prior, -1);
+  if (e.fuelburn) b.fuel_factor = AddScalarBlock(m, kFuelFactorPrior.name, kFuelFactorPrior, -1);
+  if (e.compressibility) b.critical_mach = AddScalarBlock(m, kCriticalMachPrior.name, kCriticalMachPrior, -1);
 }
 
 int AddMassBlock(SteModel& m, const std::string& name, int flight, int step) {
@@ -145,18 +141,18 @@ void BuildKinematicFlight(SteModel& m, int fi) {
   lay.mass_block = AddMassBlock(m, "mass." + std::to_string(fi), fi, -1);
   const EffectTerms& eff = o.effects;
   if (eff.temperature && f.temperature_obs_K.empty())
-    lay.delta_t_block = AddScalarBlock(m, "dT." + std::to_string(fi), 0.0, 10.0, -40.0, 40.0, fi);
+    lay.delta_t_block = AddScalarBlock(m, "dT." + std::to_string(fi), kDeltaTPrior, fi);
   if (eff.wind && f.airspeed_source != "tas") {
     lay.wind_block = m.program.AddBlock("wind." + std::to_string(fi), {0.0, 0.0});
-    const double mean[2] = {0.0, 0.0}, sd[2] = {15.0, 15.0};
+    const double mean[2] = {kWindPrior.mean, kWindPrior.mean}, sd[2] = {kWindPrior.sd, kWindPrior.sd};
     m.program.AddTerm(NormalPrior<2>::Create(mean, sd), {lay.wind_block}, ResidualTerm::kPrior, fi, -1);
   }
   for (size_t t = 0; t < n; ++t) {
     const int sb = m.program.AddBlock("state." + std::to_string(fi) + "." + std::to_string(t),
                                       {f.altitude_m[t], f.tas_mps[t]});
     lay.state_blocks.push_back(sb);
-    const double h_obs = ObsOr(f.altitude_obs_m, t, f.altitude_m[t]);
-    const double v_obs = ObsOr(f.tas_obs_mps, t, f.tas_mps[t]);
+    const double h_obs = trajectory::ObservedOr(f.altitude_obs_m, t, f.altitude_m[t]);
+    const double v_obs = trajectory::ObservedOr(f.tas_obs_mps, t, f.tas_mps[t]);
     const bool wind = lay.wind_block >= 0;  // the speed observed is groundspeed = V + w(h)
     const double mean[2] = {h_obs, v_obs}, sd[2] = {o.obs_sigma_h_m, wind ? 0.0 : o.obs_sigma_v_mps};
     m.program.AddTerm(NormalPrior<2>::Create(mean, sd), {sb}, ResidualTerm::kObservation, fi, static_cast<int>(t));
@@ -301,10 +297,10 @@ std::vector<StepRecord> SteModel::Steps(const double* x, int fi) const {
   for (size_t t = 0; t < n; ++t) {
     StepRecord& r = out[t];
     r.time_s = f.time_s[t];
-    r.h_obs_m = ObsOr(f.altitude_obs_m, t, f.altitude_m[t]);
-    r.tas_obs_mps = ObsOr(f.tas_obs_mps, t, f.tas_mps[t]);
+    r.h_obs_m = trajectory::ObservedOr(f.altitude_obs_m, t, f.altitude_m[t]);
+    r.tas_obs_mps = trajectory::ObservedOr(f.tas_obs_mps, t, f.tas_mps[t]);
     r.accel_obs_mps2 = f.accel_mps2[t];
-    r.vs_obs_mps = ObsOr(f.vs_obs_mps, t, f.vs_mps[t]);
+    r.vs_obs_mps = trajectory::ObservedOr(f.vs_obs_mps, t, f.vs_mps[t]);
     r.gamma_obs_rad = f.gamma_rad[t];
     r.mass_kg = StepMass(x, fi, static_cast<int>(t));
     const double* s = x + program.block(lay.state_blocks[t]).offset;

@@ -63,4 +63,10 @@ struct FlightSeries {
   size_t size() const { return time_s.size(); }
 };
 
+// obs[t] where the series has a finite value there, else fallback (observation
+// series may be empty or hold NaN where nothing was observed).
+inline double ObservedOr(const std::vector<double>& obs, size_t t, double fallback) {
+  return (t < obs.size() && std::isfinite(obs[t])) ? obs[t] : fallback;
+}
+
 }  // namespace ste::trajectory

@@ -60,8 +60,13 @@ TEST(Diagnose, FlapsBelowTheRetractionAltitudeAreFound) {
   const Candidate& c = r.candidates.front();
   EXPECT_EQ(c.effect, "config");
   EXPECT_NEAR(c.fit.parameters.at("flap_dcd0"), 0.03, 0.01);
-  // The misfit sits below 4,000 ft.
-  ASSERT_FALSE(r.where.empty());
+  // The misfit sits below 4,000 ft: the 3,000-4,000 ft band holds more of the
+  // gap than of the steps.
+  const WhereEntry* low = nullptr;
+  for (const WhereEntry& w : r.where)
+    if (w.dimension == "altitude" && w.range == "3000-4000 ft") low = &w;
+  ASSERT_NE(low, nullptr);
+  EXPECT_GT(low->share, low->step_share);
 }
 
 }  // namespace
