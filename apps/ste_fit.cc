@@ -39,7 +39,7 @@ struct CliOptions {
   bool map_only = false;
   bool plots = false;
   bool quiet = false;
-  bool no_fuel_burn = false;
+  bool no_fuel_burn = false, no_state_normaliser = false;
   std::string sampler = "nuts";
   std::string metric = "diag";
   int jobs = 0;
@@ -75,6 +75,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"per-step", "per-flight", "tied"}));
   app.add_option("--mass-within-sd", req.model.mass_within_sd_kg, "Within-flight mass sd for --mass-model tied [kg]");
   app.add_flag("--no-fuel-burn", cli.no_fuel_burn, "Kinematic model: constant mass within a flight");
+  app.add_flag("--no-state-normaliser", cli.no_state_normaliser,
+               "Kinematic model: leave out the mass-dependent normaliser of the trajectory prior (biases masses "
+               "low and C_D0 high; for comparison, see docs/model.md)");
   app.add_option("--engine", cli.engine, "Engine: default (OpenAP's default), max-thrust (the paper's choice) or an "
                                          "engine name from data/engines.csv");
   app.add_option("--thrust-form", cli.thrust, "Thrust model form: smooth (default, differentiable) or exact (OpenAP)")
@@ -133,6 +136,7 @@ int main(int argc, char** argv) {
   req.model.sigma_cd = cli.sigma_cd;
   req.model.estimate_sigma_cd = cli.estimate_sigma_cd;
   req.model.fuel_burn = !cli.no_fuel_burn;
+  req.model.state_prior_normaliser = !cli.no_state_normaliser;
   req.sample = !cli.map_only;
   req.sampler.algorithm = cli.sampler == "nuts" ? mcmc::SamplerOptions::kNuts : mcmc::SamplerOptions::kMetropolis;
   req.sampler.metric = cli.metric == "dense" ? mcmc::SamplerOptions::kDense : mcmc::SamplerOptions::kDiag;

@@ -168,7 +168,8 @@ double GlobalStartSearch(const model::SteModel& m, std::vector<double>* x, const
   } ctx{&m, *x, {}, std::vector<double>(m.program.max_residuals_per_term())};
   for (size_t k = 0; k < m.program.terms().size(); ++k) {
     const auto kind = m.program.terms()[k].kind;
-    if (kind == model::ResidualTerm::kDragCoefficient || kind == model::ResidualTerm::kPrior)
+    if (kind == model::ResidualTerm::kDragCoefficient || kind == model::ResidualTerm::kPrior ||
+        kind == model::ResidualTerm::kMapOnly)
       ctx.terms.push_back(static_cast<int>(k));
   }
   const int polar = m.program.block(m.polar_block).offset;

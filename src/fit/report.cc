@@ -138,6 +138,9 @@ std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const T
                         {"thrust_form", physics::ToString(mo.thrust_form)},
                         {"dT_K", mo.dT_K},
                         {"fuel_burn", mo.fuel_burn}};
+  if (mo.kind == model::ModelKind::kKinematic)
+    j["model_options"]["state_prior_normaliser"] =
+        mo.state_prior_normaliser && mo.mass_model == model::MassModel::kPerFlight;
   if (mo.kind == model::ModelKind::kPaper)
     j["model_options"]["observation_sigmas"] = {{"v_mps", mo.sigma_v_mps}, {"a_mps2", mo.sigma_a_mps2},
                                                 {"vs_mps", mo.sigma_vs_mps}, {"tau_K", mo.sigma_tau_K},

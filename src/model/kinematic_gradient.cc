@@ -45,7 +45,7 @@ std::unique_ptr<KinematicFusedGradient> KinematicFusedGradient::Create(const Ste
   for (size_t k = 0; k < m.program.terms().size(); ++k) {
     const ResidualTerm::Kind kind = m.program.terms()[k].kind;
     if (kind != ResidualTerm::kDragCoefficient && kind != ResidualTerm::kObservation &&
-        kind != ResidualTerm::kSmoothness)
+        kind != ResidualTerm::kSmoothness && kind != ResidualTerm::kMapOnly)
       g->other_terms_.push_back(static_cast<int>(k));
   }
   return g;

@@ -1,5 +1,6 @@
 #include "ste/model/log_density.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -16,6 +17,15 @@ SteLogDensity::SteLogDensity(const SteModel& model) : model_(model), fused_(Kine
       else if (std::isfinite(lo)) t = mcmc::Bijection::LowerBound(lo);
       transforms_[b.offset + i] = t;
     }
+  terms_ = PosteriorTerms(model.program);
+  if (terms_.size() == model.program.terms().size()) terms_.clear();  // all: the program's own loop
+}
+
+bool SteLogDensity::GenericCost(const double* x, double* cost, double* grad) const {
+  if (terms_.empty()) return grad ? model_.program.CostAndGradient(x, cost, grad) : model_.program.Cost(x, cost);
+  *cost = 0.0;
+  if (grad) std::fill(grad, grad + model_.program.num_parameters(), 0.0);
+  return model_.program.AccumulateTerms(x, terms_, cost, grad);
 }
 
 std::vector<std::string> SteLogDensity::ParameterNames() const {
@@ -66,13 +76,13 @@ double SteLogDensity::Evaluate(const Eigen::VectorXd& u, Eigen::VectorXd* grad) 
   constexpr double kNegInf = -std::numeric_limits<double>::infinity();
   double cost = 0.0;
   if (grad == nullptr) {
-    const bool ok = fused_ ? fused_->CostAndGradient(x.data(), &cost, nullptr) : model_.program.Cost(x.data(), &cost);
+    const bool ok = fused_ ? fused_->CostAndGradient(x.data(), &cost, nullptr) : GenericCost(x.data(), &cost, nullptr);
     if (!ok || !std::isfinite(cost)) return kNegInf;
     return -cost + log_jac;
   }
   gx.resize(n);
   const bool ok = fused_ ? fused_->CostAndGradient(x.data(), &cost, gx.data())
-                         : model_.program.CostAndGradient(x.data(), &cost, gx.data());
+                         : GenericCost(x.data(), &cost, gx.data());
   if (!ok || !std::isfinite(cost)) return kNegInf;
   grad->resize(n);
   for (int i = 0; i < n; ++i) {

@@ -149,4 +149,11 @@ std::unique_ptr<ceres::Problem> ModelProgram::MakeProblem(double* x) const {
   return problem;
 }
 
+std::vector<int> PosteriorTerms(const ModelProgram& program) {
+  std::vector<int> terms;
+  for (size_t k = 0; k < program.terms().size(); ++k)
+    if (program.terms()[k].kind != ResidualTerm::kMapOnly) terms.push_back(static_cast<int>(k));
+  return terms;
+}
+
 }  // namespace ste::model

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "ste/model/effect_residuals.h"
+#include "ste/model/state_prior_normaliser.h"
 #include "ste/units.h"
 
 namespace ste::model {
@@ -244,6 +245,19 @@ SteModel BuildSteModel(const aircraft::AircraftSpec& aircraft, std::vector<traje
       BuildPaperFlight(m, static_cast<int>(fi));
     else
       BuildKinematicFlight(m, static_cast<int>(fi));
+  }
+  if (options.kind == ModelKind::kKinematic && options.mass_model == MassModel::kPerFlight &&
+      options.state_prior_normaliser) {
+    // After all terms exist: the table is computed from the flight's own terms.
+    const aircraft::MassPrior p = aircraft.mass_prior();
+    for (size_t fi = 0; fi < m.flights.size(); ++fi) {
+      const int f = static_cast<int>(fi), mass = m.layout[fi].mass_block;
+      LogNormaliserTable prior = TabulateStatePriorNormaliser(m, f, p.lower_kg, p.upper_kg, StateHessian::kPriorOnly);
+      LogNormaliserTable post =
+          TabulateStatePriorNormaliser(m, f, p.lower_kg, p.upper_kg, StateHessian::kWithObservations);
+      m.program.AddTerm(MassLogDetCost::Create(std::move(prior), -1), {mass}, ResidualTerm::kPrior, f, -1);
+      m.program.AddTerm(MassLogDetCost::Create(std::move(post), +1), {mass}, ResidualTerm::kMapOnly, f, -1);
+    }
   }
   return m;
 }

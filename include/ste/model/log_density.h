@@ -41,9 +41,11 @@ class SteLogDensity : public mcmc::LogDensity {
   const SteModel& model() const { return model_; }
 
  private:
+  bool GenericCost(const double* x, double* cost, double* grad) const;
   const SteModel& model_;
   std::vector<mcmc::Bijection> transforms_;
   std::unique_ptr<KinematicFusedGradient> fused_;  // null: the generic program path
+  std::vector<int> terms_;  // generic path: the posterior's terms (not kMapOnly); empty: all
 };
 
 }  // namespace ste::model

@@ -70,6 +70,10 @@ struct ModelOptions {
   // Mass: within-flight spread (kTied) and fuel burn (kPerFlight, kTied).
   double mass_within_sd_kg = 0.0;
   bool fuel_burn = true;  // m_t = m_f - burned; flow from ICAO climb-out flow scaled by thrust
+  // Kinematic model, one mass per flight: include -log Z(m), the mass-dependent
+  // normaliser of the trajectory prior (state_prior_normaliser.h). Without it the
+  // density prefers light aircraft (the errors-in-variables trap).
+  bool state_prior_normaliser = true;
 
   double dT_K = 0.0;  // ISA deviation assumed when the data have no temperature
   // Paper model, for the sampler only: state element 1 is z = Delta C_D / sigma_cd

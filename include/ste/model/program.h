@@ -32,8 +32,15 @@ struct ResidualTerm {
   // kLogTerm: a one-residual term whose value r is added to the cost as is
   // (not 0.5 r^2): the log-Jacobian of a change of variables. Such programs
   // serve the sampler only; MakeProblem rejects them.
-  enum Kind { kDragCoefficient, kObservation, kSmoothness, kPrior, kLogTerm } kind = kPrior;
+  // kMapOnly: part of the MAP objective but not of the posterior density (the
+  // Laplace volume of the latent states, which makes the joint mode approximate
+  // the marginal mode of C_D0, e and the masses); the sampler leaves it out.
+  enum Kind { kDragCoefficient, kObservation, kSmoothness, kPrior, kLogTerm, kMapOnly } kind = kPrior;
 };
+
+class ModelProgram;
+// Indices of the terms of the posterior density: all but kMapOnly.
+std::vector<int> PosteriorTerms(const ModelProgram& program);
 
 class ModelProgram {
  public:

@@ -53,8 +53,9 @@ void ExpectSameAsProgram(const SteModel& m, unsigned seed) {
   x[m.program.block(m.polar_block).offset + 1] = 0.91;
   const int n = m.program.num_parameters();
   std::vector<double> g_ref(n), g(n);
-  double c_ref, c, c_value;
-  ASSERT_TRUE(m.program.CostAndGradient(x.data(), &c_ref, g_ref.data()));
+  double c_ref = 0.0, c, c_value;
+  // The posterior's terms: the MAP-only Laplace volume is not part of it.
+  ASSERT_TRUE(m.program.AccumulateTerms(x.data(), PosteriorTerms(m.program), &c_ref, g_ref.data()));
   ASSERT_TRUE(fused->CostAndGradient(x.data(), &c, g.data()));
   ASSERT_TRUE(fused->CostAndGradient(x.data(), &c_value, nullptr));
   EXPECT_NEAR(c, c_ref, 1e-12 * c_ref);

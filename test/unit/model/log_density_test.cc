@@ -44,8 +44,8 @@ TEST_P(LogDensityTest, EqualsNegativeCostPlusLogJacobian) {
   const Eigen::VectorXd u = target.ToUnconstrained(m.program.initial(), 0.05);
   std::vector<double> x;
   target.ToConstrained(u, &x);
-  double cost;
-  ASSERT_TRUE(m.program.Cost(x.data(), &cost));
+  double cost = 0.0;  // the posterior's terms (all but the MAP-only volume)
+  ASSERT_TRUE(m.program.AccumulateTerms(x.data(), PosteriorTerms(m.program), &cost, nullptr));
   // Log-Jacobian written out independently: interval log((hi-lo) s (1-s)), lower bound u.
   double log_jac = 0;
   for (const auto& b : m.program.blocks())
