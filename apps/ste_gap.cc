@@ -3,10 +3,13 @@
 // end over ste::gap (README "ste_gap").
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <iostream>
 
 #include "ste/fit/pipeline.h"
 #include "ste/gap/diagnose.h"
+#include "ste/gap/holdout.h"
+#include "ste/gap/plots.h"
 #include "ste/gap/report.h"
 #include "ste/gap/validate.h"
 #include "ste/io/atomic_file.h"
@@ -33,7 +36,8 @@ int main(int argc, char** argv) {
       "Exit codes: 0 ok, 64 bad options, 65 bad data, 66 no input, 70 internal error, 73 cannot write, 78 config."};
   std::vector<std::string> inputs;
   std::string manifest, out_dir, type_override, effects;
-  bool quiet = false, validate = false, no_fuel_burn = false;
+  bool quiet = false, validate = false, no_fuel_burn = false, plots = false, holdout = false;
+  int holdout_folds = 3;
   gap::GapOptions go;
   gap::ValidateOptions vo;
   fit::FitRequest req;
@@ -50,7 +54,18 @@ int main(int argc, char** argv) {
   app.add_flag("--no-fuel-burn", no_fuel_burn, "Base model without fuel burn (constant mass per flight)");
   app.add_flag("--validate", validate,
                "Blind study instead: simulate flight sets with each effect (and none), diagnose them without "
-               "saying which, write the confusion matrix (validation.json, validation.md)");
+               "saying which, write the confusion matrix (validation.json, validation.md); with inputs, also "
+               "the held-out check on them (as --holdout)");
+  app.add_flag("--holdout", holdout,
+               "Also the held-out check per type with >= 2 flights: effects selected and fitted on training flights, "
+               "the gap measured on the withheld ones with the training C_D0, e and shared parameters fixed "
+               "(holdout.json, a section of report.md)");
+  app.add_option("--holdout-folds", holdout_folds,
+                 "Folds of the held-out check, default 3 (leave-one-out with no more flights than folds)")
+      ->check(CLI::Range(2, 100));
+  app.add_flag("--plots", plots,
+               "Also write PNG plots next to report.md and link them (needs gnuplot, package gnuplot-nox): "
+               "misfit_altitude.png, where.png, candidates.png");
   app.add_option("--validate-sets", vo.sets_per_effect, "Flight sets per effect in --validate, default 6");
   app.add_option("--validate-flights", vo.flights_per_set, "Flights per set in --validate, default 5");
   app.add_option("--validate-types", vo.types, "Aircraft types in --validate (default A320,B738,B744,E190)");
@@ -78,7 +93,8 @@ int main(int argc, char** argv) {
       io::WriteFileAtomically(out_dir + "/validation.json", gap::ValidationJson(v));
       io::WriteFileAtomically(out_dir + "/validation.md", gap::ValidationMarkdown(v));
       if (!quiet) std::cout << gap::ValidationMarkdown(v);
-      return 0;
+      if (inputs.empty() && manifest.empty()) return 0;
+      holdout = true;  // inputs given: the held-out check on them too
     }
     req.inputs = inputs;
     if (!manifest.empty()) req.inputs.push_back(manifest);
@@ -99,14 +115,54 @@ int main(int argc, char** argv) {
         const auto ac = aircraft::AircraftDatabase::Builtin().Find(g.typecode);
         std::vector<trajectory::FlightSeries> flights;
         for (int i : g.flight_indices) flights.push_back(loaded.flights[i].series);
-        const gap::GapReport r = gap::Diagnose(ac, flights, req.model, go);
+        gap::GapReport r = gap::Diagnose(ac, flights, req.model, go);
+        // Flights with TAS: the wind diagnosis of their groundspeed-only view against the measured wind.
+        for (size_t i = 0; i < flights.size(); ++i) {
+          if (flights[i].airspeed_source != "tas") continue;
+          fit::FitRequest gs_req = req;
+          gs_req.inputs = {loaded.flights[g.flight_indices[i]].file};
+          gs_req.type_override = g.typecode;
+          gs_req.preprocess.use_tas_column = false;
+          const fit::LoadResult gs = fit::LoadFlights(gs_req);
+          if (gs.flights.size() != 1 || !gs.flights[0].usable) {
+            std::cerr << "ste_gap: wind check of " << flights[i].file << " skipped: no groundspeed-only view ("
+                      << (gs.flights.empty() ? "not read" : gs.flights[0].error) << ")\n";
+            continue;
+          }
+          if (go.progress) go.progress("wind check: " + flights[i].file + " without its TAS column");
+          r.wind_checks.push_back(gap::CheckWind(ac, flights, i, gs.flights[0].series, req.model));
+        }
         io::MakeDirectories(dir);
+        std::vector<std::string> png;
+        if (plots) {  // an extra: a failure is reported, the diagnosis's exit code stays
+          const internal::PlotResult pr = gap::WriteGapPlots(r, dir);
+          png = pr.files;
+          if (!pr.error.empty()) std::cerr << "ste_gap: plots: " << pr.error << "\n";
+        }
+        std::string md = gap::GapMarkdown(r, png);
+        if (holdout && flights.size() >= 2) {
+          gap::HoldoutOptions ho;
+          ho.folds = holdout_folds;
+          ho.gap = go;
+          const gap::HoldoutResult h = gap::Holdout(ac, flights, req.model, ho);
+          io::WriteFileAtomically(dir + "/holdout.json", gap::HoldoutJson(h));
+          md += gap::HoldoutMarkdown(h);
+          if (!quiet)
+            std::cout << g.typecode << ": held-out gap " << h.gap_before << " -> " << h.gap_after << ", shrink "
+                      << static_cast<int>(std::lround(100 * h.shrink)) << " +- "
+                      << static_cast<int>(std::lround(100 * h.shrink_se)) << " %\n";
+        } else if (holdout) {
+          md += "\n## Held-out check\n\nOne flight: nothing to withhold.\n";
+        }
         io::WriteFileAtomically(dir + "/gap.json", gap::GapJson(r));
-        io::WriteFileAtomically(dir + "/report.md", gap::GapMarkdown(r));
+        io::WriteFileAtomically(dir + "/report.md", md);
         if (!quiet) {
           std::cout << g.typecode << ": gap " << r.gap_before << " (reference " << r.reference.per_step << "), verdict";
           for (const auto& v : r.verdict) std::cout << " " << v;
           std::cout << ", shrink " << static_cast<int>(100 * r.shrink + 0.5) << " %, " << r.seconds << " s\n";
+          for (const auto& c : r.wind_checks)
+            std::cout << g.typecode << ": wind check " << c.file << ": fitted - measured mean " << c.mean_diff_mps
+                      << " m/s, RMS " << c.rms_diff_mps << " m/s (no-wind RMS " << c.zero_wind_rms_mps << ")\n";
         }
       } catch (const aircraft::UnknownAircraftError& e) {
         ++failed;

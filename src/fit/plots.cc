@@ -1,75 +1,30 @@
 #include "ste/fit/plots.h"
 
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
-#include "ste/io/atomic_file.h"
+#include "ste/internal/gnuplot.h"
 #include "ste/physics/drag_polar.h"
 
 namespace ste::fit {
 namespace {
 
-namespace fs = std::filesystem;
+using internal::Colour;
+using internal::EnhancedLiteral;
+using internal::Fmt;
+using internal::GpString;
+using internal::kNumColours;
+using Plotter = internal::Gnuplot;
 
 constexpr int kMaxScatterPoints = 4000;
 constexpr int kMaxLegendEntries = 12;  // more flights or chains: one unlabelled colour each
 constexpr int kGridPoints = 200;
 constexpr double kKgPerTonne = 1000.0;
-const char* const kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b",
-                                "#e377c2", "#7f7f7f", "#bcbd22", "#17becf", "#393b79", "#637939"};
-constexpr int kNumColours = sizeof(kColours) / sizeof(kColours[0]);
-
-const char* Colour(int i) { return kColours[i % kNumColours]; }
-
-// ---- text helpers ----
-
-std::string Fmt(const char* fmt, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, fmt, v);
-  return buf;
-}
-
-// A shell word: '...' with embedded quotes as '\''.
-std::string ShellQuote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-// A gnuplot double-quoted string literal: backslash, quote and newline escaped
-// (so "\n" in titles breaks the line and "\\_" reaches enhanced text as "\_").
-std::string GpString(const std::string& s) {
-  std::string q = "\"";
-  for (char c : s) {
-    if (c == '\\' || c == '"') q += '\\';
-    if (c == '\n') {
-      q += "\\n";
-      continue;
-    }
-    q += c;
-  }
-  return q + "\"";
-}
-
-// Text from the data (type names, aircraft names) made literal for enhanced text mode.
-std::string EnhancedLiteral(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (std::strchr("_^{}@&~\\", c)) out += '\\';
-    out += c;
-  }
-  return out;
-}
-
 // ---- numerics ----
 
 double Quantile(std::vector<double> v, double p) {
@@ -142,123 +97,6 @@ std::string KdeTable(const std::vector<double>& v, double a, double b, double* g
 }
 
 double NormalCdf(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
-
-// ---- gnuplot ----
-
-std::string FindOnPath(const std::string& name) {
-  const char* path = std::getenv("PATH");
-  if (!path) return "";
-  std::stringstream ss(path);
-  std::string dir;
-  while (std::getline(ss, dir, ':')) {
-    if (dir.empty()) continue;
-    const std::string candidate = dir + "/" + name;
-    std::error_code ec;
-    if (fs::is_regular_file(candidate, ec) && ::access(candidate.c_str(), X_OK) == 0) return candidate;
-  }
-  return "";
-}
-
-// "pngcairo" if this gnuplot has it, else "png".
-std::string DetectTerminal(const std::string& gnuplot) {
-  const std::string cmd = ShellQuote(gnuplot) + " -e 'set terminal' 2>&1 </dev/null";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return "png";
-  std::string out;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  ::pclose(p);
-  return out.find("pngcairo") != std::string::npos ? "pngcairo" : "png";
-}
-
-bool IsPng(const std::string& path) {
-  static const unsigned char kSig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  std::ifstream in(path, std::ios::binary);
-  unsigned char got[8] = {0};
-  in.read(reinterpret_cast<char*>(got), 8);
-  return in.gcount() == 8 && std::memcmp(got, kSig, 8) == 0;
-}
-
-// A private temporary directory, removed with its contents on destruction.
-class TempDir {
- public:
-  TempDir() {
-    const char* base = std::getenv("TMPDIR");
-    std::string tmpl = std::string(base && *base ? base : "/tmp") + "/ste_plots.XXXXXX";
-    std::vector<char> buf(tmpl.begin(), tmpl.end());
-    buf.push_back('\0');
-    if (::mkdtemp(buf.data())) path_ = buf.data();
-  }
-  ~TempDir() {
-    if (path_.empty()) return;
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  bool ok() const { return !path_.empty(); }
-  std::string File(const std::string& name) const { return path_ + "/" + name; }
-
- private:
-  std::string path_;
-};
-
-struct Plotter {
-  std::string gnuplot, terminal;
-  const TempDir* tmp = nullptr;
-  std::string out_dir;
-  PlotResult* result = nullptr;
-  int failures = 0;
-
-  // Writes a data file into the temporary directory; returns its path for the script.
-  std::string Data(const std::string& name, const std::string& text) const {
-    const std::string path = tmp->File(name);
-    std::ofstream(path) << text;
-    return path;
-  }
-
-  void Fail(const std::string& what) {
-    if (result->error.empty()) result->error = what;
-    ++failures;
-  }
-
-  // Runs `body` (everything after terminal and output) and moves the PNG into place.
-  void Run(const std::string& png_name, int width, int height, const std::string& body) {
-    const std::string final_path = out_dir + "/" + png_name;
-    const std::string tmp_png = final_path + ".tmp." + std::to_string(::getpid());
-    std::ostringstream s;
-    if (terminal == "pngcairo")
-      s << "set terminal pngcairo enhanced size " << width << "," << height << " font 'Sans,13' linewidth 1.3\n";
-    else
-      s << "set terminal png enhanced size " << width << "," << height << "\n";
-    s << "set output " << GpString(tmp_png) << "\n"
-      << "set encoding utf8\nset grid lc rgb '#dddddd' lw 1\nset border lw 1.2\n"
-      << body << "\nunset output\n";
-    const std::string script = Data(png_name + ".gp", s.str());
-    const std::string err = tmp->File(png_name + ".err");
-    const std::string cmd = ShellQuote(gnuplot) + " " + ShellQuote(script) + " >/dev/null 2>" + ShellQuote(err) +
-                            " </dev/null";
-    const int rc = std::system(cmd.c_str());
-    std::error_code ec;
-    if (rc != 0 || !IsPng(tmp_png) || fs::file_size(tmp_png, ec) == 0) {
-      std::ifstream in(err);
-      std::string msg((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-      while (!msg.empty() && (msg.back() == '\n' || msg.back() == ' ')) msg.pop_back();
-      if (msg.size() > 600) msg = "..." + msg.substr(msg.size() - 600);
-      fs::remove(tmp_png, ec);
-      Fail(png_name + ": gnuplot failed (exit status " + std::to_string(rc) + ")" + (msg.empty() ? "" : ": " + msg));
-      return;
-    }
-    fs::rename(tmp_png, final_path, ec);
-    if (ec) {
-      fs::remove(tmp_png, ec);
-      Fail(png_name + ": cannot rename into " + final_path);
-      return;
-    }
-    result->files.push_back(final_path);
-  }
-};
 
 // ---- what the plots show ----
 
@@ -399,7 +237,7 @@ void PlotJoint(Plotter& pl, const TypeFit& fit, const Posterior& p, const FitDat
     << "\n";
   s << "set xlabel 'C_{D0} [-]'\nset ylabel 'k = 1/(π A e) [-]'\nset format x '%g'\nset format y '%g'\n";
   s << "set key outside right top vertical font ',12' samplen 1\nset offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n";
-  const std::string alpha = pl.terminal == "pngcairo" ? "#80" : "#";
+  const std::string alpha = pl.cairo() ? "#80" : "#";
   s << "plot for [c=0:" << nc - 1 << "] " << GpString(file)
     << " index c using 1:2 with points pt 7 ps 0.6 lc rgb ('" << alpha << "'.word(colours, c+1)[2:7]) "
     << (nc <= kMaxLegendEntries ? "title sprintf('chain %d', c+1)" : "notitle");
@@ -512,7 +350,7 @@ void PlotMass(Plotter& pl, const TypeFit& fit, const Posterior* p, const FitData
     s << "set label 1 'MTOW' at graph 0.01, first " << hi_t << " offset 0,0.7 tc rgb '#4a6fa5'\n";
     s << "set label 2 'OEW' at graph 0.01, first " << lo_t << " offset 0,-0.9 tc rgb '#4a6fa5'\n";
     s << "set key top right opaque box font ',11' maxrows 4\n";
-    const std::string fill = pl.terminal == "pngcairo" ? "fs transparent solid 0.25 noborder" : "fs pattern 4";
+    const std::string fill = pl.cairo() ? "fs transparent solid 0.25 noborder" : "fs pattern 4";
     s << "plot for [f=0:" << nf - 1 << "] " << GpString(file) << " index f using 1:2:4 with filledcurves " << fill
       << " lc rgb word(colours, f+1) " << (nf == 1 ? "title '5-95 %'" : "notitle")
       << ", for [f=0:" << nf - 1 << "] " << GpString(file)
@@ -592,9 +430,9 @@ void PlotPolar(Plotter& pl, const TypeFit& fit, const Posterior* p, const FitDat
     s << "set label 1 " << GpString(std::to_string(outside) + " of " + std::to_string(cds.size()) +
                                      " data points outside the plotted C_D range")
       << " at graph 0.98, graph 0.04 right tc rgb '#555555'\n";
-  const std::string fill = pl.terminal == "pngcairo" ? "fs transparent solid 0.3 noborder" : "fs pattern 4";
+  const std::string fill = pl.cairo() ? "fs transparent solid 0.3 noborder" : "fs pattern 4";
   const std::string band_title = have_draws ? "5-95 % posterior band" : "5-95 % Laplace band";
-  const std::string alpha = pl.terminal == "pngcairo" ? "#60" : "#";
+  const std::string alpha = pl.cairo() ? "#60" : "#";
   s << "plot ";
   if (have_draws || laplace_band)
     s << GpString(grid_file) << " using 1:3:4 with filledcurves " << fill << " lc rgb '#ff9900' title "
@@ -659,26 +497,7 @@ void PlotResiduals(Plotter& pl, const TypeFit& fit, const FitData& d) {
 PlotResult WritePlots(const TypeFit& fit, const Posterior* posterior, const std::string& dir) {
   PlotResult result;
   Plotter pl;
-  pl.gnuplot = FindOnPath("gnuplot");
-  if (pl.gnuplot.empty()) {
-    result.error = "gnuplot not found: install gnuplot-nox (apt-get install gnuplot-nox) to get --plots";
-    return result;
-  }
-  try {
-    io::MakeDirectories(dir);
-  } catch (const std::exception& e) {
-    result.error = std::string("plots: ") + e.what();
-    return result;
-  }
-  TempDir tmp;
-  if (!tmp.ok()) {
-    result.error = std::string("plots: cannot create a temporary directory: ") + std::strerror(errno);
-    return result;
-  }
-  pl.terminal = DetectTerminal(pl.gnuplot);
-  pl.tmp = &tmp;
-  pl.out_dir = dir;
-  pl.result = &result;
+  if (!pl.Open(dir, &result)) return result;
   if (fit.model.flights.empty() || fit.map.x.empty()) {
     result.error = "plots: the fit has no flights or no MAP point";
     return result;
@@ -692,7 +511,7 @@ PlotResult WritePlots(const TypeFit& fit, const Posterior* posterior, const std:
   PlotMass(pl, fit, draws ? posterior : nullptr, d);
   PlotPolar(pl, fit, draws ? posterior : nullptr, d);
   PlotResiduals(pl, fit, d);
-  if (pl.failures > 1) result.error += " (and " + std::to_string(pl.failures - 1) + " more plots failed)";
+  pl.Finish();
   return result;
 }
 

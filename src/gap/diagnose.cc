@@ -18,34 +18,9 @@
 namespace ste::gap {
 namespace {
 
-// Where a fit starts and what it holds fixed.
-struct Start {
-  double cd0 = NAN, e = NAN;
-  std::map<std::string, double> mass_by_file;  // initial mass per flight file
-  // Globals held fixed (held-out flights): polar and shared effect parameters.
-  bool fix_globals = false;
-  std::map<std::string, double> globals;       // "cd0", "e", block names of shared effects
-  // Full-data fits: the base MAP point by block name (same flights, no shift),
-  // so that a model extended by an effect starts where the base model ended.
-  const model::SteModel* from = nullptr;
-  const std::vector<double>* from_x = nullptr;
-};
-
-struct SetFit {
-  FitSummary summary;
-  std::vector<StepMisfit> misfits;
-  std::shared_ptr<model::SteModel> model;  // the fitted model and its MAP point
-  std::vector<double> x;
-  std::vector<double> flight_mass_kg;  // mean over each flight's window
-  std::map<std::string, double> globals;
-  std::vector<std::string> files;
-};
-
 // Cross-validation over flights needs at least this many (a standard error from
 // two held-out gains means nothing); fewer are scored in sample.
 constexpr size_t kMinCrossValidationFlights = 3;
-
-const char* kSharedBlocks[] = {"thrust_factor", "flap_dcd0", "fuel_factor", "critical_mach"};
 
 // Prior (mean, sd) of each reported effect parameter (the model's table).
 std::pair<double, double> Prior(const std::string& name) {
@@ -53,106 +28,6 @@ std::pair<double, double> Prior(const std::string& name) {
                                       model::kCriticalMachPrior, model::kDeltaTPrior})
     if (name == p.name) return {p.mean, p.sd};
   return {model::kWindPrior.mean, model::kWindPrior.sd};  // wind_sea_level_mps, wind_10000ft_mps
-}
-
-SetFit FitSet(const aircraft::AircraftSpec& ac, std::vector<trajectory::FlightSeries> flights,
-              const model::ModelOptions& options, int lag_steps, const Start& start, bool global) {
-  if (lag_steps != 0)
-    for (auto& f : flights) f = ShiftVelocityStream(f, lag_steps);
-  auto model_ptr = std::make_shared<model::SteModel>(model::BuildSteModel(ac, flights, options));
-  model::SteModel& m = *model_ptr;
-  std::vector<double>& x0 = m.program.mutable_initial();
-  const int polar = m.program.block(m.polar_block).offset;
-  if (start.from != nullptr && lag_steps == 0) {
-    std::map<std::string, int> by_name;
-    for (size_t b = 0; b < start.from->program.blocks().size(); ++b) by_name[start.from->program.block(b).name] = b;
-    for (const model::ParameterBlock& b : m.program.blocks()) {
-      auto it = by_name.find(b.name);
-      if (it == by_name.end() || start.from->program.block(it->second).size != b.size) continue;
-      const int off = start.from->program.block(it->second).offset;
-      for (int i = 0; i < b.size; ++i) x0[b.offset + i] = (*start.from_x)[off + i];
-    }
-  }
-  if (std::isfinite(start.cd0)) x0[polar] = start.cd0;
-  if (std::isfinite(start.e)) x0[polar + 1] = start.e;
-  for (size_t f = 0; f < m.flights.size(); ++f) {
-    auto it = start.mass_by_file.find(m.flights[f].file);
-    if (it != start.mass_by_file.end()) x0[m.program.block(m.layout[f].mass_block).offset] = it->second;
-  }
-  if (start.fix_globals) {
-    x0[polar] = start.globals.at("cd0");
-    x0[polar + 1] = start.globals.at("e");
-    m.program.SetConstant(m.polar_block);
-    const int shared[] = {m.effect_blocks.thrust_factor, m.effect_blocks.flap_dcd0, m.effect_blocks.fuel_factor,
-                          m.effect_blocks.critical_mach};
-    for (int i = 0; i < 4; ++i) {
-      if (shared[i] < 0) continue;
-      x0[m.program.block(shared[i]).offset] = start.globals.at(kSharedBlocks[i]);
-      m.program.SetConstant(shared[i]);
-    }
-  }
-  fit::MapOptions mo;
-  mo.global_start = global ? fit::GlobalStart::kAuto : fit::GlobalStart::kNever;
-  mo.compute_covariance = false;
-  const fit::MapResult r = fit::FitMap(m, mo);
-  SetFit out;
-  FitSummary& s = out.summary;
-  s.cd0 = r.cd0;
-  s.e = r.e;
-  s.cost = r.cost;
-  s.converged = r.converged;
-  s.lag_steps = lag_steps;
-  out.misfits = Misfits(m, r.x.data());
-  out.model = model_ptr;
-  out.x = r.x;
-  s.misfit = Measure(out.misfits, static_cast<int>(m.flights.size()));
-  out.flight_mass_kg = r.flight_mass_kg;
-  out.globals["cd0"] = r.cd0;
-  out.globals["e"] = r.e;
-  const int shared[] = {m.effect_blocks.thrust_factor, m.effect_blocks.flap_dcd0, m.effect_blocks.fuel_factor,
-                        m.effect_blocks.critical_mach};
-  for (int i = 0; i < 4; ++i)
-    if (shared[i] >= 0) {
-      const double v = r.x[m.program.block(shared[i]).offset];
-      out.globals[kSharedBlocks[i]] = v;
-      s.parameters[kSharedBlocks[i]] = v;
-    }
-  // Per-flight effect parameters: their means over flights.
-  double dt_sum = 0, w0 = 0, w1 = 0;
-  int n_dt = 0, n_w = 0;
-  for (size_t f = 0; f < m.flights.size(); ++f) {
-    const model::FlightLayout& lay = m.layout[f];
-    if (lay.delta_t_block >= 0) {
-      dt_sum += r.x[m.program.block(lay.delta_t_block).offset];
-      ++n_dt;
-    }
-    if (lay.wind_block >= 0) {
-      w0 += r.x[m.program.block(lay.wind_block).offset];
-      w1 += r.x[m.program.block(lay.wind_block).offset + 1];
-      ++n_w;
-    }
-  }
-  if (n_dt) s.parameters["dT_K"] = dt_sum / n_dt;
-  if (n_w) {
-    s.parameters["wind_sea_level_mps"] = w0 / n_w;
-    s.parameters["wind_10000ft_mps"] = (w0 + w1) / n_w;  // w(h) = w0 + w1 h / 3048 m
-  }
-  if (lag_steps != 0) s.parameters["lag_s"] = lag_steps * flights.front().dt_s;
-  for (const auto& f : m.flights) out.files.push_back(f.file);
-  return out;
-}
-
-// Parameters each held-out flight fits on its own under an effect set (BIC penalty).
-int PerFlightParameters(const EffectSet& s, const trajectory::FlightSeries& f) {
-  int p = 0;
-  if (Contains(s, Effect::kWind) && f.airspeed_source != "tas") p += 2;
-  if (Contains(s, Effect::kTemperature) && f.temperature_obs_K.empty()) p += 1;
-  return p;
-}
-
-int SharedParameters(const EffectSet& s) {
-  return Contains(s, Effect::kDerate) + Contains(s, Effect::kConfig) + Contains(s, Effect::kFuelBurn) +
-         Contains(s, Effect::kCompressibility) + Contains(s, Effect::kLag);
 }
 
 struct Scored {
@@ -169,7 +44,7 @@ class Diagnoser {
   // Full-data fit of an effect set (the lag chosen by the best misfit).
   // The base fit uses the global start; the others start from the base MAP point.
   SetFit FitAll(const EffectSet& s) const {
-    Start st = StartFromBase();
+    FitStart st = StartFromBase();
     if (base_fit_.model) {
       st.from = base_fit_.model.get();
       st.from_x = &base_fit_.x;
@@ -195,14 +70,12 @@ class Diagnoser {
         }
       }
       const SetFit tr = FitSet(ac_, train, model_options(s), lag_steps, StartFromBase(), false);
-      Start st = StartFromBase();
+      FitStart st = StartFromBase();
       st.fix_globals = true;
       st.globals = tr.globals;
       const SetFit te = FitSet(ac_, test, model_options(s), lag_steps, st, false);
       for (size_t j = 0; j < test_idx.size(); ++j) {
-        const auto& f = flights_[test_idx[j]];
-        const double nf = std::max(1, static_cast<int>(f.size()) - 2);
-        out[test_idx[j]] = te.summary.misfit.per_flight[j] + PerFlightParameters(s, f) * std::log(nf) / nf;
+        out[test_idx[j]] = PenalisedMisfit(te.summary.misfit.per_flight[j], s, flights_[test_idx[j]]);
       }
     }
     return out;
@@ -241,8 +114,8 @@ class Diagnoser {
   model::ModelOptions model_options(const EffectSet& s) const { return WithEffects(base_, s); }
 
  private:
-  Start StartFromBase() const {
-    Start st;
+  FitStart StartFromBase() const {
+    FitStart st;
     if (base_fit_.files.empty()) return st;
     st.cd0 = std::max(base_fit_.summary.cd0, 1e-4);
     st.e = base_fit_.summary.e;
@@ -250,7 +123,7 @@ class Diagnoser {
     return st;
   }
 
-  SetFit FitWithLag(const EffectSet& s, const std::vector<trajectory::FlightSeries>& flights, const Start& st,
+  SetFit FitWithLag(const EffectSet& s, const std::vector<trajectory::FlightSeries>& flights, const FitStart& st,
                     bool global) const {
     const model::ModelOptions mo = model_options(s);
     if (!Contains(s, Effect::kLag)) return FitSet(ac_, flights, mo, 0, st, global);
@@ -517,9 +390,17 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
       if (flights.size() >= kMinCrossValidationFlights) current_held = d.HeldOut(chosen, current.summary.lag_steps);
     }
     rep.after = current.summary.misfit;
+    rep.after_fit = current.summary;
+    rep.steps_after = current.misfits;
   } else {
     rep.after = rep.before;
+    rep.after_fit = base.summary;
+    rep.steps_after = base.misfits;
   }
+  rep.steps_before = base.misfits;
+  rep.steps_reference = ref_misfits;
+  rep.score_threshold = o.min_score;
+  rep.gain_threshold = o.min_gain_share * rep.before.per_step;
   for (Effect e : chosen) rep.verdict.push_back(ToString(e));
   if (rep.verdict.empty()) rep.verdict.push_back("none");
   rep.gap_after = rep.after.per_step - rep.reference.per_step;

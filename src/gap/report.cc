@@ -51,6 +51,27 @@ json CandidateJson(const Candidate& c) {
   return j;
 }
 
+json WindCheckJson(const WindCheck& c) {
+  return {{"file", c.file},
+          {"steps", c.steps},
+          {"w0_mps", Num(c.w0_mps)},
+          {"w1_mps", Num(c.w1_mps)},
+          {"w0_sd_mps", Num(c.w0_sd_mps)},
+          {"w1_sd_mps", Num(c.w1_sd_mps)},
+          {"fitted_mean_mps", Num(c.fitted_mean_mps)},
+          {"fitted_mean_sd_mps", Num(c.fitted_mean_sd_mps)},
+          {"measured_mean_mps", Num(c.measured_mean_mps)},
+          {"measured_sd_mps", Num(c.measured_sd_mps)},
+          {"mean_diff_mps", Num(c.mean_diff_mps)},
+          {"rms_diff_mps", Num(c.rms_diff_mps)},
+          {"zero_wind_rms_mps", Num(c.zero_wind_rms_mps)},
+          {"prior_sd_mps", Num(c.prior_sd_mps)},
+          {"cd0", Num(c.cd0)},
+          {"e", Num(c.e)},
+          {"converged", c.converged},
+          {"note", c.note}};
+}
+
 std::string F(double v, int d = 3) {
   if (!std::isfinite(v)) return "—";
   char b[64];
@@ -89,12 +110,22 @@ std::string GapJson(const GapReport& r) {
   for (const Candidate& c : r.combination) comb.push_back(CandidateJson(c));
   j["combinations"] = comb;
   j["base"] = FitJson(r.base);
+  j["after_fit"] = FitJson(r.after_fit);
+  json wc = json::array();
+  for (const WindCheck& c : r.wind_checks) wc.push_back(WindCheckJson(c));
+  j["wind_check"] = wc;
   j["seconds"] = Num(r.seconds);
   return j.dump(2) + "\n";
 }
 
-std::string GapMarkdown(const GapReport& r) {
+std::string GapMarkdown(const GapReport& r, const std::vector<std::string>& plots) {
   std::ostringstream s;
+  auto link = [&](const char* name, const char* alt) {
+    for (const std::string& p : plots) {
+      const std::string base = p.substr(p.find_last_of('/') == std::string::npos ? 0 : p.find_last_of('/') + 1);
+      if (base == name) s << "![" << alt << "](" << base << ")\n\n";
+    }
+  };
   s << "# Sim-to-real gap: " << r.typecode << ", " << r.flights << " flight(s), " << r.steps << " steps\n\n";
   s << "Misfit per step (sum of squared whitened residuals at the MAP point): data " << F(r.before.per_step)
     << ", flights simulated from the fitted model " << F(r.reference.per_step) << ". Gap " << F(r.gap_before)
@@ -105,8 +136,10 @@ std::string GapMarkdown(const GapReport& r) {
   s << "; gap after " << F(r.gap_after) << ", shrink " << F(100 * r.shrink, 0) << " %.\n\n";
   for (const auto& n : r.notes) s << "- " << n << "\n";
   s << "\nBase fit: C_D0 " << F(r.base.cd0, 4) << ", e " << F(r.base.e) << ".\n\n";
+  link("misfit_altitude.png", "misfit per step along altitude: data before and after the verdict, reference");
   s << "## Where the gap lies\n\nGroups holding more of the excess misfit than of the steps, most concentrated first.\n\n";
   s << "| dimension | range | steps | share of steps | share of gap |\n|---|---|---|---|---|\n";
+  link("where.png", "share of the gap by group");
   int shown = 0;
   for (const WhereEntry& w : r.where) {
     if (shown++ == 15) break;
@@ -115,6 +148,7 @@ std::string GapMarkdown(const GapReport& r) {
   }
   s << "\n## Candidate effects\n\nScore: cross-validated gain in misfit per step over the base model, in units of its "
        "standard error over held-out flights.\n\n";
+  link("candidates.png", "score and gain per candidate effect");
   s << "| effect | score | gain per step | gap after | C_D0 shift | e shift | fitted | note |\n"
        "|---|---|---|---|---|---|---|---|\n";
   for (const Candidate& c : r.candidates) {
@@ -131,6 +165,66 @@ std::string GapMarkdown(const GapReport& r) {
     for (const Candidate& c : r.combination)
       s << "| " << c.effect << " | " << (c.cross_validated ? F(c.score, 1) : "in sample") << " | " << F(c.cv_gain)
         << " | " << F(c.gap_after) << " |\n";
+  }
+  if (!r.wind_checks.empty()) {
+    s << "\n## Wind check against measured airspeed\n\nThe wind effect fitted on the groundspeed-only view of each "
+         "flight that carries TAS (the TAS column dropped), compared step by step with the measured along-path wind "
+         "sqrt(gs^2 + vs^2) - TAS.\n\n";
+    s << "| flight | steps | fitted w0, w1 [m/s] | fitted mean (± sd) | measured mean (sd over steps) | "
+         "fitted - measured: mean, RMS | no-wind RMS |\n|---|---|---|---|---|---|---|\n";
+    for (const WindCheck& c : r.wind_checks)
+      s << "| " << c.file << " | " << c.steps << " | " << F(c.w0_mps, 2) << ", " << F(c.w1_mps, 2) << " | "
+        << F(c.fitted_mean_mps, 2) << " ± " << F(c.fitted_mean_sd_mps, 2) << " | " << F(c.measured_mean_mps, 2) << " ("
+        << F(c.measured_sd_mps, 2) << ") | " << F(c.mean_diff_mps, 2) << ", " << F(c.rms_diff_mps, 2) << " | "
+        << F(c.zero_wind_rms_mps, 2) << " |" << (c.note.empty() ? "" : " " + c.note) << "\n";
+  }
+  return s.str();
+}
+
+std::string HoldoutJson(const HoldoutResult& h) {
+  json j;
+  j["typecode"] = h.typecode;
+  j["flights"] = h.flights;
+  j["gap_before"] = Num(h.gap_before);
+  j["gap_after"] = Num(h.gap_after);
+  j["shrink"] = Num(h.shrink);
+  j["shrink_se"] = Num(h.shrink_se);
+  j["gain"] = Num(h.gain);
+  j["gain_se"] = Num(h.gain_se);
+  j["notes"] = h.notes;
+  json folds = json::array();
+  for (const HoldoutFold& f : h.folds)
+    folds.push_back({{"train", f.train}, {"test", f.test}, {"verdict", f.verdict}, {"cd0", Num(f.cd0)}, {"e", Num(f.e)},
+                     {"cd0_after", Num(f.cd0_after)}, {"e_after", Num(f.e_after)}, {"reference", Num(f.reference)},
+                     {"cross_validated", f.cross_validated}});
+  j["folds"] = folds;
+  json w = json::array();
+  for (const HoldoutFlight& f : h.withheld)
+    w.push_back({{"file", f.file}, {"fold", f.fold}, {"steps", f.steps}, {"misfit_before", Num(f.misfit_before)},
+                 {"misfit_after", Num(f.misfit_after)}, {"gap_before", Num(f.gap_before)}, {"gap_after", Num(f.gap_after)}});
+  j["withheld"] = w;
+  j["seconds"] = Num(h.seconds);
+  return j.dump(2) + "\n";
+}
+
+std::string HoldoutMarkdown(const HoldoutResult& h) {
+  std::ostringstream s;
+  s << "\n## Held-out check\n\nEffects selected and fitted on the training flights; on each withheld flight the "
+       "base model and the base model with those effects fitted with the training C_D0, e and shared effect "
+       "parameters held fixed; gap = withheld misfit per step - training reference. "
+    << h.folds.size() << " fold(s), " << h.flights << " flights, " << F(h.seconds, 0) << " s.\n\n";
+  s << "**Withheld gap** " << F(h.gap_before) << " -> " << F(h.gap_after) << ", shrink " << F(100 * h.shrink, 0)
+    << " % ± " << F(100 * h.shrink_se, 0) << " % (jackknife over flights); misfit gain per step " << F(h.gain)
+    << " ± " << F(h.gain_se) << ".\n\n";
+  for (const auto& n : h.notes) s << "- " << n << "\n";
+  s << "\n| fold | training verdict | training C_D0, e | reference | withheld flight | gap before | gap after |\n"
+       "|---|---|---|---|---|---|---|\n";
+  for (const HoldoutFlight& w : h.withheld) {
+    const HoldoutFold& f = h.folds[w.fold];
+    std::string v;
+    for (const auto& e : f.verdict) v += (v.empty() ? "" : ", ") + e;
+    s << "| " << w.fold + 1 << " | " << v << " | " << F(f.cd0, 4) << ", " << F(f.e) << " | " << F(f.reference) << " | "
+      << w.file << " | " << F(w.gap_before) << " | " << F(w.gap_after) << " |\n";
   }
   return s.str();
 }

@@ -19,13 +19,11 @@
 
 #include "ste/fit/pipeline.h"
 #include "ste/fit/posterior.h"
+#include "ste/internal/gnuplot.h"
 
 namespace ste::fit {
 
-struct PlotResult {
-  std::vector<std::string> files;  // PNGs written, full paths, in the order drawn
-  std::string error;               // empty if every plot was drawn; else what failed (first failure and a count)
-};
+using PlotResult = internal::PlotResult;  // files written; error (first failure and a count)
 
 // Writes the plots of `fit` into `dir` (created if missing):
 //   trace_density.png  per-chain traces and kernel densities of C_D0, e, k  (posterior only)

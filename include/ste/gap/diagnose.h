@@ -28,7 +28,9 @@
 #include "ste/aircraft/aircraft_db.h"
 #include "ste/gap/effects.h"
 #include "ste/gap/misfit.h"
+#include "ste/gap/set_fit.h"
 #include "ste/gap/where.h"
+#include "ste/gap/wind_check.h"
 #include "ste/model/model_options.h"
 #include "ste/trajectory/flight.h"
 #include "ste/trajectory/preprocess.h"
@@ -48,15 +50,6 @@ struct GapOptions {
   uint64_t seed = 1;              // reference simulation
   trajectory::PreprocessOptions preprocess;  // for the simulated reference flights
   std::function<void(const std::string&)> progress;  // called between steps (may be empty)
-};
-
-struct FitSummary {
-  double cd0 = 0, e = 0, cost = 0;
-  GapMeasure misfit;
-  std::map<std::string, double> parameters;      // fitted effect parameters (shared; per-flight means)
-  std::map<std::string, double> parameter_sd;    // their Laplace sd where available
-  int lag_steps = 0;
-  bool converged = false;
 };
 
 struct Candidate {
@@ -86,7 +79,15 @@ struct GapReport {
   std::vector<Candidate> candidates;      // single effects, ranked by score
   std::vector<Candidate> combination;     // the greedy steps after the first
   FitSummary base;
+  FitSummary after_fit;                   // full-data fit with the verdict's effects (the base fit for "none")
+  // Per-step misfits (plots): the data under the base model and with the
+  // verdict's effects, and the simulated reference flights.
+  std::vector<StepMisfit> steps_before, steps_after, steps_reference;
+  double score_threshold = 0, gain_threshold = 0;  // what a candidate had to reach (min_score; gain per step)
   std::vector<std::string> flight_names;
+  // Wind diagnoses checked against measured airspeed, one per flight with TAS;
+  // not filled by Diagnose (it needs each flight's groundspeed-only view): see CheckWind.
+  std::vector<WindCheck> wind_checks;
   double seconds = 0;
 };
 

@@ -1,0 +1,118 @@
+#include "ste/gap/set_fit.h"
+
+#include <cmath>
+
+#include "ste/fit/map_fit.h"
+
+namespace ste::gap {
+
+const std::vector<std::string>& SharedBlockNames() {
+  static const std::vector<std::string> names = {"thrust_factor", "flap_dcd0", "fuel_factor", "critical_mach"};
+  return names;
+}
+
+SetFit FitSet(const aircraft::AircraftSpec& ac, std::vector<trajectory::FlightSeries> flights,
+              const model::ModelOptions& options, int lag_steps, const FitStart& start, bool global) {
+  if (lag_steps != 0)
+    for (auto& f : flights) f = ShiftVelocityStream(f, lag_steps);
+  auto model_ptr = std::make_shared<model::SteModel>(model::BuildSteModel(ac, flights, options));
+  model::SteModel& m = *model_ptr;
+  std::vector<double>& x0 = m.program.mutable_initial();
+  const int polar = m.program.block(m.polar_block).offset;
+  if (start.from != nullptr && lag_steps == 0) {
+    std::map<std::string, int> by_name;
+    for (size_t b = 0; b < start.from->program.blocks().size(); ++b) by_name[start.from->program.block(b).name] = b;
+    for (const model::ParameterBlock& b : m.program.blocks()) {
+      auto it = by_name.find(b.name);
+      if (it == by_name.end() || start.from->program.block(it->second).size != b.size) continue;
+      const int off = start.from->program.block(it->second).offset;
+      for (int i = 0; i < b.size; ++i) x0[b.offset + i] = (*start.from_x)[off + i];
+    }
+  }
+  if (std::isfinite(start.cd0)) x0[polar] = start.cd0;
+  if (std::isfinite(start.e)) x0[polar + 1] = start.e;
+  for (size_t f = 0; f < m.flights.size(); ++f) {
+    auto it = start.mass_by_file.find(m.flights[f].file);
+    if (it != start.mass_by_file.end()) x0[m.program.block(m.layout[f].mass_block).offset] = it->second;
+  }
+  if (start.fix_globals) {
+    x0[polar] = start.globals.at("cd0");
+    x0[polar + 1] = start.globals.at("e");
+    m.program.SetConstant(m.polar_block);
+    const int shared[] = {m.effect_blocks.thrust_factor, m.effect_blocks.flap_dcd0, m.effect_blocks.fuel_factor,
+                          m.effect_blocks.critical_mach};
+    for (int i = 0; i < 4; ++i) {
+      if (shared[i] < 0) continue;
+      x0[m.program.block(shared[i]).offset] = start.globals.at(SharedBlockNames()[i]);
+      m.program.SetConstant(shared[i]);
+    }
+  }
+  fit::MapOptions mo;
+  mo.global_start = global ? fit::GlobalStart::kAuto : fit::GlobalStart::kNever;
+  mo.compute_covariance = false;
+  const fit::MapResult r = fit::FitMap(m, mo);
+  SetFit out;
+  FitSummary& s = out.summary;
+  s.cd0 = r.cd0;
+  s.e = r.e;
+  s.cost = r.cost;
+  s.converged = r.converged;
+  s.lag_steps = lag_steps;
+  out.misfits = Misfits(m, r.x.data());
+  out.model = model_ptr;
+  out.x = r.x;
+  s.misfit = Measure(out.misfits, static_cast<int>(m.flights.size()));
+  out.flight_mass_kg = r.flight_mass_kg;
+  out.globals["cd0"] = r.cd0;
+  out.globals["e"] = r.e;
+  const int shared[] = {m.effect_blocks.thrust_factor, m.effect_blocks.flap_dcd0, m.effect_blocks.fuel_factor,
+                        m.effect_blocks.critical_mach};
+  for (int i = 0; i < 4; ++i)
+    if (shared[i] >= 0) {
+      const double v = r.x[m.program.block(shared[i]).offset];
+      out.globals[SharedBlockNames()[i]] = v;
+      s.parameters[SharedBlockNames()[i]] = v;
+    }
+  // Per-flight effect parameters: their means over flights.
+  double dt_sum = 0, w0 = 0, w1 = 0;
+  int n_dt = 0, n_w = 0;
+  for (size_t f = 0; f < m.flights.size(); ++f) {
+    const model::FlightLayout& lay = m.layout[f];
+    if (lay.delta_t_block >= 0) {
+      dt_sum += r.x[m.program.block(lay.delta_t_block).offset];
+      ++n_dt;
+    }
+    if (lay.wind_block >= 0) {
+      w0 += r.x[m.program.block(lay.wind_block).offset];
+      w1 += r.x[m.program.block(lay.wind_block).offset + 1];
+      ++n_w;
+    }
+  }
+  if (n_dt) s.parameters["dT_K"] = dt_sum / n_dt;
+  if (n_w) {
+    s.parameters["wind_sea_level_mps"] = w0 / n_w;
+    s.parameters["wind_10000ft_mps"] = (w0 + w1) / n_w;  // w(h) = w0 + w1 h / 3048 m
+  }
+  if (lag_steps != 0) s.parameters["lag_s"] = lag_steps * flights.front().dt_s;
+  for (const auto& f : m.flights) out.files.push_back(f.file);
+  return out;
+}
+
+int PerFlightParameters(const EffectSet& s, const trajectory::FlightSeries& f) {
+  int p = 0;
+  if (Contains(s, Effect::kWind) && f.airspeed_source != "tas") p += 2;
+  if (Contains(s, Effect::kTemperature) && f.temperature_obs_K.empty()) p += 1;
+  return p;
+}
+
+int SharedParameters(const EffectSet& s) {
+  return Contains(s, Effect::kDerate) + Contains(s, Effect::kConfig) + Contains(s, Effect::kFuelBurn) +
+         Contains(s, Effect::kCompressibility) + Contains(s, Effect::kLag);
+}
+
+double PenalisedMisfit(double misfit_per_step, const EffectSet& s, const trajectory::FlightSeries& f) {
+  const double n = std::max(1, static_cast<int>(f.size()) - 2);
+  return misfit_per_step + PerFlightParameters(s, f) * std::log(n) / n;
+}
+
+}  // namespace ste::gap
