@@ -3,7 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <atomic>
+#include <exception>
 #include <future>
+#include <mutex>
+#include <thread>
 #include <memory>
 #include <numeric>
 #include <random>
@@ -22,6 +26,9 @@ namespace {
 // two held-out gains means nothing); fewer are scored in sample.
 constexpr size_t kMinCrossValidationFlights = 3;
 
+// Threads for the independent fits of the candidates and of each greedy step.
+constexpr int kWorkers = 2;
+
 // Prior (mean, sd) of each reported effect parameter (the model's table).
 std::pair<double, double> Prior(const std::string& name) {
   for (const model::EffectPrior& p : {model::kThrustFactorPrior, model::kFlapDcd0Prior, model::kFuelFactorPrior,
@@ -33,6 +40,7 @@ std::pair<double, double> Prior(const std::string& name) {
 struct Scored {
   double gain = 0, se = 0, score = 0;
   bool cross_validated = false;
+  std::vector<double> held;  // held-out misfit per flight of the set scored (cross-validated only)
 };
 
 class Diagnoser {
@@ -90,6 +98,7 @@ class Diagnoser {
     const int n = static_cast<int>(flights_.size());
     if (static_cast<size_t>(n) >= kMinCrossValidationFlights) {
       const std::vector<double> h = HeldOut(s, full.summary.lag_steps);
+      sc.held = h;
       std::vector<double> g(n);
       for (int i = 0; i < n; ++i) g[i] = reference_held_out[i] - h[i];
       const double mean = std::accumulate(g.begin(), g.end(), 0.0) / n;
@@ -207,6 +216,33 @@ std::pair<double, double> BlockMean(const std::vector<StepMisfit>& m) {
   return {mean, std::sqrt(var / blocks.size())};
 }
 
+// f(i) for i in [0, n) on `workers` threads, each taking the next index when
+// it is done (fits differ in cost: a lag profile is nine fits); results in
+// index order. The first exception thrown by f is rethrown here.
+template <typename R, typename F>
+std::vector<R> ParallelMap(int n, int workers, F f) {
+  std::vector<R> out(n);
+  std::atomic<int> next{0};
+  std::mutex m;
+  std::exception_ptr error;
+  auto work = [&] {
+    for (int i = next++; i < n; i = next++) {
+      try {
+        out[i] = f(i);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(m);
+        if (!error) error = std::current_exception();
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int w = 1; w < workers; ++w) threads.emplace_back(work);
+  work();
+  for (auto& t : threads) t.join();
+  if (error) std::rethrow_exception(error);
+  return out;
+}
+
 std::string Fmt(double v, int digits = 3) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
@@ -239,24 +275,38 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   rep.base = base.summary;
   rep.before = base.summary.misfit;
 
-  progress("reference: flights simulated from the fitted model");
-  const auto ref_flights = ReferenceFlights(ac, base, base_options, o, o.reference_per_flight);
-  std::vector<StepMisfit> ref_misfits;
-  if (!ref_flights.empty()) {
-    model::SteModel rm = model::BuildSteModel(ac, ref_flights, base_options);
-    fit::MapOptions mo;
-    mo.compute_covariance = false;
-    const fit::MapResult r = fit::FitMap(rm, mo);
-    ref_misfits = Misfits(rm, r.x.data());
-    rep.reference = Measure(ref_misfits, static_cast<int>(ref_flights.size()));
+  // The reference (simulated flights fitted from the values they were simulated
+  // with: a local solve, no global search) and the base model's held-out
+  // misfits are independent: the reference on a second thread.
+  progress("reference: flights simulated from the fitted model; cross-validating the base model");
+  auto reference_job = std::async(std::launch::async, [&] {
+    const auto ref_flights = ReferenceFlights(ac, base, base_options, o, o.reference_per_flight);
+    std::pair<size_t, SetFit> out{ref_flights.size(), SetFit{}};
+    if (ref_flights.empty()) return out;
+    FitStart st;
+    st.cd0 = std::max(base.summary.cd0, 0.005);
+    st.e = base.summary.e;
+    for (const auto& f : ref_flights) {
+      const int index = std::stoi(f.file.substr(f.file.rfind('_') + 1));
+      st.mass_by_file[f.file] = std::clamp(base.flight_mass_kg[index / o.reference_per_flight], ac.oew_kg * 1.02, ac.mtow_kg);
+    }
+    out.second = FitSet(ac, ref_flights, base_options, 0, st, false);
+    return out;
+  });
+  std::vector<double> base_held_out;
+  if (flights.size() >= kMinCrossValidationFlights) base_held_out = d.HeldOut({});
+  const auto [n_reference, reference_fit] = reference_job.get();
+  const std::vector<StepMisfit>& ref_misfits = reference_fit.misfits;
+  if (n_reference > 0) {
+    rep.reference = reference_fit.summary.misfit;
   } else {
     rep.notes.push_back("no reference flight could be simulated from the fitted model (it cannot climb): "
                         "the gap is not defined; candidates are still scored against the base model");
     rep.reference.per_step = NAN;
   }
   const size_t wanted = flights.size() * o.reference_per_flight;
-  if (ref_flights.size() < wanted && !ref_flights.empty())
-    rep.notes.push_back(std::to_string(wanted - ref_flights.size()) +
+  if (n_reference < wanted && n_reference > 0)
+    rep.notes.push_back(std::to_string(wanted - n_reference) +
                         " reference flight(s) could not be simulated and were left out");
 
   // The gap and whether it is significant (block means, both sets).
@@ -270,11 +320,6 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   rep.where = WhereIsTheGap(base_misfits, rep.reference.channel, rep.flight_names);
 
   // Candidates, one at a time, against the base model.
-  std::vector<double> base_held_out;
-  if (flights.size() >= kMinCrossValidationFlights) {
-    progress("cross-validating the base model");
-    base_held_out = d.HeldOut({});
-  }
   const bool any_airspeed_missing = std::any_of(flights.begin(), flights.end(),
                                                 [](const auto& f) { return f.airspeed_source != "tas"; });
   const bool any_temperature_missing = std::any_of(flights.begin(), flights.end(),
@@ -282,27 +327,42 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   const bool any_turn = std::any_of(base_misfits.begin(), base_misfits.end(), [](const StepMisfit& s) {
     return std::fabs(s.track_rate_radps) > 0.5 * 0.017453292519943295;
   });
-  std::vector<std::future<Candidate>> jobs;
-  auto evaluate = [&](Effect e) {
+  // A candidate with its full-data fit and held-out misfits, kept so that the
+  // greedy steps reuse them instead of fitting the chosen set again.
+  struct Evaluated {
     Candidate c;
+    SetFit full;
+    std::vector<double> held;
+  };
+  std::map<std::string, Evaluated> cache;  // by ToString(effect set)
+  std::mutex progress_mutex;
+  auto progress_from_worker = [&](const std::string& msg) {
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    progress(msg);
+  };
+  auto evaluate = [&](Effect e) {
+    Evaluated ev;
+    Candidate& c = ev.c;
     c.effect = ToString(e);
     if (e == Effect::kWind && !any_airspeed_missing) {
       c.applicable = false;
       c.note = "every flight has airspeed: the wind is measured (groundspeed - airspeed), not fitted";
-      return c;
+      return ev;
     }
     if (e == Effect::kTemperature && !any_temperature_missing) {
       c.applicable = false;
       c.note = "every flight has a temperature column: no ISA deviation to fit";
-      return c;
+      return ev;
     }
     const EffectSet s = {e};
-    const SetFit full = d.FitAll(s);
+    ev.full = d.FitAll(s);
+    const SetFit& full = ev.full;
     c.fit = full.summary;
     c.gap_after = full.summary.misfit.per_step - rep.reference.per_step;
     c.cd0_shift = full.summary.cd0 - base.summary.cd0;
     c.e_shift = full.summary.e - base.summary.e;
-    const Scored sc = d.Score(s, {}, base_held_out, full, base);
+    Scored sc = d.Score(s, {}, base_held_out, full, base);
+    ev.held = std::move(sc.held);
     c.cv_gain = sc.gain;
     c.cv_gain_se = sc.se;
     c.score = sc.score;
@@ -318,18 +378,19 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     if (e == Effect::kBank && !any_turn) c.note = "no turns in the data (track rate below 0.5 deg/s): no mark possible";
     if (e == Effect::kLag) c.note = "best shift " + std::to_string(full.summary.lag_steps) + " step(s) of the velocity stream";
     if (!shifts.empty()) c.note += (c.note.empty() ? "" : "; ") + std::string("moves against its prior: ") + shifts;
-    return c;
+    return ev;
   };
   // Two workers: each candidate's fits are independent.
-  std::vector<Effect> todo = o.candidates;
-  for (size_t i = 0; i < todo.size(); ++i) {
-    progress(std::string("candidate ") + ToString(todo[i]) + " (" + std::to_string(i + 1) + "/" +
-             std::to_string(todo.size()) + ")");
-    jobs.push_back(std::async(std::launch::async, evaluate, todo[i]));
-    if (jobs.size() == 2 || i + 1 == todo.size()) {
-      for (auto& j : jobs) rep.candidates.push_back(j.get());
-      jobs.clear();
-    }
+  const std::vector<Effect> todo = o.candidates;
+  std::vector<Evaluated> evaluated =
+      ParallelMap<Evaluated>(static_cast<int>(todo.size()), kWorkers, [&](int i) {
+        progress_from_worker(std::string("candidate ") + ToString(todo[i]) + " (" + std::to_string(i + 1) + "/" +
+                             std::to_string(todo.size()) + ")");
+        return evaluate(todo[i]);
+      });
+  for (Evaluated& ev : evaluated) {
+    rep.candidates.push_back(ev.c);
+    if (ev.c.applicable) cache[ev.c.effect] = std::move(ev);
   }
   std::stable_sort(rep.candidates.begin(), rep.candidates.end(), [](const Candidate& a, const Candidate& b) {
     if (a.applicable != b.applicable) return a.applicable;
@@ -352,42 +413,53 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     Effect e;
     FromString(rep.candidates.front().effect, &e);
     chosen.push_back(e);
-    // Greedy: the next effect given the ones chosen.
-    SetFit current = d.FitAll(chosen);
-    std::vector<double> current_held =
-        flights.size() >= kMinCrossValidationFlights ? d.HeldOut(chosen, current.summary.lag_steps) : std::vector<double>{};
+    // Greedy: the next effect given the ones chosen; the combinations of a step
+    // two at a time (independent fits), the chosen set's fits reused.
+    SetFit current = cache.at(ToString(chosen)).full;
+    std::vector<double> current_held = cache.at(ToString(chosen)).held;
+    auto combine = [&](const EffectSet& s, const SetFit& cur, const std::vector<double>& cur_held,
+                       const EffectSet& prev) {
+      Evaluated ev;
+      ev.full = d.FitAll(s);
+      Scored sc = d.Score(s, prev, cur_held, ev.full, cur);
+      ev.held = std::move(sc.held);
+      Candidate& cc = ev.c;
+      cc.effect = ToString(s);
+      cc.cv_gain = sc.gain;
+      cc.cv_gain_se = sc.se;
+      cc.score = sc.score;
+      cc.cross_validated = sc.cross_validated;
+      cc.fit = ev.full.summary;
+      cc.gap_after = ev.full.summary.misfit.per_step - rep.reference.per_step;
+      cc.cd0_shift = ev.full.summary.cd0 - base.summary.cd0;
+      cc.e_shift = ev.full.summary.e - base.summary.e;
+      return ev;
+    };
     while (static_cast<int>(chosen.size()) < o.max_effects) {
-      Candidate best;
-      bool have = false;
+      std::vector<EffectSet> sets;
       for (const Candidate& c : rep.candidates) {
         Effect ce;
         if (!c.applicable || !FromString(c.effect, &ce) || Contains(chosen, ce)) continue;
         EffectSet s = chosen;
         s.push_back(ce);
-        progress("combination " + ToString(s));
-        const SetFit full = d.FitAll(s);
-        const Scored sc = d.Score(s, chosen, current_held, full, current);
-        Candidate cc;
-        cc.effect = ToString(s);
-        cc.cv_gain = sc.gain;
-        cc.cv_gain_se = sc.se;
-        cc.score = sc.score;
-        cc.cross_validated = sc.cross_validated;
-        cc.fit = full.summary;
-        cc.gap_after = full.summary.misfit.per_step - rep.reference.per_step;
-        cc.cd0_shift = full.summary.cd0 - base.summary.cd0;
-        cc.e_shift = full.summary.e - base.summary.e;
-        rep.combination.push_back(cc);
-        const bool better = cc.cross_validated ? cc.score > best.score : cc.cv_gain > best.cv_gain;
-        if (passes(cc) && (!have || better)) {
-          best = cc;
-          have = true;
-        }
+        sets.push_back(s);
       }
-      if (!have) break;
-      chosen.push_back(ParseEffects(best.effect.substr(best.effect.rfind('+') + 1)).front());
-      current = d.FitAll(chosen);
-      if (flights.size() >= kMinCrossValidationFlights) current_held = d.HeldOut(chosen, current.summary.lag_steps);
+      const std::vector<Evaluated> results =
+          ParallelMap<Evaluated>(static_cast<int>(sets.size()), kWorkers, [&](int i) {
+            progress_from_worker("combination " + ToString(sets[i]));
+            return combine(sets[i], current, current_held, chosen);
+          });
+      const Evaluated* best = nullptr;
+      for (const Evaluated& ev : results) {  // in candidate order, as before
+        const Candidate& cc = ev.c;
+        rep.combination.push_back(cc);
+        const bool better = !best || (cc.cross_validated ? cc.score > best->c.score : cc.cv_gain > best->c.cv_gain);
+        if (passes(cc) && better) best = &ev;
+      }
+      if (!best) break;
+      chosen.push_back(ParseEffects(best->c.effect.substr(best->c.effect.rfind('+') + 1)).front());
+      current = best->full;
+      current_held = best->held;
     }
     rep.after = current.summary.misfit;
     rep.after_fit = current.summary;
@@ -400,7 +472,8 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   rep.steps_before = base.misfits;
   rep.steps_reference = ref_misfits;
   rep.score_threshold = o.min_score;
-  rep.gain_threshold = o.min_gain_share * rep.before.per_step;
+  // One or two flights: scored in sample, against three times the share (see `passes`).
+  rep.gain_threshold = (flights.size() >= kMinCrossValidationFlights ? 1.0 : 3.0) * o.min_gain_share * rep.before.per_step;
   for (Effect e : chosen) rep.verdict.push_back(ToString(e));
   if (rep.verdict.empty()) rep.verdict.push_back("none");
   rep.gap_after = rep.after.per_step - rep.reference.per_step;

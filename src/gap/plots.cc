@@ -167,11 +167,12 @@ void PlotCandidates(internal::Gnuplot& gp, const GapReport& r) {
   const std::string colour = "($6 > 0 ? 0x2ca02c : 0x1f77b4)";
   std::ostringstream s;
   s << "set datafile separator '\\t'\n";
-  s << "set multiplot layout 1,2 title " << GpString(Header(r) + ": candidate effects (verdict " + VerdictText(r) +
-                                                     "; ✔ chosen, green)") << " font ',15'\n";
+  const std::string title = Header(r) + ": candidate effects (verdict " + VerdictText(r) + "; ✔ chosen, green)";
+  if (any_cv)
+    s << "set multiplot layout 1,2 title " << GpString(title) << " font ',15'\n";
   s << "set yrange [" << y_lo << ":" << y_hi << "]\nset ytics scale 0 font ',12' noenhanced\nunset grid\nset grid x\n";
   s << "set key bottom right font ',11' opaque box\nset style fill solid 0.8 noborder\n";
-  // Left: score (cross-validated gain / its se).
+  // Left: score (cross-validated gain / its se); with fewer than 3 flights there is none.
   if (any_cv) {
     s << "set title 'cross-validated score (gain / se)'\nset xrange " << Range(s_lo, s_hi, r.score_threshold) << "\n";
     s << vline(1, 0, "lw 1 lc rgb '#000000'") << vline(2, r.score_threshold, "dt 2 lw 2 lc rgb '#d62728'");
@@ -179,23 +180,22 @@ void PlotCandidates(internal::Gnuplot& gp, const GapReport& r) {
       << colour << ":ytic(1) with boxxyerror lc rgb variable notitle, "
       << "NaN with lines dt 2 lw 2 lc rgb '#d62728' title " << GpString("threshold " + Fmt("%.0f", r.score_threshold))
       << "\n";
-  } else {
-    s << "set title 'fewer than 3 flights: no cross-validated score'\nset xrange [-1:1]\nunset xtics\nplot " << GpString(file)
-      << " using (0):5:ytic(1) with points ps 0 notitle\nset xtics\n";
   }
   s << "unset arrow\n";
   // Right: gain per step with its se.
-  s << "set title " << GpString(any_cv ? "held-out gain in misfit per step (± se)" : "in-sample gain per step less a BIC penalty") << "\n";
+  s << "set title " << GpString(any_cv ? "held-out gain in misfit per step (± se)"
+                                       : title + "\n{/*0.8 fewer than 3 flights: in-sample gain per step less a BIC penalty, no score}")
+    << "\n";
   s << "set xrange " << Range(g_lo, g_hi, r.gain_threshold) << "\n";
   s << vline(3, 0, "lw 1 lc rgb '#000000'") << vline(4, r.gain_threshold, "dt 2 lw 2 lc rgb '#d62728'");
-  s << "set format y ''\n";
+  if (any_cv) s << "set format y ''\n";
   s << "plot " << GpString(file) << " using ($3/2):5:($3 < 0 ? $3 : 0):($3 < 0 ? 0 : $3):($5-0.35):($5+0.35):" << colour
-    << " with boxxyerror lc rgb variable notitle, "
+    << (any_cv ? "" : ":ytic(1)") << " with boxxyerror lc rgb variable notitle, "
     << GpString(file) << " using 3:5:($3-$4):($3+$4) with xerrorbars pt 0 lw 1.5 lc rgb '#222222' notitle, "
     << "NaN with lines dt 2 lw 2 lc rgb '#d62728' title " << GpString("threshold " + Fmt("%.3g", r.gain_threshold))
     << "\n";
-  s << "unset multiplot\n";
-  gp.Run("candidates.png", 1400, std::max(500, 160 + 55 * n), s.str());
+  if (any_cv) s << "unset multiplot\n";
+  gp.Run("candidates.png", any_cv ? 1400 : 950, std::max(500, 160 + 55 * n), s.str());
 }
 
 }  // namespace

@@ -36,6 +36,8 @@ assert v and set(v) <= vocab, v
 assert isinstance(j["where"], list) and isinstance(j["candidates"], list)
 assert {c["effect"] for c in j["candidates"]} == {"bank", "derate"}, j["candidates"]
 assert 0.0 <= j["verdict"]["shrink"] <= 1.0
+assert j["wind_check"] == [], j["wind_check"]  # no TAS column in this file: nothing to check against
+assert {"cd0", "e", "misfit_per_step", "parameters"} <= set(j["after_fit"]), j["after_fit"]
 PY
 [ -s "$dir/o4/report.md" ] || fail "report.md missing"
 
@@ -62,6 +64,26 @@ for p in $pngs; do [ ! -e "$dir/o6/$p" ] || fail "$p written without gnuplot"; d
 "$gap" -q --holdout --effects bank --out "$dir/o7" "$ex" 2>"$dir/e7" || fail "--holdout on one flight: $(cat "$dir/e7")"
 grep -q "nothing to withhold" "$dir/o7/report.md" || fail "--holdout on one flight: no note"
 [ ! -e "$dir/o7/holdout.json" ] || fail "holdout.json written for one flight"
+# A flight with TAS: the wind check of its groundspeed-only view is in gap.json and report.md.
+sim="$(dirname "$gap")/ste_sim"
+if [ -x "$sim" ]; then
+  "$sim" --type A320 --flights 1 --seed 3 --tas --effect wind=20 --out "$dir/sim_tas" >/dev/null || fail "ste_sim --tas"
+  "$gap" -q --effects bank --out "$dir/o9" "$dir/sim_tas/A320_sim3_0.csv" 2>"$dir/e9" || fail "TAS run: $(cat "$dir/e9")"
+  python3 - "$dir/o9/gap.json" <<'PY' || fail "wind_check content"
+import json, sys
+j = json.load(open(sys.argv[1]))
+w = j["wind_check"]
+assert len(w) == 1, w
+for k in ("steps", "w0_mps", "w1_mps", "fitted_mean_mps", "fitted_mean_sd_mps", "measured_mean_mps",
+          "mean_diff_mps", "rms_diff_mps", "zero_wind_rms_mps", "prior_sd_mps", "note"):
+    assert k in w[0], k
+assert w[0]["steps"] > 100 and w[0]["rms_diff_mps"] >= abs(w[0]["mean_diff_mps"]), w[0]
+# 20 kt at 10,000 ft, linear in altitude: 3-10 m/s measured over the climb window
+assert 2.0 < w[0]["measured_mean_mps"] < 10.5, w[0]
+PY
+  grep -q "## Wind check against measured airspeed" "$dir/o9/report.md" || fail "report.md: no wind check section"
+fi
+
 "$gap" -q --holdout-folds 1 --out "$dir/o8" "$ex" 2>"$dir/e8"
 [ $? -eq 64 ] || fail "--holdout-folds 1: exit code"
 echo "ok"
