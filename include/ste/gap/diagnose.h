@@ -6,7 +6,8 @@
 //  - misfit per step: sum of squared whitened residuals at the MAP (misfit.h);
 //  - reference: the same on flights simulated from the fitted model (its C_D0,
 //    e and masses, randomised speed schedules, the ADS-B observation model, no
-//    effect), fitted the same way;
+//    effect), fitted with the same model from the values they were simulated
+//    with (a local solve);
 //  - gap = misfit - reference (per step); 0 means the data look simulated;
 //  - a candidate's score: the cross-validated gain in misfit per step over the
 //    base model (folds over flights; globals fitted on the training flights and
