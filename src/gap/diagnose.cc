@@ -3,7 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <atomic>
+#include <exception>
 #include <future>
+#include <mutex>
+#include <thread>
 #include <memory>
 #include <numeric>
 #include <random>
@@ -18,34 +22,12 @@
 namespace ste::gap {
 namespace {
 
-// Where a fit starts and what it holds fixed.
-struct Start {
-  double cd0 = NAN, e = NAN;
-  std::map<std::string, double> mass_by_file;  // initial mass per flight file
-  // Globals held fixed (held-out flights): polar and shared effect parameters.
-  bool fix_globals = false;
-  std::map<std::string, double> globals;       // "cd0", "e", block names of shared effects
-  // Full-data fits: the base MAP point by block name (same flights, no shift),
-  // so that a model extended by an effect starts where the base model ended.
-  const model::SteModel* from = nullptr;
-  const std::vector<double>* from_x = nullptr;
-};
-
-struct SetFit {
-  FitSummary summary;
-  std::vector<StepMisfit> misfits;
-  std::shared_ptr<model::SteModel> model;  // the fitted model and its MAP point
-  std::vector<double> x;
-  std::vector<double> flight_mass_kg;  // mean over each flight's window
-  std::map<std::string, double> globals;
-  std::vector<std::string> files;
-};
-
 // Cross-validation over flights needs at least this many (a standard error from
 // two held-out gains means nothing); fewer are scored in sample.
 constexpr size_t kMinCrossValidationFlights = 3;
 
-const char* kSharedBlocks[] = {"thrust_factor", "flap_dcd0", "fuel_factor", "critical_mach"};
+// Threads for the independent fits of the candidates and of each greedy step.
+constexpr int kWorkers = 2;
 
 // Prior (mean, sd) of each reported effect parameter (the model's table).
 std::pair<double, double> Prior(const std::string& name) {
@@ -55,109 +37,10 @@ std::pair<double, double> Prior(const std::string& name) {
   return {model::kWindPrior.mean, model::kWindPrior.sd};  // wind_sea_level_mps, wind_10000ft_mps
 }
 
-SetFit FitSet(const aircraft::AircraftSpec& ac, std::vector<trajectory::FlightSeries> flights,
-              const model::ModelOptions& options, int lag_steps, const Start& start, bool global) {
-  if (lag_steps != 0)
-    for (auto& f : flights) f = ShiftVelocityStream(f, lag_steps);
-  auto model_ptr = std::make_shared<model::SteModel>(model::BuildSteModel(ac, flights, options));
-  model::SteModel& m = *model_ptr;
-  std::vector<double>& x0 = m.program.mutable_initial();
-  const int polar = m.program.block(m.polar_block).offset;
-  if (start.from != nullptr && lag_steps == 0) {
-    std::map<std::string, int> by_name;
-    for (size_t b = 0; b < start.from->program.blocks().size(); ++b) by_name[start.from->program.block(b).name] = b;
-    for (const model::ParameterBlock& b : m.program.blocks()) {
-      auto it = by_name.find(b.name);
-      if (it == by_name.end() || start.from->program.block(it->second).size != b.size) continue;
-      const int off = start.from->program.block(it->second).offset;
-      for (int i = 0; i < b.size; ++i) x0[b.offset + i] = (*start.from_x)[off + i];
-    }
-  }
-  if (std::isfinite(start.cd0)) x0[polar] = start.cd0;
-  if (std::isfinite(start.e)) x0[polar + 1] = start.e;
-  for (size_t f = 0; f < m.flights.size(); ++f) {
-    auto it = start.mass_by_file.find(m.flights[f].file);
-    if (it != start.mass_by_file.end()) x0[m.program.block(m.layout[f].mass_block).offset] = it->second;
-  }
-  if (start.fix_globals) {
-    x0[polar] = start.globals.at("cd0");
-    x0[polar + 1] = start.globals.at("e");
-    m.program.SetConstant(m.polar_block);
-    const int shared[] = {m.effect_blocks.thrust_factor, m.effect_blocks.flap_dcd0, m.effect_blocks.fuel_factor,
-                          m.effect_blocks.critical_mach};
-    for (int i = 0; i < 4; ++i) {
-      if (shared[i] < 0) continue;
-      x0[m.program.block(shared[i]).offset] = start.globals.at(kSharedBlocks[i]);
-      m.program.SetConstant(shared[i]);
-    }
-  }
-  fit::MapOptions mo;
-  mo.global_start = global ? fit::GlobalStart::kAuto : fit::GlobalStart::kNever;
-  mo.compute_covariance = false;
-  const fit::MapResult r = fit::FitMap(m, mo);
-  SetFit out;
-  FitSummary& s = out.summary;
-  s.cd0 = r.cd0;
-  s.e = r.e;
-  s.cost = r.cost;
-  s.converged = r.converged;
-  s.lag_steps = lag_steps;
-  out.misfits = Misfits(m, r.x.data());
-  out.model = model_ptr;
-  out.x = r.x;
-  s.misfit = Measure(out.misfits, static_cast<int>(m.flights.size()));
-  out.flight_mass_kg = r.flight_mass_kg;
-  out.globals["cd0"] = r.cd0;
-  out.globals["e"] = r.e;
-  const int shared[] = {m.effect_blocks.thrust_factor, m.effect_blocks.flap_dcd0, m.effect_blocks.fuel_factor,
-                        m.effect_blocks.critical_mach};
-  for (int i = 0; i < 4; ++i)
-    if (shared[i] >= 0) {
-      const double v = r.x[m.program.block(shared[i]).offset];
-      out.globals[kSharedBlocks[i]] = v;
-      s.parameters[kSharedBlocks[i]] = v;
-    }
-  // Per-flight effect parameters: their means over flights.
-  double dt_sum = 0, w0 = 0, w1 = 0;
-  int n_dt = 0, n_w = 0;
-  for (size_t f = 0; f < m.flights.size(); ++f) {
-    const model::FlightLayout& lay = m.layout[f];
-    if (lay.delta_t_block >= 0) {
-      dt_sum += r.x[m.program.block(lay.delta_t_block).offset];
-      ++n_dt;
-    }
-    if (lay.wind_block >= 0) {
-      w0 += r.x[m.program.block(lay.wind_block).offset];
-      w1 += r.x[m.program.block(lay.wind_block).offset + 1];
-      ++n_w;
-    }
-  }
-  if (n_dt) s.parameters["dT_K"] = dt_sum / n_dt;
-  if (n_w) {
-    s.parameters["wind_sea_level_mps"] = w0 / n_w;
-    s.parameters["wind_10000ft_mps"] = (w0 + w1) / n_w;  // w(h) = w0 + w1 h / 3048 m
-  }
-  if (lag_steps != 0) s.parameters["lag_s"] = lag_steps * flights.front().dt_s;
-  for (const auto& f : m.flights) out.files.push_back(f.file);
-  return out;
-}
-
-// Parameters each held-out flight fits on its own under an effect set (BIC penalty).
-int PerFlightParameters(const EffectSet& s, const trajectory::FlightSeries& f) {
-  int p = 0;
-  if (Contains(s, Effect::kWind) && f.airspeed_source != "tas") p += 2;
-  if (Contains(s, Effect::kTemperature) && f.temperature_obs_K.empty()) p += 1;
-  return p;
-}
-
-int SharedParameters(const EffectSet& s) {
-  return Contains(s, Effect::kDerate) + Contains(s, Effect::kConfig) + Contains(s, Effect::kFuelBurn) +
-         Contains(s, Effect::kCompressibility) + Contains(s, Effect::kLag);
-}
-
 struct Scored {
   double gain = 0, se = 0, score = 0;
   bool cross_validated = false;
+  std::vector<double> held;  // held-out misfit per flight of the set scored (cross-validated only)
 };
 
 class Diagnoser {
@@ -169,7 +52,7 @@ class Diagnoser {
   // Full-data fit of an effect set (the lag chosen by the best misfit).
   // The base fit uses the global start; the others start from the base MAP point.
   SetFit FitAll(const EffectSet& s) const {
-    Start st = StartFromBase();
+    FitStart st = StartFromBase();
     if (base_fit_.model) {
       st.from = base_fit_.model.get();
       st.from_x = &base_fit_.x;
@@ -195,14 +78,12 @@ class Diagnoser {
         }
       }
       const SetFit tr = FitSet(ac_, train, model_options(s), lag_steps, StartFromBase(), false);
-      Start st = StartFromBase();
+      FitStart st = StartFromBase();
       st.fix_globals = true;
       st.globals = tr.globals;
       const SetFit te = FitSet(ac_, test, model_options(s), lag_steps, st, false);
       for (size_t j = 0; j < test_idx.size(); ++j) {
-        const auto& f = flights_[test_idx[j]];
-        const double nf = std::max(1, static_cast<int>(f.size()) - 2);
-        out[test_idx[j]] = te.summary.misfit.per_flight[j] + PerFlightParameters(s, f) * std::log(nf) / nf;
+        out[test_idx[j]] = PenalisedMisfit(te.summary.misfit.per_flight[j], s, flights_[test_idx[j]]);
       }
     }
     return out;
@@ -217,6 +98,7 @@ class Diagnoser {
     const int n = static_cast<int>(flights_.size());
     if (static_cast<size_t>(n) >= kMinCrossValidationFlights) {
       const std::vector<double> h = HeldOut(s, full.summary.lag_steps);
+      sc.held = h;
       std::vector<double> g(n);
       for (int i = 0; i < n; ++i) g[i] = reference_held_out[i] - h[i];
       const double mean = std::accumulate(g.begin(), g.end(), 0.0) / n;
@@ -241,8 +123,8 @@ class Diagnoser {
   model::ModelOptions model_options(const EffectSet& s) const { return WithEffects(base_, s); }
 
  private:
-  Start StartFromBase() const {
-    Start st;
+  FitStart StartFromBase() const {
+    FitStart st;
     if (base_fit_.files.empty()) return st;
     st.cd0 = std::max(base_fit_.summary.cd0, 1e-4);
     st.e = base_fit_.summary.e;
@@ -250,7 +132,7 @@ class Diagnoser {
     return st;
   }
 
-  SetFit FitWithLag(const EffectSet& s, const std::vector<trajectory::FlightSeries>& flights, const Start& st,
+  SetFit FitWithLag(const EffectSet& s, const std::vector<trajectory::FlightSeries>& flights, const FitStart& st,
                     bool global) const {
     const model::ModelOptions mo = model_options(s);
     if (!Contains(s, Effect::kLag)) return FitSet(ac_, flights, mo, 0, st, global);
@@ -334,6 +216,33 @@ std::pair<double, double> BlockMean(const std::vector<StepMisfit>& m) {
   return {mean, std::sqrt(var / blocks.size())};
 }
 
+// f(i) for i in [0, n) on `workers` threads, each taking the next index when
+// it is done (fits differ in cost: a lag profile is nine fits); results in
+// index order. The first exception thrown by f is rethrown here.
+template <typename R, typename F>
+std::vector<R> ParallelMap(int n, int workers, F f) {
+  std::vector<R> out(n);
+  std::atomic<int> next{0};
+  std::mutex m;
+  std::exception_ptr error;
+  auto work = [&] {
+    for (int i = next++; i < n; i = next++) {
+      try {
+        out[i] = f(i);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(m);
+        if (!error) error = std::current_exception();
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int w = 1; w < workers; ++w) threads.emplace_back(work);
+  work();
+  for (auto& t : threads) t.join();
+  if (error) std::rethrow_exception(error);
+  return out;
+}
+
 std::string Fmt(double v, int digits = 3) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
@@ -366,24 +275,38 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   rep.base = base.summary;
   rep.before = base.summary.misfit;
 
-  progress("reference: flights simulated from the fitted model");
-  const auto ref_flights = ReferenceFlights(ac, base, base_options, o, o.reference_per_flight);
-  std::vector<StepMisfit> ref_misfits;
-  if (!ref_flights.empty()) {
-    model::SteModel rm = model::BuildSteModel(ac, ref_flights, base_options);
-    fit::MapOptions mo;
-    mo.compute_covariance = false;
-    const fit::MapResult r = fit::FitMap(rm, mo);
-    ref_misfits = Misfits(rm, r.x.data());
-    rep.reference = Measure(ref_misfits, static_cast<int>(ref_flights.size()));
+  // The reference (simulated flights fitted from the values they were simulated
+  // with: a local solve, no global search) and the base model's held-out
+  // misfits are independent: the reference on a second thread.
+  progress("reference: flights simulated from the fitted model; cross-validating the base model");
+  auto reference_job = std::async(std::launch::async, [&] {
+    const auto ref_flights = ReferenceFlights(ac, base, base_options, o, o.reference_per_flight);
+    std::pair<size_t, SetFit> out{ref_flights.size(), SetFit{}};
+    if (ref_flights.empty()) return out;
+    FitStart st;
+    st.cd0 = std::max(base.summary.cd0, 0.005);
+    st.e = base.summary.e;
+    for (const auto& f : ref_flights) {
+      const int index = std::stoi(f.file.substr(f.file.rfind('_') + 1));
+      st.mass_by_file[f.file] = std::clamp(base.flight_mass_kg[index / o.reference_per_flight], ac.oew_kg * 1.02, ac.mtow_kg);
+    }
+    out.second = FitSet(ac, ref_flights, base_options, 0, st, false);
+    return out;
+  });
+  std::vector<double> base_held_out;
+  if (flights.size() >= kMinCrossValidationFlights) base_held_out = d.HeldOut({});
+  const auto [n_reference, reference_fit] = reference_job.get();
+  const std::vector<StepMisfit>& ref_misfits = reference_fit.misfits;
+  if (n_reference > 0) {
+    rep.reference = reference_fit.summary.misfit;
   } else {
     rep.notes.push_back("no reference flight could be simulated from the fitted model (it cannot climb): "
                         "the gap is not defined; candidates are still scored against the base model");
     rep.reference.per_step = NAN;
   }
   const size_t wanted = flights.size() * o.reference_per_flight;
-  if (ref_flights.size() < wanted && !ref_flights.empty())
-    rep.notes.push_back(std::to_string(wanted - ref_flights.size()) +
+  if (n_reference < wanted && n_reference > 0)
+    rep.notes.push_back(std::to_string(wanted - n_reference) +
                         " reference flight(s) could not be simulated and were left out");
 
   // The gap and whether it is significant (block means, both sets).
@@ -397,11 +320,6 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   rep.where = WhereIsTheGap(base_misfits, rep.reference.channel, rep.flight_names);
 
   // Candidates, one at a time, against the base model.
-  std::vector<double> base_held_out;
-  if (flights.size() >= kMinCrossValidationFlights) {
-    progress("cross-validating the base model");
-    base_held_out = d.HeldOut({});
-  }
   const bool any_airspeed_missing = std::any_of(flights.begin(), flights.end(),
                                                 [](const auto& f) { return f.airspeed_source != "tas"; });
   const bool any_temperature_missing = std::any_of(flights.begin(), flights.end(),
@@ -409,27 +327,42 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   const bool any_turn = std::any_of(base_misfits.begin(), base_misfits.end(), [](const StepMisfit& s) {
     return std::fabs(s.track_rate_radps) > 0.5 * 0.017453292519943295;
   });
-  std::vector<std::future<Candidate>> jobs;
-  auto evaluate = [&](Effect e) {
+  // A candidate with its full-data fit and held-out misfits, kept so that the
+  // greedy steps reuse them instead of fitting the chosen set again.
+  struct Evaluated {
     Candidate c;
+    SetFit full;
+    std::vector<double> held;
+  };
+  std::map<std::string, Evaluated> cache;  // by ToString(effect set)
+  std::mutex progress_mutex;
+  auto progress_from_worker = [&](const std::string& msg) {
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    progress(msg);
+  };
+  auto evaluate = [&](Effect e) {
+    Evaluated ev;
+    Candidate& c = ev.c;
     c.effect = ToString(e);
     if (e == Effect::kWind && !any_airspeed_missing) {
       c.applicable = false;
       c.note = "every flight has airspeed: the wind is measured (groundspeed - airspeed), not fitted";
-      return c;
+      return ev;
     }
     if (e == Effect::kTemperature && !any_temperature_missing) {
       c.applicable = false;
       c.note = "every flight has a temperature column: no ISA deviation to fit";
-      return c;
+      return ev;
     }
     const EffectSet s = {e};
-    const SetFit full = d.FitAll(s);
+    ev.full = d.FitAll(s);
+    const SetFit& full = ev.full;
     c.fit = full.summary;
     c.gap_after = full.summary.misfit.per_step - rep.reference.per_step;
     c.cd0_shift = full.summary.cd0 - base.summary.cd0;
     c.e_shift = full.summary.e - base.summary.e;
-    const Scored sc = d.Score(s, {}, base_held_out, full, base);
+    Scored sc = d.Score(s, {}, base_held_out, full, base);
+    ev.held = std::move(sc.held);
     c.cv_gain = sc.gain;
     c.cv_gain_se = sc.se;
     c.score = sc.score;
@@ -445,18 +378,19 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     if (e == Effect::kBank && !any_turn) c.note = "no turns in the data (track rate below 0.5 deg/s): no mark possible";
     if (e == Effect::kLag) c.note = "best shift " + std::to_string(full.summary.lag_steps) + " step(s) of the velocity stream";
     if (!shifts.empty()) c.note += (c.note.empty() ? "" : "; ") + std::string("moves against its prior: ") + shifts;
-    return c;
+    return ev;
   };
   // Two workers: each candidate's fits are independent.
-  std::vector<Effect> todo = o.candidates;
-  for (size_t i = 0; i < todo.size(); ++i) {
-    progress(std::string("candidate ") + ToString(todo[i]) + " (" + std::to_string(i + 1) + "/" +
-             std::to_string(todo.size()) + ")");
-    jobs.push_back(std::async(std::launch::async, evaluate, todo[i]));
-    if (jobs.size() == 2 || i + 1 == todo.size()) {
-      for (auto& j : jobs) rep.candidates.push_back(j.get());
-      jobs.clear();
-    }
+  const std::vector<Effect> todo = o.candidates;
+  std::vector<Evaluated> evaluated =
+      ParallelMap<Evaluated>(static_cast<int>(todo.size()), kWorkers, [&](int i) {
+        progress_from_worker(std::string("candidate ") + ToString(todo[i]) + " (" + std::to_string(i + 1) + "/" +
+                             std::to_string(todo.size()) + ")");
+        return evaluate(todo[i]);
+      });
+  for (Evaluated& ev : evaluated) {
+    rep.candidates.push_back(ev.c);
+    if (ev.c.applicable) cache[ev.c.effect] = std::move(ev);
   }
   std::stable_sort(rep.candidates.begin(), rep.candidates.end(), [](const Candidate& a, const Candidate& b) {
     if (a.applicable != b.applicable) return a.applicable;
@@ -479,47 +413,67 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     Effect e;
     FromString(rep.candidates.front().effect, &e);
     chosen.push_back(e);
-    // Greedy: the next effect given the ones chosen.
-    SetFit current = d.FitAll(chosen);
-    std::vector<double> current_held =
-        flights.size() >= kMinCrossValidationFlights ? d.HeldOut(chosen, current.summary.lag_steps) : std::vector<double>{};
+    // Greedy: the next effect given the ones chosen; the combinations of a step
+    // two at a time (independent fits), the chosen set's fits reused.
+    SetFit current = cache.at(ToString(chosen)).full;
+    std::vector<double> current_held = cache.at(ToString(chosen)).held;
+    auto combine = [&](const EffectSet& s, const SetFit& cur, const std::vector<double>& cur_held,
+                       const EffectSet& prev) {
+      Evaluated ev;
+      ev.full = d.FitAll(s);
+      Scored sc = d.Score(s, prev, cur_held, ev.full, cur);
+      ev.held = std::move(sc.held);
+      Candidate& cc = ev.c;
+      cc.effect = ToString(s);
+      cc.cv_gain = sc.gain;
+      cc.cv_gain_se = sc.se;
+      cc.score = sc.score;
+      cc.cross_validated = sc.cross_validated;
+      cc.fit = ev.full.summary;
+      cc.gap_after = ev.full.summary.misfit.per_step - rep.reference.per_step;
+      cc.cd0_shift = ev.full.summary.cd0 - base.summary.cd0;
+      cc.e_shift = ev.full.summary.e - base.summary.e;
+      return ev;
+    };
     while (static_cast<int>(chosen.size()) < o.max_effects) {
-      Candidate best;
-      bool have = false;
+      std::vector<EffectSet> sets;
       for (const Candidate& c : rep.candidates) {
         Effect ce;
         if (!c.applicable || !FromString(c.effect, &ce) || Contains(chosen, ce)) continue;
         EffectSet s = chosen;
         s.push_back(ce);
-        progress("combination " + ToString(s));
-        const SetFit full = d.FitAll(s);
-        const Scored sc = d.Score(s, chosen, current_held, full, current);
-        Candidate cc;
-        cc.effect = ToString(s);
-        cc.cv_gain = sc.gain;
-        cc.cv_gain_se = sc.se;
-        cc.score = sc.score;
-        cc.cross_validated = sc.cross_validated;
-        cc.fit = full.summary;
-        cc.gap_after = full.summary.misfit.per_step - rep.reference.per_step;
-        cc.cd0_shift = full.summary.cd0 - base.summary.cd0;
-        cc.e_shift = full.summary.e - base.summary.e;
-        rep.combination.push_back(cc);
-        const bool better = cc.cross_validated ? cc.score > best.score : cc.cv_gain > best.cv_gain;
-        if (passes(cc) && (!have || better)) {
-          best = cc;
-          have = true;
-        }
+        sets.push_back(s);
       }
-      if (!have) break;
-      chosen.push_back(ParseEffects(best.effect.substr(best.effect.rfind('+') + 1)).front());
-      current = d.FitAll(chosen);
-      if (flights.size() >= kMinCrossValidationFlights) current_held = d.HeldOut(chosen, current.summary.lag_steps);
+      const std::vector<Evaluated> results =
+          ParallelMap<Evaluated>(static_cast<int>(sets.size()), kWorkers, [&](int i) {
+            progress_from_worker("combination " + ToString(sets[i]));
+            return combine(sets[i], current, current_held, chosen);
+          });
+      const Evaluated* best = nullptr;
+      for (const Evaluated& ev : results) {  // in candidate order, as before
+        const Candidate& cc = ev.c;
+        rep.combination.push_back(cc);
+        const bool better = !best || (cc.cross_validated ? cc.score > best->c.score : cc.cv_gain > best->c.cv_gain);
+        if (passes(cc) && better) best = &ev;
+      }
+      if (!best) break;
+      chosen.push_back(ParseEffects(best->c.effect.substr(best->c.effect.rfind('+') + 1)).front());
+      current = best->full;
+      current_held = best->held;
     }
     rep.after = current.summary.misfit;
+    rep.after_fit = current.summary;
+    rep.steps_after = current.misfits;
   } else {
     rep.after = rep.before;
+    rep.after_fit = base.summary;
+    rep.steps_after = base.misfits;
   }
+  rep.steps_before = base.misfits;
+  rep.steps_reference = ref_misfits;
+  rep.score_threshold = o.min_score;
+  // One or two flights: scored in sample, against three times the share (see `passes`).
+  rep.gain_threshold = (flights.size() >= kMinCrossValidationFlights ? 1.0 : 3.0) * o.min_gain_share * rep.before.per_step;
   for (Effect e : chosen) rep.verdict.push_back(ToString(e));
   if (rep.verdict.empty()) rep.verdict.push_back("none");
   rep.gap_after = rep.after.per_step - rep.reference.per_step;
