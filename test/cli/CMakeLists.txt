@@ -52,3 +52,11 @@ if(TARGET ste_gap)
                    ${CMAKE_CURRENT_BINARY_DIR}/cases/gap)
   set_tests_properties(cli.gap.options_and_outputs PROPERTIES LABELS cli TIMEOUT 300)
 endif()
+
+# ste_logdensity: export files and the gradient against finite differences (label "cli").
+if(TARGET ste_logdensity)
+  add_test(NAME cli.logdensity.export_and_gradient
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/logdensity_test.sh $<TARGET_FILE:ste_logdensity>
+                   ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/cases/logdensity)
+  set_tests_properties(cli.logdensity.export_and_gradient PROPERTIES LABELS cli TIMEOUT 60)
+endif()
