@@ -147,6 +147,10 @@ for c in $cases; do
   done
   run $c ste_fit "1 thread" map "$capm" "$r/fit_${c}_map/summary.json" -- \
     "$apps/ste_fit" --model paper --sigma-cd 0.005 --map-only -q --out "$r/fit_${c}_map" $(inputs $c)
+  # The local solve alone (no NLopt global start), as find_MAP is a local L-BFGS-B solve.
+  run $c ste_fit "local solve" map "$capm" "$r/fit_${c}_map_local/summary.json" -- \
+    "$apps/ste_fit" --model paper --sigma-cd 0.005 --map-only --global-start never -q \
+    --out "$r/fit_${c}_map_local" $(inputs $c)
   run $c PyMC "find_MAP" map "$capm" "$r/pymc_${c}_map.json" -- \
     bash -c "cd '$here' && exec '$py' peer_pymc.py map '$out/export_$c' '$r/pymc_${c}_map.json'"
   run $c PyMC "cores=1" sample "$capm" "$r/pymc_${c}.json" -- \

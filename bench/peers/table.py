@@ -82,7 +82,7 @@ def main():
     best = {}
     for case in cases:
         for meta, res in runs:
-            if meta["case"] != case:
+            if meta["case"] != case or meta.get("kind") == "map":  # MAP runs: their own table below
                 continue
             status = meta["status"]
             row = [case, meta["tool"], meta["setting"], status]
@@ -123,22 +123,23 @@ def main():
             r = eng / peer
             tgt = f">= {target}x: {'met' if r >= target else 'missed'}" if target else "—"
             ratio.append(f"| {case} | {tool} ({keys[0][2]}) | {r:.1f}x | {tgt} |")
-    maps = ["", "| case | ste_fit --map-only s | PyMC find_MAP s | ratio | target >= 100x |", "|---|---|---|---|---|"]
+    maps = ["", "| case | ste_fit --map-only | MAP s | PyMC find_MAP s (with its compile) | ratio | target >= 100x |",
+            "|---|---|---|---|---|---|"]
     for case in cases:
-        e = next((m for m, r in runs if m["case"] == case and m["tool"] == "ste_fit" and m.get("kind") == "map"
-                  and r is not None), None)
         p = next((m for m, r in runs if m["case"] == case and m["tool"] == "PyMC" and m.get("kind") == "map"), None)
-        if not e or not p:
-            continue
-        er = engine_result(e)
-        if p["status"] != "ok":
-            maps.append(f"| {case} | {er['map_s']:.3f} | did not finish in {p['cap_min']:g} min | — | — |")
-            continue
-        with open(p["result"]) as f:
-            pr = json.load(f)
-        r = pr["map_s"] / er["map_s"]
-        maps.append(f"| {case} | {er['map_s']:.3f} (C_D0 {er['cd0']['mean']:.4f}) | {pr['map_s']:.1f} "
-                    f"(C_D0 {pr['cd0']:.4f}) | {r:.0f}x | {'met' if r >= 100 else 'missed'} |")
+        for e in (m for m, r in runs if m["case"] == case and m["tool"] == "ste_fit" and m.get("kind") == "map"
+                  and r is not None):
+            er = engine_result(e)
+            label = "with the global start (default)" if e["setting"] == "1 thread" else e["setting"]
+            if not p or p["status"] != "ok":
+                cap = f"did not finish in {p['cap_min']:g} min" if p else "—"
+                maps.append(f"| {case} | {label} | {er['map_s']:.3f} (C_D0 {er['cd0']['mean']:.4f}) | {cap} | — | — |")
+                continue
+            with open(p["result"]) as f:
+                pr = json.load(f)
+            r = pr["map_s"] / er["map_s"]
+            maps.append(f"| {case} | {label} | {er['map_s']:.3f} (C_D0 {er['cd0']['mean']:.4f}) | {pr['map_s']:.1f} "
+                        f"(C_D0 {pr['cd0']:.4f}) | {r:.0f}x | {'met' if r >= 100 else 'missed'} |")
 
     agree = ["", "| agreement (engine export) | peer | logp(A) - logp(B) rel. error | gradient max rel. error |",
              "|---|---|---|---|"]
