@@ -107,7 +107,14 @@ def build(ex, seed=1):
     import stan
 
     t0 = time.perf_counter()
-    post = stan.build(STAN_CODE, data=stan_data(ex), random_seed=seed)
+    for attempt in range(3):
+        try:
+            post = stan.build(STAN_CODE, data=stan_data(ex), random_seed=seed)
+            break
+        except RuntimeError as e:  # httpstan gives stanc 1 s: on a loaded machine that can run out
+            if "TimeoutExpired" not in str(e) or attempt == 2:
+                raise
+            print("pystan: stanc timed out (httpstan allows it 1 s); building again", flush=True)
     return post, time.perf_counter() - t0
 
 

@@ -178,7 +178,7 @@ done
 {
   "$py" -c "import pymc, numpyro, jax, arviz; print(f'PyMC {pymc.__version__} (PyTensor {__import__(\"pytensor\").__version__})'); print(f'NumPyro {numpyro.__version__} (JAX {jax.__version__})'); print(f'ArviZ {arviz.__version__}')"
   "$py" -c "import importlib.metadata as m; print('pystan', m.version('pystan'), '(httpstan', m.version('httpstan') + ')')"
-  "$apps/ste_fit" --help | head -1 | awk '{print "ste_fit", $2}' | tr -d :
+  "$apps/ste_fit" --help | awk 'NR == 1 {sub(":", "", $2); print "ste_fit", $2}'  # awk reads all: no SIGPIPE
 } >"$out/versions.txt"
 steps=$(for c in single fleet; do [ -f "$out/export_$c/model.json" ] || continue; "$py" -c "import json; m=json.load(open('$out/export_$c/model.json')); print('$c', sum(f['steps'] for f in m['flights']), 'steps', len(m['flights']), 'flight(s)')"; done | paste -sd ';' -)
 echo "$chains chains, $warmup warm-up, $draws draws, target acceptance 0.8, max depth 10; caps $cap min (single), $cap_fleet min (fleet); data: $steps" >"$out/settings.txt"
