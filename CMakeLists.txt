@@ -22,6 +22,9 @@ find_package(Ceres 2.1 REQUIRED)
 find_package(NLopt 2.7 REQUIRED CONFIG NAMES nlopt_cxx CONFIGS NLoptConfig.cmake)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
+# Optional: the sampler's gradient over blocks of flights in parallel
+# (SteLogDensity::SetGradientThreads); without it the gradient runs serially.
+find_package(OpenMP COMPONENTS CXX)
 
 # The aircraft and engine tables, and the paper's Table VIII that fitted polars
 # are compared with, are compiled into the library so that a static link needs
@@ -42,6 +45,9 @@ target_include_directories(ste
 target_link_libraries(ste
   PUBLIC Eigen3::Eigen Ceres::ceres Threads::Threads
   PRIVATE nlohmann_json::nlohmann_json NLopt::nlopt_cxx)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(ste PUBLIC OpenMP::OpenMP_CXX)
+endif()
 set_target_properties(ste PROPERTIES POSITION_INDEPENDENT_CODE ON)
 ste_target_warnings(ste)
 ste_target_sanitizers(ste)

@@ -118,6 +118,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.05, 0.999));
   app.add_option("--max-depth", req.sampler.max_depth, "NUTS maximum tree depth, default 10")->check(CLI::Range(1, 20));
   app.add_option("--metric", cli.metric, "NUTS metric: diag (default) or dense")->check(CLI::IsMember({"diag", "dense"}));
+  app.add_option("--gradient-threads", req.sampler.gradient_threads,
+                 "Threads inside each chain's gradient (kinematic model, blocks of 2,048 steps), default 1; "
+                 "draws do not depend on it")
+      ->check(CLI::Range(1, 256));
   app.add_option("--sampler-threads", req.sampler.threads, "Threads for the chains; 0 = one per core (default)")
       ->check(CLI::Range(0, 256));
   app.add_flag("-q,--quiet", cli.quiet, "Print nothing but errors");

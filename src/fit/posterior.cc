@@ -74,6 +74,7 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
   if (delta) delta_model = DeltaModel(m_in, map.x, &x_start);
   const model::SteModel& m = delta ? delta_model : m_in;
   model::SteLogDensity target(m);
+  target.SetGradientThreads(options.gradient_threads);
   // Start strictly inside the bounds (2 % of a bounded range): a MAP on the
   // bound of e has no unconstrained image and a flat, misleading curvature there.
   const Eigen::VectorXd u0 = target.ToUnconstrained(x_start, 0.02);

@@ -2,6 +2,7 @@
 
 #include <ceres/jet.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace ste::model {
@@ -42,6 +43,17 @@ std::unique_ptr<KinematicFusedGradient> KinematicFusedGradient::Create(const Ste
     }
     g->flights_.push_back(std::move(fl));
   }
+  // Chunks of whole flights of at least kChunkSteps steps (the last one may be
+  // shorter): the unit of parallel work, fixed by the model, not by the threads.
+  int first = 0, steps = 0;
+  for (int fi = 0; fi < static_cast<int>(g->flights_.size()); ++fi) {
+    steps += static_cast<int>(g->flights_[fi].steps.size());
+    if (steps >= kChunkSteps || fi + 1 == static_cast<int>(g->flights_.size())) {
+      g->chunks_.push_back({first, fi + 1});
+      first = fi + 1;
+      steps = 0;
+    }
+  }
   for (size_t k = 0; k < m.program.terms().size(); ++k) {
     const ResidualTerm::Kind kind = m.program.terms()[k].kind;
     if (kind != ResidualTerm::kDragCoefficient && kind != ResidualTerm::kObservation &&
@@ -51,13 +63,13 @@ std::unique_ptr<KinematicFusedGradient> KinematicFusedGradient::Create(const Ste
   return g;
 }
 
-bool KinematicFusedGradient::CostAndGradient(const double* x, double* cost, double* grad) const {
+bool KinematicFusedGradient::AccumulateChunk(const double* x, const Chunk& c, double* sum_out, double* g_polar,
+                                             double* grad) const {
   using J7 = ceres::Jet<double, 7>;
-  const int n_par = model_.program.num_parameters();
-  if (grad) std::fill(grad, grad + n_par, 0.0);
   double sum = 0.0;  // sum of r^2
   const double cd0 = x[cd0_], e = x[cd0_ + 1];
-  for (const Flight& fl : flights_) {
+  for (int fi = c.first; fi < c.last; ++fi) {
+    const Flight& fl = flights_[fi];
     const double mass = x[fl.mass];
     const size_t n = fl.steps.size();
     for (size_t t = 0; t < n; ++t) {
@@ -98,8 +110,8 @@ bool KinematicFusedGradient::CostAndGradient(const double* x, double* cost, doub
           return false;
         if (!std::isfinite(r.a)) return false;
         sum += r.a * r.a;
-        grad[cd0_] += r.a * r.v[0];
-        grad[cd0_ + 1] += r.a * r.v[1];
+        g_polar[0] += r.a * r.v[0];
+        g_polar[1] += r.a * r.v[1];
         grad[fl.mass] += r.a * r.v[2];
         grad[s.state] += r.a * r.v[3];
         grad[s.state + 1] += r.a * r.v[4];
@@ -116,6 +128,35 @@ bool KinematicFusedGradient::CostAndGradient(const double* x, double* cost, doub
         sum += r * r;
       }
     }
+  }
+  *sum_out = sum;
+  return true;
+}
+
+bool KinematicFusedGradient::CostAndGradient(const double* x, double* cost, double* grad) const {
+  const int n_par = model_.program.num_parameters();
+  if (grad) std::fill(grad, grad + n_par, 0.0);
+  // Flight-local gradient entries are written in place (flights do not share
+  // states or masses); the sums and the polar's gradient are kept per chunk and
+  // added in chunk order, so the result is the same for any number of threads.
+  const int nc = static_cast<int>(chunks_.size());
+  thread_local std::vector<ChunkSums> part;  // the caller's; workers see it through `p`
+  part.assign(nc, ChunkSums{});
+  ChunkSums* p = part.data();
+#if defined(_OPENMP)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (threads_ > 1 && nc > 1)
+#endif
+  for (int k = 0; k < nc; ++k) p[k].ok = AccumulateChunk(x, chunks_[k], &p[k].sum, p[k].g_polar, grad);
+  double sum = 0.0, g_cd0 = 0.0, g_e = 0.0;
+  for (const ChunkSums& c : part) {
+    if (!c.ok) return false;
+    sum += c.sum;
+    g_cd0 += c.g_polar[0];
+    g_e += c.g_polar[1];
+  }
+  if (grad) {
+    grad[cd0_] += g_cd0;
+    grad[cd0_ + 1] += g_e;
   }
   *cost = 0.5 * sum;
   if (grad == nullptr) {

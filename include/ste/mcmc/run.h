@@ -47,6 +47,7 @@ struct SamplerOptions {
   uint64_t seed = 20240101;
   double init_jitter = 0.1;  // relative half-width, see the header comment
   int threads = 0;           // 0 = std::thread::hardware_concurrency()
+  int gradient_threads = 1;  // threads inside one chain's gradient, where the target supports it
 
   // True if usable; otherwise false with the reason in *why (may be null).
   bool Validate(std::string* why) const;

@@ -29,6 +29,12 @@ class KinematicFusedGradient {
   // the cost alone). False where the model cannot be evaluated.
   bool CostAndGradient(const double* x, double* cost, double* grad) const;
 
+  // Threads for one evaluation (OpenMP over blocks of flights; 1 = serial, the
+  // default). The result does not depend on it. Not to be changed while another
+  // thread evaluates.
+  void SetThreads(int threads) { threads_ = threads < 1 ? 1 : threads; }
+  static constexpr int kChunkSteps = 2048;
+
  private:
   struct Step {
     int state = 0;                 // offset of {h, V} at this step
@@ -42,7 +48,15 @@ class KinematicFusedGradient {
     double inv_2dt = 0, w_h = 0, w_v = 0;
     std::vector<Step> steps;
   };
+  struct Chunk {
+    int first = 0, last = 0;  // flights [first, last)
+  };
+  struct ChunkSums {
+    double sum = 0.0, g_polar[2] = {0.0, 0.0};
+    bool ok = true;
+  };
   explicit KinematicFusedGradient(const SteModel& model) : model_(model) {}
+  bool AccumulateChunk(const double* x, const Chunk& c, double* sum, double* g_polar, double* grad) const;
 
   const SteModel& model_;
   int cd0_ = 0;  // offset of {cd0, e}
@@ -50,6 +64,8 @@ class KinematicFusedGradient {
   std::vector<Flight> flights_;
   std::vector<KinematicDragResidual> drag_;
   std::vector<int> other_terms_;  // evaluated by the program
+  std::vector<Chunk> chunks_;
+  int threads_ = 1;
 };
 
 }  // namespace ste::model

@@ -39,6 +39,11 @@ class SteLogDensity : public mcmc::LogDensity {
   Eigen::VectorXd ToUnconstrained(const std::vector<double>& x, double inside = 1e-6) const;
   void ToConstrained(const Eigen::VectorXd& u, std::vector<double>* x) const;
   const SteModel& model() const { return model_; }
+  // Threads for one gradient of the kinematic model (blocks of flights, OpenMP);
+  // the value is the same for any number. Set before sampling.
+  void SetGradientThreads(int threads) {
+    if (fused_) fused_->SetThreads(threads);
+  }
 
  private:
   bool GenericCost(const double* x, double* cost, double* grad) const;

@@ -65,6 +65,26 @@ void ExpectSameAsProgram(const SteModel& m, unsigned seed) {
   for (int i = 0; i < n; ++i) EXPECT_NEAR(g[i], g_ref[i], 1e-11 * (std::fabs(g_ref[i]) + 1e-3 * g_scale)) << i;
 }
 
+TEST(KinematicFusedGradient, ThreadsGiveBitIdenticalResultsOverSeveralChunks) {
+  const SteModel m = Model(60, false, true, false);
+  ASSERT_GT(m.num_steps(), KinematicFusedGradient::kChunkSteps + 100);  // at least two chunks
+  ExpectSameAsProgram(m, 4);
+  auto fused = KinematicFusedGradient::Create(m);
+  std::vector<double> x = m.program.initial();
+  for (size_t i = 0; i < x.size(); i += 7) x[i] *= 1.0001;  // off the observations
+  const int n = m.program.num_parameters();
+  std::vector<double> g1(n), g;
+  double c1, c;
+  ASSERT_TRUE(fused->CostAndGradient(x.data(), &c1, g1.data()));
+  for (int threads : {2, 3}) {
+    fused->SetThreads(threads);
+    g.assign(n, 0.0);
+    ASSERT_TRUE(fused->CostAndGradient(x.data(), &c, g.data()));
+    EXPECT_EQ(c, c1) << threads;  // same chunks, same order of the sums
+    EXPECT_EQ(g, g1) << threads;
+  }
+}
+
 TEST(KinematicFusedGradient, EqualsProgramPath) { ExpectSameAsProgram(Model(2, false, true, false), 1); }
 TEST(KinematicFusedGradient, EqualsProgramPathWithTemperatureNoFuelBurn) {
   ExpectSameAsProgram(Model(1, true, false, false), 2);
