@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
     const auto flights = Flights(ac, steps);
     const double rss0 = RssMiB();
     auto t0 = Clock::now();
-    const model::SteModel m = model::BuildSteModel(ac, flights, {});
+    model::SteModel m = model::BuildSteModel(ac, flights, {});
     model::SteLogDensity target(m);
     const double build_s = Seconds(t0), rss = RssMiB() - rss0;
     const Eigen::VectorXd u = target.ToUnconstrained(m.program.initial(), 0.05);

@@ -1,6 +1,7 @@
 #include "ste/model/state_prior_normaliser.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -74,72 +75,84 @@ double LogNormaliserTable::Value(double mass_kg, double* dphi_dm) const {
   return value;
 }
 
-double StateLogDet(const SteModel& model, int flight, double mass_kg, StateHessian which) {
+namespace {
+
+// The flight's terms that enter H, with their state columns: the terms of the
+// trajectory prior (smoothness, Delta C_D) and the observations; which ones
+// depend on the mass (the Delta C_D terms) is recorded so that the others are
+// assembled once for all masses.
+struct FlightTerms {
+  std::vector<int> local;  // block -> first local state index, -1 if not a state of the flight
+  int n = 0, bw = 1;       // 2 x steps; band half-width (h and V of one step are coupled)
+  std::vector<int> prior_fixed, observations, mass_dependent;
+};
+
+FlightTerms CollectTerms(const SteModel& model, int flight) {
   const FlightLayout& lay = model.layout.at(flight);
   if (lay.mass_block < 0) throw std::invalid_argument("StateLogDet: the flight has no per-flight mass");
   const ModelProgram& prog = model.program;
-  std::vector<double> x = prog.initial();
-  x[prog.block(lay.mass_block).offset] = mass_kg;
-
-  // Local index of each state block's first element.
-  std::vector<int> local(prog.blocks().size(), -1);
-  for (size_t t = 0; t < lay.state_blocks.size(); ++t) local[lay.state_blocks[t]] = static_cast<int>(2 * t);
-  const int n = static_cast<int>(2 * lay.state_blocks.size());
-
-  std::vector<int> terms;
-  int bw = 1;  // h and V of one step are coupled
+  FlightTerms ft;
+  ft.local.assign(prog.blocks().size(), -1);
+  for (size_t t = 0; t < lay.state_blocks.size(); ++t) ft.local[lay.state_blocks[t]] = static_cast<int>(2 * t);
+  ft.n = static_cast<int>(2 * lay.state_blocks.size());
   for (size_t k = 0; k < prog.terms().size(); ++k) {
     const ResidualTerm& t = prog.terms()[k];
     if (t.flight != flight) continue;
     const bool prior = t.kind == ResidualTerm::kSmoothness || t.kind == ResidualTerm::kDragCoefficient;
-    const bool obs = t.kind == ResidualTerm::kObservation && which == StateHessian::kWithObservations;
-    if (!prior && !obs) continue;
-    int lo = n, hi = -1;
-    for (int b : t.blocks)
-      if (local[b] >= 0) lo = std::min(lo, local[b]), hi = std::max(hi, local[b] + 1);
+    if (!prior && t.kind != ResidualTerm::kObservation) continue;
+    int lo = ft.n, hi = -1;
+    bool mass = false;
+    for (int b : t.blocks) {
+      if (b == lay.mass_block) mass = true;
+      if (ft.local[b] >= 0) lo = std::min(lo, ft.local[b]), hi = std::max(hi, ft.local[b] + 1);
+    }
     if (hi < 0) continue;
-    bw = std::max(bw, hi - lo);
-    terms.push_back(static_cast<int>(k));
+    ft.bw = std::max(ft.bw, hi - lo);
+    (mass ? ft.mass_dependent : prior ? ft.prior_fixed : ft.observations).push_back(static_cast<int>(k));
   }
-  BandMatrix h(n, bw);
-  for (int i = 0; i < n; ++i) h.at(i, i) = kLevelPrecision;
+  return ft;
+}
 
-  std::vector<const double*> params;
-  std::vector<std::vector<double>> jac;
-  std::vector<double*> jac_ptr;
-  std::vector<double> r;
-  for (int k : terms) {
-    const ResidualTerm& t = prog.terms()[k];
-    const int nr = t.cost->num_residuals();
-    params.assign(t.blocks.size(), nullptr);
-    jac.resize(t.blocks.size());
-    jac_ptr.assign(t.blocks.size(), nullptr);
-    for (size_t b = 0; b < t.blocks.size(); ++b) {
-      params[b] = x.data() + prog.block(t.blocks[b]).offset;
-      if (local[t.blocks[b]] < 0 || prog.block(t.blocks[b]).size != 2) continue;  // only the states' Jacobians
-      jac[b].assign(static_cast<size_t>(nr) * 2, 0.0);
-      jac_ptr[b] = jac[b].data();
-    }
-    r.resize(nr);
-    // A step the model cannot evaluate at the reference trajectory adds no
-    // curvature here; the MAP reports it with its flight and step.
-    if (!t.cost->Evaluate(params.data(), r.data(), jac_ptr.data())) continue;
-    // H += J^T J over the term's state columns.
-    for (size_t b1 = 0; b1 < t.blocks.size(); ++b1) {
-      if (!jac_ptr[b1]) continue;
-      for (size_t b2 = 0; b2 < t.blocks.size(); ++b2) {
-        if (!jac_ptr[b2]) continue;
-        for (int c1 = 0; c1 < 2; ++c1)
-          for (int c2 = 0; c2 < 2; ++c2) {
-            const int i = local[t.blocks[b1]] + c1, j = local[t.blocks[b2]] + c2;
-            if (j > i) continue;
-            double s = 0.0;
-            for (int q = 0; q < nr; ++q) s += jac[b1][q * 2 + c1] * jac[b2][q * 2 + c2];
-            h.at(i, j) += s;
-          }
-      }
+// Adds J^T J of term k at x (the states' columns) to a and, if given, b. A
+// step the model cannot evaluate at the reference trajectory adds nothing
+// here; the MAP reports it with its flight and step.
+void AddGaussNewton(const ModelProgram& prog, const FlightTerms& ft, int k, const std::vector<double>& x,
+                    BandMatrix* a, BandMatrix* b) {
+  const ResidualTerm& t = prog.terms()[k];
+  const int nr = t.cost->num_residuals(), nb = static_cast<int>(t.blocks.size());
+  thread_local std::vector<const double*> params;
+  thread_local std::vector<std::vector<double>> jac;
+  thread_local std::vector<double*> jac_ptr;
+  thread_local std::vector<double> r;
+  params.assign(nb, nullptr);
+  jac.resize(nb);
+  jac_ptr.assign(nb, nullptr);
+  for (int i = 0; i < nb; ++i) {
+    params[i] = x.data() + prog.block(t.blocks[i]).offset;
+    if (ft.local[t.blocks[i]] < 0) continue;  // only the states' Jacobians
+    jac[i].assign(static_cast<size_t>(nr) * 2, 0.0);
+    jac_ptr[i] = jac[i].data();
+  }
+  r.resize(nr);
+  if (!t.cost->Evaluate(params.data(), r.data(), jac_ptr.data())) return;
+  for (int b1 = 0; b1 < nb; ++b1) {
+    if (!jac_ptr[b1]) continue;
+    for (int b2 = 0; b2 < nb; ++b2) {
+      if (!jac_ptr[b2]) continue;
+      for (int c1 = 0; c1 < 2; ++c1)
+        for (int c2 = 0; c2 < 2; ++c2) {
+          const int i = ft.local[t.blocks[b1]] + c1, j = ft.local[t.blocks[b2]] + c2;
+          if (j > i) continue;
+          double sum = 0.0;
+          for (int q = 0; q < nr; ++q) sum += jac[b1][q * 2 + c1] * jac[b2][q * 2 + c2];
+          a->at(i, j) += sum;
+          if (b) b->at(i, j) += sum;
+        }
     }
   }
+}
+
+double HalfLogDet(BandMatrix h, int flight) {
   double log_det = 0.0;
   if (!h.LogDet(&log_det))
     throw std::runtime_error("StateLogDet: the trajectory prior of flight " + std::to_string(flight + 1) +
@@ -147,16 +160,48 @@ double StateLogDet(const SteModel& model, int flight, double mass_kg, StateHessi
   return 0.5 * log_det;
 }
 
-LogNormaliserTable TabulateStatePriorNormaliser(const SteModel& model, int flight, double lower_kg, double upper_kg,
-                                                StateHessian which, int points) {
+}  // namespace
+
+std::array<std::vector<double>, 2> StateLogDets(const SteModel& model, int flight, const std::vector<double>& masses) {
+  const FlightTerms ft = CollectTerms(model, flight);
+  const ModelProgram& prog = model.program;
+  std::vector<double> x = prog.initial();
+  const int mass_offset = prog.block(model.layout[flight].mass_block).offset;
+  // The mass-independent parts, once.
+  BandMatrix prior(ft.n, ft.bw);
+  for (int i = 0; i < ft.n; ++i) prior.at(i, i) = kLevelPrecision;
+  for (int k : ft.prior_fixed) AddGaussNewton(prog, ft, k, x, &prior, nullptr);
+  BandMatrix post = prior;
+  for (int k : ft.observations) AddGaussNewton(prog, ft, k, x, &post, nullptr);
+  std::array<std::vector<double>, 2> out;
+  for (double m : masses) {
+    x[mass_offset] = m;
+    BandMatrix hp = prior, ho = post;
+    for (int k : ft.mass_dependent) AddGaussNewton(prog, ft, k, x, &hp, &ho);
+    out[0].push_back(HalfLogDet(std::move(hp), flight));
+    out[1].push_back(HalfLogDet(std::move(ho), flight));
+  }
+  return out;
+}
+
+double StateLogDet(const SteModel& model, int flight, double mass_kg, StateHessian which) {
+  return StateLogDets(model, flight, {mass_kg})[which == StateHessian::kPriorOnly ? 0 : 1][0];
+}
+
+std::array<LogNormaliserTable, 2> TabulateStateLogDets(const SteModel& model, int flight, double lower_kg,
+                                                       double upper_kg, int points) {
   if (!(lower_kg > 0 && upper_kg > lower_kg) || points < 3)
-    throw std::invalid_argument("TabulateStatePriorNormaliser: need 0 < lower < upper and at least 3 points");
+    throw std::invalid_argument("TabulateStateLogDets: need 0 < lower < upper and at least 3 points");
   LogNormaliserTable t;
   t.log_m0 = std::log(lower_kg);
   t.dlog = (std::log(upper_kg) - t.log_m0) / (points - 1);
-  for (int i = 0; i < points; ++i)
-    t.phi.push_back(StateLogDet(model, flight, std::exp(t.log_m0 + i * t.dlog), which));
-  return t;
+  std::vector<double> masses;
+  for (int i = 0; i < points; ++i) masses.push_back(std::exp(t.log_m0 + i * t.dlog));
+  auto phi = StateLogDets(model, flight, masses);
+  std::array<LogNormaliserTable, 2> out = {t, t};
+  out[0].phi = std::move(phi[0]);
+  out[1].phi = std::move(phi[1]);
+  return out;
 }
 
 MassLogDetCost::MassLogDetCost(LogNormaliserTable table, int sign)

@@ -252,11 +252,9 @@ SteModel BuildSteModel(const aircraft::AircraftSpec& aircraft, std::vector<traje
     const aircraft::MassPrior p = aircraft.mass_prior();
     for (size_t fi = 0; fi < m.flights.size(); ++fi) {
       const int f = static_cast<int>(fi), mass = m.layout[fi].mass_block;
-      LogNormaliserTable prior = TabulateStatePriorNormaliser(m, f, p.lower_kg, p.upper_kg, StateHessian::kPriorOnly);
-      LogNormaliserTable post =
-          TabulateStatePriorNormaliser(m, f, p.lower_kg, p.upper_kg, StateHessian::kWithObservations);
-      m.program.AddTerm(MassLogDetCost::Create(std::move(prior), -1), {mass}, ResidualTerm::kPrior, f, -1);
-      m.program.AddTerm(MassLogDetCost::Create(std::move(post), +1), {mass}, ResidualTerm::kMapOnly, f, -1);
+      auto tables = TabulateStateLogDets(m, f, p.lower_kg, p.upper_kg);
+      m.program.AddTerm(MassLogDetCost::Create(std::move(tables[0]), -1), {mass}, ResidualTerm::kPrior, f, -1);
+      m.program.AddTerm(MassLogDetCost::Create(std::move(tables[1]), +1), {mass}, ResidualTerm::kMapOnly, f, -1);
     }
   }
   return m;

@@ -20,7 +20,7 @@
 // and on e is second order (the direct terms of d Delta C_D / dV are ~2 % of the
 // differencing ones) and is left out.
 //
-// phi(m) = 1/2 log det H(m) is tabulated on a grid uniform in log m over the
+// phi(m) = 1/2 log det H(m) is tabulated on 9 masses uniform in log m over the
 // mass bounds and interpolated (cubic Hermite, C1); the model adds -phi(m) to
 // its cost through MassLogDetCost, a least-squares residual
 // r = sqrt(2 (c - phi(m))) so that Ceres and the sampler see the same density.
@@ -33,12 +33,14 @@
 // either term the two log-dets nearly cancel in the drag-dominated directions,
 // which is why the old joint MAP was closer to the truth than its posterior.)
 //
-//   LogNormaliserTable t = TabulateStatePriorNormaliser(model, flight, lower, upper, kPriorOnly);
-//   program.AddTerm(MassLogDetCost::Create(t, -1), {mass_block}, ResidualTerm::kPrior);
+//   auto [prior, post] = TabulateStateLogDets(model, flight, lower, upper);
+//   program.AddTerm(MassLogDetCost::Create(prior, -1), {mass_block}, ResidualTerm::kPrior);
+//   program.AddTerm(MassLogDetCost::Create(post, +1), {mass_block}, ResidualTerm::kMapOnly);
 #pragma once
 
 #include <ceres/sized_cost_function.h>
 
+#include <array>
 #include <vector>
 
 #include "ste/model/ste_model.h"
@@ -57,15 +59,18 @@ struct LogNormaliserTable {
 // prior and the observations (the posterior precision of the states).
 enum class StateHessian { kPriorOnly, kWithObservations };
 
-// Computes 1/2 log det H(m) for flight `flight` of `model` (its terms at the
-// program's initial values with the flight's mass set to m) at `points`
-// masses from lower_kg to upper_kg. @throw std::invalid_argument on bad
-// bounds, std::runtime_error if H is not positive definite.
-LogNormaliserTable TabulateStatePriorNormaliser(const SteModel& model, int flight, double lower_kg, double upper_kg,
-                                                StateHessian which, int points = 17);
-
-// 1/2 log det H(m) at one mass, without the table (used to build it and by tests).
+// 1/2 log det H at each mass, for both choices of H ([0] prior only, [1] with
+// the observations), the flight's terms evaluated at the program's initial
+// values with its mass set. The mass-independent terms are assembled once.
+// @throw std::invalid_argument if the flight has no per-flight mass,
+// std::runtime_error if H is not positive definite.
+std::array<std::vector<double>, 2> StateLogDets(const SteModel& model, int flight, const std::vector<double>& masses);
 double StateLogDet(const SteModel& model, int flight, double mass_kg, StateHessian which);
+
+// Both tables on `points` masses uniform in log m from lower_kg to upper_kg.
+// @throw std::invalid_argument on bad bounds.
+std::array<LogNormaliserTable, 2> TabulateStateLogDets(const SteModel& model, int flight, double lower_kg,
+                                                       double upper_kg, int points = 9);
 
 // Cost 0.5 r^2 = sign * phi(m) + offset, offset such that it is positive on the
 // table's masses: sign -1 adds -phi (the normaliser), +1 adds +phi (the volume).

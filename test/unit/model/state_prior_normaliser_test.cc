@@ -109,9 +109,12 @@ TEST(StatePriorNormaliser, MassShareOfTheLogDetIsBoundedByTheDragSteps) {
 TEST(StatePriorNormaliser, TableInterpolatesTheDirectValue) {
   const SteModel m = OneFlight();
   const auto prior = aircraft::AircraftDatabase::Builtin().Find("A320").mass_prior();
-  const LogNormaliserTable t =
-      TabulateStatePriorNormaliser(m, 0, prior.lower_kg, prior.upper_kg, StateHessian::kPriorOnly);
-  ASSERT_EQ(t.phi.size(), 17u);
+  const auto tables = TabulateStateLogDets(m, 0, prior.lower_kg, prior.upper_kg);
+  const LogNormaliserTable& t = tables[0];
+  ASSERT_EQ(t.phi.size(), 9u);
+  for (size_t i = 0; i < t.phi.size(); ++i)  // the grid holds the direct values, both kinds
+    EXPECT_NEAR(tables[1].phi[i],
+                StateLogDet(m, 0, std::exp(t.log_m0 + i * t.dlog), StateHessian::kWithObservations), 1e-9);
   const double range = t.phi.back() - t.phi.front();
   for (double f : {0.13, 0.5, 0.77}) {
     const double mass = prior.lower_kg + f * (prior.upper_kg - prior.lower_kg);
@@ -127,7 +130,7 @@ TEST(StatePriorNormaliser, TableInterpolatesTheDirectValue) {
 
 TEST(StatePriorNormaliser, CostDerivativeMatchesCentralDifferences) {
   const SteModel m = OneFlight();
-  const LogNormaliserTable t = TabulateStatePriorNormaliser(m, 0, 45000, 78000, StateHessian::kPriorOnly);
+  const LogNormaliserTable t = TabulateStateLogDets(m, 0, 45000, 78000)[0];
   for (int sign : {-1, +1}) {
     MassLogDetCost cost(t, sign);
     for (double mass : {47000.0, 61234.0, 77000.0}) {
