@@ -74,11 +74,13 @@ std::vector<mcmc::Bijection> Transforms(const model::SteModel& m) {
 }
 
 // Log density in constrained space without Jacobian, and its gradient, from the
-// model program (-cost, -d cost / dx).
+// model program's posterior terms (-cost, -d cost / dx; not the MAP-only term).
 bool ProgramLogDensity(const model::SteModel& m, const std::vector<double>& x, double* lp, std::vector<double>* g) {
   double cost = 0;
   g->assign(x.size(), 0.0);
-  if (!m.program.CostAndGradient(x.data(), &cost, g->data()) || !std::isfinite(cost)) return false;
+  if (!m.program.AccumulateTerms(x.data(), model::PosteriorTerms(m.program), &cost, g->data()) ||
+      !std::isfinite(cost))
+    return false;
   *lp = -cost;
   for (double& v : *g) v = -v;
   return true;

@@ -1,5 +1,6 @@
 #include "ste/fit/posterior.h"
 
+#include <algorithm>
 #include <chrono>
 #include <memory>
 #include <cmath>
@@ -60,6 +61,33 @@ model::SteModel DeltaModel(const model::SteModel& m, const std::vector<double>& 
   return d;
 }
 
+// Where the Laplace whitening is centred. e is prior-dominated and the MAP
+// often lies on a bound of its prior, where the Gauss-Newton curvature of the
+// unconstrained e describes the posterior's bulk badly (measured on 5 simulated
+// B744 climbs: step size 0.065 instead of 0.12, 63 leapfrogs per draw instead of
+// 31, bulk ESS of e 68 instead of 185). Within 5 % of a bound, the centre is the
+// conditional mode with e at its prior's midpoint instead.
+std::vector<double> WhiteningCentre(const model::SteModel& m, const std::vector<double>& x_map) {
+  if (m.options.kind != model::ModelKind::kKinematic) return x_map;
+  const double lo = m.options.e_min, hi = m.options.e_max, e = m.Oswald(x_map.data());
+  if (std::min(e - lo, hi - e) > 0.05 * (hi - lo)) return x_map;
+  model::SteModel c = m;
+  const int e_at = c.program.block(c.polar_block).offset + 1;
+  const double mid = 0.5 * (lo + hi);
+  c.program.mutable_initial() = x_map;
+  c.program.mutable_initial()[e_at] = mid;
+  c.program.SetBounds(c.polar_block, 1, mid - 1e-9 * (hi - lo), mid + 1e-9 * (hi - lo));
+  MapOptions o;
+  o.global_start = GlobalStart::kNever;
+  o.compute_covariance = false;
+  MapResult r = FitMap(c, o);
+  for (double v : r.x)
+    if (!std::isfinite(v)) return x_map;
+  if (r.x.size() != x_map.size()) return x_map;
+  r.x[e_at] = mid;
+  return r.x;
+}
+
 }  // namespace
 
 Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, const mcmc::SamplerOptions& options,
@@ -69,7 +97,7 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
   Posterior p;
   // The paper's model is sampled with z = Delta C_D / sigma_cd in place of a.
   const bool delta = reparameterise && m_in.options.kind == model::ModelKind::kPaper;
-  std::vector<double> x_start = map.x;
+  std::vector<double> x_start = reparameterise ? WhiteningCentre(m_in, map.x) : map.x;
   model::SteModel delta_model;
   if (delta) delta_model = DeltaModel(m_in, map.x, &x_start);
   const model::SteModel& m = delta ? delta_model : m_in;

@@ -39,6 +39,7 @@ Eigen::SparseMatrix<double> GaussNewtonHessian(const SteLogDensity& base, const 
   double* jptr[ModelProgram::kMaxBlocksPerTerm];
   for (const ResidualTerm& t : prog.terms()) {
     if (t.kind == ResidualTerm::kLogTerm) continue;  // not a square: no Gauss-Newton curvature
+    if (t.kind == ResidualTerm::kMapOnly) continue;  // not part of the density sampled
     const int nr = t.cost->num_residuals();
     const int nb = static_cast<int>(t.blocks.size());
     for (int i = 0; i < nb; ++i) {

@@ -46,10 +46,11 @@ model::ModelOptions Base() {
 
 TEST(Holdout, FlapsSelectedOnTrainingShrinkTheWithheldGap) {
   const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
-  // dC_D0 0.04 below 4,000 ft (a take-off flap increment): large enough that 4 training flights
-  // select it (scores 3.2-4.9 here); at 0.03 their score is 1.6-4.6 and the selection a coin flip,
-  // the diagnosis' sensitivity with few flights (README, --validate), not the held-out logic tested.
-  const HoldoutResult h = Holdout(ac, Simulate(0.04, 22, 6), Base(), Options());
+  // dC_D0 0.05 below 4,000 ft (a take-off flap increment, near the largest an A320 still climbs with):
+  // large enough that 4 training flights select it in every fold. At 0.04 they did so in 1 of 3 folds
+  // (measured with the base model's normalised trajectory prior), at 0.03 the selection is a coin
+  // flip: the diagnosis' sensitivity with few flights (README, --validate), not the held-out logic tested.
+  const HoldoutResult h = Holdout(ac, Simulate(0.05, 22, 6), Base(), Options());
   ASSERT_EQ(h.folds.size(), 3u);
   ASSERT_EQ(h.withheld.size(), 6u);
   int config = 0;
