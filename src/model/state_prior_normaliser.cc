@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 
 namespace ste::model {
 namespace {
@@ -82,7 +83,7 @@ namespace {
 // depend on the mass (the Delta C_D terms) is recorded so that the others are
 // assembled once for all masses.
 struct FlightTerms {
-  std::vector<int> local;  // block -> first local state index, -1 if not a state of the flight
+  std::unordered_map<int, int> local;  // state block -> first local state index
   int n = 0, bw = 1;       // 2 x steps; band half-width (h and V of one step are coupled)
   std::vector<int> prior_fixed, observations, mass_dependent;
 };
@@ -92,10 +93,10 @@ FlightTerms CollectTerms(const SteModel& model, int flight) {
   if (lay.mass_block < 0) throw std::invalid_argument("StateLogDet: the flight has no per-flight mass");
   const ModelProgram& prog = model.program;
   FlightTerms ft;
-  ft.local.assign(prog.blocks().size(), -1);
   for (size_t t = 0; t < lay.state_blocks.size(); ++t) ft.local[lay.state_blocks[t]] = static_cast<int>(2 * t);
   ft.n = static_cast<int>(2 * lay.state_blocks.size());
-  for (size_t k = 0; k < prog.terms().size(); ++k) {
+  // Only the flight's own range of terms: the cost stays linear in the flights.
+  for (int k = lay.term_begin; k < lay.term_end; ++k) {
     const ResidualTerm& t = prog.terms()[k];
     if (t.flight != flight) continue;
     const bool prior = t.kind == ResidualTerm::kSmoothness || t.kind == ResidualTerm::kDragCoefficient;
@@ -104,7 +105,8 @@ FlightTerms CollectTerms(const SteModel& model, int flight) {
     bool mass = false;
     for (int b : t.blocks) {
       if (b == lay.mass_block) mass = true;
-      if (ft.local[b] >= 0) lo = std::min(lo, ft.local[b]), hi = std::max(hi, ft.local[b] + 1);
+      const auto it = ft.local.find(b);
+      if (it != ft.local.end()) lo = std::min(lo, it->second), hi = std::max(hi, it->second + 1);
     }
     if (hi < 0) continue;
     ft.bw = std::max(ft.bw, hi - lo);
@@ -127,9 +129,13 @@ void AddGaussNewton(const ModelProgram& prog, const FlightTerms& ft, int k, cons
   params.assign(nb, nullptr);
   jac.resize(nb);
   jac_ptr.assign(nb, nullptr);
+  thread_local std::vector<int> col;  // first local state index of each block, -1: not a state
+  col.assign(nb, -1);
   for (int i = 0; i < nb; ++i) {
     params[i] = x.data() + prog.block(t.blocks[i]).offset;
-    if (ft.local[t.blocks[i]] < 0) continue;  // only the states' Jacobians
+    const auto it = ft.local.find(t.blocks[i]);
+    if (it == ft.local.end()) continue;  // only the states' Jacobians
+    col[i] = it->second;
     jac[i].assign(static_cast<size_t>(nr) * 2, 0.0);
     jac_ptr[i] = jac[i].data();
   }
@@ -141,7 +147,7 @@ void AddGaussNewton(const ModelProgram& prog, const FlightTerms& ft, int k, cons
       if (!jac_ptr[b2]) continue;
       for (int c1 = 0; c1 < 2; ++c1)
         for (int c2 = 0; c2 < 2; ++c2) {
-          const int i = ft.local[t.blocks[b1]] + c1, j = ft.local[t.blocks[b2]] + c2;
+          const int i = col[b1] + c1, j = col[b2] + c2;
           if (j > i) continue;
           double sum = 0.0;
           for (int q = 0; q < nr; ++q) sum += jac[b1][q * 2 + c1] * jac[b2][q * 2 + c2];

@@ -241,10 +241,12 @@ SteModel BuildSteModel(const aircraft::AircraftSpec& aircraft, std::vector<traje
     const bool burn = options.fuel_burn && options.kind == ModelKind::kKinematic;
     lay.burned_kg = FuelBurned(aircraft, m.context, m.flights[fi], burn);
     if (options.effects.any()) lay.burned_icao_kg = FuelBurned(aircraft, m.context, m.flights[fi], true);
+    lay.term_begin = static_cast<int>(m.program.terms().size());
     if (options.kind == ModelKind::kPaper)
       BuildPaperFlight(m, static_cast<int>(fi));
     else
       BuildKinematicFlight(m, static_cast<int>(fi));
+    lay.term_end = static_cast<int>(m.program.terms().size());
   }
   if (options.kind == ModelKind::kKinematic && options.mass_model == MassModel::kPerFlight &&
       options.state_prior_normaliser) {

@@ -29,6 +29,7 @@ struct FlightLayout {
   int delta_t_block = -1;             // {dT}
   int wind_block = -1;                // {w0, w1}
   std::vector<double> burned_icao_kg; // ICAO-flow fuel burned (the fuel effect scales it)
+  int term_begin = 0, term_end = 0;   // the flight's terms: [term_begin, term_end) of the program
 };
 
 // Shared effect blocks, -1 when absent.
