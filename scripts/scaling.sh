@@ -30,13 +30,13 @@ set title "one log density + gradient"
 set ylabel "wall time [ms]"
 plot "$out/scaling.dat" using 1:2 with linespoints title "1 thread", \
      "" using 1:3 with linespoints title "2 threads", \
-     "" using 1:(\$1 * 4e-4) with lines dashtype 2 title "0.4 us per step (linear)"
+     "" using 1:(\$1 * 4e-4) with lines dashtype 2 lw 2 title "0.4 us per step (linear)"
 unset logscale y
 set logscale y
 set title "cost per time step"
 set ylabel "ns per step (gradient) / bytes per step (model)"
 plot "$out/scaling.dat" using 1:4 with linespoints title "gradient ns/step, 1 thread", \
-     "" using 1:5 with linespoints title "model bytes/step (RSS)"
+     "" using 1:(\$1 >= 10000 ? \$5 : 1/0) with linespoints title "model bytes/step (RSS, from 10,000 steps)"
 unset multiplot
 EOF
 mv "$out/scaling.png.tmp" "$out/scaling.png"
