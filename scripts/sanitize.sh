@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # AddressSanitizer + UndefinedBehaviorSanitizer build of the library, apps and every test
-# (build-asan/, RelWithDebInfo, -DSTE_SANITIZE=ON), then `ctest -LE slow` there.
+# (build-asan/, RelWithDebInfo, -DSTE_SANITIZE=ON), then `ctest -LE slow` there (without the held-out tests).
 #   scripts/sanitize.sh [extra ctest arguments]
 # Any sanitizer report fails the run: ASan halts on the first error, UBSan is built with
 # -fno-sanitize-recover, and LeakSanitizer is on wherever it works (not under ptrace).
@@ -23,4 +23,6 @@ fi
 export ASAN_OPTIONS="detect_leaks=$leaks:halt_on_error=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp:print_suppressions=0"
-ctest --test-dir "$build" --output-on-failure -j "$jobs" -LE slow "$@"
+# The held-out tests run 6-9 diagnoses each (over 14 min each under ASan on 2 vCPUs); the same set
+# fits and scores run here in the Diagnose tests.
+ctest --test-dir "$build" --output-on-failure -j "$jobs" -LE slow -E 'Holdout\.' "$@"
