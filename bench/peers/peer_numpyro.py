@@ -3,7 +3,6 @@
   python peer_numpyro.py agree  EXPORT_DIR RESULT.json
   python peer_numpyro.py sample EXPORT_DIR RESULT.json --chains 4 --warmup 500 --draws 2000
 """
-import argparse
 import json
 import os
 import time
@@ -116,16 +115,7 @@ def sample(ex, a):
 
 
 def main():
-    p = argparse.ArgumentParser()
-    p.add_argument("mode", choices=["agree", "sample"])
-    p.add_argument("export")
-    p.add_argument("result")
-    p.add_argument("--chains", type=int, default=4)
-    p.add_argument("--warmup", type=int, default=500)
-    p.add_argument("--draws", type=int, default=2000)
-    p.add_argument("--target-accept", type=float, default=0.8)
-    p.add_argument("--max-depth", type=int, default=10)
-    p.add_argument("--seed", type=int, default=1)
+    p = sc.peer_arguments(("agree", "sample"))
     a = p.parse_args()
     import numpyro
 

@@ -4,7 +4,6 @@
   python peer_pymc.py map    EXPORT_DIR RESULT.json
   python peer_pymc.py sample EXPORT_DIR RESULT.json --chains 4 --warmup 500 --draws 2000 --cores 1
 """
-import argparse
 import json
 import time
 
@@ -103,17 +102,8 @@ def sample(ex, a):
 
 
 def main():
-    p = argparse.ArgumentParser()
-    p.add_argument("mode", choices=["agree", "map", "sample"])
-    p.add_argument("export")
-    p.add_argument("result")
-    p.add_argument("--chains", type=int, default=4)
-    p.add_argument("--warmup", type=int, default=500)
-    p.add_argument("--draws", type=int, default=2000)
+    p = sc.peer_arguments(("agree", "map", "sample"))
     p.add_argument("--cores", type=int, default=1)
-    p.add_argument("--target-accept", type=float, default=0.8)
-    p.add_argument("--max-depth", type=int, default=10)
-    p.add_argument("--seed", type=int, default=1)
     a = p.parse_args()
     ex = sc.Export(a.export)
     if a.mode == "agree":

@@ -179,3 +179,19 @@ def compare(name, ex, logp_fn, grad_fn, tol=1e-8):
     if not (rel_lp <= tol and rel_g <= tol):
         raise AssertionError(f"{name}: the model disagrees with the engine's (tolerance {tol:g})")
     return res
+
+
+def peer_arguments(modes=("agree", "sample")):
+    """The command line every peer script shares: MODE EXPORT RESULT and the sampler settings."""
+    import argparse
+    p = argparse.ArgumentParser()
+    p.add_argument("mode", choices=list(modes))
+    p.add_argument("export")
+    p.add_argument("result")
+    p.add_argument("--chains", type=int, default=4)
+    p.add_argument("--warmup", type=int, default=500)
+    p.add_argument("--draws", type=int, default=2000)
+    p.add_argument("--target-accept", type=float, default=0.8)
+    p.add_argument("--max-depth", type=int, default=10)
+    p.add_argument("--seed", type=int, default=1)
+    return p

@@ -19,7 +19,6 @@ class BandMatrix {
  public:
   BandMatrix(int n, int bw) : n_(n), bw_(bw), a_(static_cast<size_t>(n) * (bw + 1), 0.0) {}
   double& at(int i, int j) { return a_[static_cast<size_t>(i) * (bw_ + 1) + (i - j)]; }  // j <= i, i - j <= bw
-  int bandwidth() const { return bw_; }
   // log det by the banded Cholesky factorisation (in place); false if not
   // positive definite.
   bool LogDet(double* log_det) {
