@@ -1,14 +1,16 @@
-#include "ste/internal/text.h"
 #include "ste/fit/pipeline.h"
 
 #include <algorithm>
 #include <atomic>
-#include <mutex>
-#include <thread>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
+#include "ste/fit/posterior.h"
+#include "ste/internal/text.h"
 #include "ste/io/manifest.h"
 
 namespace ste::fit {
@@ -149,11 +151,24 @@ std::vector<TypeOutcome> FitTypes(const LoadResult& loaded, const std::vector<Ty
   return out;
 }
 
-Identifiability AssessIdentifiability(const TypeFit& fit) {
+namespace {
+
+bool IsMapBoundWarning(const std::string& w) { return w.find("e sits on a bound") != std::string::npos; }
+
+bool HasDraws(const Posterior* p) { return p && p->draws_per_chain >= 4 && std::isfinite(p->e.sd); }
+
+}  // namespace
+
+Identifiability AssessIdentifiability(const TypeFit& fit, const Posterior* posterior) {
   Identifiability id;
   const auto& o = fit.model.options;
   const double e_prior_sd = (o.e_max - o.e_min) / std::sqrt(12.0);
-  if (fit.map.laplace.ok) {
+  if (HasDraws(posterior)) {
+    id.source = "posterior";
+    id.cd0_contraction = 1.0 - std::pow(posterior->cd0.sd / o.cd0_prior_sd, 2);
+    id.e_contraction = 1.0 - std::pow(posterior->e.sd / e_prior_sd, 2);
+  } else if (fit.map.laplace.ok) {
+    id.source = "laplace";
     id.cd0_contraction = 1.0 - std::pow(fit.map.laplace.cd0_sd / o.cd0_prior_sd, 2);
     id.e_contraction = 1.0 - std::pow(fit.map.laplace.e_sd / e_prior_sd, 2);
   }
@@ -162,10 +177,33 @@ Identifiability AssessIdentifiability(const TypeFit& fit) {
     v = "e is weakly identified (prior-dominated): report k and e with their prior in mind";
   else
     v = "e is constrained by the data beyond its prior";
-  for (const auto& w : fit.map.warnings)
-    if (w.find("e sits on a bound") != std::string::npos) v = "e sits on a prior bound: not identified by these data";
+  if (!HasDraws(posterior))
+    for (const auto& w : fit.map.warnings)
+      if (IsMapBoundWarning(w)) v = "e sits on a prior bound: not identified by these data";
   id.verdict = v;
   return id;
+}
+
+std::vector<std::string> MapWarnings(const TypeFit& fit, const Posterior* posterior) {
+  std::vector<std::string> out;
+  for (const auto& w : fit.map.warnings)
+    if (!(HasDraws(posterior) && IsMapBoundWarning(w))) out.push_back(w);
+  return out;
+}
+
+std::vector<std::string> MapNotes(const TypeFit& fit, const Posterior* posterior) {
+  std::vector<std::string> out;
+  if (!HasDraws(posterior)) return out;
+  for (const auto& w : fit.map.warnings)
+    if (IsMapBoundWarning(w)) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf,
+                    "the MAP of e lies on a bound of its prior (%.3f) while its posterior mean is %.3f: along the "
+                    "C_D0-k ridge the mode is not typical of the posterior; use the posterior",
+                    fit.map.e, posterior->e.mean);
+      out.push_back(buf);
+    }
+  return out;
 }
 
 }  // namespace ste::fit

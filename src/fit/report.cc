@@ -179,11 +179,13 @@ std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const T
                                 {"note", m.global_start_note}}},
               {"sigma_profile_steps", m.sigma_profile_steps},
               {"solver_report", m.solver_report}};
-  const Identifiability id = AssessIdentifiability(fit);
+  const Identifiability id = AssessIdentifiability(fit, posterior);
   j["identifiability"] = {{"cd0_contraction", Num(id.cd0_contraction)},
                           {"e_contraction", Num(id.e_contraction)},
+                          {"source", id.source},
                           {"verdict", id.verdict}};
-  j["warnings"] = m.warnings;
+  j["warnings"] = MapWarnings(fit, posterior);
+  j["map"]["notes"] = MapNotes(fit, posterior);
   if (posterior) {
     j["posterior"] = PosteriorJson(*posterior, req.sampler);
     j["diagnostics"] = DiagnosticsJson(*posterior);
@@ -264,8 +266,9 @@ std::string HumanSummary(const LoadResult& loaded, const TypeFit& fit, const Pos
     o << "    " << div << " divergences, sampling " << Format("%.2f", post->seconds) << " s\n";
     for (const auto& w : post->warnings) o << "  warning: " << w << "\n";
   }
-  o << "  " << AssessIdentifiability(fit).verdict << "\n";
-  for (const auto& w : m.warnings) o << "  warning: " << w << "\n";
+  o << "  " << AssessIdentifiability(fit, post).verdict << "\n";
+  for (const auto& w : MapWarnings(fit, post)) o << "  warning: " << w << "\n";
+  for (const auto& n : MapNotes(fit, post)) o << "  note: " << n << "\n";
   o << "  MAP in " << Format("%.3f", m.map_seconds) << " s (" << m.termination << ", " << m.iterations
     << " iterations)\n";
   return o.str();

@@ -188,34 +188,6 @@ std::vector<trajectory::FlightSeries> ReferenceFlights(const aircraft::AircraftS
   return out;
 }
 
-// Mean per step and its standard error, over blocks of consecutive steps
-// (correlated residuals within a block, roughly independent between blocks):
-// 30 steps, fewer for short sets so that there are at least 8 blocks (not
-// under 5 steps).
-std::pair<double, double> BlockMean(const std::vector<StepMisfit>& m) {
-  const int block = std::clamp(static_cast<int>(m.size()) / 8, 5, 30);
-  std::vector<double> blocks;
-  double sum = 0;
-  int n = 0, prev_flight = -1;
-  for (const StepMisfit& s : m) {
-    if ((s.flight != prev_flight || n == block) && n > 0) {
-      blocks.push_back(sum / n);
-      sum = 0;
-      n = 0;
-    }
-    prev_flight = s.flight;
-    sum += s.total();
-    ++n;
-  }
-  if (n) blocks.push_back(sum / n);
-  if (blocks.size() < 2) return {blocks.empty() ? NAN : blocks[0], INFINITY};
-  const double mean = std::accumulate(blocks.begin(), blocks.end(), 0.0) / blocks.size();
-  double var = 0;
-  for (double b : blocks) var += (b - mean) * (b - mean);
-  var /= blocks.size() - 1;
-  return {mean, std::sqrt(var / blocks.size())};
-}
-
 // f(i) for i in [0, n) on `workers` threads, each taking the next index when
 // it is done (fits differ in cost: a lag profile is nine fits); results in
 // index order. The first exception thrown by f is rethrown here.

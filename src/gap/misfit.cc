@@ -1,6 +1,8 @@
 #include "ste/gap/misfit.h"
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 
 namespace ste::gap {
 
@@ -73,6 +75,30 @@ GapMeasure Measure(const std::vector<StepMisfit>& misfits, int n_flights) {
   }
   for (int f = 0; f < n_flights; ++f) g.per_flight[f] = count[f] ? g.per_flight[f] / count[f] : NAN;
   return g;
+}
+
+std::pair<double, double> BlockMean(const std::vector<StepMisfit>& m) {
+  const int block = std::clamp(static_cast<int>(m.size()) / 8, 5, 30);
+  std::vector<double> blocks;
+  double sum = 0;
+  int n = 0, prev_flight = -1;
+  for (const StepMisfit& s : m) {
+    if ((s.flight != prev_flight || n == block) && n > 0) {
+      blocks.push_back(sum / n);
+      sum = 0;
+      n = 0;
+    }
+    prev_flight = s.flight;
+    sum += s.total();
+    ++n;
+  }
+  if (n) blocks.push_back(sum / n);
+  if (blocks.size() < 2) return {blocks.empty() ? NAN : blocks[0], INFINITY};
+  const double mean = std::accumulate(blocks.begin(), blocks.end(), 0.0) / blocks.size();
+  double var = 0;
+  for (double b : blocks) var += (b - mean) * (b - mean);
+  var /= blocks.size() - 1;
+  return {mean, std::sqrt(var / blocks.size())};
 }
 
 }  // namespace ste::gap

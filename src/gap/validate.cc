@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <random>
 #include <sstream>
 
@@ -49,6 +50,35 @@ std::string SetEffect(const std::string& name, std::mt19937_64& rng, sim::Effect
   return buf;
 }
 
+// Standard error of the mean misfit difference between a set and its twin,
+// from paired blocks: each flight's steps in both sets split into the same
+// number of blocks of about 30 steps (a block of one set covers the same part
+// of the climb as its partner), one difference of block means per pair. The
+// twin shares the observation noise, so the pairs cancel most of it.
+double PairedBlockSe(const std::vector<StepMisfit>& a, const std::vector<StepMisfit>& b) {
+  std::map<int, std::vector<double>> fa, fb;
+  for (const auto& s : a) fa[s.flight].push_back(s.total());
+  for (const auto& s : b) fb[s.flight].push_back(s.total());
+  auto block_mean = [](const std::vector<double>& v, int k, int nb) {
+    const size_t lo = v.size() * k / nb, hi = v.size() * (k + 1) / nb;
+    double sum = 0;
+    for (size_t i = lo; i < hi; ++i) sum += v[i];
+    return hi > lo ? sum / (hi - lo) : 0.0;
+  };
+  std::vector<double> d;
+  for (const auto& [f, va] : fa) {
+    const auto it = fb.find(f);
+    if (it == fb.end()) continue;
+    const int nb = std::max<int>(1, static_cast<int>(std::min(va.size(), it->second.size())) / 30);
+    for (int k = 0; k < nb; ++k) d.push_back(block_mean(va, k, nb) - block_mean(it->second, k, nb));
+  }
+  if (d.size() < 2) return INFINITY;
+  double mean = 0, var = 0;
+  for (double x : d) mean += x / d.size();
+  for (double x : d) var += (x - mean) * (x - mean) / (d.size() - 1);
+  return std::sqrt(var / d.size());
+}
+
 }  // namespace
 
 ValidationResult RunValidation(const ValidateOptions& o) {
@@ -59,6 +89,7 @@ ValidationResult RunValidation(const ValidateOptions& o) {
   const int total = static_cast<int>(o.effects.size()) * o.sets_per_effect;
   for (const std::string& effect : o.effects)
     for (int s = 0; s < o.sets_per_effect; ++s, ++index) {
+      const auto t_case = std::chrono::steady_clock::now();
       ValidationCase c;
       c.type = o.types[index % o.types.size()];
       c.truth = effect;
@@ -79,6 +110,20 @@ ValidationResult RunValidation(const ValidateOptions& o) {
       }
       model::ModelOptions mo;
       mo.fuel_burn = false;  // like the simulator without the fuel effect: constant mass
+      std::vector<StepMisfit> twin_misfits;
+      double twin_per_step = NAN;
+      if (effect != "none") {
+        sim::FleetOptions twin = fo;
+        twin.base.effects = sim::Effects{};
+        std::vector<trajectory::FlightSeries> twin_flights;
+        for (const auto& f : sim::SimulateFleet(ac, twin)) {
+          twin_flights.push_back(trajectory::Preprocess(f.observed, o.gap.preprocess));
+          twin_flights.back().file = c.type + "_twin_" + std::to_string(twin_flights.size());
+        }
+        const SetFit twin_fit = FitSet(ac, twin_flights, mo, 0, FitStart{}, true);
+        twin_misfits = twin_fit.misfits;
+        twin_per_step = twin_fit.summary.misfit.per_step;
+      }
       GapOptions go = o.gap;
       go.progress = nullptr;
       go.seed = rng();
@@ -92,12 +137,28 @@ ValidationResult RunValidation(const ValidateOptions& o) {
       c.cd0_after = c.cd0_before;
       for (const Candidate& k : r.candidates)
         if (!r.verdict.empty() && k.effect == r.verdict.front()) c.cd0_after = k.fit.cd0;
-      c.seconds = r.seconds;
+      if (effect != "none") {
+        c.mark = r.before.per_step - twin_per_step;
+        c.twin_misfit = twin_per_step;
+        c.mark_se = PairedBlockSe(r.steps_before, twin_misfits);
+        c.leaves_mark = c.mark > o.gap.min_gap_se * c.mark_se && c.mark > o.gap.min_gap_share * twin_per_step;
+      }
+      c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_case).count();
       res.confusion[c.truth][c.verdict.front()]++;
       res.cases.push_back(c);
     }
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
+}
+
+std::pair<int, int> MarkedAccuracy(const ValidationResult& r) {
+  int ok = 0, n = 0;
+  for (const auto& c : r.cases)
+    if (c.truth == "none" || c.leaves_mark) {
+      ++n;
+      ok += !c.verdict.empty() && c.verdict.front() == c.truth;
+    }
+  return {ok, n};
 }
 
 std::string ValidationJson(const ValidationResult& r) {
@@ -109,8 +170,11 @@ std::string ValidationJson(const ValidationResult& r) {
     cases.push_back({{"type", c.type}, {"truth", c.truth}, {"magnitude", c.magnitude}, {"verdict", c.verdict},
                      {"gap_significant", c.gap_significant}, {"gap_before", c.gap_before},
                      {"gap_after", c.gap_after}, {"shrink", c.shrink}, {"true_cd0", c.true_cd0},
-                     {"cd0_before", c.cd0_before}, {"cd0_after", c.cd0_after}, {"seconds", c.seconds}});
+                     {"cd0_before", c.cd0_before}, {"cd0_after", c.cd0_after}, {"mark", c.mark},
+                     {"mark_se", c.mark_se}, {"twin_misfit", c.twin_misfit}, {"leaves_mark", c.leaves_mark}, {"seconds", c.seconds}});
   j["cases"] = cases;
+  const auto [ok, n] = MarkedAccuracy(r);
+  j["marked_top1"] = {{"correct", ok}, {"total", n}};
   return j.dump(2) + "\n";
 }
 
@@ -124,8 +188,8 @@ std::string ValidationMarkdown(const ValidationResult& r) {
   s << "Confusion matrix (rows: simulated effect, columns: top-1 diagnosis), " << r.cases.size() << " flight sets, "
     << static_cast<int>(r.seconds) << " s.\n\n| truth |";
   for (const auto& v : verdicts) s << " " << v << " |";
-  s << " correct | median shrink | median C_D0 error before -> after |\n|---|";
-  for (size_t i = 0; i < verdicts.size() + 3; ++i) s << "---|";
+  s << " correct | leaves a mark | correct where marked | median shrink | median C_D0 error before -> after |\n|---|";
+  for (size_t i = 0; i < verdicts.size() + 5; ++i) s << "---|";
   s << "\n";
   for (const auto& [truth, row] : r.confusion) {
     s << "| " << truth << " |";
@@ -138,8 +202,12 @@ std::string ValidationMarkdown(const ValidationResult& r) {
       if (v == truth) ok += k;
     }
     std::vector<double> shrink, before, after;
+    int marked = 0, marked_ok = 0;
     for (const auto& c : r.cases)
       if (c.truth == truth) {
+        const bool m = c.leaves_mark || truth == "none";
+        marked += m;
+        marked_ok += m && !c.verdict.empty() && c.verdict.front() == truth;
         shrink.push_back(c.shrink);
         before.push_back(c.cd0_before / c.true_cd0 - 1);
         after.push_back(c.cd0_after / c.true_cd0 - 1);
@@ -149,10 +217,22 @@ std::string ValidationMarkdown(const ValidationResult& r) {
       return v.empty() ? NAN : v[v.size() / 2];
     };
     char buf[160];
-    std::snprintf(buf, sizeof buf, " %d/%d | %.0f %% | %+.0f %% -> %+.0f %% |", ok, n, 100 * median(shrink),
-                  100 * median(before), 100 * median(after));
+    std::snprintf(buf, sizeof buf, " %d/%d | %s | %d/%d | %.0f %% | %+.0f %% -> %+.0f %% |", ok, n,
+                  truth == "none" ? "—" : (std::to_string(marked) + "/" + std::to_string(n)).c_str(), marked_ok,
+                  marked, 100 * median(shrink), 100 * median(before), 100 * median(after));
     s << buf << "\n";
   }
+  const auto [ok, n] = MarkedAccuracy(r);
+  int unmarked = 0, unmarked_claimed = 0;
+  for (const auto& c : r.cases)
+    if (c.truth != "none" && !c.leaves_mark) {
+      ++unmarked;
+      unmarked_claimed += !c.verdict.empty() && c.verdict.front() != "none";
+    }
+  s << "\nTop-1 correct where the effect leaves a mark on the residual (base-model misfit above its effect-free "
+       "twin's by the gap margins), `none` sets included: "
+    << ok << "/" << n << ". Sets whose effect leaves no mark: " << unmarked << ", of which " << unmarked_claimed
+    << " were given an effect.\n";
   return s.str();
 }
 

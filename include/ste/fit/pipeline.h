@@ -96,13 +96,25 @@ std::vector<TypeOutcome> FitTypes(const LoadResult& loaded, const std::vector<Ty
 // Resolves the aircraft of a type with the request's engine choice.
 aircraft::AircraftSpec ResolveAircraft(const std::string& typecode, const FitRequest& req);
 
-// Prior-to-posterior contraction 1 - var_post / var_prior of C_D0 and e under
-// the Laplace approximation (0: the data say nothing beyond the prior, 1: the
-// data determine the value). NaN if the Laplace sd is not available.
+struct Posterior;
+
+// Prior-to-posterior contraction 1 - var_post / var_prior of C_D0 and e (0: the
+// data say nothing beyond the prior, 1: the data determine the value), from the
+// posterior draws when there are any, else from the Laplace approximation (NaN
+// if neither is available). `source` says which ("posterior", "laplace").
 struct Identifiability {
   double cd0_contraction = NAN, e_contraction = NAN;
+  std::string source;
   std::string verdict;  // one sentence for the output
 };
-Identifiability AssessIdentifiability(const TypeFit& fit);
+Identifiability AssessIdentifiability(const TypeFit& fit, const Posterior* posterior = nullptr);
+
+// The MAP's warnings that still hold once a posterior exists: the MAP of e on a
+// bound of its prior is then a note, not a warning, because the posterior (which
+// averages over the C_D0-k ridge the MAP lies on) is the estimate and carries
+// its own check for draws piled against a bound.
+std::vector<std::string> MapWarnings(const TypeFit& fit, const Posterior* posterior);
+// The MAP notes the posterior turns warnings into (see MapWarnings).
+std::vector<std::string> MapNotes(const TypeFit& fit, const Posterior* posterior);
 
 }  // namespace ste::fit

@@ -11,6 +11,7 @@
 
 #include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ste/model/ste_model.h"
@@ -38,5 +39,11 @@ struct GapMeasure {
   int steps = 0;
 };
 GapMeasure Measure(const std::vector<StepMisfit>& misfits, int n_flights);
+
+// Mean misfit per step and its standard error, over blocks of consecutive
+// steps of a flight (correlated residuals within a block, roughly independent
+// between blocks): 30 steps, fewer for short sets so that there are at least 8
+// blocks (not under 5 steps). The error is infinite with fewer than 2 blocks.
+std::pair<double, double> BlockMean(const std::vector<StepMisfit>& m);
 
 }  // namespace ste::gap

@@ -3,6 +3,15 @@
 // diagnosed without being told which, and the diagnosed effect is compared
 // with the true one: confusion matrix, gap shrink, and the C_D0 bias before
 // and after adding the diagnosed effect.
+//
+// Whether an effect leaves a mark on the residual is measured per set, not
+// assumed per effect: the same flights are simulated again without the effect
+// (same seed: the same schedules, masses and observation noise) and both sets
+// are fitted with the base model. The effect leaves a mark when the base
+// model's misfit per step on the effect set exceeds the twin's by the margins
+// the diagnosis uses to call a gap (GapOptions::min_gap_se standard errors and
+// min_gap_share of the twin's misfit). The measure does not look at the
+// diagnosis, so scoring the diagnosis on the marked sets is not circular.
 #pragma once
 
 #include <map>
@@ -29,6 +38,11 @@ struct ValidationCase {
   std::vector<std::string> verdict;
   bool gap_significant = false;
   double gap_before = 0, gap_after = 0, shrink = 0;
+  // The effect's mark: base-model misfit per step on this set minus that on its
+  // effect-free twin, its standard error (paired 30-step blocks), and whether
+  // it passes the gap margins; the twin's misfit per step. For "none": zeros, false.
+  double mark = 0, mark_se = 0, twin_misfit = 0;
+  bool leaves_mark = false;
   double true_cd0 = 0, cd0_before = 0, cd0_after = 0;
   double seconds = 0;
 };
@@ -41,6 +55,9 @@ struct ValidationResult {
 
 ValidationResult RunValidation(const ValidateOptions& o);
 std::string ValidationJson(const ValidationResult& r);
+// Top-1 correct among the sets whose effect leaves a mark (and among the "none"
+// sets, counted as marked), as {correct, total}.
+std::pair<int, int> MarkedAccuracy(const ValidationResult& r);
 std::string ValidationMarkdown(const ValidationResult& r);
 
 }  // namespace ste::gap

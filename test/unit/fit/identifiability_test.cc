@@ -1,0 +1,83 @@
+// What the output says about e: from the posterior when there is one, from the
+// Laplace approximation otherwise; the MAP of e on a prior bound is a warning
+// only when no posterior exists (with one, the draws' own bound check decides).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "ste/fit/pipeline.h"
+#include "ste/fit/posterior.h"
+
+namespace ste::fit {
+namespace {
+
+// A fit whose MAP sits on the upper bound of e with a Laplace sd spanning the prior.
+TypeFit MapOnBound() {
+  TypeFit fit;
+  fit.model.options.e_min = 0.85;
+  fit.model.options.e_max = 0.99;
+  fit.model.options.cd0_prior_sd = 0.005;
+  fit.map.e = 0.99;
+  fit.map.laplace.ok = true;
+  fit.map.laplace.cd0_sd = 0.004;
+  fit.map.laplace.e_sd = 0.25;
+  fit.map.warnings = {"the solver stopped before convergence: x",
+                      "e sits on a bound of its prior (0.990000): the data do not identify it; its value and sd "
+                      "reflect the prior"};
+  return fit;
+}
+
+Posterior PosteriorWith(double e_mean, double e_sd, double cd0_sd) {
+  Posterior p;
+  p.draws_per_chain = 1000;
+  p.e.mean = e_mean;
+  p.e.sd = e_sd;
+  p.cd0.sd = cd0_sd;
+  return p;
+}
+
+TEST(Identifiability, LaplaceWithoutPosterior) {
+  const TypeFit fit = MapOnBound();
+  const Identifiability id = AssessIdentifiability(fit, nullptr);
+  EXPECT_EQ(id.source, "laplace");
+  EXPECT_NEAR(id.cd0_contraction, 1 - std::pow(0.004 / 0.005, 2), 1e-12);
+  EXPECT_LT(id.e_contraction, 0.0);  // sd 0.25 against the prior's 0.14 / sqrt(12) = 0.0404
+  EXPECT_NE(id.verdict.find("prior bound"), std::string::npos);
+  EXPECT_EQ(MapWarnings(fit, nullptr).size(), 2u);
+  EXPECT_TRUE(MapNotes(fit, nullptr).empty());
+}
+
+TEST(Identifiability, PosteriorDecidesWhenPresent) {
+  const TypeFit fit = MapOnBound();
+  const double prior_sd = 0.14 / std::sqrt(12.0);
+  // Posterior sd at 90 % of the prior's: contraction 0.19, prior-dominated.
+  const Posterior weak = PosteriorWith(0.924, 0.9 * prior_sd, 0.001);
+  const Identifiability id = AssessIdentifiability(fit, &weak);
+  EXPECT_EQ(id.source, "posterior");
+  EXPECT_NEAR(id.e_contraction, 1 - 0.81, 1e-12);
+  EXPECT_NEAR(id.cd0_contraction, 1 - std::pow(0.001 / 0.005, 2), 1e-12);
+  EXPECT_NE(id.verdict.find("weakly identified"), std::string::npos);
+  EXPECT_EQ(id.verdict.find("prior bound"), std::string::npos);
+  // The bound warning becomes a note naming both values; the other warning stays.
+  const auto w = MapWarnings(fit, &weak);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("before convergence"), std::string::npos);
+  const auto n = MapNotes(fit, &weak);
+  ASSERT_EQ(n.size(), 1u);
+  EXPECT_NE(n[0].find("0.990"), std::string::npos);
+  EXPECT_NE(n[0].find("0.924"), std::string::npos);
+  // A posterior sd at 30 % of the prior's: contraction 0.91, constrained.
+  const Posterior strong = PosteriorWith(0.9, 0.3 * prior_sd, 0.001);
+  EXPECT_NE(AssessIdentifiability(fit, &strong).verdict.find("constrained"), std::string::npos);
+}
+
+TEST(Identifiability, TooFewDrawsFallBackToLaplace) {
+  const TypeFit fit = MapOnBound();
+  Posterior p = PosteriorWith(0.92, 0.01, 0.001);
+  p.draws_per_chain = 2;  // an interrupted run with no usable summary
+  EXPECT_EQ(AssessIdentifiability(fit, &p).source, "laplace");
+  EXPECT_EQ(MapWarnings(fit, &p).size(), 2u);
+}
+
+}  // namespace
+}  // namespace ste::fit
