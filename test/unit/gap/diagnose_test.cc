@@ -6,24 +6,13 @@
 
 #include <gtest/gtest.h>
 
-#include "ste/sim/simulator.h"
+#include "sim_util.h"
 
 namespace ste::gap {
 namespace {
 
 std::vector<trajectory::FlightSeries> Simulate(double flap_dcd0, uint64_t seed) {
-  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
-  sim::FleetOptions fo;
-  fo.typecode = "A320";
-  fo.n_flights = 4;
-  fo.seed = seed;
-  fo.base.effects.config_dcd0 = flap_dcd0;
-  std::vector<trajectory::FlightSeries> out;
-  for (const auto& f : sim::SimulateFleet(ac, fo)) {
-    out.push_back(trajectory::Preprocess(f.observed, {}));
-    out.back().file = "flight" + std::to_string(out.size());
-  }
-  return out;
+  return test::SimulatedFlights("A320", 4, seed, test::Flaps(flap_dcd0));
 }
 
 GapOptions Options() {
@@ -33,15 +22,9 @@ GapOptions Options() {
   return o;
 }
 
-model::ModelOptions Base() {
-  model::ModelOptions m;
-  m.fuel_burn = false;  // the simulated flights keep their mass
-  return m;
-}
-
 TEST(Diagnose, NoEffectNoGap) {
   const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
-  const GapReport r = Diagnose(ac, Simulate(0.0, 21), Base(), Options());
+  const GapReport r = Diagnose(ac, Simulate(0.0, 21), test::ConstantMassModel(), Options());
   EXPECT_FALSE(r.gap_significant) << "gap " << r.gap_before << " +- " << r.gap_se;
   // Zero in expectation: within 3 standard errors of 0.
   EXPECT_LT(std::fabs(r.gap_before), 3.0 * r.gap_se);
@@ -51,7 +34,7 @@ TEST(Diagnose, NoEffectNoGap) {
 
 TEST(Diagnose, FlapsBelowTheRetractionAltitudeAreFound) {
   const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
-  const GapReport r = Diagnose(ac, Simulate(0.03, 22), Base(), Options());
+  const GapReport r = Diagnose(ac, Simulate(0.03, 22), test::ConstantMassModel(), Options());
   EXPECT_TRUE(r.gap_significant) << "gap " << r.gap_before << " +- " << r.gap_se;
   ASSERT_FALSE(r.verdict.empty());
   EXPECT_EQ(r.verdict[0], "config");

@@ -9,25 +9,13 @@
 
 #include <cmath>
 
-#include "ste/sim/simulator.h"
-#include "ste/trajectory/preprocess.h"
+#include "sim_util.h"
 
 namespace ste::gap {
 namespace {
 
 std::vector<trajectory::FlightSeries> Simulate(double flap_dcd0, uint64_t seed, int n) {
-  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
-  sim::FleetOptions fo;
-  fo.typecode = "A320";
-  fo.n_flights = n;
-  fo.seed = seed;
-  fo.base.effects.config_dcd0 = flap_dcd0;
-  std::vector<trajectory::FlightSeries> out;
-  for (const auto& f : sim::SimulateFleet(ac, fo)) {
-    out.push_back(trajectory::Preprocess(f.observed, {}));
-    out.back().file = "flight" + std::to_string(out.size());
-  }
-  return out;
+  return test::SimulatedFlights("A320", n, seed, test::Flaps(flap_dcd0));
 }
 
 HoldoutOptions Options() {
@@ -38,19 +26,13 @@ HoldoutOptions Options() {
   return o;
 }
 
-model::ModelOptions Base() {
-  model::ModelOptions m;
-  m.fuel_burn = false;  // the simulated flights keep their mass
-  return m;
-}
-
 TEST(Holdout, FlapsSelectedOnTrainingShrinkTheWithheldGap) {
   const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
   // dC_D0 0.05 below 4,000 ft (a take-off flap increment, near the largest an A320 still climbs with):
   // large enough that 4 training flights select it in every fold. At 0.04 they did so in 1 of 3 folds
   // (measured with the base model's normalised trajectory prior), at 0.03 the selection is a coin
   // flip: the diagnosis' sensitivity with few flights (README, --validate), not the held-out logic tested.
-  const HoldoutResult h = Holdout(ac, Simulate(0.05, 22, 6), Base(), Options());
+  const HoldoutResult h = Holdout(ac, Simulate(0.05, 22, 6), test::ConstantMassModel(), Options());
   ASSERT_EQ(h.folds.size(), 3u);
   ASSERT_EQ(h.withheld.size(), 6u);
   int config = 0;
@@ -72,7 +54,7 @@ TEST(Holdout, FlapsSelectedOnTrainingShrinkTheWithheldGap) {
 
 TEST(Holdout, NoEffectNothingSelectedZeroShrink) {
   const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
-  const HoldoutResult h = Holdout(ac, Simulate(0.0, 21, 6), Base(), Options());
+  const HoldoutResult h = Holdout(ac, Simulate(0.0, 21, 6), test::ConstantMassModel(), Options());
   for (const HoldoutFold& f : h.folds) {
     ASSERT_EQ(f.verdict.size(), 1u);
     EXPECT_EQ(f.verdict[0], "none");
@@ -90,7 +72,7 @@ TEST(Holdout, NoEffectNothingSelectedZeroShrink) {
 
 TEST(Holdout, OneFlightIsRefused) {
   const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
-  EXPECT_THROW(Holdout(ac, Simulate(0.0, 23, 1), Base(), Options()), std::invalid_argument);
+  EXPECT_THROW(Holdout(ac, Simulate(0.0, 23, 1), test::ConstantMassModel(), Options()), std::invalid_argument);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include "ste/sim/simulator.h"
 #include "ste/trajectory/preprocess.h"
 #include "ste/units.h"
+#include "sim_util.h"
 
 namespace ste::gap {
 namespace {
@@ -57,12 +58,6 @@ double TrueMeanWind(const sim::TruthSeries& truth, const trajectory::FlightSerie
   return sum / f.size();
 }
 
-model::ModelOptions Base() {
-  model::ModelOptions m;
-  m.fuel_burn = false;  // the simulated flights keep their mass
-  return m;
-}
-
 TEST(WindCheck, MeasuredWindIsTheSimulatedOneAndTheFitIsWithinItsSd) {
   const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
   const Views v = Simulate(30.0, 31);
@@ -70,7 +65,7 @@ TEST(WindCheck, MeasuredWindIsTheSimulatedOneAndTheFitIsWithinItsSd) {
   std::vector<trajectory::FlightSeries> flights = v.groundspeed;
   flights[0] = v.with_tas[0];
   ASSERT_EQ(flights[0].airspeed_source, "tas");
-  const WindCheck c = CheckWind(ac, flights, 0, v.groundspeed[0], Base());
+  const WindCheck c = CheckWind(ac, flights, 0, v.groundspeed[0], test::ConstantMassModel());
   EXPECT_GT(c.steps, 100);
   // Measured: the simulated wind, 30 kt at 10,000 ft linear through 0 at sea level (1 kt
   // quantisation of groundspeed and TAS averages out; sqrt(gs^2 + vs^2) - TAS differs from the
@@ -93,7 +88,7 @@ TEST(WindCheck, MeasuredWindIsTheSimulatedOneAndTheFitIsWithinItsSd) {
 TEST(WindCheck, NoWindIsMeasuredAsNone) {
   const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
   const Views v = Simulate(0.0, 33);
-  const WindCheck c = CheckWind(ac, v.with_tas, 1, v.groundspeed[1], Base());
+  const WindCheck c = CheckWind(ac, v.with_tas, 1, v.groundspeed[1], test::ConstantMassModel());
   EXPECT_NEAR(c.measured_mean_mps, 0.0, 0.5);
   EXPECT_LT(c.measured_sd_mps, 1.0);  // 1 kt quantisation of two speeds
   EXPECT_LT(std::fabs(c.mean_diff_mps), 3.0 * c.fitted_mean_sd_mps);
@@ -102,9 +97,9 @@ TEST(WindCheck, NoWindIsMeasuredAsNone) {
 TEST(WindCheck, RefusesAFlightWithoutTas) {
   const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
   const Views v = Simulate(0.0, 32);
-  EXPECT_THROW(CheckWind(ac, v.groundspeed, 0, v.groundspeed[0], Base()), std::invalid_argument);
-  EXPECT_THROW(CheckWind(ac, v.with_tas, 0, v.with_tas[0], Base()), std::invalid_argument);  // the view has TAS
-  EXPECT_THROW(CheckWind(ac, v.with_tas, 7, v.groundspeed[0], Base()), std::invalid_argument);
+  EXPECT_THROW(CheckWind(ac, v.groundspeed, 0, v.groundspeed[0], test::ConstantMassModel()), std::invalid_argument);
+  EXPECT_THROW(CheckWind(ac, v.with_tas, 0, v.with_tas[0], test::ConstantMassModel()), std::invalid_argument);  // the view has TAS
+  EXPECT_THROW(CheckWind(ac, v.with_tas, 7, v.groundspeed[0], test::ConstantMassModel()), std::invalid_argument);
 }
 
 }  // namespace
