@@ -66,6 +66,9 @@ int main(int argc, char** argv) {
                "with a `file` column. Flights are grouped by type and each type is fitted jointly."};
   app.add_option("inputs", cli.inputs, "Trajectory CSV files, directories or manifests");
   app.add_option("--manifest", cli.manifest, "Manifest CSV (columns file, typecode; paths relative to it)");
+  app.add_flag("--keep-duplicates", req.keep_duplicates,
+               "Keep a flight that repeats another's climb (same icao24, overlapping windows); by default the "
+               "later one in input order is skipped");
   app.add_option("--type", req.type_override, "ICAO type designator for files without a typecode column (forces it)");
   app.add_option("--out", cli.out_dir, "Output directory: summary.json and steps.csv (per type in a subfolder if several)");
   app.add_option("--model", cli.model, "Model: kinematic (default; latent trajectory, per-flight mass) or paper "

@@ -43,6 +43,9 @@ int main(int argc, char** argv) {
   fit::FitRequest req;
   app.add_option("inputs", inputs, "Trajectory CSV files, directories or manifests");
   app.add_option("--manifest", manifest, "Manifest CSV (columns file, typecode)");
+  app.add_flag("--keep-duplicates", req.keep_duplicates,
+               "Keep a flight that repeats another's climb (same icao24, overlapping windows); by default the "
+               "later one in input order is skipped");
   app.add_option("--type", type_override, "ICAO type designator for files without a typecode column");
   app.add_option("--out", out_dir, "Output directory (gap.json, report.md; per type in a subfolder if several)")
       ->required();

@@ -31,6 +31,27 @@ std::string Fixed(double v, int digits) {
 
 }  // namespace
 
+namespace {
+
+// The later of two usable flights of a type that are the same climb is skipped,
+// with the reason naming the one kept.
+void SkipDuplicateClimbs(LoadResult* out) {
+  auto& fl = out->flights;
+  for (size_t j = 0; j < fl.size(); ++j) {
+    if (!fl[j].usable) continue;
+    for (size_t i = 0; i < j; ++i) {
+      if (!fl[i].usable || fl[i].typecode != fl[j].typecode || !DuplicateClimb(fl[i].series, fl[j].series)) continue;
+      fl[j].usable = false;
+      fl[j].exit_code = 0;  // nothing wrong with the file; it is counted once
+      fl[j].error = fl[j].file + ": the same climb as " + fl[i].file + " (icao24 " + fl[j].series.icao24 +
+                    ", overlapping windows): counted once (--keep-duplicates keeps both)";
+      break;
+    }
+  }
+}
+
+}  // namespace
+
 LoadResult LoadFlights(const FitRequest& req) {
   LoadResult out;
   const std::vector<io::InputFile> inputs = io::ListInputs(req.inputs, &out.notes);
@@ -61,7 +82,16 @@ LoadResult LoadFlights(const FitRequest& req) {
     }
     out.flights.push_back(std::move(f));
   }
+  if (!req.keep_duplicates) SkipDuplicateClimbs(&out);
   return out;
+}
+
+bool DuplicateClimb(const trajectory::FlightSeries& a, const trajectory::FlightSeries& b) {
+  if (a.icao24.empty() || a.size() < 2 || b.size() < 2 || Upper(a.icao24) != Upper(b.icao24)) return false;
+  const double a0 = a.t0_epoch_s, a1 = a0 + a.time_s.back();
+  const double b0 = b.t0_epoch_s, b1 = b0 + b.time_s.back();
+  const double overlap = std::min(a1, b1) - std::max(a0, b0);
+  return overlap > 0.5 * std::min(a1 - a0, b1 - b0);
 }
 
 std::vector<TypeGroup> GroupByType(const LoadResult& loaded) {

@@ -35,6 +35,9 @@ struct FitRequest {
   MapOptions map;
   mcmc::SamplerOptions sampler;
   bool sample = true;  // false: MAP only
+  // Keep flights that repeat another flight's climb (DuplicateClimb); by
+  // default the later one in input order is skipped.
+  bool keep_duplicates = false;
 };
 
 // One input file and what became of it.
@@ -58,6 +61,12 @@ struct LoadResult {
 // FlightInput, not thrown. @throw io::DataError only when the input list itself
 // cannot be formed (a missing argument, a broken manifest).
 LoadResult LoadFlights(const FitRequest& req);
+
+// Whether two preprocessed flights are the same climb: the same non-empty
+// icao24 (case-insensitive) and climb windows that overlap by more than half of
+// the shorter one (e.g. a full-flight file and the climb file cut from it).
+// One climb given twice would count twice in a joint fit and in every score.
+bool DuplicateClimb(const trajectory::FlightSeries& a, const trajectory::FlightSeries& b);
 
 struct TypeGroup {
   std::string typecode;
