@@ -37,10 +37,22 @@ std::pair<double, double> Prior(const std::string& name) {
   return {model::kWindPrior.mean, model::kWindPrior.sd};  // wind_sea_level_mps, wind_10000ft_mps
 }
 
+// Held-out misfits of one effect set: per flight (penalised, see
+// PenalisedMisfit) and per block of about 30 steps of each flight, the blocks
+// cut by time fraction so that two effect sets' blocks of a flight cover the
+// same part of its climb (a lag shift trims a few steps) and can be paired.
+struct HeldOutMisfit {
+  std::vector<double> per_flight;
+  std::vector<std::vector<double>> blocks;
+};
+
+// Blocks per flight: one per 30 steps, at least one.
+int BlocksOf(const trajectory::FlightSeries& f) { return std::max(1, static_cast<int>(f.size()) / 30); }
+
 struct Scored {
   double gain = 0, se = 0, score = 0;
   bool cross_validated = false;
-  std::vector<double> held;  // held-out misfit per flight of the set scored (cross-validated only)
+  HeldOutMisfit held;  // of the set scored (cross-validated only)
 };
 
 class Diagnoser {
@@ -60,12 +72,14 @@ class Diagnoser {
     return FitWithLag(s, flights_, st, base_fit_.files.empty());
   }
 
-  // Held-out misfit per flight (penalised) of an effect set, by folds over
-  // flights. A lag is profiled on all flights once (lag_steps) and held.
-  std::vector<double> HeldOut(const EffectSet& s, int lag_steps = 0) const {
+  // Held-out misfits (penalised), by folds over flights. A lag is profiled on
+  // all flights once (lag_steps) and held.
+  HeldOutMisfit HeldOut(const EffectSet& s, int lag_steps = 0) const {
     const int n = static_cast<int>(flights_.size());
     const int k = std::min(o_.folds, n);
-    std::vector<double> out(n, NAN);
+    HeldOutMisfit out;
+    out.per_flight.assign(n, NAN);
+    out.blocks.resize(n);
     for (int fold = 0; fold < k; ++fold) {
       std::vector<trajectory::FlightSeries> train, test;
       std::vector<int> test_idx;
@@ -83,7 +97,19 @@ class Diagnoser {
       st.globals = tr.globals;
       const SetFit te = FitSet(ac_, test, model_options(s), lag_steps, st, false);
       for (size_t j = 0; j < test_idx.size(); ++j) {
-        out[test_idx[j]] = PenalisedMisfit(te.summary.misfit.per_flight[j], s, flights_[test_idx[j]]);
+        const int i = test_idx[j];
+        const double penalty = PenalisedMisfit(0.0, s, flights_[i]);
+        out.per_flight[i] = te.summary.misfit.per_flight[j] + penalty;
+        const int nb = BlocksOf(flights_[i]);
+        std::vector<double> sum(nb, 0.0);
+        std::vector<int> count(nb, 0);
+        for (const StepMisfit& m : te.misfits) {
+          if (m.flight != static_cast<int>(j)) continue;
+          const int blk = std::clamp(static_cast<int>(m.time_fraction * nb), 0, nb - 1);
+          sum[blk] += m.total();
+          ++count[blk];
+        }
+        for (int blk = 0; blk < nb; ++blk) out.blocks[i].push_back(count[blk] ? sum[blk] / count[blk] + penalty : NAN);
       }
     }
     return out;
@@ -92,21 +118,30 @@ class Diagnoser {
   // Gain of `s` over `reference_set` (held-out misfit per step).
   // reference_set: the effects of the model `s` is compared with (its added
   // parameters carry the penalty when scored in sample).
-  Scored Score(const EffectSet& s, const EffectSet& reference_set, const std::vector<double>& reference_held_out,
+  // Cross-validated: the gain is the mean over the held-out blocks of the
+  // paired difference (reference - s), its standard error the blocks' spread.
+  // A pair covers the same steps of the same withheld flight, predicted with
+  // globals fitted on other flights, so the pairing cancels the observation
+  // noise both share and leaves what the effect changes.
+  Scored Score(const EffectSet& s, const EffectSet& reference_set, const HeldOutMisfit& reference_held_out,
                const SetFit& full, const SetFit& reference_full) const {
     Scored sc;
     const int n = static_cast<int>(flights_.size());
     if (static_cast<size_t>(n) >= kMinCrossValidationFlights) {
-      const std::vector<double> h = HeldOut(s, full.summary.lag_steps);
-      sc.held = h;
-      std::vector<double> g(n);
-      for (int i = 0; i < n; ++i) g[i] = reference_held_out[i] - h[i];
-      const double mean = std::accumulate(g.begin(), g.end(), 0.0) / n;
+      sc.held = HeldOut(s, full.summary.lag_steps);
+      std::vector<double> g;
+      for (int i = 0; i < n; ++i)
+        for (size_t b = 0; b < sc.held.blocks[i].size() && b < reference_held_out.blocks[i].size(); ++b) {
+          const double d = reference_held_out.blocks[i][b] - sc.held.blocks[i][b];
+          if (std::isfinite(d)) g.push_back(d);
+        }
+      const int nb = static_cast<int>(g.size());
+      const double mean = nb ? std::accumulate(g.begin(), g.end(), 0.0) / nb : 0.0;
       double var = 0;
       for (double v : g) var += (v - mean) * (v - mean);
-      var /= (n - 1);
+      var /= std::max(1, nb - 1);
       sc.gain = mean;
-      sc.se = std::sqrt(var / n);
+      sc.se = nb > 1 ? std::sqrt(var / nb) : INFINITY;
       sc.score = sc.se > 0 ? mean / sc.se : (mean > 0 ? 1e9 : 0.0);
       sc.cross_validated = true;
     } else {  // too few flights: in-sample gain less a BIC penalty for every added parameter
@@ -265,7 +300,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     out.second = FitSet(ac, ref_flights, base_options, 0, st, false);
     return out;
   });
-  std::vector<double> base_held_out;
+  HeldOutMisfit base_held_out;
   if (flights.size() >= kMinCrossValidationFlights) base_held_out = d.HeldOut({});
   const auto [n_reference, reference_fit] = reference_job.get();
   const std::vector<StepMisfit>& ref_misfits = reference_fit.misfits;
@@ -304,7 +339,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   struct Evaluated {
     Candidate c;
     SetFit full;
-    std::vector<double> held;
+    HeldOutMisfit held;
   };
   std::map<std::string, Evaluated> cache;  // by ToString(effect set)
   std::mutex progress_mutex;
@@ -364,11 +399,6 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     rep.candidates.push_back(ev.c);
     if (ev.c.applicable) cache[ev.c.effect] = std::move(ev);
   }
-  std::stable_sort(rep.candidates.begin(), rep.candidates.end(), [](const Candidate& a, const Candidate& b) {
-    if (a.applicable != b.applicable) return a.applicable;
-    return a.cross_validated ? a.score > b.score : a.cv_gain > b.cv_gain;
-  });
-
   // An effect explains part of the misfit when it improves the held-out fit
   // clearly (score) and by a share of the misfit worth naming. The gap against
   // the reference is not a gate: it is noisier than the paired comparison.
@@ -379,6 +409,17 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     if (c.cv_gain < share * rep.before.per_step) return false;
     return c.cross_validated ? c.score >= o.min_score : true;
   };
+  // Ranked: the candidates that pass first, by the misfit they remove (a large
+  // gain that varies over the climb explains more than a small steady one),
+  // then the others by score (by gain when not cross-validated).
+  auto ranks_before = [&](const Candidate& a, const Candidate& b) {
+    if (a.applicable != b.applicable) return a.applicable;
+    const bool pa = passes(a), pb = passes(b);
+    if (pa != pb) return pa;
+    if (pa || !a.cross_validated) return a.cv_gain > b.cv_gain;
+    return a.score > b.score;
+  };
+  std::stable_sort(rep.candidates.begin(), rep.candidates.end(), ranks_before);
   EffectSet chosen;
   const bool measurable = std::isfinite(rep.gap_se) || ref_misfits.empty();
   if (!rep.candidates.empty() && measurable && passes(rep.candidates.front())) {
@@ -388,8 +429,8 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     // Greedy: the next effect given the ones chosen; the combinations of a step
     // two at a time (independent fits), the chosen set's fits reused.
     SetFit current = cache.at(ToString(chosen)).full;
-    std::vector<double> current_held = cache.at(ToString(chosen)).held;
-    auto combine = [&](const EffectSet& s, const SetFit& cur, const std::vector<double>& cur_held,
+    HeldOutMisfit current_held = cache.at(ToString(chosen)).held;
+    auto combine = [&](const EffectSet& s, const SetFit& cur, const HeldOutMisfit& cur_held,
                        const EffectSet& prev) {
       Evaluated ev;
       ev.full = d.FitAll(s);
@@ -425,8 +466,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
       for (const Evaluated& ev : results) {  // in candidate order, as before
         const Candidate& cc = ev.c;
         rep.combination.push_back(cc);
-        const bool better = !best || (cc.cross_validated ? cc.score > best->c.score : cc.cv_gain > best->c.cv_gain);
-        if (passes(cc) && better) best = &ev;
+        if (passes(cc) && (!best || cc.cv_gain > best->c.cv_gain)) best = &ev;
       }
       if (!best) break;
       chosen.push_back(ParseEffects(best->c.effect.substr(best->c.effect.rfind('+') + 1)).front());
