@@ -147,7 +147,8 @@ std::string GapMarkdown(const GapReport& r, const std::vector<std::string>& plot
       << F(100 * w.share, 0) << " % |\n";
   }
   s << "\n## Candidate effects\n\nScore: cross-validated gain in misfit per step over the base model, in units of its "
-       "standard error over held-out flights.\n\n";
+       "standard error over paired 30-step blocks of the held-out flights. Candidates that pass the thresholds come "
+       "first, by gain; the others follow by score.\n\n";
   link("candidates.png", "score and gain per candidate effect");
   s << "| effect | score | gain per step | gap after | C_D0 shift | e shift | fitted | note |\n"
        "|---|---|---|---|---|---|---|---|\n";

@@ -12,10 +12,12 @@
 //  - a candidate's score: the cross-validated gain in misfit per step over the
 //    base model (folds over flights; globals fitted on the training flights and
 //    held fixed on the held-out ones, whose per-flight parameters carry a BIC
-//    penalty), in units of its standard error over held-out flights;
-//  - verdict: effects chosen greedily while the next one's score exceeds
-//    `min_score` and its gain is at least `min_gain_share` of the base misfit;
-//    ["none"] when no effect passes.
+//    penalty), in units of its standard error; gain and error are the mean
+//    and standard error of paired differences over ~30-step blocks of the
+//    held-out flights (the pairs share their observation noise);
+//  - verdict: effects chosen greedily, each the candidate with the largest gain
+//    among those whose score reaches `min_score` and whose gain is at least
+//    `min_gain_share` of the base misfit; ["none"] when no effect passes.
 //
 //   gap::GapOptions o;
 //   gap::GapReport r = gap::Diagnose(spec, flights, model_options, o);
@@ -77,7 +79,7 @@ struct GapReport {
   std::vector<std::string> verdict;       // ranked effect names, or {"none"}
   std::vector<std::string> notes;         // what could not be diagnosed and why
   std::vector<WhereEntry> where;
-  std::vector<Candidate> candidates;      // single effects, ranked by score
+  std::vector<Candidate> candidates;      // single effects: passing ones by gain, then the rest by score
   std::vector<Candidate> combination;     // the greedy steps after the first
   FitSummary base;
   FitSummary after_fit;                   // full-data fit with the verdict's effects (the base fit for "none")
