@@ -372,6 +372,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     ev.held = std::move(sc.held);
     c.cv_gain = sc.gain;
     c.cv_gain_se = sc.se;
+    c.in_sample_gain = base.summary.misfit.per_step - full.summary.misfit.per_step;
     c.score = sc.score;
     c.cross_validated = sc.cross_validated;
     // How far each parameter moved from its prior, in prior sd.
@@ -407,7 +408,12 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     // One flight: no cross-validation, so a larger in-sample gain is asked for.
     const double share = c.cross_validated ? o.min_gain_share : 3.0 * o.min_gain_share;
     if (c.cv_gain < share * rep.before.per_step) return false;
-    return c.cross_validated ? c.score >= o.min_score : true;
+    if (!c.cross_validated) return true;
+    // Held out and in sample: per-flight parameters refitted on a withheld
+    // flight can absorb what globals fitted without it miss (measured on real
+    // A319 and B738 sets: per-flight winds with a held-out gain of 7.6-8.0 per
+    // step and an in-sample gain of 0.04-0.06); that is not an explanation.
+    return c.score >= o.min_score && c.in_sample_gain >= o.min_gain_share * rep.before.per_step;
   };
   // Ranked: the candidates that pass first, by the misfit they remove (a large
   // gain that varies over the climb explains more than a small steady one),
@@ -440,6 +446,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
       cc.effect = ToString(s);
       cc.cv_gain = sc.gain;
       cc.cv_gain_se = sc.se;
+      cc.in_sample_gain = cur.summary.misfit.per_step - ev.full.summary.misfit.per_step;
       cc.score = sc.score;
       cc.cross_validated = sc.cross_validated;
       cc.fit = ev.full.summary;
@@ -505,6 +512,11 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     rep.notes.push_back("fewer than 3 flights: candidates are scored in sample with a BIC penalty, not cross-validated");
   for (Candidate& c : rep.candidates) {
     if (!c.applicable || Contains(chosen, ParseEffects(c.effect).front())) continue;
+    if (c.cross_validated && c.score >= o.min_score && c.cv_gain >= o.min_gain_share * rep.before.per_step &&
+        c.in_sample_gain < o.min_gain_share * rep.before.per_step)
+      c.note += std::string(c.note.empty() ? "" : "; ") + "improves the held-out fit (gain " + Fmt(c.cv_gain) +
+                " per step) but not the fit of all flights (" + Fmt(c.in_sample_gain) +
+                "): its per-flight parameters absorb what globals fitted without a flight miss; not counted";
     const bool no_mark = c.cross_validated ? std::fabs(c.score) < 2.0 : std::fabs(c.cv_gain) < 0.01 * rep.before.per_step;
     if (!no_mark) continue;
     // The effect leaves no mark on the residuals of these data: not identifiable from them.

@@ -42,6 +42,7 @@ json CandidateJson(const Candidate& c) {
   j["score"] = Num(c.score);
   j["cv_gain"] = Num(c.cv_gain);
   j["cv_gain_se"] = Num(c.cv_gain_se);
+  j["in_sample_gain"] = Num(c.in_sample_gain);
   j["cross_validated"] = c.cross_validated;
   j["gap_after"] = Num(c.gap_after);
   j["cd0_shift"] = Num(c.cd0_shift);

@@ -16,8 +16,10 @@
 //    and standard error of paired differences over ~30-step blocks of the
 //    held-out flights (the pairs share their observation noise);
 //  - verdict: effects chosen greedily, each the candidate with the largest gain
-//    among those whose score reaches `min_score` and whose gain is at least
-//    `min_gain_share` of the base misfit; ["none"] when no effect passes.
+//    among those whose score reaches `min_score` and whose gain, held out and
+//    in sample, is at least `min_gain_share` of the base misfit (an effect that
+//    helps only held out compensates for globals fitted without the flight
+//    instead of explaining the data); ["none"] when no effect passes.
 //
 //   gap::GapOptions o;
 //   gap::GapReport r = gap::Diagnose(spec, flights, model_options, o);
@@ -59,6 +61,9 @@ struct Candidate {
   std::string effect;              // vocabulary name, or "a+b" for a combination
   double cv_gain = 0;              // cross-validated misfit gain per step (base - effect), penalised
   double cv_gain_se = 0;
+  // Misfit per step the full-data fit removes against the model it extends
+  // (the base, or the effects chosen before it in a combination).
+  double in_sample_gain = 0;
   double score = 0;                // cv_gain / cv_gain_se (0 when not cross-validated)
   bool cross_validated = false;    // false with one flight (in-sample gain less a BIC penalty)
   double gap_after = 0;            // gap of the full-data fit with the effect
