@@ -9,7 +9,6 @@
 #include <mutex>
 #include <thread>
 #include <memory>
-#include <numeric>
 #include <random>
 #include <stdexcept>
 
@@ -135,14 +134,10 @@ class Diagnoser {
           const double d = reference_held_out.blocks[i][b] - sc.held.blocks[i][b];
           if (std::isfinite(d)) g.push_back(d);
         }
-      const int nb = static_cast<int>(g.size());
-      const double mean = nb ? std::accumulate(g.begin(), g.end(), 0.0) / nb : 0.0;
-      double var = 0;
-      for (double v : g) var += (v - mean) * (v - mean);
-      var /= std::max(1, nb - 1);
-      sc.gain = mean;
-      sc.se = nb > 1 ? std::sqrt(var / nb) : INFINITY;
-      sc.score = sc.se > 0 ? mean / sc.se : (mean > 0 ? 1e9 : 0.0);
+      const auto [mean, se] = MeanAndStandardError(g);
+      sc.gain = g.empty() ? 0.0 : mean;
+      sc.se = se;
+      sc.score = sc.se > 0 ? sc.gain / sc.se : (sc.gain > 0 ? 1e9 : 0.0);
       sc.cross_validated = true;
     } else {  // too few flights: in-sample gain less a BIC penalty for every added parameter
       const double steps = std::max(1, full.summary.misfit.steps);
@@ -403,17 +398,19 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   // An effect explains part of the misfit when it improves the held-out fit
   // clearly (score) and by a share of the misfit worth naming. The gap against
   // the reference is not a gate: it is noisier than the paired comparison.
+  // Held out and in sample: per-flight parameters refitted on a withheld
+  // flight can absorb what globals fitted without it miss (measured on real
+  // A319 and B738 sets: per-flight winds with a held-out gain of 7.6-8.0 per
+  // step and an in-sample gain of 0.04-0.06); that is not an explanation.
+  const double gain_needed = o.min_gain_share * rep.before.per_step;
+  auto passes_held_out = [&](const Candidate& c) {
+    return c.cross_validated && c.score >= o.min_score && c.cv_gain >= gain_needed;
+  };
   auto passes = [&](const Candidate& c) {
     if (!c.applicable || !(c.cv_gain > 0)) return false;
-    // One flight: no cross-validation, so a larger in-sample gain is asked for.
-    const double share = c.cross_validated ? o.min_gain_share : 3.0 * o.min_gain_share;
-    if (c.cv_gain < share * rep.before.per_step) return false;
-    if (!c.cross_validated) return true;
-    // Held out and in sample: per-flight parameters refitted on a withheld
-    // flight can absorb what globals fitted without it miss (measured on real
-    // A319 and B738 sets: per-flight winds with a held-out gain of 7.6-8.0 per
-    // step and an in-sample gain of 0.04-0.06); that is not an explanation.
-    return c.score >= o.min_score && c.in_sample_gain >= o.min_gain_share * rep.before.per_step;
+    // One or two flights: no cross-validation, so a larger in-sample gain is asked for.
+    if (!c.cross_validated) return c.cv_gain >= 3.0 * gain_needed;
+    return passes_held_out(c) && c.in_sample_gain >= gain_needed;
   };
   // Ranked: the candidates that pass first, by the misfit they remove (a large
   // gain that varies over the climb explains more than a small steady one),
@@ -512,8 +509,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     rep.notes.push_back("fewer than 3 flights: candidates are scored in sample with a BIC penalty, not cross-validated");
   for (Candidate& c : rep.candidates) {
     if (!c.applicable || Contains(chosen, ParseEffects(c.effect).front())) continue;
-    if (c.cross_validated && c.score >= o.min_score && c.cv_gain >= o.min_gain_share * rep.before.per_step &&
-        c.in_sample_gain < o.min_gain_share * rep.before.per_step)
+    if (passes_held_out(c) && c.in_sample_gain < gain_needed)
       c.note += std::string(c.note.empty() ? "" : "; ") + "improves the held-out fit (gain " + Fmt(c.cv_gain) +
                 " per step) but not the fit of all flights (" + Fmt(c.in_sample_gain) +
                 "): its per-flight parameters absorb what globals fitted without a flight miss; not counted";

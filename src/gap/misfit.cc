@@ -77,6 +77,17 @@ GapMeasure Measure(const std::vector<StepMisfit>& misfits, int n_flights) {
   return g;
 }
 
+std::pair<double, double> MeanAndStandardError(const std::vector<double>& v) {
+  const size_t n = v.size();
+  if (n == 0) return {NAN, INFINITY};
+  const double mean = std::accumulate(v.begin(), v.end(), 0.0) / n;
+  if (n < 2) return {mean, INFINITY};
+  double var = 0;
+  for (double x : v) var += (x - mean) * (x - mean);
+  var /= n - 1;
+  return {mean, std::sqrt(var / n)};
+}
+
 std::pair<double, double> BlockMean(const std::vector<StepMisfit>& m) {
   const int block = std::clamp(static_cast<int>(m.size()) / 8, 5, 30);
   std::vector<double> blocks;
@@ -93,12 +104,7 @@ std::pair<double, double> BlockMean(const std::vector<StepMisfit>& m) {
     ++n;
   }
   if (n) blocks.push_back(sum / n);
-  if (blocks.size() < 2) return {blocks.empty() ? NAN : blocks[0], INFINITY};
-  const double mean = std::accumulate(blocks.begin(), blocks.end(), 0.0) / blocks.size();
-  double var = 0;
-  for (double b : blocks) var += (b - mean) * (b - mean);
-  var /= blocks.size() - 1;
-  return {mean, std::sqrt(var / blocks.size())};
+  return MeanAndStandardError(blocks);
 }
 
 }  // namespace ste::gap

@@ -72,11 +72,7 @@ double PairedBlockSe(const std::vector<StepMisfit>& a, const std::vector<StepMis
     const int nb = std::max<int>(1, static_cast<int>(std::min(va.size(), it->second.size())) / 30);
     for (int k = 0; k < nb; ++k) d.push_back(block_mean(va, k, nb) - block_mean(it->second, k, nb));
   }
-  if (d.size() < 2) return INFINITY;
-  double mean = 0, var = 0;
-  for (double x : d) mean += x / d.size();
-  for (double x : d) var += (x - mean) * (x - mean) / (d.size() - 1);
-  return std::sqrt(var / d.size());
+  return MeanAndStandardError(d).second;
 }
 
 }  // namespace

@@ -40,6 +40,10 @@ struct GapMeasure {
 };
 GapMeasure Measure(const std::vector<StepMisfit>& misfits, int n_flights);
 
+// Mean of v and its standard error sd / sqrt(n): NaN mean when v is empty,
+// infinite error with fewer than 2 values.
+std::pair<double, double> MeanAndStandardError(const std::vector<double>& v);
+
 // Mean misfit per step and its standard error, over blocks of consecutive
 // steps of a flight (correlated residuals within a block, roughly independent
 // between blocks): 30 steps, fewer for short sets so that there are at least 8
