@@ -51,6 +51,10 @@ int main(int argc, char** argv) {
       ->required();
   app.add_option("--effects", effects, "Candidate effects, comma-separated (default: all)");
   app.add_option("--folds", go.folds, "Cross-validation folds over flights, default 5")->check(CLI::Range(2, 100));
+  app.add_option("--family-alpha", go.family_alpha,
+                 "Family-wise false-alarm level of the candidate tests; the score threshold is the one-sided normal "
+                 "quantile 1 - alpha / candidates (Bonferroni), default 0.05 (2.50 for all 8 candidates)")
+      ->check(CLI::Range(1e-6, 0.5));
   app.add_option("--seed", go.seed, "Seed of the reference simulation (and of --validate)");
   app.add_option("--climb-floor", req.preprocess.climb_floor_ft, "Lower end of the climb window [ft], default 3000");
   app.add_option("--climb-ceiling", req.preprocess.climb_ceiling_ft, "Upper end of the climb window [ft], default 10000");

@@ -12,6 +12,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "ste/diagnostics/diagnostics.h"
 #include "ste/fit/map_fit.h"
 #include "ste/model/effect_residuals.h"
 #include "ste/model/ste_model.h"
@@ -253,6 +254,12 @@ std::string Fmt(double v, int digits = 3) {
 
 }  // namespace
 
+double ScoreThreshold(const GapOptions& o, int candidates) {
+  if (o.min_score > 0) return o.min_score;
+  if (!(o.family_alpha > 0 && o.family_alpha < 1)) throw std::invalid_argument("family_alpha must lie in (0, 1)");
+  return diagnostics::InverseNormalCdf(1.0 - o.family_alpha / std::max(1, candidates));
+}
+
 GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajectory::FlightSeries>& flights,
                    const model::ModelOptions& base_options, const GapOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -403,8 +410,9 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   // A319 and B738 sets: per-flight winds with a held-out gain of 7.6-8.0 per
   // step and an in-sample gain of 0.04-0.06); that is not an explanation.
   const double gain_needed = o.min_gain_share * rep.before.per_step;
+  const double score_needed = ScoreThreshold(o, static_cast<int>(o.candidates.size()));
   auto passes_held_out = [&](const Candidate& c) {
-    return c.cross_validated && c.score >= o.min_score && c.cv_gain >= gain_needed;
+    return c.cross_validated && c.score >= score_needed && c.cv_gain >= gain_needed;
   };
   auto passes = [&](const Candidate& c) {
     if (!c.applicable || !(c.cv_gain > 0)) return false;
@@ -487,7 +495,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   }
   rep.steps_before = base.misfits;
   rep.steps_reference = ref_misfits;
-  rep.score_threshold = o.min_score;
+  rep.score_threshold = score_needed;
   // One or two flights: scored in sample, against three times the share (see `passes`).
   rep.gain_threshold = (flights.size() >= kMinCrossValidationFlights ? 1.0 : 3.0) * o.min_gain_share * rep.before.per_step;
   for (Effect e : chosen) rep.verdict.push_back(ToString(e));

@@ -178,7 +178,7 @@ void PlotCandidates(internal::Gnuplot& gp, const GapReport& r) {
     s << vline(1, 0, "lw 1 lc rgb '#000000'") << vline(2, r.score_threshold, "dt 2 lw 2 lc rgb '#d62728'");
     s << "plot " << GpString(file) << " using ($2/2):5:($2 < 0 ? $2 : 0):($2 < 0 ? 0 : $2):($5-0.35):($5+0.35):"
       << colour << ":ytic(1) with boxxyerror lc rgb variable notitle, "
-      << "NaN with lines dt 2 lw 2 lc rgb '#d62728' title " << GpString("threshold " + Fmt("%.0f", r.score_threshold))
+      << "NaN with lines dt 2 lw 2 lc rgb '#d62728' title " << GpString("threshold " + Fmt("%.2f", r.score_threshold))
       << "\n";
   }
   s << "unset arrow\n";

@@ -99,6 +99,8 @@ std::string GapJson(const GapReport& r) {
   j["verdict"]["effects"] = r.verdict;
   j["verdict"]["shrink"] = Num(r.shrink);
   j["verdict"]["notes"] = r.notes;
+  j["verdict"]["score_threshold"] = Num(r.score_threshold);
+  j["verdict"]["gain_threshold"] = Num(r.gain_threshold);
   json where = json::array();
   for (const WhereEntry& w : r.where)
     where.push_back({{"dimension", w.dimension}, {"range", w.range}, {"steps", w.steps}, {"step_share", Num(w.step_share)},
@@ -148,8 +150,10 @@ std::string GapMarkdown(const GapReport& r, const std::vector<std::string>& plot
       << F(100 * w.share, 0) << " % |\n";
   }
   s << "\n## Candidate effects\n\nScore: cross-validated gain in misfit per step over the base model, in units of its "
-       "standard error over paired 30-step blocks of the held-out flights. Candidates that pass the thresholds come "
-       "first, by gain; the others follow by score.\n\n";
+       "standard error over paired 30-step blocks of the held-out flights. A candidate passes with a score of at least "
+    << F(r.score_threshold, 2) << " (one-sided, Bonferroni over the candidates) and a gain of at least "
+    << F(r.gain_threshold) << " per step, held out and in sample. Candidates that pass come first, by gain; the "
+       "others follow by score.\n\n";
   link("candidates.png", "score and gain per candidate effect");
   s << "| effect | score | gain per step | gap after | C_D0 shift | e shift | fitted | note |\n"
        "|---|---|---|---|---|---|---|---|\n";

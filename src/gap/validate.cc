@@ -131,8 +131,12 @@ ValidationResult RunValidation(const ValidateOptions& o) {
       c.shrink = r.shrink;
       c.cd0_before = r.base.cd0;
       c.cd0_after = c.cd0_before;
-      for (const Candidate& k : r.candidates)
+      for (const Candidate& k : r.candidates) {
         if (!r.verdict.empty() && k.effect == r.verdict.front()) c.cd0_after = k.fit.cd0;
+        if (k.applicable) c.candidates.push_back({k.effect, k.score, k.cv_gain, k.in_sample_gain});
+      }
+      c.score_threshold = r.score_threshold;
+      c.gain_threshold = r.gain_threshold;
       if (effect != "none") {
         c.mark = r.before.per_step - twin_per_step;
         c.twin_misfit = twin_per_step;
@@ -162,12 +166,18 @@ std::string ValidationJson(const ValidationResult& r) {
   j["seconds"] = r.seconds;
   j["confusion"] = r.confusion;
   nlohmann::json cases = nlohmann::json::array();
-  for (const auto& c : r.cases)
+  for (const auto& c : r.cases) {
+    nlohmann::json cands = nlohmann::json::array();
+    for (const auto& k : c.candidates)
+      cands.push_back({{"effect", k.effect}, {"score", k.score}, {"cv_gain", k.cv_gain}, {"in_sample_gain", k.in_sample_gain}});
     cases.push_back({{"type", c.type}, {"truth", c.truth}, {"magnitude", c.magnitude}, {"verdict", c.verdict},
                      {"gap_significant", c.gap_significant}, {"gap_before", c.gap_before},
                      {"gap_after", c.gap_after}, {"shrink", c.shrink}, {"true_cd0", c.true_cd0},
                      {"cd0_before", c.cd0_before}, {"cd0_after", c.cd0_after}, {"mark", c.mark},
-                     {"mark_se", c.mark_se}, {"twin_misfit", c.twin_misfit}, {"leaves_mark", c.leaves_mark}, {"seconds", c.seconds}});
+                     {"mark_se", c.mark_se}, {"twin_misfit", c.twin_misfit}, {"leaves_mark", c.leaves_mark},
+                     {"candidates", cands}, {"score_threshold", c.score_threshold},
+                     {"gain_threshold", c.gain_threshold}, {"seconds", c.seconds}});
+  }
   j["cases"] = cases;
   const auto [ok, n] = MarkedAccuracy(r);
   j["marked_top1"] = {{"correct", ok}, {"total", n}};

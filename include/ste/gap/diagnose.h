@@ -16,7 +16,9 @@
 //    and standard error of paired differences over ~30-step blocks of the
 //    held-out flights (the pairs share their observation noise);
 //  - verdict: effects chosen greedily, each the candidate with the largest gain
-//    among those whose score reaches `min_score` and whose gain, held out and
+//    among those whose score reaches the threshold (ScoreThreshold: one-sided
+//    Bonferroni over the candidates at family-wise level `family_alpha`, 2.50
+//    for all 8 at 5 %) and whose gain, held out and
 //    in sample, is at least `min_gain_share` of the base misfit (an effect that
 //    helps only held out compensates for globals fitted without the flight
 //    instead of explaining the data); ["none"] when no effect passes.
@@ -46,7 +48,10 @@ struct GapOptions {
   EffectSet candidates = AllEffects();
   int folds = 5;                  // cross-validation folds over flights (at most one per flight)
   int max_lag_steps = 4;          // lag candidates: velocity stream shifted by -4..4 steps
-  double min_score = 3.0;         // cross-validated gain / its standard error
+  // Family-wise false-alarm level of the candidate tests: a candidate's score
+  // (cross-validated gain / its standard error) must reach ScoreThreshold.
+  double family_alpha = 0.05;
+  double min_score = 0.0;         // > 0: this threshold instead
   double min_gain_share = 0.03;   // gain at least this share of the base misfit per step
   double min_gap_share = 0.05;    // gap at least this share of the reference to call it a gap
   double min_gap_se = 2.5;        // and at least this many standard errors
@@ -91,13 +96,19 @@ struct GapReport {
   // Per-step misfits (plots): the data under the base model and with the
   // verdict's effects, and the simulated reference flights.
   std::vector<StepMisfit> steps_before, steps_after, steps_reference;
-  double score_threshold = 0, gain_threshold = 0;  // what a candidate had to reach (min_score; gain per step)
+  double score_threshold = 0, gain_threshold = 0;  // what a candidate had to reach (score; gain per step)
   std::vector<std::string> flight_names;
   // Wind diagnoses checked against measured airspeed, one per flight with TAS;
   // not filled by Diagnose (it needs each flight's groundspeed-only view): see CheckWind.
   std::vector<WindCheck> wind_checks;
   double seconds = 0;
 };
+
+// The score a candidate must reach: options.min_score if set, else the
+// one-sided normal quantile 1 - family_alpha / candidates (Bonferroni: with
+// no effect in the data, the chance that any of the candidates passes on its
+// score is at most family_alpha).
+double ScoreThreshold(const GapOptions& options, int candidates);
 
 // @throw std::invalid_argument for no flights or a model other than the
 // kinematic one with per-flight masses.

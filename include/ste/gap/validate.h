@@ -44,6 +44,15 @@ struct ValidationCase {
   double mark = 0, mark_se = 0, twin_misfit = 0;
   bool leaves_mark = false;
   double true_cd0 = 0, cd0_before = 0, cd0_after = 0;
+  // The single-effect candidates as the diagnosis ranked them (effect, score,
+  // held-out gain, in-sample gain), and the thresholds they were held to: the
+  // evidence behind the verdict, kept so that it can be read case by case.
+  struct Scored {
+    std::string effect;
+    double score = 0, cv_gain = 0, in_sample_gain = 0;
+  };
+  std::vector<Scored> candidates;
+  double score_threshold = 0, gain_threshold = 0;
   double seconds = 0;
 };
 
