@@ -1,0 +1,96 @@
+#!/usr/bin/env python3
+"""Prints the README's real-data gap tables from ste_gap output folders.
+
+  scripts/gap_real_table.py OUT_DIR [OUT_DIR ...]
+
+Each OUT_DIR is an `ste_gap --out` folder: one type (gap.json at its top) or
+several (one subfolder per type). The first table has one row per type (misfit,
+reference, gap, where the excess lies, verdict, shrink and the first-ranked
+candidate); the second the held-out check (holdout.json), for the types that
+have one.
+"""
+import json
+import os
+import sys
+
+
+def gap_files(root):
+    for dirpath, _, files in os.walk(root):
+        if "gap.json" in files:
+            yield dirpath
+
+
+def fmt(v, d=2):
+    return "—" if v is None else f"{v:.{d}f}"
+
+
+def most_concentrated(where):
+    if not where:
+        return "—"
+    w = where[0]
+    dim, rng = w["dimension"], w["range"]
+    if dim == "flight":
+        name = os.path.splitext(os.path.basename(rng))[0]
+        return "one flight (" + "_".join(name.split("_")[:2]) + ")"
+    if dim in ("phase", "manoeuvre"):
+        return rng
+    return rng
+
+
+def largest_channel(g):
+    before = g["misfit"]["before"]["channels"]
+    ref = g["misfit"].get("reference", {}).get("channels", {})
+    excess = {k: v - ref.get(k, 0.0) for k, v in before.items()}
+    if g["gap"]["before"] is not None and g["gap"]["before"] <= 0:
+        return "—"
+    return max(excess, key=excess.get)
+
+
+def first_candidate(g):
+    if not g["candidates"]:
+        return "—"
+    c = g["candidates"][0]
+    score = fmt(c["score"], 1) if c["cross_validated"] else "in sample"
+    params = ", ".join(f"{k} {v:.3g}" for k, v in sorted(c["fit"].get("parameters", {}).items()))
+    return f"{c['effect']} ({score}" + (f"; {params})" if params else ")")
+
+
+def main(roots):
+    rows, held = [], []
+    for root in roots:
+        for d in gap_files(root):
+            g = json.load(open(os.path.join(d, "gap.json")))
+            rows.append((g["typecode"], d, g))
+            if os.path.exists(os.path.join(d, "holdout.json")):
+                held.append((g["typecode"], json.load(open(os.path.join(d, "holdout.json")))))
+    rows.sort(key=lambda r: r[0])
+    held.sort(key=lambda r: r[0])
+    print("| type | flights | misfit | reference | gap ± se | largest channel of the excess | most concentrated "
+          "| verdict | shrink | first-ranked candidate (score; fitted) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for t, _, g in rows:
+        gap = g["gap"]
+        has_ref = gap.get("reference") is not None and gap.get("se") is not None
+        gap_txt = f"{fmt(gap['before'])} ± {fmt(gap['se'])}" if has_ref else "— (no reference)"
+        ref = fmt(gap.get("reference")) if has_ref else "—"
+        conc = most_concentrated(g["where"]) if (not has_ref or gap["before"] > 0) else "—"
+        shrink = f"{100 * g['verdict']['shrink']:.0f} %" if has_ref else "—"
+        print(f"| {t} | {g['flights']} | {fmt(g['misfit']['before']['per_step'])} | {ref} | {gap_txt} | "
+              f"{largest_channel(g) if has_ref else 'drag'} | {conc} | {', '.join(g['verdict']['effects'])} | "
+              f"{shrink} | {first_candidate(g)} |")
+    if not held:
+        return
+    print()
+    print("| type | flights | training verdicts (per fold) | withheld gap before -> after | shrink ± se (jackknife) "
+          "| misfit gain per step ± se |")
+    print("|---|---|---|---|---|---|")
+    for t, h in held:
+        verdicts = " / ".join("+".join(f["verdict"]) for f in h["folds"])
+        print(f"| {t} | {h['flights']} | {verdicts} | {fmt(h['gap_before'])} -> {fmt(h['gap_after'])} | "
+              f"{100 * h['shrink']:.0f} ± {100 * h['shrink_se']:.0f} % | {h['gain']:.3f} ± {h['gain_se']:.3f} |")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) < 2:
+        sys.exit(__doc__)
+    main(sys.argv[1:])
