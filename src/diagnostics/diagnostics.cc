@@ -141,6 +141,62 @@ double QuantileSorted(const std::vector<double>& sorted, double prob) {
 
 }  // namespace
 
+namespace {
+
+// Regularised upper incomplete gamma Q(a, x) = Gamma(a, x) / Gamma(a), x > 0:
+// the power series of P = 1 - Q below x = a + 1, the continued fraction of Q
+// (modified Lentz) above, both to double precision.
+double UpperRegularisedGamma(double a, double x) {
+  const double log_prefactor = a * std::log(x) - x - std::lgamma(a);
+  if (x < a + 1.0) {
+    double term = 1.0 / a, sum = term;
+    for (int n = 1; n < 1000 && std::fabs(term) > 1e-17 * std::fabs(sum); ++n) {
+      term *= x / (a + n);
+      sum += term;
+    }
+    return 1.0 - sum * std::exp(log_prefactor);
+  }
+  constexpr double kTiny = 1e-300;
+  double b = x + 1.0 - a, c = 1.0 / kTiny, d = 1.0 / b, f = d;
+  for (int n = 1; n < 1000; ++n) {
+    const double an = -n * (n - a);
+    b += 2.0;
+    d = an * d + b;
+    if (std::fabs(d) < kTiny) d = kTiny;
+    c = b + an / c;
+    if (std::fabs(c) < kTiny) c = kTiny;
+    d = 1.0 / d;
+    const double delta = d * c;
+    f *= delta;
+    if (std::fabs(delta - 1.0) < 1e-16) break;
+  }
+  return std::exp(log_prefactor) * f;
+}
+
+}  // namespace
+
+double ChiSquareQuantile(double p, int k) {
+  if (!(p > 0.0 && p < 1.0) || k < 0) return kNaN;
+  if (k == 0) return 0.0;
+  if (k == 1) {
+    const double z = InverseNormalCdf(0.5 * (1.0 + p));
+    return z * z;
+  }
+  if (k == 2) return -2.0 * std::log1p(-p);
+  // Wilson-Hilferty start, then Newton on Q(k/2, x/2) = 1 - p (in the upper
+  // tail, where the quantiles of interest lie, Q keeps its relative accuracy).
+  const double a = 0.5 * k, c = 2.0 / (9.0 * k);
+  const double w = 1.0 - c + InverseNormalCdf(p) * std::sqrt(c);
+  double x = std::max(k * w * w * w, 1e-3);
+  for (int it = 0; it < 50; ++it) {
+    const double log_pdf = (a - 1.0) * std::log(0.5 * x) - 0.5 * x - std::lgamma(a) - std::log(2.0);
+    const double step = (UpperRegularisedGamma(a, 0.5 * x) - (1.0 - p)) / std::exp(log_pdf);  // dQ/dx = -pdf
+    x = std::max(x + step, 0.5 * x);
+    if (std::fabs(step) < 1e-12 * x) break;
+  }
+  return x;
+}
+
 double InverseNormalCdf(double p) {
   if (std::isnan(p) || p < 0.0 || p > 1.0) return kNaN;
   if (p == 0.0) return -std::numeric_limits<double>::infinity();

@@ -142,8 +142,7 @@ class Diagnoser {
       sc.cross_validated = true;
     } else {  // too few flights: in-sample gain less a BIC penalty for every added parameter
       const double steps = std::max(1, full.summary.misfit.steps);
-      int added = SharedParameters(s) - SharedParameters(reference_set);
-      for (const auto& f : flights_) added += PerFlightParameters(s, f) - PerFlightParameters(reference_set, f);
+      const int added = AddedParameters(s, reference_set, flights_);
       sc.gain = reference_full.summary.misfit.per_step - full.summary.misfit.per_step - added * std::log(steps) / steps;
     }
     return sc;
@@ -258,6 +257,12 @@ double ScoreThreshold(const GapOptions& o, int candidates) {
   if (o.min_score > 0) return o.min_score;
   if (!(o.family_alpha > 0 && o.family_alpha < 1)) throw std::invalid_argument("family_alpha must lie in (0, 1)");
   return diagnostics::InverseNormalCdf(1.0 - o.family_alpha / std::max(1, candidates));
+}
+
+double LikelihoodRatioThreshold(const GapOptions& o, int candidates, int added) {
+  if (added <= 0) return 0.0;
+  if (!(o.family_alpha > 0 && o.family_alpha < 1)) throw std::invalid_argument("family_alpha must lie in (0, 1)");
+  return diagnostics::ChiSquareQuantile(1.0 - o.family_alpha / std::max(1, candidates), added);
 }
 
 GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajectory::FlightSeries>& flights,
@@ -375,6 +380,8 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     c.cv_gain = sc.gain;
     c.cv_gain_se = sc.se;
     c.in_sample_gain = base.summary.misfit.per_step - full.summary.misfit.per_step;
+    c.lr_statistic = c.in_sample_gain * base.summary.misfit.steps;
+    c.added_parameters = AddedParameters(s, {}, flights);
     c.score = sc.score;
     c.cross_validated = sc.cross_validated;
     // How far each parameter moved from its prior, in prior sd.
@@ -414,11 +421,16 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   auto passes_held_out = [&](const Candidate& c) {
     return c.cross_validated && c.score >= score_needed && c.cv_gain >= gain_needed;
   };
+  const int n_candidates = static_cast<int>(o.candidates.size());
+  auto passes_in_sample = [&](const Candidate& c) {
+    return c.in_sample_gain >= gain_needed &&
+           c.lr_statistic >= LikelihoodRatioThreshold(o, n_candidates, c.added_parameters);
+  };
   auto passes = [&](const Candidate& c) {
     if (!c.applicable || !(c.cv_gain > 0)) return false;
     // One or two flights: no cross-validation, so a larger in-sample gain is asked for.
     if (!c.cross_validated) return c.cv_gain >= 3.0 * gain_needed;
-    return passes_held_out(c) && c.in_sample_gain >= gain_needed;
+    return passes_held_out(c) && passes_in_sample(c);
   };
   // Ranked: the candidates that pass first, by the misfit they remove (a large
   // gain that varies over the climb explains more than a small steady one),
@@ -452,6 +464,8 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
       cc.cv_gain = sc.gain;
       cc.cv_gain_se = sc.se;
       cc.in_sample_gain = cur.summary.misfit.per_step - ev.full.summary.misfit.per_step;
+      cc.lr_statistic = cc.in_sample_gain * cur.summary.misfit.steps;
+      cc.added_parameters = AddedParameters(s, prev, flights);
       cc.score = sc.score;
       cc.cross_validated = sc.cross_validated;
       cc.fit = ev.full.summary;
@@ -517,9 +531,11 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     rep.notes.push_back("fewer than 3 flights: candidates are scored in sample with a BIC penalty, not cross-validated");
   for (Candidate& c : rep.candidates) {
     if (!c.applicable || Contains(chosen, ParseEffects(c.effect).front())) continue;
-    if (passes_held_out(c) && c.in_sample_gain < gain_needed)
+    if (passes_held_out(c) && !passes_in_sample(c))
       c.note += std::string(c.note.empty() ? "" : "; ") + "improves the held-out fit (gain " + Fmt(c.cv_gain) +
-                " per step) but not the fit of all flights (" + Fmt(c.in_sample_gain) +
+                " per step) but not the fit of all flights (" + Fmt(c.in_sample_gain) + " per step, likelihood ratio " +
+                Fmt(c.lr_statistic, 1) + " for " + std::to_string(c.added_parameters) + " parameter(s), bound " +
+                Fmt(LikelihoodRatioThreshold(o, n_candidates, c.added_parameters), 1) +
                 "): its per-flight parameters absorb what globals fitted without a flight miss; not counted";
     const bool no_mark = c.cross_validated ? std::fabs(c.score) < 2.0 : std::fabs(c.cv_gain) < 0.01 * rep.before.per_step;
     if (!no_mark) continue;

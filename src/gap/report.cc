@@ -43,6 +43,8 @@ json CandidateJson(const Candidate& c) {
   j["cv_gain"] = Num(c.cv_gain);
   j["cv_gain_se"] = Num(c.cv_gain_se);
   j["in_sample_gain"] = Num(c.in_sample_gain);
+  j["lr_statistic"] = Num(c.lr_statistic);
+  j["added_parameters"] = c.added_parameters;
   j["cross_validated"] = c.cross_validated;
   j["gap_after"] = Num(c.gap_after);
   j["cd0_shift"] = Num(c.cd0_shift);

@@ -110,6 +110,12 @@ int SharedParameters(const EffectSet& s) {
          Contains(s, Effect::kCompressibility) + Contains(s, Effect::kLag);
 }
 
+int AddedParameters(const EffectSet& s, const EffectSet& reference, const std::vector<trajectory::FlightSeries>& flights) {
+  int added = SharedParameters(s) - SharedParameters(reference);
+  for (const auto& f : flights) added += PerFlightParameters(s, f) - PerFlightParameters(reference, f);
+  return added;
+}
+
 double PenalisedMisfit(double misfit_per_step, const EffectSet& s, const trajectory::FlightSeries& f) {
   const double n = std::max(1, static_cast<int>(f.size()) - 2);
   return misfit_per_step + PerFlightParameters(s, f) * std::log(n) / n;

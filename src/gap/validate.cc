@@ -133,7 +133,7 @@ ValidationResult RunValidation(const ValidateOptions& o) {
       c.cd0_after = c.cd0_before;
       for (const Candidate& k : r.candidates) {
         if (!r.verdict.empty() && k.effect == r.verdict.front()) c.cd0_after = k.fit.cd0;
-        if (k.applicable) c.candidates.push_back({k.effect, k.score, k.cv_gain, k.in_sample_gain});
+        if (k.applicable) c.candidates.push_back({k.effect, k.score, k.cv_gain, k.in_sample_gain, k.lr_statistic, k.added_parameters});
       }
       c.score_threshold = r.score_threshold;
       c.gain_threshold = r.gain_threshold;
@@ -169,7 +169,8 @@ std::string ValidationJson(const ValidationResult& r) {
   for (const auto& c : r.cases) {
     nlohmann::json cands = nlohmann::json::array();
     for (const auto& k : c.candidates)
-      cands.push_back({{"effect", k.effect}, {"score", k.score}, {"cv_gain", k.cv_gain}, {"in_sample_gain", k.in_sample_gain}});
+      cands.push_back({{"effect", k.effect}, {"score", k.score}, {"cv_gain", k.cv_gain}, {"in_sample_gain", k.in_sample_gain},
+                       {"lr_statistic", k.lr_statistic}, {"added_parameters", k.added_parameters}});
     cases.push_back({{"type", c.type}, {"truth", c.truth}, {"magnitude", c.magnitude}, {"verdict", c.verdict},
                      {"gap_significant", c.gap_significant}, {"gap_before", c.gap_before},
                      {"gap_after", c.gap_after}, {"shrink", c.shrink}, {"true_cd0", c.true_cd0},

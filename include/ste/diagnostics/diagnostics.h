@@ -32,6 +32,12 @@ namespace ste::diagnostics {
 // one Halley step (|error| ~ 1e-15). Returns -inf at 0, +inf at 1, NaN outside [0, 1].
 double InverseNormalCdf(double p);
 
+// Quantile of the chi-square distribution with k degrees of freedom at
+// probability p in (0, 1): closed forms for k = 1 (a squared normal quantile)
+// and k = 2 (-2 log(1 - p)), Newton on the regularised incomplete gamma from
+// the Wilson-Hilferty approximation for k >= 3 (to ~1e-12); 0 for k = 0.
+double ChiSquareQuantile(double p, int k);
+
 double SplitRhat(const Eigen::MatrixXd& draws);
 double RankNormalizedSplitRhat(const Eigen::MatrixXd& draws);
 double FoldedSplitRhat(const Eigen::MatrixXd& draws);

@@ -18,10 +18,12 @@
 //  - verdict: effects chosen greedily, each the candidate with the largest gain
 //    among those whose score reaches the threshold (ScoreThreshold: one-sided
 //    Bonferroni over the candidates at family-wise level `family_alpha`, 2.50
-//    for all 8 at 5 %) and whose gain, held out and
-//    in sample, is at least `min_gain_share` of the base misfit (an effect that
-//    helps only held out compensates for globals fitted without the flight
-//    instead of explaining the data); ["none"] when no effect passes.
+//    for all 8 at 5 %), whose gain, held out and in sample, is at least
+//    `min_gain_share` of the base misfit, and whose in-sample drop of the sum
+//    of squared residuals passes the likelihood-ratio bound at the same level
+//    (an effect that helps only held out compensates for globals fitted
+//    without the flight instead of explaining the data); ["none"] when no
+//    effect passes.
 //
 //   gap::GapOptions o;
 //   gap::GapReport r = gap::Diagnose(spec, flights, model_options, o);
@@ -69,6 +71,11 @@ struct Candidate {
   // Misfit per step the full-data fit removes against the model it extends
   // (the base, or the effects chosen before it in a combination).
   double in_sample_gain = 0;
+  // Its likelihood-ratio statistic (in-sample gain times the steps: the drop
+  // in the sum of squared whitened residuals) and the parameters it adds; the
+  // statistic must reach the chi-square bound LikelihoodRatioThreshold.
+  double lr_statistic = 0;
+  int added_parameters = 0;
   double score = 0;                // cv_gain / cv_gain_se (0 when not cross-validated)
   bool cross_validated = false;    // false with one flight (in-sample gain less a BIC penalty)
   double gap_after = 0;            // gap of the full-data fit with the effect
@@ -109,6 +116,12 @@ struct GapReport {
 // no effect in the data, the chance that any of the candidates passes on its
 // score is at most family_alpha).
 double ScoreThreshold(const GapOptions& options, int candidates);
+
+// The in-sample likelihood-ratio bound: the chi-square quantile with
+// `added` degrees of freedom at 1 - family_alpha / candidates (Wilks: with
+// the effect absent, fitting `added` more parameters lowers the sum of
+// squared whitened residuals by a chi-square(added) amount). 0 for added <= 0.
+double LikelihoodRatioThreshold(const GapOptions& options, int candidates, int added);
 
 // @throw std::invalid_argument for no flights or a model other than the
 // kinematic one with per-flight masses.

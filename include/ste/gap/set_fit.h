@@ -70,6 +70,8 @@ SetFit FitSet(const aircraft::AircraftSpec& ac, std::vector<trajectory::FlightSe
 int PerFlightParameters(const EffectSet& s, const trajectory::FlightSeries& f);
 // Parameters the flights of a set share under an effect set.
 int SharedParameters(const EffectSet& s);
+// Parameters `s` adds to `reference` over `flights` (shared and per flight).
+int AddedParameters(const EffectSet& s, const EffectSet& reference, const std::vector<trajectory::FlightSeries>& flights);
 // The penalised misfit per step of one withheld flight: its misfit plus
 // PerFlightParameters * log(n) / n (n = steps - 2).
 double PenalisedMisfit(double misfit_per_step, const EffectSet& s, const trajectory::FlightSeries& f);

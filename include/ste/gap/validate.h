@@ -49,7 +49,8 @@ struct ValidationCase {
   // evidence behind the verdict, kept so that it can be read case by case.
   struct Scored {
     std::string effect;
-    double score = 0, cv_gain = 0, in_sample_gain = 0;
+    double score = 0, cv_gain = 0, in_sample_gain = 0, lr_statistic = 0;
+    int added_parameters = 0;
   };
   std::vector<Scored> candidates;
   double score_threshold = 0, gain_threshold = 0;

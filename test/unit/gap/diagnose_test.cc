@@ -37,6 +37,16 @@ TEST(Diagnose, ScoreThresholdIsTheBonferroniQuantile) {
   EXPECT_THROW(ScoreThreshold(o, 8), std::invalid_argument);
 }
 
+// The in-sample bound: chi-square(k) at 1 - 0.05 / 8 = 0.99375. For k = 1 it
+// is z(0.003125)^2 = 2.7344^2 = 7.477; for k = 4, 14.3529 (mpmath: root of
+// the regularised gammainc(2, 0, x/2) = 0.99375).
+TEST(Diagnose, LikelihoodRatioThresholdIsTheChiSquareBound) {
+  const GapOptions o;
+  EXPECT_NEAR(LikelihoodRatioThreshold(o, 8, 1), 7.477, 0.005);
+  EXPECT_NEAR(LikelihoodRatioThreshold(o, 8, 4), 14.3529, 1e-3);
+  EXPECT_EQ(LikelihoodRatioThreshold(o, 8, 0), 0.0);  // a turn term adds no parameter
+}
+
 TEST(Diagnose, NoEffectNoGap) {
   const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
   const GapReport r = Diagnose(ac, Simulate(0.0, 21), test::ConstantMassModel(), Options());

@@ -65,6 +65,21 @@ std::map<std::string, Eigen::MatrixXd> LoadChains() {
   return out;
 }
 
+// Against the chi-square table (Abramowitz & Stegun 26.4): upper 5 %, 1 % and
+// 0.1 % points.
+TEST(ChiSquareQuantile, TableValues) {
+  EXPECT_NEAR(ChiSquareQuantile(0.95, 1), 3.841459, 1e-5);   // exact branch
+  EXPECT_NEAR(ChiSquareQuantile(0.99, 2), 9.210340, 1e-5);   // exact branch
+  EXPECT_NEAR(ChiSquareQuantile(0.95, 3), 7.814728, 1e-5);
+  EXPECT_NEAR(ChiSquareQuantile(0.99, 4), 13.276704, 1e-5);
+  EXPECT_NEAR(ChiSquareQuantile(0.95, 8), 15.507313, 1e-5);
+  EXPECT_NEAR(ChiSquareQuantile(0.999, 10), 29.588298, 1e-5);
+  // The median, near the series/fraction switch (mpmath: root of gammainc(15, 0, x/2) = 0.5).
+  EXPECT_NEAR(ChiSquareQuantile(0.5, 30), 29.336032, 1e-5);
+  EXPECT_EQ(ChiSquareQuantile(0.99, 0), 0.0);
+  EXPECT_TRUE(std::isnan(ChiSquareQuantile(1.0, 3)));
+}
+
 TEST(InverseNormalCdf, KnownValues) {
   EXPECT_NEAR(InverseNormalCdf(0.5), 0.0, 1e-16);
   EXPECT_NEAR(InverseNormalCdf(0.975), 1.959963984540054, 1e-14);
