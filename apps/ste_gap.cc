@@ -52,9 +52,13 @@ int main(int argc, char** argv) {
   app.add_option("--effects", effects, "Candidate effects, comma-separated (default: all)");
   app.add_option("--folds", go.folds, "Cross-validation folds over flights, default 5")->check(CLI::Range(2, 100));
   app.add_option("--family-alpha", go.family_alpha,
-                 "Family-wise false-alarm level of the candidate tests; the score threshold is the one-sided normal "
-                 "quantile 1 - alpha / candidates (Bonferroni), default 0.05 (2.50 for all 8 candidates)")
+                 "Family-wise false-alarm level of the in-sample likelihood-ratio tests: a candidate's drop of the sum "
+                 "of squared residuals must reach the chi-square quantile 1 - alpha / candidates over the parameters "
+                 "it adds (Bonferroni), default 0.05")
       ->check(CLI::Range(1e-6, 0.5));
+  app.add_option("--held-out-alpha", go.held_out_alpha,
+                 "One-sided level of each candidate's held-out score (gain / se); default 0.025 (score 1.96)")
+      ->check(CLI::Range(1e-6, 0.49));
   app.add_option("--seed", go.seed, "Seed of the reference simulation (and of --validate)");
   app.add_option("--climb-floor", req.preprocess.climb_floor_ft, "Lower end of the climb window [ft], default 3000");
   app.add_option("--climb-ceiling", req.preprocess.climb_ceiling_ft, "Upper end of the climb window [ft], default 10000");

@@ -253,10 +253,10 @@ std::string Fmt(double v, int digits = 3) {
 
 }  // namespace
 
-double ScoreThreshold(const GapOptions& o, int candidates) {
+double ScoreThreshold(const GapOptions& o) {
   if (o.min_score > 0) return o.min_score;
-  if (!(o.family_alpha > 0 && o.family_alpha < 1)) throw std::invalid_argument("family_alpha must lie in (0, 1)");
-  return diagnostics::InverseNormalCdf(1.0 - o.family_alpha / std::max(1, candidates));
+  if (!(o.held_out_alpha > 0 && o.held_out_alpha < 0.5)) throw std::invalid_argument("held_out_alpha must lie in (0, 0.5)");
+  return diagnostics::InverseNormalCdf(1.0 - o.held_out_alpha);
 }
 
 double LikelihoodRatioThreshold(const GapOptions& o, int candidates, int added) {
@@ -417,7 +417,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   // A319 and B738 sets: per-flight winds with a held-out gain of 7.6-8.0 per
   // step and an in-sample gain of 0.04-0.06); that is not an explanation.
   const double gain_needed = o.min_gain_share * rep.before.per_step;
-  const double score_needed = ScoreThreshold(o, static_cast<int>(o.candidates.size()));
+  const double score_needed = ScoreThreshold(o);
   auto passes_held_out = [&](const Candidate& c) {
     return c.cross_validated && c.score >= score_needed && c.cv_gain >= gain_needed;
   };

@@ -153,9 +153,10 @@ std::string GapMarkdown(const GapReport& r, const std::vector<std::string>& plot
   }
   s << "\n## Candidate effects\n\nScore: cross-validated gain in misfit per step over the base model, in units of its "
        "standard error over paired 30-step blocks of the held-out flights. A candidate passes with a score of at least "
-    << F(r.score_threshold, 2) << " (one-sided, Bonferroni over the candidates) and a gain of at least "
-    << F(r.gain_threshold) << " per step, held out and in sample. Candidates that pass come first, by gain; the "
-       "others follow by score.\n\n";
+    << F(r.score_threshold, 2) << " (one-sided), a gain of at least " << F(r.gain_threshold)
+    << " per step held out and in sample, and an in-sample likelihood ratio (the drop of the sum of squared "
+       "residuals) above the chi-square bound for the parameters it adds (Bonferroni over the candidates). "
+       "Candidates that pass come first, by gain; the others follow by score.\n\n";
   link("candidates.png", "score and gain per candidate effect");
   s << "| effect | score | gain per step | gap after | C_D0 shift | e shift | fitted | note |\n"
        "|---|---|---|---|---|---|---|---|\n";

@@ -16,14 +16,15 @@
 //    and standard error of paired differences over ~30-step blocks of the
 //    held-out flights (the pairs share their observation noise);
 //  - verdict: effects chosen greedily, each the candidate with the largest gain
-//    among those whose score reaches the threshold (ScoreThreshold: one-sided
-//    Bonferroni over the candidates at family-wise level `family_alpha`, 2.50
-//    for all 8 at 5 %), whose gain, held out and in sample, is at least
-//    `min_gain_share` of the base misfit, and whose in-sample drop of the sum
-//    of squared residuals passes the likelihood-ratio bound at the same level
-//    (an effect that helps only held out compensates for globals fitted
-//    without the flight instead of explaining the data); ["none"] when no
-//    effect passes.
+//    among those whose gain, held out and in sample, is at least
+//    `min_gain_share` of the base misfit, whose in-sample drop of the sum of
+//    squared residuals passes the likelihood-ratio bound (chi-square over the
+//    added parameters, Bonferroni over the candidates at family-wise level
+//    `family_alpha`: is the effect there?) and whose score reaches
+//    ScoreThreshold (one-sided `held_out_alpha`, 1.96 at 2.5 %: does its gain
+//    carry to withheld flights? An effect that helps only held out compensates
+//    for globals fitted without the flight instead of explaining the data);
+//    ["none"] when no effect passes.
 //
 //   gap::GapOptions o;
 //   gap::GapReport r = gap::Diagnose(spec, flights, model_options, o);
@@ -50,9 +51,11 @@ struct GapOptions {
   EffectSet candidates = AllEffects();
   int folds = 5;                  // cross-validation folds over flights (at most one per flight)
   int max_lag_steps = 4;          // lag candidates: velocity stream shifted by -4..4 steps
-  // Family-wise false-alarm level of the candidate tests: a candidate's score
-  // (cross-validated gain / its standard error) must reach ScoreThreshold.
+  // Family-wise false-alarm level of the in-sample likelihood-ratio tests
+  // (LikelihoodRatioThreshold) and the one-sided level of each candidate's
+  // held-out score (ScoreThreshold).
   double family_alpha = 0.05;
+  double held_out_alpha = 0.025;
   double min_score = 0.0;         // > 0: this threshold instead
   double min_gain_share = 0.03;   // gain at least this share of the base misfit per step
   double min_gap_share = 0.05;    // gap at least this share of the reference to call it a gap
@@ -111,11 +114,10 @@ struct GapReport {
   double seconds = 0;
 };
 
-// The score a candidate must reach: options.min_score if set, else the
-// one-sided normal quantile 1 - family_alpha / candidates (Bonferroni: with
-// no effect in the data, the chance that any of the candidates passes on its
-// score is at most family_alpha).
-double ScoreThreshold(const GapOptions& options, int candidates);
+// The held-out score a candidate must reach: options.min_score if set, else
+// the one-sided normal quantile 1 - held_out_alpha. The family-wise control
+// is the likelihood-ratio bound's; this asks that the gain generalise.
+double ScoreThreshold(const GapOptions& options);
 
 // The in-sample likelihood-ratio bound: the chi-square quantile with
 // `added` degrees of freedom at 1 - family_alpha / candidates (Wilks: with

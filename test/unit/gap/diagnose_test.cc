@@ -22,19 +22,17 @@ GapOptions Options() {
   return o;
 }
 
-// Bonferroni one-sided thresholds against the normal table: z(0.05) = 1.6449,
-// z(0.05 / 8) = z(0.00625) = 2.4977, z(0.01 / 8) = z(0.00125) = 3.0233.
-TEST(Diagnose, ScoreThresholdIsTheBonferroniQuantile) {
+// One-sided normal quantiles against the table: z(0.025) = 1.9600, z(0.05) = 1.6449.
+TEST(Diagnose, ScoreThresholdIsTheOneSidedNormalQuantile) {
   GapOptions o;
-  EXPECT_NEAR(ScoreThreshold(o, 1), 1.6449, 1e-4);
-  EXPECT_NEAR(ScoreThreshold(o, 8), 2.4977, 1e-4);
-  o.family_alpha = 0.01;
-  EXPECT_NEAR(ScoreThreshold(o, 8), 3.0233, 1e-4);
+  EXPECT_NEAR(ScoreThreshold(o), 1.9600, 1e-4);
+  o.held_out_alpha = 0.05;
+  EXPECT_NEAR(ScoreThreshold(o), 1.6449, 1e-4);
   o.min_score = 3.5;  // an explicit threshold wins
-  EXPECT_DOUBLE_EQ(ScoreThreshold(o, 8), 3.5);
+  EXPECT_DOUBLE_EQ(ScoreThreshold(o), 3.5);
   o.min_score = 0;
-  o.family_alpha = 0;
-  EXPECT_THROW(ScoreThreshold(o, 8), std::invalid_argument);
+  o.held_out_alpha = 0;
+  EXPECT_THROW(ScoreThreshold(o), std::invalid_argument);
 }
 
 // The in-sample bound: chi-square(k) at 1 - 0.05 / 8 = 0.99375. For k = 1 it
@@ -55,7 +53,7 @@ TEST(Diagnose, NoEffectNoGap) {
   EXPECT_LT(std::fabs(r.gap_before), 3.0 * r.gap_se);
   ASSERT_EQ(r.verdict.size(), 1u);
   EXPECT_EQ(r.verdict[0], "none");
-  EXPECT_NEAR(r.score_threshold, ScoreThreshold(Options(), 2), 1e-12);  // two candidates
+  EXPECT_NEAR(r.score_threshold, ScoreThreshold(Options()), 1e-12);
 }
 
 TEST(Diagnose, FlapsBelowTheRetractionAltitudeAreFound) {
