@@ -161,6 +161,17 @@ std::pair<int, int> MarkedAccuracy(const ValidationResult& r) {
   return {ok, n};
 }
 
+std::pair<double, int> FoundShrink(const ValidationResult& r) {
+  std::vector<double> v;
+  for (const auto& c : r.cases)
+    if (c.truth != "none" && !c.verdict.empty() && c.verdict.front() == c.truth && c.gap_before > 0)
+      v.push_back(c.shrink);
+  if (v.empty()) return {NAN, 0};
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return {n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]), static_cast<int>(n)};
+}
+
 std::string ValidationJson(const ValidationResult& r) {
   nlohmann::json j;
   j["seconds"] = r.seconds;
@@ -182,6 +193,9 @@ std::string ValidationJson(const ValidationResult& r) {
   j["cases"] = cases;
   const auto [ok, n] = MarkedAccuracy(r);
   j["marked_top1"] = {{"correct", ok}, {"total", n}};
+  const auto [shrink, found] = FoundShrink(r);
+  j["found_shrink"] = {{"median", std::isfinite(shrink) ? nlohmann::json(shrink) : nlohmann::json(nullptr)},
+                       {"sets", found}};
   return j.dump(2) + "\n";
 }
 
@@ -230,16 +244,25 @@ std::string ValidationMarkdown(const ValidationResult& r) {
     s << buf << "\n";
   }
   const auto [ok, n] = MarkedAccuracy(r);
-  int unmarked = 0, unmarked_claimed = 0;
+  int unmarked = 0, unmarked_own = 0, unmarked_other = 0;
   for (const auto& c : r.cases)
     if (c.truth != "none" && !c.leaves_mark) {
       ++unmarked;
-      unmarked_claimed += !c.verdict.empty() && c.verdict.front() != "none";
+      const std::string top = c.verdict.empty() ? "none" : c.verdict.front();
+      unmarked_own += top == c.truth;
+      unmarked_other += top != c.truth && top != "none";
     }
+  const auto [shrink, found] = FoundShrink(r);
   s << "\nTop-1 correct where the effect leaves a mark on the residual (base-model misfit above its effect-free "
        "twin's by the gap margins), `none` sets included: "
-    << ok << "/" << n << ". Sets whose effect leaves no mark: " << unmarked << ", of which " << unmarked_claimed
-    << " were given an effect.\n";
+    << ok << "/" << n << ". Sets whose effect leaves no mark: " << unmarked << ", of which " << unmarked_own
+    << " were given their own effect and " << unmarked_other << " another one.\n";
+  char line[200];
+  std::snprintf(line, sizeof line,
+                "Median shrink once the diagnosed effect is added, over the %d sets whose effect was found and had a "
+                "gap to shrink: %.0f %%.\n",
+                found, 100 * shrink);
+  if (found > 0) s << line;
   return s.str();
 }
 

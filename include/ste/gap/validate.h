@@ -68,6 +68,10 @@ std::string ValidationJson(const ValidationResult& r);
 // Top-1 correct among the sets whose effect leaves a mark (and among the "none"
 // sets, counted as marked), as {correct, total}.
 std::pair<int, int> MarkedAccuracy(const ValidationResult& r);
+// Median shrink over the sets whose top-1 verdict is their (true, non-none)
+// effect and that had a gap to shrink (gap_before > 0; elsewhere the shrink
+// is 0 by definition), as {median, sets}; NaN median without such sets.
+std::pair<double, int> FoundShrink(const ValidationResult& r);
 std::string ValidationMarkdown(const ValidationResult& r);
 
 }  // namespace ste::gap

@@ -52,5 +52,32 @@ TEST(Validate, MarkIsMeasuredAgainstTheEffectFreeTwin) {
   EXPECT_NE(ValidationMarkdown(r).find("correct where marked"), std::string::npos);
 }
 
+// The found-shrink median by hand: only sets whose top-1 verdict is their own
+// effect and that had a gap count (here 0.9, 0.5 and 1.0: median 0.9); a miss,
+// a "none" set and a found set without a gap are left out.
+TEST(Validate, FoundShrinkIsTheMedianOverFoundSetsWithAGap) {
+  ValidationResult r;
+  auto add = [&](const std::string& truth, const std::string& verdict, double gap_before, double shrink) {
+    ValidationCase c;
+    c.truth = truth;
+    c.verdict = {verdict};
+    c.gap_before = gap_before;
+    c.shrink = shrink;
+    r.cases.push_back(c);
+  };
+  add("config", "config", 1.2, 0.9);
+  add("lag", "lag", 0.3, 0.5);
+  add("bank", "bank", 0.2, 1.0);
+  add("bank", "bank", -0.1, 0.0);  // no gap to shrink
+  add("lag", "none", 0.4, 0.0);    // missed
+  add("none", "none", 0.1, 0.0);
+  const auto [median, sets] = FoundShrink(r);
+  EXPECT_EQ(sets, 3);
+  EXPECT_DOUBLE_EQ(median, 0.9);
+  add("config", "config", 2.0, 0.6);  // four sets: the mean of the middle two, (0.6 + 0.9) / 2
+  EXPECT_DOUBLE_EQ(FoundShrink(r).first, 0.75);
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(ValidationJson(r))["found_shrink"]["median"].get<double>(), 0.75);
+}
+
 }  // namespace
 }  // namespace ste::gap
