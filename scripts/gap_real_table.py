@@ -32,12 +32,12 @@ def most_concentrated(where):
     if dim == "flight":
         name = os.path.splitext(os.path.basename(rng))[0]
         return "one flight (" + "_".join(name.split("_")[:2]) + ")"
-    if dim in ("phase", "manoeuvre"):
-        return rng
     return rng
 
 
 def largest_channel(g):
+    """The channel with the largest excess over the reference; without a
+    reference, the largest channel of the misfit itself."""
     before = g["misfit"]["before"]["channels"]
     ref = g["misfit"].get("reference", {}).get("channels", {})
     excess = {k: v - ref.get(k, 0.0) for k, v in before.items()}
@@ -76,7 +76,7 @@ def main(roots):
         conc = most_concentrated(g["where"]) if (not has_ref or gap["before"] > 0) else "—"
         shrink = f"{100 * g['verdict']['shrink']:.0f} %" if has_ref else "—"
         print(f"| {t} | {g['flights']} | {fmt(g['misfit']['before']['per_step'])} | {ref} | {gap_txt} | "
-              f"{largest_channel(g) if has_ref else 'drag'} | {conc} | {', '.join(g['verdict']['effects'])} | "
+              f"{largest_channel(g)} | {conc} | {', '.join(g['verdict']['effects'])} | "
               f"{shrink} | {first_candidate(g)} |")
     if not held:
         return

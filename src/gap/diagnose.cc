@@ -251,6 +251,13 @@ std::string Fmt(double v, int digits = 3) {
   return buf;
 }
 
+// The in-sample evidence of a fit `with` an effect against the fit it extends.
+void SetInSample(const SetFit& extended, const SetFit& with, int added_parameters, Candidate* c) {
+  c->in_sample_gain = extended.summary.misfit.per_step - with.summary.misfit.per_step;
+  c->lr_statistic = c->in_sample_gain * extended.summary.misfit.steps;
+  c->added_parameters = added_parameters;
+}
+
 }  // namespace
 
 double ScoreThreshold(const GapOptions& o) {
@@ -379,9 +386,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     ev.held = std::move(sc.held);
     c.cv_gain = sc.gain;
     c.cv_gain_se = sc.se;
-    c.in_sample_gain = base.summary.misfit.per_step - full.summary.misfit.per_step;
-    c.lr_statistic = c.in_sample_gain * base.summary.misfit.steps;
-    c.added_parameters = AddedParameters(s, {}, flights);
+    SetInSample(base, full, AddedParameters(s, {}, flights), &c);
     c.score = sc.score;
     c.cross_validated = sc.cross_validated;
     // How far each parameter moved from its prior, in prior sd.
@@ -409,9 +414,10 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     rep.candidates.push_back(ev.c);
     if (ev.c.applicable) cache[ev.c.effect] = std::move(ev);
   }
-  // An effect explains part of the misfit when it improves the held-out fit
-  // clearly (score) and by a share of the misfit worth naming. The gap against
-  // the reference is not a gate: it is noisier than the paired comparison.
+  // An effect explains part of the misfit when its in-sample likelihood ratio
+  // says it is there, its held-out score says the gain carries to withheld
+  // flights, and the gain is a share of the misfit worth naming. The gap
+  // against the reference is not a gate: it is noisier than the paired comparison.
   // Held out and in sample: per-flight parameters refitted on a withheld
   // flight can absorb what globals fitted without it miss (measured on real
   // A319 and B738 sets: per-flight winds with a held-out gain of 7.6-8.0 per
@@ -463,9 +469,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
       cc.effect = ToString(s);
       cc.cv_gain = sc.gain;
       cc.cv_gain_se = sc.se;
-      cc.in_sample_gain = cur.summary.misfit.per_step - ev.full.summary.misfit.per_step;
-      cc.lr_statistic = cc.in_sample_gain * cur.summary.misfit.steps;
-      cc.added_parameters = AddedParameters(s, prev, flights);
+      SetInSample(cur, ev.full, AddedParameters(s, prev, flights), &cc);
       cc.score = sc.score;
       cc.cross_validated = sc.cross_validated;
       cc.fit = ev.full.summary;

@@ -10,6 +10,7 @@
 #include <random>
 #include <sstream>
 
+#include "ste/diagnostics/diagnostics.h"
 #include "ste/sim/simulator.h"
 #include "ste/units.h"
 
@@ -73,6 +74,12 @@ double PairedBlockSe(const std::vector<StepMisfit>& a, const std::vector<StepMis
     for (int k = 0; k < nb; ++k) d.push_back(block_mean(va, k, nb) - block_mean(it->second, k, nb));
   }
   return MeanAndStandardError(d).second;
+}
+
+// Median (numpy's linear interpolation between the middle two); NaN when empty.
+double Median(const std::vector<double>& v) {
+  if (v.empty()) return NAN;
+  return diagnostics::Quantile(Eigen::Map<const Eigen::MatrixXd>(v.data(), static_cast<Eigen::Index>(v.size()), 1), 0.5);
 }
 
 }  // namespace
@@ -166,10 +173,7 @@ std::pair<double, int> FoundShrink(const ValidationResult& r) {
   for (const auto& c : r.cases)
     if (c.truth != "none" && !c.verdict.empty() && c.verdict.front() == c.truth && c.gap_before > 0)
       v.push_back(c.shrink);
-  if (v.empty()) return {NAN, 0};
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return {n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]), static_cast<int>(n)};
+  return {Median(v), static_cast<int>(v.size())};
 }
 
 std::string ValidationJson(const ValidationResult& r) {
@@ -233,14 +237,10 @@ std::string ValidationMarkdown(const ValidationResult& r) {
         before.push_back(c.cd0_before / c.true_cd0 - 1);
         after.push_back(c.cd0_after / c.true_cd0 - 1);
       }
-    auto median = [](std::vector<double> v) {
-      std::sort(v.begin(), v.end());
-      return v.empty() ? NAN : v[v.size() / 2];
-    };
     char buf[160];
     std::snprintf(buf, sizeof buf, " %d/%d | %s | %d/%d | %.0f %% | %+.0f %% -> %+.0f %% |", ok, n,
                   truth == "none" ? "—" : (std::to_string(marked) + "/" + std::to_string(n)).c_str(), marked_ok,
-                  marked, 100 * median(shrink), 100 * median(before), 100 * median(after));
+                  marked, 100 * Median(shrink), 100 * Median(before), 100 * Median(after));
     s << buf << "\n";
   }
   const auto [ok, n] = MarkedAccuracy(r);
