@@ -34,6 +34,14 @@ ste_embed_text_files(STE_EMBEDDED_SOURCE
   ${CMAKE_CURRENT_SOURCE_DIR}/data/engines.csv
   ${CMAKE_CURRENT_SOURCE_DIR}/data/reference/paper_table_viii.csv)
 
+# Eigen's small fixed-size kernels (the 4- and 7-vectors inside ceres::Jet) are
+# left as calls by GCC's inliner; forcing them inline makes the sampler's
+# gradient faster (measured in docs/model.md). Every target of the project gets
+# the same definition, so each inline function has one form.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_compile_definitions("EIGEN_STRONG_INLINE=inline __attribute__((always_inline))")
+endif()
+
 file(GLOB_RECURSE STE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 add_library(ste STATIC ${STE_SOURCES} ${STE_EMBEDDED_SOURCE})
 add_library(ste::ste ALIAS ste)

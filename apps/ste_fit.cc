@@ -42,6 +42,7 @@ struct CliOptions {
   bool no_fuel_burn = false, no_state_normaliser = false;
   std::string sampler = "nuts";
   std::string metric = "diag";
+  std::string integrator = "split";
   int jobs = 0;
 };
 
@@ -121,6 +122,11 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.05, 0.999));
   app.add_option("--max-depth", req.sampler.max_depth, "NUTS maximum tree depth, default 10")->check(CLI::Range(1, 20));
   app.add_option("--metric", cli.metric, "NUTS metric: diag (default) or dense")->check(CLI::IsMember({"diag", "dense"}));
+  app.add_option("--integrator", cli.integrator,
+                 "NUTS integrator: split (default: split HMC around the Laplace approximation, which "
+                 "the posterior is sampled in; diag metric only) or leapfrog (the plain one, with the "
+                 "diagonal metric learnt in Stan's windows)")
+      ->check(CLI::IsMember({"leapfrog", "split"}));
   app.add_option("--gradient-threads", req.sampler.gradient_threads,
                  "Threads inside each chain's gradient (kinematic model, blocks of 2,048 steps), default 1; "
                  "draws do not depend on it")
@@ -147,6 +153,9 @@ int main(int argc, char** argv) {
   req.sample = !cli.map_only;
   req.sampler.algorithm = cli.sampler == "nuts" ? mcmc::SamplerOptions::kNuts : mcmc::SamplerOptions::kMetropolis;
   req.sampler.metric = cli.metric == "dense" ? mcmc::SamplerOptions::kDense : mcmc::SamplerOptions::kDiag;
+  mcmc::FromString(cli.integrator, &req.sampler.integrator);
+  if (req.sampler.integrator == mcmc::SamplerOptions::kGaussianSplit && req.sampler.metric == mcmc::SamplerOptions::kDense)
+    return Fail(io::kExitUsage, "--integrator split needs --metric diag");
   physics::FromString(cli.thrust, &req.model.thrust_form);
   fit::FromString(cli.global_start, &req.map.global_start);
   if (!aircraft::FromString(cli.engine, &req.engine_choice)) req.engine_name = cli.engine;

@@ -62,17 +62,6 @@ std::vector<std::string> LayoutNames(const model::SteModel& m) {
   return names;
 }
 
-std::vector<mcmc::Bijection> Transforms(const model::SteModel& m) {
-  std::vector<mcmc::Bijection> t(m.program.num_parameters(), mcmc::Bijection::Identity());
-  for (const model::ParameterBlock& b : m.program.blocks())
-    for (int i = 0; i < b.size; ++i) {
-      const double lo = b.lower[i], hi = b.upper[i];
-      if (std::isfinite(lo) && std::isfinite(hi)) t[b.offset + i] = mcmc::Bijection::Interval(lo, hi);
-      else if (std::isfinite(lo)) t[b.offset + i] = mcmc::Bijection::LowerBound(lo);
-    }
-  return t;
-}
-
 // Log density in constrained space without Jacobian, and its gradient, from the
 // model program's posterior terms (-cost, -d cost / dx; not the MAP-only term).
 bool ProgramLogDensity(const model::SteModel& m, const std::vector<double>& x, double* lp, std::vector<double>* g) {
@@ -91,8 +80,9 @@ bool ProgramLogDensity(const model::SteModel& m, const std::vector<double>& x, d
 // Returns the largest relative difference of the gradient to the program's
 // (the log densities differ by a constant only, compared in the caller).
 bool SamplerLogDensity(const model::SteModel& m, const std::vector<double>& x, double* lp, std::vector<double>* g) {
-  const model::SteLogDensity target(m);
-  const auto tf = Transforms(m);
+  const model::SteLogDensity target(m);  // unsheared: its coordinates are the transforms' own
+  std::vector<mcmc::Bijection> tf;
+  for (int i = 0; i < target.Dimension(); ++i) tf.push_back(target.transform(i));
   Eigen::VectorXd u(x.size());
   for (size_t i = 0; i < x.size(); ++i) u[i] = tf[i].Inverse(x[i]);
   Eigen::VectorXd gu;

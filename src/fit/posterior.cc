@@ -61,6 +61,29 @@ model::SteModel DeltaModel(const model::SteModel& m, const std::vector<double>& 
   return d;
 }
 
+}  // namespace
+
+// The conditional mode of every other parameter with e fixed at e_value,
+// started from x (a local solve). Returns false if the solve gives no finite point.
+bool ConditionalModeAtE(const model::SteModel& m, const std::vector<double>& x, double e_value,
+                        std::vector<double>* out) {
+  model::SteModel c = m;
+  const int e_at = c.program.block(c.polar_block).offset + 1;
+  c.program.mutable_initial() = x;
+  c.program.mutable_initial()[e_at] = e_value;
+  c.program.SetElementConstant(c.polar_block, 1);
+  MapOptions o;
+  o.global_start = GlobalStart::kNever;
+  o.compute_covariance = false;
+  MapResult r = FitMap(c, o);
+  if (r.x.size() != x.size()) return false;
+  for (double v : r.x)
+    if (!std::isfinite(v)) return false;
+  r.x[e_at] = e_value;
+  *out = std::move(r.x);
+  return true;
+}
+
 // Where the Laplace whitening is centred. e is prior-dominated and the MAP
 // often lies on a bound of its prior, where the Gauss-Newton curvature of the
 // unconstrained e describes the posterior's bulk badly (measured on 5 simulated
@@ -71,24 +94,46 @@ std::vector<double> WhiteningCentre(const model::SteModel& m, const std::vector<
   if (m.options.kind != model::ModelKind::kKinematic) return x_map;
   const double lo = m.options.e_min, hi = m.options.e_max, e = m.Oswald(x_map.data());
   if (std::min(e - lo, hi - e) > 0.05 * (hi - lo)) return x_map;
-  model::SteModel c = m;
-  const int e_at = c.program.block(c.polar_block).offset + 1;
-  const double mid = 0.5 * (lo + hi);
-  c.program.mutable_initial() = x_map;
-  c.program.mutable_initial()[e_at] = mid;
-  c.program.SetBounds(c.polar_block, 1, mid - 1e-9 * (hi - lo), mid + 1e-9 * (hi - lo));
-  MapOptions o;
-  o.global_start = GlobalStart::kNever;
-  o.compute_covariance = false;
-  MapResult r = FitMap(c, o);
-  for (double v : r.x)
-    if (!std::isfinite(v)) return x_map;
-  if (r.x.size() != x_map.size()) return x_map;
-  r.x[e_at] = mid;
-  return r.x;
+  std::vector<double> x;
+  return ConditionalModeAtE(m, x_map, 0.5 * (lo + hi), &x) ? x : x_map;
 }
 
-}  // namespace
+void SetShearAlongE(const model::SteModel& m, const std::vector<double>& centre, model::SteLogDensity* target) {
+  if (m.options.kind != model::ModelKind::kKinematic) return;
+  // The latent states are left out: their paths move by fractions of their
+  // sd, and the solver's round-off in 2 x steps paths costs more than it gains
+  // (measured: 130 Hessian eigenvalues off 1 instead of 2-3).
+  std::vector<bool> local(m.program.blocks().size(), false);
+  for (const model::FlightLayout& l : m.layout) {
+    for (int b : l.state_blocks) local[b] = true;
+    for (int b : l.step_mass_blocks) local[b] = true;
+  }
+  const int e_at = target->e_index();
+  std::vector<int> params;
+  for (size_t b = 0; b < m.program.blocks().size(); ++b) {
+    if (local[b]) continue;
+    const model::ParameterBlock& blk = m.program.block(static_cast<int>(b));
+    for (int i = 0; i < blk.size; ++i)
+      if (blk.offset + i != e_at) params.push_back(blk.offset + i);
+  }
+  const mcmc::Bijection& te = target->transform(e_at);
+  std::vector<double> knots;
+  for (int k = -3; k <= 3; ++k) knots.push_back(k);
+  std::vector<std::vector<double>> shifts(params.size(), std::vector<double>(knots.size()));
+  // From the centre outwards in both directions, each solve warm-started.
+  const int mid = 3;
+  for (int dir : {-1, 1}) {
+    std::vector<double> x = centre;
+    for (int k = dir < 0 ? mid : mid + 1; k >= 0 && k < static_cast<int>(knots.size()); k += dir) {
+      std::vector<double> xk;
+      if (!ConditionalModeAtE(m, x, te.Value(knots[k]), &xk)) return;
+      const Eigen::VectorXd u = target->ToUnconstrained(xk, 1e-9);
+      for (size_t j = 0; j < params.size(); ++j) shifts[j][k] = u[params[j]];
+      x = std::move(xk);
+    }
+  }
+  target->SetShearAlongE(params, knots, shifts);
+}
 
 Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, const mcmc::SamplerOptions& options,
                           const mcmc::ProgressCallback& progress, const std::atomic<bool>* stop,
@@ -103,13 +148,18 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
   const model::SteModel& m = delta ? delta_model : m_in;
   model::SteLogDensity target(m);
   target.SetGradientThreads(options.gradient_threads);
+  if (reparameterise) SetShearAlongE(m, x_start, &target);
   // Start strictly inside the bounds (2 % of a bounded range): a MAP on the
   // bound of e has no unconstrained image and a flat, misleading curvature there.
   const Eigen::VectorXd u0 = target.ToUnconstrained(x_start, 0.02);
   std::unique_ptr<model::LaplacePreconditioned> pre;
   if (reparameterise) {
     pre = std::make_unique<model::LaplacePreconditioned>(target, u0);
-    p.raw = mcmc::RunChains(*pre, Eigen::VectorXd::Zero(u0.size()), options, progress, stop);
+    // In the whitened coordinates the split integrator's reference is the
+    // Laplace approximation itself, N(0, I): the metric is not re-learnt.
+    mcmc::SamplerOptions so = options;
+    if (so.integrator == mcmc::SamplerOptions::kGaussianSplit) so.adapt_metric = false;
+    p.raw = mcmc::RunChains(*pre, Eigen::VectorXd::Zero(u0.size()), so, progress, stop);
   } else {
     p.raw = mcmc::RunChains(target, u0, options, progress, stop);
   }

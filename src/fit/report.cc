@@ -85,7 +85,9 @@ json PosteriorJson(const Posterior& p, const mcmc::SamplerOptions& o) {
   j["interrupted"] = p.interrupted;
   j["settings"] = {{"algorithm", mcmc::ToString(o.algorithm)}, {"chains", o.chains}, {"warmup", o.warmup},
                    {"draws", o.draws}, {"target_accept", o.target_accept}, {"max_depth", o.max_depth},
-                   {"metric", mcmc::ToString(o.metric)}, {"seed", o.seed}, {"init_jitter", o.init_jitter}};
+                   {"metric", mcmc::ToString(o.metric)}, {"integrator", mcmc::ToString(o.integrator)},
+                   {"metric_adapted", p.raw.options.adapt_metric},
+                   {"seed", o.seed}, {"init_jitter", o.init_jitter}};
   return j;
 }
 

@@ -97,7 +97,7 @@ void WelfordCovariance::SampleCovariance(Eigen::MatrixXd* covar) const {
   if (num_samples_ > 1) *covar = m2_ / (num_samples_ - 1.0);
 }
 
-bool VarianceAdaptation::Learn(const Eigen::VectorXd& q, Eigen::VectorXd* var) {
+bool VarianceAdaptation::Learn(const Eigen::VectorXd& q, Eigen::VectorXd* var, Eigen::VectorXd* mean) {
   if (InAdaptationWindow()) estimator_.Add(q);
   if (EndOfAdaptationWindow()) {
     ComputeNextWindow();
@@ -105,7 +105,10 @@ bool VarianceAdaptation::Learn(const Eigen::VectorXd& q, Eigen::VectorXd* var) {
     estimator_.SampleVariance(&v);
     const double n = estimator_.NumSamples();
     v = (n / (n + 5.0)) * v + Eigen::VectorXd::Constant(dim_, 1e-3 * (5.0 / (n + 5.0)));
-    if (v.allFinite() && (v.array() > 0.0).all()) *var = v;
+    if (v.allFinite() && (v.array() > 0.0).all()) {
+      *var = v;
+      if (mean && n > 1 && estimator_.Mean().allFinite()) *mean = estimator_.Mean();
+    }
     estimator_.Restart(dim_);
     ++window_counter_;
     return true;

@@ -1,6 +1,7 @@
 // Multinomial NUTS with Stan's generalised no-U-turn criterion; see include/ste/mcmc/nuts.h.
 #include "ste/mcmc/nuts.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -36,6 +37,14 @@ NutsSampler::NutsSampler(const LogDensity& density, const NutsOptions& options)
   if (!(options_.initial_step_size > 0.0) || !std::isfinite(options_.initial_step_size)) {
     throw std::invalid_argument("NutsSampler: initial_step_size must be positive and finite");
   }
+  if (options_.integrator == NutsOptions::kGaussianSplit) {
+    if (options_.dense_metric)
+      throw std::invalid_argument("NutsSampler: the Gaussian-split integrator needs the diagonal metric");
+    if (!(options_.max_split_step_size > 0.0) || !std::isfinite(options_.max_split_step_size))
+      throw std::invalid_argument("NutsSampler: max_split_step_size must be positive and finite");
+    step_size_ = CapStepSize(step_size_);
+  }
+  reference_mean_ = Eigen::VectorXd::Zero(dim_);
   inv_metric_diag_ = Eigen::VectorXd::Ones(dim_);
   inv_metric_sqrt_diag_ = Eigen::VectorXd::Ones(dim_);
   if (options_.dense_metric) {  // dim^2 memory, dim^3 work: never for the diagonal metric
@@ -75,6 +84,18 @@ void NutsSampler::SetInverseMetricDiag(const Eigen::VectorXd& inv_metric) {
     inv_metric_dense_ = inv_metric.asDiagonal();
     inv_metric_llt_.compute(inv_metric_dense_);
   }
+}
+
+void NutsSampler::SetReferenceMean(const Eigen::VectorXd& mean) {
+  if (mean.size() != dim_ || !mean.allFinite()) {
+    throw std::invalid_argument("NutsSampler::SetReferenceMean: need " + std::to_string(dim_) + " finite entries");
+  }
+  reference_mean_ = mean;
+}
+
+double NutsSampler::CapStepSize(double step_size) const {
+  if (options_.integrator != NutsOptions::kGaussianSplit) return step_size;
+  return std::min(step_size, options_.max_split_step_size);
 }
 
 void NutsSampler::SetInverseMetricDense(const Eigen::MatrixXd& inv_metric) {
@@ -135,6 +156,29 @@ void NutsSampler::Leapfrog(PhasePoint* z, double epsilon) {
   z->p += (0.5 * epsilon) * z->grad;
 }
 
+void NutsSampler::SplitStep(PhasePoint* z, double epsilon) {
+  // Half kick with -grad R = grad log p + S^{-1} (q - mu).
+  const auto kick = [&](PhasePoint* y) {
+    y->p.array() += (0.5 * epsilon) * (y->grad.array() + (y->q - reference_mean_).array() / inv_metric_diag_.array());
+  };
+  kick(z);
+  // Exact flow of H0 for time epsilon: q - mu = sqrt(S) w, p = pi / sqrt(S), (w, pi) rotated by epsilon.
+  const double c = std::cos(epsilon), s = std::sin(epsilon);
+  for (int i = 0; i < dim_; ++i) {
+    const double dq = z->q[i] - reference_mean_[i], sv = inv_metric_diag_[i];
+    const double p = z->p[i];
+    z->q[i] = reference_mean_[i] + c * dq + s * sv * p;
+    z->p[i] = c * p - s * dq / sv;
+  }
+  ++num_evaluations_;
+  z->log_density = density_.Evaluate(z->q, &z->grad);
+  if (!std::isfinite(z->log_density) || !z->grad.allFinite()) {
+    z->log_density = -INFINITY;  // divergence; the trajectory ends here
+    return;
+  }
+  kick(z);
+}
+
 bool NutsSampler::Criterion(const Eigen::VectorXd& p_sharp_minus, const Eigen::VectorXd& p_sharp_plus,
                             const Eigen::VectorXd& rho) const {
   return p_sharp_plus.dot(rho) > 0.0 && p_sharp_minus.dot(rho) > 0.0;
@@ -145,7 +189,7 @@ bool NutsSampler::BuildTree(int depth, PhasePoint* z_propose, Eigen::VectorXd* p
                             Eigen::VectorXd* p_end, double H0, double sign, int* n_leapfrog,
                             double* log_sum_weight, double* sum_metro_prob, Rng& rng) {
   if (depth == 0) {
-    Leapfrog(&z_, sign * step_size_);
+    Integrate(&z_, sign * step_size_);
     ++*n_leapfrog;
     const double h = Hamiltonian(z_);
     if (h - H0 > options_.max_energy_error) divergent_ = true;
@@ -285,9 +329,11 @@ void NutsSampler::Transition(Draw& draw, Rng& rng) {
   draw.accept_stat = accept_stat_;
 
   if (adapting_) {
-    step_size_ = step_adaptation_.Learn(accept_stat_);
+    step_size_ = CapStepSize(step_adaptation_.Learn(accept_stat_));
     bool updated;
-    if (options_.dense_metric) {
+    if (options_.dense_metric && !options_.adapt_metric) {
+      updated = false;
+    } else if (options_.dense_metric) {
       updated = covar_adaptation_.Learn(draw.theta, &inv_metric_dense_);
       if (updated) {
         Eigen::LLT<Eigen::MatrixXd> llt(inv_metric_dense_);
@@ -299,8 +345,11 @@ void NutsSampler::Transition(Draw& draw, Rng& rng) {
           inv_metric_dense_ = inv_metric_llt_.reconstructedMatrix();
         }
       }
+    } else if (!options_.adapt_metric) {
+      updated = false;
     } else {
-      updated = var_adaptation_.Learn(draw.theta, &inv_metric_diag_);
+      updated = var_adaptation_.Learn(draw.theta, &inv_metric_diag_,
+                                      options_.integrator == NutsOptions::kGaussianSplit ? &reference_mean_ : nullptr);
       if (updated) inv_metric_sqrt_diag_ = inv_metric_diag_.array().sqrt().inverse();
     }
     if (updated) {
@@ -327,7 +376,7 @@ bool NutsSampler::InitStepSize(const Draw& at, Rng& rng) {
     z_ = z_init_;
     SampleMomentum(&z_, rng);
     const double h0 = Hamiltonian(z_);
-    Leapfrog(&z_, step_size_);
+    Integrate(&z_, step_size_);
     const double h = Hamiltonian(z_);
     return h0 - h;
   };
@@ -337,7 +386,8 @@ bool NutsSampler::InitStepSize(const Draw& at, Rng& rng) {
     delta_h = one_step_delta_h();
     if (direction == 1 && !(delta_h > kLogAccept)) break;
     if (direction == -1 && !(delta_h < kLogAccept)) break;
-    step_size_ = direction == 1 ? 2.0 * step_size_ : 0.5 * step_size_;
+    if (direction == 1 && CapStepSize(2.0 * step_size_) == step_size_) break;  // at the split cap
+    step_size_ = CapStepSize(direction == 1 ? 2.0 * step_size_ : 0.5 * step_size_);
     if (step_size_ > 1e7) { step_size_ = 1e7; return false; }
     if (step_size_ < 1e-300) { step_size_ = 1e-300; return false; }
   }
@@ -354,7 +404,7 @@ void NutsSampler::EngageAdaptation(int num_warmup, const Draw& init, Rng& rng) {
 }
 
 void NutsSampler::DisengageAdaptation() {
-  if (adapting_) step_size_ = step_adaptation_.Final();
+  if (adapting_) step_size_ = CapStepSize(step_adaptation_.Final());
   adapting_ = false;
 }
 

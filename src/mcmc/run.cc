@@ -30,6 +30,10 @@ bool SamplerOptions::Validate(std::string* why) const {
   }
   if (metric != kDiag && metric != kDense) return fail("SamplerOptions: unknown metric");
   if (algorithm != kNuts && algorithm != kMetropolis) return fail("SamplerOptions: unknown algorithm");
+  if (integrator != kLeapfrog && integrator != kGaussianSplit) return fail("SamplerOptions: unknown integrator");
+  if (algorithm == kNuts && integrator == kGaussianSplit && metric == kDense) {
+    return fail("SamplerOptions: the split integrator needs the diagonal metric");
+  }
   if (!(init_jitter >= 0.0) || !std::isfinite(init_jitter)) {
     return fail("SamplerOptions: init_jitter = " + std::to_string(init_jitter) + ", must be finite and >= 0");
   }
@@ -52,6 +56,14 @@ const char* ToString(SamplerOptions::Algorithm algorithm) {
 bool FromString(const std::string& s, SamplerOptions::Algorithm* algorithm) {
   if (s == "nuts") { *algorithm = SamplerOptions::kNuts; return true; }
   if (s == "metropolis" || s == "rwm") { *algorithm = SamplerOptions::kMetropolis; return true; }
+  return false;
+}
+const char* ToString(SamplerOptions::Integrator integrator) {
+  return integrator == SamplerOptions::kGaussianSplit ? "split" : "leapfrog";
+}
+bool FromString(const std::string& s, SamplerOptions::Integrator* integrator) {
+  if (s == "leapfrog") { *integrator = SamplerOptions::kLeapfrog; return true; }
+  if (s == "split") { *integrator = SamplerOptions::kGaussianSplit; return true; }
   return false;
 }
 const char* ToString(Phase phase) { return phase == Phase::kWarmup ? "warmup" : "sampling"; }
@@ -97,6 +109,9 @@ std::unique_ptr<Sampler> MakeSampler(const LogDensity& density, const SamplerOpt
   NutsOptions nuts;
   nuts.max_depth = options.max_depth;
   nuts.dense_metric = options.metric == SamplerOptions::kDense;
+  nuts.integrator =
+      options.integrator == SamplerOptions::kGaussianSplit ? NutsOptions::kGaussianSplit : NutsOptions::kLeapfrog;
+  nuts.adapt_metric = options.adapt_metric;
   nuts.adaptation.target_accept = options.target_accept;
   return std::make_unique<NutsSampler>(density, nuts);
 }

@@ -6,30 +6,19 @@
 
 namespace ste::model {
 
-Eigen::SparseMatrix<double> GaussNewtonHessian(const SteLogDensity& base, const Eigen::VectorXd& u, double ridge) {
+Eigen::SparseMatrix<double> GaussNewtonHessian(const SteLogDensity& base, const Eigen::VectorXd& u_in, double ridge) {
   const SteModel& m = base.model();
+  // In the plain coordinates; the ridge alignment's Jacobian A is applied at the end.
+  const Eigen::VectorXd u = base.ToPlain(u_in);
   const ModelProgram& prog = m.program;
   const int n = prog.num_parameters();
   std::vector<double> x;
   base.ToConstrained(u, &x);
-  // dx/du per parameter, and the interval transforms' log-Jacobian curvature.
-  Eigen::VectorXd dxdu(n), jac_curv = Eigen::VectorXd::Zero(n);
-  {
-    Eigen::VectorXd up = u;
-    for (const ParameterBlock& b : prog.blocks())
-      for (int i = 0; i < b.size; ++i) {
-        const int k = b.offset + i;
-        const double lo = b.lower[i], hi = b.upper[i];
-        if (std::isfinite(lo) && std::isfinite(hi)) {
-          const double s = 1.0 / (1.0 + std::exp(-u[k]));
-          dxdu[k] = (hi - lo) * s * (1 - s);
-          jac_curv[k] = 2 * s * (1 - s);  // -d^2/du^2 [log s + log(1 - s)]
-        } else if (std::isfinite(lo)) {
-          dxdu[k] = std::exp(u[k]);
-        } else {
-          dxdu[k] = 1.0;
-        }
-      }
+  // dx/du per parameter, and the transforms' log-Jacobian curvature.
+  Eigen::VectorXd dxdu(n), jac_curv(n);
+  for (int k = 0; k < n; ++k) {
+    dxdu[k] = base.transform(k).DxDu(u[k]);
+    jac_curv[k] = base.transform(k).NegLogJacobianCurvature(u[k]);
   }
   // Accumulate J^T J term by term from the cost functions' block Jacobians.
   std::vector<Eigen::Triplet<double>> trip;
@@ -68,6 +57,17 @@ Eigen::SparseMatrix<double> GaussNewtonHessian(const SteLogDensity& base, const 
   for (int k = 0; k < n; ++k) trip.emplace_back(k, k, jac_curv[k] + ridge);
   Eigen::SparseMatrix<double> h(n, n);
   h.setFromTriplets(trip.begin(), trip.end());  // duplicates are summed
+  if (base.sheared()) {
+    // H_sheared = A^T H A, A = d u_plain / d u = I + column e's shear slopes.
+    std::vector<Eigen::Triplet<double>> at;
+    for (int k = 0; k < n; ++k) at.emplace_back(k, k, 1.0);
+    for (const auto& [row, slope] : base.ShearSlopes(u_in)) at.emplace_back(row, base.e_index(), slope);
+    Eigen::SparseMatrix<double> a(n, n);
+    a.setFromTriplets(at.begin(), at.end());
+    Eigen::SparseMatrix<double> full = h.selfadjointView<Eigen::Lower>();
+    Eigen::SparseMatrix<double> t = Eigen::SparseMatrix<double>(a.transpose()) * full * a;
+    h = t.triangularView<Eigen::Lower>();
+  }
   return h;
 }
 

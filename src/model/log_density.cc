@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace ste::model {
 
@@ -13,10 +14,14 @@ SteLogDensity::SteLogDensity(const SteModel& model) : model_(model), fused_(Kine
     for (int i = 0; i < b.size; ++i) {
       const double lo = b.lower[i], hi = b.upper[i];
       mcmc::Bijection t = mcmc::Bijection::Identity();
-      if (std::isfinite(lo) && std::isfinite(hi)) t = mcmc::Bijection::Interval(lo, hi);
+      // e's prior is uniform on its bounds: the probit makes it N(0, 1) (transforms.h).
+      const bool uniform = model.polar_block >= 0 && &b == &model.program.block(model.polar_block) && i == 1;
+      if (std::isfinite(lo) && std::isfinite(hi))
+        t = uniform ? mcmc::Bijection::ProbitInterval(lo, hi) : mcmc::Bijection::Interval(lo, hi);
       else if (std::isfinite(lo)) t = mcmc::Bijection::LowerBound(lo);
       transforms_[b.offset + i] = t;
     }
+  if (model.polar_block >= 0) i_cd0_ = model.program.block(model.polar_block).offset;
   terms_ = PosteriorTerms(model.program);
   if (terms_.size() == model.program.terms().size()) terms_.clear();  // all: the program's own loop
 }
@@ -26,6 +31,36 @@ bool SteLogDensity::GenericCost(const double* x, double* cost, double* grad) con
   *cost = 0.0;
   if (grad) std::fill(grad, grad + model_.program.num_parameters(), 0.0);
   return model_.program.AccumulateTerms(x, terms_, cost, grad);
+}
+
+void SteLogDensity::SetShearAlongE(const std::vector<int>& params, const std::vector<double>& knots_ue,
+                                   const std::vector<std::vector<double>>& shifts) {
+  if (i_cd0_ < 0) throw std::invalid_argument("SetShearAlongE: the model has no polar block");
+  if (shifts.size() != params.size()) throw std::invalid_argument("SetShearAlongE: one shift path per parameter");
+  for (int p : params)
+    if (p < 0 || p >= Dimension() || p == e_index())
+      throw std::invalid_argument("SetShearAlongE: parameter index " + std::to_string(p) + " out of range");
+  ShearPaths paths(knots_ue, shifts);
+  shear_params_ = params;
+  shear_paths_ = std::move(paths);
+}
+
+Eigen::VectorXd SteLogDensity::ToPlain(const Eigen::VectorXd& u) const {
+  Eigen::VectorXd w = u;
+  if (!sheared()) return w;
+  std::vector<double> s;
+  shear_paths_.Evaluate(u[e_index()], &s, nullptr);
+  for (size_t j = 0; j < shear_params_.size(); ++j) w[shear_params_[j]] += s[j];
+  return w;
+}
+
+std::vector<std::pair<int, double>> SteLogDensity::ShearSlopes(const Eigen::VectorXd& u) const {
+  std::vector<std::pair<int, double>> out;
+  if (!sheared()) return out;
+  std::vector<double> s, slope;
+  shear_paths_.Evaluate(u[e_index()], &s, &slope);
+  for (size_t j = 0; j < shear_params_.size(); ++j) out.emplace_back(shear_params_[j], slope[j]);
+  return out;
 }
 
 std::vector<std::string> SteLogDensity::ParameterNames() const {
@@ -46,7 +81,7 @@ Eigen::VectorXd SteLogDensity::ToUnconstrained(const std::vector<double>& x, dou
   for (size_t i = 0; i < x.size(); ++i) {
     const auto& t = transforms_[i];
     double xi = x[i];
-    if (t.kind == mcmc::Bijection::Kind::kInterval) {
+    if (t.bounded()) {
       const double w = (t.hi - t.lo) * inside;
       xi = std::min(std::max(xi, t.lo + w), t.hi - w);
     } else if (t.kind == mcmc::Bijection::Kind::kLowerBound) {
@@ -54,16 +89,34 @@ Eigen::VectorXd SteLogDensity::ToUnconstrained(const std::vector<double>& x, dou
     }
     u[i] = t.Inverse(xi);
   }
+  if (sheared()) {
+    std::vector<double> s;
+    shear_paths_.Evaluate(u[e_index()], &s, nullptr);
+    for (size_t j = 0; j < shear_params_.size(); ++j) u[shear_params_[j]] -= s[j];
+  }
   return u;
 }
 
-void SteLogDensity::ToConstrained(const Eigen::VectorXd& u, std::vector<double>* x) const {
+void SteLogDensity::ToConstrained(const Eigen::VectorXd& u_in, std::vector<double>* x) const {
+  const Eigen::VectorXd u = ToPlain(u_in);
   x->resize(u.size());
   for (int i = 0; i < u.size(); ++i) (*x)[i] = transforms_[i].Value(u[i]);
 }
 
-double SteLogDensity::Evaluate(const Eigen::VectorXd& u, Eigen::VectorXd* grad) const {
+double SteLogDensity::Evaluate(const Eigen::VectorXd& u_in, Eigen::VectorXd* grad) const {
   const int n = Dimension();
+  // The shear moves a few coordinates: evaluate at the plain point, then carry
+  // the gradient back by the chain rule (unit Jacobian determinant).
+  thread_local Eigen::VectorXd u_plain;
+  thread_local std::vector<double> shear_value, shear_slope;
+  const Eigen::VectorXd* up = &u_in;
+  if (sheared()) {
+    u_plain = u_in;
+    shear_paths_.Evaluate(u_in[e_index()], &shear_value, grad ? &shear_slope : nullptr);
+    for (size_t j = 0; j < shear_params_.size(); ++j) u_plain[shear_params_[j]] += shear_value[j];
+    up = &u_plain;
+  }
+  const Eigen::VectorXd& u = *up;
   // Per-thread work space: chains evaluate concurrently, and the gradient path
   // should not allocate per call.
   thread_local std::vector<double> x, gx;
@@ -89,6 +142,8 @@ double SteLogDensity::Evaluate(const Eigen::VectorXd& u, Eigen::VectorXd* grad) 
     const auto& t = transforms_[i];
     (*grad)[i] = -gx[i] * t.DxDu(u[i]) + t.DLogJacobianDu(u[i]);
   }
+  if (sheared())
+    for (size_t j = 0; j < shear_params_.size(); ++j) (*grad)[e_index()] += (*grad)[shear_params_[j]] * shear_slope[j];
   const double lp = -cost + log_jac;
   return std::isfinite(lp) ? lp : kNegInf;
 }

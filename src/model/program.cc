@@ -25,6 +25,13 @@ void ModelProgram::SetBounds(int block, int element, double lower, double upper)
   blocks_.at(block).upper.at(element) = upper;
 }
 
+void ModelProgram::SetElementConstant(int block, int element) {
+  ParameterBlock& b = blocks_.at(block);
+  if (element < 0 || element >= b.size) throw std::invalid_argument("ModelProgram::SetElementConstant: no such element");
+  if (std::find(b.constant_elements.begin(), b.constant_elements.end(), element) == b.constant_elements.end())
+    b.constant_elements.push_back(element);
+}
+
 void ModelProgram::AddTerm(ceres::CostFunction* cost, std::vector<int> blocks, ResidualTerm::Kind kind, int flight,
                            int step) {
   ResidualTerm t;
@@ -138,7 +145,11 @@ std::unique_ptr<ceres::Problem> ModelProgram::MakeProblem(double* x) const {
       if (std::isfinite(b.lower[i])) problem->SetParameterLowerBound(x + b.offset, i, b.lower[i]);
       if (std::isfinite(b.upper[i])) problem->SetParameterUpperBound(x + b.offset, i, b.upper[i]);
     }
-    if (b.constant) problem->SetParameterBlockConstant(x + b.offset);
+    if (b.constant || static_cast<int>(b.constant_elements.size()) == b.size) {
+      problem->SetParameterBlockConstant(x + b.offset);
+    } else if (!b.constant_elements.empty()) {
+      problem->SetManifold(x + b.offset, new ceres::SubsetManifold(b.size, b.constant_elements));
+    }
   }
   std::vector<double*> ptrs;
   for (const ResidualTerm& t : terms_) {

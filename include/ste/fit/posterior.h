@@ -16,6 +16,7 @@
 #include "ste/fit/map_fit.h"
 #include "ste/mcmc/run.h"
 #include "ste/mcmc/stan_csv.h"
+#include "ste/model/log_density.h"
 #include "ste/model/ste_model.h"
 
 namespace ste::fit {
@@ -56,6 +57,26 @@ struct Posterior {
 Posterior SamplePosterior(const model::SteModel& model, const MapResult& map, const mcmc::SamplerOptions& options,
                           const mcmc::ProgressCallback& progress, const std::atomic<bool>* stop,
                           bool reparameterise = true);
+
+// The conditional mode of every parameter but e with e fixed at e_value, by a
+// local solve from x with e held constant (a subset manifold: pinning e by
+// near-equal bounds stops the trust region at its first step).
+// Returns false if the solve gives no finite point.
+bool ConditionalModeAtE(const model::SteModel& m, const std::vector<double>& x, double e_value,
+                        std::vector<double>* out);
+
+// Where the sampler's Laplace whitening is centred: the MAP point, or, when the
+// MAP of e lies within 5 % of a bound of its prior (kinematic model), the
+// conditional mode with e at the prior's midpoint.
+std::vector<double> WhiteningCentre(const model::SteModel& m, const std::vector<double>& x_map);
+
+// Sets target's shear along e (SteLogDensity::SetShearAlongE) for the
+// kinematic model: the conditional modes of C_D0, the flight masses and the
+// effect parameters (not the latent states) at e's probit coordinate
+// -3, -2, ..., 3 (its uniform prior's N(0, 1) range), solved outwards from
+// `centre`, each from its neighbour's mode. Leaves the target unsheared if a
+// solve fails, and for the paper's model.
+void SetShearAlongE(const model::SteModel& m, const std::vector<double>& centre, model::SteLogDensity* target);
 
 // One chain as Stan CSV with the constrained quantities of Posterior::names.
 mcmc::StanCsvChain PosteriorStanCsv(const Posterior& p, int chain, const std::string& model_name);

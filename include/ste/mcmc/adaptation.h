@@ -80,6 +80,7 @@ class WelfordVariance {
   void Add(const Eigen::VectorXd& q);
   int NumSamples() const { return num_samples_; }
   void SampleVariance(Eigen::VectorXd* var) const;  // ddof = 1
+  const Eigen::VectorXd& Mean() const { return mean_; }
 
  private:
   int num_samples_ = 0;
@@ -105,8 +106,9 @@ class VarianceAdaptation : public WindowedAdaptation {
  public:
   explicit VarianceAdaptation(int dim = 0) : estimator_(dim), dim_(dim) {}
   // Adds q if inside a window; at a window end writes the regularised variance
-  // into *var, restarts the estimator and returns true.
-  bool Learn(const Eigen::VectorXd& q, Eigen::VectorXd* var);
+  // into *var (and the window's mean into *mean if not null), restarts the
+  // estimator and returns true.
+  bool Learn(const Eigen::VectorXd& q, Eigen::VectorXd* var, Eigen::VectorXd* mean = nullptr);
 
  private:
   WelfordVariance estimator_;

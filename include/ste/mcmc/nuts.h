@@ -13,6 +13,26 @@
 // (windowed variance), as Stan's adapt_diag_e_nuts / adapt_dense_e_nuts.
 // All vectors are allocated at construction: no allocation while building trees.
 //
+// Integrators (NutsOptions::integrator):
+//  - kLeapfrog: the usual kick-drift-kick of the Hamiltonian -log p(q) + p'M^{-1}p/2.
+//  - kGaussianSplit: split HMC (Shahbaba, Lan, Johnson & Neal 2014, "Split
+//    Hamiltonian Monte Carlo", Sec. 3): the Hamiltonian is split into a Gaussian
+//    part H0 = (q - mu)' S^{-1} (q - mu)/2 + p' S p/2, S = the diagonal inverse
+//    metric, whose flow is an exact rotation by the step size in the coordinates
+//    (q - mu)/sqrt(S), sqrt(S) p, and the remainder R(q) = -log p(q) - the Gaussian,
+//    whose gradient gives the two half kicks. The composition is symplectic and
+//    reversible, and the trajectory's states are weighted with the exact H, so the
+//    stationary distribution is unchanged; what changes is the step size: it is
+//    limited by the curvature of R, not of -log p, so on a posterior close to the
+//    reference Gaussian a trajectory crosses it in a few steps. mu is 0 and S = I
+//    until the first metric window ends (on a Laplace-whitened target that is the
+//    Laplace approximation); each window then sets mu and S to the window's mean and
+//    regularised variance (unless adapt_metric is off: on a Laplace-whitened target
+//    the identity is the better reference, since the windows' sampling noise in
+//    hundreds of coordinates is itself a mismatch the kicks must absorb). The step size is capped at max_split_step_size (rad):
+//    the rotation is periodic, and beyond about pi/2 a longer step gains nothing.
+//    Diagonal metric only.
+//
 // Example:
 //   ste::mcmc::NutsOptions opts;  opts.dense_metric = true;
 //   ste::mcmc::NutsSampler nuts(density, opts);
@@ -31,7 +51,14 @@
 namespace ste::mcmc {
 
 struct NutsOptions {
+  enum Integrator { kLeapfrog, kGaussianSplit };
   int max_depth = 10;
+  Integrator integrator = kLeapfrog;
+  double max_split_step_size = 1.0;  // rad, kGaussianSplit only
+  // Learn the diagonal (or dense) inverse metric in Stan's windows during
+  // warm-up. Off: the metric (and kGaussianSplit's reference) stays at what it
+  // was set to, identity by default; only the step size adapts.
+  bool adapt_metric = true;
   double max_energy_error = 1000.0;
   bool dense_metric = false;
   double initial_step_size = 1.0;
@@ -41,7 +68,8 @@ struct NutsOptions {
 class NutsSampler : public Sampler {
  public:
   // @throw std::invalid_argument if density.Dimension() < 1 or max_depth < 1 or
-  //        initial_step_size is not positive.
+  //        initial_step_size is not positive, or kGaussianSplit is asked with a
+  //        dense metric or a non-positive max_split_step_size.
   NutsSampler(const LogDensity& density, const NutsOptions& options);
 
   void Transition(Draw& draw, Rng& rng) override;
@@ -60,6 +88,10 @@ class NutsSampler : public Sampler {
   void set_step_size(double step_size) { step_size_ = step_size; }
   // @throw std::invalid_argument on a size mismatch or non-positive entries.
   void SetInverseMetricDiag(const Eigen::VectorXd& inv_metric);
+  // Centre mu of kGaussianSplit's reference Gaussian (its variance is the
+  // inverse metric). @throw std::invalid_argument on a size mismatch or non-finite entries.
+  void SetReferenceMean(const Eigen::VectorXd& mean);
+  const Eigen::VectorXd& reference_mean() const { return reference_mean_; }
   // @throw std::invalid_argument on a size mismatch or a matrix that is not SPD.
   void SetInverseMetricDense(const Eigen::MatrixXd& inv_metric);
 
@@ -84,6 +116,11 @@ class NutsSampler : public Sampler {
   void PSharp(const Eigen::VectorXd& p, Eigen::VectorXd* p_sharp) const;
   double Hamiltonian(const PhasePoint& z);
   void Leapfrog(PhasePoint* z, double epsilon);
+  void SplitStep(PhasePoint* z, double epsilon);
+  void Integrate(PhasePoint* z, double epsilon) {
+    if (options_.integrator == NutsOptions::kGaussianSplit) SplitStep(z, epsilon); else Leapfrog(z, epsilon);
+  }
+  double CapStepSize(double step_size) const;
   bool Criterion(const Eigen::VectorXd& p_sharp_minus, const Eigen::VectorXd& p_sharp_plus,
                  const Eigen::VectorXd& rho) const;
   bool BuildTree(int depth, PhasePoint* z_propose, Eigen::VectorXd* p_sharp_beg, Eigen::VectorXd* p_sharp_end,
@@ -96,6 +133,7 @@ class NutsSampler : public Sampler {
   double step_size_;
   Eigen::VectorXd inv_metric_diag_;
   Eigen::VectorXd inv_metric_sqrt_diag_;  // 1 / sqrt for momentum draws
+  Eigen::VectorXd reference_mean_;        // kGaussianSplit's mu
   Eigen::MatrixXd inv_metric_dense_;
   Eigen::LLT<Eigen::MatrixXd> inv_metric_llt_;
 

@@ -36,6 +36,7 @@ namespace ste::mcmc {
 struct SamplerOptions {
   enum Metric { kDiag, kDense };
   enum Algorithm { kNuts, kMetropolis };
+  enum Integrator { kLeapfrog, kGaussianSplit };  // NUTS only, see nuts.h
 
   int chains = 4;
   int warmup = 500;
@@ -44,6 +45,8 @@ struct SamplerOptions {
   int max_depth = 10;
   Metric metric = kDiag;
   Algorithm algorithm = kNuts;
+  Integrator integrator = kLeapfrog;
+  bool adapt_metric = true;  // NUTS: learn the metric in warm-up (see NutsOptions)
   uint64_t seed = 20240101;
   double init_jitter = 0.1;  // relative half-width, see the header comment
   int threads = 0;           // 0 = std::thread::hardware_concurrency()
@@ -57,6 +60,8 @@ const char* ToString(SamplerOptions::Metric metric);        // "diag_e", "dense_
 bool FromString(const std::string& s, SamplerOptions::Metric* metric);
 const char* ToString(SamplerOptions::Algorithm algorithm);  // "nuts", "metropolis"
 bool FromString(const std::string& s, SamplerOptions::Algorithm* algorithm);
+const char* ToString(SamplerOptions::Integrator integrator);  // "leapfrog", "split"
+bool FromString(const std::string& s, SamplerOptions::Integrator* integrator);
 
 enum class Phase { kWarmup, kSampling };
 const char* ToString(Phase phase);

@@ -5,6 +5,13 @@
 //   identity     x = u                               log J = 0
 //   lower bound  x = lo + exp(u)                     log J = u
 //   interval     x = lo + (hi - lo) * logistic(u)    log J = log(hi - lo) - |u| - 2 log1p(exp(-|u|))
+//   probit       x = lo + (hi - lo) * Phi(u)         log J = log(hi - lo) - u^2/2 - log(2 pi)/2
+//
+// The probit interval is for a parameter whose prior is uniform on (lo, hi):
+// the uniform prior times this Jacobian is exactly N(0, 1) in u, so a
+// prior-dominated posterior is Gaussian in the sampler's coordinate (under the
+// logistic it is a logistic density, whose flat tails and peaked centre no
+// fixed metric matches). x saturates to hi for u > ~8.3 and to lo for u < ~-38.
 //
 // For each: Value(u), Inverse(x), LogJacobian(u), DxDu(u), DLogJacobianDu(u) so a
 // hand-written gradient can apply the chain rule:
@@ -22,6 +29,8 @@
 
 #include <cmath>
 #include <limits>
+
+#include "ste/diagnostics/diagnostics.h"
 
 namespace ste::mcmc {
 
@@ -84,9 +93,31 @@ struct IntervalTransform {
   }
 };
 
-// Run-time choice of one of the three transforms (e.g. from a prior table).
+// x = lo + (hi - lo) * Phi(u), Phi the standard normal CDF; precondition hi > lo.
+struct ProbitIntervalTransform {
+  double lo = 0.0;
+  double hi = 1.0;
+  template <typename T> T Value(const T& u) const {
+    using std::erfc;
+    // Each side from its own tail, so x keeps its precision near lo and near hi.
+    if (u < T(0.0)) return T(lo) + T(hi - lo) * T(0.5) * erfc(-u * T(M_SQRT1_2));
+    return T(hi) - T(hi - lo) * T(0.5) * erfc(u * T(M_SQRT1_2));
+  }
+  // Precondition lo < x < hi.
+  double Inverse(double x) const { return diagnostics::InverseNormalCdf((x - lo) / (hi - lo)); }
+  template <typename T> T LogJacobian(const T& u) const {
+    return T(std::log(hi - lo) - 0.5 * std::log(2.0 * M_PI)) - T(0.5) * u * u;
+  }
+  template <typename T> T DxDu(const T& u) const {
+    using std::exp;
+    return T((hi - lo) / std::sqrt(2.0 * M_PI)) * exp(T(-0.5) * u * u);
+  }
+  template <typename T> T DLogJacobianDu(const T& u) const { return -u; }
+};
+
+// Run-time choice of one of the transforms (e.g. from a prior table).
 struct Bijection {
-  enum class Kind { kIdentity, kLowerBound, kInterval };
+  enum class Kind { kIdentity, kLowerBound, kInterval, kProbitInterval };
   Kind kind = Kind::kIdentity;
   double lo = -std::numeric_limits<double>::infinity();
   double hi = std::numeric_limits<double>::infinity();
@@ -94,11 +125,27 @@ struct Bijection {
   static Bijection Identity() { return {}; }
   static Bijection LowerBound(double lo) { return {Kind::kLowerBound, lo, std::numeric_limits<double>::infinity()}; }
   static Bijection Interval(double lo, double hi) { return {Kind::kInterval, lo, hi}; }
+  static Bijection ProbitInterval(double lo, double hi) { return {Kind::kProbitInterval, lo, hi}; }
+  bool bounded() const { return kind == Kind::kInterval || kind == Kind::kProbitInterval; }
+
+  // -d^2/du^2 log J(u): the transform's contribution to the curvature of the
+  // negative log density (used by Gauss-Newton Hessians in u).
+  double NegLogJacobianCurvature(double u) const {
+    switch (kind) {
+      case Kind::kInterval: {
+        const double s = Logistic(u);
+        return 2.0 * s * (1.0 - s);
+      }
+      case Kind::kProbitInterval: return 1.0;
+      default: return 0.0;
+    }
+  }
 
   template <typename T> T Value(const T& u) const {
     switch (kind) {
       case Kind::kLowerBound: return LowerBoundTransform{lo}.Value(u);
       case Kind::kInterval: return IntervalTransform{lo, hi}.Value(u);
+      case Kind::kProbitInterval: return ProbitIntervalTransform{lo, hi}.Value(u);
       default: return u;
     }
   }
@@ -106,6 +153,7 @@ struct Bijection {
     switch (kind) {
       case Kind::kLowerBound: return LowerBoundTransform{lo}.Inverse(x);
       case Kind::kInterval: return IntervalTransform{lo, hi}.Inverse(x);
+      case Kind::kProbitInterval: return ProbitIntervalTransform{lo, hi}.Inverse(x);
       default: return x;
     }
   }
@@ -113,6 +161,7 @@ struct Bijection {
     switch (kind) {
       case Kind::kLowerBound: return LowerBoundTransform{lo}.LogJacobian(u);
       case Kind::kInterval: return IntervalTransform{lo, hi}.LogJacobian(u);
+      case Kind::kProbitInterval: return ProbitIntervalTransform{lo, hi}.LogJacobian(u);
       default: return T(0.0);
     }
   }
@@ -120,6 +169,7 @@ struct Bijection {
     switch (kind) {
       case Kind::kLowerBound: return LowerBoundTransform{lo}.DxDu(u);
       case Kind::kInterval: return IntervalTransform{lo, hi}.DxDu(u);
+      case Kind::kProbitInterval: return ProbitIntervalTransform{lo, hi}.DxDu(u);
       default: return T(1.0);
     }
   }
@@ -127,6 +177,7 @@ struct Bijection {
     switch (kind) {
       case Kind::kLowerBound: return T(1.0);
       case Kind::kInterval: return IntervalTransform{lo, hi}.DLogJacobianDu(u);
+      case Kind::kProbitInterval: return ProbitIntervalTransform{lo, hi}.DLogJacobianDu(u);
       default: return T(0.0);
     }
   }

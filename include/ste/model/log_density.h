@@ -14,11 +14,13 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ste/mcmc/log_density.h"
 #include "ste/mcmc/transforms.h"
 #include "ste/model/kinematic_gradient.h"
+#include "ste/model/shear_path.h"
 #include "ste/model/ste_model.h"
 
 namespace ste::model {
@@ -45,9 +47,38 @@ class SteLogDensity : public mcmc::LogDensity {
     if (fused_) fused_->SetThreads(threads);
   }
 
+  // Shear along e, the weakly identified direction. e is fixed by its prior far
+  // more than by the data, and as it moves, the conditional mode of C_D0 and of
+  // the masses moves along a curved path (C_D0 trades against k(e), the masses
+  // against k m^2; through the bounded transforms the path is S-shaped). A
+  // whitening at one point follows a straight line only (measured on a 304-step
+  // B744 climb: Hessian eigenvalues along e from -14 to 241 across draws, 1 in
+  // every other direction). With the shear set, the sampler's coordinate of each
+  // parameter j in `params` is
+  //   v_j = u_j - s_j(u_e),
+  // u the plain unconstrained point, s_j a path (ShearPaths) through (knots_ue[i],
+  // shifts[j][i]) (the conditional mode's path). (v, u_e) -> (u, u_e) is
+  // triangular with unit diagonal, so the density is unchanged: no Jacobian term.
+  // @throw std::invalid_argument without a polar block, for an index out of
+  // range or equal to e's, or mismatched sizes.
+  void SetShearAlongE(const std::vector<int>& params, const std::vector<double>& knots_ue,
+                      const std::vector<std::vector<double>>& shifts);
+  bool sheared() const { return !shear_params_.empty(); }
+  // The plain unconstrained point (log C_D0, probit e, logit masses, ...) of a sampler point.
+  Eigen::VectorXd ToPlain(const Eigen::VectorXd& u) const;
+  // The shear's Jacobian d u_plain / d u at u: the identity plus ds_j/du_e at
+  // (params[j], e). Returned as (row, value) pairs of column e's off-diagonal entries.
+  std::vector<std::pair<int, double>> ShearSlopes(const Eigen::VectorXd& u) const;
+  int cd0_index() const { return i_cd0_; }
+  const mcmc::Bijection& transform(int i) const { return transforms_[i]; }
+  int e_index() const { return i_cd0_ + 1; }
+
  private:
   bool GenericCost(const double* x, double* cost, double* grad) const;
   const SteModel& model_;
+  int i_cd0_ = -1;
+  std::vector<int> shear_params_;
+  ShearPaths shear_paths_;
   std::vector<mcmc::Bijection> transforms_;
   std::unique_ptr<KinematicFusedGradient> fused_;  // null: the generic program path
   std::vector<int> terms_;  // generic path: the posterior's terms (not kMapOnly); empty: all

@@ -22,6 +22,7 @@ struct ParameterBlock {
   int size = 0;
   std::vector<double> lower, upper;  // per element; +-inf when unbounded
   bool constant = false;             // held at its value by the MAP solve (MakeProblem)
+  std::vector<int> constant_elements;  // elements held at their values (a subset manifold)
 };
 
 struct ResidualTerm {
@@ -50,6 +51,9 @@ class ModelProgram {
   void SetBounds(int block, int element, double lower, double upper);
   // Holds a block at its value in the MAP (e.g. globals fixed from a training fit).
   void SetConstant(int block, bool constant = true) { blocks_.at(block).constant = constant; }
+  // Holds one element of a block at its value in the MAP (e.g. e for a
+  // conditional mode); the block's other elements stay free.
+  void SetElementConstant(int block, int element);
   void AddTerm(ceres::CostFunction* cost, std::vector<int> blocks, ResidualTerm::Kind kind, int flight = -1,
                int step = -1);
 

@@ -187,6 +187,124 @@ TEST(Nuts, RejectsBadConstruction) {
   EXPECT_THROW(ok.SetInverseMetricDense(not_spd), std::invalid_argument);
 }
 
+// The Gaussian-split integrator (split HMC around a reference Gaussian) leaves
+// the target unchanged: moments within MCSE on the same targets as leapfrog.
+SamplerOptions SplitOptions(int warmup, int draws, uint64_t seed) {
+  SamplerOptions o = Options(warmup, draws, seed);
+  o.integrator = SamplerOptions::kGaussianSplit;
+  return o;
+}
+
+void ExpectDiagNormalMoments(const SampleResult& r, const Eigen::VectorXd& mu, const Eigen::VectorXd& sd) {
+  for (const ChainResult& c : r.chains) ASSERT_TRUE(c.error.empty()) << c.error;
+  double max_z_mean = 0, max_z_var = 0;
+  for (int i = 0; i < mu.size(); ++i) {
+    const Eigen::MatrixXd x = r.ParameterDraws(i);
+    max_z_mean = std::max(max_z_mean, ZScore(x, mu[i]));
+    max_z_var = std::max(max_z_var, ZScore((x.array() - mu[i]).square().matrix(), sd[i] * sd[i]));
+    EXPECT_LT(RankRhat(x), 1.01) << i;
+  }
+  EXPECT_LT(max_z_mean, kZ);
+  EXPECT_LT(max_z_var, kZ);
+}
+
+// With the reference equal to the target the split flow is exact: every
+// state has the starting energy and the step size sits at its cap (1 rad), so
+// a tree of depth 2 or 3 (3 or 7 steps) reaches the U-turn after about pi;
+// leapfrog on the same 100-D normal needs step 0.46 and more steps.
+TEST(NutsSplit, ExactReferenceIsSampledWithoutEnergyError) {
+  const int dim = 100;
+  testing::DiagNormal target(Eigen::VectorXd::Ones(dim));
+  SamplerOptions o = SplitOptions(200, 1000, 12);
+  o.adapt_metric = false;  // the reference stays N(0, I), the target itself
+  const SampleResult r = RunChains(target, Eigen::VectorXd::Zero(dim), o, nullptr, nullptr);
+  ExpectDiagNormalMoments(r, Eigen::VectorXd::Zero(dim), Eigen::VectorXd::Ones(dim));
+  EXPECT_GT(MeanStat(r, "accept_stat__"), 0.999);
+  for (const ChainResult& c : r.chains) EXPECT_DOUBLE_EQ(c.adaptation.step_size, NutsOptions{}.max_split_step_size);
+  EXPECT_LE(r.StatDraws("treedepth__").maxCoeff(), 3.0);
+  const SampleResult leap = RunChains(target, Eigen::VectorXd::Zero(dim), Options(200, 1000, 12), nullptr, nullptr);
+  std::cout << "[100-D normal, exact reference] leapfrogs/draw split " << MeanStat(r, "n_leapfrog__") << ", leapfrog "
+            << MeanStat(leap, "n_leapfrog__") << "\n";
+  EXPECT_LT(MeanStat(r, "n_leapfrog__"), MeanStat(leap, "n_leapfrog__"));
+}
+
+// A reference that is learnt in warm-up (mean and variance of the windows):
+// the target has shifted means and unequal scales; the split integrator needs
+// fewer gradients per draw than leapfrog on the same target.
+TEST(NutsSplit, LearntReferenceGivesTheMomentsWithFewerGradients) {
+  const int dim = 50;
+  Eigen::VectorXd sd(dim), mu(dim);
+  for (int i = 0; i < dim; ++i) {
+    sd[i] = 0.5 + 1.5 * i / (dim - 1.0);
+    mu[i] = 1.0 - 0.04 * i;
+  }
+  testing::Gaussian target(mu, Eigen::MatrixXd(sd.array().square().matrix().asDiagonal()));
+  const SampleResult split = RunChains(target, Eigen::VectorXd::Zero(dim), SplitOptions(500, 1000, 13), nullptr, nullptr);
+  ExpectDiagNormalMoments(split, mu, sd);
+  const SampleResult leap = RunChains(target, Eigen::VectorXd::Zero(dim), Options(500, 1000, 13), nullptr, nullptr);
+  const double l_split = MeanStat(split, "n_leapfrog__"), l_leap = MeanStat(leap, "n_leapfrog__");
+  std::cout << "[50-D scaled normal] leapfrogs/draw split " << l_split << ", leapfrog " << l_leap << "\n";
+  EXPECT_LT(l_split, 0.8 * l_leap);
+}
+
+TEST(NutsSplit, CorrelatedGaussianMomentsWithinMcse) {
+  const double rho = 0.9;
+  Eigen::MatrixXd cov(2, 2);
+  cov << 1.0, rho, rho, 1.0;
+  Eigen::VectorXd mu(2);
+  mu << 1.0, -2.0;
+  testing::Gaussian target(mu, cov);
+  const SampleResult r = RunChains(target, Eigen::VectorXd::Zero(2), SplitOptions(1000, 2000, 22), nullptr, nullptr);
+  for (const ChainResult& c : r.chains) ASSERT_TRUE(c.error.empty()) << c.error;
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::MatrixXd x = r.ParameterDraws(i);
+    EXPECT_LT(ZScore(x, mu[i]), kZ) << "mean " << i;
+    EXPECT_LT(ZScore((x.array() - mu[i]).square().matrix(), 1.0), kZ) << "variance " << i;
+  }
+  const Eigen::MatrixXd cross = Derived(r, [&](const Eigen::RowVectorXd& t) { return (t[0] - mu[0]) * (t[1] - mu[1]); });
+  EXPECT_LT(ZScore(cross, rho), kZ) << "covariance";
+}
+
+// Split HMC is at its weakest in the tails of a non-Gaussian target, where the
+// remainder's gradient grows (on the banana b = 1, s = 0.5 it diverges several
+// times as often as leapfrog, and both lose the tails); a mild banana checks
+// that it samples the right distribution.
+TEST(NutsSplit, BananaMomentsWithinMcse) {
+  const double b = 0.25, s = 1.0;
+  testing::Banana target(b, s);
+  const SampleResult r = RunChains(target, Eigen::VectorXd::Zero(2), SplitOptions(1000, 2000, 42), nullptr, nullptr);
+  for (const ChainResult& c : r.chains) ASSERT_TRUE(c.error.empty()) << c.error;
+  const Eigen::MatrixXd x1 = r.ParameterDraws(0), x2 = r.ParameterDraws(1);
+  EXPECT_LT(ZScore(x1, 0.0), kZ);
+  EXPECT_LT(ZScore(x2, b), kZ);
+  EXPECT_LT(ZScore(x1.array().square().matrix(), 1.0), kZ);
+  EXPECT_LT(ZScore((x2.array() - b).square().matrix(), s * s + 2 * b * b), kZ);
+}
+
+TEST(NutsSplit, FunnelCountsDivergencesWithoutCrashing) {
+  testing::Funnel target(10);
+  const SampleResult r = RunChains(target, Eigen::VectorXd::Zero(10), SplitOptions(500, 1000, 32), nullptr, nullptr);
+  for (const ChainResult& c : r.chains) {
+    ASSERT_TRUE(c.error.empty()) << c.error;
+    EXPECT_TRUE(c.draws.allFinite());
+    EXPECT_TRUE(std::isfinite(c.adaptation.step_size));
+  }
+  EXPECT_GT(r.TotalDivergent(), 0);
+}
+
+TEST(NutsSplit, NeedsTheDiagonalMetric) {
+  testing::DiagNormal target(Eigen::VectorXd::Ones(2));
+  NutsOptions o;
+  o.integrator = NutsOptions::kGaussianSplit;
+  o.dense_metric = true;
+  EXPECT_THROW(NutsSampler(target, o), std::invalid_argument);
+  SamplerOptions so = SplitOptions(10, 10, 1);
+  so.metric = SamplerOptions::kDense;
+  std::string why;
+  EXPECT_FALSE(so.Validate(&why));
+  EXPECT_NE(why.find("diagonal"), std::string::npos) << why;
+}
+
 TEST(Metropolis, Normal5DMomentsWithinMcse) {
   Eigen::VectorXd sd(5);
   sd << 1.0, 2.0, 0.5, 3.0, 0.1;

@@ -22,7 +22,7 @@ void CheckBijection(const Bijection& b, const std::vector<double>& us) {
     if (b.kind == Bijection::Kind::kLowerBound) {
       EXPECT_GT(x, b.lo);
     }
-    if (b.kind == Bijection::Kind::kInterval) {
+    if (b.bounded()) {
       EXPECT_GT(x, b.lo);
       EXPECT_LT(x, b.hi);
     }
@@ -36,6 +36,9 @@ void CheckBijection(const Bijection& b, const std::vector<double>& us) {
     // d logJ / du.
     const double dlj_num = NumDiff([&](double v) { return b.LogJacobian(v); }, u);
     EXPECT_NEAR(b.DLogJacobianDu(u), dlj_num, 1e-7) << u;
+    // -d^2 logJ / du^2.
+    const double curv_num = -NumDiff([&](double v) { return b.DLogJacobianDu(v); }, u);
+    EXPECT_NEAR(b.NegLogJacobianCurvature(u), curv_num, 1e-7) << u;
   }
 }
 
@@ -49,6 +52,38 @@ TEST(Transforms, LowerBound) {
 TEST(Transforms, Interval) {
   CheckBijection(Bijection::Interval(0.5, 1.2), {-8.0, -2.0, -0.3, 0.0, 0.4, 2.0, 8.0});
   CheckBijection(Bijection::Interval(-10.0, 30.0), {-5.0, 0.0, 5.0});
+}
+
+TEST(Transforms, ProbitInterval) {
+  // Round trips to 1e-9 and central differences of x need the tails of Phi
+  // resolved in double: |u| <= 4 for the narrow interval.
+  CheckBijection(Bijection::ProbitInterval(0.85, 0.99), {-4.0, -2.0, -0.3, 0.0, 0.4, 2.0, 4.0});
+  CheckBijection(Bijection::ProbitInterval(-10.0, 30.0), {-3.0, 0.0, 3.0});
+}
+
+// A uniform prior on (lo, hi) times the probit's Jacobian is exactly the
+// standard normal density in u: log J(u) - log(hi - lo) = log phi(u).
+TEST(Transforms, ProbitMapsAUniformPriorToTheStandardNormal) {
+  const Bijection b = Bijection::ProbitInterval(0.85, 0.99);
+  for (double u : {-3.0, -1.0, 0.0, 0.5, 2.5}) {
+    const double log_phi = -0.5 * u * u - 0.5 * std::log(2.0 * M_PI);
+    EXPECT_NEAR(b.LogJacobian(u) - std::log(0.99 - 0.85), log_phi, 1e-14) << u;
+  }
+  // Phi(0) = 1/2, Phi(1) = 0.841344746068543 (table value).
+  EXPECT_NEAR(b.Value(0.0), 0.92, 1e-15);
+  EXPECT_NEAR(b.Value(1.0), 0.85 + 0.14 * 0.841344746068543, 1e-14);
+  EXPECT_NEAR(b.Value(-1.0), 0.85 + 0.14 * (1 - 0.841344746068543), 1e-14);
+}
+
+TEST(Transforms, ProbitSaturatesAtTheBoundsWithoutLeavingThem) {
+  const ProbitIntervalTransform t{0.85, 0.99};
+  for (double u : {-60.0, -40.0, 9.0, 40.0}) {
+    const double x = t.Value(u);
+    EXPECT_GE(x, 0.85) << u;
+    EXPECT_LE(x, 0.99) << u;
+    EXPECT_TRUE(std::isfinite(t.LogJacobian(u)));
+    EXPECT_TRUE(std::isfinite(t.DxDu(u)));
+  }
 }
 
 TEST(Transforms, IntervalIsStableInTheTails) {

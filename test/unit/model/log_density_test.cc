@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "ste/fit/map_fit.h"
+#include "ste/fit/posterior.h"
 #include "ste/mcmc/gradient_check.h"
 #include "ste/model/laplace_preconditioner.h"
 #include "ste/sim/simulator.h"
@@ -16,7 +17,7 @@
 namespace ste::model {
 namespace {
 
-SteModel SmallModel(ModelKind kind) {
+SteModel SmallModel(ModelKind kind, double floor_ft = 6000, double ceiling_ft = 7000) {
   const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
   sim::FleetOptions fo;
   fo.typecode = "A320";
@@ -27,8 +28,8 @@ SteModel SmallModel(ModelKind kind) {
   std::vector<trajectory::FlightSeries> flights;
   for (const auto& f : sim::SimulateFleet(ac, fo)) {
     trajectory::PreprocessOptions po;
-    po.climb_floor_ft = 6000;  // a short window keeps the test small
-    po.climb_ceiling_ft = 7000;
+    po.climb_floor_ft = floor_ft;  // a short window keeps the test small
+    po.climb_ceiling_ft = ceiling_ft;
     flights.push_back(trajectory::Preprocess(f.observed, po));
   }
   ModelOptions mo;
@@ -46,12 +47,16 @@ TEST_P(LogDensityTest, EqualsNegativeCostPlusLogJacobian) {
   target.ToConstrained(u, &x);
   double cost = 0.0;  // the posterior's terms (all but the MAP-only volume)
   ASSERT_TRUE(m.program.AccumulateTerms(x.data(), PosteriorTerms(m.program), &cost, nullptr));
-  // Log-Jacobian written out independently: interval log((hi-lo) s (1-s)), lower bound u.
+  // Log-Jacobian written out independently: e (uniform prior) probit
+  // log((hi-lo) phi(u)), other intervals log((hi-lo) s (1-s)), lower bound u.
   double log_jac = 0;
   for (const auto& b : m.program.blocks())
     for (int i = 0; i < b.size; ++i) {
       const double ui = u[b.offset + i];
-      if (std::isfinite(b.lower[i]) && std::isfinite(b.upper[i])) {
+      const bool e = b.name == "polar" && i == 1;
+      if (e) {
+        log_jac += std::log((b.upper[i] - b.lower[i]) * std::exp(-0.5 * ui * ui) / std::sqrt(2 * M_PI));
+      } else if (std::isfinite(b.lower[i]) && std::isfinite(b.upper[i])) {
         const double s = 1 / (1 + std::exp(-ui));
         log_jac += std::log((b.upper[i] - b.lower[i]) * s * (1 - s));
       } else if (std::isfinite(b.lower[i])) {
@@ -138,6 +143,83 @@ TEST(PaperDeltaStates, ChangeOfVariablesPreservesTheDensity) {
   SteLogDensity target(delta);
   const auto r = mcmc::CheckGradient(target, target.ToUnconstrained(xz, 0.05), 1e-5);
   EXPECT_TRUE(r.ok) << r.message;
+}
+
+}  // namespace
+}  // namespace ste::model
+
+namespace ste::model {
+namespace {
+
+// The shear along e is a change of variables with unit Jacobian: the sheared
+// target at u equals the plain target at ToPlain(u), the gradient is right, and
+// ToUnconstrained / ToConstrained are inverse to each other through it.
+TEST(ShearAlongE, LeavesTheDensityUnchangedAndItsGradientRight) {
+  // The whole 3,000-10,000 ft climb: in a short window the masses hardly follow e.
+  SteModel m = SmallModel(ModelKind::kKinematic, 3000, 10000);
+  fit::MapOptions mo;
+  mo.compute_covariance = false;
+  const fit::MapResult map = fit::FitMap(m, mo);
+  const std::vector<double> centre = fit::WhiteningCentre(m, map.x);  // e off its bound
+  SteLogDensity plain(m), sheared(m);
+  fit::SetShearAlongE(m, centre, &sheared);
+  ASSERT_TRUE(sheared.sheared());
+  const Eigen::VectorXd u0 = sheared.ToUnconstrained(centre, 1e-9);
+  std::vector<double> x;
+  sheared.ToConstrained(u0, &x);
+  for (size_t i = 0; i < x.size(); ++i) EXPECT_NEAR(x[i], centre[i], 1e-8 * std::max(1.0, std::fabs(centre[i]))) << i;
+  for (double de : {-2.5, -0.4, 0.0, 1.1, 3.7}) {  // inside and beyond the knots
+    Eigen::VectorXd u = u0;
+    u[sheared.e_index()] += de;
+    u[sheared.cd0_index()] += 0.01;
+    const Eigen::VectorXd w = sheared.ToPlain(u);
+    EXPECT_NEAR(w[sheared.e_index()], u[sheared.e_index()], 0.0);
+    EXPECT_NEAR(sheared.Evaluate(u, nullptr), plain.Evaluate(w, nullptr), 1e-10 * std::fabs(plain.Evaluate(w, nullptr)));
+    const auto r = mcmc::CheckGradient(sheared, u, 1e-5);
+    EXPECT_TRUE(r.ok) << de << ": " << r.message;
+  }
+  // The shear follows the conditional mode: at e's probit coordinate 1 the
+  // sheared coordinates of the conditional mode equal those of the centre's
+  // conditional mode at coordinate 0 (both lie on the path), up to the solves.
+  std::vector<double> at0, at1;
+  const mcmc::Bijection& te = sheared.transform(sheared.e_index());
+  ASSERT_TRUE(fit::ConditionalModeAtE(m, centre, te.Value(0.0), &at0));
+  ASSERT_TRUE(fit::ConditionalModeAtE(m, at0, te.Value(1.0), &at1));
+  const Eigen::VectorXd v0 = sheared.ToUnconstrained(at0, 1e-9), v1 = sheared.ToUnconstrained(at1, 1e-9);
+  const Eigen::VectorXd p0 = plain.ToUnconstrained(at0, 1e-9), p1 = plain.ToUnconstrained(at1, 1e-9);
+  // The mass moves along e in plain coordinates, hardly in sheared ones (the
+  // solves stop at Ceres' default tolerances); log C_D0 barely moves at all in
+  // this short window, and stays put in sheared coordinates too.
+  const int mass = m.program.block(m.layout[0].mass_block).offset;
+  EXPECT_GT(std::fabs(p1[mass] - p0[mass]), 0.01);
+  EXPECT_LT(std::fabs(v1[mass] - v0[mass]), 0.1 * std::fabs(p1[mass] - p0[mass]));
+  EXPECT_LT(std::fabs(v1[sheared.cd0_index()] - v0[sheared.cd0_index()]), 0.01);
+}
+
+// ConditionalModeAtE holds e exactly and moves everything else to where the
+// cost is stationary in them.
+TEST(ConditionalModeAtE, HoldsEAndIsStationaryInTheRest) {
+  SteModel m = SmallModel(ModelKind::kKinematic);
+  fit::MapOptions mo;
+  mo.compute_covariance = false;
+  const fit::MapResult map = fit::FitMap(m, mo);
+  const int e_at = m.program.block(m.polar_block).offset + 1;
+  const double e = m.Oswald(map.x.data()) > 0.92 ? 0.87 : 0.97;
+  std::vector<double> x;
+  ASSERT_TRUE(fit::ConditionalModeAtE(m, map.x, e, &x));
+  EXPECT_EQ(x[e_at], e);
+  const int mass = m.program.block(m.layout[0].mass_block).offset;
+  EXPECT_GT(std::fabs(x[mass] - map.x[mass]), 1.0) << "the mass follows e";
+  double cost;
+  std::vector<double> g(x.size());
+  ASSERT_TRUE(m.program.CostAndGradient(x.data(), &cost, g.data()));
+  std::vector<double> g_map(x.size());
+  double c_map;
+  std::vector<double> x_e = map.x;
+  x_e[e_at] = e;  // the start, with e moved: not stationary
+  ASSERT_TRUE(m.program.CostAndGradient(x_e.data(), &c_map, g_map.data()));
+  EXPECT_LT(cost, c_map);
+  for (int i : {e_at - 1, mass}) EXPECT_LT(std::fabs(g[i]), 1e-3 * std::max(1.0, std::fabs(g_map[i]))) << i;
 }
 
 }  // namespace
