@@ -84,18 +84,45 @@ bool ConditionalModeAtE(const model::SteModel& m, const std::vector<double>& x, 
   return true;
 }
 
+// Whether a global parameter other than e (C_D0, a mass, an effect parameter)
+// sits on a bound at x: C_D0 below 1 % of its prior mean, anything else within
+// 1e-4 of its range of a bound. There the unconstrained image is far out in a
+// flat tail (log C_D0 of 1e-9 is -21) and its curvature says nothing about the
+// posterior, so neither the whitening nor the shear may be built on such a point.
+bool GlobalOnABound(const model::SteModel& m, const std::vector<double>& x) {
+  const int cd0_at = m.program.block(m.polar_block).offset;
+  if (x[cd0_at] < 0.01 * m.options.cd0_prior_mean) return true;
+  std::vector<bool> local(m.program.blocks().size(), false);
+  for (const model::FlightLayout& l : m.layout) {
+    for (int b : l.state_blocks) local[b] = true;
+    for (int b : l.step_mass_blocks) local[b] = true;
+  }
+  for (size_t b = 0; b < m.program.blocks().size(); ++b) {
+    if (local[b] || static_cast<int>(b) == m.polar_block) continue;
+    const model::ParameterBlock& blk = m.program.block(static_cast<int>(b));
+    for (int i = 0; i < blk.size; ++i) {
+      const double lo = blk.lower[i], hi = blk.upper[i], v = x[blk.offset + i];
+      if (!std::isfinite(lo) || !std::isfinite(hi)) continue;
+      const double w = 1e-4 * (hi - lo);
+      if (v < lo + w || v > hi - w) return true;
+    }
+  }
+  return false;
+}
+
 // Where the Laplace whitening is centred. e is prior-dominated and the MAP
 // often lies on a bound of its prior, where the Gauss-Newton curvature of the
 // unconstrained e describes the posterior's bulk badly (measured on 5 simulated
 // B744 climbs: step size 0.065 instead of 0.12, 63 leapfrogs per draw instead of
 // 31, bulk ESS of e 68 instead of 185). Within 5 % of a bound, the centre is the
-// conditional mode with e at its prior's midpoint instead.
+// conditional mode with e at its prior's midpoint instead, unless that puts
+// another global parameter on a bound (GlobalOnABound).
 std::vector<double> WhiteningCentre(const model::SteModel& m, const std::vector<double>& x_map) {
   if (m.options.kind != model::ModelKind::kKinematic) return x_map;
   const double lo = m.options.e_min, hi = m.options.e_max, e = m.Oswald(x_map.data());
   if (std::min(e - lo, hi - e) > 0.05 * (hi - lo)) return x_map;
   std::vector<double> x;
-  return ConditionalModeAtE(m, x_map, 0.5 * (lo + hi), &x) ? x : x_map;
+  return ConditionalModeAtE(m, x_map, 0.5 * (lo + hi), &x) && !GlobalOnABound(m, x) ? x : x_map;
 }
 
 void SetShearAlongE(const model::SteModel& m, const std::vector<double>& centre, model::SteLogDensity* target) {
@@ -126,7 +153,7 @@ void SetShearAlongE(const model::SteModel& m, const std::vector<double>& centre,
     std::vector<double> x = centre;
     for (int k = dir < 0 ? mid : mid + 1; k >= 0 && k < static_cast<int>(knots.size()); k += dir) {
       std::vector<double> xk;
-      if (!ConditionalModeAtE(m, x, te.Value(knots[k]), &xk)) return;
+      if (!ConditionalModeAtE(m, x, te.Value(knots[k]), &xk) || GlobalOnABound(m, xk)) return;
       const Eigen::VectorXd u = target->ToUnconstrained(xk, 1e-9);
       for (size_t j = 0; j < params.size(); ++j) shifts[j][k] = u[params[j]];
       x = std::move(xk);
@@ -156,9 +183,12 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
   if (reparameterise) {
     pre = std::make_unique<model::LaplacePreconditioned>(target, u0);
     // In the whitened coordinates the split integrator's reference is the
-    // Laplace approximation itself, N(0, I): the metric is not re-learnt.
+    // Laplace approximation itself, N(0, I), kept wherever the warm-up windows
+    // agree with it within a factor 4 in variance and one sd in mean
+    // (NutsOptions::reference_tolerance).
     mcmc::SamplerOptions so = options;
-    if (so.integrator == mcmc::SamplerOptions::kGaussianSplit) so.adapt_metric = false;
+    if (so.integrator == mcmc::SamplerOptions::kGaussianSplit && so.reference_tolerance == 0.0)
+      so.reference_tolerance = 4.0;
     p.raw = mcmc::RunChains(*pre, Eigen::VectorXd::Zero(u0.size()), so, progress, stop);
   } else {
     p.raw = mcmc::RunChains(target, u0, options, progress, stop);

@@ -163,7 +163,12 @@ void NutsSampler::SplitStep(PhasePoint* z, double epsilon) {
   };
   kick(z);
   // Exact flow of H0 for time epsilon: q - mu = sqrt(S) w, p = pi / sqrt(S), (w, pi) rotated by epsilon.
-  const double c = std::cos(epsilon), s = std::sin(epsilon);
+  if (epsilon != split_epsilon_) {
+    split_epsilon_ = epsilon;
+    split_cos_ = std::cos(epsilon);
+    split_sin_ = std::sin(epsilon);
+  }
+  const double c = split_cos_, s = split_sin_;
   for (int i = 0; i < dim_; ++i) {
     const double dq = z->q[i] - reference_mean_[i], sv = inv_metric_diag_[i];
     const double p = z->p[i];
@@ -347,6 +352,27 @@ void NutsSampler::Transition(Draw& draw, Rng& rng) {
       }
     } else if (!options_.adapt_metric) {
       updated = false;
+    } else if (options_.integrator == NutsOptions::kGaussianSplit && options_.reference_tolerance > 1.0) {
+      // Keep the initial reference (mu_0, S_0) wherever the window agrees with
+      // it within the tolerance; take the window's mean and variance elsewhere.
+      window_var_ = inv_metric_diag_;
+      window_mean_ = reference_mean_;
+      updated = var_adaptation_.Learn(draw.theta, &window_var_, &window_mean_);
+      if (updated) {
+        const double log_tol = std::log(options_.reference_tolerance);
+        updated = false;  // the step size restarts only if the reference moved
+        for (int i = 0; i < dim_; ++i) {
+          const double sd0 = std::sqrt(initial_reference_var_[i]);
+          const bool differs = std::fabs(std::log(window_var_[i] / initial_reference_var_[i])) > log_tol ||
+                               std::fabs(window_mean_[i] - initial_reference_mean_[i]) > sd0;
+          const double var = differs ? window_var_[i] : initial_reference_var_[i];
+          const double mean = differs ? window_mean_[i] : initial_reference_mean_[i];
+          updated = updated || var != inv_metric_diag_[i] || mean != reference_mean_[i];
+          inv_metric_diag_[i] = var;
+          reference_mean_[i] = mean;
+        }
+        inv_metric_sqrt_diag_ = inv_metric_diag_.array().sqrt().inverse();
+      }
     } else {
       updated = var_adaptation_.Learn(draw.theta, &inv_metric_diag_,
                                       options_.integrator == NutsOptions::kGaussianSplit ? &reference_mean_ : nullptr);
@@ -396,6 +422,8 @@ bool NutsSampler::InitStepSize(const Draw& at, Rng& rng) {
 
 void NutsSampler::EngageAdaptation(int num_warmup, const Draw& init, Rng& rng) {
   adapting_ = true;
+  initial_reference_var_ = inv_metric_diag_;
+  initial_reference_mean_ = reference_mean_;
   step_adaptation_.SetMu(std::log(10.0 * step_size_));
   step_adaptation_.Restart();
   var_adaptation_.SetWindowParams(num_warmup, options_.adaptation);

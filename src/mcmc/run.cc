@@ -112,6 +112,7 @@ std::unique_ptr<Sampler> MakeSampler(const LogDensity& density, const SamplerOpt
   nuts.integrator =
       options.integrator == SamplerOptions::kGaussianSplit ? NutsOptions::kGaussianSplit : NutsOptions::kLeapfrog;
   nuts.adapt_metric = options.adapt_metric;
+  nuts.reference_tolerance = options.reference_tolerance;
   nuts.adaptation.target_accept = options.target_accept;
   return std::make_unique<NutsSampler>(density, nuts);
 }

@@ -105,13 +105,20 @@ Eigen::VectorXd LaplacePreconditioned::FromBase(const Eigen::VectorXd& u) const 
 }
 
 double LaplacePreconditioned::Evaluate(const Eigen::VectorXd& z, Eigen::VectorXd* grad) const {
-  const Eigen::VectorXd u = ToBase(z);
+  // Per-thread work space: this runs once per leapfrog step and should not allocate.
+  thread_local Eigen::VectorXd w, u, gu;
+  // u = u0 + P^T L^{-T} z.
+  w = z;
+  llt_.matrixU().solveInPlace(w);
+  u.noalias() = llt_.permutationPinv() * w;
+  u += u0_;
   if (grad == nullptr) return base_.Evaluate(u, nullptr);
-  Eigen::VectorXd gu;
   const double lp = base_.Evaluate(u, &gu);
   if (!std::isfinite(lp)) return lp;
   // d/dz = (dU/dz)^T grad_u = L^{-1} P grad_u.
-  *grad = llt_.matrixL().solve(llt_.permutationP() * gu);
+  w.noalias() = llt_.permutationP() * gu;
+  llt_.matrixL().solveInPlace(w);
+  *grad = w;
   return lp;
 }
 

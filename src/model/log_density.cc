@@ -54,6 +54,15 @@ Eigen::VectorXd SteLogDensity::ToPlain(const Eigen::VectorXd& u) const {
   return w;
 }
 
+Eigen::VectorXd SteLogDensity::FromPlain(const Eigen::VectorXd& w) const {
+  Eigen::VectorXd u = w;
+  if (!sheared()) return u;
+  std::vector<double> s;
+  shear_paths_.Evaluate(w[e_index()], &s, nullptr);
+  for (size_t j = 0; j < shear_params_.size(); ++j) u[shear_params_[j]] -= s[j];
+  return u;
+}
+
 std::vector<std::pair<int, double>> SteLogDensity::ShearSlopes(const Eigen::VectorXd& u) const {
   std::vector<std::pair<int, double>> out;
   if (!sheared()) return out;

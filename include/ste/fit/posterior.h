@@ -67,7 +67,8 @@ bool ConditionalModeAtE(const model::SteModel& m, const std::vector<double>& x, 
 
 // Where the sampler's Laplace whitening is centred: the MAP point, or, when the
 // MAP of e lies within 5 % of a bound of its prior (kinematic model), the
-// conditional mode with e at the prior's midpoint.
+// conditional mode with e at the prior's midpoint, unless that mode puts C_D0
+// (below 1 % of its prior mean), a mass or an effect parameter on a bound.
 std::vector<double> WhiteningCentre(const model::SteModel& m, const std::vector<double>& x_map);
 
 // Sets target's shear along e (SteLogDensity::SetShearAlongE) for the
@@ -75,7 +76,8 @@ std::vector<double> WhiteningCentre(const model::SteModel& m, const std::vector<
 // effect parameters (not the latent states) at e's probit coordinate
 // -3, -2, ..., 3 (its uniform prior's N(0, 1) range), solved outwards from
 // `centre`, each from its neighbour's mode. Leaves the target unsheared if a
-// solve fails, and for the paper's model.
+// solve fails or puts a global parameter on a bound (as WhiteningCentre), and
+// for the paper's model.
 void SetShearAlongE(const model::SteModel& m, const std::vector<double>& centre, model::SteLogDensity* target);
 
 // One chain as Stan CSV with the constrained quantities of Posterior::names.

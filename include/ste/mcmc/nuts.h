@@ -59,6 +59,15 @@ struct NutsOptions {
   // warm-up. Off: the metric (and kGaussianSplit's reference) stays at what it
   // was set to, identity by default; only the step size adapts.
   bool adapt_metric = true;
+  // kGaussianSplit with adapt_metric: if > 1, a window's mean and variance
+  // replace the initial reference (mu, S at EngageAdaptation) only in the
+  // coordinates where they differ from it by more than this factor in variance
+  // or one sd in mean, and the step size restarts only if one did. On a
+  // Laplace-whitened target most coordinates are N(0, 1), and a window's
+  // sampling noise (25-draw windows early in warm-up give variances of 0.3-0.5)
+  // would be a mismatch of its own; the few that are not (a C_D0 piled against
+  // 0: variance 17-78, mean 7-10 sd off) take the window's values. 0: every window as is.
+  double reference_tolerance = 0.0;
   double max_energy_error = 1000.0;
   bool dense_metric = false;
   double initial_step_size = 1.0;
@@ -134,6 +143,8 @@ class NutsSampler : public Sampler {
   Eigen::VectorXd inv_metric_diag_;
   Eigen::VectorXd inv_metric_sqrt_diag_;  // 1 / sqrt for momentum draws
   Eigen::VectorXd reference_mean_;        // kGaussianSplit's mu
+  double split_epsilon_ = NAN, split_cos_ = NAN, split_sin_ = NAN;  // rotation of the last step size
+  Eigen::VectorXd initial_reference_var_, initial_reference_mean_, window_var_, window_mean_;
   Eigen::MatrixXd inv_metric_dense_;
   Eigen::LLT<Eigen::MatrixXd> inv_metric_llt_;
 

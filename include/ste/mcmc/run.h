@@ -47,6 +47,7 @@ struct SamplerOptions {
   Algorithm algorithm = kNuts;
   Integrator integrator = kLeapfrog;
   bool adapt_metric = true;  // NUTS: learn the metric in warm-up (see NutsOptions)
+  double reference_tolerance = 0.0;  // NUTS split: see NutsOptions
   uint64_t seed = 20240101;
   double init_jitter = 0.1;  // relative half-width, see the header comment
   int threads = 0;           // 0 = std::thread::hardware_concurrency()

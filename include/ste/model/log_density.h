@@ -64,8 +64,10 @@ class SteLogDensity : public mcmc::LogDensity {
   void SetShearAlongE(const std::vector<int>& params, const std::vector<double>& knots_ue,
                       const std::vector<std::vector<double>>& shifts);
   bool sheared() const { return !shear_params_.empty(); }
-  // The plain unconstrained point (log C_D0, probit e, logit masses, ...) of a sampler point.
+  // The plain unconstrained point (log C_D0, probit e, logit masses, ...) of a
+  // sampler point, and back.
   Eigen::VectorXd ToPlain(const Eigen::VectorXd& u) const;
+  Eigen::VectorXd FromPlain(const Eigen::VectorXd& w) const;
   // The shear's Jacobian d u_plain / d u at u: the identity plus ds_j/du_e at
   // (params[j], e). Returned as (row, value) pairs of column e's off-diagonal entries.
   std::vector<std::pair<int, double>> ShearSlopes(const Eigen::VectorXd& u) const;

@@ -126,12 +126,14 @@ class TurbofanThrust {
     const double log_pi10 = std::log(ref.p10_Pa / ref.p_cr_Pa);
     const T n = T(2.667e-5) * r_fpm + T(0.8633);
     const T m = T(-0.12043) * nu - T(8.8889e-9) * r_fpm * r_fpm + T(2.4444e-5) * r_fpm + T(0.47379);
-    const T nu_pow = exp(T(-0.1) * log(nu));
+    // nu^-0.1 pi^expo is written exp(-0.1 log nu + expo log pi): one exponential
+    // per power product instead of two (the thrust is the sampler's hot path).
+    const T log_nu_pow = T(-0.1) * log(nu);
     const T expo = n - T(0.355) * nu;
     // Segment 1 (eq. 19): a line in pressure anchored at segment 2's value at 10 000 ft.
-    const T seg1 = m * (pi - T(ref.p10_Pa / ref.p_cr_Pa)) + nu_pow * exp(expo * T(log_pi10));
+    const T seg1 = m * (pi - T(ref.p10_Pa / ref.p_cr_Pa)) + exp(log_nu_pow + expo * T(log_pi10));
     const T h_ft = h_m / T(units::kFoot_m);
-    auto seg2 = [&] { return nu_pow * exp(expo * log(pi)); };  // eq. 17-18
+    auto seg2 = [&] { return exp(log_nu_pow + expo * log(pi)); };  // eq. 17-18
     auto seg3 = [&] {                                           // eq. 15-16
       const T d = T(-0.4204) * zeta + T(1.0824);
       return d * log(pi) + exp(T(-0.11) * log(zeta));
