@@ -247,6 +247,31 @@ TEST(NutsSplit, LearntReferenceGivesTheMomentsWithFewerGradients) {
   EXPECT_LT(l_split, 0.8 * l_leap);
 }
 
+// With a reference tolerance the windows replace the reference only where it
+// is far off: 19 coordinates N(0, 1) keep the initial N(0, 1) exactly, the one
+// that is N(5, 3^2) gets the window's mean and variance.
+TEST(NutsSplit, ReferenceToleranceMovesOnlyTheCoordinatesThatDiffer) {
+  const int dim = 20;
+  Eigen::VectorXd mu = Eigen::VectorXd::Zero(dim), sd = Eigen::VectorXd::Ones(dim);
+  mu[7] = 5.0;
+  sd[7] = 3.0;
+  testing::Gaussian target(mu, Eigen::MatrixXd(sd.array().square().matrix().asDiagonal()));
+  SamplerOptions o = SplitOptions(500, 1000, 14);
+  o.reference_tolerance = 4.0;
+  const SampleResult r = RunChains(target, Eigen::VectorXd::Zero(dim), o, nullptr, nullptr);
+  ExpectDiagNormalMoments(r, mu, sd);
+  for (const ChainResult& c : r.chains) {
+    const Eigen::VectorXd& s = c.adaptation.inv_metric_diag;
+    for (int i = 0; i < dim; ++i) {
+      if (i == 7) {
+        EXPECT_GT(s[i], 4.0) << "the far-off coordinate takes the window's variance (9)";
+      } else {
+        EXPECT_EQ(s[i], 1.0) << i;
+      }
+    }
+  }
+}
+
 TEST(NutsSplit, CorrelatedGaussianMomentsWithinMcse) {
   const double rho = 0.9;
   Eigen::MatrixXd cov(2, 2);
