@@ -150,10 +150,8 @@ TEST(Nuts, FunnelCountsDivergences) {
   EXPECT_EQ(divergent, r.TotalDivergent());
 }
 
-TEST(Nuts, BananaMomentsWithinMcse) {
-  const double b = 1.0, s = 0.5;
-  testing::Banana target(b, s);
-  const SampleResult r = RunChains(target, Eigen::VectorXd::Zero(2), Options(1000, 2000, 41), nullptr, nullptr);
+// x1 ~ N(0, 1), x2 | x1 ~ N(b x1^2, s^2): E x2 = b, Var x2 = s^2 + 2 b^2.
+void ExpectBananaMoments(const SampleResult& r, double b, double s) {
   for (const ChainResult& c : r.chains) ASSERT_TRUE(c.error.empty()) << c.error;
   const Eigen::MatrixXd x1 = r.ParameterDraws(0), x2 = r.ParameterDraws(1);
   EXPECT_LT(ZScore(x1, 0.0), kZ);
@@ -161,6 +159,12 @@ TEST(Nuts, BananaMomentsWithinMcse) {
   EXPECT_LT(ZScore(x1.array().square().matrix(), 1.0), kZ);
   EXPECT_LT(ZScore((x2.array() - b).square().matrix(), s * s + 2 * b * b), kZ);
   EXPECT_LT(RankRhat(x2), 1.01);
+}
+
+TEST(Nuts, BananaMomentsWithinMcse) {
+  const double b = 1.0, s = 0.5;
+  testing::Banana target(b, s);
+  ExpectBananaMoments(RunChains(target, Eigen::VectorXd::Zero(2), Options(1000, 2000, 41), nullptr, nullptr), b, s);
 }
 
 TEST(Nuts, MaxDepthIsCountedAsSaturation) {
@@ -297,13 +301,7 @@ TEST(NutsSplit, CorrelatedGaussianMomentsWithinMcse) {
 TEST(NutsSplit, BananaMomentsWithinMcse) {
   const double b = 0.25, s = 1.0;
   testing::Banana target(b, s);
-  const SampleResult r = RunChains(target, Eigen::VectorXd::Zero(2), SplitOptions(1000, 2000, 42), nullptr, nullptr);
-  for (const ChainResult& c : r.chains) ASSERT_TRUE(c.error.empty()) << c.error;
-  const Eigen::MatrixXd x1 = r.ParameterDraws(0), x2 = r.ParameterDraws(1);
-  EXPECT_LT(ZScore(x1, 0.0), kZ);
-  EXPECT_LT(ZScore(x2, b), kZ);
-  EXPECT_LT(ZScore(x1.array().square().matrix(), 1.0), kZ);
-  EXPECT_LT(ZScore((x2.array() - b).square().matrix(), s * s + 2 * b * b), kZ);
+  ExpectBananaMoments(RunChains(target, Eigen::VectorXd::Zero(2), SplitOptions(1000, 2000, 42), nullptr, nullptr), b, s);
 }
 
 TEST(NutsSplit, FunnelCountsDivergencesWithoutCrashing) {
