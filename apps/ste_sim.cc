@@ -96,6 +96,7 @@ int main(int argc, char** argv) {
   uint64_t seed = 0;
   double cd0 = sim::FleetOptions::kUseDatabase(), e = sim::FleetOptions::kUseDatabase();
   double dT = 0.0, thrust_factor = 1.0, start_alt_ft = 1500.0, end_alt_ft = 11500.0;
+  double cd_noise = 0.0, cd_noise_interval_s = 1.0;
   double obs_interval_s = 1.0, dt_s = 0.1, spacing_s = 3600.0;
   double gap_probability = 0.01, jitter_s = 0.2;
   bool tas = false, temperature = false, no_quantise = false, no_noise = false, fixed_schedule = false;
@@ -110,6 +111,12 @@ int main(int argc, char** argv) {
   app.add_option("--engine", engine_s, "engine choice: default (OpenAP's) or max-thrust")->capture_default_str();
   app.add_option("--dT", dT, "ISA temperature deviation of the day [K]")->capture_default_str();
   app.add_option("--thrust-factor", thrust_factor, "normal climb thrust as a fraction of max climb thrust [-]")
+      ->capture_default_str();
+  app.add_option("--cd-noise", cd_noise,
+                 "sd of noise on the drag coefficient [-], drawn every --cd-noise-interval and held (the Delta C_D "
+                 "noise the STE model assumes; for calibration studies; 0-0.05)")
+      ->capture_default_str();
+  app.add_option("--cd-noise-interval", cd_noise_interval_s, "interval of the drag-coefficient noise [s]")
       ->capture_default_str();
   app.add_option("--start-alt", start_alt_ft, "start pressure altitude [ft]")->capture_default_str();
   app.add_option("--end-alt", end_alt_ft, "end pressure altitude [ft]")->capture_default_str();
@@ -173,6 +180,8 @@ int main(int argc, char** argv) {
     so.typecode = type;
     so.dT_K = dT;
     so.thrust_factor = thrust_factor;
+    so.cd_noise_sd = cd_noise;
+    so.cd_noise_interval_s = cd_noise_interval_s;
     so.start_alt_ft = start_alt_ft;
     so.end_alt_ft = end_alt_ft;
     so.obs_interval_s = obs_interval_s;
@@ -299,6 +308,8 @@ int main(int argc, char** argv) {
       fj["thrust_factor"] = f.options.thrust_factor;
       fj["thrust_factor_effective"] = f.effects.thrust_factor_effective;
       fj["dT_K"] = f.options.dT_K;
+      fj["cd_noise_sd"] = f.options.cd_noise_sd;
+      fj["cd_noise_interval_s"] = f.options.cd_noise_interval_s;
       fj["total_dT_K"] = f.effects.total_dT_K;
       fj["start_heading_deg"] = f.options.start_heading_deg;
       fj["start_alt_ft"] = f.options.start_alt_ft;

@@ -7,7 +7,8 @@ What it does
       e    ~ Uniform(E_MIN, E_MAX)                     (ste_fit --e-min/--e-max)
       mass ~ Normal((MTOW+OEW)/2, (MTOW-OEW)/2) truncated to [OEW, MTOW]   (per flight, the built-in prior)
   simulates --flights climbs of --type with those values (ste_sim, its ADS-B observation model: irregular
-  updates, 25 ft / 1 kt / 64 ft/min quantisation, noise; no unmodelled effect, no fuel burn), fits them
+  updates, 25 ft / 1 kt / 64 ft/min quantisation, noise; drag-coefficient noise of sd --sim-cd-noise
+  (default 0.005, the fit's sigma_cd) held over 1 s; no unmodelled effect, no fuel burn), fits them
   with ste_fit (NUTS, --chains x (--warmup + --draws), --no-fuel-burn to match the simulation) and records
   the rank of each true value among L = --rank-draws draws thinned evenly from the pooled chains.
   If the fit is calibrated, every parameter's ranks are uniform on {0..L}.
@@ -110,6 +111,9 @@ def main():
     ap.add_argument("--cd0-prior-sd", type=float, default=0.005)
     ap.add_argument("--e-min", type=float, default=0.85)
     ap.add_argument("--e-max", type=float, default=0.99)
+    ap.add_argument("--sim-cd-noise", type=float, default=0.005,
+                    help="sd of ste_sim's drag-coefficient noise (1 s intervals); 0.005 is the fit's sigma_cd, so "
+                         "the simulated Delta C_D noise is the one the model assumes (0: noise-free physics)")
     ap.add_argument("--chains", type=int, default=4)
     ap.add_argument("--warmup", type=int, default=300)
     ap.add_argument("--draws", type=int, default=250)
@@ -153,8 +157,9 @@ def main():
             ok = True
             for i, m in enumerate(masses):
                 p = subprocess.run([sim, "--type", a.type, "--flights", "1", "--seed", str(sim_seed + i), "--cd0",
-                                    f"{cd0:.8g}", "--e", f"{e:.8g}", "--mass-range", f"{m:.3f},{m:.3f}", "--out",
-                                    os.path.join(sdir, str(i))], capture_output=True, text=True)
+                                    f"{cd0:.8g}", "--e", f"{e:.8g}", "--mass-range", f"{m:.3f},{m:.3f}",
+                                    "--cd-noise", f"{a.sim_cd_noise:.8g}", "--out", os.path.join(sdir, str(i))],
+                                   capture_output=True, text=True)
                 if p.returncode != 0:
                     ok = False
                     break
@@ -218,7 +223,7 @@ def main():
              f"({failed} fits failed, {redrawn} unflyable prior draws redrawn), "
              f"NUTS {a.chains} x ({a.warmup} + {a.draws}), ranks among L = {L} thinned draws, {B} bins; "
              f"prior C_D0 ~ N({a.cd0_prior}, {a.cd0_prior_sd}), e ~ U({a.e_min}, {a.e_max}), mass ~ built-in prior; "
-             f"{time.time() - t0:.0f} s.", "",
+             f"simulated C_D noise sd {a.sim_cd_noise:g}; {time.time() - t0:.0f} s.", "",
              "| parameter | chi-square p | bin counts | 90 % coverage | mean contraction | verdict |",
              "|---|---|---|---|---|---|"]
     hist_rows = []

@@ -121,6 +121,16 @@ class Model {
 
   double dT() const { return dT_; }
   double thrust_factor() const { return tf_; }
+
+  // The drag-coefficient noise at t_rel: one N(0, sd^2) variate per interval,
+  // a pure function of (seed, interval index) so that every evaluation inside
+  // an interval (integrator stages, iterations) sees the same value.
+  double CdNoise(double t_rel) const {
+    if (opt_.cd_noise_sd == 0.0) return 0.0;
+    const auto i = static_cast<uint64_t>(std::max(0.0, std::floor(t_rel / opt_.cd_noise_interval_s)));
+    Rng rng(SubSeed(SubSeed(opt_.seed, 4), i));
+    return opt_.cd_noise_sd * StdNormal(rng);
+  }
   double k() const { return k_; }
 
   void StartBank(double t_rel) { bank_t0_ = t_rel; }
@@ -160,12 +170,13 @@ class Model {
     double dv_dh = 0.0;
     if (seg.kind == SpeedSegmentKind::kHoldCas) TasOfCas(seg.cas_mps, s.h, dT_, &dv_dh);
 
+    const double cd_noise = CdNoise(t_rel);
     double gamma = 0.0, vs = 0.0, hdot = 0.0;
     for (int it = 0; it < 200; ++it) {
       p->thrust_max_N = thrust_.Climb(s.v, s.h, vs, dT_);
       p->thrust_N = tf_ * p->thrust_max_N;
       p->cl = p->load_factor * physics::LiftCoefficient(s.m, gamma, qs);
-      p->cd = physics::PolarDragCoefficient(p->cd0, p->k, p->cl);
+      p->cd = physics::PolarDragCoefficient(p->cd0, p->k, p->cl) + cd_noise;
       p->drag_N = qs * p->cd;
       const double power = (p->thrust_N - p->drag_N) * s.v;
       const double cg = std::cos(gamma);
@@ -671,6 +682,9 @@ bool SimOptions::Validate(std::string* why) const {
     return Fail(why, "SimOptions: oswald_e = " + Fmt("%g", oswald_e) + " must be in (0.3, 1.2]");
   if (!(mass_kg > 0 && std::isfinite(mass_kg))) return Fail(why, "SimOptions: mass_kg must be > 0");
   if (!(thrust_factor > 0 && thrust_factor <= 1.5)) return Fail(why, "SimOptions: thrust_factor must be in (0, 1.5]");
+  if (!(cd_noise_sd >= 0 && cd_noise_sd <= 0.05)) return Fail(why, "SimOptions: cd_noise_sd must be in [0, 0.05]");
+  if (!(cd_noise_interval_s > 0 && cd_noise_interval_s <= 600))
+    return Fail(why, "SimOptions: cd_noise_interval_s must be in (0, 600] s");
   if (!(std::fabs(dT_K) <= 40)) return Fail(why, "SimOptions: dT_K must be in [-40, 40] K");
   if (!(std::fabs(dT_K + effects.temperature_dT_K) <= 40))
     return Fail(why, "SimOptions: dT_K plus the temperature effect must be in [-40, 40] K");

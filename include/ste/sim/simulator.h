@@ -188,6 +188,10 @@ struct SimOptions {
   double mass_kg = 0.0;               // initial mass
   double thrust_factor = 1.0;         // the aircraft's normal climb setting, fraction of Tmax
   double dT_K = 0.0;                  // ISA deviation of the day
+  // Noise on the drag coefficient, C_D = C_D0 + k C_L^2 + eps(t), eps ~ N(0, cd_noise_sd^2)
+  // drawn afresh every cd_noise_interval_s and held in between: the Delta C_D
+  // noise the STE model assumes (sigma_cd), for calibration studies. 0: none.
+  double cd_noise_sd = 0.0, cd_noise_interval_s = 1.0;
   double start_alt_ft = 1500.0, end_alt_ft = 11500.0;  // pressure altitudes
   double integration_dt_s = 0.1;
   double obs_interval_s = 1.0;        // mean update interval

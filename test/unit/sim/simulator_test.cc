@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <cstdio>
 #include <numeric>
 #include <set>
@@ -145,6 +146,47 @@ TEST(SimulatorTest, EnergyBalanceHoldsWithAllEffects) {
               b.max_rel, b.max_rel_fd);
   EXPECT_LT(b.max_rel, 1e-10);
   EXPECT_LT(b.max_rel_fd, 1e-5);
+}
+
+// Drag-coefficient noise: C_D - (C_D0 + k C_L^2) is held over each interval,
+// has the asked sd (a chi-square bound on the interval values) and mean 0, and
+// is the same for the same seed; without it C_D is the polar's.
+TEST(SimulatorTest, DragCoefficientNoiseIsHeldPerIntervalWithTheAskedSd) {
+  SimOptions o = BaseOptions();
+  o.cd_noise_sd = 0.005;
+  o.cd_noise_interval_s = 1.0;
+  const SimulatedFlight f = SimulateClimb(B744(), o);
+  const TruthSeries& t = f.truth;
+  std::map<long, double> per_interval;  // interval index -> noise
+  for (size_t i = 0; i < t.size(); ++i) {
+    const double eps = t.cd[i] - physics::PolarDragCoefficient(t.cd0[i], t.k[i], t.cl[i]);
+    const long j = static_cast<long>(std::floor((t.time_s[i] - t.time_s[0]) / o.cd_noise_interval_s + 1e-9));
+    auto it = per_interval.find(j);
+    if (it == per_interval.end()) {
+      per_interval[j] = eps;
+    } else {
+      EXPECT_NEAR(eps, it->second, 1e-15) << "step " << i;  // held within its interval
+    }
+  }
+  const int n = static_cast<int>(per_interval.size());
+  ASSERT_GT(n, 300);
+  double sum = 0, sum2 = 0;
+  for (const auto& [j, eps] : per_interval) {
+    sum += eps;
+    sum2 += eps * eps;
+  }
+  // sum2 / sd^2 ~ chi-square(n): within +-4 of its sd sqrt(2n); the mean within 4 sd / sqrt(n).
+  EXPECT_NEAR(sum2 / (o.cd_noise_sd * o.cd_noise_sd), n, 4 * std::sqrt(2.0 * n));
+  EXPECT_NEAR(sum / n, 0.0, 4 * o.cd_noise_sd / std::sqrt(n));
+  const SimulatedFlight g = SimulateClimb(B744(), o);
+  EXPECT_EQ(g.truth.cd, t.cd);
+  o.cd_noise_sd = 0.0;
+  const SimulatedFlight quiet = SimulateClimb(B744(), o);
+  for (size_t i = 0; i < quiet.truth.size(); ++i)
+    EXPECT_EQ(quiet.truth.cd[i], physics::PolarDragCoefficient(quiet.truth.cd0[i], quiet.truth.k[i], quiet.truth.cl[i]));
+  o.cd_noise_sd = -0.1;
+  std::string why;
+  EXPECT_FALSE(o.Validate(&why));
 }
 
 TEST(SimulatorTest, ConstantCasSegmentsHoldCasAndTasGrowsWithAltitude) {
