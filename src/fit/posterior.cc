@@ -84,6 +84,19 @@ bool ConditionalModeAtE(const model::SteModel& m, const std::vector<double>& x, 
   return true;
 }
 
+namespace {
+
+// Which blocks are local to a step (the latent states, per-step masses);
+// every other block holds global parameters (C_D0, e, masses, effects).
+std::vector<bool> StepLocalBlocks(const model::SteModel& m) {
+  std::vector<bool> local(m.program.blocks().size(), false);
+  for (const model::FlightLayout& l : m.layout) {
+    for (int b : l.state_blocks) local[b] = true;
+    for (int b : l.step_mass_blocks) local[b] = true;
+  }
+  return local;
+}
+
 // Whether a global parameter other than e (C_D0, a mass, an effect parameter)
 // sits on a bound at x: C_D0 below 1 % of its prior mean, anything else within
 // 1e-4 of its range of a bound. There the unconstrained image is far out in a
@@ -92,11 +105,7 @@ bool ConditionalModeAtE(const model::SteModel& m, const std::vector<double>& x, 
 bool GlobalOnABound(const model::SteModel& m, const std::vector<double>& x) {
   const int cd0_at = m.program.block(m.polar_block).offset;
   if (x[cd0_at] < 0.01 * m.options.cd0_prior_mean) return true;
-  std::vector<bool> local(m.program.blocks().size(), false);
-  for (const model::FlightLayout& l : m.layout) {
-    for (int b : l.state_blocks) local[b] = true;
-    for (int b : l.step_mass_blocks) local[b] = true;
-  }
+  const std::vector<bool> local = StepLocalBlocks(m);
   for (size_t b = 0; b < m.program.blocks().size(); ++b) {
     if (local[b] || static_cast<int>(b) == m.polar_block) continue;
     const model::ParameterBlock& blk = m.program.block(static_cast<int>(b));
@@ -109,6 +118,8 @@ bool GlobalOnABound(const model::SteModel& m, const std::vector<double>& x) {
   }
   return false;
 }
+
+}  // namespace
 
 // Where the Laplace whitening is centred. e is prior-dominated and the MAP
 // often lies on a bound of its prior, where the Gauss-Newton curvature of the
@@ -130,11 +141,7 @@ void SetShearAlongE(const model::SteModel& m, const std::vector<double>& centre,
   // The latent states are left out: their paths move by fractions of their
   // sd, and the solver's round-off in 2 x steps paths costs more than it gains
   // (measured: 130 Hessian eigenvalues off 1 instead of 2-3).
-  std::vector<bool> local(m.program.blocks().size(), false);
-  for (const model::FlightLayout& l : m.layout) {
-    for (int b : l.state_blocks) local[b] = true;
-    for (int b : l.step_mass_blocks) local[b] = true;
-  }
+  const std::vector<bool> local = StepLocalBlocks(m);
   const int e_at = target->e_index();
   std::vector<int> params;
   for (size_t b = 0; b < m.program.blocks().size(); ++b) {

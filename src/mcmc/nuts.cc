@@ -86,13 +86,6 @@ void NutsSampler::SetInverseMetricDiag(const Eigen::VectorXd& inv_metric) {
   }
 }
 
-void NutsSampler::SetReferenceMean(const Eigen::VectorXd& mean) {
-  if (mean.size() != dim_ || !mean.allFinite()) {
-    throw std::invalid_argument("NutsSampler::SetReferenceMean: need " + std::to_string(dim_) + " finite entries");
-  }
-  reference_mean_ = mean;
-}
-
 double NutsSampler::CapStepSize(double step_size) const {
   if (options_.integrator != NutsOptions::kGaussianSplit) return step_size;
   return std::min(step_size, options_.max_split_step_size);

@@ -8,7 +8,7 @@ namespace ste::model {
 
 Eigen::SparseMatrix<double> GaussNewtonHessian(const SteLogDensity& base, const Eigen::VectorXd& u_in, double ridge) {
   const SteModel& m = base.model();
-  // In the plain coordinates; the ridge alignment's Jacobian A is applied at the end.
+  // In the plain coordinates; the shear's Jacobian A is applied at the end.
   const Eigen::VectorXd u = base.ToPlain(u_in);
   const ModelProgram& prog = m.program;
   const int n = prog.num_parameters();

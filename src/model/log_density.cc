@@ -98,12 +98,7 @@ Eigen::VectorXd SteLogDensity::ToUnconstrained(const std::vector<double>& x, dou
     }
     u[i] = t.Inverse(xi);
   }
-  if (sheared()) {
-    std::vector<double> s;
-    shear_paths_.Evaluate(u[e_index()], &s, nullptr);
-    for (size_t j = 0; j < shear_params_.size(); ++j) u[shear_params_[j]] -= s[j];
-  }
-  return u;
+  return FromPlain(u);
 }
 
 void SteLogDensity::ToConstrained(const Eigen::VectorXd& u_in, std::vector<double>* x) const {

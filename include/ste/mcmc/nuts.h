@@ -97,10 +97,6 @@ class NutsSampler : public Sampler {
   void set_step_size(double step_size) { step_size_ = step_size; }
   // @throw std::invalid_argument on a size mismatch or non-positive entries.
   void SetInverseMetricDiag(const Eigen::VectorXd& inv_metric);
-  // Centre mu of kGaussianSplit's reference Gaussian (its variance is the
-  // inverse metric). @throw std::invalid_argument on a size mismatch or non-finite entries.
-  void SetReferenceMean(const Eigen::VectorXd& mean);
-  const Eigen::VectorXd& reference_mean() const { return reference_mean_; }
   // @throw std::invalid_argument on a size mismatch or a matrix that is not SPD.
   void SetInverseMetricDense(const Eigen::MatrixXd& inv_metric);
 
