@@ -42,10 +42,34 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR CMAKE_CXX_COMPILER_ID MATCHES "Clang"
   add_compile_definitions("EIGEN_STRONG_INLINE=inline __attribute__((always_inline))")
 endif()
 
+# Instructions of the build machine (AVX2, AVX-512 and FMA where it has them):
+# the sampler's gradient is a long chain of small Jet operations, about 1.3x
+# faster with them (measured in the README, Performance). Eigen's alignment is
+# held at the 16 bytes of a baseline x86-64 build (below), so fixed-size Eigen
+# types keep the layout they have inside Debian's Ceres and in consumers built
+# without the flag. Turn off for binaries that must run on other machines.
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-march=native STE_COMPILER_HAS_MARCH_NATIVE)
+option(STE_NATIVE_ARCH "Compile for the build machine's instruction set (-march=native)" ${STE_COMPILER_HAS_MARCH_NATIVE})
+if(STE_NATIVE_ARCH)
+  if(NOT STE_COMPILER_HAS_MARCH_NATIVE)
+    message(FATAL_ERROR "STE_NATIVE_ARCH: the compiler does not accept -march=native; configure with -DSTE_NATIVE_ARCH=OFF")
+  endif()
+  add_compile_options(-march=native)
+  # GCC 12 warns falsely inside its own AVX-512 intrinsics (GCC bug 105593,
+  # fixed in 13) wherever Eigen's reductions are inlined.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
+endif()
+
 file(GLOB_RECURSE STE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 add_library(ste STATIC ${STE_SOURCES} ${STE_EMBEDDED_SOURCE})
 add_library(ste::ste ALIAS ste)
 target_compile_features(ste PUBLIC cxx_std_17)
+# The alignment of a baseline x86-64 build whatever the instruction set, here
+# and in every consumer (see STE_NATIVE_ARCH above).
+target_compile_definitions(ste PUBLIC EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MAX_STATIC_ALIGN_BYTES=16)
 target_include_directories(ste
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>

@@ -131,7 +131,7 @@ int main(int argc, char** argv) {
                  "Threads inside each chain's gradient (kinematic model, blocks of 2,048 steps), default 1; "
                  "draws do not depend on it")
       ->check(CLI::Range(1, 256));
-  app.add_option("--sampler-threads", req.sampler.threads, "Threads for the chains; 0 = one per core (default)")
+  app.add_option("--sampler-threads", req.sampler.threads, "Threads for the chains; 0 = one per chain, sharing the cores (default)")
       ->check(CLI::Range(0, 256));
   app.add_flag("-q,--quiet", cli.quiet, "Print nothing but errors");
   try {

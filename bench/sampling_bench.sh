@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Sampling benchmark: ste_fit's default posterior run (4 chains x (500 warm-up +
-# 2,000 draws), threads = cores) on
+# 2,000 draws), one thread per chain on the machine's cores) on
 #   - the bundled real B744 climb (data/examples, 21 steps),
 #   - the peers' simulated B744 climb (ste_sim --seed 1, 304 steps; bench/peers/run.sh uses the same),
 #   - a simulated 10-flight B744 set (ste_sim --seed 11, as bench/peers),

@@ -237,7 +237,7 @@ SampleResult RunChains(const LogDensity& density, const Eigen::VectorXd& init_un
   for (int c = 0; c < options.chains; ++c) result.chains[c].chain_id = c;
 
   int num_threads = options.threads;
-  if (num_threads == 0) num_threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (num_threads == 0) num_threads = options.chains;
   num_threads = std::min(num_threads, options.chains);
 
   std::atomic<int> next_chain{0};

@@ -65,7 +65,8 @@ std::unique_ptr<KinematicFusedGradient> KinematicFusedGradient::Create(const Ste
 
 bool KinematicFusedGradient::AccumulateChunk(const double* x, const Chunk& c, double* sum_out, double* g_polar,
                                              double* grad) const {
-  using J7 = ceres::Jet<double, 7>;
+  // Width 8 for the 7 quantities: whole SIMD registers (the last slot stays 0).
+  using J8 = ceres::Jet<double, 8>;
   double sum = 0.0;  // sum of r^2
   const double cd0 = x[cd0_], e = x[cd0_ + 1];
   for (int fi = c.first; fi < c.last; ++fi) {
@@ -105,8 +106,8 @@ bool KinematicFusedGradient::AccumulateChunk(const double* x, const Chunk& c, do
       // Delta C_D.
       const KinematicDragResidual& d = drag_[s.drag];
       if (grad) {
-        J7 r;
-        if (!d.Residual(J7(cd0, 0), J7(e, 1), J7(mass, 2), J7(h, 3), J7(v, 4), J7(vs, 5), J7(accel, 6), &r))
+        J8 r;
+        if (!d.Residual(J8(cd0, 0), J8(e, 1), J8(mass, 2), J8(h, 3), J8(v, 4), J8(vs, 5), J8(accel, 6), &r))
           return false;
         if (!std::isfinite(r.a)) return false;
         sum += r.a * r.a;

@@ -80,6 +80,24 @@ LaplacePreconditioned::LaplacePreconditioned(const SteLogDensity& base, const Ei
     llt_.compute(h.selfadjointView<Eigen::Lower>());
     if (llt_.info() == Eigen::Success) {
       ridge_ = ridge;
+      const Eigen::SparseMatrix<double> l = llt_.matrixL();  // compressed, sorted rows per column
+      const int n = static_cast<int>(l.cols());
+      factor_.start.assign(1, 0);
+      factor_.inv_diag.resize(n);
+      for (int j = 0; j < n; ++j) {
+        bool diagonal = false;
+        for (Eigen::SparseMatrix<double>::InnerIterator it(l, j); it; ++it) {
+          if (it.row() == j) {
+            factor_.inv_diag[j] = 1.0 / it.value();
+            diagonal = true;
+          } else if (it.row() > j) {
+            factor_.row.push_back(static_cast<int>(it.row()));
+            factor_.value.push_back(it.value());
+          }
+        }
+        if (!diagonal) throw std::runtime_error("LaplacePreconditioned: the Cholesky factor has no diagonal");
+        factor_.start.push_back(static_cast<int>(factor_.row.size()));
+      }
       return;
     }
   }
@@ -92,9 +110,38 @@ std::vector<std::string> LaplacePreconditioned::ParameterNames() const {
   return names;
 }
 
+void LaplacePreconditioned::SolveLower(Eigen::VectorXd* b) const {
+  double* x = b->data();
+  const int n = static_cast<int>(factor_.inv_diag.size());
+  for (int j = 0; j < n; ++j) {
+    const double xj = x[j] * factor_.inv_diag[j];
+    x[j] = xj;
+    for (int k = factor_.start[j]; k < factor_.start[j + 1]; ++k) x[factor_.row[k]] -= factor_.value[k] * xj;
+  }
+}
+
+void LaplacePreconditioned::SolveLowerAdjoint(Eigen::VectorXd* b) const {
+  double* x = b->data();
+  const int* row = factor_.row.data();
+  const double* value = factor_.value.data();
+  for (int j = static_cast<int>(factor_.inv_diag.size()) - 1; j >= 0; --j) {
+    // Two partial sums halve the chain of dependent multiply-adds.
+    double s0 = x[j], s1 = 0.0;
+    int k = factor_.start[j];
+    const int end = factor_.start[j + 1];
+    for (; k + 1 < end; k += 2) {
+      s0 -= value[k] * x[row[k]];
+      s1 -= value[k + 1] * x[row[k + 1]];
+    }
+    if (k < end) s0 -= value[k] * x[row[k]];
+    x[j] = (s0 + s1) * factor_.inv_diag[j];
+  }
+}
+
 Eigen::VectorXd LaplacePreconditioned::ToBase(const Eigen::VectorXd& z) const {
   // u = u0 + P^T L^{-T} z.
-  Eigen::VectorXd w = llt_.matrixU().solve(z);
+  Eigen::VectorXd w = z;
+  SolveLowerAdjoint(&w);
   return u0_ + llt_.permutationPinv() * w;
 }
 
@@ -109,7 +156,7 @@ double LaplacePreconditioned::Evaluate(const Eigen::VectorXd& z, Eigen::VectorXd
   thread_local Eigen::VectorXd w, u, gu;
   // u = u0 + P^T L^{-T} z.
   w = z;
-  llt_.matrixU().solveInPlace(w);
+  SolveLowerAdjoint(&w);
   u.noalias() = llt_.permutationPinv() * w;
   u += u0_;
   if (grad == nullptr) return base_.Evaluate(u, nullptr);
@@ -117,7 +164,7 @@ double LaplacePreconditioned::Evaluate(const Eigen::VectorXd& z, Eigen::VectorXd
   if (!std::isfinite(lp)) return lp;
   // d/dz = (dU/dz)^T grad_u = L^{-1} P grad_u.
   w.noalias() = llt_.permutationP() * gu;
-  llt_.matrixL().solveInPlace(w);
+  SolveLower(&w);
   *grad = w;
   return lp;
 }

@@ -50,7 +50,10 @@ struct SamplerOptions {
   double reference_tolerance = 0.0;  // NUTS split: see NutsOptions
   uint64_t seed = 20240101;
   double init_jitter = 0.1;  // relative half-width, see the header comment
-  int threads = 0;           // 0 = std::thread::hardware_concurrency()
+  // 0 = one thread per chain: chains differ in cost (one that adapted a smaller
+  // step takes twice the leapfrogs), and with fewer threads than chains a pool
+  // idles behind the slowest; the OS shares the cores among all of them instead.
+  int threads = 0;
   int gradient_threads = 1;  // threads inside one chain's gradient, where the target supports it
 
   // True if usable; otherwise false with the reason in *why (may be null).

@@ -58,7 +58,6 @@ class KinematicEffectDragResidual {
 
   template <typename T>
   bool operator()(T const* const* p, T* residual) const {
-    using std::asin;
     using std::tanh;
     const T* polar = p[0];
     const T* prev = p[2];
@@ -73,13 +72,12 @@ class KinematicEffectDragResidual {
     if (!IsPlausibleState(v, tau, h)) return false;
     const T sin_gamma = vs / v;
     if (!(sin_gamma < T(0.7) && sin_gamma > T(-0.7))) return false;
-    const T gamma = asin(sin_gamma);
     const T fuel = slots_.fuel_factor >= 0 ? p[slots_.fuel_factor][0] : T(data_.fixed_fuel_factor);
     const T m = p[1][0] - fuel * T(data_.burned_icao_kg);
     const StepAir<T> air = EvaluateAir(ctx_, v, vs, tau, h);
     const T thrust = slots_.thrust_factor >= 0 ? air.thrust_N * p[slots_.thrust_factor][0] : air.thrust_N;
     const T cd_energy = physics::EnergyDragCoefficient(thrust, m, accel, vs, v, air.qs_N);
-    const T cl = T(data_.load_factor) * physics::LiftCoefficient(m, gamma, air.qs_N);
+    const T cl = T(data_.load_factor) * physics::LiftCoefficientFromCos(m, physics::CosFromSin(sin_gamma), air.qs_N);
     T cd0 = polar[0];
     if (slots_.flap_dcd0 >= 0)  // flaps below the retraction altitude, a 100 ft wide step
       cd0 += p[slots_.flap_dcd0][0] * T(0.5) * (T(1.0) - tanh((h - T(data_.flap_alt_m)) / T(30.48)));

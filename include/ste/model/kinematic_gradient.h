@@ -4,9 +4,10 @@
 // observation, vertical-rate and smoothness terms are written out (they are
 // affine, their derivatives are constants) and the Delta C_D term is
 // differentiated with Jets over the 7 quantities it depends on (C_D0, e, mass,
-// h, V, VS, a) through the same KinematicDragResidual::Residual the Ceres cost
-// uses. Priors and anything else go through the generic path. Tests check the
-// result against ModelProgram::CostAndGradient.
+// h, V, VS, a; width 8, whole SIMD registers, the last slot unused) through
+// the same KinematicDragResidual::Residual the Ceres cost uses. Priors and
+// anything else go through the generic path. Tests check the result against
+// ModelProgram::CostAndGradient.
 //
 //   auto fused = model::KinematicFusedGradient::Create(model);  // null if not applicable
 //   double cost; fused->CostAndGradient(x, &cost, grad);

@@ -22,6 +22,8 @@
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
+#include <vector>
+
 #include "ste/model/log_density.h"
 
 namespace ste::model {
@@ -44,9 +46,21 @@ class LaplacePreconditioned : public mcmc::LogDensity {
   double ridge() const { return ridge_; }
 
  private:
+  // The factor's strictly lower part by columns and its inverse diagonal, for
+  // the two triangular solves of every gradient (a sixth of the sampler's time
+  // through Eigen's generic solve, whose backward dot products are one serial
+  // chain of multiply-adds).
+  struct Factor {
+    std::vector<int> start, row;
+    std::vector<double> value, inv_diag;
+  };
+  void SolveLower(Eigen::VectorXd* b) const;       // b <- L^{-1} b
+  void SolveLowerAdjoint(Eigen::VectorXd* b) const;  // b <- L^{-T} b
+
   const SteLogDensity& base_;
   Eigen::VectorXd u0_;
   Eigen::SimplicialLLT<Eigen::SparseMatrix<double>> llt_;
+  Factor factor_;
   double ridge_ = 0;
 };
 

@@ -78,20 +78,30 @@ StepAir<ceres::Jet<double, N>> EvaluateAir(const AeroContext& ctx, const ceres::
 }
 
 // Evaluates eq. 10-13 at one step. tau_K is the static air temperature, h_m the
-// pressure altitude; the thrust model sees the deviation tau - T_isa(h).
+// pressure altitude; the thrust model sees the deviation tau - T_isa(h). The
+// flight-path angle enters through cos(gamma) only (the lift, eq. 12).
 template <typename T>
-StepAero<T> EvaluateStep(const AeroContext& ctx, const T& cd0, const T& oswald_e, const T& mass_kg,
-                         const T& tas_mps, const T& accel_mps2, const T& vs_mps, const T& tau_K, const T& h_m,
-                         const T& gamma_rad) {
+StepAero<T> EvaluateStepCosGamma(const AeroContext& ctx, const T& cd0, const T& oswald_e, const T& mass_kg,
+                                 const T& tas_mps, const T& accel_mps2, const T& vs_mps, const T& tau_K,
+                                 const T& h_m, const T& cos_gamma) {
   const StepAir<T> air = EvaluateAir(ctx, tas_mps, vs_mps, tau_K, h_m);
   StepAero<T> s;
   s.qs_N = air.qs_N;
   s.thrust_N = air.thrust_N;
   s.cd_energy = physics::EnergyDragCoefficient(s.thrust_N, mass_kg, accel_mps2, vs_mps, tas_mps, s.qs_N);  // eq. 11
-  s.cl = physics::LiftCoefficient(mass_kg, gamma_rad, s.qs_N);                           // eq. 12
+  s.cl = physics::LiftCoefficientFromCos(mass_kg, cos_gamma, s.qs_N);                    // eq. 12
   const T k = physics::InducedDragFactor(oswald_e, ctx.aspect_ratio);                     // eq. 5
   s.cd_polar = physics::PolarDragCoefficient(cd0, k, s.cl);                              // eq. 13
   return s;
+}
+
+template <typename T>
+StepAero<T> EvaluateStep(const AeroContext& ctx, const T& cd0, const T& oswald_e, const T& mass_kg,
+                         const T& tas_mps, const T& accel_mps2, const T& vs_mps, const T& tau_K, const T& h_m,
+                         const T& gamma_rad) {
+  using std::cos;
+  return EvaluateStepCosGamma(ctx, cd0, oswald_e, mass_kg, tas_mps, accel_mps2, vs_mps, tau_K, h_m,
+                              T(cos(gamma_rad)));
 }
 
 template <typename T>
@@ -207,14 +217,13 @@ class KinematicDragResidual {
   template <typename T>
   bool Residual(const T& cd0, const T& oswald_e, const T& flight_mass, const T& h, const T& v, const T& vs,
                 const T& accel, T* residual) const {
-    using std::asin;
     const T tau = tau_obs_K_ > 0 ? T(tau_obs_K_) : physics::IsaAtmosphere::Temperature(h, T(dT_K_));
     if (!IsPlausibleState(v, tau, h)) return false;
     const T sin_gamma = vs / v;
     if (!(sin_gamma < T(0.7) && sin_gamma > T(-0.7))) return false;  // |gamma| > 44 deg: not a climb
-    const T gamma = asin(sin_gamma);
     const T m = flight_mass - T(burned_kg_);
-    const StepAero<T> s = EvaluateStep(ctx_, cd0, oswald_e, m, v, accel, vs, tau, h, gamma);
+    const StepAero<T> s =
+        EvaluateStepCosGamma(ctx_, cd0, oswald_e, m, v, accel, vs, tau, h, physics::CosFromSin(sin_gamma));
     residual[0] = s.delta_cd() * T(inv_sigma_);
     return true;
   }

@@ -33,9 +33,21 @@ T DynamicPressureArea(const T& rho_kgpm3, const T& tas_mps, double wing_area_m2)
 // Lift coefficient from the force balance normal to the path (eq. 12):
 // C_L = n m g cos(gamma) / (q S), with load factor n (1 in wings-level flight).
 template <typename T>
+T LiftCoefficientFromCos(const T& mass_kg, const T& cos_gamma, const T& qs_N) {
+  return mass_kg * T(kG0_mps2) * cos_gamma / qs_N;
+}
+template <typename T>
 T LiftCoefficient(const T& mass_kg, const T& gamma_rad, const T& qs_N) {
   using std::cos;
-  return mass_kg * T(kG0_mps2) * cos(gamma_rad) / qs_N;
+  return LiftCoefficientFromCos(mass_kg, T(cos(gamma_rad)), qs_N);
+}
+
+// cos(gamma) of a path whose sin(gamma) = VS / V is known, |gamma| < 90 deg:
+// sqrt(1 - sin^2), exact, and for the sampler cheaper than cos(asin(.)).
+template <typename T>
+T CosFromSin(const T& sin_gamma) {
+  using std::sqrt;
+  return sqrt(T(1.0) - sin_gamma * sin_gamma);
 }
 
 // Drag coefficient from the energy balance (eq. 9-11):

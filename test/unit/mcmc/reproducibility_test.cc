@@ -1,6 +1,8 @@
 // Same seed -> bit-identical chains whatever the thread count; interruption and progress.
 #include <atomic>
+#include <chrono>
 #include <mutex>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -40,7 +42,7 @@ void ExpectIdentical(const SampleResult& a, const SampleResult& b) {
 
 class Reproducible : public ::testing::TestWithParam<SamplerOptions::Algorithm> {};
 
-TEST_P(Reproducible, SameSeedSameDrawsForOneOrTwoThreads) {
+TEST_P(Reproducible, SameSeedSameDrawsForOneTwoOrOneThreadPerChain) {
   Eigen::MatrixXd cov(3, 3);
   cov << 1, 0.5, 0.2, 0.5, 2, 0.3, 0.2, 0.3, 0.7;
   testing::Gaussian target(Eigen::VectorXd::Ones(3), cov);
@@ -48,8 +50,10 @@ TEST_P(Reproducible, SameSeedSameDrawsForOneOrTwoThreads) {
   const SampleResult one = RunChains(target, init, Small(99, 1, GetParam()), nullptr, nullptr);
   const SampleResult two = RunChains(target, init, Small(99, 2, GetParam()), nullptr, nullptr);
   const SampleResult again = RunChains(target, init, Small(99, 2, GetParam()), nullptr, nullptr);
+  const SampleResult per_chain = RunChains(target, init, Small(99, 0, GetParam()), nullptr, nullptr);
   ExpectIdentical(one, two);
   ExpectIdentical(two, again);
+  ExpectIdentical(one, per_chain);
   // Chains differ from each other and a different seed gives different draws.
   EXPECT_FALSE(one.chains[0].draws == one.chains[1].draws);
   const SampleResult other = RunChains(target, init, Small(100, 2, GetParam()), nullptr, nullptr);
@@ -82,6 +86,42 @@ TEST(Rng, ChainSeedsAreDistinctAndStable) {
   EXPECT_LT(std::abs(sum2 / n - 1.0), 4.0 * std::sqrt(2.0 / n));
   EXPECT_GE(umin, 0.0);
   EXPECT_LT(umax, 1.0);
+}
+
+// The default (threads = 0) runs every chain at once: each chain's first
+// evaluation waits until all chains have made theirs, which with fewer
+// threads than chains never happens (the wait gives up after 10 s).
+class WaitsForAllChains : public LogDensity {
+ public:
+  explicit WaitsForAllChains(int chains) : chains_(chains) {}
+  int Dimension() const override { return 1; }
+  double Evaluate(const Eigen::VectorXd& x, Eigen::VectorXd* grad) const override {
+    thread_local const WaitsForAllChains* seen = nullptr;
+    if (seen != this) {
+      seen = this;
+      ++arrived_;
+      const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+      while (arrived_.load() < chains_ && std::chrono::steady_clock::now() < until) std::this_thread::yield();
+      if (arrived_.load() >= chains_) ++met_;
+    }
+    if (grad) *grad = -x;
+    return -0.5 * x.squaredNorm();
+  }
+  int met() const { return met_.load(); }
+
+ private:
+  int chains_;
+  mutable std::atomic<int> arrived_{0}, met_{0};
+};
+
+TEST(RunChains, DefaultRunsOneThreadPerChain) {
+  SamplerOptions o = Small(5, 0, SamplerOptions::kNuts);
+  o.warmup = 20;
+  o.draws = 20;
+  WaitsForAllChains target(o.chains);
+  const SampleResult r = RunChains(target, Eigen::VectorXd::Zero(1), o, nullptr, nullptr);
+  for (const ChainResult& c : r.chains) EXPECT_EQ(c.draws.rows(), o.draws);
+  EXPECT_EQ(target.met(), o.chains);
 }
 
 TEST(RunChains, StopFlagInterruptsAndKeepsDraws) {

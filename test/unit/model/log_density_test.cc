@@ -87,6 +87,11 @@ TEST_P(LogDensityTest, LaplaceWhiteningIsAnExactLinearChangeOfVariables) {
   Eigen::VectorXd z1 = Eigen::VectorXd::Constant(pre.Dimension(), 0.3);
   Eigen::VectorXd z2 = Eigen::VectorXd::Constant(pre.Dimension(), -0.2);
   EXPECT_LT((pre.FromBase(pre.ToBase(z1)) - z1).norm(), 1e-8 * z1.norm());
+  // ToBase's triangular solve against FromBase's product with Eigen's factor,
+  // on a point with every coordinate different.
+  Eigen::VectorXd z3(pre.Dimension());
+  for (int i = 0; i < z3.size(); ++i) z3[i] = std::sin(1.0 + 0.7 * i);
+  EXPECT_LT((pre.FromBase(pre.ToBase(z3)) - z3).norm(), 1e-8 * z3.norm());
   const double d_pre = pre.Evaluate(z1, nullptr) - pre.Evaluate(z2, nullptr);
   const double d_base = base.Evaluate(pre.ToBase(z1), nullptr) - base.Evaluate(pre.ToBase(z2), nullptr);
   EXPECT_NEAR(d_pre, d_base, 1e-9 * std::max(1.0, std::fabs(d_base)));

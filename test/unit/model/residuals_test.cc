@@ -129,7 +129,10 @@ TEST(EvaluateAir, ReducedWidthMatchesFullWidthJets) {
     const StepAir<J9> fast = EvaluateAir(ctx, v, vs, tau, h);
     const StepAir<J9> full = EvaluateAirDirect(ctx, v, vs, tau, h);
     for (auto [a, b] : {std::pair{fast.rho, full.rho}, {fast.qs_N, full.qs_N}, {fast.thrust_N, full.thrust_N}}) {
-      EXPECT_DOUBLE_EQ(a.a, b.a);
+      // The values are the same operations in both widths; with multiply-add
+      // contraction (-march=native) the compiler may fuse them differently in
+      // each instantiation, a few ulps apart.
+      EXPECT_NEAR(a.a, b.a, 1e-14 * std::fabs(b.a));
       for (int i = 0; i < 9; ++i) EXPECT_NEAR(a.v[i], b.v[i], 1e-12 * (std::fabs(b.v[i]) + std::fabs(b.a))) << i;
     }
   }
