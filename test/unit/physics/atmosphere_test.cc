@@ -92,7 +92,8 @@ TEST(Isa, JetInstantiationMatchesDoubleAndDerivative) {
   for (double h : {500.0, 3048.0, 10500.0, 12000.0}) {
     const J hj(h, 0);
     const J rho = IsaAtmosphere::Density(hj, 2.0);
-    EXPECT_DOUBLE_EQ(rho.a, IsaAtmosphere::Density(h, 2.0));
+    // Jet and double values, a few ulps apart at most (multiply-add contraction).
+    EXPECT_NEAR(rho.a, IsaAtmosphere::Density(h, 2.0), 1e-14 * IsaAtmosphere::Density(h, 2.0));
     const double eps = 1e-3;
     const double fd = (IsaAtmosphere::Density(h + eps, 2.0) - IsaAtmosphere::Density(h - eps, 2.0)) / (2 * eps);
     EXPECT_TRUE(NearRel(rho.v[0], fd, 1e-6));

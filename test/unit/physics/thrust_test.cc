@@ -116,7 +116,10 @@ TEST(Thrust, SmoothJetGradientMatchesCentralDifferences) {
       const double fd = (smooth.Climb(hi[0], hi[1], hi[2]) - smooth.Climb(lo[0], lo[1], lo[2])) / (2 * eps);
       EXPECT_NEAR(f.v[k], fd, 1e-5 * std::max(1.0, std::fabs(fd))) << "point " << p[1] << " arg " << k;
     }
-    EXPECT_DOUBLE_EQ(f.a, smooth.Climb(p[0], p[1], p[2]));
+    // The same operations on doubles and on Jets; multiply-add contraction
+    // (-march=native) may fuse them differently in each, a few ulps apart.
+    const double f_double = smooth.Climb(p[0], p[1], p[2]);
+    EXPECT_NEAR(f.a, f_double, 1e-14 * std::fabs(f_double));
   }
 }
 
