@@ -43,8 +43,8 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR CMAKE_CXX_COMPILER_ID MATCHES "Clang"
 endif()
 
 # Instructions of the build machine (AVX2, AVX-512 and FMA where it has them):
-# the sampler's gradient is a long chain of small Jet operations, about 1.3x
-# faster with them (measured in the README, Performance). Eigen's alignment is
+# the sampler's gradient is a long chain of small Jet operations, which they
+# make faster (measured in the README, Performance). Eigen's alignment is
 # held at the 16 bytes of a baseline x86-64 build (below), so fixed-size Eigen
 # types keep the layout they have inside Debian's Ceres and in consumers built
 # without the flag. Turn off for binaries that must run on other machines.

@@ -71,6 +71,28 @@ Eigen::SparseMatrix<double> GaussNewtonHessian(const SteLogDensity& base, const 
   return h;
 }
 
+LaplacePreconditioned::Factor LaplacePreconditioned::ColumnsOf(const Eigen::SparseMatrix<double>& l) {
+  Factor f;
+  const int n = static_cast<int>(l.cols());
+  f.start.assign(1, 0);
+  f.inv_diag.resize(n);
+  for (int j = 0; j < n; ++j) {
+    bool diagonal = false;
+    for (Eigen::SparseMatrix<double>::InnerIterator it(l, j); it; ++it) {
+      if (it.row() == j) {
+        f.inv_diag[j] = 1.0 / it.value();
+        diagonal = true;
+      } else if (it.row() > j) {
+        f.row.push_back(static_cast<int>(it.row()));
+        f.value.push_back(it.value());
+      }
+    }
+    if (!diagonal) throw std::runtime_error("LaplacePreconditioned: the Cholesky factor has no diagonal");
+    f.start.push_back(static_cast<int>(f.row.size()));
+  }
+  return f;
+}
+
 LaplacePreconditioned::LaplacePreconditioned(const SteLogDensity& base, const Eigen::VectorXd& u0)
     : base_(base), u0_(u0) {
   // A small ridge keeps flat directions (e.g. e under a uniform prior far from
@@ -80,24 +102,7 @@ LaplacePreconditioned::LaplacePreconditioned(const SteLogDensity& base, const Ei
     llt_.compute(h.selfadjointView<Eigen::Lower>());
     if (llt_.info() == Eigen::Success) {
       ridge_ = ridge;
-      const Eigen::SparseMatrix<double> l = llt_.matrixL();  // compressed, sorted rows per column
-      const int n = static_cast<int>(l.cols());
-      factor_.start.assign(1, 0);
-      factor_.inv_diag.resize(n);
-      for (int j = 0; j < n; ++j) {
-        bool diagonal = false;
-        for (Eigen::SparseMatrix<double>::InnerIterator it(l, j); it; ++it) {
-          if (it.row() == j) {
-            factor_.inv_diag[j] = 1.0 / it.value();
-            diagonal = true;
-          } else if (it.row() > j) {
-            factor_.row.push_back(static_cast<int>(it.row()));
-            factor_.value.push_back(it.value());
-          }
-        }
-        if (!diagonal) throw std::runtime_error("LaplacePreconditioned: the Cholesky factor has no diagonal");
-        factor_.start.push_back(static_cast<int>(factor_.row.size()));
-      }
+      factor_ = ColumnsOf(llt_.matrixL());
       return;
     }
   }

@@ -54,6 +54,8 @@ class LaplacePreconditioned : public mcmc::LogDensity {
     std::vector<int> start, row;
     std::vector<double> value, inv_diag;
   };
+  // From a lower-triangular factor (compressed, rows sorted per column).
+  static Factor ColumnsOf(const Eigen::SparseMatrix<double>& l);
   void SolveLower(Eigen::VectorXd* b) const;       // b <- L^{-1} b
   void SolveLowerAdjoint(Eigen::VectorXd* b) const;  // b <- L^{-T} b
 
