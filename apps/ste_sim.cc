@@ -20,6 +20,7 @@
 #include "ste/io/atomic_file.h"
 #include "ste/io/errors.h"
 #include "ste/io/trajectory_writer.h"
+#include "ste/model/model_options.h"
 #include "ste/physics/drag_polar.h"
 #include "ste/sim/simulator.h"
 #include "ste/units.h"
@@ -275,6 +276,18 @@ int main(int argc, char** argv) {
                             {"sigma_track_deg", ob.sigma_track_deg},  {"sigma_position_m", ob.sigma_position_m},
                             {"sigma_tas_kt", ob.sigma_tas_kt},       {"sigma_temperature_K", ob.sigma_temperature_K},
                             {"tas", ob.tas},                         {"temperature", ob.temperature}};
+    // A truth outside ste_fit's default prior of e cannot be recovered by a
+    // default fit: its posterior piles against the bound, and along the
+    // C_D0-k-mass ridge C_D0 and the masses move to make up for it.
+    const model::ModelOptions fit_defaults;
+    truth["notes"] = json::array();
+    if (e_true < fit_defaults.e_min || e_true > fit_defaults.e_max) {
+      std::ostringstream note;
+      note << "true e " << e_true << " lies outside ste_fit's default prior of e, uniform on [" << fit_defaults.e_min
+           << ", " << fit_defaults.e_max << "]: a default fit cannot recover it (widen the prior with --e-min/--e-max)";
+      truth["notes"].push_back(note.str());
+      std::cerr << "ste_sim: note: " << note.str() << "\n";
+    }
     truth["flights"] = json::array();
     std::ostringstream manifest;
     manifest << "file,typecode\n";

@@ -100,7 +100,7 @@ std::vector<bool> StepLocalBlocks(const model::SteModel& m) {
 // Whether a global parameter other than e (C_D0, a mass, an effect parameter)
 // sits on a bound at x: C_D0 below 1 % of its prior mean, anything else within
 // 1e-4 of its range of a bound. There the unconstrained image is far out in a
-// flat tail (log C_D0 of 1e-9 is -21) and its curvature says nothing about the
+// flat tail (C_D0 = 1e-9 is u = -14 under its softplus) and its curvature says nothing about the
 // posterior, so neither the whitening nor the shear may be built on such a point.
 bool GlobalOnABound(const model::SteModel& m, const std::vector<double>& x) {
   const int cd0_at = m.program.block(m.polar_block).offset;
@@ -201,6 +201,7 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
     p.raw = mcmc::RunChains(target, u0, options, progress, stop);
   }
   p.reparameterised = reparameterise;
+  p.sheared_along_e = target.sheared();
   p.interrupted = p.raw.interrupted;
 
   // Names of the recorded quantities.

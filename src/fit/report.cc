@@ -87,6 +87,7 @@ json PosteriorJson(const Posterior& p, const mcmc::SamplerOptions& o) {
                    {"draws", o.draws}, {"target_accept", o.target_accept}, {"max_depth", o.max_depth},
                    {"metric", mcmc::ToString(o.metric)}, {"integrator", mcmc::ToString(o.integrator)},
                    {"metric_adapted", p.raw.options.adapt_metric},
+                   {"whitened", p.reparameterised}, {"sheared_along_e", p.sheared_along_e},
                    {"seed", o.seed}, {"init_jitter", o.init_jitter}};
   return j;
 }

@@ -7,6 +7,16 @@
 
 namespace ste::model {
 
+// C_D0 > 0 through a softplus (transforms.h) whose scale is 5 % of the prior
+// mean (0.001 for the default 0.02): a C_D0 of a few thousandths or more, as
+// every fitted type has, is in its linear part, and a posterior piled against
+// 0 (C_D0 0.0013 +- 0.0012 on the bundled real climb) has an exponential tail
+// towards 0 and a Gaussian one away from it. Under exp the far side's
+// curvature grows as C_D0^2 / sd^2: 4 divergences in 8,000 draws there.
+double Cd0SoftplusScale(double cd0_prior_mean) {
+  return cd0_prior_mean > 0.0 ? 0.05 * cd0_prior_mean : 0.001;
+}
+
 SteLogDensity::SteLogDensity(const SteModel& model) : model_(model), fused_(KinematicFusedGradient::Create(model)) {
   const int n = model.program.num_parameters();
   transforms_.resize(n);
@@ -15,9 +25,12 @@ SteLogDensity::SteLogDensity(const SteModel& model) : model_(model), fused_(Kine
       const double lo = b.lower[i], hi = b.upper[i];
       mcmc::Bijection t = mcmc::Bijection::Identity();
       // e's prior is uniform on its bounds: the probit makes it N(0, 1) (transforms.h).
-      const bool uniform = model.polar_block >= 0 && &b == &model.program.block(model.polar_block) && i == 1;
+      const bool polar = model.polar_block >= 0 && &b == &model.program.block(model.polar_block);
+      const bool uniform = polar && i == 1;
       if (std::isfinite(lo) && std::isfinite(hi))
         t = uniform ? mcmc::Bijection::ProbitInterval(lo, hi) : mcmc::Bijection::Interval(lo, hi);
+      else if (std::isfinite(lo) && polar && i == 0)
+        t = mcmc::Bijection::SoftplusLowerBound(lo, Cd0SoftplusScale(model.options.cd0_prior_mean));
       else if (std::isfinite(lo)) t = mcmc::Bijection::LowerBound(lo);
       transforms_[b.offset + i] = t;
     }
@@ -93,7 +106,7 @@ Eigen::VectorXd SteLogDensity::ToUnconstrained(const std::vector<double>& x, dou
     if (t.bounded()) {
       const double w = (t.hi - t.lo) * inside;
       xi = std::min(std::max(xi, t.lo + w), t.hi - w);
-    } else if (t.kind == mcmc::Bijection::Kind::kLowerBound) {
+    } else if (t.lower_bounded_only()) {
       xi = std::max(xi, t.lo + std::max(1e-9 * std::fabs(t.lo), 1e-9));
     }
     u[i] = t.Inverse(xi);

@@ -44,6 +44,9 @@ struct Posterior {
   int draws_per_chain = 0;  // complete draws in every chain (fewer if interrupted)
   bool interrupted = false;
   bool reparameterised = false;
+  // Whether C_D0 and the masses were sampled as offsets from their conditional
+  // modes along e (SetShearAlongE); false when a mode on that path lies on a bound.
+  bool sheared_along_e = false;
   std::vector<std::string> warnings;
   double seconds = 0;
 };

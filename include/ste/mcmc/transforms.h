@@ -4,6 +4,7 @@
 //
 //   identity     x = u                               log J = 0
 //   lower bound  x = lo + exp(u)                     log J = u
+//   softplus     x = lo + c * log(1 + exp(u))        log J = log c + log logistic(u)
 //   interval     x = lo + (hi - lo) * logistic(u)    log J = log(hi - lo) - |u| - 2 log1p(exp(-|u|))
 //   probit       x = lo + (hi - lo) * Phi(u)         log J = log(hi - lo) - u^2/2 - log(2 pi)/2
 //
@@ -12,6 +13,13 @@
 // prior-dominated posterior is Gaussian in the sampler's coordinate (under the
 // logistic it is a logistic density, whose flat tails and peaked centre no
 // fixed metric matches). x saturates to hi for u > ~8.3 and to lo for u < ~-38.
+//
+// The softplus lower bound is for a parameter whose posterior may pile against
+// its bound (C_D0 against 0): below c it is the exponential map, above c it is
+// linear, so a posterior with mass near the bound has an exponential tail
+// towards it and a Gaussian one away from it. Under exp the far side becomes
+// the log of a half-normal, whose curvature grows as x^2 / sd^2 and forces the
+// integrator's step down (divergences). c is the scale that separates the two.
 //
 // For each: Value(u), Inverse(x), LogJacobian(u), DxDu(u), DLogJacobianDu(u) so a
 // hand-written gradient can apply the chain rule:
@@ -71,6 +79,28 @@ struct LowerBoundTransform {
   template <typename T> T DLogJacobianDu(const T& /*u*/) const { return T(1.0); }
 };
 
+// x = lo + c * softplus(u), x in (lo, inf); precondition c > 0.
+struct SoftplusLowerBoundTransform {
+  double lo = 0.0;
+  double c = 1.0;
+  // log(1 + exp(u)) without overflow for large u or loss of precision for negative u.
+  template <typename T> static T Softplus(const T& u) {
+    using std::exp;
+    using std::log1p;
+    if (u > T(0.0)) return u + log1p(exp(-u));
+    return log1p(exp(u));
+  }
+  template <typename T> T Value(const T& u) const { return T(lo) + T(c) * Softplus(u); }
+  // Precondition x > lo: u = log(expm1(y)), y = (x - lo) / c; -inf at x == lo.
+  double Inverse(double x) const {
+    const double y = (x - lo) / c;
+    return y > 1.0 ? y + std::log(-std::expm1(-y)) : std::log(std::expm1(y));
+  }
+  template <typename T> T LogJacobian(const T& u) const { return T(std::log(c)) + LogLogistic(u); }
+  template <typename T> T DxDu(const T& u) const { return T(c) * Logistic(u); }
+  template <typename T> T DLogJacobianDu(const T& u) const { return Logistic(T(-u)); }
+};
+
 // x = lo + (hi - lo) * logistic(u), x in (lo, hi); precondition hi > lo.
 struct IntervalTransform {
   double lo = 0.0;
@@ -117,13 +147,18 @@ struct ProbitIntervalTransform {
 
 // Run-time choice of one of the transforms (e.g. from a prior table).
 struct Bijection {
-  enum class Kind { kIdentity, kLowerBound, kInterval, kProbitInterval };
+  enum class Kind { kIdentity, kLowerBound, kSoftplusLowerBound, kInterval, kProbitInterval };
   Kind kind = Kind::kIdentity;
   double lo = -std::numeric_limits<double>::infinity();
   double hi = std::numeric_limits<double>::infinity();
+  double scale = 1.0;  // c of the softplus lower bound
 
   static Bijection Identity() { return {}; }
   static Bijection LowerBound(double lo) { return {Kind::kLowerBound, lo, std::numeric_limits<double>::infinity()}; }
+  static Bijection SoftplusLowerBound(double lo, double scale) {
+    return {Kind::kSoftplusLowerBound, lo, std::numeric_limits<double>::infinity(), scale};
+  }
+  bool lower_bounded_only() const { return kind == Kind::kLowerBound || kind == Kind::kSoftplusLowerBound; }
   static Bijection Interval(double lo, double hi) { return {Kind::kInterval, lo, hi}; }
   static Bijection ProbitInterval(double lo, double hi) { return {Kind::kProbitInterval, lo, hi}; }
   bool bounded() const { return kind == Kind::kInterval || kind == Kind::kProbitInterval; }
@@ -137,6 +172,10 @@ struct Bijection {
         return 2.0 * s * (1.0 - s);
       }
       case Kind::kProbitInterval: return 1.0;
+      case Kind::kSoftplusLowerBound: {
+        const double s = Logistic(u);
+        return s * (1.0 - s);
+      }
       default: return 0.0;
     }
   }
@@ -144,6 +183,7 @@ struct Bijection {
   template <typename T> T Value(const T& u) const {
     switch (kind) {
       case Kind::kLowerBound: return LowerBoundTransform{lo}.Value(u);
+      case Kind::kSoftplusLowerBound: return SoftplusLowerBoundTransform{lo, scale}.Value(u);
       case Kind::kInterval: return IntervalTransform{lo, hi}.Value(u);
       case Kind::kProbitInterval: return ProbitIntervalTransform{lo, hi}.Value(u);
       default: return u;
@@ -152,6 +192,7 @@ struct Bijection {
   double Inverse(double x) const {
     switch (kind) {
       case Kind::kLowerBound: return LowerBoundTransform{lo}.Inverse(x);
+      case Kind::kSoftplusLowerBound: return SoftplusLowerBoundTransform{lo, scale}.Inverse(x);
       case Kind::kInterval: return IntervalTransform{lo, hi}.Inverse(x);
       case Kind::kProbitInterval: return ProbitIntervalTransform{lo, hi}.Inverse(x);
       default: return x;
@@ -160,6 +201,7 @@ struct Bijection {
   template <typename T> T LogJacobian(const T& u) const {
     switch (kind) {
       case Kind::kLowerBound: return LowerBoundTransform{lo}.LogJacobian(u);
+      case Kind::kSoftplusLowerBound: return SoftplusLowerBoundTransform{lo, scale}.LogJacobian(u);
       case Kind::kInterval: return IntervalTransform{lo, hi}.LogJacobian(u);
       case Kind::kProbitInterval: return ProbitIntervalTransform{lo, hi}.LogJacobian(u);
       default: return T(0.0);
@@ -168,6 +210,7 @@ struct Bijection {
   template <typename T> T DxDu(const T& u) const {
     switch (kind) {
       case Kind::kLowerBound: return LowerBoundTransform{lo}.DxDu(u);
+      case Kind::kSoftplusLowerBound: return SoftplusLowerBoundTransform{lo, scale}.DxDu(u);
       case Kind::kInterval: return IntervalTransform{lo, hi}.DxDu(u);
       case Kind::kProbitInterval: return ProbitIntervalTransform{lo, hi}.DxDu(u);
       default: return T(1.0);
@@ -176,6 +219,7 @@ struct Bijection {
   template <typename T> T DLogJacobianDu(const T& u) const {
     switch (kind) {
       case Kind::kLowerBound: return T(1.0);
+      case Kind::kSoftplusLowerBound: return SoftplusLowerBoundTransform{lo, scale}.DLogJacobianDu(u);
       case Kind::kInterval: return IntervalTransform{lo, hi}.DLogJacobianDu(u);
       case Kind::kProbitInterval: return ProbitIntervalTransform{lo, hi}.DLogJacobianDu(u);
       default: return T(0.0);

@@ -1,6 +1,7 @@
 // The STE model's posterior as an mcmc::LogDensity over unconstrained
-// parameters: bounded parameters (C_D0 > 0, e in (e_min, e_max), masses in
-// [OEW, MTOW]) are mapped through transforms with their log-Jacobians, and the
+// parameters: bounded parameters (C_D0 > 0 through a softplus, e in (e_min,
+// e_max) through a probit, masses in [OEW, MTOW] through a logistic) are mapped
+// through transforms with their log-Jacobians, and the
 // value and gradient come from the model program's cost functions, the same
 // ones Ceres minimises for the MAP point (for the kinematic model through
 // their fused one-pass form, KinematicFusedGradient).
@@ -24,6 +25,9 @@
 #include "ste/model/ste_model.h"
 
 namespace ste::model {
+
+// The scale c of C_D0's softplus transform, x = c log(1 + exp(u)).
+double Cd0SoftplusScale(double cd0_prior_mean);
 
 class SteLogDensity : public mcmc::LogDensity {
  public:

@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include "ste/fit/pipeline.h"
+#include "ste/fit/posterior.h"
 #include "ste/internal/csv_table.h"
 #include "test_util.h"
 
@@ -63,6 +64,29 @@ TEST(RegressionReal, RecorderFlightMassMatchesRecordedMass) {
   EXPECT_EQ(series.airspeed_source, "tas");
   const double sd = f.map.laplace.flight_mass_sd_kg[0];
   EXPECT_NEAR(f.map.flight_mass_kg[0], recorded, 2 * sd) << "sd " << sd;
+}
+
+// The bundled example (scripts/run_example.sh) with ste_fit's sampler defaults:
+// 4 x (500 + 2,000), split HMC, the default seed. Its posterior piles C_D0
+// against 0 (0.0013 +- 0.0012); under an exp transform of C_D0 that tail gave
+// 4 divergences in 8,000 draws. Clean diagnostics are the example's promise.
+TEST(RegressionReal, BundledExamplePosteriorHasCleanDiagnostics) {
+  const TypeFit f = FitFile("B744_7c4779_202007220528_climb.csv", "kinematic");
+  mcmc::SamplerOptions o;
+  o.integrator = mcmc::SamplerOptions::kGaussianSplit;
+  const Posterior p = SamplePosterior(f.model, f.map, o, nullptr, nullptr);
+  int divergences = 0, saturated = 0;
+  for (const ChainDiagnostics& c : p.chains) divergences += c.divergences, saturated += c.max_depth_hits;
+  EXPECT_EQ(divergences, 0);
+  EXPECT_EQ(saturated, 0);
+  for (const auto* s : {&p.cd0, &p.e, &p.k, &p.flight_mass.at(0)}) {
+    EXPECT_LT(s->rhat, 1.01) << s->name;
+    EXPECT_GT(s->ess_bulk, 400) << s->name;
+    EXPECT_GT(s->ess_tail, 400) << s->name;
+  }
+  // Piled against 0, as the README describes: the mean within 0.005 and the 5 % quantile below 0.001.
+  EXPECT_LT(p.cd0.mean, 0.005);
+  EXPECT_LT(p.cd0.q05, 0.001);
 }
 
 }  // namespace

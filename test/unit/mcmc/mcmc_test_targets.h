@@ -13,6 +13,7 @@
 #include "ste/diagnostics/diagnostics.h"
 #include "ste/mcmc/log_density.h"
 #include "ste/mcmc/run.h"
+#include "ste/mcmc/transforms.h"
 
 namespace ste::mcmc::testing {
 
@@ -103,6 +104,28 @@ class Banana : public LogDensity {
 
  private:
   double b_, s_;
+};
+
+// x ~ half-normal of scale s (density proportional to exp(-x^2 / (2 s^2)) on
+// x > 0), sampled in u through a lower-bound transform x = t(u): a posterior
+// piled against a bound, as C_D0 against 0 on a real climb. E x = s sqrt(2 / pi),
+// E x^2 = s^2.
+class HalfNormalThrough : public LogDensity {
+ public:
+  HalfNormalThrough(double s, Bijection t) : s_(s), t_(t) {}
+  int Dimension() const override { return 1; }
+  double Evaluate(const Eigen::VectorXd& u, Eigen::VectorXd* grad) const override {
+    const double x = t_.Value(u[0]);
+    if (grad) {
+      grad->resize(1);
+      (*grad)[0] = -x / (s_ * s_) * t_.DxDu(u[0]) + t_.DLogJacobianDu(u[0]);
+    }
+    return -0.5 * x * x / (s_ * s_) + t_.LogJacobian(u[0]);
+  }
+
+ private:
+  double s_;
+  Bijection t_;
 };
 
 // Pooled draws of a function of the draws as draws x chains.

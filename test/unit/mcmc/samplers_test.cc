@@ -171,6 +171,36 @@ TEST(Nuts, BananaMomentsWithinMcse) {
   ExpectBananaMoments(RunChains(target, Eigen::VectorXd::Zero(2), Options(1000, 2000, 41), nullptr, nullptr), b, s);
 }
 
+// A posterior piled against a bound, sampled through the softplus lower bound
+// (C_D0's transform; scale 0.001 against the half-normal's 0.0012, as on the
+// bundled real climb): the moments of x within MCSE and no divergence from any
+// of 5 seeds. Under exp the far side is the log of a half-normal, whose
+// curvature grows as x^2 / s^2: the same seeds diverge (34 times in all when
+// measured, 1-16 per run), which shows the target tells the two apart.
+TEST(Nuts, PiledAgainstABoundThroughTheSoftplus) {
+  const double s = 0.0012;
+  int div_exp = 0;
+  for (const auto& [softplus, t] : {std::pair{true, Bijection::SoftplusLowerBound(0.0, 0.001)},
+                                    std::pair{false, Bijection::LowerBound(0.0)}}) {
+    testing::HalfNormalThrough target(s, t);
+    for (uint64_t seed : {61, 62, 63, 64, 65}) {
+      const SampleResult r =
+          RunChains(target, Eigen::VectorXd::Constant(1, t.Inverse(s)), Options(500, 2000, seed), nullptr, nullptr);
+      for (const ChainResult& c : r.chains) ASSERT_TRUE(c.error.empty()) << c.error;
+      if (!softplus) {
+        div_exp += r.TotalDivergent();
+        continue;
+      }
+      const Eigen::MatrixXd x = Derived(r, [&](const auto& u) { return t.Value(u(0)); });
+      EXPECT_EQ(r.TotalDivergent(), 0) << seed;
+      EXPECT_LT(ZScore(x, s * std::sqrt(2.0 / M_PI)), kZ) << seed;
+      EXPECT_LT(ZScore(x.array().square().matrix(), s * s), kZ) << seed;
+      EXPECT_LT(RankRhat(x), 1.01) << seed;
+    }
+  }
+  EXPECT_GT(div_exp, 0);
+}
+
 TEST(Nuts, MaxDepthIsCountedAsSaturation) {
   testing::DiagNormal target(Eigen::VectorXd::Ones(3));
   SamplerOptions o = Options(0, 50, 5);

@@ -19,7 +19,7 @@ void CheckBijection(const Bijection& b, const std::vector<double>& us) {
   for (double u : us) {
     const double x = b.Value(u);
     ASSERT_TRUE(std::isfinite(x)) << u;
-    if (b.kind == Bijection::Kind::kLowerBound) {
+    if (b.lower_bounded_only()) {
       EXPECT_GT(x, b.lo);
     }
     if (b.bounded()) {
@@ -47,6 +47,18 @@ TEST(Transforms, Identity) { CheckBijection(Bijection::Identity(), {-3.0, 0.0, 2
 TEST(Transforms, LowerBound) {
   CheckBijection(Bijection::LowerBound(0.0), {-5.0, -1.0, 0.0, 0.7, 3.0});
   CheckBijection(Bijection::LowerBound(-2.5), {-5.0, 0.0, 4.0});
+}
+
+TEST(Transforms, SoftplusLowerBound) {
+  // Both branches of the softplus, the exponential regime (u << 0) and the
+  // linear one (u >> 0, where x - lo = c u to within c exp(-u)).
+  CheckBijection(Bijection::SoftplusLowerBound(0.0, 0.001), {-12.0, -3.0, -0.5, 0.0, 0.5, 3.0, 12.0, 30.0});
+  CheckBijection(Bijection::SoftplusLowerBound(-2.5, 4.0), {-6.0, 0.0, 6.0});
+  const Bijection b = Bijection::SoftplusLowerBound(0.0, 0.001);
+  // log(1 + e^u) = u + e^-u - e^-2u / 2 + ... for large u, e^u - e^2u / 2 + ... for very negative u.
+  EXPECT_NEAR(b.Value(25.0), 0.001 * (25.0 + std::exp(-25.0)), 1e-15 * 0.025);
+  EXPECT_NEAR(b.Value(-20.0), 0.001 * (std::exp(-20.0) - 0.5 * std::exp(-40.0)), 1e-15 * 2.1e-12);
+  EXPECT_NEAR(b.Value(0.0), 0.001 * std::log(2.0), 1e-18);
 }
 
 TEST(Transforms, Interval) {
@@ -110,6 +122,11 @@ TEST(Transforms, DensityChangeOfVariablesIntegratesToOne) {
   const Bijection e = Bijection::LowerBound(0.0);
   sum = 0.0;
   for (double u = -40.0; u < 5.0; u += h) sum += std::exp(-e.Value(u) + e.LogJacobian(u)) * h;
+  EXPECT_NEAR(sum, 1.0, 1e-6);
+  // x ~ Exponential(1 / 0.002) through the softplus of scale 0.001 (u up to 40: x = 0.04, 20 means out).
+  const Bijection s = Bijection::SoftplusLowerBound(0.0, 0.001);
+  sum = 0.0;
+  for (double u = -40.0; u < 40.0; u += h) sum += std::exp(std::log(500.0) - 500.0 * s.Value(u) + s.LogJacobian(u)) * h;
   EXPECT_NEAR(sum, 1.0, 1e-6);
 }
 

@@ -48,13 +48,18 @@ TEST_P(LogDensityTest, EqualsNegativeCostPlusLogJacobian) {
   double cost = 0.0;  // the posterior's terms (all but the MAP-only volume)
   ASSERT_TRUE(m.program.AccumulateTerms(x.data(), PosteriorTerms(m.program), &cost, nullptr));
   // Log-Jacobian written out independently: e (uniform prior) probit
-  // log((hi-lo) phi(u)), other intervals log((hi-lo) s (1-s)), lower bound u.
+  // log((hi-lo) phi(u)), other intervals log((hi-lo) s (1-s)), C_D0's softplus
+  // x = c log(1 + e^u) with c = 5 % of its prior mean: log(c / (1 + e^-u)),
+  // any other lower bound u.
   double log_jac = 0;
   for (const auto& b : m.program.blocks())
     for (int i = 0; i < b.size; ++i) {
       const double ui = u[b.offset + i];
-      const bool e = b.name == "polar" && i == 1;
-      if (e) {
+      const bool e = b.name == "polar" && i == 1, cd0 = b.name == "polar" && i == 0;
+      if (cd0) {
+        ASSERT_TRUE(std::isfinite(b.lower[i]) && !std::isfinite(b.upper[i]));
+        log_jac += std::log(0.05 * m.options.cd0_prior_mean / (1 + std::exp(-ui)));
+      } else if (e) {
         log_jac += std::log((b.upper[i] - b.lower[i]) * std::exp(-0.5 * ui * ui) / std::sqrt(2 * M_PI));
       } else if (std::isfinite(b.lower[i]) && std::isfinite(b.upper[i])) {
         const double s = 1 / (1 + std::exp(-ui));
