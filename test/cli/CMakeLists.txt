@@ -60,3 +60,10 @@ if(TARGET ste_logdensity)
                    ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/cases/logdensity)
   set_tests_properties(cli.logdensity.export_and_gradient PROPERTIES LABELS cli TIMEOUT 60)
 endif()
+
+# ste_sim: the note on a true e outside ste_fit's default prior (label "cli").
+if(TARGET ste_sim)
+  add_test(NAME cli.sim.prior_note
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim_prior_note_test.sh $<TARGET_FILE:ste_sim>)
+  set_tests_properties(cli.sim.prior_note PROPERTIES LABELS cli TIMEOUT 60)
+endif()
