@@ -169,6 +169,12 @@ void SetShearAlongE(const model::SteModel& m, const std::vector<double>& centre,
   target->SetShearAlongE(params, knots, shifts);
 }
 
+model::Cd0Transform Cd0TransformFor(const model::SteModel& m, const MapResult& map) {
+  const double cd0 = map.cd0, sd = map.laplace.cd0_sd;
+  const bool piled = !(cd0 >= 0.01 * m.options.cd0_prior_mean) || !(sd > 0.0) || cd0 < 3.0 * sd;
+  return piled ? model::Cd0Transform::kSoftplus : model::Cd0Transform::kLog;
+}
+
 Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, const mcmc::SamplerOptions& options,
                           const mcmc::ProgressCallback& progress, const std::atomic<bool>* stop,
                           bool reparameterise) {
@@ -180,7 +186,8 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
   model::SteModel delta_model;
   if (delta) delta_model = DeltaModel(m_in, map.x, &x_start);
   const model::SteModel& m = delta ? delta_model : m_in;
-  model::SteLogDensity target(m);
+  p.cd0_transform = reparameterise ? Cd0TransformFor(m_in, map) : model::Cd0Transform::kLog;
+  model::SteLogDensity target(m, p.cd0_transform);
   target.SetGradientThreads(options.gradient_threads);
   if (reparameterise) SetShearAlongE(m, x_start, &target);
   // Start strictly inside the bounds (2 % of a bounded range): a MAP on the

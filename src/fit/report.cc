@@ -88,6 +88,7 @@ json PosteriorJson(const Posterior& p, const mcmc::SamplerOptions& o) {
                    {"metric", mcmc::ToString(o.metric)}, {"integrator", mcmc::ToString(o.integrator)},
                    {"metric_adapted", p.raw.options.adapt_metric},
                    {"whitened", p.reparameterised}, {"sheared_along_e", p.sheared_along_e},
+                   {"cd0_transform", p.cd0_transform == model::Cd0Transform::kSoftplus ? "softplus" : "exp"},
                    {"seed", o.seed}, {"init_jitter", o.init_jitter}};
   return j;
 }

@@ -7,17 +7,12 @@
 
 namespace ste::model {
 
-// C_D0 > 0 through a softplus (transforms.h) whose scale is 5 % of the prior
-// mean (0.001 for the default 0.02): a C_D0 of a few thousandths or more, as
-// every fitted type has, is in its linear part, and a posterior piled against
-// 0 (C_D0 0.0013 +- 0.0012 on the bundled real climb) has an exponential tail
-// towards 0 and a Gaussian one away from it. Under exp the far side's
-// curvature grows as C_D0^2 / sd^2: 4 divergences in 8,000 draws there.
 double Cd0SoftplusScale(double cd0_prior_mean) {
   return cd0_prior_mean > 0.0 ? 0.05 * cd0_prior_mean : 0.001;
 }
 
-SteLogDensity::SteLogDensity(const SteModel& model) : model_(model), fused_(KinematicFusedGradient::Create(model)) {
+SteLogDensity::SteLogDensity(const SteModel& model, Cd0Transform cd0_transform)
+    : model_(model), fused_(KinematicFusedGradient::Create(model)) {
   const int n = model.program.num_parameters();
   transforms_.resize(n);
   for (const ParameterBlock& b : model.program.blocks())
@@ -29,7 +24,7 @@ SteLogDensity::SteLogDensity(const SteModel& model) : model_(model), fused_(Kine
       const bool uniform = polar && i == 1;
       if (std::isfinite(lo) && std::isfinite(hi))
         t = uniform ? mcmc::Bijection::ProbitInterval(lo, hi) : mcmc::Bijection::Interval(lo, hi);
-      else if (std::isfinite(lo) && polar && i == 0)
+      else if (std::isfinite(lo) && polar && i == 0 && cd0_transform == Cd0Transform::kSoftplus)
         t = mcmc::Bijection::SoftplusLowerBound(lo, Cd0SoftplusScale(model.options.cd0_prior_mean));
       else if (std::isfinite(lo)) t = mcmc::Bijection::LowerBound(lo);
       transforms_[b.offset + i] = t;

@@ -47,6 +47,7 @@ struct Posterior {
   // Whether C_D0 and the masses were sampled as offsets from their conditional
   // modes along e (SetShearAlongE); false when a mode on that path lies on a bound.
   bool sheared_along_e = false;
+  model::Cd0Transform cd0_transform = model::Cd0Transform::kLog;  // see Cd0TransformFor
   std::vector<std::string> warnings;
   double seconds = 0;
 };
@@ -60,6 +61,12 @@ struct Posterior {
 Posterior SamplePosterior(const model::SteModel& model, const MapResult& map, const mcmc::SamplerOptions& options,
                           const mcmc::ProgressCallback& progress, const std::atomic<bool>* stop,
                           bool reparameterise = true);
+
+// C_D0's transform for the sampler: the softplus when the MAP puts C_D0 within
+// 3 Laplace sd of 0 (or below 1 % of its prior mean, or without a Laplace sd),
+// exp otherwise (model/log_density.h says why each). Both are exact changes of
+// variables: the choice moves no posterior quantity, only the sampler's geometry.
+model::Cd0Transform Cd0TransformFor(const model::SteModel& model, const MapResult& map);
 
 // The conditional mode of every parameter but e with e fixed at e_value, by a
 // local solve from x with e held constant (a subset manifold: pinning e by

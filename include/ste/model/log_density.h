@@ -1,7 +1,7 @@
 // The STE model's posterior as an mcmc::LogDensity over unconstrained
-// parameters: bounded parameters (C_D0 > 0 through a softplus, e in (e_min,
-// e_max) through a probit, masses in [OEW, MTOW] through a logistic) are mapped
-// through transforms with their log-Jacobians, and the
+// parameters: bounded parameters (C_D0 > 0 through exp or a softplus, e in
+// (e_min, e_max) through a probit, masses in [OEW, MTOW] through a logistic) are
+// mapped through transforms with their log-Jacobians, and the
 // value and gradient come from the model program's cost functions, the same
 // ones Ceres minimises for the MAP point (for the kinematic model through
 // their fused one-pass form, KinematicFusedGradient).
@@ -26,13 +26,23 @@
 
 namespace ste::model {
 
-// The scale c of C_D0's softplus transform, x = c log(1 + exp(u)).
+// How C_D0 > 0 is mapped to the sampler's coordinate (mcmc/transforms.h).
+//  kLog       x = exp(u): for a C_D0 many sd from 0 (every simulated climb; on
+//             the 304-step B744 climb the softplus gave 1-4 divergences from
+//             3 of 8 seeds where exp gave none).
+//  kSoftplus  x = c log(1 + exp(u)), c = 5 % of the prior mean (0.001 for the
+//             default 0.02): for a posterior piled against 0 (the bundled real
+//             B744 climb, 0.0013 +- 0.0012), where exp makes the far side the
+//             log of a half-normal, whose curvature grows as x^2 / sd^2
+//             (69 divergences over 20 seeds under exp, none under softplus).
+enum class Cd0Transform { kLog, kSoftplus };
+// The scale c of C_D0's softplus transform.
 double Cd0SoftplusScale(double cd0_prior_mean);
 
 class SteLogDensity : public mcmc::LogDensity {
  public:
   // Keeps a reference: `model` must outlive this object.
-  explicit SteLogDensity(const SteModel& model);
+  explicit SteLogDensity(const SteModel& model, Cd0Transform cd0_transform = Cd0Transform::kLog);
 
   int Dimension() const override { return static_cast<int>(transforms_.size()); }
   // log p(x(u) | data) + sum log|dx/du| up to a constant; -inf where the model

@@ -87,6 +87,22 @@ TEST(RegressionReal, BundledExamplePosteriorHasCleanDiagnostics) {
   // Piled against 0, as the README describes: the mean within 0.005 and the 5 % quantile below 0.001.
   EXPECT_LT(p.cd0.mean, 0.005);
   EXPECT_LT(p.cd0.q05, 0.001);
+  EXPECT_EQ(p.cd0_transform, model::Cd0Transform::kSoftplus);  // MAP 0.0103 +- 0.0064: within 3 sd of 0
+}
+
+TEST(Cd0TransformFor, SoftplusOnlyWithinThreeSdOfZero) {
+  const TypeFit f = FitFile("B744_7c4779_202007220528_climb.csv", "kinematic");
+  MapResult map = f.map;
+  map.cd0 = 0.025, map.laplace.cd0_sd = 0.0012;  // the simulated 304-step climb
+  EXPECT_EQ(Cd0TransformFor(f.model, map), model::Cd0Transform::kLog);
+  map.cd0 = 0.0035;  // 2.9 sd
+  EXPECT_EQ(Cd0TransformFor(f.model, map), model::Cd0Transform::kSoftplus);
+  map.cd0 = 0.0037;  // 3.1 sd
+  EXPECT_EQ(Cd0TransformFor(f.model, map), model::Cd0Transform::kLog);
+  map.cd0 = 0.025, map.laplace.cd0_sd = NAN;  // no Laplace sd: the safe side
+  EXPECT_EQ(Cd0TransformFor(f.model, map), model::Cd0Transform::kSoftplus);
+  map.cd0 = 1e-6, map.laplace.cd0_sd = 1e-8;  // on its bound, below 1 % of the prior mean
+  EXPECT_EQ(Cd0TransformFor(f.model, map), model::Cd0Transform::kSoftplus);
 }
 
 }  // namespace

@@ -41,42 +41,47 @@ class LogDensityTest : public ::testing::TestWithParam<ModelKind> {};
 
 TEST_P(LogDensityTest, EqualsNegativeCostPlusLogJacobian) {
   const SteModel m = SmallModel(GetParam());
-  SteLogDensity target(m);
-  const Eigen::VectorXd u = target.ToUnconstrained(m.program.initial(), 0.05);
-  std::vector<double> x;
-  target.ToConstrained(u, &x);
-  double cost = 0.0;  // the posterior's terms (all but the MAP-only volume)
-  ASSERT_TRUE(m.program.AccumulateTerms(x.data(), PosteriorTerms(m.program), &cost, nullptr));
-  // Log-Jacobian written out independently: e (uniform prior) probit
-  // log((hi-lo) phi(u)), other intervals log((hi-lo) s (1-s)), C_D0's softplus
-  // x = c log(1 + e^u) with c = 5 % of its prior mean: log(c / (1 + e^-u)),
-  // any other lower bound u.
-  double log_jac = 0;
-  for (const auto& b : m.program.blocks())
-    for (int i = 0; i < b.size; ++i) {
-      const double ui = u[b.offset + i];
-      const bool e = b.name == "polar" && i == 1, cd0 = b.name == "polar" && i == 0;
-      if (cd0) {
-        ASSERT_TRUE(std::isfinite(b.lower[i]) && !std::isfinite(b.upper[i]));
-        log_jac += std::log(0.05 * m.options.cd0_prior_mean / (1 + std::exp(-ui)));
-      } else if (e) {
-        log_jac += std::log((b.upper[i] - b.lower[i]) * std::exp(-0.5 * ui * ui) / std::sqrt(2 * M_PI));
-      } else if (std::isfinite(b.lower[i]) && std::isfinite(b.upper[i])) {
-        const double s = 1 / (1 + std::exp(-ui));
-        log_jac += std::log((b.upper[i] - b.lower[i]) * s * (1 - s));
-      } else if (std::isfinite(b.lower[i])) {
-        log_jac += ui;
+  for (const Cd0Transform cd0_transform : {Cd0Transform::kLog, Cd0Transform::kSoftplus}) {
+    SteLogDensity target(m, cd0_transform);
+    const Eigen::VectorXd u = target.ToUnconstrained(m.program.initial(), 0.05);
+    std::vector<double> x;
+    target.ToConstrained(u, &x);
+    double cost = 0.0;  // the posterior's terms (all but the MAP-only volume)
+    ASSERT_TRUE(m.program.AccumulateTerms(x.data(), PosteriorTerms(m.program), &cost, nullptr));
+    // Log-Jacobian written out independently: e (uniform prior) probit
+    // log((hi-lo) phi(u)), other intervals log((hi-lo) s (1-s)), C_D0's softplus
+    // x = c log(1 + e^u) with c = 5 % of its prior mean log(c / (1 + e^-u)),
+    // any other lower bound (and C_D0 under exp) u.
+    const bool softplus = cd0_transform == Cd0Transform::kSoftplus;
+    double log_jac = 0;
+    for (const auto& b : m.program.blocks())
+      for (int i = 0; i < b.size; ++i) {
+        const double ui = u[b.offset + i];
+        const bool e = b.name == "polar" && i == 1, cd0 = b.name == "polar" && i == 0;
+        if (cd0 && softplus) {
+          ASSERT_TRUE(std::isfinite(b.lower[i]) && !std::isfinite(b.upper[i]));
+          log_jac += std::log(0.05 * m.options.cd0_prior_mean / (1 + std::exp(-ui)));
+        } else if (e) {
+          log_jac += std::log((b.upper[i] - b.lower[i]) * std::exp(-0.5 * ui * ui) / std::sqrt(2 * M_PI));
+        } else if (std::isfinite(b.lower[i]) && std::isfinite(b.upper[i])) {
+          const double s = 1 / (1 + std::exp(-ui));
+          log_jac += std::log((b.upper[i] - b.lower[i]) * s * (1 - s));
+        } else if (std::isfinite(b.lower[i])) {
+          log_jac += ui;
+        }
       }
-    }
-  EXPECT_NEAR(target.Evaluate(u, nullptr), -cost + log_jac, 1e-8 * std::fabs(cost));
+    EXPECT_NEAR(target.Evaluate(u, nullptr), -cost + log_jac, 1e-8 * std::fabs(cost)) << softplus;
+  }
 }
 
 TEST_P(LogDensityTest, GradientMatchesCentralDifferences) {
   const SteModel m = SmallModel(GetParam());
-  SteLogDensity target(m);
-  const Eigen::VectorXd u = target.ToUnconstrained(m.program.initial(), 0.05);
-  const auto r = mcmc::CheckGradient(target, u, 1e-5);
-  EXPECT_TRUE(r.ok) << r.message;
+  for (const Cd0Transform cd0_transform : {Cd0Transform::kLog, Cd0Transform::kSoftplus}) {
+    SteLogDensity target(m, cd0_transform);
+    const Eigen::VectorXd u = target.ToUnconstrained(m.program.initial(), 0.05);
+    const auto r = mcmc::CheckGradient(target, u, 1e-5);
+    EXPECT_TRUE(r.ok) << r.message;
+  }
 }
 
 TEST_P(LogDensityTest, LaplaceWhiteningIsAnExactLinearChangeOfVariables) {
