@@ -100,8 +100,9 @@ std::vector<bool> StepLocalBlocks(const model::SteModel& m) {
 // Whether a global parameter other than e (C_D0, a mass, an effect parameter)
 // sits on a bound at x: C_D0 below 1 % of its prior mean, anything else within
 // 1e-4 of its range of a bound. There the unconstrained image is far out in a
-// flat tail (C_D0 = 1e-9 is u = -14 under its softplus) and its curvature says nothing about the
-// posterior, so neither the whitening nor the shear may be built on such a point.
+// flat tail (C_D0 = 1e-9 is u = -21 under exp, -14 under the softplus) and its
+// curvature says nothing about the posterior, so neither the whitening nor the
+// shear may be built on such a point.
 bool GlobalOnABound(const model::SteModel& m, const std::vector<double>& x) {
   const int cd0_at = m.program.block(m.polar_block).offset;
   if (x[cd0_at] < 0.01 * m.options.cd0_prior_mean) return true;

@@ -27,9 +27,9 @@
 namespace ste::model {
 
 // How C_D0 > 0 is mapped to the sampler's coordinate (mcmc/transforms.h).
-//  kLog       x = exp(u): for a C_D0 many sd from 0 (every simulated climb; on
-//             the 304-step B744 climb the softplus gave 1-4 divergences from
-//             3 of 8 seeds where exp gave none).
+//  kLog       x = exp(u): for a C_D0 many sd from 0 (on the simulated 304-step
+//             B744 climb, C_D0 0.025 +- 0.0012, the softplus gave 1-4
+//             divergences from 3 of 8 seeds where exp gave none).
 //  kSoftplus  x = c log(1 + exp(u)), c = 5 % of the prior mean (0.001 for the
 //             default 0.02): for a posterior piled against 0 (the bundled real
 //             B744 climb, 0.0013 +- 0.0012), where exp makes the far side the
