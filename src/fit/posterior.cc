@@ -97,6 +97,10 @@ std::vector<bool> StepLocalBlocks(const model::SteModel& m) {
   return local;
 }
 
+// C_D0 below 1 % of its prior mean: on its bound for the whitening, the shear
+// and the choice of its transform.
+bool Cd0OnItsBound(const model::SteModel& m, double cd0) { return cd0 < 0.01 * m.options.cd0_prior_mean; }
+
 // Whether a global parameter other than e (C_D0, a mass, an effect parameter)
 // sits on a bound at x: C_D0 below 1 % of its prior mean, anything else within
 // 1e-4 of its range of a bound. There the unconstrained image is far out in a
@@ -104,8 +108,7 @@ std::vector<bool> StepLocalBlocks(const model::SteModel& m) {
 // curvature says nothing about the posterior, so neither the whitening nor the
 // shear may be built on such a point.
 bool GlobalOnABound(const model::SteModel& m, const std::vector<double>& x) {
-  const int cd0_at = m.program.block(m.polar_block).offset;
-  if (x[cd0_at] < 0.01 * m.options.cd0_prior_mean) return true;
+  if (Cd0OnItsBound(m, m.Cd0(x.data()))) return true;
   const std::vector<bool> local = StepLocalBlocks(m);
   for (size_t b = 0; b < m.program.blocks().size(); ++b) {
     if (local[b] || static_cast<int>(b) == m.polar_block) continue;
@@ -172,7 +175,7 @@ void SetShearAlongE(const model::SteModel& m, const std::vector<double>& centre,
 
 model::Cd0Transform Cd0TransformFor(const model::SteModel& m, const MapResult& map) {
   const double cd0 = map.cd0, sd = map.laplace.cd0_sd;
-  const bool piled = !(cd0 >= 0.01 * m.options.cd0_prior_mean) || !(sd > 0.0) || cd0 < 3.0 * sd;
+  const bool piled = std::isnan(cd0) || Cd0OnItsBound(m, cd0) || !(sd > 0.0) || cd0 < 3.0 * sd;
   return piled ? model::Cd0Transform::kSoftplus : model::Cd0Transform::kLog;
 }
 
