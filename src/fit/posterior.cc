@@ -197,7 +197,32 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
   // Start strictly inside the bounds (2 % of a bounded range): a MAP on the
   // bound of e has no unconstrained image and a flat, misleading curvature there.
   const Eigen::VectorXd u0 = target.ToUnconstrained(x_start, 0.02);
+  // Names of the recorded quantities.
+  const int nf = static_cast<int>(m.flights.size());
+  p.names = {"cd0", "e", "k"};
+  for (int f = 0; f < nf; ++f) p.names.push_back("mass_flight." + std::to_string(f + 1));
+  std::vector<int> step_mass_at;  // offsets of the per-step masses, flight by flight
+  for (int f = 0; f < nf; ++f)
+    for (size_t t = 0; t < m.layout[f].step_mass_blocks.size(); ++t) {
+      p.names.push_back("mass_step." + std::to_string(f + 1) + "." + std::to_string(t + 1));
+      step_mass_at.push_back(m.program.block(m.layout[f].step_mass_blocks[t]).offset);
+    }
+
   std::unique_ptr<model::LaplacePreconditioned> pre;
+  // Only these quantities are kept per draw, on their natural scale: the
+  // unconstrained vector holds every latent state.
+  mcmc::DrawRecorder recorder;
+  recorder.names = p.names;
+  recorder.record = [&](const Eigen::VectorXd& draw, Eigen::VectorXd* out) {
+    std::vector<double> x;
+    target.ToConstrained(pre ? pre->ToBase(draw) : draw, &x);
+    int j = 0;
+    (*out)[j++] = m.Cd0(x.data());
+    (*out)[j++] = m.Oswald(x.data());
+    (*out)[j++] = m.K(x.data());
+    for (int f = 0; f < nf; ++f) (*out)[j++] = m.MeanMass(x.data(), f);
+    for (int at : step_mass_at) (*out)[j++] = x[at];
+  };
   if (reparameterise) {
     pre = std::make_unique<model::LaplacePreconditioned>(target, u0);
     // In the whitened coordinates the split integrator's reference is the
@@ -207,42 +232,18 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
     mcmc::SamplerOptions so = options;
     if (so.integrator == mcmc::SamplerOptions::kGaussianSplit && so.reference_tolerance == 0.0)
       so.reference_tolerance = 4.0;
-    p.raw = mcmc::RunChains(*pre, Eigen::VectorXd::Zero(u0.size()), so, progress, stop);
+    p.raw = mcmc::RunChains(*pre, Eigen::VectorXd::Zero(u0.size()), so, progress, stop, &recorder);
   } else {
-    p.raw = mcmc::RunChains(target, u0, options, progress, stop);
+    p.raw = mcmc::RunChains(target, u0, options, progress, stop, &recorder);
   }
   p.reparameterised = reparameterise;
   p.sheared_along_e = target.sheared();
   p.interrupted = p.raw.interrupted;
 
-  // Names of the recorded quantities.
-  const int nf = static_cast<int>(m.flights.size());
-  p.names = {"cd0", "e", "k"};
-  for (int f = 0; f < nf; ++f) p.names.push_back("mass_flight." + std::to_string(f + 1));
-  std::vector<std::pair<int, int>> step_masses;  // (flight, step index within step_mass_blocks)
-  for (int f = 0; f < nf; ++f)
-    for (size_t t = 0; t < m.layout[f].step_mass_blocks.size(); ++t) {
-      p.names.push_back("mass_step." + std::to_string(f + 1) + "." + std::to_string(t + 1));
-      step_masses.emplace_back(f, static_cast<int>(t));
-    }
-
-  // Constrained values per draw.
   int n_min = -1;
-  std::vector<double> x;
   for (const auto& chain : p.raw.chains) {
+    p.values.push_back(chain.draws);
     const int n = static_cast<int>(chain.draws.rows());
-    Eigen::MatrixXd v(n, p.names.size());
-    for (int i = 0; i < n; ++i) {
-      const Eigen::VectorXd draw = chain.draws.row(i).transpose();
-      target.ToConstrained(pre ? pre->ToBase(draw) : draw, &x);
-      int j = 0;
-      v(i, j++) = m.Cd0(x.data());
-      v(i, j++) = m.Oswald(x.data());
-      v(i, j++) = m.K(x.data());
-      for (int f = 0; f < nf; ++f) v(i, j++) = m.MeanMass(x.data(), f);
-      for (const auto& [f, t] : step_masses) v(i, j++) = x[m.program.block(m.layout[f].step_mass_blocks[t]).offset];
-    }
-    p.values.push_back(std::move(v));
     n_min = n_min < 0 ? n : std::min(n_min, n);
   }
   p.draws_per_chain = std::max(n_min, 0);
@@ -281,7 +282,7 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
   p.e = summarize(1);
   p.k = summarize(2);
   for (int f = 0; f < nf; ++f) p.flight_mass.push_back(summarize(3 + f));
-  for (size_t s = 0; s < step_masses.size(); ++s) p.step_mass.push_back(summarize(3 + nf + static_cast<int>(s)));
+  for (size_t s = 0; s < step_mass_at.size(); ++s) p.step_mass.push_back(summarize(3 + nf + static_cast<int>(s)));
 
   // Warnings.
   for (const auto* s : {&p.cd0, &p.e, &p.k}) CheckSummary(*s, &p.warnings);

@@ -122,7 +122,8 @@ bool Usable(const Draw& d, bool with_gradient) {
 }
 
 void RunOneChain(const LogDensity& density, const Eigen::VectorXd& init, const SamplerOptions& options,
-                 const ProgressCallback& progress, const std::atomic<bool>* stop_flag, ChainResult* out) {
+                 const ProgressCallback& progress, const std::atomic<bool>* stop_flag, const DrawRecorder* recorder,
+                 ChainResult* out) {
   using Clock = std::chrono::steady_clock;
   const int dim = density.Dimension();
   const bool with_gradient = options.algorithm == SamplerOptions::kNuts;
@@ -151,7 +152,8 @@ void RunOneChain(const LogDensity& density, const Eigen::VectorXd& init, const S
     ok = Usable(draw, with_gradient);
   }
   out->init = draw.theta;
-  out->draws.resize(0, dim);
+  const int kept = recorder ? static_cast<int>(recorder->names.size()) : dim;
+  out->draws.resize(0, kept);
   out->stats.resize(0, num_stats);
   if (!ok) {
     out->error = "chain " + std::to_string(out->chain_id) +
@@ -185,14 +187,20 @@ void RunOneChain(const LogDensity& density, const Eigen::VectorXd& init, const S
   out->warmup_seconds = std::chrono::duration<double>(t1 - t0).count();
 
   // Sampling.
-  out->draws.resize(options.draws, dim);
+  out->draws.resize(options.draws, kept);
   out->stats.resize(options.draws, num_stats);
+  Eigen::VectorXd record(kept);
   int done = 0;
   if (!out->interrupted) {
     for (int it = 0; it < options.draws; ++it) {
       if (stopped()) { out->interrupted = true; break; }
       sampler->Transition(draw, rng);
-      out->draws.row(it) = draw.theta.transpose();
+      if (recorder) {
+        recorder->record(draw.theta, &record);
+        out->draws.row(it) = record.transpose();
+      } else {
+        out->draws.row(it) = draw.theta.transpose();
+      }
       out->stats(it, 0) = draw.log_density;
       const std::vector<double> s = sampler->Stats();
       for (int k = 0; k + 1 < num_stats; ++k) out->stats(it, k + 1) = s[k];
@@ -206,7 +214,7 @@ void RunOneChain(const LogDensity& density, const Eigen::VectorXd& init, const S
     }
   }
   if (done < options.draws) {
-    out->draws.conservativeResize(done, dim);
+    out->draws.conservativeResize(done, kept);
     out->stats.conservativeResize(done, num_stats);
   }
   out->sampling_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
@@ -217,7 +225,7 @@ void RunOneChain(const LogDensity& density, const Eigen::VectorXd& init, const S
 
 SampleResult RunChains(const LogDensity& density, const Eigen::VectorXd& init_unconstrained,
                        const SamplerOptions& options, const ProgressCallback& progress,
-                       const std::atomic<bool>* stop_flag) {
+                       const std::atomic<bool>* stop_flag, const DrawRecorder* recorder) {
   std::string why;
   if (!options.Validate(&why)) throw std::invalid_argument("RunChains: " + why);
   if (init_unconstrained.size() != density.Dimension()) {
@@ -227,7 +235,8 @@ SampleResult RunChains(const LogDensity& density, const Eigen::VectorXd& init_un
   }
   SampleResult result;
   result.options = options;
-  result.parameter_names = density.ParameterNames();
+  if (recorder && !recorder->record) throw std::invalid_argument("RunChains: the recorder has no record function");
+  result.parameter_names = recorder ? recorder->names : density.ParameterNames();
   result.stat_names.push_back("lp__");
   {
     std::unique_ptr<Sampler> probe = MakeSampler(density, options);  // throws on a bad density
@@ -245,7 +254,7 @@ SampleResult RunChains(const LogDensity& density, const Eigen::VectorXd& init_un
     for (int c = next_chain.fetch_add(1); c < options.chains; c = next_chain.fetch_add(1)) {
       ChainResult& out = result.chains[c];
       try {
-        RunOneChain(density, init_unconstrained, options, progress, stop_flag, &out);
+        RunOneChain(density, init_unconstrained, options, progress, stop_flag, recorder, &out);
       } catch (const std::exception& e) {
         out.error = std::string("chain ") + std::to_string(c) + ": " + e.what();
       }

@@ -31,7 +31,7 @@ struct ChainDiagnostics {
 };
 
 struct Posterior {
-  mcmc::SampleResult raw;  // unconstrained draws and sampler statistics
+  mcmc::SampleResult raw;  // sampler statistics; its draws are `values` (only those are kept)
   // Quantities written per draw (constrained scale): cd0, e, k, then one mean
   // mass per flight ("mass_flight.<f>"), then per-step masses ("mass_step.<f>.<t>") when the
   // model has them.

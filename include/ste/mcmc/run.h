@@ -75,10 +75,21 @@ const char* ToString(Phase phase);
 // warmup + draws; total = warmup + draws.
 using ProgressCallback = std::function<void(int chain, int iteration, int total, Phase phase)>;
 
+// What is kept of each draw when not the whole unconstrained vector: a model
+// with tens of thousands of latent states would need gigabytes for them (200
+// climbs of 35,000 steps: 4.5 GB for 4 x 2,000 draws), while its summaries need
+// a few hundred quantities. `record` writes draw theta's names.size() kept
+// values into *out (sized already); it is called from the chains' threads and
+// must be thread-safe.
+struct DrawRecorder {
+  std::vector<std::string> names;
+  std::function<void(const Eigen::VectorXd& theta, Eigen::VectorXd* out)> record;
+};
+
 struct ChainResult {
   int chain_id = 0;
   Eigen::VectorXd init;           // jittered starting point (unconstrained)
-  Eigen::MatrixXd draws;          // num_draws x dim, unconstrained
+  Eigen::MatrixXd draws;          // num_draws x dim, unconstrained (or x recorder names, see RunChains)
   Eigen::MatrixXd stats;          // num_draws x stat_names.size(); column 0 is lp__
   AdaptationInfo adaptation;      // final step size and inverse metric
   int num_divergent_warmup = 0;
@@ -93,7 +104,7 @@ struct ChainResult {
 };
 
 struct SampleResult {
-  std::vector<std::string> parameter_names;
+  std::vector<std::string> parameter_names;  // the density's, or the recorder's names
   std::vector<std::string> stat_names;  // "lp__", then the sampler's
   std::vector<ChainResult> chains;
   SamplerOptions options;
@@ -112,9 +123,12 @@ struct SampleResult {
 // @param progress           may be empty.
 // @param stop_flag          may be null; when it becomes true every chain stops
 //                           after its current iteration and returns what it has.
+// @param recorder           may be null (the draws are the unconstrained vectors);
+//                           otherwise each chain's draws hold recorder->record of
+//                           every draw, and parameter_names are recorder->names.
 // @throw std::invalid_argument if options.Validate() fails or the init size is wrong.
 SampleResult RunChains(const LogDensity& density, const Eigen::VectorXd& init_unconstrained,
                        const SamplerOptions& options, const ProgressCallback& progress,
-                       const std::atomic<bool>* stop_flag);
+                       const std::atomic<bool>* stop_flag, const DrawRecorder* recorder = nullptr);
 
 }  // namespace ste::mcmc

@@ -1,5 +1,6 @@
 // Same seed -> bit-identical chains whatever the thread count; interruption and progress.
 #include <atomic>
+#include <cmath>
 #include <chrono>
 #include <mutex>
 #include <thread>
@@ -58,6 +59,41 @@ TEST_P(Reproducible, SameSeedSameDrawsForOneTwoOrOneThreadPerChain) {
   EXPECT_FALSE(one.chains[0].draws == one.chains[1].draws);
   const SampleResult other = RunChains(target, init, Small(100, 2, GetParam()), nullptr, nullptr);
   for (size_t c = 0; c < 4; ++c) EXPECT_FALSE(other.chains[c].draws == one.chains[c].draws) << c;
+}
+
+// A recorder keeps f(theta) of each draw in place of theta, and only that: the
+// chain itself (statistics, step size, evaluations) is the same as without it.
+TEST(Recorder, KeepsItsQuantitiesOfTheSameChain) {
+  Eigen::MatrixXd cov(3, 3);
+  cov << 1, 0.5, 0.2, 0.5, 2, 0.3, 0.2, 0.3, 0.7;
+  testing::Gaussian target(Eigen::VectorXd::Ones(3), cov);
+  const Eigen::VectorXd init = Eigen::VectorXd::Zero(3);
+  DrawRecorder recorder;
+  recorder.names = {"sum", "exp_x2"};
+  recorder.record = [](const Eigen::VectorXd& theta, Eigen::VectorXd* out) {
+    (*out)[0] = theta.sum();
+    (*out)[1] = std::exp(theta[2]);
+  };
+  const SampleResult full = RunChains(target, init, Small(7, 2, SamplerOptions::kNuts), nullptr, nullptr);
+  const SampleResult kept = RunChains(target, init, Small(7, 2, SamplerOptions::kNuts), nullptr, nullptr, &recorder);
+  EXPECT_EQ(kept.parameter_names, recorder.names);
+  ASSERT_EQ(kept.chains.size(), full.chains.size());
+  for (size_t c = 0; c < full.chains.size(); ++c) {
+    const ChainResult& f = full.chains[c];
+    const ChainResult& k = kept.chains[c];
+    ASSERT_EQ(k.draws.rows(), f.draws.rows());
+    ASSERT_EQ(k.draws.cols(), 2);
+    EXPECT_TRUE(k.stats == f.stats) << "chain " << c;
+    EXPECT_EQ(k.num_evaluations, f.num_evaluations);
+    for (Eigen::Index i = 0; i < f.draws.rows(); ++i) {
+      EXPECT_EQ(k.draws(i, 0), f.draws.row(i).sum());
+      EXPECT_EQ(k.draws(i, 1), std::exp(f.draws(i, 2)));
+    }
+  }
+  DrawRecorder empty;
+  empty.names = {"x"};
+  EXPECT_THROW(RunChains(target, init, Small(7, 2, SamplerOptions::kNuts), nullptr, nullptr, &empty),
+               std::invalid_argument);
 }
 
 INSTANTIATE_TEST_SUITE_P(Algorithms, Reproducible,
