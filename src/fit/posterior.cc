@@ -6,6 +6,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "ste/fit/e_path.h"
 #include "ste/model/laplace_preconditioner.h"
 #include "ste/model/log_density.h"
 
@@ -63,116 +64,6 @@ model::SteModel DeltaModel(const model::SteModel& m, const std::vector<double>& 
 
 }  // namespace
 
-// The conditional mode of every other parameter with e fixed at e_value,
-// started from x (a local solve). Returns false if the solve gives no finite point.
-bool ConditionalModeAtE(const model::SteModel& m, const std::vector<double>& x, double e_value,
-                        std::vector<double>* out) {
-  model::SteModel c = m;
-  const int e_at = c.program.block(c.polar_block).offset + 1;
-  c.program.mutable_initial() = x;
-  c.program.mutable_initial()[e_at] = e_value;
-  c.program.SetElementConstant(c.polar_block, 1);
-  MapOptions o;
-  o.global_start = GlobalStart::kNever;
-  o.compute_covariance = false;
-  MapResult r = FitMap(c, o);
-  if (r.x.size() != x.size()) return false;
-  for (double v : r.x)
-    if (!std::isfinite(v)) return false;
-  r.x[e_at] = e_value;
-  *out = std::move(r.x);
-  return true;
-}
-
-namespace {
-
-// Which blocks are local to a step (the latent states, per-step masses);
-// every other block holds global parameters (C_D0, e, masses, effects).
-std::vector<bool> StepLocalBlocks(const model::SteModel& m) {
-  std::vector<bool> local(m.program.blocks().size(), false);
-  for (const model::FlightLayout& l : m.layout) {
-    for (int b : l.state_blocks) local[b] = true;
-    for (int b : l.step_mass_blocks) local[b] = true;
-  }
-  return local;
-}
-
-// C_D0 below 1 % of its prior mean: on its bound for the whitening, the shear
-// and the choice of its transform.
-bool Cd0OnItsBound(const model::SteModel& m, double cd0) { return cd0 < 0.01 * m.options.cd0_prior_mean; }
-
-// Whether a global parameter other than e (C_D0, a mass, an effect parameter)
-// sits on a bound at x: C_D0 below 1 % of its prior mean, anything else within
-// 1e-4 of its range of a bound. There the unconstrained image is far out in a
-// flat tail (C_D0 = 1e-9 is u = -21 under exp, -14 under the softplus) and its
-// curvature says nothing about the posterior, so neither the whitening nor the
-// shear may be built on such a point.
-bool GlobalOnABound(const model::SteModel& m, const std::vector<double>& x) {
-  if (Cd0OnItsBound(m, m.Cd0(x.data()))) return true;
-  const std::vector<bool> local = StepLocalBlocks(m);
-  for (size_t b = 0; b < m.program.blocks().size(); ++b) {
-    if (local[b] || static_cast<int>(b) == m.polar_block) continue;
-    const model::ParameterBlock& blk = m.program.block(static_cast<int>(b));
-    for (int i = 0; i < blk.size; ++i) {
-      const double lo = blk.lower[i], hi = blk.upper[i], v = x[blk.offset + i];
-      if (!std::isfinite(lo) || !std::isfinite(hi)) continue;
-      const double w = 1e-4 * (hi - lo);
-      if (v < lo + w || v > hi - w) return true;
-    }
-  }
-  return false;
-}
-
-}  // namespace
-
-// Where the Laplace whitening is centred. e is prior-dominated and the MAP
-// often lies on a bound of its prior, where the Gauss-Newton curvature of the
-// unconstrained e describes the posterior's bulk badly (measured on 5 simulated
-// B744 climbs: step size 0.065 instead of 0.12, 63 leapfrogs per draw instead of
-// 31, bulk ESS of e 68 instead of 185). Within 5 % of a bound, the centre is the
-// conditional mode with e at its prior's midpoint instead, unless that puts
-// another global parameter on a bound (GlobalOnABound).
-std::vector<double> WhiteningCentre(const model::SteModel& m, const std::vector<double>& x_map) {
-  if (m.options.kind != model::ModelKind::kKinematic) return x_map;
-  const double lo = m.options.e_min, hi = m.options.e_max, e = m.Oswald(x_map.data());
-  if (std::min(e - lo, hi - e) > 0.05 * (hi - lo)) return x_map;
-  std::vector<double> x;
-  return ConditionalModeAtE(m, x_map, 0.5 * (lo + hi), &x) && !GlobalOnABound(m, x) ? x : x_map;
-}
-
-void SetShearAlongE(const model::SteModel& m, const std::vector<double>& centre, model::SteLogDensity* target) {
-  if (m.options.kind != model::ModelKind::kKinematic) return;
-  // The latent states are left out: their paths move by fractions of their
-  // sd, and the solver's round-off in 2 x steps paths costs more than it gains
-  // (measured: 130 Hessian eigenvalues off 1 instead of 2-3).
-  const std::vector<bool> local = StepLocalBlocks(m);
-  const int e_at = target->e_index();
-  std::vector<int> params;
-  for (size_t b = 0; b < m.program.blocks().size(); ++b) {
-    if (local[b]) continue;
-    const model::ParameterBlock& blk = m.program.block(static_cast<int>(b));
-    for (int i = 0; i < blk.size; ++i)
-      if (blk.offset + i != e_at) params.push_back(blk.offset + i);
-  }
-  const mcmc::Bijection& te = target->transform(e_at);
-  std::vector<double> knots;
-  for (int k = -3; k <= 3; ++k) knots.push_back(k);
-  std::vector<std::vector<double>> shifts(params.size(), std::vector<double>(knots.size()));
-  // From the centre outwards in both directions, each solve warm-started.
-  const int mid = 3;
-  for (int dir : {-1, 1}) {
-    std::vector<double> x = centre;
-    for (int k = dir < 0 ? mid : mid + 1; k >= 0 && k < static_cast<int>(knots.size()); k += dir) {
-      std::vector<double> xk;
-      if (!ConditionalModeAtE(m, x, te.Value(knots[k]), &xk) || GlobalOnABound(m, xk)) return;
-      const Eigen::VectorXd u = target->ToUnconstrained(xk, 1e-9);
-      for (size_t j = 0; j < params.size(); ++j) shifts[j][k] = u[params[j]];
-      x = std::move(xk);
-    }
-  }
-  target->SetShearAlongE(params, knots, shifts);
-}
-
 model::Cd0Transform Cd0TransformFor(const model::SteModel& m, const MapResult& map) {
   const double cd0 = map.cd0, sd = map.laplace.cd0_sd;
   const bool piled = std::isnan(cd0) || Cd0OnItsBound(m, cd0) || !(sd > 0.0) || cd0 < 3.0 * sd;
@@ -187,13 +78,31 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
   // The paper's model is sampled with z = Delta C_D / sigma_cd in place of a.
   const bool delta = reparameterise && m_in.options.kind == model::ModelKind::kPaper;
   std::vector<double> x_start = reparameterise ? WhiteningCentre(m_in, map.x) : map.x;
+  p.whitening_centre = x_start == map.x ? WhiteningCentreKind::kMap : WhiteningCentreKind::kMidpointOfE;
   model::SteModel delta_model;
   if (delta) delta_model = DeltaModel(m_in, map.x, &x_start);
   const model::SteModel& m = delta ? delta_model : m_in;
   p.cd0_transform = reparameterise ? Cd0TransformFor(m_in, map) : model::Cd0Transform::kLog;
   model::SteLogDensity target(m, p.cd0_transform);
   target.SetGradientThreads(options.gradient_threads);
-  if (reparameterise) SetShearAlongE(m, x_start, &target);
+  p.whitening_centre_e = m.Oswald(x_start.data());
+  if (reparameterise) {
+    // The conditional modes along e serve twice: as the shear's path, and to
+    // find the mode of e's Laplace marginal, where the whitening is centred.
+    // The MAP of e on (or near) a bound of its prior, or the prior's midpoint
+    // in its place, is far from where e's draws lie once the data pin e: on 200
+    // simulated B738 climbs (35,423 steps, e 0.977 +- 0.012) the marginal's mode
+    // was 0.980, and centred at the midpoint instead the step size was 0.18-0.21
+    // and e's bulk ESS 19 in 400 draws, at the marginal's mode 0.32-0.38 and 434.
+    const EProfile profile = ProfileAlongE(m, x_start, target);
+    SetShearAlongE(m, profile, &target);
+    std::vector<double> x;
+    if (MarginalModeAlongE(m, profile, target, &x)) {
+      x_start = std::move(x);
+      p.whitening_centre = WhiteningCentreKind::kMarginalModeOfE;
+      p.whitening_centre_e = m.Oswald(x_start.data());
+    }
+  }
   // Start strictly inside the bounds (2 % of a bounded range): a MAP on the
   // bound of e has no unconstrained image and a flat, misleading curvature there.
   const Eigen::VectorXd u0 = target.ToUnconstrained(x_start, 0.02);
@@ -319,6 +228,14 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
   if (p.interrupted) p.warnings.push_back("sampling was interrupted: summaries use the draws made so far");
   p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return p;
+}
+
+const char* ToString(WhiteningCentreKind kind) {
+  switch (kind) {
+    case WhiteningCentreKind::kMidpointOfE: return "midpoint_of_e";
+    case WhiteningCentreKind::kMarginalModeOfE: return "marginal_mode_of_e";
+    default: return "map";
+  }
 }
 
 mcmc::StanCsvChain PosteriorStanCsv(const Posterior& p, int chain, const std::string& model_name) {

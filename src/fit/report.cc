@@ -89,6 +89,8 @@ json PosteriorJson(const Posterior& p, const mcmc::SamplerOptions& o) {
                    {"metric_adapted", p.raw.options.adapt_metric},
                    {"whitened", p.reparameterised}, {"sheared_along_e", p.sheared_along_e},
                    {"cd0_transform", p.cd0_transform == model::Cd0Transform::kSoftplus ? "softplus" : "exp"},
+                   {"whitening_centre", ToString(p.whitening_centre)},
+                   {"whitening_centre_e", Num(p.whitening_centre_e)},
                    {"seed", o.seed}, {"init_jitter", o.init_jitter}};
   return j;
 }

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "ste/diagnostics/diagnostics.h"
+#include "ste/fit/e_path.h"
 #include "ste/fit/map_fit.h"
 #include "ste/mcmc/run.h"
 #include "ste/mcmc/stan_csv.h"
@@ -29,6 +30,14 @@ struct ChainDiagnostics {
   bool interrupted = false;
   std::string error;
 };
+
+// Where the sampler's Laplace whitening, and the chains' start, was centred:
+// the MAP point; the conditional mode at e's prior midpoint (WhiteningCentre:
+// the MAP of e near a bound); or the conditional mode at the mode of e's
+// Laplace marginal (MarginalModeAlongE, the default wherever the profile along
+// e is complete).
+enum class WhiteningCentreKind { kMap, kMidpointOfE, kMarginalModeOfE };
+const char* ToString(WhiteningCentreKind kind);  // "map", "midpoint_of_e", "marginal_mode_of_e"
 
 struct Posterior {
   mcmc::SampleResult raw;  // sampler statistics; its draws are `values` (only those are kept)
@@ -48,6 +57,8 @@ struct Posterior {
   // modes along e (SetShearAlongE); false when a mode on that path lies on a bound.
   bool sheared_along_e = false;
   model::Cd0Transform cd0_transform = model::Cd0Transform::kLog;  // see Cd0TransformFor
+  WhiteningCentreKind whitening_centre = WhiteningCentreKind::kMap;
+  double whitening_centre_e = NAN;  // e at that centre
   std::vector<std::string> warnings;
   double seconds = 0;
 };
@@ -67,28 +78,6 @@ Posterior SamplePosterior(const model::SteModel& model, const MapResult& map, co
 // exp otherwise (model/log_density.h says why each). Both are exact changes of
 // variables: the choice moves no posterior quantity, only the sampler's geometry.
 model::Cd0Transform Cd0TransformFor(const model::SteModel& model, const MapResult& map);
-
-// The conditional mode of every parameter but e with e fixed at e_value, by a
-// local solve from x with e held constant (a subset manifold: pinning e by
-// near-equal bounds stops the trust region at its first step).
-// Returns false if the solve gives no finite point.
-bool ConditionalModeAtE(const model::SteModel& m, const std::vector<double>& x, double e_value,
-                        std::vector<double>* out);
-
-// Where the sampler's Laplace whitening is centred: the MAP point, or, when the
-// MAP of e lies within 5 % of a bound of its prior (kinematic model), the
-// conditional mode with e at the prior's midpoint, unless that mode puts C_D0
-// (below 1 % of its prior mean), a mass or an effect parameter on a bound.
-std::vector<double> WhiteningCentre(const model::SteModel& m, const std::vector<double>& x_map);
-
-// Sets target's shear along e (SteLogDensity::SetShearAlongE) for the
-// kinematic model: the conditional modes of C_D0, the flight masses and the
-// effect parameters (not the latent states) at e's probit coordinate
-// -3, -2, ..., 3 (its uniform prior's N(0, 1) range), solved outwards from
-// `centre`, each from its neighbour's mode. Leaves the target unsheared if a
-// solve fails or puts a global parameter on a bound (as WhiteningCentre), and
-// for the paper's model.
-void SetShearAlongE(const model::SteModel& m, const std::vector<double>& centre, model::SteLogDensity* target);
 
 // One chain as Stan CSV with the constrained quantities of Posterior::names.
 mcmc::StanCsvChain PosteriorStanCsv(const Posterior& p, int chain, const std::string& model_name);
