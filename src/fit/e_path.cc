@@ -105,17 +105,26 @@ std::vector<int> ShearedParameters(const model::SteModel& m, int e_at) {
   return params;
 }
 
-// -1/2 log det of the Gauss-Newton Hessian of -log q at u in every coordinate
-// but e_at (its row and column replaced by a unit diagonal); NaN if it is not
-// positive definite.
-double HalfLogDetOthers(const model::SteLogDensity& target, const Eigen::VectorXd& u, int e_at) {
+// The Laplace log marginal of u_e at u: log q(u) - 1/2 log det H + 1/2 g^T H^-1 g,
+// with H the Gauss-Newton Hessian of -log q and g the gradient of log q, both
+// in every coordinate but e_at (its row and column replaced by a unit
+// diagonal). The gradient term is the quadratic expansion's rise from u to its
+// maximum: the knots are modes of the MAP objective, whose volume term
+// (ResidualTerm::kMapOnly) the sampled density leaves out. NaN if log q is not
+// finite or H not positive definite.
+double LaplaceLogMarginal(const model::SteLogDensity& target, const Eigen::VectorXd& u, int e_at) {
+  Eigen::VectorXd g(u.size());
+  const double lq = target.Evaluate(u, &g);
+  if (!std::isfinite(lq) || !g.allFinite()) return std::numeric_limits<double>::quiet_NaN();
+  g[e_at] = 0.0;
   Eigen::SparseMatrix<double> h = model::GaussNewtonHessian(target, u, 0.0);
   h.prune([e_at](Eigen::Index r, Eigen::Index c, double) { return r != e_at && c != e_at; });
   h.coeffRef(e_at, e_at) = 1.0;
   Eigen::SimplicialLLT<Eigen::SparseMatrix<double>> llt(h.selfadjointView<Eigen::Lower>());
   if (llt.info() != Eigen::Success) return std::numeric_limits<double>::quiet_NaN();
   const Eigen::SparseMatrix<double> l = llt.matrixL();
-  return -l.diagonal().array().log().sum();
+  const double half_log_det = l.diagonal().array().log().sum();
+  return lq - half_log_det + 0.5 * g.dot(llt.solve(g));
 }
 
 }  // namespace
@@ -136,9 +145,7 @@ EProfile ProfileAlongE(const model::SteModel& m, const std::vector<double>& cent
     for (int k = dir < 0 ? mid : mid + 1; k >= 0 && k < n; k += dir) {
       std::vector<double> xk;
       if (!ConditionalModeAtE(m, x, te.Value(p.knots[k]), &xk) || GlobalOnABound(m, xk)) return p;
-      const Eigen::VectorXd u = target.ToUnconstrained(xk, 1e-9);
-      const double lq = target.Evaluate(u, nullptr);
-      if (std::isfinite(lq)) p.log_marginal[k] = lq + HalfLogDetOthers(target, u, e_at);
+      p.log_marginal[k] = LaplaceLogMarginal(target, target.ToUnconstrained(xk, 1e-9), e_at);
       p.modes[k] = xk;
       x = std::move(xk);
     }

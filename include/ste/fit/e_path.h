@@ -39,10 +39,12 @@ std::vector<double> WhiteningCentre(const model::SteModel& m, const std::vector<
 // The conditional modes at e's probit coordinate u_e = -3, -2, ..., 3 (its
 // uniform prior's N(0, 1) range), solved outwards from `centre`, each from its
 // neighbour's mode, and e's Laplace log marginal at each:
-//   log p(u_e) ~ log q(x_k) - 1/2 log det H_k,
+//   log p(u_e) ~ log q(x_k) - 1/2 log det H_k + 1/2 g_k^T H_k^-1 g_k,
 // q the sampler's density (with every transform's Jacobian, so the probit's
-// N(0, 1) is in it), H_k the Gauss-Newton Hessian of -log q in every
-// unconstrained coordinate but u_e at the mode x_k.
+// N(0, 1) is in it), H_k the Gauss-Newton Hessian of -log q and g_k the
+// gradient of log q, both in every unconstrained coordinate but u_e, at x_k.
+// x_k is a mode of the MAP objective, which holds the marginal's volume term
+// the sampled density leaves out; g_k is q's rise from there to its own mode.
 struct EProfile {
   std::vector<double> knots;               // u_e
   std::vector<std::vector<double>> modes;  // the conditional mode x_k (constrained) per knot

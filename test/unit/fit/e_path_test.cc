@@ -1,6 +1,7 @@
 // e's Laplace marginal along its conditional modes (fit/e_path.h): each knot's
 // value is the sampler's log density minus half the log-determinant of the
-// other coordinates' curvature, written out here with a dense factorisation,
+// other coordinates' curvature plus the quadratic rise to their mode, written
+// out here with a dense factorisation,
 // and the marginal's mode is the vertex of the parabola through the best knots.
 #include "ste/fit/e_path.h"
 
@@ -48,7 +49,7 @@ struct Fixture {
   }
 };
 
-TEST(EProfile, LogMarginalIsTheDensityLessHalfTheOthersLogDet) {
+TEST(EProfile, LogMarginalIsTheLaplaceApproximationInTheOthers) {
   Fixture f;
   const model::SteLogDensity target(f.m);
   const EProfile p = ProfileAlongE(f.m, f.centre, target);
@@ -73,7 +74,13 @@ TEST(EProfile, LogMarginalIsTheDensityLessHalfTheOthersLogDet) {
     const Eigen::LLT<Eigen::MatrixXd> llt(others);
     ASSERT_EQ(llt.info(), Eigen::Success);
     const double half_log_det = Eigen::MatrixXd(llt.matrixL()).diagonal().array().log().sum();
-    const double expected = target.Evaluate(u, nullptr) - half_log_det;
+    Eigen::VectorXd g(n);
+    const double lq = target.Evaluate(u, &g);
+    Eigen::VectorXd g_others(n - 1);
+    for (int i = 0; i < n - 1; ++i) g_others[i] = g[keep[i]];
+    const double rise = 0.5 * g_others.dot(llt.solve(g_others));
+    EXPECT_GE(rise, 0.0);
+    const double expected = lq - half_log_det + rise;
     EXPECT_NEAR(p.log_marginal[k], expected, 1e-8 * std::fabs(expected)) << "knot " << p.knots[k];
   }
 }

@@ -68,7 +68,15 @@ TEST(Identifiability, PosteriorDecidesWhenPresent) {
   EXPECT_NE(n[0].find("0.924"), std::string::npos);
   // A posterior sd at 30 % of the prior's: contraction 0.91, constrained.
   const Posterior strong = PosteriorWith(0.9, 0.3 * prior_sd, 0.001);
-  EXPECT_NE(AssessIdentifiability(fit, &strong).verdict.find("constrained"), std::string::npos);
+  const std::string kinematic = AssessIdentifiability(fit, &strong).verdict;
+  EXPECT_NE(kinematic.find("constrained"), std::string::npos);
+  // In the kinematic model what constrains e is the normaliser, not verified there.
+  EXPECT_NE(kinematic.find("unverified"), std::string::npos);
+  TypeFit without = fit;
+  without.model.options.state_prior_normaliser = false;
+  const std::string plain = AssessIdentifiability(without, &strong).verdict;
+  EXPECT_NE(plain.find("constrained"), std::string::npos);
+  EXPECT_EQ(plain.find("unverified"), std::string::npos);
 }
 
 TEST(Identifiability, TooFewDrawsFallBackToLaplace) {
