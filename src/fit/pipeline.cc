@@ -209,7 +209,7 @@ Identifiability AssessIdentifiability(const TypeFit& fit, const Posterior* poste
     // What constrains e is the trajectory prior's normaliser (docs/model.md),
     // whose approximation has been checked (SBC) only where e stays near its prior.
     v = "e is constrained by the data beyond its prior, through the trajectory prior's normaliser, which is "
-        "not verified at this scale (200 simulated B738 climbs: e 0.978 +- 0.011 against a true 0.92, while "
+        "not verified at this scale (200 simulated B738 climbs: e 0.977 +- 0.012 against a true 0.92, while "
         "C_D0 and the masses were recovered; docs/model.md): treat e and k as unverified";
   else
     v = "e is constrained by the data beyond its prior";
