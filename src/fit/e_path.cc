@@ -71,7 +71,8 @@ bool GlobalOnABound(const model::SteModel& m, const std::vector<double>& x) {
 
 }  // namespace
 
-// Where the Laplace whitening is centred. e is prior-dominated and the MAP
+// Where the profile along e starts, and the whitening's centre where the
+// profile is incomplete (MarginalModeAlongE otherwise). e is prior-dominated and the MAP
 // often lies on a bound of its prior, where the Gauss-Newton curvature of the
 // unconstrained e describes the posterior's bulk badly (measured on 5 simulated
 // B744 climbs: step size 0.065 instead of 0.12, 63 leapfrogs per draw instead of

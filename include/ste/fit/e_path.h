@@ -29,8 +29,8 @@ bool Cd0OnItsBound(const model::SteModel& m, double cd0);
 bool ConditionalModeAtE(const model::SteModel& m, const std::vector<double>& x, double e_value,
                         std::vector<double>* out);
 
-// Where the sampler's Laplace whitening is centred before e's marginal is
-// known: the MAP point, or, when the MAP of e lies within 5 % of a bound of its
+// Where the profile along e starts (and the whitening's centre when the
+// profile is incomplete): the MAP point, or, when the MAP of e lies within 5 % of a bound of its
 // prior (kinematic model), the conditional mode with e at the prior's midpoint,
 // unless that mode puts C_D0 (below 1 % of its prior mean), a mass or an effect
 // parameter on a bound.
