@@ -31,6 +31,27 @@ inline std::vector<trajectory::FlightSeries> SimulatedFlights(const std::string&
   return out;
 }
 
+// n simulated A320 climbs (seed 3, C_D0 0.022, e 0.9) preprocessed over the
+// window [floor_ft, ceiling_ft]: a short window keeps a model small enough for
+// dense checks, the whole 3,000-10,000 ft climb lets the masses follow e.
+inline std::vector<trajectory::FlightSeries> SimulatedA320Window(int n, double floor_ft, double ceiling_ft) {
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  sim::FleetOptions fo;
+  fo.typecode = "A320";
+  fo.n_flights = n;
+  fo.seed = 3;
+  fo.cd0 = 0.022;
+  fo.oswald_e = 0.9;
+  std::vector<trajectory::FlightSeries> out;
+  for (const auto& f : sim::SimulateFleet(ac, fo)) {
+    trajectory::PreprocessOptions po;
+    po.climb_floor_ft = floor_ft;
+    po.climb_ceiling_ft = ceiling_ft;
+    out.push_back(trajectory::Preprocess(f.observed, po));
+  }
+  return out;
+}
+
 // Flaps extended below the simulator's retraction altitude with this C_D0 increment.
 inline sim::Effects Flaps(double dcd0) {
   sim::Effects e;

@@ -15,6 +15,7 @@
 #include "ste/model/laplace_preconditioner.h"
 #include "ste/sim/simulator.h"
 #include "ste/trajectory/preprocess.h"
+#include "sim_util.h"
 
 namespace ste::fit {
 namespace {
@@ -22,21 +23,8 @@ namespace {
 // Two short simulated A320 climbs (6,000-7,000 ft): a few hundred coordinates,
 // small enough for a dense Hessian.
 model::SteModel ShortClimbs() {
-  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
-  sim::FleetOptions fo;
-  fo.typecode = "A320";
-  fo.n_flights = 2;
-  fo.seed = 3;
-  fo.cd0 = 0.022;
-  fo.oswald_e = 0.9;
-  std::vector<trajectory::FlightSeries> flights;
-  for (const auto& f : sim::SimulateFleet(ac, fo)) {
-    trajectory::PreprocessOptions po;
-    po.climb_floor_ft = 6000;
-    po.climb_ceiling_ft = 7000;
-    flights.push_back(trajectory::Preprocess(f.observed, po));
-  }
-  return model::BuildSteModel(ac, flights, model::ModelOptions{});
+  return model::BuildSteModel(aircraft::AircraftDatabase::Builtin().Find("A320"),
+                              test::SimulatedA320Window(2, 6000, 7000), model::ModelOptions{});
 }
 
 struct Fixture {

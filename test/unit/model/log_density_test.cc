@@ -13,28 +13,16 @@
 #include "ste/model/laplace_preconditioner.h"
 #include "ste/sim/simulator.h"
 #include "ste/trajectory/preprocess.h"
+#include "sim_util.h"
 
 namespace ste::model {
 namespace {
 
 SteModel SmallModel(ModelKind kind, double floor_ft = 6000, double ceiling_ft = 7000) {
-  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
-  sim::FleetOptions fo;
-  fo.typecode = "A320";
-  fo.n_flights = 2;
-  fo.seed = 3;
-  fo.cd0 = 0.022;
-  fo.oswald_e = 0.9;
-  std::vector<trajectory::FlightSeries> flights;
-  for (const auto& f : sim::SimulateFleet(ac, fo)) {
-    trajectory::PreprocessOptions po;
-    po.climb_floor_ft = floor_ft;  // a short window keeps the test small
-    po.climb_ceiling_ft = ceiling_ft;
-    flights.push_back(trajectory::Preprocess(f.observed, po));
-  }
   ModelOptions mo;
   mo.SetKind(kind);
-  return BuildSteModel(ac, flights, mo);
+  return BuildSteModel(aircraft::AircraftDatabase::Builtin().Find("A320"),
+                       test::SimulatedA320Window(2, floor_ft, ceiling_ft), mo);
 }
 
 class LogDensityTest : public ::testing::TestWithParam<ModelKind> {};
