@@ -239,20 +239,9 @@ const char* ToString(WhiteningCentreKind kind) {
 }
 
 mcmc::StanCsvChain PosteriorStanCsv(const Posterior& p, int chain, const std::string& model_name) {
-  mcmc::StanCsvChain csv = mcmc::MakeStanCsvChain(p.raw, chain, model_name);
-  // Keep the sampler's columns (lp__ and the __ statistics), replace the
-  // unconstrained parameters by the constrained quantities.
-  const int n_stats = static_cast<int>(p.raw.stat_names.size());
-  const Eigen::MatrixXd& v = p.values[chain];
-  Eigen::MatrixXd values(v.rows(), n_stats + v.cols());
-  values.leftCols(n_stats) = csv.values.leftCols(n_stats).topRows(v.rows());
-  values.rightCols(v.cols()) = v;
-  std::vector<std::string> names(csv.column_names.begin(), csv.column_names.begin() + n_stats);
-  for (const auto& nm : p.names) names.push_back(mcmc::StanColumnName(nm));
-  csv.column_names = std::move(names);
-  csv.values = std::move(values);
-  csv.num_samples = static_cast<int>(v.rows());
-  return csv;
+  // The sampler kept the constrained quantities of p.names (the recorder), so
+  // its chain is already the CSV: lp__, the __ statistics, then those columns.
+  return mcmc::MakeStanCsvChain(p.raw, chain, model_name);
 }
 
 }  // namespace ste::fit
