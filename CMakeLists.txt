@@ -34,42 +34,41 @@ ste_embed_text_files(STE_EMBEDDED_SOURCE
   ${CMAKE_CURRENT_SOURCE_DIR}/data/engines.csv
   ${CMAKE_CURRENT_SOURCE_DIR}/data/reference/paper_table_viii.csv)
 
-# Eigen's small fixed-size kernels (the 4- and 7-vectors inside ceres::Jet) are
-# left as calls by GCC's inliner; forcing them inline makes the sampler's
-# gradient faster (measured in docs/model.md). Every target of the project gets
-# the same definition, so each inline function has one form.
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  add_compile_definitions("EIGEN_STRONG_INLINE=inline __attribute__((always_inline))")
-endif()
-
-# Instructions of the build machine (AVX2, AVX-512 and FMA where it has them):
-# the sampler's gradient is a long chain of small Jet operations, which they
-# make faster (measured in the README, Performance). Eigen's alignment is
-# held at the 16 bytes of a baseline x86-64 build (below), so fixed-size Eigen
-# types keep the layout they have inside Debian's Ceres and in consumers built
-# without the flag. Turn off for binaries that must run on other machines.
+# Instructions of the build machine (AVX2, AVX-512, FMA): off by default, so
+# that the installed library, its consumers and binaries copied to another
+# machine all use the baseline instruction set. When on, the flag is a PUBLIC
+# requirement of ste::ste (below): every consumer is compiled with it too, so
+# Eigen's vectorisation and inline functions have one form on both sides of
+# the link; such a package is for machines like the one that built it.
 include(CheckCXXCompilerFlag)
 check_cxx_compiler_flag(-march=native STE_COMPILER_HAS_MARCH_NATIVE)
-option(STE_NATIVE_ARCH "Compile for the build machine's instruction set (-march=native)" ${STE_COMPILER_HAS_MARCH_NATIVE})
-if(STE_NATIVE_ARCH)
-  if(NOT STE_COMPILER_HAS_MARCH_NATIVE)
-    message(FATAL_ERROR "STE_NATIVE_ARCH: the compiler does not accept -march=native; configure with -DSTE_NATIVE_ARCH=OFF")
-  endif()
-  add_compile_options(-march=native)
-  # GCC 12 warns falsely inside its own AVX-512 intrinsics (GCC bug 105593,
-  # fixed in 13) wherever Eigen's reductions are inlined.
-  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-    add_compile_options(-Wno-maybe-uninitialized)
-  endif()
+option(STE_NATIVE_ARCH "Compile the library, its tools and its consumers for the build machine (-march=native)" OFF)
+if(STE_NATIVE_ARCH AND NOT STE_COMPILER_HAS_MARCH_NATIVE)
+  message(FATAL_ERROR "STE_NATIVE_ARCH: the compiler does not accept -march=native; configure with -DSTE_NATIVE_ARCH=OFF")
 endif()
 
 file(GLOB_RECURSE STE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 add_library(ste STATIC ${STE_SOURCES} ${STE_EMBEDDED_SOURCE})
 add_library(ste::ste ALIAS ste)
 target_compile_features(ste PUBLIC cxx_std_17)
-# The alignment of a baseline x86-64 build whatever the instruction set, here
-# and in every consumer (see STE_NATIVE_ARCH above).
+# Everything that changes how Eigen's types are laid out, allocated or inlined
+# is a PUBLIC requirement, so a consumer compiles the library's headers exactly
+# as the library did (whatever flags it chose for itself): the alignment of a
+# baseline x86-64 build, Eigen's small fixed-size kernels forced inline (GCC
+# leaves those inside ceres::Jet as calls, which slows the sampler's gradient),
+# and the instruction set when STE_NATIVE_ARCH is on.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  target_compile_definitions(ste PUBLIC "EIGEN_STRONG_INLINE=inline __attribute__((always_inline))")
+endif()
 target_compile_definitions(ste PUBLIC EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MAX_STATIC_ALIGN_BYTES=16)
+if(STE_NATIVE_ARCH)
+  target_compile_options(ste PUBLIC -march=native)
+  # GCC 12 warns falsely inside its own AVX-512 intrinsics (GCC bug 105593,
+  # fixed in 13) wherever Eigen's reductions are inlined.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(ste PUBLIC -Wno-maybe-uninitialized)
+  endif()
+endif()
 target_include_directories(ste
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
