@@ -39,8 +39,7 @@ function(ste_add_test)
   target_link_libraries(${T_NAME} PRIVATE ste::ste GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
   target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/test ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(${T_NAME} PRIVATE
-    STE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    STE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+    STE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   ste_target_warnings(${T_NAME})
   gtest_discover_tests(${T_NAME} TEST_PREFIX "${T_NAME}." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
 endfunction()

@@ -9,7 +9,6 @@
 namespace ste::test {
 
 inline std::string SourcePath(const std::string& rel) { return std::string(STE_SOURCE_DIR) + "/" + rel; }
-inline std::string SharedPath(const std::string& rel) { return std::string(STE_SHARED_DIR) + "/" + rel; }
 
 // |actual - expected| <= rel * max(|expected|, floor). Zero expected values use
 // the absolute floor; NaN never passes.

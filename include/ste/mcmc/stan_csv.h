@@ -1,5 +1,5 @@
 // Stan CSV output of one chain, readable unchanged by cmdstanpy.from_csv() and
-// arviz.from_cmdstan(), in the layout of shared/data/reference/stan_csv_template_chain1.csv:
+// arviz.from_cmdstan(), in the layout of data/reference/stan_csv_template_chain1.csv:
 //   "# key = value" configuration comments (model, method = sample, num_samples,
 //   num_warmup, save_warmup, thin, adapt engaged/delta, algorithm = hmc, engine,
 //   max_depth, metric, id, seed, output file), the header (lp__ first, then the

@@ -28,8 +28,8 @@ TEST(DuplicateClimb, SameAircraftOverlappingWindows) {
 
 TEST(DuplicateClimb, LoadFlightsSkipsTheRepeatedClimb) {
   FitRequest req;
-  req.inputs = {test::SharedPath("data/real/B744_7c4779_202007220528_climb.csv"),
-                test::SharedPath("data/real/B744_7c4779_202007220528_full.csv")};
+  req.inputs = {test::SourcePath("test/data/real/B744_7c4779_202007220528_climb.csv"),
+                test::SourcePath("test/data/real/B744_7c4779_202007220528_full.csv")};
   const LoadResult a = LoadFlights(req);
   ASSERT_EQ(a.flights.size(), 2u);
   EXPECT_TRUE(a.flights[0].usable) << a.flights[0].error;

@@ -64,7 +64,7 @@ std::vector<std::string> MarkdownRow(const std::string& md, int table, const std
 }
 
 TEST(PolarComparison, BuiltinReferencesEqualTheFacts) {
-  const auto facts = internal::ReadCsvTable(test::SharedPath("data/facts/paper_table_viii_dragpolar.csv"));
+  const auto facts = internal::ReadCsvTable(test::SourcePath("data/reference/paper_table_viii.csv"));
   const auto& refs = PolarReferences::Builtin();
   const char* cols[kPhaseCount] = {"cd0_clean",         "cd0_taxi",     "cd0_takeoff",
                                    "cd0_initial_climb", "cd0_approach", "cd0_landing"};

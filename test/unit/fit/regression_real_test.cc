@@ -1,4 +1,4 @@
-// Regression on the bundled real flights (data/examples): MAP results against
+// Regression on the bundled real flights (data/examples, data/recorder): MAP results against
 // stored values (test/data/regression_map.csv). The stored values are this
 // engine's own output, kept to detect unintended changes; the tolerance (2 %
 // of the value, 5e-4 absolute on C_D0, 0.01 on e) covers the solver's
@@ -19,7 +19,7 @@ namespace {
 
 TypeFit FitFile(const std::string& file, const std::string& model) {
   FitRequest req;
-  req.inputs = {test::SourcePath("data/examples/" + file)};
+  req.inputs = {test::SourcePath("data/" + file)};
   model::ModelKind kind;
   model::FromString(model, &kind);
   req.model.SetKind(kind);
@@ -52,7 +52,7 @@ TEST(RegressionReal, RecorderFlightMassMatchesRecordedMass) {
   // The A320 flight-recorder climb: recorded gross weight 69,509 -> 69,236 kg in
   // the window. Fitted with its TAS column by the kinematic model, the mass must
   // lie within 2 Laplace sd of the recorded mean (measured: +1.2 %).
-  const TypeFit f = FitFile("A320_qar2023_climb.csv", "kinematic");
+  const TypeFit f = FitFile("recorder/A320_qar2023_climb.csv", "kinematic");
   const auto& series = f.model.flights[0];
   ASSERT_FALSE(series.mass_obs_kg.empty());
   double recorded = 0;
@@ -71,7 +71,7 @@ TEST(RegressionReal, RecorderFlightMassMatchesRecordedMass) {
 // against 0 (0.0013 +- 0.0012); under an exp transform of C_D0 that tail gave
 // 4 divergences in 8,000 draws. Clean diagnostics are the example's promise.
 TEST(RegressionReal, BundledExamplePosteriorHasCleanDiagnostics) {
-  const TypeFit f = FitFile("B744_7c4779_202007220528_climb.csv", "kinematic");
+  const TypeFit f = FitFile("examples/B744_7c4779_202007220528_climb.csv", "kinematic");
   mcmc::SamplerOptions o;
   o.integrator = mcmc::SamplerOptions::kGaussianSplit;
   const Posterior p = SamplePosterior(f.model, f.map, o, nullptr, nullptr);
@@ -91,7 +91,7 @@ TEST(RegressionReal, BundledExamplePosteriorHasCleanDiagnostics) {
 }
 
 TEST(Cd0TransformFor, SoftplusOnlyWithinThreeSdOfZero) {
-  const TypeFit f = FitFile("B744_7c4779_202007220528_climb.csv", "kinematic");
+  const TypeFit f = FitFile("examples/B744_7c4779_202007220528_climb.csv", "kinematic");
   MapResult map = f.map;
   map.cd0 = 0.025, map.laplace.cd0_sd = 0.0012;  // the simulated 304-step climb
   EXPECT_EQ(Cd0TransformFor(f.model, map), model::Cd0Transform::kLog);

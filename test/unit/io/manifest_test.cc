@@ -30,8 +30,8 @@ class ManifestTest : public ::testing::Test {
   fs::path dir_;
 };
 
-TEST_F(ManifestTest, SharedRealManifestResolvesEveryFile) {
-  const std::string m = test::SharedPath("data/real/manifest.csv");
+TEST_F(ManifestTest, RealManifestResolvesEveryFile) {
+  const std::string m = test::SourcePath("test/data/real/manifest.csv");
   ASSERT_TRUE(IsManifest(m));
   const auto entries = ReadManifest(m);
   // One entry per data line of the manifest (the notes column holds quoted commas).
@@ -46,7 +46,7 @@ TEST_F(ManifestTest, SharedRealManifestResolvesEveryFile) {
     EXPECT_EQ(fs::path(e.path).filename().string().substr(0, e.typecode.size()), e.typecode);
   }
   EXPECT_EQ(entries.front().line, 2);
-  EXPECT_EQ(entries.front().typecode, "A319");
+  EXPECT_EQ(entries.front().typecode, "A321");
 }
 
 TEST_F(ManifestTest, MissingFileNamesTheLine) {
@@ -112,9 +112,9 @@ TEST_F(ManifestTest, ListInputsExpandsDirectoriesAndManifests) {
   EXPECT_THROW(ListInputs({(dir_ / "absent.csv").string()}), DataError);
 }
 
-TEST_F(ManifestTest, ListInputsOnSharedFolderMatchesManifest) {
-  const auto list = ListInputs({test::SharedPath("data/real")});
-  const auto manifest = ReadManifest(test::SharedPath("data/real/manifest.csv"));
+TEST_F(ManifestTest, ListInputsOnRealFolderMatchesManifest) {
+  const auto list = ListInputs({test::SourcePath("test/data/real")});
+  const auto manifest = ReadManifest(test::SourcePath("test/data/real/manifest.csv"));
   EXPECT_EQ(list.size(), manifest.size());  // aircraft_types.csv skipped, nothing twice
 }
 

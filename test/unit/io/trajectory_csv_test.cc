@@ -62,7 +62,7 @@ TEST(TrajectoryCsv, BundledExamplesParseWithAllRows) {
   const Case cases[] = {
       {"B744_7c4779_202007220528_climb.csv", "B744", false}, {"B738_3964e2_202110071202_climb.csv", "B738", false},
       {"A319_3944e4_202110071409_climb.csv", "A319", false}, {"B77W_394a01_202110071303_climb.csv", "B77W", false},
-      {"A320_qar2023_climb.csv", "A320", true},             {"A320_qar2023_climb_adsb.csv", "A320", false},
+      {"../recorder/A320_qar2023_climb.csv", "A320", true}, {"../recorder/A320_qar2023_climb_adsb.csv", "A320", false},
   };
   for (const auto& c : cases) {
     const std::string path = test::SourcePath(std::string("data/examples/") + c.file);
@@ -99,7 +99,7 @@ TEST(TrajectoryCsv, B744FirstRowUnits) {
 }
 
 TEST(TrajectoryCsv, QarTasAndMass) {
-  const RawTrajectory raw = ReadTrajectoryCsv(test::SourcePath("data/examples/A320_qar2023_climb.csv"));
+  const RawTrajectory raw = ReadTrajectoryCsv(test::SourcePath("data/recorder/A320_qar2023_climb.csv"));
   EXPECT_NEAR(raw.tas_mps[0], 168.625215134849 * 0.514444, 1e-9);
   EXPECT_NEAR(raw.mass_kg[0], 69635.519241333, 1e-6);
   EXPECT_NEAR(raw.altitude_m[0], 856.984375 * 0.3048, 1e-9);
@@ -331,7 +331,7 @@ TEST(TrajectoryCsv, UnreadableFile) {
 TEST(TrajectoryCsv, RealFileWithoutGroundspeedValues) {
   // A321_394c0c has a groundspeed column with every cell empty: parsed, all NaN.
   const RawTrajectory raw =
-      ReadTrajectoryCsv(test::SharedPath("data/real/A321_394c0c_202110071251_climb.csv"));
+      ReadTrajectoryCsv(test::SourcePath("test/data/real/A321_394c0c_202110071251_climb.csv"));
   ASSERT_EQ(raw.size(), 353u);
   for (double v : raw.groundspeed_mps) ASSERT_TRUE(std::isnan(v));
 }

@@ -1,4 +1,4 @@
-// Diagnostics against the ArviZ 0.23.4 oracle (shared/data/reference, see README_mcmc.md).
+// Diagnostics against the ArviZ 0.23.4 oracle (data/reference, see README_mcmc.md).
 #include "ste/diagnostics/diagnostics.h"
 
 #include <cmath>

@@ -17,12 +17,9 @@
 
 namespace ste::mcmc::testing {
 
-// Path of a reference file: data/reference under the source tree if present,
-// else the read-only shared copy.
+// Path of a reference file under data/reference of the source tree.
 inline std::string ReferencePath(const std::string& name) {
-  const std::string local = std::string(STE_SOURCE_DIR) + "/data/reference/" + name;
-  if (std::ifstream(local).good()) return local;
-  return std::string(STE_SHARED_DIR) + "/data/reference/" + name;
+  return std::string(STE_SOURCE_DIR) + "/data/reference/" + name;
 }
 
 // Relative difference with the rules: both NaN -> 0; one NaN -> inf;

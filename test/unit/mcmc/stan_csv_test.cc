@@ -1,4 +1,4 @@
-// Stan CSV output has the layout of shared/data/reference/stan_csv_template_chain1.csv
+// Stan CSV output has the layout of data/reference/stan_csv_template_chain1.csv
 // (the file cmdstanpy 1.3.2 and ArviZ 0.23.4 were checked to accept) and round-trips.
 #include "ste/mcmc/stan_csv.h"
 

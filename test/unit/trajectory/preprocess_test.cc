@@ -283,13 +283,13 @@ TEST(Preprocess, TooShortSegment) {
 
 TEST(Preprocess, BundledExamples) {
   struct Case { const char* file; size_t grid; const char* source; };
-  // Grid sizes: crossing times in ../shared/data/real/manifest.csv (e.g. B744 06:02:50-06:06:10
+  // Grid sizes: crossing times in the real-flight manifest (test/data/real/manifest.csv: B744 06:02:50-06:06:10
   // = 200 s / 10 s + 1 = 21 points; A319 14:19:36-14:22:33 = 178 points).
   const Case cases[] = {
       {"B744_7c4779_202007220528_climb.csv", 21, "groundspeed"},
       {"A319_3944e4_202110071409_climb.csv", 178, "groundspeed"},
-      {"A320_qar2023_climb.csv", 198, "tas"},
-      {"A320_qar2023_climb_adsb.csv", 198, "groundspeed"},
+      {"../recorder/A320_qar2023_climb.csv", 198, "tas"},
+      {"../recorder/A320_qar2023_climb_adsb.csv", 198, "groundspeed"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.file);
@@ -306,7 +306,7 @@ TEST(Preprocess, BundledExamples) {
     for (size_t i = 0; i < s.size(); ++i) e.push_back(s.vs_mps[i] - s.vs_obs_mps[i]);
     EXPECT_LT(Rms(e), 2.0);
   }
-  const auto qar = Preprocess(io::ReadTrajectoryCsv(test::SourcePath("data/examples/A320_qar2023_climb.csv")));
+  const auto qar = Preprocess(io::ReadTrajectoryCsv(test::SourcePath("data/recorder/A320_qar2023_climb.csv")));
   ASSERT_EQ(qar.mass_obs_kg.size(), qar.size());
   EXPECT_NEAR(qar.mass_obs_kg.front(), 69509, 5);  // README: 69,509 kg at 3,000 ft
 }
@@ -314,7 +314,7 @@ TEST(Preprocess, BundledExamples) {
 TEST(Preprocess, FullFlightClimbIndex) {
   // The belevingsvlucht has six climbs through 3,000-10,000 ft; the manifest puts the sixth
   // crossing at 19:14:00-19:20:50 UTC (2018-05-30 19:14:00 = 17681 days + 69240 s).
-  const auto raw = io::ReadTrajectoryCsv(test::SharedPath("data/real/B738_484506_201805301521_full.csv"));
+  const auto raw = io::ReadTrajectoryCsv(test::SourcePath("test/data/real/B738_484506_201805301521_full.csv"));
   PreprocessOptions o;
   o.climb_index = 5;
   const FlightSeries s = Preprocess(raw, o);
