@@ -275,13 +275,14 @@ MapResult FitMap(model::SteModel& m, const MapOptions& o) {
   r.rms_delta_cd = RmsDeltaCd(m, x.data());
   for (size_t f = 0; f < m.flights.size(); ++f) r.flight_mass_kg.push_back(m.MeanMass(x.data(), static_cast<int>(f)));
   if (!s.usable) r.warnings.push_back("the solver returned no usable solution: " + s.termination);
+  if (s.usable && !s.converged) r.warnings.push_back("the solver stopped before convergence: " + s.termination);
   if (!s.usable || !s.converged) {
     double c;
     if (!m.program.Cost(x.data(), &c)) r.warnings.push_back("at the last point: " + FirstFailure(m, x.data()));
   }
-  else if (!s.converged) r.warnings.push_back("the solver stopped before convergence: " + s.termination);
   const double span = m.options.e_max - m.options.e_min;
-  if (r.e - m.options.e_min < 1e-3 * span || m.options.e_max - r.e < 1e-3 * span)
+  r.e_on_bound = r.e - m.options.e_min < 1e-3 * span || m.options.e_max - r.e < 1e-3 * span;
+  if (r.e_on_bound)
     r.warnings.push_back("e sits on a bound of its prior (" + std::to_string(r.e) +
                          "): the data do not identify it; its value and sd reflect the prior");
   if (o.compute_covariance) {

@@ -172,6 +172,7 @@ std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const T
               {"k", Num(m.k)},
               {"cd0_sd", Num(m.laplace.cd0_sd)},
               {"e_sd", Num(m.laplace.e_sd)},
+              {"e_on_bound", m.e_on_bound},
               {"k_sd", Num(m.laplace.k_sd)},
               {"cd0_e_corr", Num(m.laplace.cd0_e_corr)},
               {"laplace_ok", m.laplace.ok},
@@ -249,8 +250,15 @@ std::string HumanSummary(const LoadResult& loaded, const TypeFit& fit, const Pos
     return s;
   };
   o << "  C_D0 = " << pm(m.cd0, m.laplace.cd0_sd, "%.4f") << "\n";
-  o << "  k    = " << pm(m.k, m.laplace.k_sd, "%.4f") << "\n";
-  o << "  e    = " << pm(m.e, m.laplace.e_sd, "%.3f") << "   (MAP +- Laplace sd)\n";
+  if (m.e_on_bound) {
+    // At a bound the mode is not a stationary point: a Laplace sd of e or k
+    // would be read as the data's and can exceed the prior's whole width.
+    o << "  k    = " << Format("%.4f", m.k) << "   (MAP; e on a prior bound: no Laplace sd)\n";
+    o << "  e    = " << Format("%.3f", m.e) << "   (MAP, on a bound of its prior: no Laplace sd)\n";
+  } else {
+    o << "  k    = " << pm(m.k, m.laplace.k_sd, "%.4f") << "\n";
+    o << "  e    = " << pm(m.e, m.laplace.e_sd, "%.3f") << "   (MAP +- Laplace sd)\n";
+  }
   for (size_t i = 0; i < fit.flight_indices.size(); ++i) {
     const auto& sd = m.laplace.flight_mass_sd_kg;
     o << "  mass " << loaded.flights[fit.flight_indices[i]].file << ": "

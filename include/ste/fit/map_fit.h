@@ -57,6 +57,10 @@ struct MapResult {
   double cost = 0;        // 0.5 sum r^2 at x (negative log density + const)
   double initial_cost = 0;
   bool converged = false;
+  // e within 0.1 % of the prior's width from one of its bounds: the Laplace sd
+  // of e (and of k) is then not a statement about the data, since the mode is
+  // the bound, not a stationary point of the density.
+  bool e_on_bound = false;
   std::string termination;      // Ceres termination type
   std::string solver_report;    // Ceres BriefReport
   int iterations = 0;

@@ -8,6 +8,7 @@
 
 #include "ste/fit/map_fit.h"
 #include "ste/fit/pipeline.h"
+#include "ste/fit/report.h"
 #include "ste/sim/simulator.h"
 #include "ste/trajectory/preprocess.h"
 
@@ -140,6 +141,55 @@ TEST(MapFailure, NamesTheFlightAndStepThatCannotBeEvaluated) {
   for (const auto& w : r.warnings) named |= w.find("step 17") != std::string::npos;
   EXPECT_TRUE(named) << (r.warnings.empty() ? "no warning" : r.warnings[0]);
   EXPECT_TRUE(std::isnan(r.initial_cost));
+}
+
+}  // namespace
+}  // namespace ste::fit
+
+namespace ste::fit {
+namespace {
+
+// A solve cut short by its iteration limit is usable but not converged, and
+// says so; a converged solve does not.
+TEST(MapFailure, SolverStoppedBeforeConvergenceIsReported) {
+  SimSet s = Simulate("A320", 1, 4, 0.022, 0.9);
+  model::SteModel m = model::BuildSteModel(s.ac, s.flights, {});
+  MapOptions o;
+  o.compute_covariance = false;
+  o.global_start = GlobalStart::kNever;
+  o.max_iterations = 1;
+  const MapResult cut = FitMap(m, o);
+  auto says_stopped = [](const MapResult& r) {
+    for (const auto& w : r.warnings)
+      if (w.find("stopped before convergence") != std::string::npos) return true;
+    return false;
+  };
+  EXPECT_FALSE(cut.converged);
+  EXPECT_TRUE(says_stopped(cut));
+  o.max_iterations = 500;
+  const MapResult full = FitMap(m, o);
+  EXPECT_TRUE(full.converged);
+  EXPECT_FALSE(says_stopped(full));
+}
+
+// The MAP of e on a bound of its prior is flagged, and the human summary then
+// gives no Laplace sd for e or k (it would not describe the data).
+TEST(MapFailure, EOnItsBoundHasNoLaplaceSdInTheSummary) {
+  FitRequest req;
+  req.inputs = {std::string(STE_SOURCE_DIR) + "/data/examples/B744_7c4779_202007220528_climb.csv"};
+  const LoadResult loaded = LoadFlights(req);
+  ASSERT_TRUE(loaded.flights.at(0).usable) << loaded.flights[0].error;
+  const TypeFit f = FitType(loaded, GroupByType(loaded).at(0), req);
+  const auto& o = f.model.options;
+  const bool at_bound = std::min(f.map.e - o.e_min, o.e_max - f.map.e) < 1e-3 * (o.e_max - o.e_min);
+  EXPECT_EQ(f.map.e_on_bound, at_bound);
+  ASSERT_TRUE(f.map.e_on_bound) << "this climb's MAP of e is expected on a bound (e " << f.map.e << ")";
+  const std::string text = HumanSummary(loaded, f, nullptr);
+  const size_t line = text.find("  e    = ");
+  ASSERT_NE(line, std::string::npos);
+  const std::string e_line = text.substr(line, text.find('\n', line) - line);
+  EXPECT_EQ(e_line.find("+-"), std::string::npos) << e_line;
+  EXPECT_NE(e_line.find("bound"), std::string::npos) << e_line;
 }
 
 }  // namespace
