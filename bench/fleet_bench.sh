@@ -9,12 +9,18 @@
 # evaluations, step sizes and leapfrogs per draw, and the posterior of C_D0, e
 # and the masses against the truth with R-hat and bulk ESS.
 #
-#   bench/fleet_bench.sh [BUILD_DIR] [FLIGHTS] [extra ste_fit options...]
+#   bench/fleet_bench.sh [--results-page] [BUILD_DIR] [FLIGHTS] [extra ste_fit options...]
 #   bench/fleet_bench.sh build 200 --chains 2 --draws 200     # a shorter run
 #
 # Timing depends on what else runs on the machine; run it alone.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
+# --results-page (first argument): the same run, its output written to docs/results/fleet_bench.md with
+# the command, commit, date and machine (scripts/write_results_page.py).
+if [ "${1:-}" = "--results-page" ]; then
+  shift
+  exec python3 "$root/scripts/write_results_page.py" --title "Fleet-scale fit" fleet_bench -- "$0" "$@"
+fi
 build=${1:-$root/build}
 flights=${2:-200}
 shift $(( $# < 2 ? $# : 2 ))

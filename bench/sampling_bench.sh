@@ -10,11 +10,17 @@
 # bulk ESS and ESS per second (wall) for C_D0 and e, the largest R-hat and the
 # divergences.
 #
-#   bench/sampling_bench.sh [BUILD_DIR] [REPEATS]     # default build, 1
+#   bench/sampling_bench.sh [--results-page] [BUILD_DIR] [REPEATS]     # default build, 1
 #
 # Timing depends on what else runs on the machine; run it alone.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
+# --results-page (first argument): the same run, its output written to docs/results/sampling_bench.md with
+# the command, commit, date and machine (scripts/write_results_page.py).
+if [ "${1:-}" = "--results-page" ]; then
+  shift
+  exec python3 "$root/scripts/write_results_page.py" --markdown --title "Sampling benchmark" sampling_bench -- "$0" "$@"
+fi
 build=${1:-$root/build}
 repeats=${2:-1}
 apps="$build/apps"

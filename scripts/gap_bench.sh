@@ -3,9 +3,16 @@
 # 25 deg bank per flight so that the diagnosis has something to find): wall
 # time, CPU time and peak memory from /usr/bin/time -v, against the target of
 # one minute on 2 cores.
-#   scripts/gap_bench.sh [build-dir] [flights] [seed]
+#   scripts/gap_bench.sh [--results-page] [build-dir] [flights] [seed]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
+# --results-page (first argument): the same run, its output written to docs/results/gap_bench.md with
+# the command, commit, date and machine (scripts/write_results_page.py); also when the target
+# is missed (exit 1).
+if [ "${1:-}" = "--results-page" ]; then
+  shift
+  exec python3 "$root/scripts/write_results_page.py" --also-on-exit 1 --title "ste_gap run time" gap_bench -- "$0" "$@"
+fi
 build=${1:-${STE_BUILD_DIR:-$root/build}}
 flights=${2:-10}
 seed=${3:-7}

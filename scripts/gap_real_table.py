@@ -1,17 +1,27 @@
 #!/usr/bin/env python3
-"""Prints the README's real-data gap tables from ste_gap output folders.
+"""Prints the real-data gap tables from ste_gap output folders.
 
-  scripts/gap_real_table.py OUT_DIR [OUT_DIR ...]
+  scripts/gap_real_table.py [--results-page] OUT_DIR [OUT_DIR ...]
 
 Each OUT_DIR is an `ste_gap --out` folder: one type (gap.json at its top) or
 several (one subfolder per type). The first table has one row per type (misfit,
 reference, gap, where the excess lies, verdict, shrink and the first-ranked
 candidate); the second the held-out check (holdout.json), for the types that
-have one.
+have one. With --results-page the tables also go to docs/results/gap_real.md,
+stamped (scripts/results_stamp.py). The folders come from runs such as
+
+  ste_gap --manifest REAL_DIR/manifest.csv --holdout --plots --out out/gap-real
+  ste_gap QAR_DIR/A320_qar2023_climb.csv --out out/gap-qar
+
+where REAL_DIR is the real-flight set and QAR_DIR the flight-recorder climb's folder.
 """
+import argparse
 import json
 import os
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import results_stamp  # noqa: E402
 
 
 def gap_files(root):
@@ -55,7 +65,10 @@ def first_candidate(g):
     return f"{c['effect']} ({score}" + (f"; {params})" if params else ")")
 
 
-def main(roots):
+def tables(roots):
+    """The Markdown lines of both tables."""
+    out = []
+    emit = out.append
     rows, held = [], []
     for root in roots:
         for d in gap_files(root):
@@ -65,9 +78,9 @@ def main(roots):
                 held.append((g["typecode"], json.load(open(os.path.join(d, "holdout.json")))))
     rows.sort(key=lambda r: r[0])
     held.sort(key=lambda r: r[0])
-    print("| type | flights | misfit | reference | gap ± se | largest channel of the excess | most concentrated "
+    emit("| type | flights | misfit | reference | gap ± se | largest channel of the excess | most concentrated "
           "| verdict | shrink | first-ranked candidate (score; fitted) |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    emit("|---|---|---|---|---|---|---|---|---|---|")
     for t, _, g in rows:
         gap = g["gap"]
         has_ref = gap.get("reference") is not None and gap.get("se") is not None
@@ -75,22 +88,34 @@ def main(roots):
         ref = fmt(gap.get("reference")) if has_ref else "—"
         conc = most_concentrated(g["where"]) if (not has_ref or gap["before"] > 0) else "—"
         shrink = f"{100 * g['verdict']['shrink']:.0f} %" if has_ref else "—"
-        print(f"| {t} | {g['flights']} | {fmt(g['misfit']['before']['per_step'])} | {ref} | {gap_txt} | "
+        emit(f"| {t} | {g['flights']} | {fmt(g['misfit']['before']['per_step'])} | {ref} | {gap_txt} | "
               f"{largest_channel(g)} | {conc} | {', '.join(g['verdict']['effects'])} | "
               f"{shrink} | {first_candidate(g)} |")
     if not held:
-        return
-    print()
-    print("| type | flights | training verdicts (per fold) | withheld gap before -> after | shrink ± se (jackknife) "
+        return out
+    emit("")
+    emit("| type | flights | training verdicts (per fold) | withheld gap before -> after | shrink ± se (jackknife) "
           "| misfit gain per step ± se |")
-    print("|---|---|---|---|---|---|")
+    emit("|---|---|---|---|---|---|")
     for t, h in held:
         verdicts = " / ".join("+".join(f["verdict"]) for f in h["folds"])
-        print(f"| {t} | {h['flights']} | {verdicts} | {fmt(h['gap_before'])} -> {fmt(h['gap_after'])} | "
+        emit(f"| {t} | {h['flights']} | {verdicts} | {fmt(h['gap_before'])} -> {fmt(h['gap_after'])} | "
               f"{100 * h['shrink']:.0f} ± {100 * h['shrink_se']:.0f} % | {h['gain']:.3f} ± {h['gain_se']:.3f} |")
+    return out
+
+
+def main(argv):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+    ap.add_argument("roots", nargs="+", metavar="OUT_DIR", help="ste_gap --out folders")
+    ap.add_argument("--results-page", action="store_true", help="also write docs/results/gap_real.md, stamped")
+    args = ap.parse_args(argv)
+    text = "\n".join(tables(args.roots)) + "\n"
+    sys.stdout.write(text)
+    if args.results_page:
+        path = results_stamp.write_page("gap_real", text, title="Sim-to-real gap on real flights")
+        print(f"gap_real_table: wrote {os.path.relpath(path)}", file=sys.stderr)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) < 2:
-        sys.exit(__doc__)
     main(sys.argv[1:])

@@ -5,9 +5,15 @@
 # (--no-fuel-burn, to match), NUTS 2 x (300 + 400). Prints one row per seed:
 #   seed cd0_q05 cd0_q95 covered e_q05 e_q95 covered mass_covered mass_rel_error divergences
 # and the totals. Needs python3 (standard library) and a build in build/.
-#   scripts/posterior_coverage.sh [n_seeds (default 24)] [work dir (default out/coverage)]
+#   scripts/posterior_coverage.sh [--results-page] [n_seeds (default 24)] [work dir (default out/coverage)]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
+# --results-page (first argument): the same run, its output written to docs/results/posterior_coverage.md with
+# the command, commit, date and machine (scripts/write_results_page.py).
+if [ "${1:-}" = "--results-page" ]; then
+  shift
+  exec python3 "$root/scripts/write_results_page.py" --title "Posterior interval coverage" posterior_coverage -- "$0" "$@"
+fi
 n=${1:-24}
 work=${2:-$root/out/coverage}
 bin=${STE_BUILD_DIR:-$root/build}/apps

@@ -1,31 +1,35 @@
 #!/usr/bin/env python3
-"""Real-data table: fit every type of ../shared/data/real/manifest.csv and the A320 QAR flight.
+"""Real-data table: fit every type of a real-flight manifest and the A320 flight-recorder climb.
 
 What it does
-  1. Real ADS-B climbs.  Reads ../shared/data/real/manifest.csv, keeps the rows with segment == climb
+  1. Real ADS-B climbs.  Reads REAL_DIR/manifest.csv (--real-dir: the folder of the real-flight set, whose
+     manifest has the columns file, typecode, segment), keeps the rows with segment == climb
      (the `full` flights are not climb segments and are left out), groups them by typecode and fits each
      type jointly with ste_fit (one fit per type and model, from a generated per-type manifest
      OUT/<TYPE>/manifest.csv with absolute paths), MAP only (--map-only) unless --sample is given
      (NUTS: --warmup 300 --draws 500 --chains 2).  Models: --models (default kinematic,paper).
-     The table puts the fit next to the paper's Table VIII (facts/paper_table_viii_dragpolar.csv:
-     cd0_clean, k, e) and OpenAP (facts/aircraft.csv: openap_cd0, openap_k, openap_e) with the
+     The table puts the fit next to the paper's Table VIII (data/reference/paper_table_viii.csv:
+     cd0_clean, k, e) and OpenAP (data/aircraft.csv: openap_cd0, openap_k, openap_e) with the
      differences (ours - reference), the flights used and skipped (with ste_fit's reason), the mean
      fitted mass and its place in [OEW, MTOW] (0 = OEW, 1 = MTOW).
-  2. QAR check.  Fits ../shared/data/qar/A320_qar2023_climb.csv (has TAS, which ste_fit uses) and
-     A320_qar2023_climb_adsb.csv (ADS-B columns only) with both models and compares the fitted mass with
-     the recorded mass (flights[0].recorded_mass_kg of the TAS fit: the recorded mass averaged over the
-     fitted window; the ADS-B variant is compared with the same value).
+  2. Recorder check.  Fits QAR_DIR/A320_qar2023_climb.csv (--qar-dir; it has TAS, which ste_fit uses) and
+     QAR_DIR/A320_qar2023_climb_adsb.csv (ADS-B columns only) with both models and compares the fitted mass
+     with the recorded mass (flights[0].recorded_mass_kg of the TAS fit: the recorded mass averaged over the
+     fitted window; the ADS-B variant is compared with the same value).  The bundled flight-recorder
+     climb's folder (see data/README.md) is such a folder.
 
   A failed fit (non-zero exit) is recorded with its command and stderr and the script goes on.
 
 How to run (from the repository root, after building ste_fit into build-study):
-  python3 scripts/real_data_table.py              # MAP only, both models
-  python3 scripts/real_data_table.py --sample     # also the NUTS posterior
+  python3 scripts/real_data_table.py --real-dir REAL --qar-dir QAR                  # MAP only, both models
+  python3 scripts/real_data_table.py --real-dir REAL --qar-dir QAR --sample         # also the NUTS posterior
+  python3 scripts/real_data_table.py --real-dir REAL --qar-dir QAR --results-page   # docs/results/real_data.md
   Options: --help.  Binary: --bin-dir (default build-study/apps, else $STE_BIN_DIR).
 
 What it prints
   The Markdown tables (also written to OUT/real_table.md; OUT defaults to out/real, gitignored) and a
-  list of failures.  Each fit's summary.json is kept under OUT/<TYPE>/<model>/ and OUT/qar/.
+  list of failures.  Each fit's summary.json is kept under OUT/<TYPE>/<model>/ and OUT/qar/.  With
+  --results-page the same tables go to docs/results/real_data.md, stamped (scripts/results_stamp.py).
 """
 
 import argparse
@@ -39,9 +43,11 @@ import sys
 from collections import OrderedDict
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-DATA = os.environ.get("STE_SHARED_DATA", os.path.join(os.path.dirname(REPO), "shared", "data"))
-REAL = os.path.join(DATA, "real")
-QAR = os.path.join(DATA, "qar")
+sys.path.insert(0, os.path.join(REPO, "scripts"))
+import results_stamp  # noqa: E402
+
+PAPER_TABLE = os.path.join(REPO, "data", "reference", "paper_table_viii.csv")
+AIRCRAFT_TABLE = os.path.join(REPO, "data", "aircraft.csv")
 
 
 def fnum(x):
@@ -117,6 +123,12 @@ def usage(s, files):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--real-dir", required=True,
+                    help="folder of the real-flight set: manifest.csv (file, typecode, segment) and the CSV files")
+    ap.add_argument("--qar-dir", required=True,
+                    help="folder with A320_qar2023_climb.csv and A320_qar2023_climb_adsb.csv")
+    ap.add_argument("--results-page", action="store_true",
+                    help="also write the tables to docs/results/real_data.md, stamped")
     ap.add_argument("--models", default="kinematic,paper")
     ap.add_argument("--sample", action="store_true", help="also sample the posterior (NUTS)")
     ap.add_argument("--warmup", type=int, default=300)
@@ -126,13 +138,19 @@ def main():
     ap.add_argument("--bin-dir", default=os.environ.get("STE_BIN_DIR", os.path.join(REPO, "build-study", "apps")))
     ap.add_argument("--out", default=os.path.join(REPO, "out", "real"))
     args = ap.parse_args()
+    REAL, QAR = os.path.abspath(args.real_dir), os.path.abspath(args.qar_dir)
+    if not os.path.isfile(os.path.join(REAL, "manifest.csv")):
+        sys.exit(f"real_data_table: no manifest.csv in {REAL} (--real-dir)")
+    for name in ("A320_qar2023_climb.csv", "A320_qar2023_climb_adsb.csv"):
+        if not os.path.isfile(os.path.join(QAR, name)):
+            sys.exit(f"real_data_table: no {name} in {QAR} (--qar-dir)")
     models = [m.strip() for m in args.models.split(",") if m.strip()]
     if not os.access(os.path.join(args.bin_dir, "ste_fit"), os.X_OK):
         sys.exit(f"real_data_table: ste_fit not found in {args.bin_dir} (build it or pass --bin-dir)")
     os.makedirs(args.out, exist_ok=True)
 
-    paper = {r["typecode"]: r for r in read_csv(os.path.join(DATA, "facts", "paper_table_viii_dragpolar.csv"))}
-    oap = {r["typecode"]: r for r in read_csv(os.path.join(DATA, "facts", "aircraft.csv"))}
+    paper = {r["typecode"]: r for r in read_csv(PAPER_TABLE)}
+    oap = {r["typecode"]: r for r in read_csv(AIRCRAFT_TABLE)}
     manifest = read_csv(os.path.join(REAL, "manifest.csv"))
     groups = OrderedDict()
     excluded = []
@@ -205,7 +223,7 @@ def main():
 
     # ------------------------------------------------------------ QAR check
     qdir = os.path.join(args.out, "qar")
-    md += ["", "## QAR check: A320 flight with recorded mass (2023-03-29)", "",
+    md += ["", "## Recorder check: A320 flight with recorded mass", "",
            "Recorded mass = mean of the recorded gross weight over the fitted window (from the TAS file's "
            "summary.json); the ADS-B-only file is compared with the same value.", "",
            "| input | model | airspeed source | C_D0 ± sd | e ± sd | fitted mass kg ± sd | recorded mass kg | "
@@ -251,6 +269,9 @@ def main():
     with open(os.path.join(args.out, "real_table.md"), "w") as f:
         f.write(text)
     print(text)
+    if args.results_page:
+        path = results_stamp.write_page("real_data", text, title="Real flights: joint fits per type and model")
+        print(f"real_data_table: wrote {os.path.relpath(path)}", file=sys.stderr)
 
 
 if __name__ == "__main__":

@@ -3,7 +3,7 @@
 
 What it does
   For each aircraft type and seed it simulates one set of climbs (``ste_sim``) with the true C_D0 of
-  the paper's Table VIII (``cd0_clean`` in ../shared/data/facts/paper_table_viii_dragpolar.csv), a
+  the paper's Table VIII (``cd0_clean`` in data/reference/paper_table_viii.csv), a
   true Oswald factor e drawn uniformly in the prior range [0.85, 0.99] from random.Random("TYPE-SEED"),
   and ste_sim's default mass range (OEW + [0.3, 0.8] (MTOW - OEW)).  Flight i of a seed is the same
   whatever the number of flights, so the 1-flight set is the first flight of the 5-flight set: one
@@ -23,6 +23,7 @@ How to run (from the repository root, after building ste_fit and ste_sim into bu
   python3 scripts/recovery_study.py                       # default: 20 types x 3 seeds x {1,5} flights
   python3 scripts/recovery_study.py --seeds 5 --sample    # more seeds, with the NUTS posterior
   python3 scripts/recovery_study.py --types A320,B744 --effects none,wind=20 --n-flights 5
+  python3 scripts/recovery_study.py --results-page        # also docs/results/recovery.md, stamped
   Options: --help.  Binaries: --bin-dir (default build-study/apps, else $STE_BIN_DIR).
 
 What it writes / prints
@@ -38,6 +39,7 @@ What it writes / prints
   OUT/failures.log  command, exit code and stderr of every failed run.
   OUT/runs/...      the simulated flights and each fit's summary.json.
   OUT defaults to out/study (gitignored).
+  With --results-page the tables also go to docs/results/recovery.md, stamped (scripts/results_stamp.py).
 """
 
 import argparse
@@ -54,7 +56,10 @@ import threading
 import time
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-FACTS = os.path.join(os.environ.get("STE_SHARED_DATA", os.path.join(os.path.dirname(REPO), "shared", "data")), "facts")
+sys.path.insert(0, os.path.join(REPO, "scripts"))
+import results_stamp  # noqa: E402
+
+PAPER_TABLE = os.path.join(REPO, "data", "reference", "paper_table_viii.csv")
 PAPER_TYPES = ("A319 A320 A321 A332 A333 A359 A388 B734 B737 B738 B739 B744 B748 B772 B77W B788 B789 "
                "E75L E190 E195").split()
 DEFAULT_EFFECTS = "none,wind=20,temperature=10,derate=0.1,bank=25,config=0.02,fuelburn=1,lag=2"
@@ -73,7 +78,7 @@ CSV_FIELDS = [
 
 
 def paper_cd0():
-    with open(os.path.join(FACTS, "paper_table_viii_dragpolar.csv"), newline="") as f:
+    with open(PAPER_TABLE, newline="") as f:
         return {r["typecode"]: float(r["cd0_clean"]) for r in csv.DictReader(f)}
 
 
@@ -348,9 +353,10 @@ def main():
     ap.add_argument("--warmup", type=int, default=300)
     ap.add_argument("--draws", type=int, default=500)
     ap.add_argument("--chains", type=int, default=2)
-    ap.add_argument("--jobs", type=int, default=2, help="parallel processes (default 2; the machine has 2 cores)")
+    ap.add_argument("--jobs", type=int, default=2, help="parallel processes (default 2)")
     ap.add_argument("--bin-dir", default=os.environ.get("STE_BIN_DIR", os.path.join(REPO, "build-study", "apps")))
     ap.add_argument("--out", default=os.path.join(REPO, "out", "study"))
+    ap.add_argument("--results-page", action="store_true", help="also write docs/results/recovery.md, stamped")
     args = ap.parse_args()
 
     args.type_list = [t.strip() for t in args.types.split(",") if t.strip()]
@@ -400,6 +406,9 @@ def main():
     with open(os.path.join(args.out, "summary.md"), "w") as f:
         f.write(md)
     print(md)
+    if args.results_page:
+        path = results_stamp.write_page("recovery", md, title="Recovery study on simulated flights")
+        print(f"recovery_study: wrote {os.path.relpath(path)}", file=sys.stderr)
     print(f"runs: {os.path.join(args.out, 'runs.csv')}; failures: {os.path.join(args.out, 'failures.log')}",
           file=sys.stderr)
 

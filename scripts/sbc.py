@@ -27,6 +27,7 @@ How to run (from the repository root, after scripts/build.sh):
   python3 scripts/sbc.py                          # A320, 100 replicates of one flight, kinematic model
   python3 scripts/sbc.py --model paper --replicates 60
   python3 scripts/sbc.py --flights 3 --replicates 40
+  python3 scripts/sbc.py --flights 3 --replicates 30 --results-page   # also docs/results/sbc.md
   Options: --help. Binaries: --bin-dir (default build/apps).
 
 What it writes
@@ -34,6 +35,8 @@ What it writes
   OUT/summary.md  the table printed to stdout
   OUT/ranks.png   rank histograms with the 99 % band of a uniform histogram (if gnuplot is installed)
   OUT defaults to out/sbc-<model>-<flights> (gitignored).
+  docs/results/sbc.md (with --results-page; --results-name NAME for another page): the table, stamped
+                  (scripts/results_stamp.py).
 """
 
 import argparse
@@ -49,6 +52,8 @@ import sys
 import time
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(REPO, "scripts"))
+import results_stamp  # noqa: E402
 
 
 def chi2_sf(x, k):
@@ -121,6 +126,8 @@ def main():
     ap.add_argument("--bins", type=int, default=10)
     ap.add_argument("--bin-dir", default=os.path.join(REPO, "build", "apps"))
     ap.add_argument("--out", default=None)
+    ap.add_argument("--results-page", action="store_true", help="also write the table to docs/results/sbc.md, stamped")
+    ap.add_argument("--results-name", default="sbc", help="page name under docs/results/ (default sbc)")
     a = ap.parse_args()
     out = a.out or os.path.join(REPO, "out", f"sbc-{a.model}-{a.flights}")
     os.makedirs(out, exist_ok=True)
@@ -251,6 +258,9 @@ def main():
     print(text)
     with open(os.path.join(out, "summary.md"), "w") as f:
         f.write(text)
+    if a.results_page:
+        path = results_stamp.write_page(a.results_name, text, title="Simulation-based calibration")
+        print(f"sbc.py: wrote {os.path.relpath(path)}", file=sys.stderr)
 
     if shutil.which("gnuplot"):
         dat = os.path.join(out, "ranks.dat")

@@ -3,17 +3,47 @@
 # (build-bench/), runs bench/scaling_bench (100 to 1,000,000 time steps) and
 # writes out/scaling/scaling.md (the table) and out/scaling/scaling.png (time
 # per gradient and per step, memory per step, against the steps; needs gnuplot).
-#   scripts/scaling.sh [--max-steps N] [--ess-max-steps N]
+# With --results-page (first argument) the table and the plot also go to
+# docs/results/scaling.md and docs/results/scaling.png, stamped with the command,
+# commit, date and machine (scripts/results_stamp.py).
+#   scripts/scaling.sh [--results-page] [--max-steps N] [--ess-max-steps N]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out="$root/out/scaling"
+page=0
+argv=("$0" "$@")
+if [ "${1:-}" = "--results-page" ]; then
+  page=1
+  shift
+fi
 mkdir -p "$out"
 "$root/scripts/install_deps.sh"
 STE_BUILD_DIR="$root/build-bench" "$root/scripts/build.sh" -DSTE_BUILD_BENCHMARKS=ON -DSTE_BUILD_TESTS=OFF
 "$root/build-bench/bench/scaling_bench" "$@" | tee "$out/scaling.md.tmp"
 mv "$out/scaling.md.tmp" "$out/scaling.md"
+write_page() {  # the stamped page, with the plot when there is one
+  [ "$page" = 1 ] || return 0
+  python3 - "$out" "${argv[@]}" <<'PY'
+import os, shutil, sys
+out, argv = sys.argv[1], sys.argv[2:]
+repo = os.path.dirname(os.path.dirname(os.path.abspath(out)))
+sys.path.insert(0, os.path.join(repo, "scripts"))
+import results_stamp
+body = open(os.path.join(out, "scaling.md")).read()
+png = os.path.join(out, "scaling.png")
+if os.path.exists(png):
+    os.makedirs(results_stamp.RESULTS_DIR, exist_ok=True)
+    tmp = os.path.join(results_stamp.RESULTS_DIR, ".scaling.png.tmp")
+    shutil.copyfile(png, tmp)
+    os.replace(tmp, os.path.join(results_stamp.RESULTS_DIR, "scaling.png"))
+    body += "\n![gradient time and cost per step against the number of steps](scaling.png)\n"
+print("scaling.sh: wrote", results_stamp.write_page("scaling", body, title="Scaling with the data", argv=argv),
+      file=sys.stderr)
+PY
+}
 if ! command -v gnuplot >/dev/null; then
   echo "scaling.sh: gnuplot not found (apt-get install gnuplot-nox): no plot" >&2
+  write_page
   exit 0
 fi
 # Table rows -> whitespace columns: steps, gradient ms (1 and 2 threads), ns/step, bytes/step.
@@ -41,3 +71,4 @@ unset multiplot
 EOF
 mv "$out/scaling.png.tmp" "$out/scaling.png"
 echo "wrote $out/scaling.md and $out/scaling.png"
+write_page
