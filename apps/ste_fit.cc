@@ -1,6 +1,6 @@
 // ste_fit: drag polar (C_D0, e, k) and masses of an aircraft type from ADS-B
 // climbs, with the stochastic total-energy model. Thin front end: parse,
-// validate, call the library, print, return an exit code (README "Exit codes").
+// validate, call the library, print, return an exit code (docs/reliability.md).
 #include <CLI/CLI.hpp>
 
 #include <atomic>

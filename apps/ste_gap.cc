@@ -1,6 +1,6 @@
 // ste_gap: where the kinematic STE model misses real flights, which unmodelled
 // effect explains it, and how far the gap shrinks once it is added. Thin front
-// end over ste::gap (README "ste_gap").
+// end over ste::gap (docs/ste_gap.md, docs/gap.md).
 #include <CLI/CLI.hpp>
 
 #include <cmath>

@@ -74,11 +74,10 @@ bool GlobalOnABound(const model::SteModel& m, const std::vector<double>& x) {
 // Where the profile along e starts, and the whitening's centre where the
 // profile is incomplete (MarginalModeAlongE otherwise). e is prior-dominated and the MAP
 // often lies on a bound of its prior, where the Gauss-Newton curvature of the
-// unconstrained e describes the posterior's bulk badly (measured on 5 simulated
-// B744 climbs: step size 0.065 instead of 0.12, 63 leapfrogs per draw instead of
-// 31, bulk ESS of e 68 instead of 185). Within 5 % of a bound, the centre is the
-// conditional mode with e at its prior's midpoint instead, unless that puts
-// another global parameter on a bound (GlobalOnABound).
+// unconstrained e describes the posterior's bulk badly (the chains then adapt
+// smaller steps, need more leapfrogs per draw and mix e slowly). Within 5 % of
+// a bound, the centre is the conditional mode with e at its prior's midpoint
+// instead, unless that puts another global parameter on a bound (GlobalOnABound).
 std::vector<double> WhiteningCentre(const model::SteModel& m, const std::vector<double>& x_map) {
   if (m.options.kind != model::ModelKind::kKinematic) return x_map;
   const double lo = m.options.e_min, hi = m.options.e_max, e = m.Oswald(x_map.data());
@@ -92,8 +91,8 @@ namespace {
 // Every unconstrained coordinate of a global parameter but e: C_D0, the flight
 // masses, the effect parameters. The latent states are left out of the shear:
 // their paths move by fractions of their sd, and the solver's round-off in
-// 2 x steps paths costs more than it gains (measured: 130 Hessian eigenvalues
-// off 1 instead of 2-3).
+// 2 x steps paths costs more than it gains (it leaves many whitened Hessian
+// eigenvalues off 1 where the shear of the globals alone leaves a few).
 std::vector<int> ShearedParameters(const model::SteModel& m, int e_at) {
   const std::vector<bool> local = StepLocalBlocks(m);
   std::vector<int> params;

@@ -208,9 +208,9 @@ Identifiability AssessIdentifiability(const TypeFit& fit, const Posterior* poste
   else if (o.kind == model::ModelKind::kKinematic && o.state_prior_normaliser)
     // What constrains e is the trajectory prior's normaliser (docs/model.md),
     // whose approximation has been checked (SBC) only where e stays near its prior.
-    v = "e is constrained by the data beyond its prior, through the trajectory prior's normaliser, which is "
-        "not verified at this scale (200 simulated B738 climbs: e 0.977 +- 0.012 against a true 0.92, while "
-        "C_D0 and the masses were recovered; docs/model.md): treat e and k as unverified";
+    v = "e is constrained by the data beyond its prior, through the trajectory prior's normaliser, whose "
+        "approximation is not verified where the data pin e (on large simulated fleets it moves e away from "
+        "the truth while C_D0 and the masses are recovered; docs/model.md): treat e and k as unverified";
   else
     v = "e is constrained by the data beyond its prior";
   if (!HasDraws(posterior))

@@ -90,10 +90,9 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
     // The conditional modes along e serve twice: as the shear's path, and to
     // find the mode of e's Laplace marginal, where the whitening is centred.
     // The MAP of e on (or near) a bound of its prior, or the prior's midpoint
-    // in its place, is far from where e's draws lie once the data pin e: on 200
-    // simulated B738 climbs (35,423 steps, e 0.977 +- 0.012) the marginal's mode
-    // is 0.983; centred at the midpoint the step sizes were 0.18-0.24 and e's
-    // bulk ESS 469 in 8,000 draws, at the marginal's mode 0.36-0.39 and 7,756.
+    // in its place, is far from where e's draws lie once the data pin e (on large
+    // fleets), and a centre off the draws costs step size and e's ESS; the
+    // marginal's mode lies among them.
     const EProfile profile = ProfileAlongE(m, x_start, target);
     SetShearAlongE(m, profile, &target);
     std::vector<double> x;

@@ -419,9 +419,9 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   // flights, and the gain is a share of the misfit worth naming. The gap
   // against the reference is not a gate: it is noisier than the paired comparison.
   // Held out and in sample: per-flight parameters refitted on a withheld
-  // flight can absorb what globals fitted without it miss (measured on real
-  // A319 and B738 sets: per-flight winds with a held-out gain of 7.6-8.0 per
-  // step and an in-sample gain of 0.04-0.06); that is not an explanation.
+  // flight can absorb what globals fitted without it miss (per-flight winds can
+  // show a large held-out gain with almost no in-sample gain); that is not an
+  // explanation.
   const double gain_needed = o.min_gain_share * rep.before.per_step;
   const double score_needed = ScoreThreshold(o);
   auto passes_held_out = [&](const Candidate& c) {

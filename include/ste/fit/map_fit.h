@@ -29,10 +29,11 @@ struct MapOptions {
   // After the local solve, an NLopt global search over (C_D0, e, mass level)
   // with the latent states of the local solution, a second local solve from
   // its best point, and the better of the two is kept. kAuto does this for
-  // problems up to auto_global_max_steps time steps (measured: on the bundled
-  // 10 s B744 climb the local solve from the prior mean ends in a basin with
-  // cost 157.2, the global start finds 141.9), and beyond that only when the
-  // local solve did not converge or C_D0 ends on its lower bound.
+  // problems up to auto_global_max_steps time steps (on a short, sparsely
+  // sampled climb the local solve from the prior mean can end in a worse basin
+  // than the global start finds), and beyond that, where it costs most and the
+  // data leave fewer basins, only when the local solve did not converge or
+  // C_D0 ends on its lower bound.
   GlobalStart global_start = GlobalStart::kAuto;
   int global_evaluations = 400;
   int auto_global_max_steps = 20000;

@@ -5,8 +5,8 @@
 //   fit::FitRequest req;
 //   req.inputs = {"data/examples/B744_7c4779_202007220528_climb.csv"};
 //   fit::LoadResult loaded = fit::LoadFlights(req);      // never throws on a bad file
-//   for (auto& group : fit::GroupByType(loaded, req)) {
-//     fit::TypeFit tf = fit::FitType(group, req);
+//   for (const fit::TypeGroup& group : fit::GroupByType(loaded)) {
+//     fit::TypeFit tf = fit::FitType(loaded, group, req);   // MAP point + Laplace
 //   }
 #pragma once
 

@@ -1,4 +1,4 @@
-// Output of a fit: summary.json (schema in README.md, "Output files"), the
+// Output of a fit: summary.json (schema in docs/outputs.md), the
 // per-step CSV, and the short human summary printed by ste_fit.
 #pragma once
 

@@ -2,7 +2,7 @@
 // set under the kinematic STE model, locate it, try each candidate effect,
 // score it out of sample and say which effect(s) explain the gap.
 //
-// Definitions (README, "ste_gap"):
+// Definitions (docs/gap.md):
 //  - misfit per step: sum of squared whitened residuals at the MAP (misfit.h);
 //  - reference: the same on flights simulated from the fitted model (its C_D0,
 //    e and masses, randomised speed schedules, the ADS-B observation model, no

@@ -1,4 +1,4 @@
-// The diagnosis as files: gap.json (schema in the README, "ste_gap") and a
+// The diagnosis as files: gap.json (schema in docs/outputs.md) and a
 // Markdown report for people; the held-out check as holdout.json and a
 // Markdown section of the report.
 #pragma once

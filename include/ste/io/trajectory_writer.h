@@ -1,6 +1,6 @@
 // Writing a RawTrajectory as a trajectory CSV in the input format that
 // ReadTrajectoryCsv reads (the `traffic` / OpenSky export; see
-// the project facts, real/README.md): the inverse of the reader's unit conversion.
+// io/trajectory_csv.h): the inverse of the reader's unit conversion.
 //
 //   ste::sim::SimulatedFlight f = ste::sim::SimulateClimb(ac, opt);
 //   ste::io::WriteTrajectoryCsv(f.observed, "out/B744_sim7_0.csv");   // atomic

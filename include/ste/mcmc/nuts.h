@@ -64,9 +64,10 @@ struct NutsOptions {
   // coordinates where they differ from it by more than this factor in variance
   // or one sd in mean, and the step size restarts only if one did. On a
   // Laplace-whitened target most coordinates are N(0, 1), and a window's
-  // sampling noise (25-draw windows early in warm-up give variances of 0.3-0.5)
-  // would be a mismatch of its own; the few that are not (a C_D0 piled against
-  // 0: variance 17-78, mean 7-10 sd off) take the window's values. 0: every window as is.
+  // sampling noise (the short windows early in warm-up estimate a variance of
+  // 1 far from 1) would be a mismatch of its own; the few that are not (a C_D0
+  // piled against 0, many sd off in mean and variance) take the window's
+  // values. 0: every window as is.
   double reference_tolerance = 0.0;
   double max_energy_error = 1000.0;
   bool dense_metric = false;

@@ -76,9 +76,9 @@ const char* ToString(Phase phase);
 using ProgressCallback = std::function<void(int chain, int iteration, int total, Phase phase)>;
 
 // What is kept of each draw when not the whole unconstrained vector: a model
-// with tens of thousands of latent states would need gigabytes for them (200
-// climbs of 35,000 steps: 4.5 GB for 4 x 2,000 draws), while its summaries need
-// a few hundred quantities. `record` writes draw theta's names.size() kept
+// with tens of thousands of latent states would need gigabytes for them
+// (chains x draws x dimension doubles), while its summaries need a few hundred
+// quantities. `record` writes draw theta's names.size() kept
 // values into *out (sized already); it is called from the chains' threads and
 // must be thread-safe.
 struct DrawRecorder {

@@ -9,7 +9,7 @@
 // Why: the latent trajectory of the kinematic model (and the per-step states
 // of the paper's model) are tied to their neighbours and to the polar and mass
 // through banded, strongly correlated terms; no diagonal metric can follow
-// them (hundreds of leapfrogs per draw at tree depth 9-10). Sparse Cholesky of
+// them (the trees grow to hundreds of leapfrogs per draw). Sparse Cholesky of
 // the banded-plus-arrow Hessian costs O(steps).
 //
 //   model::SteLogDensity base(model);

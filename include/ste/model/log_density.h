@@ -27,14 +27,14 @@
 namespace ste::model {
 
 // How C_D0 > 0 is mapped to the sampler's coordinate (mcmc/transforms.h).
-//  kLog       x = exp(u): for a C_D0 many sd from 0 (on the simulated 304-step
-//             B744 climb, C_D0 0.025 +- 0.0012, the softplus gave 1-4
-//             divergences from 3 of 8 seeds where exp gave none).
+//  kLog       x = exp(u): for a C_D0 many sd from 0, where the softplus's
+//             linear part makes C_D0 Gaussian in u and the chains adapt worse
+//             (occasional divergences, smaller steps).
 //  kSoftplus  x = c log(1 + exp(u)), c = 5 % of the prior mean (0.001 for the
-//             default 0.02): for a posterior piled against 0 (the bundled real
-//             B744 climb, 0.0013 +- 0.0012), where exp makes the far side the
-//             log of a half-normal, whose curvature grows as x^2 / sd^2
-//             (69 divergences over 20 seeds under exp, none under softplus).
+//             default 0.02): for a posterior piled against 0, where exp makes
+//             the far side the log of a half-normal, whose curvature grows as
+//             x^2 / sd^2 and forces the step size down (divergences); under
+//             the softplus that side is Gaussian.
 enum class Cd0Transform { kLog, kSoftplus };
 // The scale c of C_D0's softplus transform.
 double Cd0SoftplusScale(double cd0_prior_mean);
@@ -65,9 +65,9 @@ class SteLogDensity : public mcmc::LogDensity {
   // more than by the data, and as it moves, the conditional mode of C_D0 and of
   // the masses moves along a curved path (C_D0 trades against k(e), the masses
   // against k m^2; through the bounded transforms the path is S-shaped). A
-  // whitening at one point follows a straight line only (measured on a 304-step
-  // B744 climb: Hessian eigenvalues along e from -14 to 241 across draws, 1 in
-  // every other direction). With the shear set, the sampler's coordinate of each
+  // whitening at one point follows a straight line only (the whitened Hessian
+  // is the identity in every direction but those along e, where its
+  // eigenvalues vary widely from draw to draw). With the shear set, the sampler's coordinate of each
   // parameter j in `params` is
   //   v_j = u_j - s_j(u_e),
   // u the plain unconstrained point, s_j a path (ShearPaths) through (knots_ue[i],

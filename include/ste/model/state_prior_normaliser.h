@@ -9,7 +9,8 @@
 // the smaller the volume Z(m) it leaves. Dropping 1/Z(m) (as the paper's
 // formulation does) is the errors-in-variables trap: the unnormalised density
 // prefers light aircraft and, along the C_D0-k-mass ridge, high C_D0 and low e
-// (measured on simulated climbs: posterior masses 2 sd low, C_D0 1.7 sd high).
+// (on simulated climbs the posterior masses then sit low and C_D0 high by more
+// than their sd).
 //
 // In the Laplace (Gauss-Newton) approximation at a reference trajectory x_ref,
 //   -log Z(m) = 1/2 log det H(m) + const,  H(m) = J_s^T J_s + J_d(m)^T J_d(m) + eps I,
@@ -17,8 +18,8 @@
 // with respect to the flight's states, and eps I a proper, mass-independent
 // reference for the levels of h and V that neither term pins. x_ref is the
 // preprocessed trajectory; the dependence on the states themselves, on C_D0
-// and on e is second order (the direct terms of d Delta C_D / dV are ~2 % of the
-// differencing ones) and is left out.
+// and on e is second order (the direct terms of d Delta C_D / dV are small
+// against the differencing ones) and is left out.
 //
 // phi(m) = 1/2 log det H(m) is tabulated on 9 masses uniform in log m over the
 // mass bounds and interpolated (cubic Hermite, C1); the model adds -phi(m) to
@@ -31,7 +32,8 @@
 // MAP objective is the Laplace approximation of the marginal posterior; the
 // term is ResidualTerm::kMapOnly, which the sampler leaves out. (Without
 // either term the two log-dets nearly cancel in the drag-dominated directions,
-// which is why the old joint MAP was closer to the truth than its posterior.)
+// which is why a joint MAP without either term can sit closer to the truth
+// than its posterior.)
 //
 //   auto [prior, post] = TabulateStateLogDets(model, flight, lower, upper);
 //   program.AddTerm(MassLogDetCost::Create(prior, -1), {mass_block}, ResidualTerm::kPrior);
