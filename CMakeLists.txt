@@ -36,7 +36,7 @@ ste_embed_text_files(STE_EMBEDDED_SOURCE
 
 # Eigen's small fixed-size kernels (the 4- and 7-vectors inside ceres::Jet) are
 # left as calls by GCC's inliner; forcing them inline makes the sampler's
-# gradient faster (measured in docs/model.md). Every target of the project gets
+# gradient faster (scripts/bench.sh measures it). Every target of the project gets
 # the same definition, so each inline function has one form.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   add_compile_definitions("EIGEN_STRONG_INLINE=inline __attribute__((always_inline))")
@@ -44,7 +44,7 @@ endif()
 
 # Instructions of the build machine (AVX2, AVX-512 and FMA where it has them):
 # the sampler's gradient is a long chain of small Jet operations, which they
-# make faster (measured in the README, Performance). Eigen's alignment is
+# make faster (scripts/bench.sh measures it). Eigen's alignment is
 # held at the 16 bytes of a baseline x86-64 build (below), so fixed-size Eigen
 # types keep the layout they have inside Debian's Ceres and in consumers built
 # without the flag. Turn off for binaries that must run on other machines.

@@ -164,7 +164,7 @@ void ExpectBananaMoments(const SampleResult& r, double b, double s) {
 // A banana NUTS samples right from any seed: b = 0.5, s = 0.5 passed for all
 // of seeds 41-50. At b = 1 it loses the tails from some seeds (s = 0.5: 7 of
 // those 10 fail, z up to 8 for E (x2 - b)^2 and R-hat up to 1.028; s = 1: 1 of
-// 10), a limit of the sampler at 4 x 2,000 draws that docs/model.md records.
+// 10), a limit of the sampler at 4 x 2,000 draws that docs/sampler.md records.
 TEST(Nuts, BananaMomentsWithinMcse) {
   const double b = 0.5, s = 0.5;
   testing::Banana target(b, s);
