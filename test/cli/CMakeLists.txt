@@ -67,3 +67,11 @@ if(TARGET ste_sim)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim_prior_note_test.sh $<TARGET_FILE:ste_sim>)
   set_tests_properties(cli.sim.prior_note PROPERTIES LABELS cli TIMEOUT 60)
 endif()
+
+# The README's commands, as written, on the bundled files (label "cli").
+if(TARGET ste_fit)
+  add_test(NAME cli.readme.commands_run_as_written
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_commands_test.sh $<TARGET_FILE_DIR:ste_fit>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cases/readme)
+  set_tests_properties(cli.readme.commands_run_as_written PROPERTIES LABELS cli TIMEOUT 600)
+endif()
