@@ -129,7 +129,7 @@ int main(int argc, char** argv) {
         gap::GapReport r = gap::Diagnose(ac, flights, req.model, go);
         // Flights with TAS: the wind diagnosis of their groundspeed-only view against the measured wind.
         for (size_t i = 0; i < flights.size(); ++i) {
-          if (flights[i].airspeed_source != "tas") continue;
+          if (!trajectory::IsAirRelative(flights[i].airspeed_source)) continue;
           fit::FitRequest gs_req = req;
           gs_req.inputs = {loaded.flights[g.flight_indices[i]].file};
           gs_req.type_override = g.typecode;

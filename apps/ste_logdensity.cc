@@ -202,7 +202,7 @@ json ModelJson(const fit::FitRequest& req, const model::SteModel& m, const std::
   json flights = json::array();
   for (size_t f = 0; f < m.flights.size(); ++f)
     flights.push_back({{"index", f}, {"file", m.flights[f].file}, {"steps", m.flights[f].size()},
-                       {"dt_s", m.flights[f].dt_s}, {"airspeed_source", m.flights[f].airspeed_source}});
+                       {"dt_s", m.flights[f].dt_s}, {"airspeed_source", trajectory::ToString(m.flights[f].airspeed_source)}});
   j["flights"] = flights;
   json bounds = json::array();
   for (const model::ParameterBlock& b : m.program.blocks())

@@ -113,7 +113,9 @@ def usage(s, files):
             reasons.append(f"{os.path.basename(f['file'])}: {why}")
     for k in s.get("skipped", []):
         seen.add(os.path.basename(k["file"]))
-        reasons.append(f"{os.path.basename(k['file'])}: {k.get('reason', '?')}")
+        # The reason starts with the path ste_fit was given; the page names files by their base name.
+        reason = k.get("reason", "?").replace(k["file"] + ": ", "", 1)
+        reasons.append(f"{os.path.basename(k['file'])}: {reason}")
     for fl in files:
         if os.path.basename(fl) not in seen:
             reasons.append(f"{os.path.basename(fl)}: not in summary.json")

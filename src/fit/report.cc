@@ -34,7 +34,7 @@ json FlightJson(const LoadResult& loaded, const TypeFit& fit, int local_index) {
   f["dt_s"] = s.dt_s;
   f["dropped"] = json::object();
   for (const auto& kv : s.dropped) f["dropped"][kv.first] = kv.second;
-  f["airspeed_source"] = s.airspeed_source;
+  f["airspeed_source"] = trajectory::ToString(s.airspeed_source);
   f["icao24"] = s.icao24;
   f["callsign"] = s.callsign;
   f["start_epoch_s"] = s.t0_epoch_s;

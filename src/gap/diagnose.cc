@@ -342,7 +342,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
 
   // Candidates, one at a time, against the base model.
   const bool any_airspeed_missing = std::any_of(flights.begin(), flights.end(),
-                                                [](const auto& f) { return f.airspeed_source != "tas"; });
+                                                [](const auto& f) { return !trajectory::IsAirRelative(f.airspeed_source); });
   const bool any_temperature_missing = std::any_of(flights.begin(), flights.end(),
                                                    [](const auto& f) { return f.temperature_obs_K.empty(); });
   const bool any_turn = std::any_of(base_misfits.begin(), base_misfits.end(), [](const StepMisfit& s) {

@@ -100,7 +100,7 @@ SetFit FitSet(const aircraft::AircraftSpec& ac, std::vector<trajectory::FlightSe
 
 int PerFlightParameters(const EffectSet& s, const trajectory::FlightSeries& f) {
   int p = 0;
-  if (Contains(s, Effect::kWind) && f.airspeed_source != "tas") p += 2;
+  if (Contains(s, Effect::kWind) && !trajectory::IsAirRelative(f.airspeed_source)) p += 2;
   if (Contains(s, Effect::kTemperature) && f.temperature_obs_K.empty()) p += 1;
   return p;
 }

@@ -34,9 +34,9 @@ WindCheck CheckWind(const aircraft::AircraftSpec& ac, const std::vector<trajecto
                     size_t index, const trajectory::FlightSeries& view, const model::ModelOptions& base) {
   if (index >= flights.size()) throw std::invalid_argument("CheckWind: no flight " + std::to_string(index));
   const trajectory::FlightSeries& tas = flights[index];
-  if (tas.airspeed_source != "tas")
+  if (!trajectory::IsAirRelative(tas.airspeed_source))
     throw std::invalid_argument("CheckWind: " + tas.file + " has no TAS column: no measured wind to check against");
-  if (view.airspeed_source == "tas")
+  if (trajectory::IsAirRelative(view.airspeed_source))
     throw std::invalid_argument("CheckWind: the groundspeed-only view of " + tas.file + " still uses TAS");
   std::vector<trajectory::FlightSeries> set = flights;
   set[index] = view;

@@ -551,14 +551,15 @@ RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const std::string& n
   std::vector<std::string> missing;
   if (!bound_of("timestamp")) missing.push_back("timestamp");
   if (!bound_of("altitude")) missing.push_back("altitude");
-  if (!bound_of("groundspeed") && !bound_of("tas")) missing.push_back("a speed (groundspeed or TAS)");
+  if (!bound_of("groundspeed") && !bound_of("tas") && !bound_of("cas"))
+    missing.push_back("a speed (groundspeed, TAS or CAS)");
   if (!missing.empty())
     throw DataError(name, 1, 0,
                     "missing required column" + std::string(missing.size() > 1 ? "s " : " ") + JoinNames(missing) +
                         "; columns found: " + JoinNames(header));
   bound_of("timestamp")->required = true;
   bound_of("altitude")->required = true;
-  (bound_of("groundspeed") ? bound_of("groundspeed") : bound_of("tas"))->required = true;
+  (bound_of("groundspeed") ? bound_of("groundspeed") : bound_of("tas") ? bound_of("tas") : bound_of("cas"))->required = true;
   Bound* ts_col = bound_of("timestamp");
   Bound* type_col = bound_of("typecode");
 

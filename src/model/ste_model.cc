@@ -143,7 +143,7 @@ void BuildKinematicFlight(SteModel& m, int fi) {
   const EffectTerms& eff = o.effects;
   if (eff.temperature && f.temperature_obs_K.empty())
     lay.delta_t_block = AddScalarBlock(m, "dT." + std::to_string(fi), kDeltaTPrior, fi);
-  if (eff.wind && f.airspeed_source != "tas") {
+  if (eff.wind && !trajectory::IsAirRelative(f.airspeed_source)) {
     lay.wind_block = m.program.AddBlock("wind." + std::to_string(fi), {0.0, 0.0});
     const double mean[2] = {kWindPrior.mean, kWindPrior.mean}, sd[2] = {kWindPrior.sd, kWindPrior.sd};
     m.program.AddTerm(NormalPrior<2>::Create(mean, sd), {lay.wind_block}, ResidualTerm::kPrior, fi, -1);

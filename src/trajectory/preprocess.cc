@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "ste/physics/atmosphere.h"
 #include "ste/trajectory/smoothing.h"
 #include "ste/units.h"
 
@@ -153,6 +154,26 @@ bool PreprocessOptions::Validate(std::string* why) const {
   return true;
 }
 
+namespace {
+
+// TAS of every row from its CAS and pressure altitude: the ISA pressure there,
+// and the ISA temperature offset by the file's temperature where a row has
+// one (a missing temperature cell means ISA). NaN where CAS or altitude is.
+std::vector<double> TasFromCasColumn(const RawTrajectory& raw) {
+  std::vector<double> tas(raw.time_s.size(), NAN);
+  for (size_t i = 0; i < tas.size(); ++i) {
+    const double cas = raw.cas_mps[i], h = raw.altitude_m[i];
+    if (!std::isfinite(cas) || !std::isfinite(h)) continue;
+    double dT = 0.0;
+    if (!raw.temperature_K.empty() && std::isfinite(raw.temperature_K[i]))
+      dT = raw.temperature_K[i] - physics::IsaAtmosphere::Temperature(h, 0.0);
+    tas[i] = physics::CasToTas<physics::IsaAtmosphere>(cas, h, dT);
+  }
+  return tas;
+}
+
+}  // namespace
+
 FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts) {
   std::string why;
   if (!opts.Validate(&why)) throw std::invalid_argument("Preprocess: " + why);
@@ -172,6 +193,7 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
   need(raw.altitude_m, "altitude_m");
   need(raw.groundspeed_mps, "groundspeed_mps");
   need(raw.tas_mps, "tas_mps");
+  need(raw.cas_mps, "cas_mps");
   need(raw.vertical_rate_mps, "vertical_rate_mps");
   need(raw.track_rad, "track_rad");
   need(raw.temperature_K, "temperature_K");
@@ -182,17 +204,24 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
   auto any_finite = [](const std::vector<double>& v) {
     return std::any_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
   };
-  const bool have_tas = any_finite(raw.tas_mps);
+  // Without a TAS column, a CAS (or IAS) column gives the true airspeed through
+  // the ISA at the row's pressure altitude, with the file's temperature where
+  // it has one: an air-relative speed, so no no-wind assumption is needed.
+  const bool have_cas = !any_finite(raw.tas_mps) && any_finite(raw.cas_mps);
+  const std::vector<double> tas_from_cas = have_cas ? TasFromCasColumn(raw) : std::vector<double>{};
+  const std::vector<double>& tas_column = have_cas ? tas_from_cas : raw.tas_mps;
+  const bool have_tas = any_finite(tas_column);
   const bool have_gs = any_finite(raw.groundspeed_mps);
   bool use_tas = have_tas && (opts.use_tas_column || !have_gs);
   if (have_tas && !opts.use_tas_column && !have_gs)
-    out.warnings.push_back("use_tas_column is off but the file has no groundspeed values: TAS used");
+    out.warnings.push_back("use_tas_column is off but the file has no groundspeed values: " +
+                           std::string(have_cas ? "TAS from CAS" : "TAS") + " used");
   if (!have_tas && !have_gs)
     throw DataError(raw.file, 0, 0,
                     "no airspeed: the " + std::string(raw.groundspeed_mps.empty() ? "TAS" : "groundspeed") +
                         " column has no values in " + std::to_string(n_raw) + " rows");
-  const std::vector<double>& speed = use_tas ? raw.tas_mps : raw.groundspeed_mps;
-  out.airspeed_source = use_tas ? "tas" : "groundspeed";
+  const std::vector<double>& speed = use_tas ? tas_column : raw.groundspeed_mps;
+  out.airspeed_source = !use_tas ? AirspeedSource::kGroundspeed : have_cas ? AirspeedSource::kCas : AirspeedSource::kTas;
   const std::vector<double>& vr = raw.vertical_rate_mps;
 
   // ---- 1. cleaning
@@ -517,7 +546,7 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
   if (!raw.temperature_K.empty()) out.temperature_obs_K = obs(raw.temperature_K);
   if (!raw.mass_kg.empty()) out.mass_obs_kg = obs(raw.mass_kg);
   if (use_tas) {
-    out.tas_obs_mps = obs(raw.tas_mps);
+    out.tas_obs_mps = obs(tas_column);
   } else {  // the observed counterpart of the path speed
     out.tas_obs_mps.resize(out.size());
     for (size_t g = 0; g < out.size(); ++g) {
@@ -533,7 +562,10 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
   out.assumptions.push_back("smoothing: local polynomial of order " + std::to_string(opts.poly_order) +
                             " fitted by least squares to the raw samples within " + Fmt(fo.window_s, 0) +
                             " s around each grid point");
-  if (use_tas)
+  if (use_tas && have_cas)
+    out.assumptions.push_back(std::string("airspeed: TAS from the CAS column through the ISA at the pressure altitude, ") +
+                              (raw.temperature_K.empty() ? "ISA temperature" : "the file's temperature"));
+  else if (use_tas)
     out.assumptions.push_back("airspeed: TAS column");
   else
     out.assumptions.push_back("no wind: airspeed taken as sqrt(groundspeed^2 + vertical_speed^2)");

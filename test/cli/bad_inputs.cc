@@ -306,7 +306,7 @@ const std::vector<Case>& Cases() {
   {"missing_altitude_column", false, Edited("noalt.csv", [](Table& t) { t.header[kAlt] = "alt"; }),
    65, R"(noalt\.csv:1: missing required column altitude; columns found: timestamp, .*alt,)", Kept::kNoSummary, nullptr},
   {"missing_speed_column", false, Edited("nospeed.csv", [](Table& t) { t.header[kGs] = "speed"; }),
-   65, R"(nospeed\.csv:1: missing required column a speed \(groundspeed or TAS\))", Kept::kNoSummary, nullptr},
+   65, R"(nospeed\.csv:1: missing required column a speed \(groundspeed, TAS or CAS\))", Kept::kNoSummary, nullptr},
   {"duplicated_column", false, Edited("dup.csv", [](Table& t) { t.header[kTrack] = "altitude"; }),
    65, R"(dup\.csv:1:9: duplicated column name 'altitude' \(columns 7 and 9\))", Kept::kNoSummary, nullptr},
   {"column_map_to_absent_header", false, Edited("map.csv", [](Table&) {}, {"--column", "altitude=ALT_STD_FT"}),

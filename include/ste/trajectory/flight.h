@@ -37,6 +37,25 @@ struct RawTrajectory {
 };
 
 // A preprocessed climb segment on a uniform grid (SI units, time from t0).
+// Where a flight's airspeed comes from. A TAS column, or TAS converted from a
+// CAS/IAS column through the ISA (with the file's temperature where it has
+// one), measure the speed through the air; groundspeed only gives it under a
+// no-wind assumption, which the wind effects and checks must know.
+enum class AirspeedSource { kTas, kCas, kGroundspeed };
+
+// "tas", "cas", "groundspeed": the names in summary.json and the tools' output.
+inline const char* ToString(AirspeedSource s) {
+  switch (s) {
+    case AirspeedSource::kTas: return "tas";
+    case AirspeedSource::kCas: return "cas";
+    case AirspeedSource::kGroundspeed: return "groundspeed";
+  }
+  return "groundspeed";
+}
+
+// Whether the airspeed is measured relative to the air (not groundspeed).
+inline bool IsAirRelative(AirspeedSource s) { return s != AirspeedSource::kGroundspeed; }
+
 struct FlightSeries {
   std::string file, typecode, icao24, callsign;
   double t0_epoch_s = 0.0;  // epoch time of grid point 0
@@ -56,7 +75,7 @@ struct FlightSeries {
   std::vector<double> groundspeed_obs_mps;
   std::vector<double> temperature_obs_K;  // empty if the file has no temperature
   std::vector<double> mass_obs_kg;        // recorder mass if present (validation only)
-  std::string airspeed_source;  // "tas" (a TAS column) or "groundspeed" (no-wind assumption)
+  AirspeedSource airspeed_source = AirspeedSource::kGroundspeed;
   std::vector<std::string> assumptions;    // stated in the output
   std::map<std::string, int> dropped;      // rows dropped (reading + preprocessing), by reason
   std::vector<std::string> warnings;

@@ -61,7 +61,7 @@ TEST(RegressionReal, RecorderFlightMassMatchesRecordedMass) {
     if (std::isfinite(m)) recorded += m, ++n;
   recorded /= n;
   EXPECT_NEAR(recorded, 69380, 200);  // independent: the file's own column
-  EXPECT_EQ(series.airspeed_source, "tas");
+  EXPECT_EQ(series.airspeed_source, trajectory::AirspeedSource::kTas);
   const double sd = f.map.laplace.flight_mass_sd_kg[0];
   EXPECT_NEAR(f.map.flight_mass_kg[0], recorded, 2 * sd) << "sd " << sd;
 }

@@ -64,7 +64,7 @@ TEST(WindCheck, MeasuredWindIsTheSimulatedOneAndTheFitIsWithinItsSd) {
   // The flight checked has TAS; the others are seen as ADS-B alone.
   std::vector<trajectory::FlightSeries> flights = v.groundspeed;
   flights[0] = v.with_tas[0];
-  ASSERT_EQ(flights[0].airspeed_source, "tas");
+  ASSERT_EQ(flights[0].airspeed_source, trajectory::AirspeedSource::kTas);
   const WindCheck c = CheckWind(ac, flights, 0, v.groundspeed[0], test::ConstantMassModel());
   EXPECT_GT(c.steps, 100);
   // Measured: the simulated wind, 30 kt at 10,000 ft linear through 0 at sea level (1 kt

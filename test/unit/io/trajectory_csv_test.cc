@@ -241,7 +241,7 @@ TEST(TrajectoryCsv, MissingAndDuplicatedColumns) {
   ExpectDataError([] { Read("timestamp,groundspeed,track\n1,200,90\n"); },
                   "t.csv:1: missing required column altitude; columns found: timestamp, groundspeed, track", 1, 0);
   ExpectDataError([] { Read("time,altitude\n1,200\n"); },
-                  "missing required columns timestamp, a speed (groundspeed or TAS); columns found: time, altitude",
+                  "missing required columns timestamp, a speed (groundspeed, TAS or CAS); columns found: time, altitude",
                   1, 0);
   ExpectDataError([] { Read("timestamp,altitude,groundspeed,altitude\n1,2,200,3\n"); },
                   "t.csv:1:4: duplicated column name 'altitude' (columns 2 and 4)", 1, 4);
@@ -344,6 +344,26 @@ TEST(TrajectoryCsv, StreamsLargeInput) {
   const RawTrajectory raw = Read(text);
   EXPECT_EQ(raw.size(), 200000u);
   EXPECT_EQ(raw.line.back(), 200001);
+}
+
+}  // namespace
+}  // namespace ste::io
+
+namespace ste::io {
+namespace {
+
+// A file whose only speed is CAS (or IAS) is a trajectory: the column is read
+// in knots like the other speeds, and preprocessing turns it into TAS.
+TEST(TrajectoryCsv, CasIsASpeedColumn) {
+  for (const char* name : {"CAS", "IAS"}) {
+    SCOPED_TRACE(name);
+    const RawTrajectory raw = ReadTrajectoryCsvFromString(
+        std::string("timestamp,altitude,") + name + ",vertical_rate\n0,3000,250,1500\n1,3025,251,1500\n", "c.csv", {});
+    ASSERT_EQ(raw.size(), 2u);
+    ASSERT_EQ(raw.cas_mps.size(), 2u);
+    EXPECT_NEAR(raw.cas_mps[0], 250 * 0.514444, 1e-3);
+    EXPECT_TRUE(raw.tas_mps.empty());
+  }
 }
 
 }  // namespace

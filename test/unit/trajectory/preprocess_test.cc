@@ -9,6 +9,7 @@
 #include <random>
 
 #include "ste/io/trajectory_csv.h"
+#include "ste/physics/atmosphere.h"
 #include "ste/trajectory/smoothing.h"
 #include "ste/units.h"
 #include "test_util.h"
@@ -77,7 +78,7 @@ void ExpectDataError(const std::function<void()>& f, const std::string& text) {
 TEST(Preprocess, NoiselessQuadraticReproduced) {
   const FlightSeries s = Preprocess(MakeRaw(Synth{}));
   ASSERT_GT(s.size(), 100u);
-  EXPECT_EQ(s.airspeed_source, "tas");
+  EXPECT_EQ(s.airspeed_source, AirspeedSource::kTas);
   EXPECT_DOUBLE_EQ(s.dt_s, 1.0);
   for (size_t i = 0; i < s.size(); ++i) {
     const double t = s.t0_epoch_s - kT0 + s.time_s[i];
@@ -95,11 +96,42 @@ TEST(Preprocess, NoiselessQuadraticReproduced) {
   EXPECT_EQ(s.vs_obs_mps.size(), s.size());
 }
 
+// A file with CAS and no TAS: the TAS is the CAS converted through the ISA at
+// each row's pressure altitude, with the file's temperature where it has one.
+// The CAS is made from the known TAS V(t); a conversion that ignored the
+// temperature (+15 K here) would be off by about 2.6 %.
+TEST(Preprocess, CasColumnGivesTheTrueAirspeed) {
+  for (const double dT : {0.0, 15.0}) {
+    SCOPED_TRACE(dT);
+    Synth syn;
+    syn.tas_column = false;
+    RawTrajectory raw = MakeRaw(syn);
+    for (size_t i = 0; i < raw.size(); ++i) {
+      const double h = raw.altitude_m[i], tas = V(raw.time_s[i] - kT0);
+      raw.cas_mps.push_back(physics::TasToCas<physics::IsaAtmosphere>(tas, h, dT));
+      if (dT != 0.0) raw.temperature_K.push_back(physics::IsaAtmosphere::Temperature(h, dT));
+      raw.groundspeed_mps[i] = tas - 20.0;  // a headwind the airspeed must not see
+    }
+    const FlightSeries s = Preprocess(raw);
+    EXPECT_EQ(s.airspeed_source, AirspeedSource::kCas);
+    EXPECT_TRUE(IsAirRelative(s.airspeed_source));
+    ASSERT_GT(s.size(), 100u);
+    for (size_t i = 0; i < s.size(); ++i) {
+      const double t = s.t0_epoch_s - kT0 + s.time_s[i];
+      ASSERT_NEAR(s.tas_obs_mps[i], V(t), 1e-6 * V(t)) << i;
+      ASSERT_NEAR(s.tas_mps[i], V(t), 1e-6 * V(t)) << i;
+    }
+    bool stated = false;
+    for (const auto& a : s.assumptions) stated |= a.find("TAS from the CAS column") != std::string::npos;
+    EXPECT_TRUE(stated);
+  }
+}
+
 TEST(Preprocess, GroundspeedPathSpeedAndChainRule) {
   Synth syn;
   syn.tas_column = false;
   const FlightSeries s = Preprocess(MakeRaw(syn));
-  EXPECT_EQ(s.airspeed_source, "groundspeed");
+  EXPECT_EQ(s.airspeed_source, AirspeedSource::kGroundspeed);
   bool stated = false;
   for (const auto& a : s.assumptions) stated |= a == "no wind: airspeed taken as sqrt(groundspeed^2 + vertical_speed^2)";
   EXPECT_TRUE(stated);
@@ -296,7 +328,7 @@ TEST(Preprocess, BundledExamples) {
     const auto raw = io::ReadTrajectoryCsv(test::SourcePath(std::string("data/examples/") + c.file));
     const FlightSeries s = Preprocess(raw);
     EXPECT_EQ(s.size(), c.grid);
-    EXPECT_EQ(s.airspeed_source, c.source);
+    EXPECT_STREQ(ToString(s.airspeed_source), c.source);
     for (size_t i = 0; i < s.size(); ++i) {
       ASSERT_TRUE(std::isfinite(s.vs_mps[i]) && std::isfinite(s.accel_mps2[i]) && std::isfinite(s.gamma_rad[i]));
       ASSERT_GT(s.tas_mps[i], 60.0);
