@@ -39,7 +39,7 @@ struct CliOptions {
   bool map_only = false;
   bool plots = false;
   bool quiet = false;
-  bool no_fuel_burn = false, no_state_normaliser = false;
+  bool no_fuel_burn = false, no_state_normaliser = false, ignore_recorded_mass = false;
   std::string sampler = "nuts";
   std::string metric = "diag";
   std::string integrator = "split";
@@ -79,6 +79,12 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"per-step", "per-flight", "tied"}));
   app.add_option("--mass-within-sd", req.model.mass_within_sd_kg, "Within-flight mass sd for --mass-model tied [kg]");
   app.add_flag("--no-fuel-burn", cli.no_fuel_burn, "Kinematic model: constant mass within a flight");
+  app.add_flag("--ignore-recorded-mass", cli.ignore_recorded_mass,
+               "Do not use a file's mass column as an observation of the flight's mass (compare only)");
+  app.add_option("--recorded-mass-sd", req.model.recorded_mass_rel_sd,
+                 "Relative sd of a recorded mass (mass column) as an observation of the flight's mass")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-6, 0.5));
   app.add_flag("--no-state-normaliser", cli.no_state_normaliser,
                "Kinematic model: leave out the mass-dependent normaliser of the trajectory prior (biases masses "
                "low and C_D0 high; for comparison, see docs/model.md)");
@@ -149,6 +155,7 @@ int main(int argc, char** argv) {
   req.model.sigma_cd = cli.sigma_cd;
   req.model.estimate_sigma_cd = cli.estimate_sigma_cd;
   req.model.fuel_burn = !cli.no_fuel_burn;
+  req.model.use_recorded_mass = !cli.ignore_recorded_mass;
   req.model.state_prior_normaliser = !cli.no_state_normaliser;
   req.sample = !cli.map_only;
   req.sampler.algorithm = cli.sampler == "nuts" ? mcmc::SamplerOptions::kNuts : mcmc::SamplerOptions::kMetropolis;

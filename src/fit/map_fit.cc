@@ -131,8 +131,10 @@ bool MapOptions::Validate(std::string* why) const {
   return true;
 }
 
-LocalSolve SolveLocal(const model::SteModel& m, std::vector<double>* x, const MapOptions& o) {
-  auto problem = m.program.MakeProblem(x->data());
+namespace {
+
+LocalSolve SolveProgram(const model::ModelProgram& program, std::vector<double>* x, const MapOptions& o) {
+  auto problem = program.MakeProblem(x->data());
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
@@ -153,6 +155,71 @@ LocalSolve SolveLocal(const model::SteModel& m, std::vector<double>* x, const Ma
   r.iterations = static_cast<int>(s.iterations.size());
   r.termination = ceres::TerminationTypeToString(s.termination_type);
   r.report = s.BriefReport();
+  return r;
+}
+
+// A coordinate counts as on its bound within this fraction of its scale
+// (the bound's magnitude, at least 1): Ceres projects onto the bound exactly,
+// so anything looser would hold coordinates that merely came close.
+constexpr double kOnBoundRelTol = 1e-9;
+// Rounds of holding bound coordinates and re-solving: each round can only add
+// the coordinates the previous solve pushed onto a bound; a handful suffices.
+constexpr int kMaxActiveSetRounds = 4;
+
+// The elements of every block that sit on a bound with the cost's gradient
+// pointing out of the feasible side there (so the bound is active: moving
+// inward would raise the cost), as (block, element) pairs, in block order.
+std::vector<std::pair<int, int>> ActiveBounds(const model::ModelProgram& program, const std::vector<double>& x) {
+  std::vector<std::pair<int, int>> active;
+  std::vector<double> grad(x.size());
+  double cost;
+  if (!program.CostAndGradient(x.data(), &cost, grad.data())) return active;
+  const auto& blocks = program.blocks();
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    const model::ParameterBlock& pb = blocks[b];
+    if (pb.constant) continue;
+    for (int i = 0; i < pb.size; ++i) {
+      const double v = x[pb.offset + i], g = grad[pb.offset + i];
+      auto on = [&](double bound) {
+        return std::isfinite(bound) && std::fabs(v - bound) <= kOnBoundRelTol * std::max(1.0, std::fabs(bound));
+      };
+      if ((on(pb.lower[i]) && g > 0) || (on(pb.upper[i]) && g < 0))
+        active.emplace_back(static_cast<int>(b), i);
+    }
+  }
+  return active;
+}
+
+}  // namespace
+
+// Ceres keeps bounds by projecting each trust-region step onto them. With a
+// coordinate on its bound (e at its prior's edge is the rule on real climbs)
+// the step is computed as if that coordinate could move, the projection cuts
+// it, progress stalls, and the relative-cost test then reports convergence
+// while the other coordinates are still far from their optimum: from
+// different starts such solves stop at costs tens of nats apart. So the
+// coordinates whose bound is active are held there and the others solved
+// again, until the set of active bounds no longer changes (an active-set
+// method around Ceres' solver).
+LocalSolve SolveLocal(const model::SteModel& m, std::vector<double>* x, const MapOptions& o) {
+  LocalSolve r = SolveProgram(m.program, x, o);
+  std::vector<std::pair<int, int>> held;
+  for (int round = 0; round < kMaxActiveSetRounds && r.usable; ++round) {
+    const std::vector<std::pair<int, int>> active = ActiveBounds(m.program, *x);
+    if (active.empty() || active == held) break;
+    model::ModelProgram restricted = m.program;
+    for (const auto& [block, element] : active) restricted.SetElementConstant(block, element);
+    std::vector<double> x_try = *x;
+    const LocalSolve again = SolveProgram(restricted, &x_try, o);
+    held = active;
+    if (!again.usable || !(again.final_cost <= r.final_cost)) break;
+    const int iterations = r.iterations + again.iterations;
+    const double initial_cost = r.initial_cost;
+    *x = x_try;
+    r = again;
+    r.iterations = iterations;
+    r.initial_cost = initial_cost;
+  }
   return r;
 }
 

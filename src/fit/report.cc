@@ -54,7 +54,18 @@ json FlightJson(const LoadResult& loaded, const TypeFit& fit, int local_index) {
       if (std::isfinite(m)) sum += m, ++n;
     if (n) f["recorded_mass_kg"] = sum / n;
   }
-  f["assumptions"] = s.assumptions;
+  json assumptions = s.assumptions;
+  const double m_rec = model::RecordedStartMass(fit.model, local_index);
+  const bool mass_observed = fit.model.options.use_recorded_mass && std::isfinite(m_rec) &&
+                             fit.model.layout[local_index].mass_block >= 0;
+  f["recorded_mass_used"] = mass_observed;
+  if (mass_observed)
+    assumptions.push_back("recorded mass observes the flight's mass: " + Format("%.0f", m_rec) +
+                          " kg at the first step (the recorded values carried back by the modelled fuel burn), sd " +
+                          Format("%.1f", 100 * fit.model.options.recorded_mass_rel_sd) + " %");
+  else if (std::isfinite(m_rec))
+    assumptions.push_back("recorded mass compared with the fit only (not used)");
+  f["assumptions"] = assumptions;
   f["warnings"] = s.warnings;
   return f;
 }

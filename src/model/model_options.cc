@@ -46,6 +46,8 @@ bool ModelOptions::Validate(std::string* why) const {
     return fail("the tied mass model needs a positive within-flight mass sd");
   if (kind == ModelKind::kKinematic && mass_model == MassModel::kPerStep)
     return fail("the kinematic model takes per-flight or tied masses, not per-step masses");
+  if (!(recorded_mass_rel_sd > 0 && recorded_mass_rel_sd <= 0.5))
+    return fail("the recorded mass's relative sd must be in (0, 0.5]");
   if (!(std::fabs(dT_K) <= 40)) return fail("ISA deviation must be within +-40 K");
   if (effects.any() && (kind != ModelKind::kKinematic || mass_model == MassModel::kTied))
     return fail("effect terms extend the kinematic model with per-flight masses only");

@@ -85,6 +85,23 @@ int AddMassBlock(SteModel& m, const std::string& name, int flight, int step) {
   return b;
 }
 
+// The recorded mass of each flight that has one, as a Normal term on its
+// mass block (kPrior: a term of its own block only, so the sampler's fused
+// gradient takes it through the generic path like the mass prior), and the
+// block's start value there. Added after the trajectory prior's normaliser,
+// which is tabulated from the flight's trajectory terms alone.
+void AddRecordedMassTerms(SteModel& m) {
+  const aircraft::MassPrior p = m.aircraft.mass_prior();
+  for (size_t fi = 0; fi < m.flights.size(); ++fi) {
+    const int f = static_cast<int>(fi), b = m.layout[fi].mass_block;
+    const double m_rec = RecordedStartMass(m, f);
+    if (b < 0 || !std::isfinite(m_rec)) continue;
+    const double mean[1] = {m_rec}, sd[1] = {m.options.recorded_mass_rel_sd * m_rec};
+    m.program.AddTerm(NormalPrior<1>::Create(mean, sd), {b}, ResidualTerm::kPrior, f, -1);
+    m.program.mutable_initial()[m.program.block(b).offset] = std::clamp(m_rec, p.lower_kg, p.upper_kg);
+  }
+}
+
 void BuildPaperFlight(SteModel& m, int fi) {
   const trajectory::FlightSeries& f = m.flights[fi];
   const ModelOptions& o = m.options;
@@ -259,7 +276,18 @@ SteModel BuildSteModel(const aircraft::AircraftSpec& aircraft, std::vector<traje
       m.program.AddTerm(MassLogDetCost::Create(std::move(tables[1]), +1), {mass}, ResidualTerm::kMapOnly, f, -1);
     }
   }
+  if (options.use_recorded_mass) AddRecordedMassTerms(m);
   return m;
+}
+
+double RecordedStartMass(const SteModel& m, int f) {
+  const trajectory::FlightSeries& s = m.flights[f];
+  const FlightLayout& lay = m.layout[f];
+  double sum = 0;
+  int n = 0;
+  for (size_t t = 0; t < s.mass_obs_kg.size() && t < lay.burned_kg.size(); ++t)
+    if (std::isfinite(s.mass_obs_kg[t])) sum += s.mass_obs_kg[t] + lay.burned_kg[t], ++n;
+  return n > 0 ? sum / n : NAN;
 }
 
 SteModel RebuildWithOptions(const SteModel& m, const ModelOptions& options) {

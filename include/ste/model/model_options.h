@@ -70,6 +70,14 @@ struct ModelOptions {
   // Mass: within-flight spread (kTied) and fuel burn (kPerFlight, kTied).
   double mass_within_sd_kg = 0.0;
   bool fuel_burn = true;  // m_t = m_f - burned; flow from ICAO climb-out flow scaled by thrust
+  // A recorded mass (a `mass` column: flight-recorder data, or an operator's
+  // figure) observes the flight's mass: m_f ~ Normal(m_rec, rel_sd m_rec), with
+  // m_rec the recorded masses carried back to the first step by the model's own
+  // fuel burn. ADS-B data cannot tell a thrust level from a mass (both scale the
+  // energy balance), so a known mass is what anchors the others. Off: the
+  // column is only compared with the fit. Models with one mass per flight.
+  bool use_recorded_mass = true;
+  double recorded_mass_rel_sd = 0.005;
   // Kinematic model, one mass per flight: include -log Z(m), the mass-dependent
   // normaliser of the trajectory prior (state_prior_normaliser.h). Without it the
   // density prefers light aircraft (the errors-in-variables trap).

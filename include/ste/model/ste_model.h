@@ -18,6 +18,13 @@
 
 namespace ste::model {
 
+struct SteModel;
+
+// Flight f's recorded mass (FlightSeries::mass_obs_kg) carried back to its first
+// step with the model's fuel burn: the mean of m_rec(t) + burned(t) over the
+// steps that have one; NaN without a recorded mass.
+double RecordedStartMass(const SteModel& m, int f);
+
 struct FlightLayout {
   int mass_block = -1;               // per-flight mass (kPerFlight, kTied); -1 otherwise
   std::vector<int> step_mass_blocks;  // per-step masses (kPerStep, kTied)

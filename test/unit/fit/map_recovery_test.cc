@@ -107,19 +107,39 @@ TEST(GlobalStart, NeverWorsensTheMapAndRescuesAPoorStart) {
 namespace ste::fit {
 namespace {
 
-TEST(GlobalStart, MattersOnTheBundledTenSecondB744Climb) {
-  // Measured: from the prior mean the local solve ends in a worse basin.
-  FitRequest req;
-  req.inputs = {std::string(STE_SOURCE_DIR) + "/data/examples/B744_7c4779_202007220528_climb.csv"};
-  const LoadResult loaded = LoadFlights(req);
-  ASSERT_TRUE(loaded.flights.at(0).usable) << loaded.flights[0].error;
-  const auto groups = GroupByType(loaded);
-  req.map.global_start = GlobalStart::kNever;
-  const TypeFit local = FitType(loaded, groups[0], req);
-  req.map.global_start = GlobalStart::kAuto;
-  const TypeFit global = FitType(loaded, groups[0], req);
-  EXPECT_TRUE(global.map.global_start_used);
-  EXPECT_LT(global.map.cost, local.map.cost - 1.0) << "global " << global.map.cost << " local " << local.map.cost;
+// With e on a bound of its prior (the rule on real climbs), Ceres' projected
+// steps stall and a plain local solve stops at a cost that depends on where it
+// started. The active-set re-solve (SolveLocal) holds the active bounds and
+// finishes the others: from masses spread over the whole prior range, with and
+// without the global start, the MAP cost agrees to the solver's tolerance.
+TEST(MapActiveSet, OneOptimumFromAnyStartWithEOnItsBound) {
+  for (const char* file : {"/data/examples/B744_7c4779_202007220528_climb.csv", "/data/recorder/A320_qar2023_climb.csv"}) {
+    SCOPED_TRACE(file);
+    FitRequest req;
+    req.inputs = {std::string(STE_SOURCE_DIR) + file};
+    req.model.use_recorded_mass = false;
+    const LoadResult loaded = LoadFlights(req);
+    ASSERT_TRUE(loaded.flights.at(0).usable) << loaded.flights[0].error;
+    const TypeFit tf = FitType(loaded, GroupByType(loaded).at(0), req);
+    const aircraft::MassPrior p = tf.aircraft.mass_prior();
+    double lo = INFINITY, hi = -INFINITY;
+    for (double fraction : {0.1, 0.5, 0.9}) {
+      for (GlobalStart gs : {GlobalStart::kNever, GlobalStart::kAlways}) {
+        model::SteModel m = tf.model;
+        m.program.mutable_initial()[m.program.block(m.layout[0].mass_block).offset] =
+            p.lower_kg + fraction * (p.upper_kg - p.lower_kg);
+        MapOptions o;
+        o.global_start = gs;
+        o.compute_covariance = false;
+        const MapResult r = FitMap(m, o);
+        EXPECT_TRUE(r.converged) << fraction;
+        EXPECT_TRUE(r.e_on_bound) << "the case this test is about";
+        lo = std::min(lo, r.cost), hi = std::max(hi, r.cost);
+      }
+    }
+    // Function tolerance 1e-9 relative; 1e-6 leaves room for the last steps.
+    EXPECT_LT(hi - lo, 1e-6 * lo) << "costs " << lo << " to " << hi;
+  }
 }
 
 }  // namespace

@@ -17,8 +17,9 @@
 namespace ste::fit {
 namespace {
 
-TypeFit FitFile(const std::string& file, const std::string& model) {
+TypeFit FitFile(const std::string& file, const std::string& model, bool use_recorded_mass = true) {
   FitRequest req;
+  req.model.use_recorded_mass = use_recorded_mass;
   req.inputs = {test::SourcePath("data/" + file)};
   model::ModelKind kind;
   model::FromString(model, &kind);
@@ -50,9 +51,10 @@ TEST(RegressionReal, MapMatchesStoredValues) {
 
 TEST(RegressionReal, RecorderFlightMassMatchesRecordedMass) {
   // The A320 flight-recorder climb: recorded gross weight 69,509 -> 69,236 kg in
-  // the window. Fitted with its TAS column by the kinematic model, the mass must
-  // lie within 2 Laplace sd of the recorded mean (measured: +1.2 %).
-  const TypeFit f = FitFile("recorder/A320_qar2023_climb.csv", "kinematic");
+  // the window. Fitted with its TAS column by the kinematic model, without the
+  // recorded mass as an observation, the mass must lie within 2 Laplace sd of
+  // the recorded mean: an estimate from the kinematics alone.
+  const TypeFit f = FitFile("recorder/A320_qar2023_climb.csv", "kinematic", /*use_recorded_mass=*/false);
   const auto& series = f.model.flights[0];
   ASSERT_FALSE(series.mass_obs_kg.empty());
   double recorded = 0;
@@ -103,6 +105,31 @@ TEST(Cd0TransformFor, SoftplusOnlyWithinThreeSdOfZero) {
   EXPECT_EQ(Cd0TransformFor(f.model, map), model::Cd0Transform::kSoftplus);
   map.cd0 = 1e-6, map.laplace.cd0_sd = 1e-8;  // on its bound, below 1 % of the prior mean
   EXPECT_EQ(Cd0TransformFor(f.model, map), model::Cd0Transform::kSoftplus);
+}
+
+}  // namespace
+}  // namespace ste::fit
+
+namespace ste::fit {
+namespace {
+
+// With its mass column used (the default), the recorder climb's fitted mass is
+// held to the recorded one within the stated sd, and a Laplace sd that cannot
+// exceed it; without it, the mass is free and its sd is much larger.
+TEST(RegressionReal, RecordedMassAnchorsTheFlightMass) {
+  const TypeFit used = FitFile("recorder/A320_qar2023_climb.csv", "kinematic");
+  const TypeFit free = FitFile("recorder/A320_qar2023_climb.csv", "kinematic", false);
+  const double m_rec = model::RecordedStartMass(used.model, 0);
+  ASSERT_TRUE(std::isfinite(m_rec));
+  // The recorded window mean (69,380 kg) carried back by under a tonne of climb fuel.
+  EXPECT_GT(m_rec, 69380.0);
+  EXPECT_LT(m_rec, 69380.0 + 1000.0);
+  const double sd_obs = used.model.options.recorded_mass_rel_sd * m_rec;
+  const double m_fit = used.map.x[used.model.program.block(used.model.layout[0].mass_block).offset];
+  EXPECT_NEAR(m_fit, m_rec, 2 * sd_obs);
+  EXPECT_LE(used.map.laplace.flight_mass_sd_kg[0], sd_obs * 1.0001);
+  EXPECT_GT(free.map.laplace.flight_mass_sd_kg[0], 2 * sd_obs);
+  EXPECT_TRUE(used.map.converged);
 }
 
 }  // namespace

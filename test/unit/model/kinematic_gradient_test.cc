@@ -119,3 +119,24 @@ TEST(KinematicFusedGradient, FailsWhereTheProgramFails) {
 
 }  // namespace
 }  // namespace ste::model
+
+namespace ste::model {
+namespace {
+
+// A recorded mass adds one Normal term per flight on its mass block; the
+// fused gradient takes it through the generic path and still equals it.
+TEST(KinematicFusedGradient, EqualsProgramPathWithRecordedMass) {
+  SteModel base = Model(2, false, true, false);
+  std::vector<trajectory::FlightSeries> flights = base.flights;
+  for (auto& f : flights) f.mass_obs_kg.assign(f.size(), 61000.0);
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  ModelOptions with;
+  const SteModel m = BuildSteModel(ac, flights, with);
+  ModelOptions without;
+  without.use_recorded_mass = false;
+  EXPECT_EQ(m.program.terms().size(), BuildSteModel(ac, flights, without).program.terms().size() + flights.size());
+  ExpectSameAsProgram(m, 3);
+}
+
+}  // namespace
+}  // namespace ste::model
