@@ -84,6 +84,9 @@ set_target_properties(ste PROPERTIES POSITION_INDEPENDENT_CODE ON)
 ste_target_warnings(ste)
 ste_target_sanitizers(ste)
 
+include(SteBuildInfo)
+ste_add_build_info(ste)
+
 if(STE_BUILD_APPS)
   add_subdirectory(apps)
 endif()
