@@ -25,6 +25,8 @@ find_package(Threads REQUIRED)
 # Optional: the sampler's gradient over blocks of flights in parallel
 # (SteLogDensity::SetGradientThreads); without it the gradient runs serially.
 find_package(OpenMP COMPONENTS CXX)
+# gzip-compressed trajectory files (.csv.gz) are read through zlib.
+find_package(ZLIB REQUIRED)
 
 # The aircraft and engine tables, and the paper's Table VIII that fitted polars
 # are compared with, are compiled into the library so that a static link needs
@@ -80,6 +82,7 @@ target_link_libraries(ste
 if(OpenMP_CXX_FOUND)
   target_link_libraries(ste PUBLIC OpenMP::OpenMP_CXX)
 endif()
+target_link_libraries(ste PRIVATE ZLIB::ZLIB)
 set_target_properties(ste PROPERTIES POSITION_INDEPENDENT_CODE ON)
 ste_target_warnings(ste)
 ste_target_sanitizers(ste)

@@ -15,6 +15,11 @@ foreach(dir ${unit_dirs})
   endif()
 endforeach()
 
+# The gzip reader's tests write their .csv.gz fixtures with zlib itself.
+if(TARGET ste_test_io)
+  target_link_libraries(ste_test_io PRIVATE ZLIB::ZLIB)
+endif()
+
 file(GLOB slow_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/slow/*_test.cc)
 if(slow_srcs)
   ste_add_test(NAME ste_test_slow SOURCES ${slow_srcs} LABELS slow)

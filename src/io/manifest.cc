@@ -6,8 +6,10 @@
 #include <cctype>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <set>
 
+#include "io/input_stream.h"
 #include "ste/io/trajectory_csv.h"
 
 namespace ste::io {
@@ -19,8 +21,13 @@ using internal::Lower;
 
 // Header fields of a CSV file (empty if it cannot be read).
 std::vector<std::string> ReadHeader(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return {};
+  std::unique_ptr<InputStream> source;
+  try {
+    source = std::make_unique<InputStream>(path);
+  } catch (const DataError&) {
+    return {};
+  }
+  std::istream& in = source->stream();
   CsvRecordReader reader(in, ',');
   std::string first;
   if (!reader.PeekFirstLine(&first)) return {};
@@ -41,9 +48,20 @@ std::string Key(const std::string& path) {
   return ec ? path : c.string();
 }
 
+// Trajectory files in a directory: *.csv and gzip-compressed *.csv.gz.
+bool IsCsvName(const fs::path& p) {
+  const std::string name = Lower(p.filename().string());
+  auto ends = [&](const std::string& suffix) {
+    return name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
+  };
+  return ends(".csv") || ends(".csv.gz");
+}
+
 }  // namespace
 
 bool IsManifest(const std::string& path) {
+  // Manifests are plain CSV; standard input and .gz files are trajectories.
+  if (path == kStdinArgument || IsGzipPath(path)) return false;
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return false;
   return HasColumn(ReadHeader(path), "file");
@@ -104,18 +122,20 @@ std::vector<InputFile> ListInputs(const std::vector<std::string>& args, std::vec
   };
   for (const auto& arg : args) {
     std::error_code ec;
-    if (fs::is_directory(arg, ec)) {
+    if (arg == kStdinArgument) {  // standard input: one trajectory, read once
+      add(InputFile{arg, "", "", 0});
+    } else if (fs::is_directory(arg, ec)) {
       std::vector<fs::path> csvs;
       for (const auto& e : fs::directory_iterator(arg, ec)) {
         if (!e.is_regular_file()) continue;
-        if (Lower(e.path().extension().string()) == ".csv") csvs.push_back(e.path());
+        if (IsCsvName(e.path())) csvs.push_back(e.path());
       }
       std::sort(csvs.begin(), csvs.end());
       // Manifests first so that their typecodes win over a bare listing of the same file.
       std::vector<fs::path> plain;
       for (const auto& p : csvs) {
         const auto header = ReadHeader(p.string());
-        if (HasColumn(header, "file")) {
+        if (HasColumn(header, "file") && IsManifest(p.string())) {
           for (auto& f : ReadManifest(p.string())) add(std::move(f));
         } else if (HasColumn(header, "timestamp") && HasColumn(header, "altitude")) {
           plain.push_back(p);

@@ -6,11 +6,13 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
+#include "io/input_stream.h"
 #include "ste/units.h"
 
 namespace ste::io {
@@ -99,6 +101,19 @@ long long DaysFromCivil(long long y, int m, int d) {
   const long long doy = (153 * (m + (m > 2 ? -3 : 9)) + 2) / 5 + d - 1;
   const long long doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
   return era * 146097 + doe - 719468;
+}
+
+// The inverse of DaysFromCivil: year, month (1-12) and day (1-31) of a day count.
+void CivilFromDays(long long z, long long* y, int* m, int* d) {
+  z += 719468;
+  const long long era = (z >= 0 ? z : z - 146096) / 146097;
+  const long long doe = z - era * 146097;
+  const long long yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
+  const long long doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+  const long long mp = (5 * doy + 2) / 153;
+  *d = static_cast<int>(doy - (153 * mp + 2) / 5 + 1);
+  *m = static_cast<int>(mp < 10 ? mp + 3 : mp - 9);
+  *y = yoe + era * 400 + (*m <= 2 ? 1 : 0);
 }
 
 int DaysInMonth(int y, int m) {
@@ -470,6 +485,20 @@ bool ParseTimestamp(const std::string& text, double* epoch_s) {
   return ParseIso(s, epoch_s);
 }
 
+std::string FormatTimestamp(double epoch_s) {
+  if (!std::isfinite(epoch_s)) return "";
+  const long long ms = std::llround(epoch_s * 1000.0);
+  long long days = ms / 86400000LL, in_day = ms % 86400000LL;
+  if (in_day < 0) in_day += 86400000LL, --days;
+  long long y;
+  int mo, d;
+  CivilFromDays(days, &y, &mo, &d);
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%04lld-%02d-%02dT%02lld:%02lld:%02lld.%03lldZ", y, mo, d, in_day / 3600000LL,
+                in_day / 60000LL % 60, in_day / 1000LL % 60, in_day % 1000LL);
+  return buf;
+}
+
 // ---------------------------------------------------------------- reader
 
 RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const std::string& name, const CsvReadOptions& opts) {
@@ -482,9 +511,12 @@ RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const std::string& n
 
   std::string first;
   if (!reader.PeekFirstLine(&first)) throw DataError(name, 0, 0, "empty file (no header line)");
-  if (HasControlBytes(first) || !ValidUtf8(first))
-    throw DataError(name, 1, 0, "binary data: the header line holds NUL/control bytes or invalid UTF-8 "
-                                "(is this a CSV text file?)");
+  if (HasControlBytes(first) || !ValidUtf8(first)) {
+    const bool gzip_magic = first.size() >= 2 && first[0] == '\x1f' && first[1] == '\x8b';
+    throw DataError(name, 1, 0, std::string("binary data: the header line holds NUL/control bytes or invalid UTF-8 ") +
+                                    (gzip_magic ? "(gzip-compressed data: name the file .csv.gz to read it)"
+                                                : "(is this a CSV text file?)"));
+  }
   if (Trim(first).empty()) throw DataError(name, 1, 0, "empty file or blank header line (expected column names)");
   const char delim = opts.delimiter ? opts.delimiter : DetectDelimiter(first);
   reader.set_delimiter(delim);
@@ -714,14 +746,16 @@ RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const std::string& n
 }
 
 RawTrajectory ReadTrajectoryCsv(const std::string& path, const CsvReadOptions& opts) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec))
-    throw DataError(path, 0, 0, "no such file", kExitNoInput);
-  if (std::filesystem::is_directory(path, ec))
-    throw DataError(path, 0, 0, "is a directory, not a CSV file", kExitNoInput);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw DataError(path, 0, 0, "cannot open file (permission denied or unreadable)", kExitNoInput);
-  return ReadTrajectoryCsvFromStream(in, path, opts);
+  InputStream in(path);
+  RawTrajectory raw;
+  try {
+    raw = ReadTrajectoryCsvFromStream(in.stream(), in.name(), opts);
+  } catch (const DataError&) {
+    in.ThrowIfCorrupt();  // what looked like bad CSV may be damaged gzip data
+    throw;
+  }
+  in.ThrowIfCorrupt();
+  return raw;
 }
 
 RawTrajectory ReadTrajectoryCsvFromString(const std::string& text, const std::string& name,

@@ -32,8 +32,8 @@ std::vector<InputFile> ReadManifest(const std::string& manifest_path);
 // True if `path` is a readable CSV whose header has a `file` column.
 bool IsManifest(const std::string& path);
 
-// Expand command-line inputs: a manifest -> its entries; another file -> itself; a directory
-// -> its *.csv files, sorted by name, where manifests are expanded and CSVs without the
+// Expand command-line inputs: "-" -> standard input (once); a manifest -> its entries; another
+// file -> itself; a directory -> its *.csv and *.csv.gz files, sorted by name, where manifests are expanded and CSVs without the
 // timestamp and altitude columns (e.g. lookup tables beside the data) are skipped (each skip
 // is reported in *notes if given). The same resolved file is listed once.
 // @throw DataError  kExitNoInput for an argument that does not exist; manifest errors as above.

@@ -61,15 +61,24 @@ struct CsvReadOptions {
 // Our column names, in the order of the table above.
 const std::vector<std::string>& TrajectoryColumnNames();
 
+// The argument that stands for standard input, and its name in messages and outputs.
+constexpr const char* kStdinArgument = "-";
+constexpr const char* kStdinName = "<stdin>";
+// kStdinName for kStdinArgument, else the path unchanged.
+std::string InputName(const std::string& path);
+
 // Read one trajectory file, streaming it line by line.
-// @param path  file to read (kept verbatim in RawTrajectory::file and in error messages)
+// @param path  file to read (kept verbatim in RawTrajectory::file and in error messages);
+//              "-" reads standard input, named "<stdin>" in RawTrajectory::file and messages;
+//              a name ending in ".gz" is decompressed while it is read (gzip, through zlib)
 // @param opts  column map, unit overrides, delimiter; must satisfy opts.Validate()
 // @return rows in file order, SI units, missing cells NaN; optional columns the file lacks
 //         (including vertical_rate, track, and groundspeed when only TAS is given) are empty
 //         vectors. RawTrajectory::dropped counts dropped rows by reason ("non-numeric altitude",
 //         "duplicate timestamp", ...); bad_cells counts cells read as missing (NaN/inf text,
 //         garbage in an optional column).
-// @throw DataError  kExitNoInput: file missing or unreadable. kExitData: empty file, header
+// @throw DataError  kExitNoInput: file missing or unreadable, a .gz file that is not gzip data
+//         or is damaged or truncated (the message names the file and zlib's reason). kExitData: empty file, header
 //         only, binary data, missing required column (line 1, column 0, lists the columns
 //         found), duplicated column name, no usable row (names the first offending line and
 //         column), timestamp going backwards (names the line), several typecodes (names the
@@ -87,6 +96,10 @@ trajectory::RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const st
 
 // Parse one timestamp cell to epoch seconds (UTC); false if it is neither ISO 8601 nor a number.
 bool ParseTimestamp(const std::string& text, double* epoch_s);
+
+// Epoch seconds as ISO 8601 UTC with milliseconds, "2020-07-22T05:28:10.000Z" (rounded to
+// the millisecond; ParseTimestamp reads it back). "" for a non-finite value.
+std::string FormatTimestamp(double epoch_s);
 
 // Minimal RFC 4180 record reader used by the trajectory and manifest readers: quoted fields
 // with delimiters, doubled quotes and line breaks, CRLF, a UTF-8 BOM on the first line.
