@@ -1,8 +1,14 @@
-// A progress line on stderr for long runs (one entry per chain or task),
-// redrawn at most every 0.2 s; silent when stderr is not a terminal.
+// Progress of a long stage on stderr (one entry per chain or task), with the
+// elapsed time and an estimate of the time left.
 //
-//   io::ProgressBar bar("sampling", 4, /*force=*/false);
-//   bar.Update(chain, iteration, total, "warmup");   // thread-safe
+// On a terminal the line is redrawn in place, at most every 0.2 s. When stderr
+// is not a terminal (a log file, CI, a batch job) plain lines are written
+// instead: one each time the stage has advanced by at least 10 % and at least
+// STE_PROGRESS_SECONDS seconds (environment, default 10) have passed since the
+// previous line, whichever comes later, and one when the stage finishes.
+//
+//   io::ProgressBar bar("ste_fit B744 sampling", 4);   // ProgressMode::kOff for --quiet
+//   bar.Update(chain, iteration, total, "warmup");     // thread-safe
 //   bar.Finish();
 #pragma once
 
@@ -13,24 +19,46 @@
 
 namespace ste::io {
 
+enum class ProgressMode {
+  kAuto,      // kTerminal when stderr is a terminal, else kLines
+  kTerminal,  // one line redrawn in place
+  kLines,     // periodic plain lines
+  kOff,       // nothing
+};
+
 class ProgressBar {
  public:
-  // force = true draws even when stderr is not a terminal (tests).
-  ProgressBar(std::string label, int entries, bool force = false);
+  ProgressBar(std::string label, int entries, ProgressMode mode = ProgressMode::kAuto);
   ~ProgressBar();
+  // Entry `entry` (0-based) has done `done` of `total` units, in `phase` (shown
+  // beside it; may be empty).
   void Update(int entry, int done, int total, const std::string& phase);
+  // Draws the final state (a terminal line is ended; a plain line is written);
+  // later calls do nothing.
   void Finish();
-  bool active() const { return active_; }
+  bool active() const { return mode_ != ProgressMode::kOff; }
+  ProgressMode mode() const { return mode_; }
 
  private:
-  void Draw();
+  double Fraction() const;
+  std::string Text(double elapsed_s, bool with_eta) const;
+  void Emit(const std::string& text, bool final_line);
   std::string label_;
-  bool active_;
+  ProgressMode mode_;
+  double line_interval_s_;
   std::mutex mutex_;
   std::vector<int> done_, total_;
   std::vector<std::string> phase_;
-  std::chrono::steady_clock::time_point last_draw_{};
+  std::chrono::steady_clock::time_point start_, last_draw_{};
+  double last_line_fraction_ = 0.0;
   bool finished_ = false;
 };
+
+// A duration for people: "8.3 s", "2 min 05 s", "1 h 02 min".
+std::string FormatDuration(double seconds);
+
+// Seconds left at `fraction` (0-1) of the work done after `elapsed_s`,
+// assuming the rest goes at the same pace; NaN while nothing is done.
+double EstimateRemaining(double elapsed_s, double fraction);
 
 }  // namespace ste::io
