@@ -281,7 +281,8 @@ MapResult FitMap(model::SteModel& m, const MapOptions& o) {
   }
   else if (!s.converged) r.warnings.push_back("the solver stopped before convergence: " + s.termination);
   const double span = m.options.e_max - m.options.e_min;
-  if (r.e - m.options.e_min < 1e-3 * span || m.options.e_max - r.e < 1e-3 * span)
+  r.e_on_prior_bound = r.e - m.options.e_min < 1e-3 * span || m.options.e_max - r.e < 1e-3 * span;
+  if (r.e_on_prior_bound)
     r.warnings.push_back("e sits on a bound of its prior (" + std::to_string(r.e) +
                          "): the data do not identify it; its value and sd reflect the prior");
   if (o.compute_covariance) {

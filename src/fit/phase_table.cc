@@ -5,9 +5,21 @@
 #include <cmath>
 #include <cstdio>
 
+#include "ste/internal/json_output.h"
 #include "ste/physics/constants.h"
 
 namespace ste::fit {
+namespace {
+
+// A CSV cell: quoted when it holds a delimiter, a quote or a line break.
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+}  // namespace
 
 double GearDragIncrement(const aircraft::AircraftSpec& ac, double k_uc) {
   const double wing_loading = ac.mtow_kg * physics::kG0_mps2 / ac.wing_area_m2;
@@ -40,28 +52,31 @@ PhaseRow MakePhaseRow(const aircraft::AircraftSpec& ac, double cd0, double cd0_s
 std::string PhaseTableCsv(const std::vector<PhaseRow>& rows) {
   std::string s =
       "typecode,n_flights,source,cd0_clean,cd0_taxi,cd0_to,cd0_ic,cd0_ap,cd0_ld,k,e,cd0_sd,k_sd,e_sd,"
-      "dcd0_gear_taxi,dcd0_gear_to,dcd0_gear_ld\n";
+      "dcd0_gear_taxi,dcd0_gear_to,dcd0_gear_ld,warning\n";
   char buf[512];
   for (const auto& r : rows) {
-    std::snprintf(buf, sizeof buf, "%s,%d,%s,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.5f,%.5f,%.4f,%.5f,%.5f,%.5f\n",
+    std::snprintf(buf, sizeof buf, "%s,%d,%s,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.5f,%.5f,%.4f,%.5f,%.5f,%.5f,",
                   r.typecode.c_str(), r.n_flights, r.source.c_str(), r.cd0_clean, r.cd0_taxi, r.cd0_to, r.cd0_ic,
                   r.cd0_ap, r.cd0_ld, r.k, r.e, r.cd0_sd, r.k_sd, r.e_sd, r.gear_taxi, r.gear_to, r.gear_ld);
-    s += buf;
+    s += buf + CsvField(r.warning) + "\n";
   }
   return s;
 }
 
 std::string PhaseTableJson(const std::vector<PhaseRow>& rows) {
-  nlohmann::json j = nlohmann::json::array();
+  nlohmann::json list = nlohmann::json::array();
   auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   for (const auto& r : rows)
-    j.push_back({{"typecode", r.typecode}, {"n_flights", r.n_flights}, {"source", r.source},
+    list.push_back({{"typecode", r.typecode}, {"n_flights", r.n_flights}, {"source", r.source},
                  {"cd0", {{"clean", num(r.cd0_clean)}, {"taxi", num(r.cd0_taxi)}, {"takeoff", num(r.cd0_to)},
                           {"initial_climb", num(r.cd0_ic)}, {"approach", num(r.cd0_ap)}, {"landing", num(r.cd0_ld)}}},
                  {"cd0_sd", num(r.cd0_sd)}, {"k", num(r.k)}, {"k_sd", num(r.k_sd)}, {"e", num(r.e)},
                  {"e_sd", num(r.e_sd)},
-                 {"gear_dcd0", {{"taxi", r.gear_taxi}, {"takeoff", r.gear_to}, {"landing", r.gear_ld}}}});
-  return j.dump(2) + "\n";
+                 {"gear_dcd0", {{"taxi", r.gear_taxi}, {"takeoff", r.gear_to}, {"landing", r.gear_ld}}},
+                    {"warning", r.warning}});
+  nlohmann::json j;
+  j["rows"] = list;
+  return internal::VersionedJson(j, 2);
 }
 
 }  // namespace ste::fit

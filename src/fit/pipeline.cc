@@ -9,6 +9,7 @@
 #include <sstream>
 #include <thread>
 
+#include "ste/fit/polar_comparison.h"
 #include "ste/fit/posterior.h"
 #include "ste/internal/text.h"
 #include "ste/io/manifest.h"
@@ -57,7 +58,7 @@ LoadResult LoadFlights(const FitRequest& req) {
   const std::vector<io::InputFile> inputs = io::ListInputs(req.inputs, &out.notes);
   for (const io::InputFile& in : inputs) {
     FlightInput f;
-    f.file = in.path;
+    f.file = io::InputName(in.path);
     try {
       const auto t_read = Clock::now();
       trajectory::RawTrajectory raw = io::ReadTrajectoryCsv(in.path, req.csv);
@@ -67,7 +68,7 @@ LoadResult LoadFlights(const FitRequest& req) {
       f.typecode = Upper(!req.type_override.empty() ? req.type_override
                                                     : (!raw.typecode.empty() ? raw.typecode : in.typecode));
       if (f.typecode.empty())
-        throw io::DataError(in.path, 0, 0, "no typecode column and no --type given", io::kExitUsage);
+        throw io::DataError(f.file, 0, 0, "no typecode column and no --type given", io::kExitUsage);
       const auto t_pre = Clock::now();
       f.series = trajectory::Preprocess(raw, req.preprocess);
       out.preprocess_seconds += Seconds(t_pre);
@@ -106,6 +107,35 @@ std::vector<TypeGroup> GroupByType(const LoadResult& loaded) {
   std::vector<TypeGroup> out;
   for (auto& kv : groups) out.push_back(std::move(kv.second));
   return out;
+}
+
+std::vector<std::string> FlightNames(const std::vector<std::string>& files) {
+  std::vector<std::string> stems;
+  for (const std::string& file : files) {
+    const size_t slash = file.find_last_of('/');
+    std::string stem = slash == std::string::npos ? file : file.substr(slash + 1);
+    for (const char* ending : {".csv.gz", ".csv", ".gz"}) {
+      const std::string e = ending;
+      const std::string lower = internal::Lower(stem);
+      if (lower.size() > e.size() && lower.compare(lower.size() - e.size(), e.size(), e) == 0) {
+        stem.resize(stem.size() - e.size());
+        break;
+      }
+    }
+    stems.push_back(stem);
+  }
+  std::map<std::string, int> count;
+  for (const auto& s : stems) ++count[s];
+  std::vector<std::string> names;
+  for (size_t i = 0; i < stems.size(); ++i)
+    names.push_back(count[stems[i]] > 1 ? stems[i] + "#" + std::to_string(i + 1) : stems[i]);
+  return names;
+}
+
+std::vector<std::string> FlightNames(const TypeFit& fit) {
+  std::vector<std::string> files;
+  for (const auto& f : fit.model.flights) files.push_back(f.file);
+  return FlightNames(files);
 }
 
 aircraft::AircraftSpec ResolveAircraft(const std::string& typecode, const FitRequest& req) {
@@ -202,20 +232,22 @@ Identifiability AssessIdentifiability(const TypeFit& fit, const Posterior* poste
     id.cd0_contraction = 1.0 - std::pow(fit.map.laplace.cd0_sd / o.cd0_prior_sd, 2);
     id.e_contraction = 1.0 - std::pow(fit.map.laplace.e_sd / e_prior_sd, 2);
   }
+  // One verdict per run: the posterior's own bound check, when it fires, is
+  // what the output's warning says too, so the verdict says the same.
   std::string v;
-  if (!std::isfinite(id.e_contraction) || id.e_contraction < 0.5)
+  if (HasDraws(posterior) && posterior->e_piled_at_bound)
+    v = "e piles against a bound of its prior: not identified by these data";
+  else if (!std::isfinite(id.e_contraction) || id.e_contraction < 0.5)
     v = "e is weakly identified (prior-dominated): report k and e with their prior in mind";
   else if (o.kind == model::ModelKind::kKinematic && o.state_prior_normaliser)
     // What constrains e is the trajectory prior's normaliser (docs/model.md),
     // whose approximation has been checked (SBC) only where e stays near its prior.
-    v = "e is constrained by the data beyond its prior, through the trajectory prior's normaliser, which is "
-        "not verified at this scale (200 simulated B738 climbs: e 0.977 +- 0.012 against a true 0.92, while "
-        "C_D0 and the masses were recovered; docs/model.md): treat e and k as unverified";
+    v = "e is constrained by the data beyond its prior, through the trajectory prior's normaliser, whose "
+        "approximation is not verified where e moves far from its prior (docs/model.md): treat e and k as "
+        "unverified";
   else
     v = "e is constrained by the data beyond its prior";
-  if (!HasDraws(posterior))
-    for (const auto& w : fit.map.warnings)
-      if (IsMapBoundWarning(w)) v = "e sits on a prior bound: not identified by these data";
+  if (!HasDraws(posterior) && fit.map.e_on_prior_bound) v = "e sits on a prior bound: not identified by these data";
   id.verdict = v;
   return id;
 }
@@ -239,6 +271,32 @@ std::vector<std::string> MapNotes(const TypeFit& fit, const Posterior* posterior
                     fit.map.e, posterior->e.mean);
       out.push_back(buf);
     }
+  return out;
+}
+
+std::vector<std::string> PolarCaveats(const TypeFit& fit, const Posterior* posterior) {
+  std::vector<std::string> out;
+  const bool draws = HasDraws(posterior);
+  const MapResult& m = fit.map;
+  if (!m.converged) out.push_back("MAP not converged");
+  if (posterior && posterior->interrupted) out.push_back("sampling interrupted");
+  // C_D0's 5 % quantile below 0.001, from the draws or from the Laplace approximation.
+  const double laplace_q05 = m.laplace.ok ? m.cd0 - 1.645 * m.laplace.cd0_sd : m.cd0;
+  if (draws ? posterior->cd0_piled_at_zero : laplace_q05 < 1e-3) out.push_back("C_D0 piled at 0");
+  if (draws ? posterior->e_piled_at_bound : m.e_on_prior_bound) out.push_back("e on a prior bound");
+  const Identifiability id = AssessIdentifiability(fit, posterior);
+  if (!std::isfinite(id.e_contraction) || id.e_contraction < 0.5) out.push_back("e prior-dominated");
+  if (draws) {
+    for (const auto* s : {&posterior->cd0, &posterior->k, &posterior->e})
+      if (!std::isfinite(s->rhat) || s->rhat > 1.01) {
+        out.push_back("R-hat above 1.01");
+        break;
+      }
+    int divergences = 0;
+    for (const auto& c : posterior->chains) divergences += c.divergences;
+    if (divergences > 0) out.push_back("divergent transitions");
+  }
+  if (static_cast<int>(fit.flight_indices.size()) < kFewFlights) out.push_back("few flights");
   return out;
 }
 

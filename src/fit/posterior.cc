@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "ste/fit/e_path.h"
+#include "ste/fit/pipeline.h"
 #include "ste/model/laplace_preconditioner.h"
 #include "ste/model/log_density.h"
 
@@ -27,12 +28,14 @@ Eigen::MatrixXd Column(const std::vector<Eigen::MatrixXd>& values, int j, int n)
   return m;
 }
 
-void CheckSummary(const diagnostics::ParameterSummary& s, std::vector<std::string>* w) {
+// `label` names the quantity in the warnings (default: its column name).
+void CheckSummary(const diagnostics::ParameterSummary& s, std::vector<std::string>* w, const std::string& label = "") {
+  const std::string& n = label.empty() ? s.name : label;
   if (std::isfinite(s.rhat) && s.rhat > 1.01)
-    w->push_back(s.name + ": R-hat " + Fmt(s.rhat) + " > 1.01 (chains disagree; run longer or reparameterise)");
-  if (std::isfinite(s.ess_bulk) && s.ess_bulk < 400) w->push_back(s.name + ": bulk ESS " + Fmt(s.ess_bulk, 3) + " < 400");
-  if (std::isfinite(s.ess_tail) && s.ess_tail < 400) w->push_back(s.name + ": tail ESS " + Fmt(s.ess_tail, 3) + " < 400");
-  if (!std::isfinite(s.rhat)) w->push_back(s.name + ": R-hat not available (constant or non-finite draws)");
+    w->push_back(n + ": R-hat " + Fmt(s.rhat) + " > 1.01 (chains disagree; run longer or reparameterise)");
+  if (std::isfinite(s.ess_bulk) && s.ess_bulk < 400) w->push_back(n + ": bulk ESS " + Fmt(s.ess_bulk, 3) + " < 400");
+  if (std::isfinite(s.ess_tail) && s.ess_tail < 400) w->push_back(n + ": tail ESS " + Fmt(s.ess_tail, 3) + " < 400");
+  if (!std::isfinite(s.rhat)) w->push_back(n + ": R-hat not available (constant or non-finite draws)");
 }
 
 // Share of draws within 1 % of the bound's width from a bound.
@@ -195,7 +198,11 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
 
   // Warnings.
   for (const auto* s : {&p.cd0, &p.e, &p.k}) CheckSummary(*s, &p.warnings);
-  for (const auto& s : p.flight_mass) CheckSummary(s, &p.warnings);
+  std::vector<std::string> files;
+  for (const auto& fl : m.flights) files.push_back(fl.file);
+  const std::vector<std::string> flight_names = FlightNames(files);
+  for (size_t f = 0; f < p.flight_mass.size(); ++f)
+    CheckSummary(p.flight_mass[f], &p.warnings, "mass of flight " + flight_names[f]);
   int div = 0, depth = 0;
   for (const auto& d : p.chains) {
     div += d.divergences;
@@ -210,10 +217,12 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
                                   std::to_string(options.max_depth));
   if (n >= 4) {
     const double e_near = ShareNearBound(Column(p.values, 1, n), m.options.e_min, m.options.e_max);
-    if (e_near > 0.1)
+    p.e_piled_at_bound = e_near > 0.1;
+    p.cd0_piled_at_zero = std::isfinite(p.cd0.q05) && p.cd0.q05 < 1e-3;
+    if (p.e_piled_at_bound)
       p.warnings.push_back("e piles against a bound of its prior (" + Fmt(100 * e_near, 3) +
                            " % of draws within 1 % of it): the data do not identify e");
-    if (std::isfinite(p.cd0.q05) && p.cd0.q05 < 1e-3)
+    if (p.cd0_piled_at_zero)
       p.warnings.push_back("C_D0 piles against 0 (5 % quantile " + Fmt(p.cd0.q05, 3) +
                            "): the data imply less drag than the thrust model allows; see the sim-to-real gap "
                            "(wind, thrust setting, mass)");
@@ -221,7 +230,7 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
     for (int f = 0; f < nf; ++f) {
       const double near = ShareNearBound(Column(p.values, 3 + f, n), mp.lower_kg, mp.upper_kg);
       if (near > 0.1)
-        p.warnings.push_back("mass of flight " + std::to_string(f + 1) + " piles against the OEW/MTOW bound (" +
+        p.warnings.push_back("mass of flight " + flight_names[f] + " piles against the OEW/MTOW bound (" +
                              Fmt(100 * near, 3) + " % of draws)");
     }
   }
@@ -238,10 +247,14 @@ const char* ToString(WhiteningCentreKind kind) {
   }
 }
 
-mcmc::StanCsvChain PosteriorStanCsv(const Posterior& p, int chain, const std::string& model_name) {
+mcmc::StanCsvChain PosteriorStanCsv(const Posterior& p, int chain, const std::string& model_name,
+                                    const std::vector<std::string>& flight_names) {
   // The sampler kept the constrained quantities of p.names (the recorder), so
   // its chain is already the CSV: lp__, the __ statistics, then those columns.
-  return mcmc::MakeStanCsvChain(p.raw, chain, model_name);
+  mcmc::StanCsvChain csv = mcmc::MakeStanCsvChain(p.raw, chain, model_name);
+  for (size_t f = 0; f < flight_names.size(); ++f)
+    csv.extra_config.push_back({"flight." + std::to_string(f + 1), flight_names[f]});
+  return csv;
 }
 
 }  // namespace ste::fit

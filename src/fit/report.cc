@@ -7,6 +7,8 @@
 #include <sstream>
 
 #include "ste/io/atomic_file.h"
+#include "ste/io/trajectory_csv.h"
+#include "ste/internal/json_output.h"
 #include "ste/units.h"
 
 namespace ste::fit {
@@ -23,10 +25,12 @@ std::string Format(const char* fmt, double v) {
   return buf;
 }
 
-json FlightJson(const LoadResult& loaded, const TypeFit& fit, int local_index) {
+json FlightJson(const LoadResult& loaded, const TypeFit& fit, int local_index, const std::string& name) {
   const FlightInput& in = loaded.flights[fit.flight_indices[local_index]];
   const trajectory::FlightSeries& s = fit.model.flights[local_index];
   json f;
+  f["name"] = name;
+  f["index"] = local_index + 1;  // as in the draws' mass_flight.<index>
   f["file"] = in.file;
   f["used"] = true;
   f["rows_read"] = in.rows_read;
@@ -38,6 +42,7 @@ json FlightJson(const LoadResult& loaded, const TypeFit& fit, int local_index) {
   f["icao24"] = s.icao24;
   f["callsign"] = s.callsign;
   f["start_epoch_s"] = s.t0_epoch_s;
+  f["start_timestamp"] = io::FormatTimestamp(s.t0_epoch_s);
   if (s.size()) {
     f["altitude_range_ft"] = {s.altitude_m.front() / units::kFoot_m, s.altitude_m.back() / units::kFoot_m};
   }
@@ -157,7 +162,9 @@ std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const T
                                                 {"accel_walk_mps2", mo.accel_walk_sd_mps2},
                                                 {"vaccel_walk_mps2", mo.vaccel_walk_sd_mps2}};
   j["flights"] = json::array();
-  for (int i = 0; i < static_cast<int>(fit.flight_indices.size()); ++i) j["flights"].push_back(FlightJson(loaded, fit, i));
+  const std::vector<std::string> names = FlightNames(fit);
+  for (int i = 0; i < static_cast<int>(fit.flight_indices.size()); ++i)
+    j["flights"].push_back(FlightJson(loaded, fit, i, names[i]));
   j["skipped"] = json::array();
   for (const auto& f : loaded.flights)
     if (!f.usable && (f.typecode.empty() || f.typecode == fit.typecode))
@@ -207,31 +214,35 @@ std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const T
                  {"covariance_s", m.covariance_seconds},
                  {"sampling_s", posterior ? posterior->seconds : 0.0},
                  {"total_s", run.total_seconds}};
-  return j.dump(2) + "\n";
+  return internal::VersionedJson(j, 2);
 }
 
 void WriteStepsCsv(const TypeFit& fit, const std::string& path) {
   io::AtomicFile out(path);
   std::ostream& s = out.stream();
-  s << "flight,file,time_s,h_obs_m,h_m,tas_obs_mps,tas_mps,accel_obs_mps2,accel_mps2,vs_obs_mps,vs_mps,"
+  s << "flight,file,time_s,timestamp,h_obs_m,h_m,tas_obs_mps,tas_mps,accel_obs_mps2,accel_mps2,vs_obs_mps,vs_mps,"
        "gamma_obs_rad,gamma_rad,tau_K,mass_kg,thrust_N,cl,cd,cd_polar,delta_cd,in_fit\n";
+  auto quoted = [](const std::string& text) {
+    if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
+    std::string q = "\"";
+    for (char c : text) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return q + "\"";
+  };
+  const std::vector<std::string> names = FlightNames(fit);
   char buf[512];
   for (int f = 0; f < static_cast<int>(fit.model.flights.size()); ++f) {
     const auto steps = fit.model.Steps(fit.map.x.data(), f);
-    const std::string& file = fit.model.flights[f].file;
+    const trajectory::FlightSeries& flight = fit.model.flights[f];
+    const std::string prefix = quoted(names[f]) + ',' + quoted(flight.file) + ',';
     for (const auto& r : steps) {
       std::snprintf(buf, sizeof buf,
-                    "%.3f,%.3f,%.3f,%.4f,%.4f,%.5f,%.5f,%.4f,%.4f,%.6f,%.6f,%.4f,%.2f,%.1f,%.6f,%.6f,%.6f,%.6f,%d",
-                    r.time_s, r.h_obs_m, r.h_m, r.tas_obs_mps, r.tas_mps, r.accel_obs_mps2, r.accel_mps2,
-                    r.vs_obs_mps, r.vs_mps, r.gamma_obs_rad, r.gamma_rad, r.tau_K, r.mass_kg, r.thrust_N, r.cl,
-                    r.cd_energy, r.cd_polar, r.delta_cd, r.has_drag_term ? 1 : 0);
-      std::string quoted = file;
-      if (quoted.find_first_of(",\"") != std::string::npos) {
-        std::string q = "\"";
-        for (char c : quoted) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-        quoted = q + "\"";
-      }
-      s << f << ',' << quoted << ',' << buf << '\n';
+                    "%.3f,%.3f,%.4f,%.4f,%.5f,%.5f,%.4f,%.4f,%.6f,%.6f,%.4f,%.2f,%.1f,%.6f,%.6f,%.6f,%.6f,%d",
+                    r.h_obs_m, r.h_m, r.tas_obs_mps, r.tas_mps, r.accel_obs_mps2, r.accel_mps2, r.vs_obs_mps,
+                    r.vs_mps, r.gamma_obs_rad, r.gamma_rad, r.tau_K, r.mass_kg, r.thrust_N, r.cl, r.cd_energy,
+                    r.cd_polar, r.delta_cd, r.has_drag_term ? 1 : 0);
+      char time_buf[32];
+      std::snprintf(time_buf, sizeof time_buf, "%.3f", r.time_s);
+      s << prefix << time_buf << ',' << io::FormatTimestamp(flight.t0_epoch_s + r.time_s) << ',' << buf << '\n';
     }
   }
   out.Commit();
@@ -251,22 +262,25 @@ std::string HumanSummary(const LoadResult& loaded, const TypeFit& fit, const Pos
   o << "  C_D0 = " << pm(m.cd0, m.laplace.cd0_sd, "%.4f") << "\n";
   o << "  k    = " << pm(m.k, m.laplace.k_sd, "%.4f") << "\n";
   o << "  e    = " << pm(m.e, m.laplace.e_sd, "%.3f") << "   (MAP +- Laplace sd)\n";
+  const std::vector<std::string> names = FlightNames(fit);
   for (size_t i = 0; i < fit.flight_indices.size(); ++i) {
     const auto& sd = m.laplace.flight_mass_sd_kg;
-    o << "  mass " << loaded.flights[fit.flight_indices[i]].file << ": "
-      << pm(m.flight_mass_kg[i], i < sd.size() ? sd[i] : NAN, "%.0f") << " kg\n";
+    o << "  mass " << names[i] << " = " << pm(m.flight_mass_kg[i], i < sd.size() ? sd[i] : NAN, "%.0f") << " kg\n";
   }
   if (post && post->draws_per_chain >= 4) {
-    auto q = [](const diagnostics::ParameterSummary& s, const char* fmt) {
-      return Format(fmt, s.mean) + " +- " + Format(fmt, s.sd) + "  [" + Format(fmt, s.q05) + ", " +
-             Format(fmt, s.q95) + "]  R-hat " + Format("%.3f", s.rhat) + ", ESS " + Format("%.0f", s.ess_bulk);
+    // The unit stands after the numbers it belongs to (mean +- sd, the interval), not after the ESS.
+    auto q = [](const diagnostics::ParameterSummary& s, const char* fmt, const std::string& unit = "") {
+      return Format(fmt, s.mean) + " +- " + Format(fmt, s.sd) + unit + "  [" + Format(fmt, s.q05) + ", " +
+             Format(fmt, s.q95) + "]" + unit + "  R-hat " + Format("%.3f", s.rhat) + ", ESS " +
+             Format("%.0f", s.ess_bulk);
     };
     o << "  posterior (" << post->chains.size() << " chains x " << post->draws_per_chain << " draws, mean +- sd [5%, 95%]):\n";
     o << "    C_D0 = " << q(post->cd0, "%.4f") << "\n";
     o << "    k    = " << q(post->k, "%.4f") << "\n";
     o << "    e    = " << q(post->e, "%.3f") << "\n";
     for (size_t i = 0; i < post->flight_mass.size(); ++i)
-      o << "    mass " << (i + 1) << " = " << q(post->flight_mass[i], "%.0f") << " kg\n";
+      o << "    mass " << (i < names.size() ? names[i] : std::to_string(i + 1)) << " = "
+        << q(post->flight_mass[i], "%.0f", " kg") << "\n";
     int div = 0;
     for (const auto& c : post->chains) div += c.divergences;
     o << "    " << div << " divergences, sampling " << Format("%.2f", post->seconds) << " s\n";

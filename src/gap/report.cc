@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "ste/internal/json_output.h"
+
 namespace ste::gap {
 namespace {
 
@@ -120,7 +122,7 @@ std::string GapJson(const GapReport& r) {
   for (const WindCheck& c : r.wind_checks) wc.push_back(WindCheckJson(c));
   j["wind_check"] = wc;
   j["seconds"] = Num(r.seconds);
-  return j.dump(2) + "\n";
+  return internal::VersionedJson(j, 2);
 }
 
 std::string GapMarkdown(const GapReport& r, const std::vector<std::string>& plots) {
@@ -144,13 +146,15 @@ std::string GapMarkdown(const GapReport& r, const std::vector<std::string>& plot
   link("misfit_altitude.png", "misfit per step along altitude: data before and after the verdict, reference");
   s << "## Where the gap lies\n\nGroups holding more of the excess misfit than of the steps, most concentrated first.\n\n";
   s << "| dimension | range | steps | share of steps | share of gap |\n|---|---|---|---|---|\n";
-  link("where.png", "share of the gap by group");
   int shown = 0;
   for (const WhereEntry& w : r.where) {
     if (shown++ == 15) break;
     s << "| " << w.dimension << " | " << w.range << " | " << w.steps << " | " << F(100 * w.step_share, 0) << " % | "
       << F(100 * w.share, 0) << " % |\n";
   }
+  // After the table, never between its rows (a line inside it would end the table).
+  s << "\n";
+  link("where.png", "share of the gap by group");
   s << "\n## Candidate effects\n\nScore: cross-validated gain in misfit per step over the base model, in units of its "
        "standard error over paired 30-step blocks of the held-out flights. A candidate passes with a score of at least "
     << F(r.score_threshold, 2) << " (one-sided), a gain of at least " << F(r.gain_threshold)
@@ -213,7 +217,7 @@ std::string HoldoutJson(const HoldoutResult& h) {
                  {"misfit_after", Num(f.misfit_after)}, {"gap_before", Num(f.gap_before)}, {"gap_after", Num(f.gap_after)}});
   j["withheld"] = w;
   j["seconds"] = Num(h.seconds);
-  return j.dump(2) + "\n";
+  return internal::VersionedJson(j, 2);
 }
 
 std::string HoldoutMarkdown(const HoldoutResult& h) {

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "ste/diagnostics/diagnostics.h"
+#include "ste/internal/json_output.h"
 #include "ste/sim/simulator.h"
 #include "ste/units.h"
 
@@ -200,7 +201,7 @@ std::string ValidationJson(const ValidationResult& r) {
   const auto [shrink, found] = FoundShrink(r);
   j["found_shrink"] = {{"median", std::isfinite(shrink) ? nlohmann::json(shrink) : nlohmann::json(nullptr)},
                        {"sets", found}};
-  return j.dump(2) + "\n";
+  return internal::VersionedJson(j, 2);
 }
 
 std::string ValidationMarkdown(const ValidationResult& r) {

@@ -66,6 +66,7 @@ struct MapResult {
   double sigma_cd = 0;          // sigma_cd the final solve used
   int sigma_profile_steps = 0;
   double cd0 = NAN, e = NAN, k = NAN;
+  bool e_on_prior_bound = false;  // e within 0.1 % of its prior's width of a bound (a warning says so)
   std::vector<double> flight_mass_kg;  // fitted mass averaged over each flight's window
   double rms_delta_cd = NAN;           // RMS of Delta C_D over the steps with a drag term
   LaplaceResult laplace;

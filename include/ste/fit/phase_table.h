@@ -33,14 +33,18 @@ struct PhaseRow {
   double cd0_sd = 0;  // the same for every phase
   double k = 0, k_sd = 0, e = 0, e_sd = 0;
   double gear_taxi = 0, gear_to = 0, gear_ld = 0;  // the increments used
+  // Why the row is not a polar to trust ("; "-separated reasons, see
+  // PolarCaveats in pipeline.h); empty when nothing is wrong.
+  std::string warning;
 };
 
 PhaseRow MakePhaseRow(const aircraft::AircraftSpec& ac, double cd0, double cd0_sd, double k, double k_sd, double e,
                       double e_sd, int n_flights, const PhaseIncrements& inc, const std::string& source = "map");
 
 // CSV columns: typecode, n_flights, source, cd0_clean, cd0_taxi, cd0_to, cd0_ic, cd0_ap, cd0_ld, k, e,
-// then cd0_sd, k_sd, e_sd and the gear increments.
+// then cd0_sd, k_sd, e_sd, the gear increments and warning.
 std::string PhaseTableCsv(const std::vector<PhaseRow>& rows);
+// {"schema_version": 1, "rows": [...]}, one object per row with the same values.
 std::string PhaseTableJson(const std::vector<PhaseRow>& rows);
 
 }  // namespace ste::fit

@@ -102,6 +102,15 @@ std::vector<TypeOutcome> FitTypes(const LoadResult& loaded, const std::vector<Ty
                                   const FitRequest& req, int jobs,
                                   const std::function<void(int, int, const std::string&)>& progress = {});
 
+// One name per flight, the same in every output (the printed summary,
+// summary.json, steps.csv, the draws' comments): the file's name without its
+// directory and its .csv / .csv.gz / .gz ending, followed by "#<n>" where
+// several files give the same stem (n = the flight's 1-based position, as in the
+// draws' mass_flight.<n>).
+std::vector<std::string> FlightNames(const std::vector<std::string>& files);
+// The names of a fit's flights, in its order.
+std::vector<std::string> FlightNames(const TypeFit& fit);
+
 // Resolves the aircraft of a type with the request's engine choice.
 aircraft::AircraftSpec ResolveAircraft(const std::string& typecode, const FitRequest& req);
 
@@ -125,5 +134,13 @@ Identifiability AssessIdentifiability(const TypeFit& fit, const Posterior* poste
 std::vector<std::string> MapWarnings(const TypeFit& fit, const Posterior* posterior);
 // The MAP notes the posterior turns warnings into (see MapWarnings).
 std::vector<std::string> MapNotes(const TypeFit& fit, const Posterior* posterior);
+
+// Why a type's polar is not one to trust, as short phrases for the drag-polar
+// table's warning column (empty when nothing is wrong): "MAP not converged",
+// "sampling interrupted", "C_D0 piled at 0" (5 % quantile below 0.001, from the
+// draws or the Laplace approximation), "e on a prior bound", "e prior-dominated"
+// (contraction below 0.5, see AssessIdentifiability), "R-hat above 1.01" (C_D0,
+// k or e), "divergent transitions", "few flights" (fewer than kFewFlights).
+std::vector<std::string> PolarCaveats(const TypeFit& fit, const Posterior* posterior);
 
 }  // namespace ste::fit

@@ -60,6 +60,11 @@ struct Posterior {
   WhiteningCentreKind whitening_centre = WhiteningCentreKind::kMap;
   double whitening_centre_e = NAN;  // e at that centre
   std::vector<std::string> warnings;
+  // Findings behind two of the warnings, for code that decides on them: more
+  // than 10 % of the draws of e within 1 % of a prior bound; C_D0's 5 %
+  // quantile below 0.001.
+  bool e_piled_at_bound = false;
+  bool cd0_piled_at_zero = false;
   double seconds = 0;
 };
 
@@ -80,6 +85,9 @@ Posterior SamplePosterior(const model::SteModel& model, const MapResult& map, co
 model::Cd0Transform Cd0TransformFor(const model::SteModel& model, const MapResult& map);
 
 // One chain as Stan CSV with the constrained quantities of Posterior::names.
-mcmc::StanCsvChain PosteriorStanCsv(const Posterior& p, int chain, const std::string& model_name);
+// `flight_names` (FlightNames in pipeline.h), if given, are written as
+// configuration comments "# flight.<n> = <name>", n as in mass_flight.<n>.
+mcmc::StanCsvChain PosteriorStanCsv(const Posterior& p, int chain, const std::string& model_name,
+                                    const std::vector<std::string>& flight_names = {});
 
 }  // namespace ste::fit

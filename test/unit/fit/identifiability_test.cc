@@ -3,6 +3,7 @@
 // only when no posterior exists (with one, the draws' own bound check decides).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "ste/fit/pipeline.h"
@@ -18,6 +19,7 @@ TypeFit MapOnBound() {
   fit.model.options.e_max = 0.99;
   fit.model.options.cd0_prior_sd = 0.005;
   fit.map.e = 0.99;
+  fit.map.e_on_prior_bound = true;
   fit.map.laplace.ok = true;
   fit.map.laplace.cd0_sd = 0.004;
   fit.map.laplace.e_sd = 0.25;
@@ -77,6 +79,57 @@ TEST(Identifiability, PosteriorDecidesWhenPresent) {
   const std::string plain = AssessIdentifiability(without, &strong).verdict;
   EXPECT_NE(plain.find("constrained"), std::string::npos);
   EXPECT_EQ(plain.find("unverified"), std::string::npos);
+}
+
+// Draws of e piled against a bound have a small sd, so a contraction
+// well above 0.5; the warning then says the data do not identify e, and the
+// verdict must say the same, not "constrained".
+TEST(Identifiability, DrawsPiledAtABoundAreNotConstrained) {
+  TypeFit fit = MapOnBound();
+  Posterior piled = PosteriorWith(0.985, 0.004, 0.001);
+  piled.e_piled_at_bound = true;
+  const Identifiability id = AssessIdentifiability(fit, &piled);
+  EXPECT_GT(id.e_contraction, 0.5);
+  EXPECT_EQ(id.verdict.find("constrained"), std::string::npos) << id.verdict;
+  EXPECT_NE(id.verdict.find("not identified"), std::string::npos) << id.verdict;
+  const auto caveats = PolarCaveats(fit, &piled);
+  EXPECT_NE(std::find(caveats.begin(), caveats.end(), "e on a prior bound"), caveats.end());
+  EXPECT_EQ(std::find(caveats.begin(), caveats.end(), "e prior-dominated"), caveats.end());
+}
+
+TEST(PolarCaveats, NamesEachReason) {
+  TypeFit fit = MapOnBound();
+  fit.flight_indices = {0, 1, 2};
+  fit.map.converged = false;
+  fit.map.cd0 = 0.002;  // 5 % quantile 0.002 - 1.645 * 0.004 < 0.001
+  auto has = [](const std::vector<std::string>& v, const std::string& s) {
+    return std::find(v.begin(), v.end(), s) != v.end();
+  };
+  const auto map_only = PolarCaveats(fit, nullptr);
+  EXPECT_TRUE(has(map_only, "MAP not converged"));
+  EXPECT_TRUE(has(map_only, "C_D0 piled at 0"));
+  EXPECT_TRUE(has(map_only, "e on a prior bound"));
+  EXPECT_TRUE(has(map_only, "e prior-dominated"));
+  EXPECT_FALSE(has(map_only, "few flights"));  // three flights
+  EXPECT_FALSE(has(map_only, "R-hat above 1.01"));
+
+  const double prior_sd = 0.14 / std::sqrt(12.0);
+  Posterior good = PosteriorWith(0.92, 0.3 * prior_sd, 0.001);
+  good.cd0.rhat = good.k.rhat = good.e.rhat = 1.001;
+  fit.map.converged = true;
+  fit.flight_indices = {0};
+  const auto sampled = PolarCaveats(fit, &good);
+  EXPECT_FALSE(has(sampled, "MAP not converged"));
+  EXPECT_FALSE(has(sampled, "C_D0 piled at 0"));  // the draws decide, and they are not piled
+  EXPECT_FALSE(has(sampled, "e on a prior bound"));
+  EXPECT_TRUE(has(sampled, "few flights"));
+  EXPECT_FALSE(has(sampled, "R-hat above 1.01"));
+  good.k.rhat = 1.05;
+  EXPECT_TRUE(has(PolarCaveats(fit, &good), "R-hat above 1.01"));
+
+  fit.flight_indices = {0, 1, 2};
+  good.k.rhat = 1.001;
+  EXPECT_TRUE(PolarCaveats(fit, &good).empty());
 }
 
 TEST(Identifiability, TooFewDrawsFallBackToLaplace) {

@@ -5,6 +5,7 @@
 #include "ste/fit/phase_table.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "ste/internal/csv_table.h"
 #include "test_util.h"
@@ -56,8 +57,26 @@ TEST(PhaseTable, CsvHasTheDocumentedColumns) {
   const std::string csv = PhaseTableCsv({MakePhaseRow(ac, 0.023, 0.002, 0.0334, 0.001, 0.922, 0.03, 4, {})});
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "typecode,n_flights,source,cd0_clean,cd0_taxi,cd0_to,cd0_ic,cd0_ap,cd0_ld,k,e,cd0_sd,k_sd,e_sd,"
-            "dcd0_gear_taxi,dcd0_gear_to,dcd0_gear_ld");
+            "dcd0_gear_taxi,dcd0_gear_to,dcd0_gear_ld,warning");
   EXPECT_NE(csv.find("A320,4,map,0.02300,"), std::string::npos);
+  EXPECT_EQ(csv.back(), '\n');
+  EXPECT_EQ(csv[csv.size() - 2], ',');  // no warning: an empty last cell
+}
+
+TEST(PhaseTable, WarningColumnAndVersionedJson) {
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  PhaseRow row = MakePhaseRow(ac, 0.0005, 0.002, 0.0334, 0.001, 0.99, 0.03, 1, {});
+  row.warning = "C_D0 piled at 0; few flights";
+  const std::string csv = PhaseTableCsv({row});
+  EXPECT_NE(csv.find(",C_D0 piled at 0; few flights\n"), std::string::npos) << csv;
+  row.warning = "a, b";
+  EXPECT_NE(PhaseTableCsv({row}).find(",\"a, b\"\n"), std::string::npos);  // quoted: it holds the delimiter
+  const auto j = nlohmann::ordered_json::parse(PhaseTableJson({row}));  // keeps the file's key order
+  EXPECT_EQ(j.begin().key(), "schema_version");
+  EXPECT_EQ(j["schema_version"], 1);
+  ASSERT_EQ(j["rows"].size(), 1u);
+  EXPECT_EQ(j["rows"][0]["warning"], "a, b");
+  EXPECT_EQ(j["rows"][0]["typecode"], "A320");
 }
 
 }  // namespace
