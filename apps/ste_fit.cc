@@ -10,11 +10,13 @@
 #include <iostream>
 #include <set>
 
+#include "ste/build_info.h"
 #include "ste/fit/phase_table.h"
 #include "ste/fit/pipeline.h"
 #include "ste/fit/plots.h"
 #include "ste/fit/polar_comparison.h"
 #include "ste/fit/report.h"
+#include "ste/fit/request_check.h"
 #include "ste/io/atomic_file.h"
 #include "ste/io/errors.h"
 #include "ste/io/manifest.h"
@@ -134,6 +136,10 @@ int main(int argc, char** argv) {
   app.add_option("--sampler-threads", req.sampler.threads, "Threads for the chains; 0 = one per chain, sharing the cores (default)")
       ->check(CLI::Range(0, 256));
   app.add_flag("-q,--quiet", cli.quiet, "Print nothing but errors");
+  app.set_version_flag("--version", [] {
+    std::string v = ste::VersionText("ste_fit");
+    return v.substr(0, v.size() - 1);  // CLI11 adds the final newline
+  }, "Print the version, commit and build options, and exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -165,6 +171,7 @@ int main(int argc, char** argv) {
   for (const auto& u : cli.units)
     if (!req.csv.AddUnitSpec(u, &why)) return Fail(io::kExitUsage, "--unit " + u + ": " + why);
   if (!req.csv.Validate(&why)) return Fail(io::kExitUsage, why);
+  if (const std::string bad = fit::CheckRequestValues(req); !bad.empty()) return Fail(io::kExitConfig, bad);
   if (!req.model.Validate(&why)) return Fail(io::kExitConfig, "model options: " + why);
   if (!req.map.Validate(&why)) return Fail(io::kExitConfig, "solver options: " + why);
   if (!req.preprocess.Validate(&why)) return Fail(io::kExitConfig, "preprocessing options: " + why);
@@ -210,10 +217,13 @@ int main(int argc, char** argv) {
     std::vector<fit::PhaseRow> phase_rows;
     // MAP points of all types, several types at a time; then sampling and
     // output type by type (the chains of one type use the cores).
+    const io::ProgressMode progress_mode = cli.quiet ? io::ProgressMode::kOff : io::ProgressMode::kAuto;
+    io::ProgressBar map_bar("ste_fit MAP", 1, progress_mode);
     auto map_progress = [&](int done, int total, const std::string& type) {
-      if (!cli.quiet && total > 1) std::cerr << "ste_fit: MAP of " << type << " done (" << done << "/" << total << ")\n";
+      map_bar.Update(0, done, total, type + " done");
     };
     std::vector<fit::TypeOutcome> outcomes = fit::FitTypes(loaded, groups, req, cli.jobs, map_progress);
+    map_bar.Finish();
     for (size_t gi = 0; gi < groups.size(); ++gi) {
       const auto& g = groups[gi];
       if (!outcomes[gi].ok) {
@@ -229,7 +239,7 @@ int main(int argc, char** argv) {
       run.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       std::unique_ptr<fit::Posterior> post;
       if (req.sample && !g_stop.load()) {
-        io::ProgressBar bar("ste_fit " + g.typecode + " sampling", req.sampler.chains);
+        io::ProgressBar bar("ste_fit " + g.typecode + " sampling", req.sampler.chains, progress_mode);
         const int warmup = req.sampler.warmup;
         auto progress = [&bar, warmup](int chain, int it, int total, mcmc::Phase ph) {
           bar.Update(chain, it, total, it <= warmup ? "warmup" : "sample");
@@ -248,7 +258,8 @@ int main(int argc, char** argv) {
         if (post)
           for (size_t c = 0; c < post->values.size(); ++c)
             mcmc::WriteStanCsv(dir + "/draws_" + std::to_string(c + 1) + ".csv",
-                               fit::PosteriorStanCsv(*post, static_cast<int>(c), "ste_" + g.typecode));
+                               fit::PosteriorStanCsv(*post, static_cast<int>(c), "ste_" + g.typecode,
+                                                     fit::FlightNames(tf)));
         io::WriteFileAtomically(dir + "/summary.json", fit::SummaryJson(req, loaded, tf, run, post.get()));
         if (cli.plots) {  // an extra: a failure is reported, the fit's exit code stays
           const fit::PlotResult pr = fit::WritePlots(tf, post.get(), dir);
@@ -266,6 +277,8 @@ int main(int argc, char** argv) {
         phase_rows.push_back(fit::MakePhaseRow(tf.aircraft, tf.map.cd0, tf.map.laplace.cd0_sd, tf.map.k,
                                                tf.map.laplace.k_sd, tf.map.e, tf.map.laplace.e_sd, n_flights, {},
                                                "map"));
+      for (const auto& caveat : fit::PolarCaveats(tf, post.get()))
+        phase_rows.back().warning += (phase_rows.back().warning.empty() ? "" : "; ") + caveat;
       if (run.interrupted) {
         std::cerr << "ste_fit: interrupted; the draws made so far are saved and marked incomplete\n";
         return io::kExitInterrupted;

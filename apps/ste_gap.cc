@@ -6,7 +6,9 @@
 #include <cmath>
 #include <iostream>
 
+#include "ste/build_info.h"
 #include "ste/fit/pipeline.h"
+#include "ste/fit/request_check.h"
 #include "ste/gap/diagnose.h"
 #include "ste/gap/holdout.h"
 #include "ste/gap/plots.h"
@@ -15,6 +17,7 @@
 #include "ste/io/atomic_file.h"
 #include "ste/io/errors.h"
 #include "ste/io/manifest.h"
+#include "ste/io/trajectory_csv.h"
 
 namespace {
 
@@ -81,6 +84,10 @@ int main(int argc, char** argv) {
   app.add_option("--validate-flights", vo.flights_per_set, "Flights per set in --validate, default 5");
   app.add_option("--validate-types", vo.types, "Aircraft types in --validate (default A320,B738,B744,E190)");
   app.add_flag("-q,--quiet", quiet, "Print nothing but errors");
+  app.set_version_flag("--version", [] {
+    std::string v = ste::VersionText("ste_gap");
+    return v.substr(0, v.size() - 1);  // CLI11 adds the final newline
+  }, "Print the version, commit and build options, and exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -92,6 +99,7 @@ int main(int argc, char** argv) {
     return Fail(io::kExitUsage, std::string("--effects: ") + e.what());
   }
   if (!quiet) go.progress = [](const std::string& s) { std::cerr << "ste_gap: " << s << "\n"; };
+  if (const std::string bad = fit::CheckRequestValues(req); !bad.empty()) return Fail(io::kExitConfig, bad);
   go.preprocess = req.preprocess;
   req.model.fuel_burn = !no_fuel_burn;
   req.type_override = type_override;
@@ -130,6 +138,11 @@ int main(int argc, char** argv) {
         // Flights with TAS: the wind diagnosis of their groundspeed-only view against the measured wind.
         for (size_t i = 0; i < flights.size(); ++i) {
           if (flights[i].airspeed_source != "tas") continue;
+          if (loaded.flights[g.flight_indices[i]].file == io::kStdinName) {
+            std::cerr << "ste_gap: wind check of " << io::kStdinName
+                      << " skipped: standard input cannot be read a second time (give the file by name)\n";
+            continue;
+          }
           fit::FitRequest gs_req = req;
           gs_req.inputs = {loaded.flights[g.flight_indices[i]].file};
           gs_req.type_override = g.typecode;

@@ -20,7 +20,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ste/build_info.h"
 #include "ste/fit/pipeline.h"
+#include "ste/fit/request_check.h"
+#include "ste/internal/json_output.h"
 #include "ste/io/atomic_file.h"
 #include "ste/io/errors.h"
 #include "ste/mcmc/transforms.h"
@@ -247,7 +250,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> inputs;
   std::string model_name = "paper", engine = "default", thrust = "smooth", export_dir, point = "map", points_file;
   double sigma_cd = 0.005;
-  bool no_fuel_burn = false;
+  bool no_fuel_burn = false, quiet = false;
   CLI::App app{"ste_logdensity " STE_VERSION
                ": export the STE model of one aircraft type (constants, priors, layout, preprocessed\n"
                "observations) and its log density and gradient at two points, for checking re-implementations."};
@@ -268,6 +271,11 @@ int main(int argc, char** argv) {
   app.add_option("--points", points_file, "Evaluate the points of this file (points.json format: layout and "
                                           "points {name: [values]}) instead of A and B; writes logdensity.json only");
   app.add_option("--export", export_dir, "Output directory")->required();
+  app.add_flag("-q,--quiet", quiet, "Print nothing but errors");
+  app.set_version_flag("--version", [] {
+    std::string v = ste::VersionText("ste_logdensity");
+    return v.substr(0, v.size() - 1);  // CLI11 adds the final newline
+  }, "Print the version, commit and build options, and exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -284,6 +292,7 @@ int main(int argc, char** argv) {
   req.inputs = inputs;
   req.sample = false;
   std::string why;
+  if (const std::string bad = fit::CheckRequestValues(req); !bad.empty()) return Fail(io::kExitConfig, bad);
   if (!req.model.Validate(&why)) return Fail(io::kExitConfig, "model options: " + why);
   if (!req.preprocess.Validate(&why)) return Fail(io::kExitConfig, "preprocessing options: " + why);
   try {
@@ -373,12 +382,13 @@ int main(int argc, char** argv) {
       pj["map_seconds"] = map_seconds;
       pj["map_converged"] = map_converged;
       for (const auto& [name, x] : pts) pj["points"][name] = x;
-      io::WriteFileAtomically(export_dir + "/points.json", pj.dump(1) + "\n");
-      io::WriteFileAtomically(export_dir + "/model.json", ModelJson(req, m, names).dump(1) + "\n");
+      io::WriteFileAtomically(export_dir + "/points.json", internal::VersionedJson(pj, 1));
+      io::WriteFileAtomically(export_dir + "/model.json", internal::VersionedJson(ModelJson(req, m, names), 1));
       io::WriteFileAtomically(export_dir + "/observations.csv", ObservationsCsv(m));
     }
-    io::WriteFileAtomically(export_dir + "/logdensity.json", ld.dump(1) + "\n");
-    std::cout << "ste_logdensity: " << m.flights.size() << " flight(s), " << m.num_steps() << " steps, "
+    io::WriteFileAtomically(export_dir + "/logdensity.json", internal::VersionedJson(ld, 1));
+    if (!quiet)
+      std::cout << "ste_logdensity: " << m.flights.size() << " flight(s), " << m.num_steps() << " steps, "
               << names.size() << " parameters -> " << export_dir << "\n";
     return 0;
   } catch (const io::DataError& e) {

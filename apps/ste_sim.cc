@@ -17,6 +17,8 @@
 #include <vector>
 
 #include "ste/aircraft/aircraft_db.h"
+#include "ste/build_info.h"
+#include "ste/internal/json_output.h"
 #include "ste/io/atomic_file.h"
 #include "ste/io/errors.h"
 #include "ste/io/trajectory_writer.h"
@@ -101,6 +103,7 @@ int main(int argc, char** argv) {
   double obs_interval_s = 1.0, dt_s = 0.1, spacing_s = 3600.0;
   double gap_probability = 0.01, jitter_s = 0.2;
   bool tas = false, temperature = false, no_quantise = false, no_noise = false, fixed_schedule = false;
+  bool quiet = false;
   std::vector<std::string> effect_specs;
   app.add_option("--type", type, "ICAO aircraft type designator, e.g. B744")->required();
   app.add_option("--flights", n_flights, "number of flights (1-100000)")->capture_default_str();
@@ -146,6 +149,11 @@ int main(int argc, char** argv) {
                  "  lag=S           velocity stream S seconds late (key stream=velocity|vertical_rate|\n"
                  "                  groundspeed|altitude)");
   app.add_option("--out", out_dir, "output directory (created if missing)")->required();
+  app.add_flag("-q,--quiet", quiet, "print nothing but errors (notes stay in truth.json)");
+  app.set_version_flag("--version", [] {
+    std::string v = ste::VersionText("ste_sim");
+    return v.substr(0, v.size() - 1);  // CLI11 adds the final newline
+  }, "Print the version, commit and build options, and exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& err) {
@@ -286,7 +294,7 @@ int main(int argc, char** argv) {
       note << "true e " << e_true << " lies outside ste_fit's default prior of e, uniform on [" << fit_defaults.e_min
            << ", " << fit_defaults.e_max << "]: a default fit cannot recover it (widen the prior with --e-min/--e-max)";
       truth["notes"].push_back(note.str());
-      std::cerr << "ste_sim: note: " << note.str() << "\n";
+      if (!quiet) std::cerr << "ste_sim: note: " << note.str() << "\n";
     }
     truth["flights"] = json::array();
     std::ostringstream manifest;
@@ -335,8 +343,9 @@ int main(int argc, char** argv) {
     io::MakeDirectories(out_dir);
     for (const auto& obs : observed) io::WriteTrajectoryCsv(obs, dir + obs.file);
     io::WriteFileAtomically(dir + "manifest.csv", manifest.str());
-    io::WriteFileAtomically(dir + "truth.json", truth.dump(1) + "\n");
-    std::cout << "ste_sim: wrote " << n_flights << " " << ac.typecode << " flights (cd0 " << cd0_true << ", e "
+    io::WriteFileAtomically(dir + "truth.json", internal::VersionedJson(truth, 1));
+    if (!quiet)
+      std::cout << "ste_sim: wrote " << n_flights << " " << ac.typecode << " flights (cd0 " << cd0_true << ", e "
               << e_true << ", k " << k << ") to " << out_dir << "\n";
     return io::kExitOk;
   } catch (const io::DataError& err) {

@@ -78,7 +78,7 @@ if [ $fleet != 0 ]; then
   cases="single fleet"
   [ $fleet = 2 ] && cases="fleet"
 fi
-echo "{\"cd0\": $truth_cd0, \"e\": $truth_e}" >"$out/truth.json"
+echo "{\"schema_version\": 1, \"cd0\": $truth_cd0, \"e\": $truth_e}" >"$out/truth.json"
 inputs() { ls "$data/$1"/B744_*.csv; }
 
 # 4. The engine's export (MAP point and a perturbed one) and the agreement check.
