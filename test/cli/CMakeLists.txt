@@ -67,3 +67,36 @@ if(TARGET ste_sim)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim_prior_note_test.sh $<TARGET_FILE:ste_sim>)
   set_tests_properties(cli.sim.prior_note PROPERTIES LABELS cli TIMEOUT 60)
 endif()
+
+# Conventions every tool shares (label "cli"): --version, -q, progress lines in
+# a log, "-" and .csv.gz inputs, schema_version and the JSON Schemas, and what
+# ste_fit's outputs say about each flight and polar.
+if(TARGET ste_sim AND TARGET ste_gap AND TARGET ste_logdensity)
+  set(ste_tools $<TARGET_FILE:ste_fit> $<TARGET_FILE:ste_sim> $<TARGET_FILE:ste_gap> $<TARGET_FILE:ste_logdensity>)
+  set(ste_bin $<TARGET_FILE_DIR:ste_fit>)
+  if(NOT OpenMP_CXX_FOUND)
+    set(OpenMP_CXX_FOUND FALSE)
+  endif()
+  add_test(NAME cli.conventions.version
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/version_test.sh ${PROJECT_VERSION} "${CMAKE_BUILD_TYPE}"
+                   ${STE_NATIVE_ARCH} ${STE_SANITIZE} ${OpenMP_CXX_FOUND} ${PROJECT_SOURCE_DIR} ${ste_tools})
+  add_test(NAME cli.conventions.quiet
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/quiet_test.sh ${ste_bin} ${PROJECT_SOURCE_DIR}/data
+                   ${CMAKE_CURRENT_BINARY_DIR}/cases/quiet)
+  add_test(NAME cli.conventions.progress
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/progress_test.sh $<TARGET_FILE:ste_fit> ${PROJECT_SOURCE_DIR}/data
+                   ${CMAKE_CURRENT_BINARY_DIR}/cases/progress)
+  add_test(NAME cli.conventions.stdin_gzip
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stdin_gzip_test.sh ${ste_bin} ${PROJECT_SOURCE_DIR}/data
+                   ${CMAKE_CURRENT_BINARY_DIR}/cases/stdin_gzip)
+  add_test(NAME cli.conventions.json_schema
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/json_schema_test.sh ${ste_bin} ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/cases/json_schema)
+  add_test(NAME cli.conventions.fit_outputs
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fit_outputs_test.sh $<TARGET_FILE:ste_fit> ${PROJECT_SOURCE_DIR}/data
+                   ${CMAKE_CURRENT_BINARY_DIR}/cases/fit_outputs)
+  set_tests_properties(cli.conventions.version cli.conventions.quiet cli.conventions.progress
+                       cli.conventions.stdin_gzip cli.conventions.json_schema cli.conventions.fit_outputs
+                       PROPERTIES LABELS cli TIMEOUT 300)
+  set_tests_properties(cli.conventions.json_schema PROPERTIES SKIP_RETURN_CODE 77)
+endif()
