@@ -287,11 +287,13 @@ std::vector<std::string> PolarCaveats(const TypeFit& fit, const Posterior* poste
   const Identifiability id = AssessIdentifiability(fit, posterior);
   if (!std::isfinite(id.e_contraction) || id.e_contraction < 0.5) out.push_back("e prior-dominated");
   if (draws) {
-    for (const auto* s : {&posterior->cd0, &posterior->k, &posterior->e})
-      if (!std::isfinite(s->rhat) || s->rhat > 1.01) {
-        out.push_back("R-hat above 1.01");
-        break;
-      }
+    bool high = false, missing = false;
+    for (const auto* s : {&posterior->cd0, &posterior->k, &posterior->e}) {
+      high |= std::isfinite(s->rhat) && s->rhat > 1.01;
+      missing |= !std::isfinite(s->rhat);
+    }
+    if (high) out.push_back("R-hat above 1.01");
+    if (missing) out.push_back("R-hat not available");
     int divergences = 0;
     for (const auto& c : posterior->chains) divergences += c.divergences;
     if (divergences > 0) out.push_back("divergent transitions");

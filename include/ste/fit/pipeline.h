@@ -139,8 +139,9 @@ std::vector<std::string> MapNotes(const TypeFit& fit, const Posterior* posterior
 // table's warning column (empty when nothing is wrong): "MAP not converged",
 // "sampling interrupted", "C_D0 piled at 0" (5 % quantile below 0.001, from the
 // draws or the Laplace approximation), "e on a prior bound", "e prior-dominated"
-// (contraction below 0.5, see AssessIdentifiability), "R-hat above 1.01" (C_D0,
-// k or e), "divergent transitions", "few flights" (fewer than kFewFlights).
+// (contraction below 0.5, see AssessIdentifiability), "R-hat above 1.01" or
+// "R-hat not available" (C_D0, k or e), "divergent transitions", "few flights"
+// (fewer than kFewFlights).
 std::vector<std::string> PolarCaveats(const TypeFit& fit, const Posterior* posterior);
 
 }  // namespace ste::fit

@@ -126,6 +126,9 @@ TEST(PolarCaveats, NamesEachReason) {
   EXPECT_FALSE(has(sampled, "R-hat above 1.01"));
   good.k.rhat = 1.05;
   EXPECT_TRUE(has(PolarCaveats(fit, &good), "R-hat above 1.01"));
+  good.k.rhat = NAN;
+  EXPECT_TRUE(has(PolarCaveats(fit, &good), "R-hat not available"));
+  EXPECT_FALSE(has(PolarCaveats(fit, &good), "R-hat above 1.01"));
 
   fit.flight_indices = {0, 1, 2};
   good.k.rhat = 1.001;
