@@ -1,5 +1,6 @@
-// Output of a fit: summary.json (schema in README.md, "Output files"), the
-// per-step CSV, and the short human summary printed by ste_fit.
+// Output of a fit: summary.json (keys in README.md, "Output files"; JSON Schema
+// in docs/schemas/summary.schema.json), the per-step CSV, and the short human
+// summary printed by ste_fit. Flights are named by FlightNames (pipeline.h).
 #pragma once
 
 #include <string>
@@ -23,7 +24,9 @@ std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const T
                         const Posterior* posterior = nullptr);
 
 // Per-step table: one row per time step of every flight of the fit, SI units
-// named in the header. Written atomically. @throw io::DataError on failure.
+// named in the header; `flight` is the flight's name, `timestamp` the step's
+// time in ISO 8601 UTC beside `time_s`. Written atomically.
+// @throw io::DataError on failure.
 void WriteStepsCsv(const TypeFit& fit, const std::string& path);
 
 // A few lines for a terminal.
