@@ -348,8 +348,8 @@ MapResult FitMap(model::SteModel& m, const MapOptions& o) {
     if (!m.program.Cost(x.data(), &c)) r.warnings.push_back("at the last point: " + FirstFailure(m, x.data()));
   }
   const double span = m.options.e_max - m.options.e_min;
-  r.e_on_bound = r.e - m.options.e_min < 1e-3 * span || m.options.e_max - r.e < 1e-3 * span;
-  if (r.e_on_bound)
+  r.e_on_prior_bound = r.e - m.options.e_min < 1e-3 * span || m.options.e_max - r.e < 1e-3 * span;
+  if (r.e_on_prior_bound)
     r.warnings.push_back("e sits on a bound of its prior (" + std::to_string(r.e) +
                          "): the data do not identify it; its value and sd reflect the prior");
   if (o.compute_covariance) {

@@ -58,10 +58,6 @@ struct MapResult {
   double cost = 0;        // 0.5 sum r^2 at x (negative log density + const)
   double initial_cost = 0;
   bool converged = false;
-  // e within 0.1 % of the prior's width from one of its bounds: the Laplace sd
-  // of e (and of k) is then not a statement about the data, since the mode is
-  // the bound, not a stationary point of the density.
-  bool e_on_bound = false;
   std::string termination;      // Ceres termination type
   std::string solver_report;    // Ceres BriefReport
   int iterations = 0;
@@ -71,6 +67,10 @@ struct MapResult {
   double sigma_cd = 0;          // sigma_cd the final solve used
   int sigma_profile_steps = 0;
   double cd0 = NAN, e = NAN, k = NAN;
+  // e within 0.1 % of its prior's width of a bound (a warning says so). The
+  // Laplace sd of e (and of k) is then not a statement about the data, since
+  // the mode is the bound, not a stationary point of the density.
+  bool e_on_prior_bound = false;
   std::vector<double> flight_mass_kg;  // fitted mass averaged over each flight's window
   double rms_delta_cd = NAN;           // RMS of Delta C_D over the steps with a drag term
   LaplaceResult laplace;

@@ -133,7 +133,7 @@ TEST(MapActiveSet, OneOptimumFromAnyStartWithEOnItsBound) {
         o.compute_covariance = false;
         const MapResult r = FitMap(m, o);
         EXPECT_TRUE(r.converged) << fraction;
-        EXPECT_TRUE(r.e_on_bound) << "the case this test is about";
+        EXPECT_TRUE(r.e_on_prior_bound) << "the case this test is about";
         lo = std::min(lo, r.cost), hi = std::max(hi, r.cost);
       }
     }
@@ -202,8 +202,8 @@ TEST(MapFailure, EOnItsBoundHasNoLaplaceSdInTheSummary) {
   const TypeFit f = FitType(loaded, GroupByType(loaded).at(0), req);
   const auto& o = f.model.options;
   const bool at_bound = std::min(f.map.e - o.e_min, o.e_max - f.map.e) < 1e-3 * (o.e_max - o.e_min);
-  EXPECT_EQ(f.map.e_on_bound, at_bound);
-  ASSERT_TRUE(f.map.e_on_bound) << "this climb's MAP of e is expected on a bound (e " << f.map.e << ")";
+  EXPECT_EQ(f.map.e_on_prior_bound, at_bound);
+  ASSERT_TRUE(f.map.e_on_prior_bound) << "this climb's MAP of e is expected on a bound (e " << f.map.e << ")";
   const std::string text = HumanSummary(loaded, f, nullptr);
   const size_t line = text.find("  e    = ");
   ASSERT_NE(line, std::string::npos);
