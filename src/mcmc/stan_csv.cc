@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <system_error>
 
+#include <nlohmann/json.hpp>
+
 namespace ste::mcmc {
 namespace {
 
@@ -66,6 +68,31 @@ std::string JoinValues(const Eigen::VectorXd& v) {
     s += FormatDouble(v[i]);
   }
   return s;
+}
+
+// Writes `text` to "<path>.tmp.<n>" and renames it over `path`.
+void WriteTextAtomically(const std::string& path, const std::string& text, const char* who) {
+  static std::atomic<unsigned> counter{0};
+  const std::string tmp = path + ".tmp." + std::to_string(counter.fetch_add(1));
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw std::runtime_error(std::string(who) + ": cannot open " + tmp + " for writing");
+    f.write(text.data(), static_cast<std::streamsize>(text.size()));
+    f.close();
+    if (!f) {
+      std::remove(tmp.c_str());
+      throw std::runtime_error(std::string(who) + ": error writing " + tmp);
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(std::string(who) + ": cannot rename " + tmp + " to " + path);
+  }
+}
+
+std::string BaseName(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
 }
 
 }  // namespace
@@ -189,24 +216,62 @@ void WriteStanCsv(const std::string& path, const StanCsvChain& chain) {
   out << "#                " << FormatSeconds(chain.warmup_seconds + chain.sampling_seconds)
       << " seconds (Total)\n";
   out << "#\n";
+  WriteTextAtomically(path, out.str(), "WriteStanCsv");
+}
 
-  static std::atomic<unsigned> counter{0};
-  const std::string tmp = path + ".tmp." + std::to_string(counter.fetch_add(1));
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw std::runtime_error("WriteStanCsv: cannot open " + tmp + " for writing");
-    const std::string text = out.str();
-    f.write(text.data(), static_cast<std::streamsize>(text.size()));
-    f.close();
-    if (!f) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error("WriteStanCsv: error writing " + tmp);
-    }
+std::string StanConfigPath(const std::string& csv_path) {
+  const size_t slash = csv_path.find_last_of('/');
+  const size_t dot = csv_path.find_last_of('.');
+  const std::string stem = dot != std::string::npos && (slash == std::string::npos || dot > slash)
+                               ? csv_path.substr(0, dot)
+                               : csv_path;
+  return stem + "_config.json";
+}
+
+std::string StanConfigJson(const StanCsvChain& chain, const std::string& csv_file_name) {
+  using nlohmann::json;
+  // CmdStan's nesting: a choice is {"value": name, name: {its arguments}}.
+  json algorithm;
+  if (chain.engine.empty()) {
+    // Output without HMC statistics (Metropolis): cmdstanpy reads such a CSV as
+    // fixed_param output whatever it is told, so the JSON says so too; the
+    // sampler is named by the extra_config key.
+    algorithm = {{"value", "fixed_param"}, {"fixed_param", json::object()}};
+  } else {
+    json engine = {{"value", chain.engine}, {chain.engine, {{"max_depth", chain.max_depth}}}};
+    algorithm = {{"value", "hmc"},
+                 {"hmc", {{"engine", engine}, {"metric", {{"value", chain.metric}}}, {"stepsize", chain.step_size}}}};
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("WriteStanCsv: cannot rename " + tmp + " to " + path);
-  }
+  json sample = {{"num_samples", chain.num_samples},
+                 {"num_warmup", chain.num_warmup},
+                 {"save_warmup", chain.save_warmup},
+                 {"thin", chain.thin},
+                 {"adapt", {{"engaged", true}, {"delta", chain.delta}}},
+                 {"algorithm", algorithm},
+                 {"num_chains", 1}};
+  json j;
+  // cmdstanpy requires a Stan version; this is the CmdStan release whose CSV
+  // and config layout the files follow (sampler statistics, comment blocks).
+  j["stan_major_version"] = "2";
+  j["stan_minor_version"] = "37";
+  j["stan_patch_version"] = "0";
+  j["model_name"] = chain.model;
+  j["generator"] = "ste";
+  j["method"] = {{"value", "sample"}, {"sample", sample}};
+  j["id"] = chain.id;
+  j["random"] = {{"seed", chain.seed}};
+  // Values are written in shortest round-trip form: 17 significant digits at most.
+  j["output"] = {{"file", csv_file_name}, {"sig_figs", 17}, {"save_cmdstan_config", true}};
+  for (const auto& kv : chain.extra_config) j[kv.first] = kv.second;
+  return j.dump(2) + "\n";
+}
+
+std::vector<std::string> WriteStanCsvWithConfig(const std::string& csv_path, StanCsvChain chain) {
+  chain.output_file = BaseName(csv_path);
+  WriteStanCsv(csv_path, chain);
+  const std::string config = StanConfigPath(csv_path);
+  WriteTextAtomically(config, StanConfigJson(chain, chain.output_file), "WriteStanCsvWithConfig");
+  return {csv_path, config};
 }
 
 StanCsvChain ReadStanCsv(const std::string& path) {

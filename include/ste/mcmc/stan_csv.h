@@ -1,5 +1,6 @@
-// Stan CSV output of one chain, readable unchanged by cmdstanpy.from_csv() and
-// arviz.from_cmdstan(), in the layout of shared/data/reference/stan_csv_template_chain1.csv:
+// Stan CSV output of one chain, readable by arviz.from_cmdstan() and, with the
+// config JSON of WriteStanCsvWithConfig beside it, by cmdstanpy 2's from_csv(),
+// in CmdStan's layout:
 //   "# key = value" configuration comments (model, method = sample, num_samples,
 //   num_warmup, save_warmup, thin, adapt engaged/delta, algorithm = hmc, engine,
 //   max_depth, metric, id, seed, output file), the header (lp__ first, then the
@@ -71,6 +72,23 @@ StanCsvChain MakeStanCsvChain(const SampleResult& result, int chain_index, const
 //        the inverse metric has the wrong size; std::runtime_error if the file
 //        cannot be written or renamed (the message names the path).
 void WriteStanCsv(const std::string& path, const StanCsvChain& chain);
+
+// "<stem>_config.json" beside "<stem>.csv": where CmdStan (with
+// save_cmdstan_config) puts a CSV's configuration, and where cmdstanpy 2
+// looks for it (from_csv and from_output_files refuse a CSV without it).
+std::string StanConfigPath(const std::string& csv_path);
+
+// CmdStan's config JSON of one chain: method sample (num_samples, num_warmup,
+// save_warmup, thin, adapt, algorithm hmc with engine nuts, max_depth, metric,
+// num_chains 1), id, random seed, output file `csv_file_name` (a name without
+// directory: cmdstanpy resolves it beside the JSON). A chain's JSON per CSV
+// lets cmdstanpy find all chains of a run from any one of them.
+std::string StanConfigJson(const StanCsvChain& chain, const std::string& csv_file_name);
+
+// Writes the chain to csv_path and its config JSON to StanConfigPath(csv_path),
+// both atomically; the CSV's output file is set to its own name.
+// @return the paths written (CSV first). @throw as WriteStanCsv.
+std::vector<std::string> WriteStanCsvWithConfig(const std::string& csv_path, StanCsvChain chain);
 
 // Reads a file written by WriteStanCsv (or by CmdStan for the same layout).
 // @throw std::runtime_error naming file, line and column on malformed input.

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "mcmc_test_targets.h"
 
@@ -212,6 +213,50 @@ TEST(StanCsv, MetropolisIsFixedParamLayout) {
   CheckLayoutAgainstTemplate(path, false, false, 25);
   ExpectRoundTrip(csv, ReadStanCsv(path));
   std::remove(path.c_str());
+}
+
+// cmdstanpy 2 reads a CSV only with CmdStan's config JSON beside it: the
+// nested layout {"method": {"value": "sample", "sample": {...}}}, the CSV's own
+// name as output file, one chain per JSON with its id, and num_samples equal to
+// the rows of the CSV.
+TEST(StanCsv, ConfigJsonBesideEachCsvDescribesItsChain) {
+  EXPECT_EQ(StanConfigPath("out/draws_3.csv"), "out/draws_3_config.json");
+  EXPECT_EQ(StanConfigPath("out.d/draws"), "out.d/draws_config.json");
+  const SampleResult r = SmallRun(SamplerOptions::kDiag, SamplerOptions::kNuts);
+  StanCsvChain csv = MakeStanCsvChain(r, 1, "ste_test");
+  const std::string path = TempPath("ste_cfg_draws_2.csv");
+  const std::vector<std::string> written = WriteStanCsvWithConfig(path, csv);
+  ASSERT_EQ(written.size(), 2u);
+  EXPECT_EQ(written[0], path);
+  EXPECT_EQ(written[1], TempPath("ste_cfg_draws_2_config.json"));
+  std::ifstream in(written[1]);
+  ASSERT_TRUE(in.good());
+  const nlohmann::json j = nlohmann::json::parse(in);
+  for (const char* k : {"stan_major_version", "stan_minor_version", "stan_patch_version"})
+    EXPECT_TRUE(j.at(k).is_string()) << k;
+  EXPECT_EQ(j.at("model_name"), "ste_test");
+  EXPECT_EQ(j.at("id"), 2);
+  EXPECT_EQ(j.at("output").at("file"), "ste_cfg_draws_2.csv");
+  const nlohmann::json& m = j.at("method");
+  EXPECT_EQ(m.at("value"), "sample");
+  const nlohmann::json& s = m.at("sample");
+  EXPECT_EQ(s.at("num_samples"), r.chains[1].draws.rows());
+  EXPECT_EQ(s.at("num_warmup"), 30);
+  EXPECT_EQ(s.at("num_chains"), 1);
+  EXPECT_EQ(s.at("save_warmup"), false);
+  EXPECT_EQ(s.at("algorithm").at("value"), "hmc");
+  EXPECT_EQ(s.at("algorithm").at("hmc").at("engine").at("value"), "nuts");
+  EXPECT_EQ(s.at("algorithm").at("hmc").at("engine").at("nuts").at("max_depth"), 10);
+  EXPECT_EQ(s.at("algorithm").at("hmc").at("metric").at("value"), "diag_e");
+  // The CSV names itself as its output file too.
+  const StanCsvChain back = ReadStanCsv(path);
+  EXPECT_EQ(back.output_file, "ste_cfg_draws_2.csv");
+  EXPECT_EQ(back.num_samples, s.at("num_samples").get<int>());
+  // Metropolis output has no HMC statistics: cmdstanpy reads it as fixed_param.
+  const SampleResult rw = SmallRun(SamplerOptions::kDiag, SamplerOptions::kMetropolis);
+  const nlohmann::json jr = nlohmann::json::parse(StanConfigJson(MakeStanCsvChain(rw, 0, "ste_test"), "d_1.csv"));
+  EXPECT_EQ(jr.at("method").at("sample").at("algorithm").at("value"), "fixed_param");
+  for (const auto& f : written) std::remove(f.c_str());
 }
 
 TEST(StanCsv, ReadsTheTemplate) {
