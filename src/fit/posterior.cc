@@ -152,6 +152,7 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
   int n_min = -1;
   for (const auto& chain : p.raw.chains) {
     p.values.push_back(chain.draws);
+    p.draws_completed.push_back(chain.num_draws_done);
     const int n = static_cast<int>(chain.draws.rows());
     n_min = n_min < 0 ? n : std::min(n_min, n);
   }
@@ -225,7 +226,9 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
                              Fmt(100 * near, 3) + " % of draws)");
     }
   }
-  if (p.interrupted) p.warnings.push_back("sampling was interrupted: summaries use the draws made so far");
+  if (p.interrupted)
+    p.warnings.push_back("sampling was interrupted: every chain is cut to the " + std::to_string(n) +
+                         " draws all chains completed; summaries use those");
   p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return p;
 }

@@ -82,6 +82,7 @@ json PosteriorJson(const Posterior& p, const mcmc::SamplerOptions& o) {
     }
   }
   j["draws_per_chain"] = p.draws_per_chain;
+  j["draws_completed_per_chain"] = p.draws_completed;
   j["interrupted"] = p.interrupted;
   j["settings"] = {{"algorithm", mcmc::ToString(o.algorithm)}, {"chains", o.chains}, {"warmup", o.warmup},
                    {"draws", o.draws}, {"target_accept", o.target_accept}, {"max_depth", o.max_depth},

@@ -213,12 +213,33 @@ void RunOneChain(const LogDensity& density, const Eigen::VectorXd& init, const S
       }
     }
   }
+  out->num_draws_done = done;
   if (done < options.draws) {
     out->draws.conservativeResize(done, kept);
     out->stats.conservativeResize(done, num_stats);
   }
   out->sampling_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
   out->num_evaluations = sampler->NumEvaluations() + init_evaluations;
+}
+
+// Chains stopped at different iterations are cut to the shortest one (chains
+// that failed have no draws and do not count), and the per-chain counters are
+// recounted over what is kept, so that they agree with the draws written.
+void CutToShortestChain(SampleResult* result) {
+  Eigen::Index n = -1;
+  for (const ChainResult& c : result->chains)
+    if (c.error.empty()) n = n < 0 ? c.draws.rows() : std::min(n, c.draws.rows());
+  if (n < 0) return;
+  const int i_div = result->StatIndex("divergent__"), i_depth = result->StatIndex("treedepth__");
+  for (ChainResult& c : result->chains) {
+    if (c.draws.rows() <= n) continue;
+    c.draws.conservativeResize(n, c.draws.cols());
+    c.stats.conservativeResize(n, c.stats.cols());
+    if (i_div >= 0) c.num_divergent = static_cast<int>((c.stats.col(i_div).array() != 0.0).count());
+    if (i_depth >= 0)
+      c.num_max_depth =
+          static_cast<int>((c.stats.col(i_depth).array() >= result->options.max_depth).count());
+  }
 }
 
 }  // namespace
@@ -269,6 +290,7 @@ SampleResult RunChains(const LogDensity& density, const Eigen::VectorXd& init_un
     for (std::thread& t : pool) t.join();
   }
   for (const ChainResult& c : result.chains) result.interrupted = result.interrupted || c.interrupted;
+  if (result.interrupted) CutToShortestChain(&result);
   return result;
 }
 

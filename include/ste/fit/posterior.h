@@ -50,7 +50,8 @@ struct Posterior {
   std::vector<diagnostics::ParameterSummary> flight_mass;   // per flight
   std::vector<diagnostics::ParameterSummary> step_mass;     // every per-step mass, if any
   std::vector<ChainDiagnostics> chains;
-  int draws_per_chain = 0;  // complete draws in every chain (fewer if interrupted)
+  int draws_per_chain = 0;  // draws in every chain: all chains have this many (fewer if interrupted)
+  std::vector<int> draws_completed;  // per chain, before an interrupted run cut them to draws_per_chain
   bool interrupted = false;
   bool reparameterised = false;
   // Whether C_D0 and the masses were sampled as offsets from their conditional

@@ -96,6 +96,7 @@ struct ChainResult {
   int num_divergent = 0;          // during sampling
   int num_max_depth = 0;          // sampling transitions that hit max_depth
   int num_warmup_done = 0;        // warm-up iterations completed
+  int num_draws_done = 0;         // sampling draws completed, before an interrupted run's cut (RunChains)
   double warmup_seconds = 0.0;
   double sampling_seconds = 0.0;
   int64_t num_evaluations = 0;    // density (+gradient for NUTS) evaluations
@@ -122,7 +123,11 @@ struct SampleResult {
 // @param init_unconstrained starting point, size density.Dimension().
 // @param progress           may be empty.
 // @param stop_flag          may be null; when it becomes true every chain stops
-//                           after its current iteration and returns what it has.
+//                           after its current iteration, and every chain is cut
+//                           to the draws all chains completed (the shortest
+//                           chain without an error), so that the chains stay of
+//                           equal length, as readers of several chains require;
+//                           num_draws_done keeps what each had.
 // @param recorder           may be null (the draws are the unconstrained vectors);
 //                           otherwise each chain's draws hold recorder->record of
 //                           every draw, and parameter_names are recorder->names.

@@ -187,6 +187,38 @@ TEST(RunChains, StopFlagInterruptsAndKeepsDraws) {
   }
 }
 
+// Chains stopped at different iterations are cut to the shortest, so that
+// readers of several chains (ArviZ, cmdstanpy) take them. One thread runs the
+// chains in turn: chain 0 completes, chain 1 is stopped a few draws in.
+TEST(RunChains, InterruptedChainsAreCutToTheShortest) {
+  testing::DiagNormal target(Eigen::VectorXd::Ones(3));
+  SamplerOptions o = Small(8, 1, SamplerOptions::kNuts);
+  o.chains = 2;
+  o.draws = 400;
+  std::atomic<bool> stop{false};
+  ProgressCallback progress = [&](int chain, int iteration, int, Phase phase) {
+    if (chain == 1 && phase == Phase::kSampling && iteration >= o.warmup + 20) stop = true;
+  };
+  const SampleResult r = RunChains(target, Eigen::VectorXd::Zero(3), o, progress, &stop);
+  ASSERT_TRUE(r.interrupted);
+  ASSERT_EQ(r.chains.size(), 2u);
+  EXPECT_EQ(r.chains[0].num_draws_done, o.draws);
+  const int kept = r.chains[1].num_draws_done;
+  EXPECT_GE(kept, 20);
+  EXPECT_LT(kept, o.draws);
+  for (const ChainResult& c : r.chains) {
+    EXPECT_EQ(c.draws.rows(), kept);
+    EXPECT_EQ(c.stats.rows(), kept);
+  }
+  // The counters describe the draws kept.
+  const int i_div = r.StatIndex("divergent__");
+  ASSERT_GE(i_div, 0);
+  EXPECT_EQ(r.chains[0].num_divergent, static_cast<int>((r.chains[0].stats.col(i_div).array() != 0).count()));
+  // Chain 0's kept draws are its first ones: the same as in an uninterrupted run.
+  const SampleResult full = RunChains(target, Eigen::VectorXd::Zero(3), o, nullptr, nullptr);
+  EXPECT_TRUE(full.chains[0].draws.topRows(kept) == r.chains[0].draws);
+}
+
 TEST(RunChains, ProgressIsThrottledAndComplete) {
   testing::DiagNormal target(Eigen::VectorXd::Ones(2));
   SamplerOptions o = Small(4, 2, SamplerOptions::kNuts);
