@@ -60,53 +60,104 @@ AircraftDatabase AircraftDatabase::FromText(const std::string& aircraft_csv, con
 
 AircraftDatabase AircraftDatabase::FromTables(const internal::CsvTable& a, const internal::CsvTable& e) {
   AircraftDatabase db;
+  db.AddEngines(e);
+  db.AddAircraft(a);
+  return db;
+}
+
+AircraftDatabase AircraftDatabase::WithFiles(const std::string& aircraft_csv, const std::string& engines_csv) const {
+  AircraftDatabase db = *this;
+  // Engines first: a user's type may name a user's engine.
+  if (!engines_csv.empty()) db.AddEngines(internal::ReadCsvTable(engines_csv));
+  if (!aircraft_csv.empty()) db.AddAircraft(internal::ReadCsvTable(aircraft_csv));
+  return db;
+}
+
+AircraftDatabase AircraftDatabase::WithText(const std::string& aircraft_csv, const std::string& engines_csv,
+                                            const std::string& aircraft_name, const std::string& engines_name) const {
+  AircraftDatabase db = *this;
+  if (!engines_csv.empty()) db.AddEngines(internal::ParseCsvTable(engines_csv, engines_name));
+  if (!aircraft_csv.empty()) db.AddAircraft(internal::ParseCsvTable(aircraft_csv, aircraft_name));
+  return db;
+}
+
+namespace {
+
+// Optional columns: a missing column reads as empty cells.
+std::string OptionalCell(const internal::CsvTable& t, size_t row, const std::string& col) {
+  return t.HasColumn(col) ? t.Cell(row, col) : std::string();
+}
+double OptionalNumber(const internal::CsvTable& t, size_t row, const std::string& col, double fallback) {
+  return t.HasColumn(col) ? t.Number(row, col, fallback) : fallback;
+}
+[[noreturn]] void BadCell(const internal::CsvTable& t, size_t row, const std::string& col, const std::string& what) {
+  throw io::DataError(t.name, t.lines[row], t.Column(col) + 1, what);
+}
+
+}  // namespace
+
+void AircraftDatabase::AddEngines(const internal::CsvTable& e) {
+  for (const char* col : {"name", "bpr", "max_thrust_N"}) e.Column(col);  // required: throws naming the file
   for (size_t i = 0; i < e.rows.size(); ++i) {
     physics::EngineSpec s;
     s.name = e.Cell(i, "name");
+    if (s.name.empty()) BadCell(e, i, "name", "engine without a name");
     s.bpr = e.Number(i, "bpr", 0.0);
     s.max_thrust_N = e.Number(i, "max_thrust_N", 0.0);
-    s.cruise_thrust_N = e.Number(i, "cruise_thrust_N", 0.0);
-    s.cruise_mach = e.Number(i, "cruise_mach", 0.0);
-    s.fuel_flow_climb_kg_s = e.Number(i, "ff_co_kg_s", 0.0);
-    if (s.max_thrust_N <= 0 || s.bpr <= 0)
-      throw io::DataError(e.name, e.lines[i], 0, "engine '" + s.name + "' needs positive max_thrust_N and bpr");
-    db.engines_[s.name] = s;
-    db.engine_order_.push_back(s.name);
+    s.cruise_thrust_N = OptionalNumber(e, i, "cruise_thrust_N", 0.0);
+    s.cruise_mach = OptionalNumber(e, i, "cruise_mach", 0.0);
+    s.fuel_flow_climb_kg_s = OptionalNumber(e, i, "ff_co_kg_s", 0.0);
+    if (!(s.bpr > 0)) BadCell(e, i, "bpr", "engine '" + s.name + "' needs a positive bpr");
+    if (!(s.max_thrust_N > 0)) BadCell(e, i, "max_thrust_N", "engine '" + s.name + "' needs a positive max_thrust_N");
+    if (!engines_.count(s.name)) engine_order_.push_back(s.name);
+    engines_[s.name] = s;
   }
+}
+
+void AircraftDatabase::AddAircraft(const internal::CsvTable& a) {
+  for (const char* col : {"typecode", "wing_area_m2", "aspect_ratio", "mtow_kg", "oew_kg", "n_engines",
+                          "engine_default"})
+    a.Column(col);  // required: throws naming the file
   for (size_t i = 0; i < a.rows.size(); ++i) {
     AircraftSpec s;
     s.typecode = Upper(a.Cell(i, "typecode"));
-    s.name = a.Cell(i, "name");
+    if (s.typecode.empty()) BadCell(a, i, "typecode", "aircraft row without a typecode");
+    s.name = OptionalCell(a, i, "name");
     s.wing_area_m2 = a.Number(i, "wing_area_m2", 0.0);
-    s.wing_span_m = a.Number(i, "wing_span_m", 0.0);
+    s.wing_span_m = OptionalNumber(a, i, "wing_span_m", 0.0);
     s.aspect_ratio = a.Number(i, "aspect_ratio", 0.0);
     s.mtow_kg = a.Number(i, "mtow_kg", 0.0);
     s.oew_kg = a.Number(i, "oew_kg", 0.0);
-    s.mlw_kg = a.Number(i, "mlw_kg", 0.0);
-    s.max_fuel_kg = a.Number(i, "max_fuel_kg", 0.0);
-    s.n_engines = static_cast<int>(a.Number(i, "n_engines", 0.0));
+    s.mlw_kg = OptionalNumber(a, i, "mlw_kg", 0.0);
+    s.max_fuel_kg = OptionalNumber(a, i, "max_fuel_kg", 0.0);
+    const double n_engines = a.Number(i, "n_engines", 0.0);
+    s.n_engines = static_cast<int>(n_engines);
     s.engine_default = a.Cell(i, "engine_default");
-    s.engine_max_thrust = a.Cell(i, "engine_max_thrust");
-    s.cruise_height_m = a.Number(i, "cruise_height_m", 11000.0);
-    s.cruise_mach = a.Number(i, "cruise_mach", 0.0);
-    s.mmo = a.Number(i, "mmo", 0.0);
-    s.vmo_kt = a.Number(i, "vmo_kt", 0.0);
-    s.flap_type = a.Cell(i, "flap_type");
-    s.in_paper_2018 = a.Cell(i, "in_paper_2018") == "yes";
-    s.openap_cd0 = a.Number(i, "openap_cd0", 0.0);
-    s.openap_k = a.Number(i, "openap_k", 0.0);
-    s.openap_e = a.Number(i, "openap_e", 0.0);
-    if (s.wing_area_m2 <= 0 || s.aspect_ratio <= 0 || s.mtow_kg <= s.oew_kg || s.oew_kg <= 0 ||
-        s.n_engines <= 0)
-      throw io::DataError(a.name, a.lines[i], 0,
-                          "type '" + s.typecode + "' needs positive wing area, aspect ratio, engines and OEW < MTOW");
-    for (const auto* name : {&s.engine_default, &s.engine_max_thrust})
-      if (!db.engines_.count(*name))
-        throw io::DataError(a.name, a.lines[i], 0, "type '" + s.typecode + "' names unknown engine '" + *name + "'");
-    s.engine = db.engines_.at(s.engine_default);
-    db.aircraft_[s.typecode] = s;
+    s.engine_max_thrust = OptionalCell(a, i, "engine_max_thrust");
+    if (s.engine_max_thrust.empty()) s.engine_max_thrust = s.engine_default;
+    s.cruise_height_m = OptionalNumber(a, i, "cruise_height_m", 11000.0);
+    s.cruise_mach = OptionalNumber(a, i, "cruise_mach", 0.0);
+    s.mmo = OptionalNumber(a, i, "mmo", 0.0);
+    s.vmo_kt = OptionalNumber(a, i, "vmo_kt", 0.0);
+    s.flap_type = OptionalCell(a, i, "flap_type");
+    s.in_paper_2018 = OptionalCell(a, i, "in_paper_2018") == "yes";
+    s.openap_cd0 = OptionalNumber(a, i, "openap_cd0", 0.0);
+    s.openap_k = OptionalNumber(a, i, "openap_k", 0.0);
+    s.openap_e = OptionalNumber(a, i, "openap_e", 0.0);
+    const std::string type = "type '" + s.typecode + "'";
+    if (!(s.wing_area_m2 > 0)) BadCell(a, i, "wing_area_m2", type + " needs a positive wing_area_m2");
+    if (!(s.aspect_ratio > 0)) BadCell(a, i, "aspect_ratio", type + " needs a positive aspect_ratio");
+    if (!(s.oew_kg > 0)) BadCell(a, i, "oew_kg", type + " needs a positive oew_kg");
+    if (!(s.mtow_kg > s.oew_kg)) BadCell(a, i, "mtow_kg", type + " needs mtow_kg above oew_kg");
+    if (!(n_engines >= 1) || n_engines != s.n_engines)
+      BadCell(a, i, "n_engines", type + " needs a whole number of engines, at least 1");
+    if (!engines_.count(s.engine_default))
+      BadCell(a, i, "engine_default", type + " names unknown engine '" + s.engine_default + "'");
+    if (!engines_.count(s.engine_max_thrust))
+      BadCell(a, i, "engine_max_thrust", type + " names unknown engine '" + s.engine_max_thrust + "'");
+    s.engine = engines_.at(s.engine_default);
+    aircraft_[s.typecode] = s;
   }
-  return db;
 }
 
 bool AircraftDatabase::Has(const std::string& typecode) const { return aircraft_.count(Upper(typecode)) > 0; }

@@ -109,7 +109,7 @@ std::vector<TypeGroup> GroupByType(const LoadResult& loaded) {
 }
 
 aircraft::AircraftSpec ResolveAircraft(const std::string& typecode, const FitRequest& req) {
-  const auto& db = aircraft::AircraftDatabase::Builtin();
+  const auto& db = req.database();
   return req.engine_name.empty() ? db.Find(typecode, req.engine_choice) : db.FindWithEngine(typecode, req.engine_name);
 }
 

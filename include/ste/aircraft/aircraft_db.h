@@ -67,6 +67,21 @@ class AircraftDatabase {
                                    const std::string& aircraft_name = "aircraft.csv",
                                    const std::string& engines_name = "engines.csv");
 
+  // This table with a user's rows laid over it: an engine (or type) of the same
+  // name (typecode, case-insensitive) replaces the one here, others are added.
+  // The files have the columns of data/engines.csv and data/aircraft.csv; of
+  // those, name, bpr, max_thrust_N (engines) and typecode, wing_area_m2,
+  // aspect_ratio, mtow_kg, oew_kg, n_engines, engine_default (aircraft) are
+  // required, the others may be missing or empty (engine_max_thrust: the
+  // default engine). A type may name an engine of either table. Either path
+  // may be empty (nothing to add).
+  // @throw io::DataError naming file, line and column of a bad row (exit code
+  //        kExitData; kExitNoInput for a file that cannot be read).
+  AircraftDatabase WithFiles(const std::string& aircraft_csv, const std::string& engines_csv) const;
+  AircraftDatabase WithText(const std::string& aircraft_csv, const std::string& engines_csv,
+                            const std::string& aircraft_name = "aircraft.csv",
+                            const std::string& engines_name = "engines.csv") const;
+
   // Case-insensitive look-up of a type designator, with the chosen engine, or the
   // engine named `engine_name` (exact, else first whose name starts with it).
   // @throw UnknownAircraftError listing the known types / engines.
@@ -78,6 +93,8 @@ class AircraftDatabase {
 
  private:
   static AircraftDatabase FromTables(const internal::CsvTable& aircraft, const internal::CsvTable& engines);
+  void AddEngines(const internal::CsvTable& engines);
+  void AddAircraft(const internal::CsvTable& aircraft);
   std::map<std::string, AircraftSpec> aircraft_;  // key: upper-case typecode
   std::map<std::string, physics::EngineSpec> engines_;
   std::vector<std::string> engine_order_;  // file order, for prefix matching as OpenAP does

@@ -29,6 +29,13 @@ struct FitRequest {
   std::string type_override;        // --type: used when a file has no typecode (or to force one)
   aircraft::EngineChoice engine_choice = aircraft::EngineChoice::kDefault;
   std::string engine_name;          // --engine NAME (overrides engine_choice)
+  // Aircraft and engine tables (e.g. the built-in ones with a user's file laid
+  // over them: AircraftDatabase::WithFiles); null: the built-in tables. Must
+  // outlive the calls that take the request.
+  const aircraft::AircraftDatabase* aircraft_db = nullptr;
+  const aircraft::AircraftDatabase& database() const {
+    return aircraft_db ? *aircraft_db : aircraft::AircraftDatabase::Builtin();
+  }
   io::CsvReadOptions csv;
   trajectory::PreprocessOptions preprocess;
   model::ModelOptions model;
