@@ -721,6 +721,7 @@ bool FleetOptions::Validate(std::string* why) const {
 
 double DefaultCd0(const aircraft::AircraftSpec& ac) { return ac.openap_cd0 > 0 ? ac.openap_cd0 : 0.02; }
 double DefaultOswald(const aircraft::AircraftSpec& ac) { return ac.openap_e > 0 ? ac.openap_e : 0.8; }
+double OswaldInsideFitPrior(const model::ModelOptions& fit) { return 0.5 * (fit.e_min + fit.e_max); }
 void DefaultMassRange(const aircraft::AircraftSpec& ac, double* lo, double* hi) {
   *lo = ac.oew_kg + 0.3 * (ac.mtow_kg - ac.oew_kg);
   *hi = ac.oew_kg + 0.8 * (ac.mtow_kg - ac.oew_kg);

@@ -41,6 +41,7 @@
 #include <vector>
 
 #include "ste/aircraft/aircraft_db.h"
+#include "ste/model/model_options.h"
 #include "ste/trajectory/flight.h"
 
 namespace ste::sim {
@@ -295,6 +296,12 @@ SimulatedFlight SimulateFleetFlight(const aircraft::AircraftSpec& ac, const Flee
 // Resolved defaults of a fleet (what SimulateFleet uses).
 double DefaultCd0(const aircraft::AircraftSpec& ac);
 double DefaultOswald(const aircraft::AircraftSpec& ac);
+// The true e ste_sim simulates by default: the midpoint of the fit's prior of e
+// (`fit`'s e_min, e_max; by default ste_fit's), so that fitting simulated
+// flights with default options starts with the truth inside the prior. OpenAP's
+// e (DefaultOswald) lies below ste_fit's default prior for most types, and a
+// fit cannot recover a truth its prior excludes.
+double OswaldInsideFitPrior(const model::ModelOptions& fit = model::ModelOptions());
 void DefaultMassRange(const aircraft::AircraftSpec& ac, double* min_kg, double* max_kg);
 
 }  // namespace ste::sim

@@ -290,6 +290,24 @@ TEST(SimulatorTest, Determinism) {
   EXPECT_NE(f10[0].schedule.initial_cas_mps, f10[1].schedule.initial_cas_mps);
 }
 
+// ste_sim's default true e lies inside ste_fit's default prior of e (and moves
+// with a prior given), where OpenAP's e of most types does not.
+TEST(SimulatorTest, DefaultTrueEIsInsideTheFitsPrior) {
+  const model::ModelOptions prior;
+  const double e = OswaldInsideFitPrior();
+  EXPECT_GT(e, prior.e_min);
+  EXPECT_LT(e, prior.e_max);
+  model::ModelOptions wide;
+  wide.e_min = 0.6;
+  wide.e_max = 0.7;
+  EXPECT_GT(OswaldInsideFitPrior(wide), 0.6);
+  EXPECT_LT(OswaldInsideFitPrior(wide), 0.7);
+  int below = 0;
+  for (const auto& t : aircraft::AircraftDatabase::Builtin().Typecodes())
+    below += DefaultOswald(aircraft::AircraftDatabase::Builtin().Find(t)) < prior.e_min;
+  EXPECT_GT(below, 0);  // why the default is not OpenAP's
+}
+
 TEST(SimulatorTest, ObservationQuantisationAndTiming) {
   FleetOptions fo;
   fo.typecode = "B744";
