@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
     o.warmup = 500;
     o.draws = 1000;
     o.seed = 1;
+    o.integrator = ste::mcmc::SamplerOptions::kLeapfrog;
     const ste::mcmc::SampleResult r = ste::mcmc::RunChains(target, Eigen::VectorXd::Zero(d), o, nullptr, nullptr);
     int col = -1;
     for (size_t i = 0; i < r.stat_names.size(); ++i)

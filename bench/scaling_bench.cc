@@ -115,6 +115,7 @@ int main(int argc, char** argv) {
       so.draws = 300;
       so.threads = 2;
       so.seed = 3;
+      so.integrator = mcmc::SamplerOptions::kLeapfrog;
       t0 = Clock::now();
       const fit::Posterior p = fit::SamplePosterior(m, map, so, {}, nullptr);
       const double s = Seconds(t0);

@@ -45,7 +45,10 @@ struct SamplerOptions {
   int max_depth = 10;
   Metric metric = kDiag;
   Algorithm algorithm = kNuts;
-  Integrator integrator = kLeapfrog;
+  // Split HMC by default: the fit samples a Laplace-whitened posterior, close to
+  // the Gaussian the split integrator rotates exactly (nuts.h). kLeapfrog for a
+  // target far from Gaussian, and with the dense metric.
+  Integrator integrator = kGaussianSplit;
   bool adapt_metric = true;  // NUTS: learn the metric in warm-up (see NutsOptions)
   double reference_tolerance = 0.0;  // NUTS split: see NutsOptions
   uint64_t seed = 20240101;

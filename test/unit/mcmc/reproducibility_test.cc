@@ -23,6 +23,7 @@ SamplerOptions Small(uint64_t seed, int threads, SamplerOptions::Algorithm algor
   o.seed = seed;
   o.threads = threads;
   o.algorithm = algorithm;
+  o.integrator = SamplerOptions::kLeapfrog;
   return o;
 }
 

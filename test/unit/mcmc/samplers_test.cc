@@ -29,6 +29,7 @@ SamplerOptions Options(int warmup, int draws, uint64_t seed) {
   o.draws = draws;
   o.seed = seed;
   o.threads = 2;
+  o.integrator = SamplerOptions::kLeapfrog;
   return o;
 }
 

@@ -72,6 +72,7 @@ SampleResult SmallRun(SamplerOptions::Metric metric, SamplerOptions::Algorithm a
   o.seed = 12345;
   o.metric = metric;
   o.algorithm = algorithm;
+  o.integrator = SamplerOptions::kLeapfrog;
   return RunChains(target, Eigen::VectorXd::Zero(3), o, nullptr, nullptr);
 }
 

@@ -62,6 +62,7 @@ const Fixture& B744Fit() {
     so.draws = 50;
     so.seed = 20240601;
     so.threads = 1;
+    so.integrator = mcmc::SamplerOptions::kLeapfrog;
     f->post = SamplePosterior(f->fit.model, f->fit.map, so, {}, nullptr);
     return f;
   }();
