@@ -243,25 +243,38 @@ std::string ObservationsCsv(const model::SteModel& m) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  fit::FitRequest req;
+  fit::FitRequest req;  // defaults are the library's (the option structs'), as in ste_fit
   std::vector<std::string> inputs;
-  std::string model_name = "paper", engine = "default", thrust = "smooth", export_dir, point = "map", points_file;
-  double sigma_cd = 0.005;
+  std::string model_name = model::ToString(req.model.kind), engine = aircraft::ToString(req.engine_choice),
+              thrust = physics::ToString(req.model.thrust_form), export_dir, point = "map", points_file;
+  std::string aircraft_file, engines_file;
+  double sigma_cd = req.model.sigma_cd;
   bool no_fuel_burn = false;
   CLI::App app{"ste_logdensity " STE_VERSION
                ": export the STE model of one aircraft type (constants, priors, layout, preprocessed\n"
                "observations) and its log density and gradient at two points, for checking re-implementations."};
   app.add_option("inputs", inputs, "Trajectory CSV files or directories (one aircraft type)")->required();
   app.add_option("--type", req.type_override, "ICAO type designator for files without a typecode column");
-  app.add_option("--model", model_name, "Model: paper (default here) or kinematic")
-      ->check(CLI::IsMember({"kinematic", "paper"}));
-  app.add_option("--engine", engine, "Engine: default, max-thrust or an engine name from data/engines.csv");
-  app.add_option("--thrust-form", thrust, "Thrust model form: smooth (default) or exact")
-      ->check(CLI::IsMember({"smooth", "exact"}));
-  app.add_option("--sigma-cd", sigma_cd, "Noise of Delta C_D (dimensionless), default 0.005")->check(CLI::PositiveNumber);
+  app.add_option("--model", model_name, "Model: kinematic or paper")
+      ->check(CLI::IsMember({"kinematic", "paper"}))
+      ->capture_default_str();
+  app.add_option("--engine", engine, "Engine: default, max-thrust or an engine name from data/engines.csv")
+      ->capture_default_str();
+  app.add_option("--aircraft", aircraft_file, "Aircraft CSV with the columns of data/aircraft.csv: its types are "
+                                              "added to the built-in ones, or replace those of the same typecode");
+  app.add_option("--engines", engines_file, "Engine CSV with the columns of data/engines.csv: added to the built-in "
+                                            "engines, or replacing those of the same name");
+  app.add_option("--thrust-form", thrust, "Thrust model form: smooth or exact")
+      ->check(CLI::IsMember({"smooth", "exact"}))
+      ->capture_default_str();
+  app.add_option("--sigma-cd", sigma_cd, "Noise of Delta C_D (dimensionless)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_flag("--no-fuel-burn", no_fuel_burn, "Kinematic model: constant mass within a flight");
-  app.add_option("--climb-floor", req.preprocess.climb_floor_ft, "Lower end of the climb window [ft], default 3000");
-  app.add_option("--climb-ceiling", req.preprocess.climb_ceiling_ft, "Upper end of the climb window [ft], default 10000");
+  app.add_option("--climb-floor", req.preprocess.climb_floor_ft, "Lower end of the climb window [ft]")
+      ->capture_default_str();
+  app.add_option("--climb-ceiling", req.preprocess.climb_ceiling_ft, "Upper end of the climb window [ft]")
+      ->capture_default_str();
   app.add_option("--point", point, "Point A: map (the MAP point, default) or observed (the model's start: "
                                    "observations and prior means)")
       ->check(CLI::IsMember({"map", "observed"}));
@@ -287,6 +300,8 @@ int main(int argc, char** argv) {
   if (!req.model.Validate(&why)) return Fail(io::kExitConfig, "model options: " + why);
   if (!req.preprocess.Validate(&why)) return Fail(io::kExitConfig, "preprocessing options: " + why);
   try {
+    const aircraft::AircraftDatabase db = aircraft::AircraftDatabase::Builtin().WithFiles(aircraft_file, engines_file);
+    req.aircraft_db = &db;
     fit::LoadResult loaded = fit::LoadFlights(req);
     for (const auto& f : loaded.flights)
       if (!f.usable) std::cerr << "ste_logdensity: skipped " << f.error << "\n";
