@@ -15,6 +15,7 @@
 #include "ste/io/atomic_file.h"
 #include "ste/io/errors.h"
 #include "ste/io/manifest.h"
+#include "ste/io/output_record.h"
 
 namespace {
 
@@ -33,11 +34,12 @@ int main(int argc, char** argv) {
       "flights are from flights simulated from the fitted model, locate the misfit, fit each candidate effect\n"
       "(wind, temperature, derate, bank, config, fuelburn, lag, compressibility), score it by cross-validation\n"
       "over flights and report the effect(s) that explain the gap. Writes DIR/gap.json and DIR/report.md.\n"
-      "Exit codes: 0 ok, 64 bad options, 65 bad data, 66 no input, 70 internal error, 73 cannot write, 78 config."};
+      "Exit codes: 0 ok, 64 bad options, 65 bad data, 66 no input, 70 internal error, 73 cannot write (or --out\n"
+      "holds files ste_gap did not write, without --force), 78 config."};
   std::vector<std::string> inputs;
-  std::string manifest, out_dir, type_override, effects;
-  bool quiet = false, validate = false, no_fuel_burn = false, plots = false, holdout = false;
-  int holdout_folds = 3;
+  std::string manifest, out_dir, type_override, effects, aircraft_file, engines_file;
+  bool quiet = false, validate = false, no_fuel_burn = false, plots = false, holdout = false, force = false;
+  int holdout_folds = gap::HoldoutOptions().folds;  // defaults are the library's option structs
   gap::GapOptions go;
   gap::ValidateOptions vo;
   fit::FitRequest req;
@@ -47,21 +49,33 @@ int main(int argc, char** argv) {
                "Keep a flight that repeats another's climb (same icao24, overlapping windows); by default the "
                "later one in input order is skipped");
   app.add_option("--type", type_override, "ICAO type designator for files without a typecode column");
-  app.add_option("--out", out_dir, "Output directory (gap.json, report.md; per type in a subfolder if several)")
+  app.add_option("--out", out_dir, "Output directory (gap.json, report.md; per type in a subfolder if several); an "
+                                   "earlier run's files there that this run does not write are removed")
       ->required();
+  app.add_flag("--force", force, "Write into --out even if it holds files ste_gap did not write (they are kept)");
+  app.add_option("--aircraft", aircraft_file, "Aircraft CSV with the columns of data/aircraft.csv: its types are "
+                                              "added to the built-in ones, or replace those of the same typecode");
+  app.add_option("--engines", engines_file, "Engine CSV with the columns of data/engines.csv: added to the built-in "
+                                            "engines, or replacing those of the same name");
   app.add_option("--effects", effects, "Candidate effects, comma-separated (default: all)");
-  app.add_option("--folds", go.folds, "Cross-validation folds over flights, default 5")->check(CLI::Range(2, 100));
+  app.add_option("--folds", go.folds, "Cross-validation folds over flights")
+      ->check(CLI::Range(2, 100))
+      ->capture_default_str();
   app.add_option("--family-alpha", go.family_alpha,
                  "Family-wise false-alarm level of the in-sample likelihood-ratio tests: a candidate's drop of the sum "
                  "of squared residuals must reach the chi-square quantile 1 - alpha / candidates over the parameters "
-                 "it adds (Bonferroni), default 0.05")
-      ->check(CLI::Range(1e-6, 0.5));
+                 "it adds (Bonferroni)")
+      ->check(CLI::Range(1e-6, 0.5))
+      ->capture_default_str();
   app.add_option("--held-out-alpha", go.held_out_alpha,
-                 "One-sided level of each candidate's held-out score (gain / se); default 0.025 (score 1.96)")
-      ->check(CLI::Range(1e-6, 0.49));
-  app.add_option("--seed", go.seed, "Seed of the reference simulation (and of --validate)");
-  app.add_option("--climb-floor", req.preprocess.climb_floor_ft, "Lower end of the climb window [ft], default 3000");
-  app.add_option("--climb-ceiling", req.preprocess.climb_ceiling_ft, "Upper end of the climb window [ft], default 10000");
+                 "One-sided level of each candidate's held-out score (gain / se; 0.025: score 1.96)")
+      ->check(CLI::Range(1e-6, 0.49))
+      ->capture_default_str();
+  app.add_option("--seed", go.seed, "Seed of the reference simulation (and of --validate)")->capture_default_str();
+  app.add_option("--climb-floor", req.preprocess.climb_floor_ft, "Lower end of the climb window [ft]")
+      ->capture_default_str();
+  app.add_option("--climb-ceiling", req.preprocess.climb_ceiling_ft, "Upper end of the climb window [ft]")
+      ->capture_default_str();
   app.add_flag("--no-fuel-burn", no_fuel_burn, "Base model without fuel burn (constant mass per flight)");
   app.add_flag("--validate", validate,
                "Blind study instead: simulate flight sets with each effect (and none), diagnose them without "
@@ -72,14 +86,15 @@ int main(int argc, char** argv) {
                "the gap measured on the withheld ones with the training C_D0, e and shared parameters fixed "
                "(holdout.json, a section of report.md)");
   app.add_option("--holdout-folds", holdout_folds,
-                 "Folds of the held-out check, default 3 (leave-one-out with no more flights than folds)")
-      ->check(CLI::Range(2, 100));
+                 "Folds of the held-out check (leave-one-out with no more flights than folds)")
+      ->check(CLI::Range(2, 100))
+      ->capture_default_str();
   app.add_flag("--plots", plots,
                "Also write PNG plots next to report.md and link them (needs gnuplot, package gnuplot-nox): "
                "misfit_altitude.png, where.png, candidates.png");
-  app.add_option("--validate-sets", vo.sets_per_effect, "Flight sets per effect in --validate, default 6");
-  app.add_option("--validate-flights", vo.flights_per_set, "Flights per set in --validate, default 5");
-  app.add_option("--validate-types", vo.types, "Aircraft types in --validate (default A320,B738,B744,E190)");
+  app.add_option("--validate-sets", vo.sets_per_effect, "Flight sets per effect in --validate")->capture_default_str();
+  app.add_option("--validate-flights", vo.flights_per_set, "Flights per set in --validate")->capture_default_str();
+  app.add_option("--validate-types", vo.types, "Aircraft types in --validate")->capture_default_str();
   app.add_flag("-q,--quiet", quiet, "Print nothing but errors");
   try {
     app.parse(argc, argv);
@@ -96,6 +111,8 @@ int main(int argc, char** argv) {
   req.model.fuel_burn = !no_fuel_burn;
   req.type_override = type_override;
   try {
+    const aircraft::AircraftDatabase db = aircraft::AircraftDatabase::Builtin().WithFiles(aircraft_file, engines_file);
+    io::OutputRecord record(out_dir, "ste_gap", force);
     io::MakeDirectories(out_dir);
     if (validate) {
       vo.gap = go;
@@ -103,8 +120,12 @@ int main(int argc, char** argv) {
       const gap::ValidationResult v = gap::RunValidation(vo);
       io::WriteFileAtomically(out_dir + "/validation.json", gap::ValidationJson(v));
       io::WriteFileAtomically(out_dir + "/validation.md", gap::ValidationMarkdown(v));
+      record.Add(std::vector<std::string>{out_dir + "/validation.json", out_dir + "/validation.md"});
       if (!quiet) std::cout << gap::ValidationMarkdown(v);
-      if (inputs.empty() && manifest.empty()) return 0;
+      if (inputs.empty() && manifest.empty()) {
+        record.Finish();
+        return 0;
+      }
       holdout = true;  // inputs given: the held-out check on them too
     }
     req.inputs = inputs;
@@ -123,7 +144,7 @@ int main(int argc, char** argv) {
     for (const auto& g : groups) {
       const std::string dir = groups.size() > 1 ? out_dir + "/" + g.typecode : out_dir;
       try {
-        const auto ac = aircraft::AircraftDatabase::Builtin().Find(g.typecode);
+        const auto ac = db.Find(g.typecode);
         std::vector<trajectory::FlightSeries> flights;
         for (int i : g.flight_indices) flights.push_back(loaded.flights[i].series);
         gap::GapReport r = gap::Diagnose(ac, flights, req.model, go);
@@ -148,6 +169,7 @@ int main(int argc, char** argv) {
         if (plots) {  // an extra: a failure is reported, the diagnosis's exit code stays
           const internal::PlotResult pr = gap::WriteGapPlots(r, dir);
           png = pr.files;
+          record.Add(pr.files);
           if (!pr.error.empty()) std::cerr << "ste_gap: plots: " << pr.error << "\n";
         }
         std::string md = gap::GapMarkdown(r, png);
@@ -157,6 +179,7 @@ int main(int argc, char** argv) {
           ho.gap = go;
           const gap::HoldoutResult h = gap::Holdout(ac, flights, req.model, ho);
           io::WriteFileAtomically(dir + "/holdout.json", gap::HoldoutJson(h));
+          record.Add(dir + "/holdout.json");
           md += gap::HoldoutMarkdown(h);
           if (!quiet)
             std::cout << g.typecode << ": held-out gap " << h.gap_before << " -> " << h.gap_after << ", shrink "
@@ -167,6 +190,7 @@ int main(int argc, char** argv) {
         }
         io::WriteFileAtomically(dir + "/gap.json", gap::GapJson(r));
         io::WriteFileAtomically(dir + "/report.md", md);
+        record.Add(std::vector<std::string>{dir + "/gap.json", dir + "/report.md"});
         if (!quiet) {
           std::cout << g.typecode << ": gap " << r.gap_before << " (reference " << r.reference.per_step << "), verdict";
           for (const auto& v : r.verdict) std::cout << " " << v;
@@ -183,6 +207,7 @@ int main(int argc, char** argv) {
         std::cerr << "ste_gap: type " << g.typecode << ": " << e.what() << "\n";
       }
     }
+    record.Finish();
     return failed ? io::kExitConfig : 0;
   } catch (const io::DataError& e) {
     return Fail(e.exit_code(), e.what());
