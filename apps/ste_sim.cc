@@ -4,8 +4,9 @@
 //
 // Writes DIR/<TYPE>_sim<seed>_<i>.csv (the trajectory CSV input format), DIR/manifest.csv
 // (file,typecode) and DIR/truth.json (every true value), all atomically. Same seed, same bytes.
-// Exit codes: 0 ok, 64 bad options, 73 output not writable, 78 unknown type or a configuration
-// the aircraft cannot fly (e.g. too heavy to climb), 70 internal error.
+// Exit codes: 0 ok, 64 bad options, 65 a bad --aircraft/--engines row, 66 such a file missing,
+// 73 output not writable (or holding files ste_sim did not write, without --force), 78 unknown
+// type or a configuration the aircraft cannot fly (e.g. too heavy to climb), 70 internal error.
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -19,6 +20,7 @@
 #include "ste/aircraft/aircraft_db.h"
 #include "ste/io/atomic_file.h"
 #include "ste/io/errors.h"
+#include "ste/io/output_record.h"
 #include "ste/io/trajectory_writer.h"
 #include "ste/model/model_options.h"
 #include "ste/physics/drag_polar.h"
@@ -91,45 +93,49 @@ int main(int argc, char** argv) {
       ": simulate ADS-B climbs of one aircraft type from a known drag polar (C_D = C_D0 + k C_L^2,\n"
       "k = 1/(pi A e)) with a point-mass total-energy model (exact OpenAP/Bartel-Young climb thrust, ISA).\n"
       "Writes DIR/<TYPE>_sim<seed>_<i>.csv, DIR/manifest.csv and DIR/truth.json.\n"
-      "Exit codes: 0 ok, 64 bad options, 73 output not writable, 78 unknown type or unflyable configuration."};
-  std::string type, engine_s = "default", out_dir, mass_range_s;
-  int n_flights = 10;
-  uint64_t seed = 0;
-  double cd0 = sim::FleetOptions::kUseDatabase(), e = sim::FleetOptions::kUseDatabase();
-  double dT = 0.0, thrust_factor = 1.0, start_alt_ft = 1500.0, end_alt_ft = 11500.0;
-  double cd_noise = 0.0, cd_noise_interval_s = 1.0;
-  double obs_interval_s = 1.0, dt_s = 0.1, spacing_s = 3600.0;
-  double gap_probability = 0.01, jitter_s = 0.2;
-  bool tas = false, temperature = false, no_quantise = false, no_noise = false, fixed_schedule = false;
+      "Exit codes: 0 ok, 64 bad options, 65 bad --aircraft/--engines row, 66 such a file missing, 73 output not\n"
+      "writable (or holding files ste_sim did not write, without --force), 78 unknown type or unflyable configuration."};
+  // Defaults are the library's: the option structs' default values, bound directly.
+  sim::FleetOptions fo;
+  sim::SimOptions& so = fo.base;
+  std::string type, engine_s = aircraft::ToString(fo.engine), out_dir, mass_range_s, aircraft_file, engines_file;
+  double cd0 = sim::FleetOptions::kUseDatabase(), e = sim::OswaldInsideFitPrior();
+  bool no_quantise = false, no_noise = false, fixed_schedule = false, force = false;
   std::vector<std::string> effect_specs;
+  const model::ModelOptions fit_defaults;
   app.add_option("--type", type, "ICAO aircraft type designator, e.g. B744")->required();
-  app.add_option("--flights", n_flights, "number of flights (1-100000)")->capture_default_str();
-  app.add_option("--seed", seed, "random seed; flight i is the same whatever --flights")->capture_default_str();
+  app.add_option("--flights", fo.n_flights, "number of flights (1-100000)")->capture_default_str();
+  app.add_option("--seed", fo.seed, "random seed; flight i is the same whatever --flights")->capture_default_str();
   app.add_option("--cd0", cd0, "true zero-lift drag coefficient C_D0 [-] (default: the type's OpenAP value, else 0.02)");
-  app.add_option("--e", e, "true Oswald factor e [-] (default: the type's OpenAP value, else 0.8)");
+  std::ostringstream e_help;
+  e_help << "true Oswald factor e [-] (default: the midpoint of ste_fit's default prior of e, uniform on ["
+         << fit_defaults.e_min << ", " << fit_defaults.e_max
+         << "], so that a default fit can recover it; OpenAP's e for most types lies below that prior)";
+  app.add_option("--e", e, e_help.str())->capture_default_str();
   app.add_option("--mass-range", mass_range_s,
                  "initial mass range MIN,MAX [kg], uniform (default: OEW + [0.3, 0.8] (MTOW - OEW))");
   app.add_option("--engine", engine_s, "engine choice: default (OpenAP's) or max-thrust")->capture_default_str();
-  app.add_option("--dT", dT, "ISA temperature deviation of the day [K]")->capture_default_str();
-  app.add_option("--thrust-factor", thrust_factor, "normal climb thrust as a fraction of max climb thrust [-]")
+  app.add_option("--dT", so.dT_K, "ISA temperature deviation of the day [K]")->capture_default_str();
+  app.add_option("--thrust-factor", so.thrust_factor, "normal climb thrust as a fraction of max climb thrust [-]")
       ->capture_default_str();
-  app.add_option("--cd-noise", cd_noise,
+  app.add_option("--cd-noise", so.cd_noise_sd,
                  "sd of noise on the drag coefficient [-], drawn every --cd-noise-interval and held (the Delta C_D "
                  "noise the STE model assumes; for calibration studies; 0-0.05)")
       ->capture_default_str();
-  app.add_option("--cd-noise-interval", cd_noise_interval_s, "interval of the drag-coefficient noise [s]")
+  app.add_option("--cd-noise-interval", so.cd_noise_interval_s, "interval of the drag-coefficient noise [s]")
       ->capture_default_str();
-  app.add_option("--start-alt", start_alt_ft, "start pressure altitude [ft]")->capture_default_str();
-  app.add_option("--end-alt", end_alt_ft, "end pressure altitude [ft]")->capture_default_str();
-  app.add_option("--obs-interval", obs_interval_s, "mean ADS-B update interval [s]")->capture_default_str();
-  app.add_option("--jitter", jitter_s, "update interval jitter, uniform +- [s]")->capture_default_str();
-  app.add_option("--gap-probability", gap_probability, "probability of a 3-8 s gap after each update [-]")
+  app.add_option("--start-alt", so.start_alt_ft, "start pressure altitude [ft]")->capture_default_str();
+  app.add_option("--end-alt", so.end_alt_ft, "end pressure altitude [ft]")->capture_default_str();
+  app.add_option("--obs-interval", so.obs_interval_s, "mean ADS-B update interval [s]")->capture_default_str();
+  app.add_option("--jitter", so.obs.interval_jitter_s, "update interval jitter, uniform +- [s]")->capture_default_str();
+  app.add_option("--gap-probability", so.obs.gap_probability, "probability of a 3-8 s gap after each update [-]")
       ->capture_default_str();
-  app.add_option("--dt", dt_s, "integration step [s]")->capture_default_str();
-  app.add_option("--spacing", spacing_s, "time between flight starts [s] (flight 0 starts 2018-05-30 15:21:38 UTC)")
+  app.add_option("--dt", so.integration_dt_s, "integration step [s]")->capture_default_str();
+  app.add_option("--spacing", fo.flight_spacing_s,
+                 "time between flight starts [s] (flight 0 starts 2018-05-30 15:21:38 UTC)")
       ->capture_default_str();
-  app.add_flag("--tas", tas, "add a Mode-S-like TAS column [kt, 1 kt steps]");
-  app.add_flag("--temperature", temperature, "add a static air temperature column [K, 0.25 K steps]");
+  app.add_flag("--tas", so.obs.tas, "add a Mode-S-like TAS column [kt, 1 kt steps]");
+  app.add_flag("--temperature", so.obs.temperature, "add a static air temperature column [K, 0.25 K steps]");
   app.add_flag("--no-quantise", no_quantise, "report values unrounded (noise still added)");
   app.add_flag("--no-noise", no_noise, "no observation noise (quantisation still applies)");
   app.add_flag("--fixed-schedule", fixed_schedule,
@@ -145,7 +151,14 @@ int main(int argc, char** argv) {
                  "  fuelburn=MULT   mass falls at MULT x ICAO climb-out fuel flow x thrust ratio\n"
                  "  lag=S           velocity stream S seconds late (key stream=velocity|vertical_rate|\n"
                  "                  groundspeed|altitude)");
-  app.add_option("--out", out_dir, "output directory (created if missing)")->required();
+  app.add_option("--out", out_dir, "output directory (created if missing); an earlier run's files there that this "
+                                   "run does not write are removed")
+      ->required();
+  app.add_flag("--force", force, "write into --out even if it holds files ste_sim did not write (they are kept)");
+  app.add_option("--aircraft", aircraft_file, "aircraft CSV with the columns of data/aircraft.csv: its types are "
+                                              "added to the built-in ones, or replace those of the same typecode");
+  app.add_option("--engines", engines_file, "engine CSV with the columns of data/engines.csv: added to the built-in "
+                                            "engines, or replacing those of the same name");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& err) {
@@ -154,14 +167,10 @@ int main(int argc, char** argv) {
   }
 
   try {
-    sim::FleetOptions fo;
     fo.typecode = type;
-    fo.n_flights = n_flights;
-    fo.seed = seed;
     fo.cd0 = cd0;
     fo.oswald_e = e;
     fo.randomise_schedule = !fixed_schedule;
-    fo.flight_spacing_s = spacing_s;
     if (!aircraft::FromString(engine_s, &fo.engine)) {
       std::cerr << "ste_sim: --engine '" << engine_s << "' unknown (default, max-thrust)\n";
       return io::kExitUsage;
@@ -177,20 +186,7 @@ int main(int argc, char** argv) {
       fo.mass_max_kg = hi;
     }
     const bool custom_mass = !mass_range_s.empty();
-    sim::SimOptions& so = fo.base;
     so.typecode = type;
-    so.dT_K = dT;
-    so.thrust_factor = thrust_factor;
-    so.cd_noise_sd = cd_noise;
-    so.cd_noise_interval_s = cd_noise_interval_s;
-    so.start_alt_ft = start_alt_ft;
-    so.end_alt_ft = end_alt_ft;
-    so.obs_interval_s = obs_interval_s;
-    so.integration_dt_s = dt_s;
-    so.obs.interval_jitter_s = jitter_s;
-    so.obs.gap_probability = gap_probability;
-    so.obs.tas = tas;
-    so.obs.temperature = temperature;
     so.obs.quantise = !no_quantise;
     if (no_noise) {
       so.obs.sigma_altitude_ft = so.obs.sigma_groundspeed_kt = so.obs.sigma_vertical_rate_fpm = 0;
@@ -204,7 +200,7 @@ int main(int argc, char** argv) {
       }
     }
 
-    const auto& db = aircraft::AircraftDatabase::Builtin();
+    const aircraft::AircraftDatabase db = aircraft::AircraftDatabase::Builtin().WithFiles(aircraft_file, engines_file);
     aircraft::AircraftSpec ac;
     try {
       ac = db.Find(type, fo.engine);
@@ -215,6 +211,7 @@ int main(int argc, char** argv) {
       return io::kExitConfig;
     }
     so.typecode = ac.typecode;
+    io::OutputRecord record(out_dir, "ste_sim", force);  // refuses a foreign directory before simulating
     // Validate everything before touching the disk.
     {
       std::string why;
@@ -230,7 +227,7 @@ int main(int argc, char** argv) {
       }
       sim::SimOptions probe = so;
       probe.cd0 = std::isnan(cd0) ? sim::DefaultCd0(ac) : cd0;
-      probe.oswald_e = std::isnan(e) ? sim::DefaultOswald(ac) : e;
+      probe.oswald_e = e;
       probe.mass_kg = 1.0;
       if (!probe.Validate(&why)) {
         std::cerr << "ste_sim: " << why << "\n";
@@ -242,7 +239,8 @@ int main(int argc, char** argv) {
     double m_lo = fo.mass_min_kg, m_hi = fo.mass_max_kg;
     if (std::isnan(m_lo)) sim::DefaultMassRange(ac, &m_lo, &m_hi);
     const double cd0_true = std::isnan(cd0) ? sim::DefaultCd0(ac) : cd0;
-    const double e_true = std::isnan(e) ? sim::DefaultOswald(ac) : e;
+    const double e_true = e;
+    const bool e_given = app.count("--e") > 0;
     const double k = physics::InducedDragFactor(e_true, ac.aspect_ratio);
 
     json truth;
@@ -250,24 +248,31 @@ int main(int argc, char** argv) {
     truth["typecode"] = ac.typecode;
     truth["engine"] = ac.engine.name;
     truth["engine_choice"] = aircraft::ToString(fo.engine);
-    truth["seed"] = seed;
-    truth["n_flights"] = n_flights;
+    truth["seed"] = fo.seed;
+    truth["n_flights"] = fo.n_flights;
+    std::ostringstream e_source;
+    if (e_given)
+      e_source << "--e";
+    else
+      e_source << "default: the midpoint of ste_fit's default prior of e, uniform on [" << fit_defaults.e_min << ", "
+               << fit_defaults.e_max << "] (OpenAP's e for " << ac.typecode << ": " << sim::DefaultOswald(ac) << ")";
     truth["polar"] = {{"cd0", cd0_true},
                       {"e", e_true},
+                      {"e_source", e_source.str()},
                       {"k", k},
                       {"aspect_ratio", ac.aspect_ratio}};
     truth["aircraft"] = {{"wing_area_m2", ac.wing_area_m2}, {"oew_kg", ac.oew_kg}, {"mtow_kg", ac.mtow_kg},
                          {"n_engines", ac.n_engines}};
     truth["model"] = {{"thrust_form", "exact"},
                       {"atmosphere", "isa"},
-                      {"integration_dt_s", dt_s},
+                      {"integration_dt_s", so.integration_dt_s},
                       {"vertical_rate", "pressure-altitude rate (barometric)"},
                       {"mass_kg", "true mass interpolated at each observation time (row order)"}};
     truth["mass_range_kg"] = {m_lo, m_hi};
     truth["randomised_schedule"] = !fixed_schedule;
     truth["effect_specs"] = effect_specs;
     const auto& ob = so.obs;
-    truth["observation"] = {{"obs_interval_s", obs_interval_s},  {"interval_jitter_s", ob.interval_jitter_s},
+    truth["observation"] = {{"obs_interval_s", so.obs_interval_s},  {"interval_jitter_s", ob.interval_jitter_s},
                             {"gap_probability", ob.gap_probability}, {"gap_min_s", ob.gap_min_s},
                             {"gap_max_s", ob.gap_max_s},            {"quantise", ob.quantise},
                             {"sigma_altitude_ft", ob.sigma_altitude_ft},
@@ -279,7 +284,6 @@ int main(int argc, char** argv) {
     // A truth outside ste_fit's default prior of e cannot be recovered by a
     // default fit: its posterior piles against the bound, and along the
     // C_D0-k-mass ridge C_D0 and the masses move to make up for it.
-    const model::ModelOptions fit_defaults;
     truth["notes"] = json::array();
     if (e_true < fit_defaults.e_min || e_true > fit_defaults.e_max) {
       std::ostringstream note;
@@ -294,8 +298,8 @@ int main(int argc, char** argv) {
     // Simulate everything first (keeping only the observations and the truth summary), so that
     // a flight the aircraft cannot fly leaves no partial output behind.
     std::vector<trajectory::RawTrajectory> observed;
-    observed.reserve(static_cast<size_t>(n_flights));
-    for (int i = 0; i < n_flights; ++i) {
+    observed.reserve(static_cast<size_t>(fo.n_flights));
+    for (int i = 0; i < fo.n_flights; ++i) {
       sim::SimulatedFlight f;
       try {
         f = sim::SimulateFleetFlight(ac, fo, i);
@@ -303,7 +307,7 @@ int main(int argc, char** argv) {
         std::cerr << "ste_sim: flight " << i << ": " << err.what() << "\n";
         return io::kExitConfig;
       }
-      const std::string name = ac.typecode + "_sim" + std::to_string(seed) + "_" + std::to_string(i) + ".csv";
+      const std::string name = ac.typecode + "_sim" + std::to_string(fo.seed) + "_" + std::to_string(i) + ".csv";
       f.observed.file = name;
       manifest << name << "," << ac.typecode << "\n";
       json fj;
@@ -333,10 +337,16 @@ int main(int argc, char** argv) {
       observed.push_back(std::move(f.observed));
     }
     io::MakeDirectories(out_dir);
-    for (const auto& obs : observed) io::WriteTrajectoryCsv(obs, dir + obs.file);
+    for (const auto& obs : observed) {
+      io::WriteTrajectoryCsv(obs, dir + obs.file);
+      record.Add(dir + obs.file);
+    }
     io::WriteFileAtomically(dir + "manifest.csv", manifest.str());
+    record.Add(dir + "manifest.csv");
     io::WriteFileAtomically(dir + "truth.json", truth.dump(1) + "\n");
-    std::cout << "ste_sim: wrote " << n_flights << " " << ac.typecode << " flights (cd0 " << cd0_true << ", e "
+    record.Add(dir + "truth.json");
+    record.Finish();
+    std::cout << "ste_sim: wrote " << fo.n_flights << " " << ac.typecode << " flights (cd0 " << cd0_true << ", e "
               << e_true << ", k " << k << ") to " << out_dir << "\n";
     return io::kExitOk;
   } catch (const io::DataError& err) {
