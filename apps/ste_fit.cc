@@ -8,8 +8,10 @@
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <set>
 
+#include "ste/fit/openap_export.h"
 #include "ste/fit/phase_table.h"
 #include "ste/fit/pipeline.h"
 #include "ste/fit/plots.h"
@@ -18,32 +20,36 @@
 #include "ste/io/atomic_file.h"
 #include "ste/io/errors.h"
 #include "ste/io/manifest.h"
+#include "ste/io/output_record.h"
 #include "ste/io/progress.h"
 
 namespace {
 
 using namespace ste;
 
+// Defaults are the library's (the option structs' default values), never repeated here.
 struct CliOptions {
   std::vector<std::string> inputs;
   std::string manifest;
   std::string out_dir;
-  std::string model = "kinematic";
+  std::string model = model::ToString(model::ModelOptions().kind);
   std::string mass_model;
-  std::string engine = "default";
-  std::string thrust = "smooth";
-  std::string global_start = "auto";
+  std::string engine = aircraft::ToString(fit::FitRequest().engine_choice);
+  std::string thrust = physics::ToString(model::ModelOptions().thrust_form);
+  std::string global_start = fit::ToString(fit::MapOptions().global_start);
   std::vector<std::string> columns, units;
-  double sigma_cd = 0.005;
+  double sigma_cd = model::ModelOptions().sigma_cd;
   bool estimate_sigma_cd = false;
   bool map_only = false;
   bool plots = false;
   bool quiet = false;
   bool no_fuel_burn = false, no_state_normaliser = false;
-  std::string sampler = "nuts";
-  std::string metric = "diag";
-  std::string integrator = "split";
+  std::string sampler = mcmc::ToString(mcmc::SamplerOptions().algorithm);
+  std::string metric = mcmc::ToString(mcmc::SamplerOptions().metric);
+  std::string integrator = mcmc::ToString(mcmc::SamplerOptions().integrator);
   int jobs = 0;
+  bool force = false;
+  std::string aircraft_file, engines_file, export_openap;
 };
 
 std::atomic<bool> g_stop{false};
@@ -71,10 +77,19 @@ int main(int argc, char** argv) {
                "Keep a flight that repeats another's climb (same icao24, overlapping windows); by default the "
                "later one in input order is skipped");
   app.add_option("--type", req.type_override, "ICAO type designator for files without a typecode column (forces it)");
-  app.add_option("--out", cli.out_dir, "Output directory: summary.json and steps.csv (per type in a subfolder if several)");
-  app.add_option("--model", cli.model, "Model: kinematic (default; latent trajectory, per-flight mass) or paper "
+  app.add_option("--out", cli.out_dir, "Output directory: summary.json and steps.csv (per type in a subfolder if several); "
+                                       "an earlier run's files there that this run does not write are removed");
+  app.add_flag("--force", cli.force, "Write into --out even if it holds files ste_fit did not write (they are kept)");
+  app.add_option("--aircraft", cli.aircraft_file, "Aircraft CSV with the columns of data/aircraft.csv: its types are "
+                                                  "added to the built-in ones, or replace those of the same typecode");
+  app.add_option("--engines", cli.engines_file, "Engine CSV with the columns of data/engines.csv: added to the built-in "
+                                                "engines, or replacing those of the same name");
+  app.add_option("--export-openap", cli.export_openap, "Also write the fitted clean polar of each type as DIR/<type>.yml "
+                                                       "in OpenAP's drag-polar layout (posterior or MAP, sd as comments)");
+  app.add_option("--model", cli.model, "Model: kinematic (latent trajectory, per-flight mass) or paper "
                                        "(Sun et al. 2018 as printed)")
-      ->check(CLI::IsMember({"kinematic", "paper"}));
+      ->check(CLI::IsMember({"kinematic", "paper"}))
+      ->capture_default_str();
   app.add_option("--mass-model", cli.mass_model, "Override the model's mass structure: per-step, per-flight, tied")
       ->check(CLI::IsMember({"per-step", "per-flight", "tied"}));
   app.add_option("--mass-within-sd", req.model.mass_within_sd_kg, "Within-flight mass sd for --mass-model tied [kg]");
@@ -83,56 +98,80 @@ int main(int argc, char** argv) {
                "Kinematic model: leave out the mass-dependent normaliser of the trajectory prior (biases masses "
                "low and C_D0 high; for comparison, see docs/model.md)");
   app.add_option("--engine", cli.engine, "Engine: default (OpenAP's default), max-thrust (the paper's choice) or an "
-                                         "engine name from data/engines.csv");
-  app.add_option("--thrust-form", cli.thrust, "Thrust model form: smooth (default, differentiable) or exact (OpenAP)")
-      ->check(CLI::IsMember({"smooth", "exact"}));
-  app.add_option("--sigma-cd", cli.sigma_cd, "Noise of Delta C_D (dimensionless), default 0.005")
-      ->check(CLI::PositiveNumber);
+                                         "engine name from data/engines.csv")
+      ->capture_default_str();
+  app.add_option("--thrust-form", cli.thrust, "Thrust model form: smooth (differentiable) or exact (OpenAP)")
+      ->check(CLI::IsMember({"smooth", "exact"}))
+      ->capture_default_str();
+  app.add_option("--sigma-cd", cli.sigma_cd, "Noise of Delta C_D (dimensionless)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_flag("--estimate-sigma-cd", cli.estimate_sigma_cd, "Profile sigma_cd in the MAP (RMS of Delta C_D)");
-  app.add_option("--cd0-prior", req.model.cd0_prior_mean, "Prior mean of C_D0, default 0.02");
-  app.add_option("--cd0-prior-sd", req.model.cd0_prior_sd, "Prior sd of C_D0, default 0.1");
-  app.add_option("--e-min", req.model.e_min, "Lower bound of the uniform prior of e, default 0.85");
-  app.add_option("--e-max", req.model.e_max, "Upper bound of the uniform prior of e, default 0.99");
-  app.add_option("--dT", req.model.dT_K, "ISA temperature deviation assumed without temperature data [K], default 0");
-  app.add_option("--climb-floor", req.preprocess.climb_floor_ft, "Lower end of the climb window [ft], default 3000");
-  app.add_option("--climb-ceiling", req.preprocess.climb_ceiling_ft, "Upper end of the climb window [ft], default 10000");
-  app.add_option("--grid-step", req.preprocess.grid_step_s, "Resampling step [s]; 0 = the median sampling interval");
-  app.add_option("--smoothing-window", req.preprocess.smoothing_window_s, "Local-polynomial window [s], default 20");
+  app.add_option("--cd0-prior", req.model.cd0_prior_mean, "Prior mean of C_D0")->capture_default_str();
+  app.add_option("--cd0-prior-sd", req.model.cd0_prior_sd, "Prior sd of C_D0")->capture_default_str();
+  app.add_option("--e-min", req.model.e_min, "Lower bound of the uniform prior of e")->capture_default_str();
+  app.add_option("--e-max", req.model.e_max, "Upper bound of the uniform prior of e")->capture_default_str();
+  app.add_option("--dT", req.model.dT_K, "ISA temperature deviation assumed without temperature data [K]")
+      ->capture_default_str();
+  app.add_option("--climb-floor", req.preprocess.climb_floor_ft, "Lower end of the climb window [ft]")
+      ->capture_default_str();
+  app.add_option("--climb-ceiling", req.preprocess.climb_ceiling_ft, "Upper end of the climb window [ft]")
+      ->capture_default_str();
+  app.add_option("--grid-step", req.preprocess.grid_step_s, "Resampling step [s]; 0 = the median sampling interval")
+      ->capture_default_str();
+  app.add_option("--smoothing-window", req.preprocess.smoothing_window_s, "Local-polynomial window [s]")
+      ->capture_default_str();
   app.add_option("--column", cli.columns, "Map a column: NAME=HEADER (e.g. altitude=ALT_STD_FT); repeatable");
   app.add_option("--unit", cli.units, "Unit of a column: NAME=UNIT (e.g. altitude=m, groundspeed=km/h); repeatable");
   app.add_option("--global-start", cli.global_start, "NLopt global start after the local solve: auto (always up to "
                                                      "20,000 steps, beyond only if the local solve fails or C_D0 ends "
                                                      "on 0), always, never")
-      ->check(CLI::IsMember({"auto", "always", "never"}));
-  app.add_option("--max-iterations", req.map.max_iterations, "Ceres iterations, default 500");
-  app.add_option("--threads", req.map.threads, "Threads for one Ceres solve, default 1");
-  app.add_option("--jobs", cli.jobs, "Types whose MAP points are found in parallel; 0 = one per core (default)")
-      ->check(CLI::Range(0, 256));
+      ->check(CLI::IsMember({"auto", "always", "never"}))
+      ->capture_default_str();
+  app.add_option("--max-iterations", req.map.max_iterations, "Ceres iterations")->capture_default_str();
+  app.add_option("--threads", req.map.threads, "Threads for one Ceres solve")->capture_default_str();
+  app.add_option("--jobs", cli.jobs, "Types whose MAP points are found in parallel; 0 = one per core")
+      ->check(CLI::Range(0, 256))
+      ->capture_default_str();
   app.add_flag("--map-only", cli.map_only, "Stop after the MAP point (Laplace uncertainty only)");
   app.add_flag("--plots", cli.plots, "Also write PNG plots into --out (needs gnuplot, package gnuplot-nox): "
                                      "trace_density, joint_cd0_k, mass, drag_polar, residuals; a plot failure "
                                      "is reported on stderr and does not change the exit code");
-  app.add_option("--sampler", cli.sampler, "Posterior sampler: nuts (default) or metropolis")
-      ->check(CLI::IsMember({"nuts", "metropolis"}));
-  app.add_option("--chains", req.sampler.chains, "Chains, default 4")->check(CLI::Range(1, 256));
-  app.add_option("--warmup", req.sampler.warmup, "Warm-up iterations per chain, default 500")->check(CLI::Range(0, 10000000));
-  app.add_option("--draws", req.sampler.draws, "Kept draws per chain, default 2000")->check(CLI::Range(1, 10000000));
-  app.add_option("--seed", req.sampler.seed, "Random seed (same seed, same draws, whatever the threads)");
-  app.add_option("--target-accept", req.sampler.target_accept, "NUTS target acceptance, default 0.8")
-      ->check(CLI::Range(0.05, 0.999));
-  app.add_option("--max-depth", req.sampler.max_depth, "NUTS maximum tree depth, default 10")->check(CLI::Range(1, 20));
-  app.add_option("--metric", cli.metric, "NUTS metric: diag (default) or dense")->check(CLI::IsMember({"diag", "dense"}));
+  app.add_option("--sampler", cli.sampler, "Posterior sampler: nuts or metropolis")
+      ->check(CLI::IsMember({"nuts", "metropolis"}))
+      ->capture_default_str();
+  app.add_option("--chains", req.sampler.chains, "Chains")->check(CLI::Range(1, 256))->capture_default_str();
+  app.add_option("--warmup", req.sampler.warmup, "Warm-up iterations per chain")
+      ->check(CLI::Range(0, 10000000))
+      ->capture_default_str();
+  app.add_option("--draws", req.sampler.draws, "Kept draws per chain")
+      ->check(CLI::Range(1, 10000000))
+      ->capture_default_str();
+  app.add_option("--seed", req.sampler.seed, "Random seed (same seed, same draws, whatever the threads)")
+      ->capture_default_str();
+  app.add_option("--target-accept", req.sampler.target_accept, "NUTS target acceptance")
+      ->check(CLI::Range(0.05, 0.999))
+      ->capture_default_str();
+  app.add_option("--max-depth", req.sampler.max_depth, "NUTS maximum tree depth")
+      ->check(CLI::Range(1, 20))
+      ->capture_default_str();
+  app.add_option("--metric", cli.metric, "NUTS metric: diag_e (or diag) or dense_e (or dense)")
+      ->check(CLI::IsMember({"diag", "dense", "diag_e", "dense_e"}))
+      ->capture_default_str();
   app.add_option("--integrator", cli.integrator,
-                 "NUTS integrator: split (default: split HMC around the Laplace approximation, which "
-                 "the posterior is sampled in; diag metric only) or leapfrog (the plain one, with the "
-                 "diagonal metric learnt in Stan's windows)")
-      ->check(CLI::IsMember({"leapfrog", "split"}));
+                 "NUTS integrator: split (split HMC around the Laplace approximation, which the posterior "
+                 "is sampled in; diag metric only) or leapfrog (the plain one, with the diagonal metric "
+                 "learnt in Stan's windows)")
+      ->check(CLI::IsMember({"leapfrog", "split"}))
+      ->capture_default_str();
   app.add_option("--gradient-threads", req.sampler.gradient_threads,
-                 "Threads inside each chain's gradient (kinematic model, blocks of 2,048 steps), default 1; "
+                 "Threads inside each chain's gradient (kinematic model, blocks of 2,048 steps); "
                  "draws do not depend on it")
-      ->check(CLI::Range(1, 256));
-  app.add_option("--sampler-threads", req.sampler.threads, "Threads for the chains; 0 = one per chain, sharing the cores (default)")
-      ->check(CLI::Range(0, 256));
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  app.add_option("--sampler-threads", req.sampler.threads, "Threads for the chains; 0 = one per chain, sharing the cores")
+      ->check(CLI::Range(0, 256))
+      ->capture_default_str();
   app.add_flag("-q,--quiet", cli.quiet, "Print nothing but errors");
   try {
     app.parse(argc, argv);
@@ -151,8 +190,8 @@ int main(int argc, char** argv) {
   req.model.fuel_burn = !cli.no_fuel_burn;
   req.model.state_prior_normaliser = !cli.no_state_normaliser;
   req.sample = !cli.map_only;
-  req.sampler.algorithm = cli.sampler == "nuts" ? mcmc::SamplerOptions::kNuts : mcmc::SamplerOptions::kMetropolis;
-  req.sampler.metric = cli.metric == "dense" ? mcmc::SamplerOptions::kDense : mcmc::SamplerOptions::kDiag;
+  mcmc::FromString(cli.sampler, &req.sampler.algorithm);
+  mcmc::FromString(cli.metric, &req.sampler.metric);
   mcmc::FromString(cli.integrator, &req.sampler.integrator);
   if (req.sampler.integrator == mcmc::SamplerOptions::kGaussianSplit && req.sampler.metric == mcmc::SamplerOptions::kDense)
     return Fail(io::kExitUsage, "--integrator split needs --metric diag");
@@ -173,9 +212,21 @@ int main(int argc, char** argv) {
   if (!cli.manifest.empty()) req.inputs.push_back(cli.manifest);
   if (req.inputs.empty()) return Fail(io::kExitUsage, "no input files (see --help)");
   if (cli.plots && cli.out_dir.empty()) return Fail(io::kExitUsage, "--plots needs --out DIR (where the PNGs go)");
-  if (!req.type_override.empty() && !aircraft::AircraftDatabase::Builtin().Has(req.type_override)) {
+  aircraft::AircraftDatabase db;  // the built-in tables with --aircraft and --engines laid over them
+  std::optional<io::OutputRecord> record;  // what this run writes into --out
+  try {
+    db = aircraft::AircraftDatabase::Builtin().WithFiles(cli.aircraft_file, cli.engines_file);
+    if (!cli.out_dir.empty()) record.emplace(cli.out_dir, "ste_fit", cli.force);
+  } catch (const io::DataError& e) {
+    return Fail(e.exit_code(), e.what());
+  }
+  req.aircraft_db = &db;
+  auto wrote = [&record](const auto& paths) {
+    if (record) record->Add(paths);
+  };
+  if (!req.type_override.empty() && !db.Has(req.type_override)) {
     try {
-      aircraft::AircraftDatabase::Builtin().Find(req.type_override);
+      db.Find(req.type_override);
     } catch (const aircraft::UnknownAircraftError& e) {
       return Fail(io::kExitConfig, e.what());
     }
@@ -245,13 +296,16 @@ int main(int argc, char** argv) {
         const std::string dir = groups.size() == 1 ? cli.out_dir : cli.out_dir + "/" + g.typecode;
         io::MakeDirectories(dir);
         fit::WriteStepsCsv(tf, dir + "/steps.csv");
+        wrote(dir + "/steps.csv");
         if (post)
           for (size_t c = 0; c < post->values.size(); ++c)
-            mcmc::WriteStanCsv(dir + "/draws_" + std::to_string(c + 1) + ".csv",
-                               fit::PosteriorStanCsv(*post, static_cast<int>(c), "ste_" + g.typecode));
+            wrote(mcmc::WriteStanCsvWithConfig(dir + "/draws_" + std::to_string(c + 1) + ".csv",
+                                               fit::PosteriorStanCsv(*post, static_cast<int>(c), "ste_" + g.typecode)));
         io::WriteFileAtomically(dir + "/summary.json", fit::SummaryJson(req, loaded, tf, run, post.get()));
+        wrote(dir + "/summary.json");
         if (cli.plots) {  // an extra: a failure is reported, the fit's exit code stays
           const fit::PlotResult pr = fit::WritePlots(tf, post.get(), dir);
+          wrote(pr.files);
           if (!cli.quiet)
             for (const auto& f : pr.files) std::cout << "  plot " << f << "\n";
           if (!pr.error.empty()) std::cerr << "ste_fit: plots: " << pr.error << "\n";
@@ -267,7 +321,14 @@ int main(int argc, char** argv) {
                                                tf.map.laplace.k_sd, tf.map.e, tf.map.laplace.e_sd, n_flights, {},
                                                "map"));
       if (run.interrupted) {
-        std::cerr << "ste_fit: interrupted; the draws made so far are saved and marked incomplete\n";
+        std::cerr << "ste_fit: interrupted; the draws made so far are saved and marked incomplete";
+        if (post) {  // chains stopped at different draws: all are cut to the shortest (equal lengths)
+          std::cerr << ", every chain cut to the " << post->draws_per_chain << " draws all chains completed (completed:";
+          for (int n : post->draws_completed) std::cerr << " " << n;
+          std::cerr << ")";
+        }
+        std::cerr << "\n";
+        if (record) record->Finish();
         return io::kExitInterrupted;
       }
       if (!tf.map.converged) {
@@ -283,7 +344,20 @@ int main(int argc, char** argv) {
       const auto compared = fit::ComparePolars(phase_rows, fit::PolarReferences::Builtin());
       io::WriteFileAtomically(cli.out_dir + "/drag_polar_report.md", fit::PolarComparisonMarkdown(compared));
       io::WriteFileAtomically(cli.out_dir + "/drag_polar_comparison.csv", fit::PolarComparisonCsv(compared));
+      for (const char* f : {"table.csv", "table.json", "report.md", "comparison.csv"})
+        wrote(cli.out_dir + "/drag_polar_" + f);
     }
+    if (!cli.export_openap.empty() && !phase_rows.empty()) {
+      io::MakeDirectories(cli.export_openap);
+      for (const auto& row : phase_rows) {
+        const std::string path = cli.export_openap + "/" + fit::OpenapDragPolarFileName(row.typecode);
+        const std::string name = db.Has(row.typecode) ? db.Find(row.typecode).name : "";
+        io::WriteFileAtomically(path, fit::OpenapDragPolarYaml(row, name, "ste_fit " STE_VERSION));
+        wrote(path);
+        if (!cli.quiet) std::cout << "  OpenAP drag polar " << path << "\n";
+      }
+    }
+    if (record) record->Finish();
     if (failed_types) return last_code;
     return 0;
   } catch (const io::DataError& e) {

@@ -67,3 +67,55 @@ if(TARGET ste_sim)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim_prior_note_test.sh $<TARGET_FILE:ste_sim>)
   set_tests_properties(cli.sim.prior_note PROPERTIES LABELS cli TIMEOUT 60)
 endif()
+
+# Draws as other tools read them: one fit (fixture) read by a plain parser, by
+# cmdstanpy and by ArviZ (the last two skipped, exit 77, where $STE_PYTHON or
+# python3 cannot import them) (label "cli").
+if(TARGET ste_sim)
+  set(draws_work ${CMAKE_CURRENT_BINARY_DIR}/cases/draws)
+  add_test(NAME cli.draws.setup
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/draws_readers_test.sh setup $<TARGET_FILE:ste_sim>
+                   $<TARGET_FILE:ste_fit> ${draws_work})
+  set_tests_properties(cli.draws.setup PROPERTIES LABELS cli TIMEOUT 300 FIXTURES_SETUP ste_draws)
+  foreach(mode layout cmdstanpy arviz)
+    add_test(NAME cli.draws.${mode}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/draws_readers_test.sh ${mode} $<TARGET_FILE:ste_sim>
+                     $<TARGET_FILE:ste_fit> ${draws_work})
+    set_tests_properties(cli.draws.${mode} PROPERTIES LABELS cli TIMEOUT 120 FIXTURES_REQUIRED ste_draws
+                                                       SKIP_RETURN_CODE 77)
+  endforeach()
+endif()
+
+# An existing --out: stale files removed, foreign ones refused (label "cli").
+if(TARGET ste_sim AND TARGET ste_gap)
+  add_test(NAME cli.output_dir.stale_and_foreign
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/output_dir_test.sh $<TARGET_FILE:ste_sim> $<TARGET_FILE:ste_fit>
+                   $<TARGET_FILE:ste_gap> ${CMAKE_CURRENT_BINARY_DIR}/cases/output_dir)
+  set_tests_properties(cli.output_dir.stale_and_foreign PROPERTIES LABELS cli TIMEOUT 600)
+endif()
+
+# One set of defaults: each tool's --help against the library's option structs,
+# and the default truth of ste_sim inside ste_fit's default prior (label "cli").
+add_executable(ste_cli_library_defaults library_defaults.cc)
+target_link_libraries(ste_cli_library_defaults PRIVATE ste::ste)
+ste_target_warnings(ste_cli_library_defaults)
+if(TARGET ste_sim AND TARGET ste_gap AND TARGET ste_logdensity)
+  add_test(NAME cli.defaults.tools_match_library
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/defaults_test.sh $<TARGET_FILE:ste_cli_library_defaults>
+                   $<TARGET_FILE_DIR:ste_fit> ${CMAKE_CURRENT_BINARY_DIR}/cases/defaults)
+  set_tests_properties(cli.defaults.tools_match_library PROPERTIES LABELS cli TIMEOUT 300)
+  add_test(NAME cli.sim.default_truth_inside_prior
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim_default_truth_test.sh $<TARGET_FILE:ste_cli_library_defaults>
+                   $<TARGET_FILE:ste_sim> ${CMAKE_CURRENT_BINARY_DIR}/cases/sim_default_truth)
+  set_tests_properties(cli.sim.default_truth_inside_prior PROPERTIES LABELS cli TIMEOUT 300)
+  # --aircraft / --engines files on every tool (label "cli").
+  add_test(NAME cli.aircraft_file.add_and_override
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/aircraft_file_test.sh $<TARGET_FILE_DIR:ste_fit>
+                   ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/cases/aircraft_file)
+  set_tests_properties(cli.aircraft_file.add_and_override PROPERTIES LABELS cli TIMEOUT 600)
+  # --export-openap: OpenAP's drag-polar YAML (label "cli").
+  add_test(NAME cli.openap_export.yaml
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/openap_export_test.sh $<TARGET_FILE:ste_sim>
+                   $<TARGET_FILE:ste_fit> ${CMAKE_CURRENT_BINARY_DIR}/cases/openap_export)
+  set_tests_properties(cli.openap_export.yaml PROPERTIES LABELS cli TIMEOUT 300)
+endif()

@@ -472,9 +472,11 @@ const std::vector<Case>& Cases() {
    73, R"(cannot (create|write) output)", Kept::kNoSummary, [](const Env& e, const Run&, const json&) {
      fs::permissions(e.Out(), fs::perms::owner_all);
      return Expect(fs::is_empty(e.Out()), "partial files left in the read-only --out"); }},
+  // A summary.json no run recorded is a foreign file: refused without --force (test/cli/output_dir_test.sh);
+  // with it, replaced atomically.
   {"out_summary_exists", false, [](const Env& e) {
      WriteText(e.Summary(), "{\"old\": true}");
-     return Args(Write(e, "flight.csv", ToCsv(Base(e)))); },
+     return Args(Write(e, "flight.csv", ToCsv(Base(e))), {"--type", "A319", "--force"}); },
    0, nullptr, Kept::kSummary, [](const Env& e, const Run& r, const json& j) {
      std::string s = Fitted(1)(e, r, j);
      if (!s.empty()) return s;

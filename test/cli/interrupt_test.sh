@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # SIGINT during sampling: ste_fit exits 130, summary.json is written and says
-# interrupted, the draws so far are saved, and no temporary file is left.
+# interrupted, the draws so far are saved, every chain cut to the same length
+# (what summary.json's draws_per_chain and each config JSON's num_samples say,
+# and stderr tells), and no temporary file is left.
 # Args: <ste_fit> <data dir> <work dir>
 set -u
 fit=$1 data=$2 work=$3
@@ -21,4 +23,20 @@ grep -q '"interrupted": true' "$work/out/summary.json" || fail "summary.json not
 [ -s "$work/out/draws_1.csv" ] || fail "no draws_1.csv"
 if ls "$work/out" | grep -q '\.tmp\.'; then fail "temporary files left: $(ls "$work/out")"; fi
 grep -q "interrupted" "$work/stderr" || fail "no message on stderr"
+grep -q "every chain cut to the [0-9]* draws all chains completed" "$work/stderr" || fail "no word on the cut"
+python3 - "$work/out" <<'PY' || fail "chains of different lengths, or summary.json/config JSON disagree"
+import json, os, sys
+d = sys.argv[1]
+s = json.load(open(os.path.join(d, "summary.json")))
+p = s["posterior"]
+assert p["interrupted"] is True, p["interrupted"]
+n = p["draws_per_chain"]
+done = p["draws_completed_per_chain"]
+assert len(done) == 2 and min(done) == n, (done, n)
+for c in (1, 2):
+    rows = [l for l in open(os.path.join(d, f"draws_{c}.csv")) if l.strip() and not l.startswith("#")]
+    assert len(rows) - 1 == n, (c, len(rows) - 1, n)
+    cfg = json.load(open(os.path.join(d, f"draws_{c}_config.json")))
+    assert cfg["method"]["sample"]["num_samples"] == n, cfg["method"]["sample"]
+PY
 echo "interrupt_test: ok"
