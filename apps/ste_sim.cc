@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -56,6 +57,22 @@ json ScheduleJson(const ste::sim::SpeedSchedule& s) {
 }
 
 json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+// A library default as --help shows it.
+std::string Str(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+std::string UtcTime(double epoch_s) {
+  const std::time_t t = static_cast<std::time_t>(epoch_s);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M:%S UTC", &tm);
+  return buf;
+}
 
 json EffectsJson(const ste::sim::EffectRecord& r) {
   const auto& e = r.effects;
@@ -128,26 +145,32 @@ int main(int argc, char** argv) {
   app.add_option("--end-alt", so.end_alt_ft, "end pressure altitude [ft]")->capture_default_str();
   app.add_option("--obs-interval", so.obs_interval_s, "mean ADS-B update interval [s]")->capture_default_str();
   app.add_option("--jitter", so.obs.interval_jitter_s, "update interval jitter, uniform +- [s]")->capture_default_str();
-  app.add_option("--gap-probability", so.obs.gap_probability, "probability of a 3-8 s gap after each update [-]")
+  app.add_option("--gap-probability", so.obs.gap_probability,
+                 "probability of a " + Str(so.obs.gap_min_s) + "-" + Str(so.obs.gap_max_s) +
+                     " s gap after each update [-]")
       ->capture_default_str();
   app.add_option("--dt", so.integration_dt_s, "integration step [s]")->capture_default_str();
   app.add_option("--spacing", fo.flight_spacing_s,
-                 "time between flight starts [s] (flight 0 starts 2018-05-30 15:21:38 UTC)")
+                 "time between flight starts [s] (flight 0 starts " + UtcTime(so.start_epoch_s) + ")")
       ->capture_default_str();
   app.add_flag("--tas", so.obs.tas, "add a Mode-S-like TAS column [kt, 1 kt steps]");
   app.add_flag("--temperature", so.obs.temperature, "add a static air temperature column [K, 0.25 K steps]");
   app.add_flag("--no-quantise", no_quantise, "report values unrounded (noise still added)");
   app.add_flag("--no-noise", no_noise, "no observation noise (quantisation still applies)");
   app.add_flag("--fixed-schedule", fixed_schedule,
-               "every flight flies the default speed schedule (185 kt to 3000 ft, accelerate to 250 kt, 250 kt to "
-               "10000 ft, accelerate to 300 kt) instead of a randomised one");
+               "every flight flies the default speed schedule (" + sim::SpeedSchedule::Default().Describe() +
+                   ") instead of a randomised one");
+  const sim::Effects ef;
   app.add_option("--effect", effect_specs,
                  "unmodelled effect NAME=VALUE[,KEY=VALUE...], repeatable:\n"
-                 "  wind=KT         tailwind at 10000 ft, linear in altitude (keys ref_ft, inertia=0|1)\n"
+                 "  wind=KT         tailwind at " + Str(ef.wind_ref_alt_m / kFoot_m) +
+                     " ft, linear in altitude (keys ref_ft, inertia=0|1)\n"
                  "  temperature=K   extra ISA deviation (density, Mach, thrust)\n"
                  "  derate=FRAC     thrust reduction, 0.1 = 90 % climb thrust\n"
-                 "  bank=DEG        one coordinated turn (keys duration [s, 60], roll_rate [deg/s, 5])\n"
-                 "  config=DCD0     flaps below 4000 ft add DCD0 to C_D0 (keys alt_ft, k = factor on k)\n"
+                 "  bank=DEG        one coordinated turn (keys duration [s, " + Str(ef.bank_duration_s) +
+                     "], roll_rate [deg/s, " + Str(ef.bank_roll_rate_radps / units::kDeg_rad) + "])\n"
+                 "  config=DCD0     flaps below " + Str(ef.config_retract_alt_m / kFoot_m) +
+                     " ft add DCD0 to C_D0 (keys alt_ft, k = factor on k)\n"
                  "  fuelburn=MULT   mass falls at MULT x ICAO climb-out fuel flow x thrust ratio\n"
                  "  lag=S           velocity stream S seconds late (key stream=velocity|vertical_rate|\n"
                  "                  groundspeed|altitude)");
