@@ -139,7 +139,7 @@ std::vector<std::string> FlightNames(const TypeFit& fit) {
 }
 
 aircraft::AircraftSpec ResolveAircraft(const std::string& typecode, const FitRequest& req) {
-  const auto& db = aircraft::AircraftDatabase::Builtin();
+  const auto& db = req.database();
   return req.engine_name.empty() ? db.Find(typecode, req.engine_choice) : db.FindWithEngine(typecode, req.engine_name);
 }
 
