@@ -6,4 +6,10 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/scripts/install_deps.sh"
 "$root/scripts/build.sh"
 build=${STE_BUILD_DIR:-$root/build}
+# The draws are read back by cmdstanpy and ArviZ where a virtual environment
+# with them can be made (otherwise those two tests report themselves skipped).
+if [ -z "${STE_PYTHON:-}" ]; then
+  STE_PYTHON=$("$root/scripts/python_readers.sh" "$build/python-readers")
+  [ -n "$STE_PYTHON" ] && export STE_PYTHON || echo "test.sh: no cmdstanpy/ArviZ environment; their reader tests will skip"
+fi
 ctest --test-dir "$build" --output-on-failure -j "${STE_JOBS:-$(nproc)}" "$@"

@@ -43,7 +43,7 @@ except ImportError:  # line-based: "key: value", two-space nesting, '#' comments
     how = "lines"
 assert set(y) == {"aircraft", "clean"}, y
 assert y["aircraft"] == "Boeing 737-800", y["aircraft"]
-row = [r for r in json.load(open(table)) if r["typecode"] == "B738"][0]
+row = [r for r in json.load(open(table))["rows"] if r["typecode"] == "B738"][0]
 for key, fitted in (("cd0", row["cd0"]["clean"]), ("k", row["k"]), ("e", row["e"])):
     v = y["clean"][key]
     assert isinstance(v, float), (key, v)
