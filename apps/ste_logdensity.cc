@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ste/fit/pipeline.h"
+#include "ste/internal/text.h"
 #include "ste/io/atomic_file.h"
 #include "ste/io/errors.h"
 #include "ste/mcmc/transforms.h"
@@ -201,7 +202,7 @@ json ModelJson(const fit::FitRequest& req, const model::SteModel& m, const std::
                                {"accel_walk_sd", o.accel_walk_sd_mps2}, {"vaccel_walk_sd", o.vaccel_walk_sd_mps2}};
   json flights = json::array();
   for (size_t f = 0; f < m.flights.size(); ++f)
-    flights.push_back({{"index", f}, {"file", m.flights[f].file}, {"steps", m.flights[f].size()},
+    flights.push_back({{"index", f}, {"file", internal::ToValidUtf8(m.flights[f].file)}, {"steps", m.flights[f].size()},
                        {"dt_s", m.flights[f].dt_s}, {"airspeed_source", m.flights[f].airspeed_source}});
   j["flights"] = flights;
   json bounds = json::array();

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "ste/internal/text.h"
 #include "ste/io/atomic_file.h"
 #include "ste/units.h"
 
@@ -13,6 +14,7 @@ namespace ste::fit {
 namespace {
 
 using nlohmann::json;
+using internal::ToValidUtf8;  // every text from input goes through it into JSON
 
 // JSON has no NaN: unknown numbers are null.
 json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
@@ -27,16 +29,16 @@ json FlightJson(const LoadResult& loaded, const TypeFit& fit, int local_index) {
   const FlightInput& in = loaded.flights[fit.flight_indices[local_index]];
   const trajectory::FlightSeries& s = fit.model.flights[local_index];
   json f;
-  f["file"] = in.file;
+  f["file"] = ToValidUtf8(in.file);
   f["used"] = true;
   f["rows_read"] = in.rows_read;
   f["steps"] = static_cast<int>(s.size());
   f["dt_s"] = s.dt_s;
   f["dropped"] = json::object();
-  for (const auto& kv : s.dropped) f["dropped"][kv.first] = kv.second;
+  for (const auto& kv : s.dropped) f["dropped"][ToValidUtf8(kv.first)] = kv.second;
   f["airspeed_source"] = s.airspeed_source;
-  f["icao24"] = s.icao24;
-  f["callsign"] = s.callsign;
+  f["icao24"] = ToValidUtf8(s.icao24);
+  f["callsign"] = ToValidUtf8(s.callsign);
   f["start_epoch_s"] = s.t0_epoch_s;
   if (s.size()) {
     f["altitude_range_ft"] = {s.altitude_m.front() / units::kFoot_m, s.altitude_m.back() / units::kFoot_m};
@@ -54,8 +56,8 @@ json FlightJson(const LoadResult& loaded, const TypeFit& fit, int local_index) {
       if (std::isfinite(m)) sum += m, ++n;
     if (n) f["recorded_mass_kg"] = sum / n;
   }
-  f["assumptions"] = s.assumptions;
-  f["warnings"] = s.warnings;
+  f["assumptions"] = ToValidUtf8(s.assumptions);
+  f["warnings"] = ToValidUtf8(s.warnings);
   return f;
 }
 
@@ -122,8 +124,8 @@ std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const T
   json j;
   j["tool"] = run.tool;
   j["version"] = run.version;
-  j["command"] = run.command_line;
-  j["type"] = fit.typecode;
+  j["command"] = ToValidUtf8(run.command_line);
+  j["type"] = ToValidUtf8(fit.typecode);
   j["interrupted"] = run.interrupted;
   const auto& ac = fit.aircraft;
   const aircraft::MassPrior mp = ac.mass_prior();
@@ -161,11 +163,12 @@ std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const T
   j["skipped"] = json::array();
   for (const auto& f : loaded.flights)
     if (!f.usable && (f.typecode.empty() || f.typecode == fit.typecode))
-      j["skipped"].push_back({{"file", f.file}, {"reason", f.error}, {"exit_code", f.exit_code}});
+      j["skipped"].push_back(
+          {{"file", ToValidUtf8(f.file)}, {"reason", ToValidUtf8(f.error)}, {"exit_code", f.exit_code}});
   j["steps_used"] = fit.model.num_steps();
   j["drag_terms"] = fit.model.num_drag_terms();
   j["parameters"] = fit.model.program.num_parameters();
-  j["assumptions"] = fit.assumptions;
+  j["assumptions"] = ToValidUtf8(fit.assumptions);
   const MapResult& m = fit.map;
   j["map"] = {{"cd0", Num(m.cd0)},
               {"e", Num(m.e)},
@@ -191,7 +194,7 @@ std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const T
                           {"e_contraction", Num(id.e_contraction)},
                           {"source", id.source},
                           {"verdict", id.verdict}};
-  j["warnings"] = MapWarnings(fit, posterior);
+  j["warnings"] = ToValidUtf8(MapWarnings(fit, posterior));
   j["map"]["notes"] = MapNotes(fit, posterior);
   if (posterior) {
     j["posterior"] = PosteriorJson(*posterior, req.sampler);
@@ -200,7 +203,7 @@ std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const T
     for (size_t i = 0; i < posterior->flight_mass.size() && i < j["flights"].size(); ++i)
       j["flights"][i]["mass_posterior_kg"] = SummaryJsonOf(posterior->flight_mass[i]);
   }
-  j["notes"] = loaded.notes;
+  j["notes"] = ToValidUtf8(loaded.notes);
   j["timing"] = {{"read_s", loaded.read_seconds},
                  {"preprocess_s", loaded.preprocess_seconds},
                  {"map_s", m.map_seconds},

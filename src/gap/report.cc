@@ -6,10 +6,13 @@
 #include <cstdio>
 #include <sstream>
 
+#include "ste/internal/text.h"
+
 namespace ste::gap {
 namespace {
 
 using nlohmann::json;
+using internal::ToValidUtf8;  // every text from input goes through it into JSON
 
 json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
@@ -50,12 +53,12 @@ json CandidateJson(const Candidate& c) {
   j["cd0_shift"] = Num(c.cd0_shift);
   j["e_shift"] = Num(c.e_shift);
   j["fit"] = FitJson(c.fit);
-  j["note"] = c.note;
+  j["note"] = ToValidUtf8(c.note);
   return j;
 }
 
 json WindCheckJson(const WindCheck& c) {
-  return {{"file", c.file},
+  return {{"file", ToValidUtf8(c.file)},
           {"steps", c.steps},
           {"w0_mps", Num(c.w0_mps)},
           {"w1_mps", Num(c.w1_mps)},
@@ -72,7 +75,7 @@ json WindCheckJson(const WindCheck& c) {
           {"cd0", Num(c.cd0)},
           {"e", Num(c.e)},
           {"converged", c.converged},
-          {"note", c.note}};
+          {"note", ToValidUtf8(c.note)}};
 }
 
 std::string F(double v, int d = 3) {
@@ -86,10 +89,10 @@ std::string F(double v, int d = 3) {
 
 std::string GapJson(const GapReport& r) {
   json j;
-  j["typecode"] = r.typecode;
+  j["typecode"] = ToValidUtf8(r.typecode);
   j["flights"] = r.flights;
   j["steps"] = r.steps;
-  j["files"] = r.flight_names;
+  j["files"] = ToValidUtf8(r.flight_names);
   j["gap"]["before"] = Num(r.gap_before);
   j["gap"]["after"] = Num(r.gap_after);
   j["gap"]["reference"] = Num(r.reference.per_step);
@@ -100,7 +103,7 @@ std::string GapJson(const GapReport& r) {
   j["misfit"]["reference"] = MeasureJson(r.reference);
   j["verdict"]["effects"] = r.verdict;
   j["verdict"]["shrink"] = Num(r.shrink);
-  j["verdict"]["notes"] = r.notes;
+  j["verdict"]["notes"] = ToValidUtf8(r.notes);
   j["verdict"]["score_threshold"] = Num(r.score_threshold);
   j["verdict"]["gain_threshold"] = Num(r.gain_threshold);
   json where = json::array();
@@ -192,7 +195,7 @@ std::string GapMarkdown(const GapReport& r, const std::vector<std::string>& plot
 
 std::string HoldoutJson(const HoldoutResult& h) {
   json j;
-  j["typecode"] = h.typecode;
+  j["typecode"] = ToValidUtf8(h.typecode);
   j["flights"] = h.flights;
   j["gap_before"] = Num(h.gap_before);
   j["gap_after"] = Num(h.gap_after);
@@ -200,7 +203,7 @@ std::string HoldoutJson(const HoldoutResult& h) {
   j["shrink_se"] = Num(h.shrink_se);
   j["gain"] = Num(h.gain);
   j["gain_se"] = Num(h.gain_se);
-  j["notes"] = h.notes;
+  j["notes"] = ToValidUtf8(h.notes);
   json folds = json::array();
   for (const HoldoutFold& f : h.folds)
     folds.push_back({{"train", f.train}, {"test", f.test}, {"verdict", f.verdict}, {"cd0", Num(f.cd0)}, {"e", Num(f.e)},
@@ -209,7 +212,7 @@ std::string HoldoutJson(const HoldoutResult& h) {
   j["folds"] = folds;
   json w = json::array();
   for (const HoldoutFlight& f : h.withheld)
-    w.push_back({{"file", f.file}, {"fold", f.fold}, {"steps", f.steps}, {"misfit_before", Num(f.misfit_before)},
+    w.push_back({{"file", ToValidUtf8(f.file)}, {"fold", f.fold}, {"steps", f.steps}, {"misfit_before", Num(f.misfit_before)},
                  {"misfit_after", Num(f.misfit_after)}, {"gap_before", Num(f.gap_before)}, {"gap_after", Num(f.gap_after)}});
   j["withheld"] = w;
   j["seconds"] = Num(h.seconds);
