@@ -22,6 +22,7 @@ std::vector<std::string> ReadHeader(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return {};
   CsvRecordReader reader(in, ',');
+  reader.set_max_bytes(kMaxLineBytes);  // only the header line is wanted
   std::string first;
   if (!reader.PeekFirstLine(&first)) return {};
   reader.set_delimiter(DetectDelimiter(first));
@@ -41,6 +42,28 @@ std::string Key(const std::string& path) {
   return ec ? path : c.string();
 }
 
+std::string Quoted(const std::string& s) { return "'" + internal::ShortPrefix(s, 200) + "'"; }
+
+// Where a manifest's `file` cell points, refused when it is absolute or leaves the manifest's
+// folder (through "..", or a symbolic link) unless allow_outside: a manifest from elsewhere
+// must not make the tool read, and quote from, any file the user can read.
+fs::path ResolveListed(const std::string& manifest_path, const fs::path& folder, const std::string& cell, int line,
+                       int column, bool allow_outside) {
+  const fs::path listed(cell);
+  const fs::path p = listed.is_absolute() ? listed : folder / listed;
+  if (allow_outside) return p;
+  const std::string hint = " (paths in a manifest are relative to its folder; --allow-outside-manifest allows others)";
+  if (listed.is_absolute())
+    throw DataError(manifest_path, line, column, "absolute path " + Quoted(cell) + " refused" + hint);
+  std::error_code ec;
+  const fs::path base = fs::weakly_canonical(folder.empty() ? fs::path(".") : folder, ec);
+  const fs::path target = fs::weakly_canonical(p, ec);
+  const fs::path rel = target.lexically_relative(base);
+  if (ec || rel.empty() || *rel.begin() == "..")
+    throw DataError(manifest_path, line, column, "path " + Quoted(cell) + " leaves the manifest's folder" + hint);
+  return p;
+}
+
 }  // namespace
 
 bool IsManifest(const std::string& path) {
@@ -49,13 +72,14 @@ bool IsManifest(const std::string& path) {
   return HasColumn(ReadHeader(path), "file");
 }
 
-std::vector<InputFile> ReadManifest(const std::string& manifest_path) {
+std::vector<InputFile> ReadManifest(const std::string& manifest_path, bool allow_outside_manifest) {
   std::error_code ec;
   if (!fs::is_regular_file(manifest_path, ec))
     throw DataError(manifest_path, 0, 0, "manifest not found or not a file", kExitNoInput);
   std::ifstream in(manifest_path, std::ios::binary);
   if (!in) throw DataError(manifest_path, 0, 0, "cannot open manifest", kExitNoInput);
   CsvRecordReader reader(in, ',');
+  reader.set_max_bytes(kDefaultMaxFileBytes);
   std::string first;
   if (!reader.PeekFirstLine(&first)) throw DataError(manifest_path, 0, 0, "empty manifest (no header line)");
   reader.set_delimiter(DetectDelimiter(first));
@@ -64,12 +88,17 @@ std::vector<InputFile> ReadManifest(const std::string& manifest_path) {
   int file_col = -1, type_col = -1;
   std::string found;
   for (size_t i = 0; i < header.size(); ++i) {
-    const std::string h = Lower(Trim(header[i]));
+    header[i] = Trim(header[i]);
+    const std::string h = Lower(header[i]);
     if (h == "file" && file_col < 0) file_col = static_cast<int>(i);
     if (h == "typecode" && type_col < 0) type_col = static_cast<int>(i);
-    found += (i ? ", " : "") + Trim(header[i]);
+    found += (i ? ", " : "") + header[i];
   }
-  if (file_col < 0) throw DataError(manifest_path, 1, 0, "manifest has no 'file' column; columns found: " + found);
+  if (file_col < 0)
+    throw DataError(manifest_path, 1, 0,
+                    "manifest has no 'file' column; " +
+                        (LooksLikeColumnNames(header) ? "columns found: " + internal::ShortPrefix(found, 300)
+                                                      : std::string("the first line does not look like column names")));
 
   const fs::path folder = fs::path(manifest_path).parent_path();
   std::vector<InputFile> out;
@@ -80,11 +109,16 @@ std::vector<InputFile> ReadManifest(const std::string& manifest_path) {
     for (const auto& f : row)
       if (!Trim(f).empty()) { blank = false; break; }
     if (blank) continue;
+    if (reader.unterminated_quote() || reader.quoted_field_too_long() || reader.line_too_long())
+      throw DataError(manifest_path, line, 0, "unterminated or over-long quoted field, or an over-long line");
     const std::string file = static_cast<int>(row.size()) > file_col ? Trim(row[file_col]) : "";
     if (file.empty()) throw DataError(manifest_path, line, file_col + 1, "empty 'file' cell");
-    const fs::path p = fs::path(file).is_absolute() ? fs::path(file) : folder / file;
+    const fs::path p = ResolveListed(manifest_path, folder, file, line, file_col + 1, allow_outside_manifest);
+    if (!fs::exists(p, ec))
+      throw DataError(manifest_path, line, file_col + 1, "listed file " + Quoted(p.string()) + " does not exist",
+                      kExitNoInput);
     if (!fs::is_regular_file(p, ec))
-      throw DataError(manifest_path, line, file_col + 1, "listed file '" + p.string() + "' does not exist",
+      throw DataError(manifest_path, line, file_col + 1, "listed file " + Quoted(p.string()) + " is not a regular file",
                       kExitNoInput);
     InputFile f;
     f.path = p.lexically_normal().string();
@@ -96,7 +130,8 @@ std::vector<InputFile> ReadManifest(const std::string& manifest_path) {
   return out;
 }
 
-std::vector<InputFile> ListInputs(const std::vector<std::string>& args, std::vector<std::string>* notes) {
+std::vector<InputFile> ListInputs(const std::vector<std::string>& args, std::vector<std::string>* notes,
+                                  bool allow_outside_manifest) {
   std::vector<InputFile> out;
   std::set<std::string> seen;
   auto add = [&](InputFile f) {
@@ -106,17 +141,26 @@ std::vector<InputFile> ListInputs(const std::vector<std::string>& args, std::vec
     std::error_code ec;
     if (fs::is_directory(arg, ec)) {
       std::vector<fs::path> csvs;
-      for (const auto& e : fs::directory_iterator(arg, ec)) {
-        if (!e.is_regular_file()) continue;
-        if (Lower(e.path().extension().string()) == ".csv") csvs.push_back(e.path());
+      // Entries that cannot be followed (a symbolic link loop, a dangling link) are noted and
+      // skipped; the listing itself never follows links into subdirectories.
+      for (fs::directory_iterator it(arg, ec), end; !ec && it != end; it.increment(ec)) {
+        std::error_code entry_ec;
+        const bool regular = it->is_regular_file(entry_ec);
+        const bool csv = Lower(it->path().extension().string()) == ".csv";
+        if (entry_ec) {
+          if (csv && notes) notes->push_back(it->path().string() + ": skipped (" + entry_ec.message() + ")");
+          continue;
+        }
+        if (regular && csv) csvs.push_back(it->path());
       }
+      if (ec && notes) notes->push_back(arg + ": listing stopped (" + ec.message() + ")");
       std::sort(csvs.begin(), csvs.end());
       // Manifests first so that their typecodes win over a bare listing of the same file.
       std::vector<fs::path> plain;
       for (const auto& p : csvs) {
         const auto header = ReadHeader(p.string());
         if (HasColumn(header, "file")) {
-          for (auto& f : ReadManifest(p.string())) add(std::move(f));
+          for (auto& f : ReadManifest(p.string(), allow_outside_manifest)) add(std::move(f));
         } else if (HasColumn(header, "timestamp") && HasColumn(header, "altitude")) {
           plain.push_back(p);
         } else if (notes) {
@@ -126,10 +170,12 @@ std::vector<InputFile> ListInputs(const std::vector<std::string>& args, std::vec
       for (const auto& p : plain) add(InputFile{p.string(), "", "", 0});
     } else if (fs::exists(arg, ec)) {
       if (IsManifest(arg)) {
-        for (auto& f : ReadManifest(arg)) add(std::move(f));
+        for (auto& f : ReadManifest(arg, allow_outside_manifest)) add(std::move(f));
       } else {
         add(InputFile{arg, "", "", 0});
       }
+    } else if (ec && ec != std::errc::no_such_file_or_directory) {
+      throw DataError(arg, 0, 0, "cannot be read (" + ec.message() + ")", kExitNoInput);
     } else {
       throw DataError(arg, 0, 0, "no such file or directory", kExitNoInput);
     }

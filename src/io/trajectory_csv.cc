@@ -6,10 +6,12 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "ste/units.h"
 
@@ -18,30 +20,12 @@ namespace {
 
 using internal::Trim;
 using internal::Lower;
+using internal::ShortPrefix;
+using internal::Upper;
 
 using trajectory::RawTrajectory;
 
 // ---------------------------------------------------------------- text helpers
-
-bool ValidUtf8(const std::string& s) {
-  size_t i = 0;
-  while (i < s.size()) {
-    const unsigned char c = static_cast<unsigned char>(s[i]);
-    int extra;
-    if (c < 0x80) extra = 0;
-    else if (c >= 0xC2 && c <= 0xDF) extra = 1;
-    else if (c >= 0xE0 && c <= 0xEF) extra = 2;
-    else if (c >= 0xF0 && c <= 0xF4) extra = 3;
-    else return false;
-    for (int k = 1; k <= extra; ++k) {
-      if (i + k >= s.size()) return false;
-      const unsigned char cc = static_cast<unsigned char>(s[i + k]);
-      if ((cc & 0xC0) != 0x80) return false;
-    }
-    i += extra + 1;
-  }
-  return true;
-}
 
 bool HasControlBytes(const std::string& s) {
   for (char ch : s) {
@@ -51,10 +35,7 @@ bool HasControlBytes(const std::string& s) {
   return false;
 }
 
-std::string Quoted(const std::string& s) {
-  std::string shown = s.size() > 40 ? s.substr(0, 40) + "..." : s;
-  return "'" + shown + "'";
-}
+std::string Quoted(const std::string& s) { return "'" + ShortPrefix(s, 40) + "'"; }
 
 enum class NumParse { kOk, kMissing, kNonFinite, kGarbage };
 
@@ -287,6 +268,25 @@ UnitMap DefaultUnit(Dim dim) {
   return m;
 }
 
+std::string FileTooLarge(unsigned long long max_bytes) {
+  return "file larger than the limit of " + std::to_string(max_bytes >> 20) +
+         " MiB (ste_fit --max-file-mb raises it); is this one flight?";
+}
+
+// Only regular files are read: a FIFO would block (and ignore signals) and a device such as
+// /dev/zero never ends. A file over the size limit is refused before it is read.
+void CheckRegularFileWithin(const std::string& path, unsigned long long max_bytes) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec) throw DataError(path, 0, 0, "cannot read file status (" + ec.message() + ")", kExitNoInput);
+  if (!fs::is_regular_file(st))
+    throw DataError(path, 0, 0, "not a regular file (a FIFO, device or socket): only regular files are read",
+                    kExitNoInput);
+  const auto size = fs::file_size(path, ec);
+  if (!ec && size > max_bytes) throw DataError(path, 0, 0, FileTooLarge(max_bytes));
+}
+
 bool SplitSpec(const std::string& spec, std::string* key, std::string* value, std::string* why) {
   const size_t eq = spec.find('=');
   if (eq == std::string::npos) {
@@ -302,16 +302,42 @@ bool SplitSpec(const std::string& spec, std::string* key, std::string* value, st
   return true;
 }
 
+// How much of a header line a message may echo.
+constexpr size_t kMaxEchoedHeaderBytes = 300;
+
 std::string JoinNames(const std::vector<std::string>& names) {
   std::string s;
-  for (size_t i = 0; i < names.size(); ++i) {
+  for (size_t i = 0; i < names.size() && s.size() <= kMaxEchoedHeaderBytes; ++i) {
     if (i) s += ", ";
     s += names[i].empty() ? "(unnamed)" : names[i];
   }
-  return s;
+  return ShortPrefix(s, kMaxEchoedHeaderBytes);
+}
+
+// The header's names as a message may list them: only when they look like column names, so
+// that the first line of a file that is not a table (a password file, a key) is never echoed.
+std::string ColumnsFound(const std::vector<std::string>& header) {
+  if (!LooksLikeColumnNames(header))
+    return "the first line does not look like column names (" + std::to_string(header.size()) +
+           " field(s)); is this a trajectory CSV file?";
+  return "columns found: " + JoinNames(header);
 }
 
 }  // namespace
+
+bool LooksLikeColumnNames(const std::vector<std::string>& header) {
+  // Column names are short words: letters, digits, spaces and a little punctuation; anything
+  // else (':', '$', '=', '+', control bytes) is data.
+  constexpr size_t kMaxNameBytes = 64;
+  for (const auto& name : header) {
+    if (name.size() > kMaxNameBytes) return false;
+    for (char ch : name) {
+      const unsigned char c = static_cast<unsigned char>(ch);
+      if (!(std::isalnum(c) || c >= 0x80 || std::strchr(" _-./()[]%#'\"", c))) return false;
+    }
+  }
+  return true;
+}
 
 // ---------------------------------------------------------------- options
 
@@ -374,8 +400,36 @@ bool CsvReadOptions::Validate(std::string* why) const {
 
 // ---------------------------------------------------------------- CSV records
 
-bool CsvRecordReader::ReadLine(std::string* s) {
-  if (!std::getline(in_, *s)) return false;
+bool CsvRecordReader::ReadLine(std::string* s, bool* too_long) {
+  *too_long = false;
+  s->clear();
+  if (size_limit_hit_) return false;
+  // One line of at most kMaxLineBytes (+1 to tell "exactly at the limit" from "over it"),
+  // then the rest of an over-long line is skipped without being stored.
+  buffer_.resize(kMaxLineBytes + 2);
+  in_.getline(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+  const std::streamsize got = in_.gcount();
+  if (got == 0 && in_.eof()) return false;
+  bytes_read_ += static_cast<unsigned long long>(got);
+  size_t stored = static_cast<size_t>(got);
+  if (in_.fail() && !in_.eof()) {  // buffer full before the end of the line
+    in_.clear();
+    for (int c = in_.rdbuf()->sbumpc(); c != std::char_traits<char>::eof() && c != '\n';
+         c = in_.rdbuf()->sbumpc()) {
+      if (++bytes_read_ > max_bytes_) break;
+    }
+  } else if (!in_.eof()) {
+    --stored;  // the '\n' counted by gcount is not stored
+  }
+  if (bytes_read_ > max_bytes_) {
+    size_limit_hit_ = true;
+    return false;
+  }
+  if (stored > kMaxLineBytes) {
+    *too_long = true;
+    stored = 0;
+  }
+  s->assign(buffer_.data(), stored);
   if (next_line_ == 1 && s->size() >= 3 && s->compare(0, 3, "\xEF\xBB\xBF") == 0) s->erase(0, 3);
   if (!s->empty() && s->back() == '\r') s->pop_back();
   ++next_line_;
@@ -384,33 +438,36 @@ bool CsvRecordReader::ReadLine(std::string* s) {
 
 bool CsvRecordReader::PeekFirstLine(std::string* text) {
   if (!have_pending_) {
-    if (!ReadLine(&pending_)) return false;
+    if (!ReadLine(&pending_, &pending_too_long_)) return false;
     have_pending_ = true;
   }
+  line_too_long_ = pending_too_long_;
   *text = pending_;
   return true;
 }
 
 bool CsvRecordReader::Next(std::vector<std::string>* fields) {
   fields->clear();
+  unterminated_quote_ = quoted_field_too_long_ = false;
   std::string line;
   if (have_pending_) {
     line = std::move(pending_);
+    line_too_long_ = pending_too_long_;
     have_pending_ = false;
-    record_line_ = next_line_ - 1;
-  } else {
-    if (!ReadLine(&line)) return false;
-    record_line_ = next_line_ - 1;
+  } else if (!ReadLine(&line, &line_too_long_)) {
+    return false;
   }
+  record_line_ = next_line_ - 1;
   std::string field;
-  bool in_quotes = false;
-  unterminated_quote_ = false;
+  bool in_quotes = false, field_start = true;
+  size_t quoted_bytes = 0;
   size_t i = 0;
   while (true) {
     if (i >= line.size()) {
       if (in_quotes) {
         std::string more;
-        if (ReadLine(&more)) {  // quoted field spanning lines
+        bool more_too_long = false;
+        if (multiline_quotes_ && ReadLine(&more, &more_too_long) && !more_too_long) {  // field spans lines
           field += '\n';
           line = std::move(more);
           i = 0;
@@ -432,14 +489,23 @@ bool CsvRecordReader::Next(std::vector<std::string>* fields) {
       } else {
         field += c;
       }
-    } else if (c == '"') {
+      if (++quoted_bytes > kMaxQuotedFieldBytes) {
+        quoted_field_too_long_ = true;
+        break;
+      }
+    } else if (c == '"' && field_start) {
       in_quotes = true;
+      quoted_bytes = 0;
     } else if (c == delimiter_) {
       fields->push_back(std::move(field));
       field.clear();
+      field_start = true;
+      ++i;
+      continue;
     } else {
-      field += c;
+      field += c;  // a quote inside an unquoted field is a literal (RFC 4180 allows none there)
     }
+    field_start = false;
     ++i;
   }
   fields->push_back(std::move(field));
@@ -479,10 +545,18 @@ RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const std::string& n
   RawTrajectory raw;
   raw.file = name;
   CsvRecordReader reader(in, ',');
+  reader.set_multiline_quotes(false);  // no trajectory cell holds a line break: one row per line
+  reader.set_max_bytes(opts.max_file_bytes);
 
   std::string first;
-  if (!reader.PeekFirstLine(&first)) throw DataError(name, 0, 0, "empty file (no header line)");
-  if (HasControlBytes(first) || !ValidUtf8(first))
+  if (!reader.PeekFirstLine(&first)) {
+    if (reader.size_limit_hit()) throw DataError(name, 1, 0, FileTooLarge(opts.max_file_bytes));
+    throw DataError(name, 0, 0, "empty file (no header line)");
+  }
+  if (reader.line_too_long() || first.size() > kMaxLineBytes)
+    throw DataError(name, 1, 0, "header line longer than " + std::to_string(kMaxLineBytes) +
+                                    " bytes: is this a CSV text file?");
+  if (HasControlBytes(first) || !internal::IsValidUtf8(first))
     throw DataError(name, 1, 0, "binary data: the header line holds NUL/control bytes or invalid UTF-8 "
                                 "(is this a CSV text file?)");
   if (Trim(first).empty()) throw DataError(name, 1, 0, "empty file or blank header line (expected column names)");
@@ -491,14 +565,19 @@ RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const std::string& n
 
   std::vector<std::string> header;
   reader.Next(&header);
+  if (header.size() > kMaxColumns)
+    throw DataError(name, 1, 0, "header has " + std::to_string(header.size()) + " columns (limit " +
+                                    std::to_string(kMaxColumns) + "): is this a trajectory table?");
   for (auto& h : header) h = Trim(h);
-  for (size_t i = 0; i < header.size(); ++i) {
-    if (header[i].empty()) continue;  // unnamed index columns from pandas
-    for (size_t j = i + 1; j < header.size(); ++j) {
-      if (header[j] == header[i])
+  {
+    std::unordered_map<std::string, size_t> first_column;  // linear in the number of columns
+    for (size_t j = 0; j < header.size(); ++j) {
+      if (header[j].empty()) continue;  // unnamed index columns from pandas
+      const auto [it, inserted] = first_column.emplace(header[j], j);
+      if (!inserted)
         throw DataError(name, 1, static_cast<int>(j + 1),
-                        "duplicated column name '" + header[i] + "' (columns " + std::to_string(i + 1) + " and " +
-                            std::to_string(j + 1) + ")");
+                        "duplicated column name " + Quoted(header[j]) + " (columns " + std::to_string(it->second + 1) +
+                            " and " + std::to_string(j + 1) + ")");
     }
   }
 
@@ -525,8 +604,8 @@ RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const std::string& n
       idx = find_header(it->second);
       if (idx < 0)
         throw DataError(name, 1, 0,
-                        "column '" + it->second + "' (given for " + def.name + ") not found; columns found: " +
-                            JoinNames(header));
+                        "column " + Quoted(it->second) + " (given for " + def.name + ") not found; " +
+                            ColumnsFound(header));
     } else {
       for (const auto& a : def.aliases) {  // exact spelling of any alias first
         for (size_t i = 0; i < header.size() && idx < 0; ++i)
@@ -555,7 +634,7 @@ RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const std::string& n
   if (!missing.empty())
     throw DataError(name, 1, 0,
                     "missing required column" + std::string(missing.size() > 1 ? "s " : " ") + JoinNames(missing) +
-                        "; columns found: " + JoinNames(header));
+                        "; " + ColumnsFound(header));
   bound_of("timestamp")->required = true;
   bound_of("altitude")->required = true;
   (bound_of("groundspeed") ? bound_of("groundspeed") : bound_of("tas"))->required = true;
@@ -584,6 +663,12 @@ RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const std::string& n
 
   while (reader.Next(&row)) {
     const int line = reader.line();
+    if (reader.line_too_long()) {
+      ++n_records;
+      ++raw.dropped["line too long"];
+      note_bad(line, 0, "line longer than " + std::to_string(kMaxLineBytes) + " bytes");
+      continue;
+    }
     bool blank = true;
     for (const auto& f : row)
       if (!Trim(f).empty()) { blank = false; break; }
@@ -592,8 +677,10 @@ RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const std::string& n
     bool has_binary = false;
     for (const auto& f : row)
       if (HasControlBytes(f)) { has_binary = true; break; }
-    if (has_binary || reader.unterminated_quote()) {
-      const std::string reason = has_binary ? "binary data" : "unterminated quote";
+    if (has_binary || reader.unterminated_quote() || reader.quoted_field_too_long()) {
+      const std::string reason = has_binary                       ? "binary data"
+                                 : reader.quoted_field_too_long() ? "quoted field too long"
+                                                                  : "unterminated quote";
       ++raw.dropped[reason];
       note_bad(line, 0, reason);
       continue;
@@ -612,9 +699,10 @@ RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const std::string& n
         if (raw.typecode.empty()) {
           raw.typecode = tc;
           typecode_line = line;
-        } else if (tc != raw.typecode) {
+        } else if (Upper(tc) != Upper(raw.typecode)) {  // designators are case-insensitive
           throw DataError(name, line, type_col->index + 1,
-                          "mixed aircraft types: typecode '" + tc + "' here, '" + raw.typecode + "' since line " +
+                          "mixed aircraft types: typecode " + Quoted(tc) + " here, " + Quoted(raw.typecode) +
+                              " since line " +
                               std::to_string(typecode_line) + " (one aircraft per file)");
         }
       }
@@ -698,6 +786,7 @@ RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const std::string& n
       if (bound[k].def->target) (raw.*(bound[k].def->target)).push_back(values[k]);
   }
 
+  if (reader.size_limit_hit()) throw DataError(name, reader.line() + 1, 0, FileTooLarge(opts.max_file_bytes));
   if (raw.time_s.empty()) {
     if (n_records == 0) throw DataError(name, 1, 0, "header only: no data rows");
     throw DataError(name, first_bad_line, first_bad_col, "no usable row; first problem: " + first_bad_what);
@@ -708,8 +797,8 @@ RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const std::string& n
   for (const auto& [reason, n] : raw.dropped)
     raw.warnings.push_back(std::to_string(n) + " row(s) dropped: " + reason);
   if (!other_icao24.empty())
-    raw.warnings.push_back("several icao24 addresses in one file ('" + raw.icao24 + "', '" + other_icao24 +
-                           "', ...): is it one aircraft?");
+    raw.warnings.push_back("several icao24 addresses in one file (" + Quoted(raw.icao24) + ", " +
+                           Quoted(other_icao24) + ", ...): is it one aircraft?");
   return raw;
 }
 
@@ -719,6 +808,7 @@ RawTrajectory ReadTrajectoryCsv(const std::string& path, const CsvReadOptions& o
     throw DataError(path, 0, 0, "no such file", kExitNoInput);
   if (std::filesystem::is_directory(path, ec))
     throw DataError(path, 0, 0, "is a directory, not a CSV file", kExitNoInput);
+  CheckRegularFileWithin(path, opts.max_file_bytes);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw DataError(path, 0, 0, "cannot open file (permission denied or unreadable)", kExitNoInput);
   return ReadTrajectoryCsvFromStream(in, path, opts);

@@ -5,7 +5,9 @@
 //     auto raw = ste::io::ReadTrajectoryCsv(f.path);   // f.typecode from the manifest, if any
 //
 // A manifest is a CSV whose header has a `file` column (paths relative to the manifest's
-// folder, or absolute) and optionally `typecode`; other columns are ignored.
+// folder) and optionally `typecode`; other columns are ignored. Absolute paths and paths that
+// leave the manifest's folder (by "..", or a symbolic link) are refused unless allowed, so that
+// a manifest cannot make the tools read any file the user can read.
 #pragma once
 
 #include <string>
@@ -25,9 +27,11 @@ struct InputFile {
 // Read a manifest.
 // @return one entry per non-blank data row, in manifest order.
 // @throw DataError  manifest missing/unreadable (kExitNoInput); no `file` column (line 1,
-//        column 0, lists the columns found); an empty `file` cell (kExitData) or a listed file
-//        that does not exist (kExitNoInput), naming the manifest line and column.
-std::vector<InputFile> ReadManifest(const std::string& manifest_path);
+//        column 0, lists the columns found if they look like names); an empty `file` cell, an
+//        unterminated quote, or (unless allow_outside_manifest) an absolute path or one leaving
+//        the manifest's folder (kExitData); a listed file that does not exist or is not a regular
+//        file (kExitNoInput); each naming the manifest line and column.
+std::vector<InputFile> ReadManifest(const std::string& manifest_path, bool allow_outside_manifest = false);
 
 // True if `path` is a readable CSV whose header has a `file` column.
 bool IsManifest(const std::string& path);
@@ -35,8 +39,10 @@ bool IsManifest(const std::string& path);
 // Expand command-line inputs: a manifest -> its entries; another file -> itself; a directory
 // -> its *.csv files, sorted by name, where manifests are expanded and CSVs without the
 // timestamp and altitude columns (e.g. lookup tables beside the data) are skipped (each skip
-// is reported in *notes if given). The same resolved file is listed once.
+// is reported in *notes if given, as are entries that cannot be followed, such as a symbolic
+// link loop). The same resolved file is listed once.
 // @throw DataError  kExitNoInput for an argument that does not exist; manifest errors as above.
-std::vector<InputFile> ListInputs(const std::vector<std::string>& args, std::vector<std::string>* notes = nullptr);
+std::vector<InputFile> ListInputs(const std::vector<std::string>& args, std::vector<std::string>* notes = nullptr,
+                                  bool allow_outside_manifest = false);
 
 }  // namespace ste::io

@@ -46,10 +46,24 @@
 
 namespace ste::io {
 
+// Bounds on what one input file may make the reader do (docs/ste_fit.md, "Limits").
+// A file of 1 GiB is some 20 million rows of 1 s ADS-B, months of one aircraft: far more than
+// one flight, and about 5 GB of memory at the reader's cost per row.
+inline constexpr unsigned long long kDefaultMaxFileBytes = 1ULL << 30;
+// A trajectory row is some 100 bytes; a megabyte leaves room for any free-text column.
+inline constexpr size_t kMaxLineBytes = 1 << 20;
+// Exports carry a few dozen columns; more than a thousand is not a trajectory table, and
+// bounding it keeps the header's handling cheap.
+inline constexpr size_t kMaxColumns = 1000;
+// A quoted cell holds a callsign, a type or (in a manifest) a path, never more than PATH_MAX.
+inline constexpr size_t kMaxQuotedFieldBytes = 4096;
+
 struct CsvReadOptions {
   std::map<std::string, std::string> columns;  // our name -> header name in the file
   std::map<std::string, std::string> units;    // our name -> unit (see the table above)
   char delimiter = '\0';  // '\0' = auto-detect from the header line (comma, semicolon or tab)
+  // Larger files are refused (DataError naming the limit); `ste_fit --max-file-mb` raises it.
+  unsigned long long max_file_bytes = kDefaultMaxFileBytes;
 
   // Parse "name=source" / "name=unit" and store it; false with *why on a malformed spec.
   bool AddColumnSpec(const std::string& spec, std::string* why);
@@ -88,29 +102,52 @@ trajectory::RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const st
 // Parse one timestamp cell to epoch seconds (UTC); false if it is neither ISO 8601 nor a number.
 bool ParseTimestamp(const std::string& text, double* epoch_s);
 
-// Minimal RFC 4180 record reader used by the trajectory and manifest readers: quoted fields
-// with delimiters, doubled quotes and line breaks, CRLF, a UTF-8 BOM on the first line.
+// RFC 4180 record reader used by the trajectory and manifest readers: quoted fields with
+// delimiters and doubled quotes, CRLF, a UTF-8 BOM on the first line. A quote opens a quoted
+// section only at the start of a field; anywhere else it is a literal character. Reads are
+// bounded: a line longer than kMaxLineBytes is skipped (line_too_long()), a quoted field longer
+// than kMaxQuotedFieldBytes ends the record (quoted_field_too_long()), and after max_bytes bytes
+// the reader stops (size_limit_hit()).
 class CsvRecordReader {
  public:
   CsvRecordReader(std::istream& in, char delimiter) : in_(in), delimiter_(delimiter) {}
-  // Next record into *fields; false at end of input. line() is the record's first line
-  // (1-based). Blank lines are returned as a single empty field.
+  // Next record into *fields; false at end of input or at the size limit. line() is the
+  // record's first physical line (1-based). Blank lines are returned as a single empty field.
   bool Next(std::vector<std::string>* fields);
   int line() const { return record_line_; }
   void set_delimiter(char d) { delimiter_ = d; }
+  // Whether a quoted field may run over line breaks. Off, every record is one physical line
+  // and a quote left open at the end of a line makes that line's record unterminated, so a
+  // stray quote cannot swallow the rows after it.
+  void set_multiline_quotes(bool on) { multiline_quotes_ = on; }
+  void set_max_bytes(unsigned long long n) { max_bytes_ = n; }
   // Reads the first raw line (BOM removed, CR stripped) without splitting it, so the
   // caller can sniff the delimiter; the next Next() call splits this line.
   bool PeekFirstLine(std::string* text);
   bool unterminated_quote() const { return unterminated_quote_; }
+  bool quoted_field_too_long() const { return quoted_field_too_long_; }
+  // The record's line was longer than kMaxLineBytes: its fields are empty, the rest of the
+  // line was skipped.
+  bool line_too_long() const { return line_too_long_; }
+  bool size_limit_hit() const { return size_limit_hit_; }
 
  private:
-  bool ReadLine(std::string* s);
+  bool ReadLine(std::string* s, bool* too_long);
   std::istream& in_;
   char delimiter_;
   int next_line_ = 1, record_line_ = 0;
-  bool have_pending_ = false, unterminated_quote_ = false;
+  bool have_pending_ = false, pending_too_long_ = false;
+  bool unterminated_quote_ = false, quoted_field_too_long_ = false, line_too_long_ = false;
+  bool multiline_quotes_ = true, size_limit_hit_ = false;
+  unsigned long long max_bytes_ = kDefaultMaxFileBytes, bytes_read_ = 0;
   std::string pending_;
+  std::vector<char> buffer_;
 };
+
+// Whether header fields look like column names (short, letters, digits, spaces and a little
+// punctuation): messages list a header's names only then, so that the first line of a file
+// that is not a table is never echoed.
+bool LooksLikeColumnNames(const std::vector<std::string>& header);
 
 // Delimiter of a header line: the most frequent of ',', ';', '\t' outside quotes (',' if none).
 char DetectDelimiter(const std::string& header_line);

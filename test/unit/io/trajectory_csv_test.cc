@@ -162,10 +162,14 @@ TEST(TrajectoryCsv, BomCrlfQuotesSemicolons) {
       "1,\"AB,C\",1000,200,\"say \"\"hi\"\", twice\"\n"
       "\"2\",\"AB,C\",\"1025\",200,\"multi\nline\"\n"
       "3,\"AB,C\",1050,200,x\n");
-  ASSERT_EQ(q.size(), 3u);
+  // A trajectory record is one physical line: the quote left open at the end of line 3 makes
+  // that row unterminated, and the rest of the cell on line 4 is a row of the wrong width.
+  ASSERT_EQ(q.size(), 2u);
+  EXPECT_EQ(q.dropped.at("unterminated quote"), 1);
+  EXPECT_EQ(q.dropped.at("wrong number of fields"), 1);
   EXPECT_EQ(q.callsign, "AB,C");
-  EXPECT_EQ(q.line[2], 5);  // the quoted line break counts as a line
-  EXPECT_NEAR(q.altitude_m[1], 1025 * 0.3048, 1e-12);
+  EXPECT_EQ(q.line[1], 5);  // line numbers stay those of the file
+  EXPECT_NEAR(q.altitude_m[1], 1050 * 0.3048, 1e-12);
 
   const RawTrajectory semi = Read("timestamp;altitude;groundspeed;track\n1;1000;200;90,5\n2;1025.5;200;91\n");
   ASSERT_EQ(semi.size(), 2u);
