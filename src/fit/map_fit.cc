@@ -40,6 +40,21 @@ double RmsDeltaCd(const model::SteModel& m, const double* x) {
 
 bool Cd0OnBound(const model::SteModel& m, const double* x) { return m.Cd0(x) < 1e-5; }
 
+// A fit of real data leaves whitened residuals of order 1 (a cost of about 0.5 per residual);
+// a mean square of 2e4 (residuals of some 140 sd on average) means the solver stopped where
+// nothing fits, such as at the prior of impossible data, whatever Ceres' termination says.
+constexpr double kAbsurdCostPerResidual = 1e4;
+
+int NumResiduals(const model::SteModel& m) {
+  int n = 0;
+  for (const auto& t : m.program.terms()) n += t.cost->num_residuals();
+  return n;
+}
+
+bool CostAbsurd(const model::SteModel& m, double cost) {
+  return !std::isfinite(cost) || cost > kAbsurdCostPerResidual * NumResiduals(m);
+}
+
 // Names the first term that cannot be evaluated at x: flight file and time step.
 std::string FirstFailure(const model::SteModel& m, const double* x) {
   std::vector<double> r(m.program.max_residuals_per_term());
@@ -276,7 +291,13 @@ MapResult FitMap(model::SteModel& m, const MapOptions& o) {
   for (size_t f = 0; f < m.flights.size(); ++f) r.flight_mass_kg.push_back(m.MeanMass(x.data(), static_cast<int>(f)));
   if (!s.usable) r.warnings.push_back("the solver returned no usable solution: " + s.termination);
   if (s.usable && !s.converged) r.warnings.push_back("the solver stopped before convergence: " + s.termination);
-  if (!s.usable || !s.converged) {
+  if (CostAbsurd(m, r.cost)) {  // never called converged, whatever the solver reports
+    r.converged = false;
+    r.termination += ", final cost not finite or absurd";
+    r.warnings.push_back("the final cost " + std::to_string(r.cost) + " is not finite or absurd for " +
+                         std::to_string(NumResiduals(m)) + " residuals: the MAP point is no fit of these data");
+  }
+  if (!s.usable || !r.converged) {
     double c;
     if (!m.program.Cost(x.data(), &c)) r.warnings.push_back("at the last point: " + FirstFailure(m, x.data()));
   }

@@ -43,8 +43,11 @@ void SkipDuplicateClimbs(LoadResult* out) {
       if (!fl[i].usable || fl[i].typecode != fl[j].typecode || !DuplicateClimb(fl[i].series, fl[j].series)) continue;
       fl[j].usable = false;
       fl[j].exit_code = 0;  // nothing wrong with the file; it is counted once
-      fl[j].error = fl[j].file + ": the same climb as " + fl[i].file + " (icao24 " + fl[j].series.icao24 +
-                    ", overlapping windows): counted once (--keep-duplicates keeps both)";
+      const std::string why = SameClimbContent(fl[i].series, fl[j].series)
+                                  ? "identical timestamps and altitudes"
+                                  : "icao24 " + fl[j].series.icao24 + ", overlapping windows";
+      fl[j].error = fl[j].file + ": the same climb as " + fl[i].file + " (" + why +
+                    "): counted once (--keep-duplicates keeps both)";
       break;
     }
   }
@@ -54,7 +57,7 @@ void SkipDuplicateClimbs(LoadResult* out) {
 
 LoadResult LoadFlights(const FitRequest& req) {
   LoadResult out;
-  const std::vector<io::InputFile> inputs = io::ListInputs(req.inputs, &out.notes);
+  const std::vector<io::InputFile> inputs = io::ListInputs(req.inputs, &out.notes, req.allow_outside_manifest);
   for (const io::InputFile& in : inputs) {
     FlightInput f;
     f.file = in.path;
@@ -68,8 +71,20 @@ LoadResult LoadFlights(const FitRequest& req) {
                                                     : (!raw.typecode.empty() ? raw.typecode : in.typecode));
       if (f.typecode.empty())
         throw io::DataError(in.path, 0, 0, "no typecode column and no --type given", io::kExitUsage);
+      std::vector<std::string> type_notes;
+      if (!req.type_override.empty() && !raw.typecode.empty() && Upper(raw.typecode) != f.typecode)
+        type_notes.push_back("--type " + f.typecode + " overrides the file's typecode " + raw.typecode +
+                             ": fitted as " + f.typecode);
+      trajectory::PreprocessOptions pre = req.preprocess;
+      try {  // an unknown type is reported when the type is fitted; here it only skips the lift check
+        const aircraft::AircraftSpec ac = ResolveAircraft(f.typecode, req);
+        pre.lift_check_wing_area_m2 = ac.wing_area_m2;
+        pre.lift_check_min_mass_kg = ac.mass_prior().lower_kg;
+      } catch (const std::exception&) {
+      }
       const auto t_pre = Clock::now();
-      f.series = trajectory::Preprocess(raw, req.preprocess);
+      f.series = trajectory::Preprocess(raw, pre);
+      f.series.warnings.insert(f.series.warnings.begin(), type_notes.begin(), type_notes.end());
       out.preprocess_seconds += Seconds(t_pre);
       f.series.typecode = f.typecode;
       f.usable = true;
@@ -86,7 +101,19 @@ LoadResult LoadFlights(const FitRequest& req) {
   return out;
 }
 
+bool SameClimbContent(const trajectory::FlightSeries& a, const trajectory::FlightSeries& b) {
+  // Only series with their observed altitudes can be compared by content.
+  if (a.size() == 0 || a.size() != b.size() || a.altitude_obs_m.size() != a.size() ||
+      b.altitude_obs_m.size() != b.size() || a.t0_epoch_s != b.t0_epoch_s || a.dt_s != b.dt_s)
+    return false;
+  const auto same = [](double x, double y) { return x == y || (std::isnan(x) && std::isnan(y)); };
+  for (size_t i = 0; i < a.size(); ++i)
+    if (!same(a.altitude_obs_m[i], b.altitude_obs_m[i])) return false;
+  return true;
+}
+
 bool DuplicateClimb(const trajectory::FlightSeries& a, const trajectory::FlightSeries& b) {
+  if (SameClimbContent(a, b)) return true;
   if (a.icao24.empty() || a.size() < 2 || b.size() < 2 || Upper(a.icao24) != Upper(b.icao24)) return false;
   const double a0 = a.t0_epoch_s, a1 = a0 + a.time_s.back();
   const double b0 = b.t0_epoch_s, b1 = b0 + b.time_s.back();

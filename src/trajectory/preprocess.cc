@@ -7,6 +7,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "ste/physics/atmosphere.h"
+#include "ste/physics/constants.h"
 #include "ste/trajectory/smoothing.h"
 #include "ste/units.h"
 
@@ -17,10 +19,32 @@ using io::DataError;
 using units::kFoot_m;
 using units::kKnot_mps;
 
-constexpr double kMinAltitude_m = -1500.0 * kFoot_m;  // below the Dead Sea with margin
-constexpr double kMaxAltitude_m = 20000.0;            // above airliner ceilings
-constexpr double kMinAirspeed_mps = 10.0 * kKnot_mps;
-constexpr double kMaxAirspeed_mps = 700.0 * kKnot_mps;
+// The physical domain of a transport aircraft in a climb. Rows outside it are dropped here, at
+// the data boundary, so that the model never sees states it cannot fly (and never clamps).
+// Altitude: below the Dead Sea with margin, up to the ceiling of the highest-flying type in the
+// database (a Gulfstream G650 at 51,000 ft; no airliner is certified above 45,100 ft).
+constexpr double kMinAltitude_ft = -1500.0;
+constexpr double kMaxAltitude_ft = 51000.0;
+constexpr double kMinAltitude_m = kMinAltitude_ft * kFoot_m;
+constexpr double kMaxAltitude_m = kMaxAltitude_ft * kFoot_m;
+// Airspeed: every type in the database lifts off above 90 kt, so 50 kt leaves room for a
+// strong headwind on a groundspeed; 700 kt is Mach 1.1 at sea level, or a cruise groundspeed
+// with a jet-stream tailwind.
+constexpr double kMinAirspeed_kt = 50.0;
+constexpr double kMaxAirspeed_kt = 700.0;
+constexpr double kMinAirspeed_mps = kMinAirspeed_kt * kKnot_mps;
+constexpr double kMaxAirspeed_mps = kMaxAirspeed_kt * kKnot_mps;
+// Reported vertical rate: twice the best climb of any airliner, and beyond emergency descents.
+constexpr double kMaxVerticalRate_fpm = 15000.0;
+constexpr double kMaxVerticalRate_mps = kMaxVerticalRate_fpm * units::kFootPerMinute_mps;
+// Static air temperature: the coldest tropical tropopause (about 183 K) and the hottest surface
+// air recorded (about 330 K), each with 10 K of margin; outside, the reading is not Kelvin.
+constexpr double kMinAirTemperature_K = 173.0;
+constexpr double kMaxAirTemperature_K = 340.0;
+// Lift coefficient of a grid point with the aircraft at its lightest (OEW): a transport wing
+// reaches at most about 2.5-2.8 with take-off flaps, so a state needing more than 3 at OEW
+// (too slow for the altitude, or a wrong speed unit) cannot be flown.
+constexpr double kMaxLiftCoefficient = 3.0;
 constexpr double kAltitudeSpike_m = 500.0 * kFoot_m;
 constexpr double kMaxJumpRate_mps = 15000.0 * units::kFootPerMinute_mps;  // twice any airliner climb
 constexpr double kJumpAllowance_m = 50.0 * kFoot_m;  // two 25 ft quantisation steps
@@ -96,6 +120,13 @@ std::string Fmt(double v, int digits = 0) {
   return buf;
 }
 
+// "; dropped: 290 speed out of range (...), ..." for a message on why nothing was left.
+std::string DropSummary(const std::map<std::string, int>& dropped) {
+  std::string s;
+  for (const auto& [reason, n] : dropped) s += (s.empty() ? "; dropped: " : ", ") + std::to_string(n) + " " + reason;
+  return s;
+}
+
 std::string Utc(double epoch_s) {
   const long long s = static_cast<long long>(std::floor(epoch_s));
   const long long d = ((s % 86400) + 86400) % 86400;
@@ -150,6 +181,11 @@ bool PreprocessOptions::Validate(std::string* why) const {
   if (!(outlier_threshold >= 0.0) || !std::isfinite(outlier_threshold))
     return fail("outlier_threshold must be >= 0 (0 = no outlier removal)");
   if (min_grid_points < 2) return fail("min_grid_points must be >= 2");
+  if (climb_floor_ft < kMinAltitude_ft || climb_ceiling_ft > kMaxAltitude_ft)
+    return fail("the climb window must lie within [" + Fmt(kMinAltitude_ft) + ", " + Fmt(kMaxAltitude_ft) +
+                "] ft, the altitudes a transport aircraft flies");
+  if (!(lift_check_wing_area_m2 >= 0.0 && lift_check_min_mass_kg >= 0.0))
+    return fail("lift_check_wing_area_m2 and lift_check_min_mass_kg must be >= 0 (0 = no lift check)");
   return true;
 }
 
@@ -196,21 +232,32 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
   const std::vector<double>& vr = raw.vertical_rate_mps;
 
   // ---- 1. cleaning
+  const std::string altitude_range =
+      "altitude out of range [" + Fmt(kMinAltitude_ft) + " ft, " + Fmt(kMaxAltitude_ft) + " ft]";
+  const std::string speed_range =
+      "speed out of range (" + Fmt(kMinAirspeed_kt) + " kt, " + Fmt(kMaxAirspeed_kt) + " kt)";
+  const std::string vr_range = "vertical rate out of range (+-" + Fmt(kMaxVerticalRate_fpm) + " ft/min)";
+  const std::string temperature_range =
+      "temperature out of range [" + Fmt(kMinAirTemperature_K) + " K, " + Fmt(kMaxAirTemperature_K) + " K]";
   std::vector<size_t> idx;
   idx.reserve(n_raw);
   for (size_t i = 0; i < n_raw; ++i) {
     const double t = raw.time_s[i], h = raw.altitude_m[i], v = speed[i];
+    const double vr_i = At(vr, i), tau_i = At(raw.temperature_K, i);
     if (!std::isfinite(t)) { ++out.dropped["missing time"]; continue; }
     if (!std::isfinite(h)) { ++out.dropped["missing altitude"]; continue; }
     if (!std::isfinite(v)) { ++out.dropped["missing speed"]; continue; }
-    if (h < kMinAltitude_m || h > kMaxAltitude_m) { ++out.dropped["altitude out of range [-1500 ft, 20 km]"]; continue; }
-    if (!(v > kMinAirspeed_mps && v < kMaxAirspeed_mps)) { ++out.dropped["speed out of range (10 kt, 700 kt)"]; continue; }
+    if (h < kMinAltitude_m || h > kMaxAltitude_m) { ++out.dropped[altitude_range]; continue; }
+    if (!(v > kMinAirspeed_mps && v < kMaxAirspeed_mps)) { ++out.dropped[speed_range]; continue; }
+    if (std::abs(vr_i) > kMaxVerticalRate_mps) { ++out.dropped[vr_range]; continue; }  // NaN: no reading
+    if (tau_i < kMinAirTemperature_K || tau_i > kMaxAirTemperature_K) { ++out.dropped[temperature_range]; continue; }
     if (!idx.empty() && !(t > raw.time_s[idx.back()]))
       throw std::invalid_argument("Preprocess: time_s not strictly increasing at row " + std::to_string(i));
     idx.push_back(i);
   }
   if (idx.empty())
-    throw DataError(raw.file, 0, 0, "no usable climb segment: no row has time, altitude and speed in range");
+    throw DataError(raw.file, 0, 0,
+                    "no usable climb segment: no row has time, altitude and speed in range" + DropSummary(out.dropped));
 
   std::vector<double> t, h, v;
   auto rebuild = [&]() {
@@ -332,7 +379,7 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
         msg += "; the altitudes look like metres labelled as feet (altitude rate / vertical_rate = " +
                Fmt(ratio, 2) + ", 0.3048 expected for metres): check --unit altitude=m";
     }
-    throw DataError(raw.file, 0, 0, msg);
+    throw DataError(raw.file, 0, 0, msg + DropSummary(out.dropped));
   }
   const size_t seg_b = climbs[opts.climb_index].first, seg_e = climbs[opts.climb_index].second;
   out.assumptions.push_back("climb window " + window + ": segment from the last row at or below " +
@@ -456,7 +503,7 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
   const size_t m = te.size();
   std::vector<double> alt(m), vs(m), tas(m), acc(m), gam(m), trate(m);
   std::vector<bool> ok(m, true);
-  size_t n_nofit = 0, n_steep = 0;
+  size_t n_nofit = 0, n_steep = 0, n_lift = 0;
   for (size_t g = 0; g < m; ++g) {
     if (fh[g].n == 0 || fv[g].n == 0) { ok[g] = false; ++n_nofit; continue; }
     alt[g] = fh[g].value;
@@ -471,20 +518,32 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
     }
     if (!(tas[g] > std::abs(vs[g]))) { ok[g] = false; ++n_steep; continue; }
     gam[g] = std::asin(vs[g] / tas[g]);
+    if (opts.lift_check_wing_area_m2 > 0.0 && opts.lift_check_min_mass_kg > 0.0) {
+      // ISA density: a real day's differs by a few percent, far inside the threshold's margin.
+      const double q_Pa = 0.5 * physics::IsaAtmosphere::Density(alt[g], 0.0) * tas[g] * tas[g];
+      const double cl_min =
+          opts.lift_check_min_mass_kg * physics::kG0_mps2 * std::cos(gam[g]) / (q_Pa * opts.lift_check_wing_area_m2);
+      if (!(cl_min <= kMaxLiftCoefficient)) { ok[g] = false; ++n_lift; continue; }
+    }
     trate[g] = have_track && ftrk[g].n > 0 ? ftrk[g].d1 : std::nan("");
   }
   if (n_nofit) out.dropped["grid points without enough samples for the fit"] += static_cast<int>(n_nofit);
   if (n_steep) out.dropped["grid points with |vs| >= airspeed"] += static_cast<int>(n_steep);
+  if (n_lift)
+    out.dropped["grid points needing a lift coefficient above " + Fmt(kMaxLiftCoefficient) + " at OEW"] +=
+        static_cast<int>(n_lift);
   size_t ob, oe;
   LongestRun(ok, &ob, &oe);
   if (oe - ob < m) {
-    const size_t outside = m - (oe - ob) - n_nofit - n_steep;
+    const size_t outside = m - (oe - ob) - n_nofit - n_steep - n_lift;
     if (outside) out.dropped["grid points outside the longest gap-free piece"] += static_cast<int>(outside);
   }
   if (oe - ob < static_cast<size_t>(opts.min_grid_points))
     throw DataError(raw.file, 0, 0,
                     "no usable climb segment: " + std::to_string(oe - ob) + " usable grid points (minimum " +
-                        std::to_string(opts.min_grid_points) + ")");
+                        std::to_string(opts.min_grid_points) + ")" + DropSummary(out.dropped) +
+                        (n_lift ? "; the airspeeds are too low for the aircraft's weight: check the speed unit"
+                                : std::string()));
 
   // ---- 5. outputs and observations
   const double t0 = t_ref + te[ob];

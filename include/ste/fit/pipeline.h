@@ -38,6 +38,8 @@ struct FitRequest {
   // Keep flights that repeat another flight's climb (DuplicateClimb); by
   // default the later one in input order is skipped.
   bool keep_duplicates = false;
+  // Let manifests name absolute paths and paths outside their folder (io::ReadManifest).
+  bool allow_outside_manifest = false;
 };
 
 // One input file and what became of it.
@@ -58,15 +60,21 @@ struct LoadResult {
 };
 
 // Reads and preprocesses every input; errors of one file are recorded in its
-// FlightInput, not thrown. @throw io::DataError only when the input list itself
+// FlightInput, not thrown. When the type is known, the lift check of preprocessing
+// uses its wing area and OEW. A --type that differs from the file's typecode wins,
+// with a warning saying so. @throw io::DataError only when the input list itself
 // cannot be formed (a missing argument, a broken manifest).
 LoadResult LoadFlights(const FitRequest& req);
 
-// Whether two preprocessed flights are the same climb: the same non-empty
-// icao24 (case-insensitive) and climb windows that overlap by more than half of
-// the shorter one (e.g. a full-flight file and the climb file cut from it).
-// One climb given twice would count twice in a joint fit and in every score.
+// Whether two preprocessed flights are the same climb: identical content (the
+// same grid start, step, and observed altitudes: a copied file, with or without
+// icao24), or the same non-empty icao24 (case-insensitive) and climb windows that
+// overlap by more than half of the shorter one (e.g. a full-flight file and the
+// climb file cut from it). One climb given twice would count twice in a joint fit
+// and in every score.
 bool DuplicateClimb(const trajectory::FlightSeries& a, const trajectory::FlightSeries& b);
+// The content part of DuplicateClimb: the same grid start, step and observed altitudes.
+bool SameClimbContent(const trajectory::FlightSeries& a, const trajectory::FlightSeries& b);
 
 struct TypeGroup {
   std::string typecode;

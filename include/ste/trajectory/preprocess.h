@@ -7,8 +7,10 @@
 //   ste::trajectory::FlightSeries s = ste::trajectory::Preprocess(raw, opts);
 //
 // Steps (each drop counted in FlightSeries::dropped by reason):
-//  1. rows without time, altitude or airspeed; rows outside the physical domain
-//     (altitude outside [-1,500 ft, 20 km], airspeed outside (10 kt, 700 kt)); altitude
+//  1. rows without time, altitude or airspeed; rows outside the physical domain of a
+//     transport aircraft in a climb (altitude outside [-1,500 ft, 51,000 ft], airspeed outside
+//     (50 kt, 700 kt), a reported vertical rate beyond +-15,000 ft/min, a temperature outside
+//     [173 K, 340 K]); altitude
 //     spikes (> 500 ft off a detrended 7-row running median, or a jump between consecutive
 //     rows faster than 15,000 ft/min), vertical-rate spikes (> 3,000 ft/min off the 7-row
 //     running median), airspeed spikes (> 30 kt off a detrended 7-row running median).
@@ -20,6 +22,8 @@
 //     interpolated: the segment is cut there and the longest piece kept.
 //  4. local polynomial fits (smoothing.h) on the raw cleaned samples for altitude, airspeed
 //     and unwrapped track: altitude_m, vs_mps, tas_mps, accel_mps2, gamma_rad, track_rate_radps.
+//     With the aircraft given (lift_check_*), grid points whose lift coefficient would exceed 3
+//     even at OEW are dropped: no transport wing flies them.
 //  5. observations linearly interpolated onto the grid (the *_obs_* fields).
 #pragma once
 
@@ -56,9 +60,14 @@ struct PreprocessOptions {
   double outlier_threshold = 1.0;
   bool fix_quantisation_artefact = true;  // raise x24 ft values to x25 in 25-ft-quantised files
   int min_grid_points = 10;          // fewer grid points -> DataError "no usable climb segment"
+  // The aircraft for the lift check of step 4: wing area and the lightest mass (OEW); 0 = no
+  // check (the type is unknown). fit::LoadFlights sets them from each flight's type.
+  double lift_check_wing_area_m2 = 0.0;
+  double lift_check_min_mass_kg = 0.0;
 
-  // false with *why for an empty or inverted climb window, negative steps/windows, an
-  // order outside 1..3, max_gap_s below the grid step, and so on.
+  // false with *why for an empty or inverted climb window or one outside [-1,500 ft,
+  // 51,000 ft], negative steps/windows, an order outside 1..3, max_gap_s below the grid step,
+  // and so on.
   bool Validate(std::string* why) const;
 };
 

@@ -185,6 +185,11 @@ TEST(Preprocess, NoClimb) {
     ground.altitude_m[i] = (i % 5) * 20 * kFoot_m;
     ground.tas_mps[i] = 20 * kKnot_mps;
   }
+  // Taxiing at 20 kt is outside the airspeed domain: nothing is left, and the message says why.
+  ExpectDataError([&] { Preprocess(ground); },
+                  "no usable climb segment: no row has time, altitude and speed in range; dropped: " +
+                      std::to_string(ground.size()) + " speed out of range (50 kt, 700 kt)");
+  for (size_t i = 0; i < ground.size(); ++i) ground.tas_mps[i] = 60 * kKnot_mps;  // a take-off roll
   ExpectDataError([&] { Preprocess(ground); }, "no climb through 3000-10000 ft: altitude range 0-80 ft");
 }
 
@@ -212,20 +217,22 @@ TEST(Preprocess, SpikesRemovedAndCounted) {
   RawTrajectory a = MakeRaw(Synth{});
   a.altitude_m[100] += 20000 * kFoot_m;            // the E190 / A319 kind
   a.altitude_m[120] -= 700 * kFoot_m;
-  a.vertical_rate_mps[60] = -17536 * 0.00508;      // the B789 kind
+  a.vertical_rate_mps[60] = -17536 * 0.00508;      // the B789 kind: beyond any aircraft's
+  a.vertical_rate_mps[70] = 9000 * 0.00508;        // within range, far off its neighbours
   a.tas_mps[140] += 80 * kKnot_mps;
   a.altitude_m[10] = std::nan("");
   a.tas_mps[11] = std::nan("");
-  a.tas_mps[12] = 5 * kKnot_mps;                   // below 10 kt
-  a.altitude_m[13] = 25 * 1000.0;                  // above 20 km
+  a.tas_mps[12] = 40 * kKnot_mps;                  // below 50 kt
+  a.altitude_m[13] = 52000 * kFoot_m;              // above 51,000 ft
   const FlightSeries s = Preprocess(a);
   EXPECT_EQ(s.dropped.at("altitude spike (> 500 ft off running median)"), 2);
   EXPECT_EQ(s.dropped.at("vertical-rate spike (> 3000 ft/min off running median)"), 1);
   EXPECT_EQ(s.dropped.at("TAS spike (> 30 kt off running median)"), 1);
   EXPECT_EQ(s.dropped.at("missing altitude"), 1);
   EXPECT_EQ(s.dropped.at("missing speed"), 1);
-  EXPECT_EQ(s.dropped.at("speed out of range (10 kt, 700 kt)"), 1);
-  EXPECT_EQ(s.dropped.at("altitude out of range [-1500 ft, 20 km]"), 1);
+  EXPECT_EQ(s.dropped.at("vertical rate out of range (+-15000 ft/min)"), 1);
+  EXPECT_EQ(s.dropped.at("speed out of range (50 kt, 700 kt)"), 1);
+  EXPECT_EQ(s.dropped.at("altitude out of range [-1500 ft, 51000 ft]"), 1);
   for (size_t i = 0; i < s.size(); ++i) {
     const double t = s.t0_epoch_s - kT0 + s.time_s[i];
     ASSERT_NEAR(s.vs_mps[i], Vs(t), 1e-9);  // the remaining samples are exact
