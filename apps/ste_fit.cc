@@ -10,6 +10,7 @@
 #include <iostream>
 #include <set>
 
+#include "cli_checks.h"
 #include "ste/fit/phase_table.h"
 #include "ste/fit/pipeline.h"
 #include "ste/fit/plots.h"
@@ -44,6 +45,7 @@ struct CliOptions {
   std::string metric = "diag";
   std::string integrator = "split";
   int jobs = 0;
+  unsigned long long max_file_mb = io::kDefaultMaxFileBytes >> 20;
 };
 
 std::atomic<bool> g_stop{false};
@@ -67,6 +69,10 @@ int main(int argc, char** argv) {
                "with a `file` column. Flights are grouped by type and each type is fitted jointly."};
   app.add_option("inputs", cli.inputs, "Trajectory CSV files, directories or manifests");
   app.add_option("--manifest", cli.manifest, "Manifest CSV (columns file, typecode; paths relative to it)");
+  app.add_flag("--allow-outside-manifest", req.allow_outside_manifest,
+               "Let manifests name absolute paths and paths outside their folder (refused by default)");
+  app.add_option("--max-file-mb", cli.max_file_mb, "Largest input file read [MiB], default 1024")
+      ->check(CLI::Range(1ULL, 1ULL << 24));
   app.add_flag("--keep-duplicates", req.keep_duplicates,
                "Keep a flight that repeats another's climb (same icao24, overlapping windows); by default the "
                "later one in input order is skipped");
@@ -98,8 +104,12 @@ int main(int argc, char** argv) {
   app.add_option("--climb-ceiling", req.preprocess.climb_ceiling_ft, "Upper end of the climb window [ft], default 10000");
   app.add_option("--grid-step", req.preprocess.grid_step_s, "Resampling step [s]; 0 = the median sampling interval");
   app.add_option("--smoothing-window", req.preprocess.smoothing_window_s, "Local-polynomial window [s], default 20");
-  app.add_option("--column", cli.columns, "Map a column: NAME=HEADER (e.g. altitude=ALT_STD_FT); repeatable");
-  app.add_option("--unit", cli.units, "Unit of a column: NAME=UNIT (e.g. altitude=m, groundspeed=km/h); repeatable");
+  app.add_option("--column", cli.columns, "Map a column: NAME=HEADER (e.g. altitude=ALT_STD_FT); repeatable")
+      ->allow_extra_args(false)
+      ->check(cli::NameValueCheck());
+  app.add_option("--unit", cli.units, "Unit of a column: NAME=UNIT (e.g. altitude=m, groundspeed=km/h); repeatable")
+      ->allow_extra_args(false)
+      ->check(cli::NameValueCheck());
   app.add_option("--global-start", cli.global_start, "NLopt global start after the local solve: auto (always up to "
                                                      "20,000 steps, beyond only if the local solve fails or C_D0 ends "
                                                      "on 0), always, never")
@@ -117,7 +127,8 @@ int main(int argc, char** argv) {
   app.add_option("--chains", req.sampler.chains, "Chains, default 4")->check(CLI::Range(1, 256));
   app.add_option("--warmup", req.sampler.warmup, "Warm-up iterations per chain, default 500")->check(CLI::Range(0, 10000000));
   app.add_option("--draws", req.sampler.draws, "Kept draws per chain, default 2000")->check(CLI::Range(1, 10000000));
-  app.add_option("--seed", req.sampler.seed, "Random seed (same seed, same draws, whatever the threads)");
+  app.add_option("--seed", req.sampler.seed, "Random seed (same seed, same draws, whatever the threads)")
+      ->check(cli::SeedCheck());
   app.add_option("--target-accept", req.sampler.target_accept, "NUTS target acceptance, default 0.8")
       ->check(CLI::Range(0.05, 0.999));
   app.add_option("--max-depth", req.sampler.max_depth, "NUTS maximum tree depth, default 10")->check(CLI::Range(1, 20));
@@ -165,6 +176,7 @@ int main(int argc, char** argv) {
   for (const auto& u : cli.units)
     if (!req.csv.AddUnitSpec(u, &why)) return Fail(io::kExitUsage, "--unit " + u + ": " + why);
   if (!req.csv.Validate(&why)) return Fail(io::kExitUsage, why);
+  req.csv.max_file_bytes = cli.max_file_mb << 20;
   if (!req.model.Validate(&why)) return Fail(io::kExitConfig, "model options: " + why);
   if (!req.map.Validate(&why)) return Fail(io::kExitConfig, "solver options: " + why);
   if (!req.preprocess.Validate(&why)) return Fail(io::kExitConfig, "preprocessing options: " + why);

@@ -3,6 +3,8 @@
 // end over ste::gap (docs/ste_gap.md, docs/gap.md).
 #include <CLI/CLI.hpp>
 
+#include "cli_checks.h"
+
 #include <cmath>
 #include <iostream>
 
@@ -59,7 +61,7 @@ int main(int argc, char** argv) {
   app.add_option("--held-out-alpha", go.held_out_alpha,
                  "One-sided level of each candidate's held-out score (gain / se); default 0.025 (score 1.96)")
       ->check(CLI::Range(1e-6, 0.49));
-  app.add_option("--seed", go.seed, "Seed of the reference simulation (and of --validate)");
+  app.add_option("--seed", go.seed, "Seed of the reference simulation (and of --validate)")->check(cli::SeedCheck());
   app.add_option("--climb-floor", req.preprocess.climb_floor_ft, "Lower end of the climb window [ft], default 3000");
   app.add_option("--climb-ceiling", req.preprocess.climb_ceiling_ft, "Upper end of the climb window [ft], default 10000");
   app.add_flag("--no-fuel-burn", no_fuel_burn, "Base model without fuel burn (constant mass per flight)");

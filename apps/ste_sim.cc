@@ -7,6 +7,8 @@
 // Exit codes: 0 ok, 64 bad options, 73 output not writable, 78 unknown type or a configuration
 // the aircraft cannot fly (e.g. too heavy to climb), 70 internal error.
 #include <CLI/CLI.hpp>
+
+#include "cli_checks.h"
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -17,6 +19,7 @@
 #include <vector>
 
 #include "ste/aircraft/aircraft_db.h"
+#include "ste/internal/text.h"
 #include "ste/io/atomic_file.h"
 #include "ste/io/errors.h"
 #include "ste/io/trajectory_writer.h"
@@ -103,8 +106,12 @@ int main(int argc, char** argv) {
   bool tas = false, temperature = false, no_quantise = false, no_noise = false, fixed_schedule = false;
   std::vector<std::string> effect_specs;
   app.add_option("--type", type, "ICAO aircraft type designator, e.g. B744")->required();
-  app.add_option("--flights", n_flights, "number of flights (1-100000)")->capture_default_str();
-  app.add_option("--seed", seed, "random seed; flight i is the same whatever --flights")->capture_default_str();
+  app.add_option("--flights", n_flights, "number of flights (1-100000)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--seed", seed, "random seed; flight i is the same whatever --flights")
+      ->capture_default_str()
+      ->check(cli::SeedCheck());
   app.add_option("--cd0", cd0, "true zero-lift drag coefficient C_D0 [-] (default: the type's OpenAP value, else 0.02)");
   app.add_option("--e", e, "true Oswald factor e [-] (default: the type's OpenAP value, else 0.8)");
   app.add_option("--mass-range", mass_range_s,
@@ -117,17 +124,26 @@ int main(int argc, char** argv) {
                  "sd of noise on the drag coefficient [-], drawn every --cd-noise-interval and held (the Delta C_D "
                  "noise the STE model assumes; for calibration studies; 0-0.05)")
       ->capture_default_str();
-  app.add_option("--cd-noise-interval", cd_noise_interval_s, "interval of the drag-coefficient noise [s]")
-      ->capture_default_str();
+  app.add_option("--cd-noise-interval", cd_noise_interval_s, "interval of the drag-coefficient noise [s], 0.001-3600")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-3, 3600.0));
   app.add_option("--start-alt", start_alt_ft, "start pressure altitude [ft]")->capture_default_str();
   app.add_option("--end-alt", end_alt_ft, "end pressure altitude [ft]")->capture_default_str();
-  app.add_option("--obs-interval", obs_interval_s, "mean ADS-B update interval [s]")->capture_default_str();
-  app.add_option("--jitter", jitter_s, "update interval jitter, uniform +- [s]")->capture_default_str();
+  // Observation intervals between a tenth of a second (faster than any ADS-B feed) and a minute.
+  app.add_option("--obs-interval", obs_interval_s, "mean ADS-B update interval [s], 0.1-60")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 60.0));
+  app.add_option("--jitter", jitter_s, "update interval jitter, uniform +- [s]")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 60.0));
   app.add_option("--gap-probability", gap_probability, "probability of a 3-8 s gap after each update [-]")
       ->capture_default_str();
-  app.add_option("--dt", dt_s, "integration step [s]")->capture_default_str();
+  // A millisecond is a hundredth of the default step (the dynamics change over seconds); a
+  // finer step only multiplies the work without bound.
+  app.add_option("--dt", dt_s, "integration step [s], 0.001-1")->capture_default_str()->check(CLI::Range(1e-3, 1.0));
   app.add_option("--spacing", spacing_s, "time between flight starts [s] (flight 0 starts 2018-05-30 15:21:38 UTC)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e7));
   app.add_flag("--tas", tas, "add a Mode-S-like TAS column [kt, 1 kt steps]");
   app.add_flag("--temperature", temperature, "add a static air temperature column [K, 0.25 K steps]");
   app.add_flag("--no-quantise", no_quantise, "report values unrounded (noise still added)");
@@ -307,11 +323,11 @@ int main(int argc, char** argv) {
       f.observed.file = name;
       manifest << name << "," << ac.typecode << "\n";
       json fj;
-      fj["file"] = name;
+      fj["file"] = internal::ToValidUtf8(name);
       fj["index"] = i;
       fj["seed"] = f.options.seed;
-      fj["icao24"] = f.options.icao24;
-      fj["callsign"] = f.options.callsign;
+      fj["icao24"] = internal::ToValidUtf8(f.options.icao24);
+      fj["callsign"] = internal::ToValidUtf8(f.options.callsign);
       fj["n_rows"] = f.observed.size();
       fj["start_time_s"] = f.truth.time_s.front();
       fj["end_time_s"] = f.truth.time_s.back();

@@ -66,6 +66,9 @@ if(TARGET ste_sim)
   add_test(NAME cli.sim.prior_note
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim_prior_note_test.sh $<TARGET_FILE:ste_sim>)
   set_tests_properties(cli.sim.prior_note PROPERTIES LABELS cli TIMEOUT 60)
+  add_test(NAME cli.sim.option_ranges
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim_options_test.sh $<TARGET_FILE:ste_sim>)
+  set_tests_properties(cli.sim.option_ranges PROPERTIES LABELS cli TIMEOUT 60)
 endif()
 
 # The README's commands, as written, on the bundled files (label "cli").
