@@ -340,7 +340,22 @@ const std::vector<Case>& Cases() {
   {"unterminated_quote_last_row", false, [](const Env& e) { return Args(Write(e, "quote.csv", ToCsv(Base(e)) + "2021-10-07 14:23:34+00:00,3944e4,\"AFR64JN,A319\n")); },
    0, nullptr, Kept::kSummary, Dropped("unterminated quote", 1)},
   {"huge_line", false, Edited("huge.csv", [](Table& t) { t.rows[3][kCallsign] = std::string(4 << 20, 'X'); }),
-   0, nullptr, Kept::kSummary, Fitted(1)},
+   0, nullptr, Kept::kSummary, Dropped("line too long", 1)},
+  {"stray_quote_in_unquoted_field", false, Edited("stray.csv", [](Table& t) { t.rows[10][kCallsign] = "AFR\"64JN"; }),
+   0, nullptr, Kept::kSummary, [](const Env& e, const Run& r, const json& j) {  // was: 100 rows swallowed, exit 0
+     std::string s = Fitted(1)(e, r, j);
+     if (!s.empty()) return s;
+     return Expect(j["flights"][0]["rows_read"] == Base(e).rows.size() && j["flights"][0]["dropped"].empty(),
+                   "rows lost: rows_read " + j["flights"][0]["rows_read"].dump() + ", dropped " + j["flights"][0]["dropped"].dump()); }},
+  {"open_quote_closed_rows_later", false, Edited("openq.csv", [](Table& t) {
+     t.rows[10][kCallsign] = "\"AFR64JN"; t.rows[60][kCallsign] = "X\""; t.rows[100][kTs] = "garbage"; }),
+   0, nullptr, Kept::kSummary, [](const Env& e, const Run& r, const json& j) {
+     std::string s = Dropped("unterminated quote", 1)(e, r, j);
+     if (!s.empty()) return s;
+     // Line numbers are physical lines: row 100 is on line 102.
+     return Expect(j["flights"][0]["rows_read"] == Base(e).rows.size() - 2 &&
+                   std::regex_search(j["flights"][0]["warnings"].dump(), std::regex("invalid timestamp")),
+                   "rows_read " + j["flights"][0]["rows_read"].dump()); }},
 
   // ---- timestamps
   {"timestamps_iso_T_Z_fraction", false, Edited("isoz.csv", [](Table& t) {
@@ -388,14 +403,40 @@ const std::vector<Case>& Cases() {
      for (auto& r : t.rows) r[kAlt] = Num(std::stod(r[kAlt]) * 0.3048); }, {"--climb-floor", "1000", "--climb-ceiling", "3500"}),
    0, nullptr, Kept::kSummary, Warned("altitudes look like metres labelled as feet")},
   {"negative_speeds_some_rows", false, Edited("negspeed.csv", [](Table& t) { for (size_t i = 80; i < 90; ++i) t.rows[i][kGs] = "-" + t.rows[i][kGs]; }),
-   0, nullptr, Kept::kSummary, Dropped("speed out of range (10 kt, 700 kt)", 10)},
+   0, nullptr, Kept::kSummary, Dropped("speed out of range (50 kt, 700 kt)", 10)},
   {"absurd_speeds_all_rows", false, Edited("fast.csv", [](Table& t) { for (auto& r : t.rows) r[kGs] = Num(std::stod(r[kGs]) * 10); }),
    65, R"(fast\.csv: no usable climb segment: no row has time, altitude and speed in range)", Kept::kNoSummary, nullptr},
   {"speeds_implausibly_low", false, Edited("slow.csv", [](Table& t) { for (auto& r : t.rows) r[kGs] = Num(std::stod(r[kGs]) * 0.3); }),
+   65, R"(slow\.csv: no climb through 3000-10000 ft: .*dropped: \d+ speed out of range \(50 kt, 700 kt\))", Kept::kNoSummary, nullptr},
+  {"speeds_implausibly_high", false, Edited("quick.csv", [](Table& t) { for (auto& r : t.rows) r[kGs] = Num(std::stod(r[kGs]) * 2.0); }),
    0, nullptr, Kept::kSummary, Warned("airspeeds look absurd for a climb through 3000-10000 ft \\(median \\d+ kt\\): check the speed unit")},
   {"ground_only", false, Edited("ground.csv", [](Table& t) {
      for (auto& r : t.rows) { r[kAlt] = "0.0"; r[kGs] = "15.0"; r[kVr] = "0.0"; } }),
-   65, R"(ground\.csv: no climb through 3000-10000 ft: altitude range 0-0 ft)", Kept::kNoSummary, nullptr},
+   65, R"(ground\.csv: no usable climb segment: no row has time, altitude and speed in range; dropped: 298 speed out of range \(50 kt, 700 kt\))", Kept::kNoSummary, nullptr},
+  // Impossible states (were fitted and called converged, exit 0): dropped by reason at the data boundary.
+  {"vertical_rate_1e9", false, Edited("vr.csv", [](Table& t) { for (auto& r : t.rows) r[kVr] = "1e9"; }),
+   65, R"(vr\.csv: no usable climb segment: no row .*dropped: 298 vertical rate out of range \(\+-15000 ft/min\))", Kept::kNoSummary, nullptr},
+  {"vertical_rate_1e9_some_rows", false, Edited("vrsome.csv", [](Table& t) { for (size_t i = 100; i < 105; ++i) t.rows[i][kVr] = "1e9"; }),
+   0, nullptr, Kept::kSummary, Dropped("vertical rate out of range (+-15000 ft/min)", 5)},
+  {"temperature_zero_kelvin", false, Edited("zeroK.csv", [](Table& t) {
+     t.header.push_back("temperature"); for (auto& r : t.rows) r.push_back("0"); }),
+   65, R"(zeroK\.csv: no usable climb segment: .*dropped: 298 temperature out of range \[173 K, 340 K\])", Kept::kNoSummary, nullptr},
+  {"temperature_million_kelvin", false, Edited("hotK.csv", [](Table& t) {
+     t.header.push_back("temperature"); for (auto& r : t.rows) r.push_back("1e6"); }),
+   65, R"(hotK\.csv: no usable climb segment: .*temperature out of range)", Kept::kNoSummary, nullptr},
+  {"temperature_some_rows_absurd", false, Edited("someK.csv", [](Table& t) {
+     t.header.push_back("temperature");
+     for (size_t i = 0; i < t.rows.size(); ++i) t.rows[i].push_back(i >= 120 && i < 130 ? "0" : "270"); }),
+   0, nullptr, Kept::kSummary, Dropped("temperature out of range [173 K, 340 K]", 10)},
+  {"speeds_12_kt", false, Edited("kt12.csv", [](Table& t) { for (auto& r : t.rows) r[kGs] = "12"; }),
+   65, R"(kt12\.csv: no usable climb segment: .*dropped: 298 speed out of range \(50 kt, 700 kt\))", Kept::kNoSummary, nullptr},
+  {"speeds_60_kt", false, Edited("kt60.csv", [](Table& t) { for (auto& r : t.rows) r[kGs] = "60"; }),
+   65, R"(kt60\.csv: no usable climb segment: 0 usable grid points .*lift coefficient above 3 at OEW.*too low for the aircraft's weight)",
+   Kept::kNoSummary, nullptr},
+  {"climb_window_above_ceiling", false, Edited("high.csv", [](Table& t) {
+     for (auto& r : t.rows) r[kAlt] = Num(std::stod(r[kAlt]) * 5); }, {"--type", "A319", "--climb-floor", "45000", "--climb-ceiling", "64000"}),
+   78, R"(preprocessing options: .*climb window must lie within \[-1500, 51000\] ft)", Kept::kNoSummary, nullptr},
+
   {"descent_only", false, Edited("descent.csv", [](Table& t) {
      const size_t n = t.rows.size();
      for (size_t i = 0; i < n / 2; ++i) for (int c : {kAlt, kGs, kLat, kLon}) std::swap(t.rows[i][c], t.rows[n - 1 - i][c]);
@@ -497,7 +538,7 @@ const std::vector<Case>& Cases() {
   {"unit_unknown", false, [](const Env& e) { return Args(Write(e, "f.csv", "x"), {"--unit", "altitude=furlong"}); },
    64, R"(--unit altitude=furlong: unit override: unit 'furlong' not accepted for column 'altitude')", Kept::kNoSummary, nullptr},
   {"column_spec_malformed", false, [](const Env& e) { return Args(Write(e, "f.csv", "x"), {"--column", "altitude"}); },
-   64, R"(--column altitude: expected name=value)", Kept::kNoSummary, nullptr},
+   64, R"(--column: expected name=value, got 'altitude')", Kept::kNoSummary, nullptr},
   {"climb_window_inverted", false, [](const Env& e) { return Args(Write(e, "f.csv", "x"), {"--climb-floor", "10000", "--climb-ceiling", "3000"}); },
    78, R"(preprocessing options: PreprocessOptions: climb_floor_ft \(10000\) must be below climb_ceiling_ft \(3000\))", Kept::kNoSummary, nullptr},
   {"climb_window_nan", false, [](const Env& e) { return Args(Write(e, "f.csv", "x"), {"--climb-floor", "nan"}); },
@@ -508,6 +549,120 @@ const std::vector<Case>& Cases() {
    78, R"(model options: )", Kept::kNoSummary, nullptr},
   {"engine_unknown", false, Edited("eng.csv", [](Table&) {}, {"--type", "A319", "--engine", "WARP-9"}),
    78, R"(unknown engine 'WARP-9'; known engines:)", Kept::kNoSummary, nullptr},
+  {"seed_negative", false, [](const Env& e) { return Args(Write(e, "f.csv", "x"), {"--seed", "-1"}); },
+   64, R"(--seed: seed '-1' must be a whole number)", Kept::kNoSummary, nullptr},
+  {"seed_too_large", false, [](const Env& e) { return Args(Write(e, "f.csv", "x"), {"--seed", "99999999999999999999"}); },
+   64, R"(--seed: seed '99999999999999999999' must be a whole number)", Kept::kNoSummary, nullptr},
+  {"column_option_before_input", false, [](const Env& e) {  // was: the file taken as a second --column value
+     Table t = Base(e); t.header[kAlt] = "ALT_STD_FT";
+     const fs::path p = Write(e, "renamed.csv", ToCsv(t));
+     return std::vector<std::string>{"--column", "altitude=ALT_STD_FT", "--unit", "altitude=ft", p.string(), "--type", "A319"}; },
+   0, nullptr, Kept::kSummary, Fitted(1)},
+  {"type_option_disagrees_with_file", false, Edited("disagree.csv", [](Table&) {}, {"--type", "A320"}),
+   0, nullptr, Kept::kSummary, [](const Env& e, const Run& r, const json& j) {
+     std::string s = Warned("--type A320 overrides the file's typecode A319: fitted as A320")(e, r, j);
+     return s.empty() ? Expect(j["type"] == "A320", "type " + j["type"].dump()) : s; }},
+  {"typecode_case_mixed", false, Edited("case.csv", [](Table& t) { for (size_t i = 0; i < t.rows.size(); i += 2) t.rows[i][kType] = "a319"; }, {}),
+   0, nullptr, Kept::kSummary, [](const Env& e, const Run& r, const json& j) {
+     std::string s = Fitted(1)(e, r, j);
+     return s.empty() ? Expect(j["type"] == "A319", "type " + j["type"].dump()) : s; }},
+
+  // ---- text that is not valid UTF-8 (was: exit 70, json type_error 316, every output lost)
+  {"invalid_utf8_callsign", false, Edited("utf8.csv", [](Table& t) {
+     for (auto& r : t.rows) { r[kCallsign] = "AFR\xFF" "64"; r[kIcao] = "39\xC0" "4e4"; } }),
+   0, nullptr, Kept::kSummary, [](const Env& e, const Run& r, const json& j) {
+     std::string s = Fitted(1)(e, r, j);
+     if (!s.empty()) return s;
+     return Expect(j["flights"][0]["callsign"] == "AFR\xEF\xBF\xBD" "64" && j["flights"][0]["icao24"] == "39\xEF\xBF\xBD" "4e4",
+                   "callsign " + j["flights"][0]["callsign"].dump() + ", icao24 " + j["flights"][0]["icao24"].dump()); }},
+  {"invalid_utf8_file_names", false, [](const Env& e) {
+     Write(e, "in/a_good.csv", ToCsv(Base(e)));
+     Write(e, "in/b_\xFF.csv", ToCsv(Table{Base(e).header, {}}));             // skipped: header only
+     Table mixed = Base(e);
+     for (size_t i = 120; i < mixed.rows.size(); ++i) mixed.rows[i][kType] = "B7\xFF" "8";
+     Write(e, "in/c_mixed\xE9.csv", ToCsv(mixed));                             // skipped: the message quotes the bytes
+     return Args(e.dir / "in", {}); },
+   0, R"(skipped .*b_.*\.csv:1: header only)", Kept::kSummary, [](const Env& e, const Run& r, const json& j) {
+     std::string s = Fitted(1, 2)(e, r, j);
+     if (!s.empty()) return s;
+     const std::string skipped = j["skipped"].dump();
+     return Expect(skipped.find("b_\xEF\xBF\xBD.csv") != std::string::npos &&
+                   skipped.find("c_mixed\xEF\xBF\xBD.csv") != std::string::npos &&
+                   skipped.find("B7\xEF\xBF\xBD" "8") != std::string::npos, "skipped entries " + skipped); }},
+
+  // ---- what a run may be made to read
+  {"symlink_loop_in_directory", false, [](const Env& e) {  // was: internal error
+     Write(e, "in/a_good.csv", ToCsv(Base(e)));
+     fs::create_symlink("loop.csv", e.dir / "in" / "loop.csv");
+     return Args(e.dir / "in", {}); },
+   0, nullptr, Kept::kSummary, [](const Env& e, const Run& r, const json& j) {
+     std::string s = Fitted(1)(e, r, j);
+     return s.empty() ? Expect(std::regex_search(j["notes"].dump(), std::regex("loop\\.csv: skipped")), "notes " + j["notes"].dump()) : s; }},
+  {"fifo_input", false, [](const Env& e) {  // was: hangs, deaf to SIGINT/SIGTERM
+     fs::create_directories(e.dir);
+     if (::mkfifo((e.dir / "pipe.csv").c_str(), 0600) != 0) throw SkipCase("mkfifo failed");
+     return Args(e.dir / "pipe.csv"); },
+   66, R"(pipe\.csv: not a regular file)", Kept::kNoSummary, [](const Env&, const Run& r, const json&) {
+     return Expect(r.seconds < 10, "took " + std::to_string(r.seconds) + " s"); }},
+  {"dev_zero_input", false, [](const Env&) { return Args("/dev/zero"); },  // was: read until memory ran out
+   66, R"(/dev/zero: not a regular file)", Kept::kNoSummary, [](const Env&, const Run& r, const json&) {
+     return Expect(r.max_rss_kb < 200 * 1024, "peak RSS " + std::to_string(r.max_rss_kb) + " kB"); }},
+  {"header_100000_columns", false, [](const Env& e) {  // was: tens of seconds (quadratic)
+     std::string h = "timestamp,altitude,groundspeed";
+     for (int i = 0; i < 100000; ++i) h += ",c" + std::to_string(i);
+     return Args(Write(e, "wide.csv", h + "\n1,2,3\n")); },
+   65, R"(wide\.csv:1: header has 100003 columns \(limit 1000\))", Kept::kNoSummary, [](const Env&, const Run& r, const json&) {
+     return Expect(r.seconds < 5 && r.err.size() < 2000, "took " + std::to_string(r.seconds) + " s, stderr " +
+                   std::to_string(r.err.size()) + " bytes"); }},
+  {"header_one_huge_name", false, [](const Env& e) {  // was: the whole header echoed in the message
+     return Args(Write(e, "hugehdr.csv", "timestamp,altitude," + std::string(20 << 20, 'h') + "\n1,2,3\n")); },
+   65, R"(hugehdr\.csv:1: header line longer than \d+ bytes)", Kept::kNoSummary, [](const Env&, const Run& r, const json&) {
+     return Expect(r.err.size() < 2000, "stderr of " + std::to_string(r.err.size()) + " bytes"); }},
+  {"header_many_names_echo_cut", false, [](const Env& e) {
+     std::string h = "timestamp,speed";
+     for (int i = 0; i < 900; ++i) h += ",column_number_" + std::to_string(i);
+     return Args(Write(e, "noalt.csv", h + "\n")); },
+   65, R"(noalt\.csv:1: missing required columns altitude, a speed \(groundspeed or TAS\); columns found: timestamp, speed, column_number_0, .*\.\.\.)",
+   Kept::kNoSummary, [](const Env&, const Run& r, const json&) {
+     return Expect(r.err.size() < 2000, "stderr of " + std::to_string(r.err.size()) + " bytes"); }},
+  {"file_over_size_limit", false, Edited("big.csv", [](Table& t) {
+     const auto rows = t.rows; for (int k = 0; k < 40; ++k) t.rows.insert(t.rows.end(), rows.begin(), rows.end()); },
+     {"--type", "A319", "--max-file-mb", "1"}),
+   65, R"(big\.csv: file larger than the limit of 1 MiB \(ste_fit --max-file-mb raises it\))", Kept::kNoSummary, nullptr},
+  {"file_under_raised_size_limit", false, Edited("small.csv", [](Table&) {}, {"--type", "A319", "--max-file-mb", "2"}),
+   0, nullptr, Kept::kSummary, Fitted(1)},
+  {"manifest_absolute_path", false, [](const Env& e) {  // was: any readable file read, its first line published
+     return std::vector<std::string>{"--manifest", Write(e, "manifest.csv", "file,typecode\n/etc/passwd,A319\n").string()}; },
+   65, R"(manifest\.csv:2:1: absolute path '/etc/passwd' refused .*--allow-outside-manifest)", Kept::kNoSummary,
+   [](const Env&, const Run& r, const json&) { return Expect(r.err.find("root") == std::string::npos, "file content echoed"); }},
+  {"manifest_parent_path", false, [](const Env& e) {
+     Write(e, "flight.csv", ToCsv(Base(e)));
+     return std::vector<std::string>{"--manifest", Write(e, "sub/manifest.csv", "file,typecode\n../flight.csv,A319\n").string()}; },
+   65, R"(manifest\.csv:2:1: path '\.\./flight\.csv' leaves the manifest's folder)", Kept::kNoSummary, nullptr},
+  {"manifest_parent_path_allowed", false, [](const Env& e) {
+     Write(e, "flight.csv", ToCsv(Base(e)));
+     return std::vector<std::string>{"--manifest", Write(e, "sub/manifest.csv", "file,typecode\n../flight.csv,A319\n").string(),
+                                     "--allow-outside-manifest"}; },
+   0, nullptr, Kept::kSummary, Fitted(1)},
+  {"not_a_trajectory_not_echoed", false, [](const Env& e) {
+     return Args(Write(e, "in/secret.csv", "root:$6$s3cr3tHash:19000:0:99999:7:::\nbin:*:19000:0:99999:7:::\n")); },
+   65, R"(secret\.csv:1: missing required columns .*the first line does not look like column names)", Kept::kNoSummary,
+   [](const Env&, const Run& r, const json&) { return Expect(r.err.find("s3cr3t") == std::string::npos, "file content echoed"); }},
+
+  // ---- one climb given several times
+  {"eight_copies_without_icao24", false, [](const Env& e) {  // was: fitted as eight flights
+     Table t = Base(e);
+     t.header.erase(t.header.begin() + kIcao);
+     for (auto& r : t.rows) r.erase(r.begin() + kIcao);
+     for (int i = 0; i < 8; ++i) Write(e, "in/copy" + std::to_string(i) + ".csv", ToCsv(t));
+     return Args(e.dir / "in"); },
+   0, nullptr, Kept::kSummary, [](const Env& e, const Run& r, const json& j) {
+     std::string s = Fitted(1, 7)(e, r, j);
+     if (!s.empty()) return s;
+     for (const auto& k : j["skipped"])
+       if (k["reason"].get<std::string>().find("identical timestamps and altitudes") == std::string::npos || k["exit_code"] != 0)
+         return "skipped entry " + k.dump();
+     return std::string(); }},
 
   // ---- size
   {"five_million_rows", true, nullptr /* see FiveMillionRows */, 0, nullptr, Kept::kSummary, nullptr},

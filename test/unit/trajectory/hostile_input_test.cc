@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <string>
 
 #include "ste/io/trajectory_csv.h"
@@ -93,6 +94,74 @@ TEST(HostileInput, AbsurdTrackAngleUnwrapsInConstantTime) {
   for (double x : u) EXPECT_TRUE(std::isfinite(x));
   EXPECT_LE(std::fabs(u[1] - u[0]), 3.1416);
   EXPECT_LE(std::fabs(u[2] - u[1]), 3.1416);
+}
+
+// The physical domain of a transport aircraft in a climb, guarded at the data boundary. Before,
+// a vertical rate of 1e9 ft/min, 0 K or 60 kt reached the model and the MAP "converged".
+std::string WithColumn(const std::string& csv, const std::string& name, const std::function<std::string(int)>& value) {
+  std::string out;
+  size_t b = 0;
+  for (int line = 0; b < csv.size(); ++line) {
+    const size_t e = csv.find('\n', b);
+    out += csv.substr(b, e - b) + "," + (line == 0 ? name : value(line - 1)) + "\n";
+    b = e + 1;
+  }
+  return out;
+}
+
+TEST(HostileInput, TemperatureOutsideTheAtmosphereDropsTheRow) {
+  const std::string csv = WithColumn(Climb(), "temperature", [](int i) { return i >= 100 && i < 104 ? "0" : "270"; });
+  const FlightSeries s = Preprocess(io::ReadTrajectoryCsvFromString(csv, "t.csv"));
+  EXPECT_EQ(s.dropped.at("temperature out of range [173 K, 340 K]"), 4);
+  const std::string all = WithColumn(Climb(), "temperature", [](int) { return "1e6"; });
+  const std::string e = ErrorOf(all);
+  EXPECT_NE(e.find("t.csv: no usable climb segment"), std::string::npos) << e;
+  EXPECT_NE(e.find("dropped: 270 temperature out of range"), std::string::npos) << e;
+}
+
+TEST(HostileInput, VerticalRateBeyondAnyAircraftDropsTheRow) {
+  std::string csv = Climb();
+  csv = csv.substr(0, csv.find('\n') + 1);
+  for (int i = 0; i < 270; ++i) {  // the reference climb with 1e9 ft/min reported on every row
+    const long long t = 1633616316LL + i;
+    csv += std::to_string(t) + "," + std::to_string(2000.0 + i * 2000.0 / 60.0) + ",250,1e9\n";
+  }
+  const std::string e = ErrorOf(csv);
+  EXPECT_NE(e.find("dropped: 270 vertical rate out of range (+-15000 ft/min)"), std::string::npos) << e;
+}
+
+TEST(HostileInput, LiftCheckDropsStatesNoWingCanFly) {
+  // The reference climb at 60 kt: for an A319 (122.6 m^2, OEW 40 t) C_L at OEW is about 6.
+  std::string csv = "timestamp,altitude,groundspeed\n";
+  for (int i = 0; i < 270; ++i)
+    csv += std::to_string(1633616316LL + i) + "," + std::to_string(2000.0 + i * 2000.0 / 60.0) + ",60\n";
+  const RawTrajectory raw = io::ReadTrajectoryCsvFromString(csv, "slow.csv");
+  EXPECT_GT(Preprocess(raw).size(), 100u);  // without an aircraft there is no lift check
+  PreprocessOptions o;
+  o.lift_check_wing_area_m2 = 122.6;
+  o.lift_check_min_mass_kg = 40000.0;
+  try {
+    Preprocess(raw, o);
+    FAIL() << "60 kt accepted";
+  } catch (const io::DataError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("slow.csv: no usable climb segment: 0 usable grid points"), std::string::npos) << m;
+    EXPECT_NE(m.find("lift coefficient above 3 at OEW"), std::string::npos) << m;
+  }
+  // The same aircraft at 250 kt needs C_L of about 0.4 at OEW: nothing dropped.
+  const FlightSeries ok = Preprocess(io::ReadTrajectoryCsvFromString(Climb(), "t.csv"), o);
+  for (const auto& [reason, n] : ok.dropped) EXPECT_EQ(reason.find("lift coefficient"), std::string::npos) << reason;
+}
+
+TEST(HostileInput, ClimbWindowMustLieInTheAltitudeDomain) {
+  PreprocessOptions o;
+  o.climb_floor_ft = 45000;
+  o.climb_ceiling_ft = 64000;
+  std::string why;
+  EXPECT_FALSE(o.Validate(&why));
+  EXPECT_NE(why.find("[-1500, 51000] ft"), std::string::npos) << why;
+  o.climb_ceiling_ft = 51000;
+  EXPECT_TRUE(o.Validate(&why)) << why;
 }
 
 }  // namespace
