@@ -81,13 +81,15 @@ const std::vector<std::string>& TrajectoryColumnNames();
 // @return rows in file order, SI units, missing cells NaN; optional columns the file lacks
 //         (including vertical_rate, track, and groundspeed when only TAS is given) are empty
 //         vectors. RawTrajectory::dropped counts dropped rows by reason ("non-numeric altitude",
-//         "duplicate timestamp", ...); bad_cells counts cells read as missing (NaN/inf text,
-//         garbage in an optional column).
-// @throw DataError  kExitNoInput: file missing or unreadable. kExitData: empty file, header
-//         only, binary data, missing required column (line 1, column 0, lists the columns
-//         found), duplicated column name, no usable row (names the first offending line and
-//         column), timestamp going backwards (names the line), several typecodes (names the
-//         first line with the second type).
+//         "duplicate timestamp", "line too long", "unterminated quote", ...); bad_cells counts
+//         cells read as missing (NaN/inf text, garbage in an optional column).
+// @throw DataError  kExitNoInput: file missing or unreadable, or not a regular file (a FIFO,
+//         a device). kExitData: a file over opts.max_file_bytes, empty file, header only,
+//         binary data, a header line over kMaxLineBytes or over kMaxColumns columns, missing
+//         required column (line 1, column 0, lists the columns found if they look like names),
+//         duplicated column name, no usable row (names the first offending line and
+//         column), timestamp going backwards (names the line), several typecodes, compared
+//         case-insensitively (names the first line with the second type).
 // @throw std::invalid_argument  opts fails Validate().
 trajectory::RawTrajectory ReadTrajectoryCsv(const std::string& path, const CsvReadOptions& opts = {});
 
