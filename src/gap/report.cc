@@ -108,7 +108,7 @@ std::string GapJson(const GapReport& r) {
   j["verdict"]["gain_threshold"] = Num(r.gain_threshold);
   json where = json::array();
   for (const WhereEntry& w : r.where)
-    where.push_back({{"dimension", w.dimension}, {"range", w.range}, {"steps", w.steps}, {"step_share", Num(w.step_share)},
+    where.push_back({{"dimension", w.dimension}, {"range", ToValidUtf8(w.range)}, {"steps", w.steps}, {"step_share", Num(w.step_share)},
                      {"share", Num(w.share)}, {"excess_per_step", Num(w.excess_per_step)}});
   j["where"] = where;
   json cands = json::array();
@@ -206,7 +206,7 @@ std::string HoldoutJson(const HoldoutResult& h) {
   j["notes"] = ToValidUtf8(h.notes);
   json folds = json::array();
   for (const HoldoutFold& f : h.folds)
-    folds.push_back({{"train", f.train}, {"test", f.test}, {"verdict", f.verdict}, {"cd0", Num(f.cd0)}, {"e", Num(f.e)},
+    folds.push_back({{"train", ToValidUtf8(f.train)}, {"test", ToValidUtf8(f.test)}, {"verdict", f.verdict}, {"cd0", Num(f.cd0)}, {"e", Num(f.e)},
                      {"cd0_after", Num(f.cd0_after)}, {"e_after", Num(f.e_after)}, {"reference", Num(f.reference)},
                      {"cross_validated", f.cross_validated}});
   j["folds"] = folds;

@@ -269,8 +269,9 @@ UnitMap DefaultUnit(Dim dim) {
 }
 
 std::string FileTooLarge(unsigned long long max_bytes) {
-  return "file larger than the limit of " + std::to_string(max_bytes >> 20) +
-         " MiB (ste_fit --max-file-mb raises it); is this one flight?";
+  const std::string limit = max_bytes >= (1ULL << 20) ? std::to_string(max_bytes >> 20) + " MiB"
+                                                        : std::to_string(max_bytes) + " bytes";
+  return "file larger than the limit of " + limit + " (ste_fit --max-file-mb raises it); is this one flight?";
 }
 
 // Only regular files are read: a FIFO would block (and ignore signals) and a device such as
@@ -333,7 +334,8 @@ bool LooksLikeColumnNames(const std::vector<std::string>& header) {
     if (name.size() > kMaxNameBytes) return false;
     for (char ch : name) {
       const unsigned char c = static_cast<unsigned char>(ch);
-      if (!(std::isalnum(c) || c >= 0x80 || std::strchr(" _-./()[]%#'\"", c))) return false;
+      const bool punctuation = c != 0 && std::strchr(" _-./()[]%#'\"", c) != nullptr;  // strchr finds '\0'
+      if (!(std::isalnum(c) || c >= 0x80 || punctuation)) return false;
     }
   }
   return true;

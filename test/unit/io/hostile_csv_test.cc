@@ -209,6 +209,7 @@ TEST(CsvEcho, ColumnNamesOfATableAreListed) {
   EXPECT_TRUE(LooksLikeColumnNames({"timestamp", "Unnamed 0", "ALT_STD_FT", "temp [K]", ""}));
   EXPECT_FALSE(LooksLikeColumnNames({"root:x:0:0:root:/root:/bin/bash"}));
   EXPECT_FALSE(LooksLikeColumnNames({std::string(65, 'a')}));
+  EXPECT_FALSE(LooksLikeColumnNames({std::string("a\0b", 3)}));
 }
 
 TEST(CsvEcho, ListedColumnsAreCut) {
