@@ -13,6 +13,7 @@
 
 #include "ste/build_info.h"
 #include "ste/fit/openap_export.h"
+#include "cli_checks.h"
 #include "ste/fit/phase_table.h"
 #include "ste/fit/pipeline.h"
 #include "ste/fit/plots.h"
@@ -52,6 +53,7 @@ struct CliOptions {
   int jobs = 0;
   bool force = false;
   std::string aircraft_file, engines_file, export_openap;
+  unsigned long long max_file_mb = io::kDefaultMaxFileBytes >> 20;
 };
 
 std::atomic<bool> g_stop{false};
@@ -75,6 +77,10 @@ int main(int argc, char** argv) {
                "with a `file` column. Flights are grouped by type and each type is fitted jointly."};
   app.add_option("inputs", cli.inputs, "Trajectory CSV files, directories or manifests");
   app.add_option("--manifest", cli.manifest, "Manifest CSV (columns file, typecode; paths relative to it)");
+  app.add_flag("--allow-outside-manifest", req.allow_outside_manifest,
+               "Let manifests name absolute paths and paths outside their folder (refused by default)");
+  app.add_option("--max-file-mb", cli.max_file_mb, "Largest input file read [MiB], default 1024")
+      ->check(CLI::Range(1ULL, 1ULL << 24));
   app.add_flag("--keep-duplicates", req.keep_duplicates,
                "Keep a flight that repeats another's climb (same icao24, overlapping windows); by default the "
                "later one in input order is skipped");
@@ -129,8 +135,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--smoothing-window", req.preprocess.smoothing_window_s, "Local-polynomial window [s]")
       ->capture_default_str();
-  app.add_option("--column", cli.columns, "Map a column: NAME=HEADER (e.g. altitude=ALT_STD_FT); repeatable");
-  app.add_option("--unit", cli.units, "Unit of a column: NAME=UNIT (e.g. altitude=m, groundspeed=km/h); repeatable");
+  app.add_option("--column", cli.columns, "Map a column: NAME=HEADER (e.g. altitude=ALT_STD_FT); repeatable")
+      ->allow_extra_args(false)
+      ->check(cli::NameValueCheck());
+  app.add_option("--unit", cli.units, "Unit of a column: NAME=UNIT (e.g. altitude=m, groundspeed=km/h); repeatable")
+      ->allow_extra_args(false)
+      ->check(cli::NameValueCheck());
   app.add_option("--global-start", cli.global_start, "NLopt global start after the local solve: auto (always up to "
                                                      "20,000 steps, beyond only if the local solve fails or C_D0 ends "
                                                      "on 0), always, never")
@@ -156,6 +166,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 10000000))
       ->capture_default_str();
   app.add_option("--seed", req.sampler.seed, "Random seed (same seed, same draws, whatever the threads)")
+      ->check(cli::SeedCheck())
       ->capture_default_str();
   app.add_option("--target-accept", req.sampler.target_accept, "NUTS target acceptance")
       ->check(CLI::Range(0.05, 0.999))
@@ -218,6 +229,7 @@ int main(int argc, char** argv) {
     if (!req.csv.AddUnitSpec(u, &why)) return Fail(io::kExitUsage, "--unit " + u + ": " + why);
   if (!req.csv.Validate(&why)) return Fail(io::kExitUsage, why);
   if (const std::string bad = fit::CheckRequestValues(req); !bad.empty()) return Fail(io::kExitConfig, bad);
+  req.csv.max_file_bytes = cli.max_file_mb << 20;
   if (!req.model.Validate(&why)) return Fail(io::kExitConfig, "model options: " + why);
   if (!req.map.Validate(&why)) return Fail(io::kExitConfig, "solver options: " + why);
   if (!req.preprocess.Validate(&why)) return Fail(io::kExitConfig, "preprocessing options: " + why);

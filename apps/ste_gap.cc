@@ -3,6 +3,8 @@
 // end over ste::gap (docs/ste_gap.md, docs/gap.md).
 #include <CLI/CLI.hpp>
 
+#include "cli_checks.h"
+
 #include <cmath>
 #include <iostream>
 
@@ -74,7 +76,9 @@ int main(int argc, char** argv) {
                  "One-sided level of each candidate's held-out score (gain / se; 0.025: score 1.96)")
       ->check(CLI::Range(1e-6, 0.49))
       ->capture_default_str();
-  app.add_option("--seed", go.seed, "Seed of the reference simulation (and of --validate)")->capture_default_str();
+  app.add_option("--seed", go.seed, "Seed of the reference simulation (and of --validate)")
+      ->check(cli::SeedCheck())
+      ->capture_default_str();
   app.add_option("--climb-floor", req.preprocess.climb_floor_ft, "Lower end of the climb window [ft]")
       ->capture_default_str();
   app.add_option("--climb-ceiling", req.preprocess.climb_ceiling_ft, "Upper end of the climb window [ft]")

@@ -24,6 +24,7 @@
 #include "ste/fit/pipeline.h"
 #include "ste/fit/request_check.h"
 #include "ste/internal/json_output.h"
+#include "ste/internal/text.h"
 #include "ste/io/atomic_file.h"
 #include "ste/io/errors.h"
 #include "ste/mcmc/transforms.h"
@@ -204,7 +205,7 @@ json ModelJson(const fit::FitRequest& req, const model::SteModel& m, const std::
                                {"accel_walk_sd", o.accel_walk_sd_mps2}, {"vaccel_walk_sd", o.vaccel_walk_sd_mps2}};
   json flights = json::array();
   for (size_t f = 0; f < m.flights.size(); ++f)
-    flights.push_back({{"index", f}, {"file", m.flights[f].file}, {"steps", m.flights[f].size()},
+    flights.push_back({{"index", f}, {"file", internal::ToValidUtf8(m.flights[f].file)}, {"steps", m.flights[f].size()},
                        {"dt_s", m.flights[f].dt_s}, {"airspeed_source", trajectory::ToString(m.flights[f].airspeed_source)}});
   j["flights"] = flights;
   json bounds = json::array();

@@ -8,6 +8,8 @@
 // 73 output not writable (or holding files ste_sim did not write, without --force), 78 unknown
 // type or a configuration the aircraft cannot fly (e.g. too heavy to climb), 70 internal error.
 #include <CLI/CLI.hpp>
+
+#include "cli_checks.h"
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -21,6 +23,7 @@
 #include "ste/aircraft/aircraft_db.h"
 #include "ste/build_info.h"
 #include "ste/internal/json_output.h"
+#include "ste/internal/text.h"
 #include "ste/io/atomic_file.h"
 #include "ste/io/errors.h"
 #include "ste/io/output_record.h"
@@ -124,8 +127,12 @@ int main(int argc, char** argv) {
   std::vector<std::string> effect_specs;
   const model::ModelOptions fit_defaults;
   app.add_option("--type", type, "ICAO aircraft type designator, e.g. B744")->required();
-  app.add_option("--flights", fo.n_flights, "number of flights (1-100000)")->capture_default_str();
-  app.add_option("--seed", fo.seed, "random seed; flight i is the same whatever --flights")->capture_default_str();
+  app.add_option("--flights", fo.n_flights, "number of flights (1-100000)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--seed", fo.seed, "random seed; flight i is the same whatever --flights")
+      ->capture_default_str()
+      ->check(cli::SeedCheck());
   app.add_option("--cd0", cd0, "true zero-lift drag coefficient C_D0 [-] (default: the type's OpenAP value, else 0.02)");
   std::ostringstream e_help;
   e_help << "true Oswald factor e [-] (default: the midpoint of ste_fit's default prior of e, uniform on ["
@@ -142,20 +149,31 @@ int main(int argc, char** argv) {
                  "sd of noise on the drag coefficient [-], drawn every --cd-noise-interval and held (the Delta C_D "
                  "noise the STE model assumes; for calibration studies; 0-0.05)")
       ->capture_default_str();
-  app.add_option("--cd-noise-interval", so.cd_noise_interval_s, "interval of the drag-coefficient noise [s]")
-      ->capture_default_str();
+  app.add_option("--cd-noise-interval", so.cd_noise_interval_s, "interval of the drag-coefficient noise [s], 0.001-3600")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-3, 3600.0));
   app.add_option("--start-alt", so.start_alt_ft, "start pressure altitude [ft]")->capture_default_str();
   app.add_option("--end-alt", so.end_alt_ft, "end pressure altitude [ft]")->capture_default_str();
-  app.add_option("--obs-interval", so.obs_interval_s, "mean ADS-B update interval [s]")->capture_default_str();
-  app.add_option("--jitter", so.obs.interval_jitter_s, "update interval jitter, uniform +- [s]")->capture_default_str();
+  // Observation intervals between a tenth of a second (faster than any ADS-B feed) and a minute.
+  app.add_option("--obs-interval", so.obs_interval_s, "mean ADS-B update interval [s], 0.1-60")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 60.0));
+  app.add_option("--jitter", so.obs.interval_jitter_s, "update interval jitter, uniform +- [s]")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 60.0));
   app.add_option("--gap-probability", so.obs.gap_probability,
                  "probability of a " + Str(so.obs.gap_min_s) + "-" + Str(so.obs.gap_max_s) +
                      " s gap after each update [-]")
       ->capture_default_str();
-  app.add_option("--dt", so.integration_dt_s, "integration step [s]")->capture_default_str();
+  // A millisecond is a hundredth of the default step (the dynamics change over seconds); a
+  // finer step only multiplies the work without bound.
+  app.add_option("--dt", so.integration_dt_s, "integration step [s], 0.001-1")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-3, 1.0));
   app.add_option("--spacing", fo.flight_spacing_s,
                  "time between flight starts [s] (flight 0 starts " + UtcTime(so.start_epoch_s) + ")")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e7));
   app.add_flag("--tas", so.obs.tas, "add a Mode-S-like TAS column [kt, 1 kt steps]");
   app.add_flag("--temperature", so.obs.temperature, "add a static air temperature column [K, 0.25 K steps]");
   app.add_flag("--no-quantise", no_quantise, "report values unrounded (noise still added)");
@@ -342,11 +360,11 @@ int main(int argc, char** argv) {
       f.observed.file = name;
       manifest << name << "," << ac.typecode << "\n";
       json fj;
-      fj["file"] = name;
+      fj["file"] = internal::ToValidUtf8(name);
       fj["index"] = i;
       fj["seed"] = f.options.seed;
-      fj["icao24"] = f.options.icao24;
-      fj["callsign"] = f.options.callsign;
+      fj["icao24"] = internal::ToValidUtf8(f.options.icao24);
+      fj["callsign"] = internal::ToValidUtf8(f.options.callsign);
       fj["n_rows"] = f.observed.size();
       fj["start_time_s"] = f.truth.time_s.front();
       fj["end_time_s"] = f.truth.time_s.back();
