@@ -626,7 +626,7 @@ const std::vector<Case>& Cases() {
      std::string h = "timestamp,speed";
      for (int i = 0; i < 900; ++i) h += ",column_number_" + std::to_string(i);
      return Args(Write(e, "noalt.csv", h + "\n")); },
-   65, R"(noalt\.csv:1: missing required columns altitude, a speed \(groundspeed or TAS\); columns found: timestamp, speed, column_number_0, .*\.\.\.)",
+   65, R"(noalt\.csv:1: missing required columns altitude, a speed \(groundspeed, TAS or CAS\); columns found: timestamp, speed, column_number_0, .*\.\.\.)",
    Kept::kNoSummary, [](const Env&, const Run& r, const json&) {
      return Expect(r.err.size() < 2000, "stderr of " + std::to_string(r.err.size()) + " bytes"); }},
   {"file_over_size_limit", false, Edited("big.csv", [](Table& t) {
