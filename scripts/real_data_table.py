@@ -187,7 +187,9 @@ def main():
         o_cd0, o_k, o_e = (fnum(float(orow[c])) if orow.get(c) else None for c in ("openap_cd0", "openap_k", "openap_e"))
         for model in models:
             print(f"fitting {typ} ({len(files)} flights), {model} ...", file=sys.stderr, flush=True)
-            s = fit(args.bin_dir, ["--manifest", man], os.path.join(tdir, model), model, args, failures)
+            # The generated manifest lists the real set's files by absolute path, outside its own folder.
+            s = fit(args.bin_dir, ["--manifest", man], os.path.join(tdir, model), model, args, failures,
+                    ("--allow-outside-manifest",))
             if s is None:
                 md.append(f"| {typ} | {model} | 0/{len(files)} | fit failed | " + " | ".join(["–"] * 12) + " |")
                 continue
@@ -232,12 +234,16 @@ def main():
            "error kg | error % |", "|" + "---|" * 9]
     recorded = None
     qrows = []
-    for label, fname in (("with TAS", "A320_qar2023_climb.csv"), ("ADS-B only", "A320_qar2023_climb_adsb.csv")):
+    # The TAS file's mass column is an observation of the mass by default: the independent check fits it
+    # without (--ignore-recorded-mass); the anchored fit shows what C_D0 the kinematics give at that mass.
+    for label, fname, tag, extra in (
+            ("with TAS, mass ignored", "A320_qar2023_climb.csv", "tas", ("--ignore-recorded-mass",)),
+            ("with TAS and recorded mass", "A320_qar2023_climb.csv", "tas_mass", ()),
+            ("ADS-B only", "A320_qar2023_climb_adsb.csv", "adsb", ())):
         for model in models:
             print(f"fitting QAR {label}, {model} ...", file=sys.stderr, flush=True)
-            tag = "tas" if "TAS" in label else "adsb"
             s = fit(args.bin_dir, [os.path.join(QAR, fname)], os.path.join(qdir, f"{tag}_{model}"), model, args,
-                    failures)
+                    failures, extra)
             if s is None:
                 qrows.append((label, model, None))
                 continue
