@@ -163,3 +163,18 @@ if(TARGET ste_sim AND TARGET ste_gap AND TARGET ste_logdensity)
                    $<TARGET_FILE:ste_fit> ${CMAKE_CURRENT_BINARY_DIR}/cases/openap_export)
   set_tests_properties(cli.openap_export.yaml PROPERTIES LABELS cli TIMEOUT 300)
 endif()
+
+# Under AddressSanitizer and UndefinedBehaviorSanitizer every run of a tool is
+# several times slower than in a release build, and the CLI tests run whole
+# fits: their time limits (which guard against hangs, not against slowness)
+# are scaled to match, so that the sanitizer run checks the same tests.
+if(STE_SANITIZE)
+  get_property(ste_cli_tests DIRECTORY PROPERTY TESTS)
+  foreach(t IN LISTS ste_cli_tests)
+    get_test_property(${t} TIMEOUT limit)
+    if(limit)
+      math(EXPR limit "${limit} * 4")
+      set_tests_properties(${t} PROPERTIES TIMEOUT ${limit})
+    endif()
+  endforeach()
+endif()
