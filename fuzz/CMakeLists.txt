@@ -10,12 +10,13 @@ endif()
 set(STE_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 add_library(ste_fuzz_input STATIC
   ${PROJECT_SOURCE_DIR}/src/io/trajectory_csv.cc
+  ${PROJECT_SOURCE_DIR}/src/io/input_stream.cc
   ${PROJECT_SOURCE_DIR}/src/io/manifest.cc
   ${PROJECT_SOURCE_DIR}/src/trajectory/preprocess.cc
   ${PROJECT_SOURCE_DIR}/src/trajectory/smoothing.cc)
 target_compile_features(ste_fuzz_input PUBLIC cxx_std_17)
 target_include_directories(ste_fuzz_input PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(ste_fuzz_input PUBLIC Eigen3::Eigen)
+target_link_libraries(ste_fuzz_input PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB)
 target_compile_options(ste_fuzz_input PRIVATE -fsanitize=fuzzer-no-link ${STE_FUZZ_SANITIZERS})
 
 foreach(name fuzz_trajectory_csv fuzz_preprocess fuzz_manifest)
