@@ -11,6 +11,7 @@
 #include <optional>
 #include <set>
 
+#include "aircraft_table_options.h"
 #include "ste/build_info.h"
 #include "ste/fit/openap_export.h"
 #include "cli_checks.h"
@@ -88,10 +89,7 @@ int main(int argc, char** argv) {
   app.add_option("--out", cli.out_dir, "Output directory: summary.json and steps.csv (per type in a subfolder if several); "
                                        "an earlier run's files there that this run does not write are removed");
   app.add_flag("--force", cli.force, "Write into --out even if it holds files ste_fit did not write (they are kept)");
-  app.add_option("--aircraft", cli.aircraft_file, "Aircraft CSV with the columns of data/aircraft.csv: its types are "
-                                                  "added to the built-in ones, or replace those of the same typecode");
-  app.add_option("--engines", cli.engines_file, "Engine CSV with the columns of data/engines.csv: added to the built-in "
-                                                "engines, or replacing those of the same name");
+  cli::AddAircraftTableOptions(app, &cli.aircraft_file, &cli.engines_file);
   app.add_option("--export-openap", cli.export_openap, "Also write the fitted clean polar of each type as DIR/<type>.yml "
                                                        "in OpenAP's drag-polar layout (posterior or MAP, sd as comments)");
   app.add_option("--model", cli.model, "Model: kinematic (latent trajectory, per-flight mass) or paper "

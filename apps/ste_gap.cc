@@ -8,6 +8,7 @@
 #include <cmath>
 #include <iostream>
 
+#include "aircraft_table_options.h"
 #include "ste/build_info.h"
 #include "ste/fit/pipeline.h"
 #include "ste/fit/request_check.h"
@@ -58,10 +59,7 @@ int main(int argc, char** argv) {
                                    "earlier run's files there that this run does not write are removed")
       ->required();
   app.add_flag("--force", force, "Write into --out even if it holds files ste_gap did not write (they are kept)");
-  app.add_option("--aircraft", aircraft_file, "Aircraft CSV with the columns of data/aircraft.csv: its types are "
-                                              "added to the built-in ones, or replace those of the same typecode");
-  app.add_option("--engines", engines_file, "Engine CSV with the columns of data/engines.csv: added to the built-in "
-                                            "engines, or replacing those of the same name");
+  cli::AddAircraftTableOptions(app, &aircraft_file, &engines_file);
   app.add_option("--effects", effects, "Candidate effects, comma-separated (default: all)");
   app.add_option("--folds", go.folds, "Cross-validation folds over flights")
       ->check(CLI::Range(2, 100))

@@ -20,6 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "aircraft_table_options.h"
 #include "ste/build_info.h"
 #include "ste/fit/pipeline.h"
 #include "ste/fit/request_check.h"
@@ -264,10 +265,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--engine", engine, "Engine: default, max-thrust or an engine name from data/engines.csv")
       ->capture_default_str();
-  app.add_option("--aircraft", aircraft_file, "Aircraft CSV with the columns of data/aircraft.csv: its types are "
-                                              "added to the built-in ones, or replace those of the same typecode");
-  app.add_option("--engines", engines_file, "Engine CSV with the columns of data/engines.csv: added to the built-in "
-                                            "engines, or replacing those of the same name");
+  cli::AddAircraftTableOptions(app, &aircraft_file, &engines_file);
   app.add_option("--thrust-form", thrust, "Thrust model form: smooth or exact")
       ->check(CLI::IsMember({"smooth", "exact"}))
       ->capture_default_str();

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "aircraft_table_options.h"
 #include "ste/aircraft/aircraft_db.h"
 #include "ste/build_info.h"
 #include "ste/internal/json_output.h"
@@ -199,10 +200,7 @@ int main(int argc, char** argv) {
                                    "run does not write are removed")
       ->required();
   app.add_flag("--force", force, "write into --out even if it holds files ste_sim did not write (they are kept)");
-  app.add_option("--aircraft", aircraft_file, "aircraft CSV with the columns of data/aircraft.csv: its types are "
-                                              "added to the built-in ones, or replace those of the same typecode");
-  app.add_option("--engines", engines_file, "engine CSV with the columns of data/engines.csv: added to the built-in "
-                                            "engines, or replacing those of the same name");
+  cli::AddAircraftTableOptions(app, &aircraft_file, &engines_file);
   app.add_flag("-q,--quiet", quiet, "print nothing but errors (notes stay in truth.json)");
   app.set_version_flag("--version", [] {
     std::string v = ste::VersionText("ste_sim");
