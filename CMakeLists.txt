@@ -34,6 +34,7 @@ find_package(ZLIB REQUIRED)
 ste_embed_text_files(STE_EMBEDDED_SOURCE
   ${CMAKE_CURRENT_SOURCE_DIR}/data/aircraft.csv
   ${CMAKE_CURRENT_SOURCE_DIR}/data/engines.csv
+  ${CMAKE_CURRENT_SOURCE_DIR}/data/thrust_calibration.csv
   ${CMAKE_CURRENT_SOURCE_DIR}/data/reference/paper_table_viii.csv)
 
 # Instructions of the build machine (AVX2, AVX-512, FMA): off by default, so

@@ -12,6 +12,7 @@
 #include <set>
 
 #include "aircraft_table_options.h"
+#include "thrust_level_options.h"
 #include "ste/build_info.h"
 #include "ste/fit/openap_export.h"
 #include "cli_checks.h"
@@ -20,6 +21,7 @@
 #include "ste/fit/plots.h"
 #include "ste/fit/polar_comparison.h"
 #include "ste/fit/report.h"
+#include "ste/fit/thrust_calibration_record.h"
 #include "ste/fit/request_check.h"
 #include "ste/io/atomic_file.h"
 #include "ste/io/errors.h"
@@ -53,7 +55,7 @@ struct CliOptions {
   std::string integrator = mcmc::ToString(mcmc::SamplerOptions().integrator);
   int jobs = 0;
   bool force = false;
-  std::string aircraft_file, engines_file, export_openap;
+  std::string aircraft_file, engines_file, export_openap, write_calibration;
   unsigned long long max_file_mb = io::kDefaultMaxFileBytes >> 20;
 };
 
@@ -90,6 +92,11 @@ int main(int argc, char** argv) {
                                        "an earlier run's files there that this run does not write are removed");
   app.add_flag("--force", cli.force, "Write into --out even if it holds files ste_fit did not write (they are kept)");
   cli::AddAircraftTableOptions(app, &cli.aircraft_file, &cli.engines_file);
+  cli::ThrustLevelCli thrust_cli;
+  cli::AddThrustLevelOptions(app, &thrust_cli);
+  app.add_option("--write-thrust-calibration", cli.write_calibration,
+                 "Also write FILE: a calibration record (the columns of data/thrust_calibration.csv) per type whose "
+                 "flights include one with a recorded mass, from the fitted thrust level (posterior, else MAP)");
   app.add_option("--export-openap", cli.export_openap, "Also write the fitted clean polar of each type as DIR/<type>.yml "
                                                        "in OpenAP's drag-polar layout (posterior or MAP, sd as comments)");
   app.add_option("--model", cli.model, "Model: kinematic (latent trajectory, per-flight mass) or paper "
@@ -240,6 +247,7 @@ int main(int argc, char** argv) {
   std::optional<io::OutputRecord> record;  // what this run writes into --out
   try {
     db = aircraft::AircraftDatabase::Builtin().WithFiles(cli.aircraft_file, cli.engines_file);
+    if (!cli::ApplyThrustLevelOptions(thrust_cli, &req, &why)) return Fail(io::kExitUsage, why);
     if (!cli.out_dir.empty()) record.emplace(cli.out_dir, "ste_fit", cli.force);
   } catch (const io::DataError& e) {
     return Fail(e.exit_code(), e.what());
@@ -283,6 +291,7 @@ int main(int argc, char** argv) {
     if (!cli.out_dir.empty()) io::MakeDirectories(cli.out_dir);
     int failed_types = 0, last_code = 0;
     std::vector<fit::PhaseRow> phase_rows;
+    std::vector<aircraft::ThrustCalibration> calibration_records;
     // MAP points of all types, several types at a time; then sampling and
     // output type by type (the chains of one type use the cores).
     const io::ProgressMode progress_mode = cli.quiet ? io::ProgressMode::kOff : io::ProgressMode::kAuto;
@@ -339,6 +348,13 @@ int main(int argc, char** argv) {
           if (!pr.error.empty()) std::cerr << "ste_fit: plots: " << pr.error << "\n";
         }
       }
+      if (!cli.write_calibration.empty()) {
+        std::string why_not;
+        if (auto rec = fit::CalibrationRecord(tf, post.get(), &why_not))
+          calibration_records.push_back(*rec);
+        else
+          std::cerr << "ste_fit: type " << g.typecode << ": no thrust calibration record: " << why_not << "\n";
+      }
       // The all-phase drag-polar row of this type (posterior if sampled, else MAP).
       const int n_flights = static_cast<int>(tf.flight_indices.size());
       if (post && post->draws_per_chain >= 4)
@@ -376,6 +392,15 @@ int main(int argc, char** argv) {
       io::WriteFileAtomically(cli.out_dir + "/drag_polar_comparison.csv", fit::PolarComparisonCsv(compared));
       for (const char* f : {"table.csv", "table.json", "report.md", "comparison.csv"})
         wrote(cli.out_dir + "/drag_polar_" + f);
+    }
+    if (!cli.write_calibration.empty()) {
+      if (calibration_records.empty()) {
+        if (record) record->Finish();
+        return Fail(io::kExitData, "--write-thrust-calibration: no type could be calibrated; " +
+                                       cli.write_calibration + " not written");
+      }
+      io::WriteFileAtomically(cli.write_calibration, aircraft::ThrustCalibrationCsv(calibration_records));
+      if (!cli.quiet) std::cout << "  thrust calibration " << cli.write_calibration << "\n";
     }
     if (!cli.export_openap.empty() && !phase_rows.empty()) {
       io::MakeDirectories(cli.export_openap);

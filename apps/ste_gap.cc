@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "aircraft_table_options.h"
+#include "thrust_level_options.h"
 #include "ste/build_info.h"
 #include "ste/fit/pipeline.h"
 #include "ste/fit/request_check.h"
@@ -38,7 +39,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "ste_gap: diagnose the sim-to-real gap of the kinematic STE model on ADS-B climbs: measure how far the\n"
       "flights are from flights simulated from the fitted model, locate the misfit, fit each candidate effect\n"
-      "(wind, temperature, derate, bank, config, fuelburn, lag, compressibility), score it by cross-validation\n"
+      "(wind, temperature, derate, thrust, bank, config, fuelburn, lag, compressibility), score it by cross-validation\n"
       "over flights and report the effect(s) that explain the gap. Writes DIR/gap.json and DIR/report.md.\n"
       "Exit codes: 0 ok, 64 bad options, 65 bad data, 66 no input, 70 internal error, 73 cannot write (or --out\n"
       "holds files ste_gap did not write, without --force), 78 config."};
@@ -60,6 +61,8 @@ int main(int argc, char** argv) {
       ->required();
   app.add_flag("--force", force, "Write into --out even if it holds files ste_gap did not write (they are kept)");
   cli::AddAircraftTableOptions(app, &aircraft_file, &engines_file);
+  cli::ThrustLevelCli thrust_cli;
+  cli::AddThrustLevelOptions(app, &thrust_cli);
   app.add_option("--effects", effects, "Candidate effects, comma-separated (default: all)");
   app.add_option("--folds", go.folds, "Cross-validation folds over flights")
       ->check(CLI::Range(2, 100))
@@ -122,6 +125,8 @@ int main(int argc, char** argv) {
   req.type_override = type_override;
   try {
     const aircraft::AircraftDatabase db = aircraft::AircraftDatabase::Builtin().WithFiles(aircraft_file, engines_file);
+    std::string why;
+    if (!cli::ApplyThrustLevelOptions(thrust_cli, &req, &why)) return Fail(io::kExitUsage, why);
     io::OutputRecord record(out_dir, "ste_gap", force);
     io::MakeDirectories(out_dir);
     if (validate) {
@@ -157,7 +162,12 @@ int main(int argc, char** argv) {
         const auto ac = db.Find(g.typecode);
         std::vector<trajectory::FlightSeries> flights;
         for (int i : g.flight_indices) flights.push_back(loaded.flights[i].series);
-        gap::GapReport r = gap::Diagnose(ac, flights, req.model, go);
+        // The base model's thrust level: the calibration (default), none, or the given prior.
+        const fit::ThrustLevelChoice thrust = fit::ChooseThrustLevel(ac, req);
+        model::ModelOptions base = req.model;
+        base.thrust_level = thrust.level;
+        gap::GapReport r = gap::Diagnose(ac, flights, base, go);
+        r.notes.insert(r.notes.begin(), "base model: " + thrust.note);
         // Flights with TAS: the wind diagnosis of their groundspeed-only view against the measured wind.
         for (size_t i = 0; i < flights.size(); ++i) {
           if (!trajectory::IsAirRelative(flights[i].airspeed_source)) continue;
@@ -177,7 +187,7 @@ int main(int argc, char** argv) {
             continue;
           }
           if (go.progress) go.progress("wind check: " + flights[i].file + " without its TAS column");
-          r.wind_checks.push_back(gap::CheckWind(ac, flights, i, gs.flights[0].series, req.model));
+          r.wind_checks.push_back(gap::CheckWind(ac, flights, i, gs.flights[0].series, base));
         }
         io::MakeDirectories(dir);
         std::vector<std::string> png;
@@ -192,7 +202,7 @@ int main(int argc, char** argv) {
           gap::HoldoutOptions ho;
           ho.folds = holdout_folds;
           ho.gap = go;
-          const gap::HoldoutResult h = gap::Holdout(ac, flights, req.model, ho);
+          const gap::HoldoutResult h = gap::Holdout(ac, flights, base, ho);
           io::WriteFileAtomically(dir + "/holdout.json", gap::HoldoutJson(h));
           record.Add(dir + "/holdout.json");
           md += gap::HoldoutMarkdown(h);

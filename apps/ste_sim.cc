@@ -89,6 +89,7 @@ json EffectsJson(const ste::sim::EffectRecord& r) {
   j["wind_shear_inertia"] = e.wind_shear_inertia;
   j["temperature_dT_K"] = e.temperature_dT_K;
   j["derate"] = e.derate;
+  j["thrust"] = e.thrust_level;
   j["bank_rad"] = e.bank_rad;
   j["bank_deg"] = e.bank_rad / ste::units::kDeg_rad;
   j["bank_duration_s"] = e.bank_duration_s;
@@ -189,6 +190,7 @@ int main(int argc, char** argv) {
                      " ft, linear in altitude (keys ref_ft, inertia=0|1)\n"
                  "  temperature=K   extra ISA deviation (density, Mach, thrust)\n"
                  "  derate=FRAC     thrust reduction, 0.1 = 90 % climb thrust\n"
+                 "  thrust=FACTOR   thrust level against the model, 1.15 = 115 % of maximum-climb thrust\n"
                  "  bank=DEG        one coordinated turn (keys duration [s, " + Str(ef.bank_duration_s) +
                      "], roll_rate [deg/s, " + Str(ef.bank_roll_rate_radps / units::kDeg_rad) + "])\n"
                  "  config=DCD0     flaps below " + Str(ef.config_retract_alt_m / kFoot_m) +

@@ -83,10 +83,13 @@ void ComputeLaplace(const model::SteModel& m, std::vector<double>& x, const MapO
   ceres::Covariance cov(co);
   double* polar = x.data() + m.program.block(m.polar_block).offset;
   std::vector<std::pair<const double*, const double*>> pairs = {{polar, polar}};
+  const double* level = m.thrust_level_block >= 0 ? x.data() + m.program.block(m.thrust_level_block).offset : nullptr;
+  if (level) pairs.emplace_back(level, level), pairs.emplace_back(polar, level);
   for (const auto& lay : m.layout)
     if (lay.mass_block >= 0) {
       const double* mb = x.data() + m.program.block(lay.mass_block).offset;
       pairs.emplace_back(mb, mb);
+      if (level) pairs.emplace_back(mb, level);
     }
   LaplaceResult& L = r->laplace;
   L.flight_mass_sd_kg.assign(m.layout.size(), NAN);
@@ -109,6 +112,21 @@ void ComputeLaplace(const model::SteModel& m, std::vector<double>& x, const MapO
     double v;
     cov.GetCovarianceBlock(mb, mb, &v);
     L.flight_mass_sd_kg[fi] = v >= 0 ? std::sqrt(v) : NAN;
+  }
+  if (level) {
+    double vf, cf[2];
+    cov.GetCovarianceBlock(level, level, &vf);
+    cov.GetCovarianceBlock(polar, level, cf);
+    L.thrust_factor_sd = vf >= 0 ? std::sqrt(vf) : NAN;
+    L.thrust_factor_cd0_corr = cf[0] / (L.cd0_sd * L.thrust_factor_sd);
+    L.thrust_factor_mass_corr.assign(m.layout.size(), NAN);
+    for (size_t fi = 0; fi < m.layout.size(); ++fi) {
+      if (m.layout[fi].mass_block < 0) continue;
+      const double* mb = x.data() + m.program.block(m.layout[fi].mass_block).offset;
+      double c;
+      cov.GetCovarianceBlock(mb, level, &c);
+      L.thrust_factor_mass_corr[fi] = c / (L.flight_mass_sd_kg[fi] * L.thrust_factor_sd);
+    }
   }
   if (!L.ok) L.message = "covariance of the polar is not positive";
 }
@@ -354,6 +372,8 @@ MapResult FitMap(model::SteModel& m, const MapOptions& o) {
   r.cd0 = m.Cd0(x.data());
   r.e = m.Oswald(x.data());
   r.k = m.K(x.data());
+  r.thrust_factor = m.ThrustLevel(x.data());
+  r.thrust_factor_sampled = m.thrust_level_block >= 0;
   r.rms_delta_cd = RmsDeltaCd(m, x.data());
   for (size_t f = 0; f < m.flights.size(); ++f) r.flight_mass_kg.push_back(m.MeanMass(x.data(), static_cast<int>(f)));
   if (!s.usable) r.warnings.push_back("the solver returned no usable solution: " + s.termination);

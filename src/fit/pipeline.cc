@@ -170,21 +170,62 @@ aircraft::AircraftSpec ResolveAircraft(const std::string& typecode, const FitReq
   return req.engine_name.empty() ? db.Find(typecode, req.engine_choice) : db.FindWithEngine(typecode, req.engine_name);
 }
 
+ThrustLevelChoice ChooseThrustLevel(const aircraft::AircraftSpec& ac, const FitRequest& req) {
+  ThrustLevelChoice c;
+  auto level_text = [](const model::ThrustLevel& f) {
+    return f.sampled() ? "f ~ LogNormal(log " + Fixed(f.mean, 3) + ", " + Fixed(f.log_sd, 3) + ")"
+                       : "f = " + Fixed(f.mean, 3) + " (held)";
+  };
+  switch (req.thrust_source) {
+    case FitRequest::ThrustSource::kNone:
+      c.source = "none";
+      c.note = "thrust level: uncalibrated maximum-climb thrust, f = 1 (--thrust-calibration none)";
+      return c;
+    case FitRequest::ThrustSource::kPrior:
+      c.source = "prior";
+      c.level = req.thrust_factor_prior;
+      c.note = "thrust level " + level_text(c.level) + " as given (--thrust-factor-prior)";
+      return c;
+    case FitRequest::ThrustSource::kCalibration: break;
+  }
+  const aircraft::ThrustCalibrationTable& table = req.calibration();
+  const aircraft::ThrustCalibration* r = table.Find(ac.engine.name);
+  if (!r)
+    throw std::invalid_argument("thrust calibration " + table.name() + " has no row for engine " + ac.engine.name +
+                                " and no default row (engine *)");
+  c.source = "calibration";
+  c.table = table.name();
+  c.record = *r;
+  c.engine_matched = !r->is_default();
+  c.level = r->Level();
+  if (!req.sample_calibrated_level) c.level.log_sd = 0.0;
+  c.note = "thrust level " + level_text(c.level) + " from " + table.name() + " line " + std::to_string(r->line) +
+           (c.engine_matched ? " (engine " + r->engine + ", " + std::to_string(r->flights) + " flight(s) of known mass)"
+                             : " (default row: no calibration for engine " + ac.engine.name +
+                                   "; transferred from the calibrated engines, sd of log f " +
+                                   Fixed(r->log_sd, 3) + ")");
+  return c;
+}
+
 TypeFit FitType(const LoadResult& loaded, const TypeGroup& group, const FitRequest& req) {
   TypeFit tf;
   tf.typecode = group.typecode;
   tf.aircraft = ResolveAircraft(group.typecode, req);
   tf.flight_indices = group.flight_indices;
+  tf.thrust = ChooseThrustLevel(tf.aircraft, req);
+  model::ModelOptions mo = req.model;
+  mo.thrust_level = tf.thrust.level;
   std::vector<trajectory::FlightSeries> series;
   for (int i : group.flight_indices) series.push_back(loaded.flights[i].series);
-  tf.model = model::BuildSteModel(tf.aircraft, std::move(series), req.model);
+  tf.model = model::BuildSteModel(tf.aircraft, std::move(series), mo);
   tf.map = FitMap(tf.model, req.map);
   // Assumptions common to the fit, in addition to each flight's own.
   const aircraft::MassPrior mp = tf.aircraft.mass_prior();
   tf.assumptions.push_back("engine " + tf.aircraft.engine.name + " (" +
                            (req.engine_name.empty() ? ToString(req.engine_choice) : "named") + " choice), " +
                            std::to_string(tf.aircraft.n_engines) + " engines, maximum climb thrust (Bartel & Young, " +
-                           physics::ToString(req.model.thrust_form) + " form), no derate");
+                           physics::ToString(req.model.thrust_form) + " form) times the thrust level f, no derate");
+  tf.assumptions.push_back(tf.thrust.note);
   tf.assumptions.push_back("mass prior Normal(" + Fixed(mp.mean_kg, 0) + ", " + Fixed(mp.sd_kg, 0) +
                            ") kg truncated to [OEW " + Fixed(mp.lower_kg, 0) + ", MTOW " + Fixed(mp.upper_kg, 0) + "]");
   tf.assumptions.push_back("Delta C_D noise sigma_cd = " + Fixed(tf.map.sigma_cd, 4) +

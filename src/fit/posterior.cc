@@ -28,6 +28,13 @@ Eigen::MatrixXd Column(const std::vector<Eigen::MatrixXd>& values, int j, int n)
   return m;
 }
 
+// Pearson correlation of two equally shaped draw matrices (all chains pooled).
+double Correlation(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  const Eigen::ArrayXd x = a.reshaped().array() - a.mean(), y = b.reshaped().array() - b.mean();
+  const double den = std::sqrt((x * x).sum() * (y * y).sum());
+  return den > 0 ? (x * y).sum() / den : NAN;
+}
+
 // `label` names the quantity in the warnings (default: its column name).
 void CheckSummary(const diagnostics::ParameterSummary& s, std::vector<std::string>* w, const std::string& label = "") {
   const std::string& n = label.empty() ? s.name : label;
@@ -118,6 +125,8 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
       p.names.push_back("mass_step." + std::to_string(f + 1) + "." + std::to_string(t + 1));
       step_mass_at.push_back(m.program.block(m.layout[f].step_mass_blocks[t]).offset);
     }
+  const int level_at = m.thrust_level_block >= 0 ? m.program.block(m.thrust_level_block).offset : -1;
+  if (level_at >= 0) p.names.push_back("thrust_factor");
 
   std::unique_ptr<model::LaplacePreconditioned> pre;
   // Only these quantities are kept per draw, on their natural scale: the
@@ -133,6 +142,7 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
     (*out)[j++] = m.K(x.data());
     for (int f = 0; f < nf; ++f) (*out)[j++] = m.MeanMass(x.data(), f);
     for (int at : step_mass_at) (*out)[j++] = x[at];
+    if (level_at >= 0) (*out)[j++] = x[level_at];
   };
   if (reparameterise) {
     pre = std::make_unique<model::LaplacePreconditioned>(target, u0);
@@ -195,9 +205,20 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
   p.k = summarize(2);
   for (int f = 0; f < nf; ++f) p.flight_mass.push_back(summarize(3 + f));
   for (size_t s = 0; s < step_mass_at.size(); ++s) p.step_mass.push_back(summarize(3 + nf + static_cast<int>(s)));
+  if (level_at >= 0) {
+    const int j = static_cast<int>(p.names.size()) - 1;
+    p.has_thrust_factor = true;
+    p.thrust_factor = summarize(j);
+    if (n >= 4) {
+      const Eigen::MatrixXd f = Column(p.values, j, n);
+      p.thrust_factor_cd0_corr = Correlation(f, Column(p.values, 0, n));
+      for (int fl = 0; fl < nf; ++fl) p.thrust_factor_mass_corr.push_back(Correlation(f, Column(p.values, 3 + fl, n)));
+    }
+  }
 
   // Warnings.
   for (const auto* s : {&p.cd0, &p.e, &p.k}) CheckSummary(*s, &p.warnings);
+  if (p.has_thrust_factor) CheckSummary(p.thrust_factor, &p.warnings);
   std::vector<std::string> files;
   for (const auto& fl : m.flights) files.push_back(fl.file);
   const std::vector<std::string> flight_names = FlightNames(files);

@@ -99,6 +99,12 @@ json PosteriorJson(const Posterior& p, const mcmc::SamplerOptions& o) {
       j["step_mass_kg"].push_back(e);
     }
   }
+  if (p.has_thrust_factor) {
+    j["thrust_factor"] = SummaryJsonOf(p.thrust_factor);
+    j["thrust_factor"]["corr_cd0"] = Num(p.thrust_factor_cd0_corr);
+    j["thrust_factor"]["corr_mass"] = json::array();
+    for (double c : p.thrust_factor_mass_corr) j["thrust_factor"]["corr_mass"].push_back(Num(c));
+  }
   j["draws_per_chain"] = p.draws_per_chain;
   j["draws_completed_per_chain"] = p.draws_completed;
   j["interrupted"] = p.interrupted;
@@ -208,6 +214,30 @@ std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const T
                                 {"note", m.global_start_note}}},
               {"sigma_profile_steps", m.sigma_profile_steps},
               {"solver_report", m.solver_report}};
+  j["map"]["thrust_factor"] = Num(m.thrust_factor);
+  if (m.thrust_factor_sampled) {
+    j["map"]["thrust_factor_sd"] = Num(m.laplace.thrust_factor_sd);
+    j["map"]["thrust_factor_corr_cd0"] = Num(m.laplace.thrust_factor_cd0_corr);
+    j["map"]["thrust_factor_corr_mass"] = json::array();
+    for (double c : m.laplace.thrust_factor_mass_corr) j["map"]["thrust_factor_corr_mass"].push_back(Num(c));
+  }
+  const ThrustLevelChoice& tc = fit.thrust;
+  j["thrust_calibration"] = {{"source", tc.source},
+                             {"factor_prior", {{"mean", tc.level.mean}, {"log_sd", tc.level.log_sd},
+                                               {"sampled", fit.model.thrust_level_block >= 0}}},
+                             {"note", ToValidUtf8(tc.note)}};
+  if (tc.source == "calibration") {
+    const aircraft::ThrustCalibration& r = tc.record;
+    j["thrust_calibration"]["table"] = ToValidUtf8(tc.table);
+    j["thrust_calibration"]["engine_matched"] = tc.engine_matched;
+    j["thrust_calibration"]["record"] = {{"engine", ToValidUtf8(r.engine)}, {"factor", r.factor},
+                                         {"log_sd", r.log_sd}, {"flights", r.flights},
+                                         {"types", ToValidUtf8(r.types)},
+                                         {"altitude_band_ft", ToValidUtf8(r.altitude_band_ft)},
+                                         {"speed_band_kt", ToValidUtf8(r.speed_band_kt)},
+                                         {"data_date", ToValidUtf8(r.data_date)}, {"method", ToValidUtf8(r.method)},
+                                         {"source", ToValidUtf8(r.source)}, {"line", r.line}};
+  }
   const Identifiability id = AssessIdentifiability(fit, posterior);
   j["identifiability"] = {{"cd0_contraction", Num(id.cd0_contraction)},
                           {"e_contraction", Num(id.e_contraction)},
@@ -285,6 +315,11 @@ std::string HumanSummary(const LoadResult& loaded, const TypeFit& fit, const Pos
     o << "  k    = " << pm(m.k, m.laplace.k_sd, "%.4f") << "\n";
     o << "  e    = " << pm(m.e, m.laplace.e_sd, "%.3f") << "   (MAP +- Laplace sd)\n";
   }
+  if (m.thrust_factor_sampled)
+    o << "  thrust factor f = " << pm(m.thrust_factor, m.laplace.thrust_factor_sd, "%.3f") << "   (T = f T_max; prior "
+      << fit.thrust.source << ")\n";
+  else
+    o << "  thrust factor f = " << Format("%.3f", m.thrust_factor) << "   (held; " << fit.thrust.source << ")\n";
   const std::vector<std::string> names = FlightNames(fit);
   for (size_t i = 0; i < fit.flight_indices.size(); ++i) {
     const auto& sd = m.laplace.flight_mass_sd_kg;
@@ -301,6 +336,7 @@ std::string HumanSummary(const LoadResult& loaded, const TypeFit& fit, const Pos
     o << "    C_D0 = " << q(post->cd0, "%.4f") << "\n";
     o << "    k    = " << q(post->k, "%.4f") << "\n";
     o << "    e    = " << q(post->e, "%.3f") << "\n";
+    if (post->has_thrust_factor) o << "    f    = " << q(post->thrust_factor, "%.3f") << "\n";
     for (size_t i = 0; i < post->flight_mass.size(); ++i)
       o << "    mass " << (i < names.size() ? names[i] : std::to_string(i + 1)) << " = "
         << q(post->flight_mass[i], "%.0f", " kg") << "\n";

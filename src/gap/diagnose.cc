@@ -34,6 +34,8 @@ std::pair<double, double> Prior(const std::string& name) {
   for (const model::EffectPrior& p : {model::kThrustFactorPrior, model::kFlapDcd0Prior, model::kFuelFactorPrior,
                                       model::kCriticalMachPrior, model::kDeltaTPrior})
     if (name == p.name) return {p.mean, p.sd};
+  // The thrust level: its candidate's prior about the base level (sd of log f ~ relative sd).
+  if (name == "thrust_level") return {1.0, model::kThrustCandidateLogSd};
   return {model::kWindPrior.mean, model::kWindPrior.sd};  // wind_sea_level_mps, wind_10000ft_mps
 }
 
@@ -545,7 +547,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     if (!no_mark) continue;
     // The effect leaves no mark on the residuals of these data: not identifiable from them.
     const std::string why = c.effect == "wind" ? " (without airspeed a wind trades off against the flight's mass and C_D0)"
-                            : c.effect == "derate" || c.effect == "fuelburn"
+                            : c.effect == "derate" || c.effect == "thrust" || c.effect == "fuelburn"
                                 ? " (it trades off against C_D0 and mass)"
                                 : "";
     c.note += std::string(c.note.empty() ? "" : "; ") + "no mark on the residuals: not identifiable from these data" + why;

@@ -9,8 +9,8 @@ namespace ste::gap {
 
 const std::vector<Effect>& AllEffects() {
   static const std::vector<Effect> all = {Effect::kWind,   Effect::kTemperature, Effect::kDerate,
-                                          Effect::kBank,   Effect::kConfig,      Effect::kFuelBurn,
-                                          Effect::kLag,    Effect::kCompressibility};
+                                          Effect::kThrust, Effect::kBank,        Effect::kConfig,
+                                          Effect::kFuelBurn, Effect::kLag,       Effect::kCompressibility};
   return all;
 }
 
@@ -19,6 +19,7 @@ const char* ToString(Effect e) {
     case Effect::kWind: return "wind";
     case Effect::kTemperature: return "temperature";
     case Effect::kDerate: return "derate";
+    case Effect::kThrust: return "thrust";
     case Effect::kBank: return "bank";
     case Effect::kConfig: return "config";
     case Effect::kFuelBurn: return "fuelburn";
@@ -67,6 +68,7 @@ model::ModelOptions WithEffects(const model::ModelOptions& base, const EffectSet
   o.effects.wind = Contains(s, Effect::kWind);
   o.effects.temperature = Contains(s, Effect::kTemperature);
   o.effects.derate = Contains(s, Effect::kDerate);
+  o.effects.thrust = Contains(s, Effect::kThrust);
   o.effects.bank = Contains(s, Effect::kBank);
   o.effects.config = Contains(s, Effect::kConfig);
   o.effects.fuelburn = Contains(s, Effect::kFuelBurn);

@@ -7,8 +7,15 @@
 namespace ste::gap {
 
 const std::vector<std::string>& SharedBlockNames() {
-  static const std::vector<std::string> names = {"thrust_factor", "flap_dcd0", "fuel_factor", "critical_mach"};
+  static const std::vector<std::string> names = {"thrust_factor", "flap_dcd0", "fuel_factor", "critical_mach",
+                                                 "thrust_level"};
   return names;
+}
+
+// The shared blocks in the order of SharedBlockNames (-1: absent).
+std::vector<int> SharedBlocks(const model::SteModel& m) {
+  return {m.effect_blocks.thrust_factor, m.effect_blocks.flap_dcd0, m.effect_blocks.fuel_factor,
+          m.effect_blocks.critical_mach, m.thrust_level_block};
 }
 
 SetFit FitSet(const aircraft::AircraftSpec& ac, std::vector<trajectory::FlightSeries> flights,
@@ -39,11 +46,11 @@ SetFit FitSet(const aircraft::AircraftSpec& ac, std::vector<trajectory::FlightSe
     x0[polar] = start.globals.at("cd0");
     x0[polar + 1] = start.globals.at("e");
     m.program.SetConstant(m.polar_block);
-    const int shared[] = {m.effect_blocks.thrust_factor, m.effect_blocks.flap_dcd0, m.effect_blocks.fuel_factor,
-                          m.effect_blocks.critical_mach};
-    for (int i = 0; i < 4; ++i) {
-      if (shared[i] < 0) continue;
-      x0[m.program.block(shared[i]).offset] = start.globals.at(SharedBlockNames()[i]);
+    const auto shared = SharedBlocks(m);
+    for (size_t i = 0; i < shared.size(); ++i) {
+      const auto it = start.globals.find(SharedBlockNames()[i]);
+      if (shared[i] < 0 || it == start.globals.end()) continue;
+      x0[m.program.block(shared[i]).offset] = it->second;
       m.program.SetConstant(shared[i]);
     }
   }
@@ -65,9 +72,8 @@ SetFit FitSet(const aircraft::AircraftSpec& ac, std::vector<trajectory::FlightSe
   out.flight_mass_kg = r.flight_mass_kg;
   out.globals["cd0"] = r.cd0;
   out.globals["e"] = r.e;
-  const int shared[] = {m.effect_blocks.thrust_factor, m.effect_blocks.flap_dcd0, m.effect_blocks.fuel_factor,
-                        m.effect_blocks.critical_mach};
-  for (int i = 0; i < 4; ++i)
+  const auto shared = SharedBlocks(m);
+  for (size_t i = 0; i < shared.size(); ++i)
     if (shared[i] >= 0) {
       const double v = r.x[m.program.block(shared[i]).offset];
       out.globals[SharedBlockNames()[i]] = v;
@@ -106,7 +112,7 @@ int PerFlightParameters(const EffectSet& s, const trajectory::FlightSeries& f) {
 }
 
 int SharedParameters(const EffectSet& s) {
-  return Contains(s, Effect::kDerate) + Contains(s, Effect::kConfig) + Contains(s, Effect::kFuelBurn) +
+  return Contains(s, Effect::kDerate) + Contains(s, Effect::kThrust) + Contains(s, Effect::kConfig) + Contains(s, Effect::kFuelBurn) +
          Contains(s, Effect::kCompressibility) + Contains(s, Effect::kLag);
 }
 

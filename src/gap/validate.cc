@@ -33,6 +33,10 @@ std::string SetEffect(const std::string& name, std::mt19937_64& rng, sim::Effect
   } else if (name == "derate") {
     e->derate = 0.08 + 0.12 * u(rng);
     std::snprintf(buf, sizeof buf, "%.0f %% thrust reduction", 100 * e->derate);
+  } else if (name == "thrust") {
+    // Two-sided: 10-22 % in log above or below the model's level (0.80-0.90 or 1.11-1.25).
+    e->thrust_level = std::exp(sign * (0.10 + 0.12 * u(rng)));
+    std::snprintf(buf, sizeof buf, "thrust level x %.3f", e->thrust_level);
   } else if (name == "bank") {
     e->bank_rad = (25.0 + 10.0 * u(rng)) * units::kDeg_rad;
     e->bank_duration_s = 120.0 + 60.0 * u(rng);

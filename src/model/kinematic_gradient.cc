@@ -11,6 +11,7 @@ std::unique_ptr<KinematicFusedGradient> KinematicFusedGradient::Create(const Ste
   if (o.kind != ModelKind::kKinematic || o.mass_model == MassModel::kTied || o.effects.any()) return nullptr;
   std::unique_ptr<KinematicFusedGradient> g(new KinematicFusedGradient(m));
   g->cd0_ = m.program.block(m.polar_block).offset;
+  g->level_ = m.thrust_level_block >= 0 ? m.program.block(m.thrust_level_block).offset : -1;
   g->inv_sigma_h_ = 1.0 / o.obs_sigma_h_m;
   g->inv_sigma_v_ = 1.0 / o.obs_sigma_v_mps;
   g->inv_sigma_vs_ = 1.0 / o.obs_sigma_vs_mps;
@@ -65,10 +66,13 @@ std::unique_ptr<KinematicFusedGradient> KinematicFusedGradient::Create(const Ste
 
 bool KinematicFusedGradient::AccumulateChunk(const double* x, const Chunk& c, double* sum_out, double* g_polar,
                                              double* grad) const {
-  // Width 8 for the 7 quantities: whole SIMD registers (the last slot stays 0).
+  // Width 8 for the 8 quantities: whole SIMD registers (the last slot stays 0
+  // when the thrust level is held fixed).
   using J8 = ceres::Jet<double, 8>;
   double sum = 0.0;  // sum of r^2
   const double cd0 = x[cd0_], e = x[cd0_ + 1];
+  const double level = level_ >= 0 ? x[level_] : 1.0;
+  const J8 level_jet = level_ >= 0 ? J8(level, 7) : J8(1.0);
   for (int fi = c.first; fi < c.last; ++fi) {
     const Flight& fl = flights_[fi];
     const double mass = x[fl.mass];
@@ -107,12 +111,14 @@ bool KinematicFusedGradient::AccumulateChunk(const double* x, const Chunk& c, do
       const KinematicDragResidual& d = drag_[s.drag];
       if (grad) {
         J8 r;
-        if (!d.Residual(J8(cd0, 0), J8(e, 1), J8(mass, 2), J8(h, 3), J8(v, 4), J8(vs, 5), J8(accel, 6), &r))
+        if (!d.Residual(J8(cd0, 0), J8(e, 1), J8(mass, 2), J8(h, 3), J8(v, 4), J8(vs, 5), J8(accel, 6), level_jet,
+                        &r))
           return false;
         if (!std::isfinite(r.a)) return false;
         sum += r.a * r.a;
         g_polar[0] += r.a * r.v[0];
         g_polar[1] += r.a * r.v[1];
+        g_polar[2] += r.a * r.v[7];
         grad[fl.mass] += r.a * r.v[2];
         grad[s.state] += r.a * r.v[3];
         grad[s.state + 1] += r.a * r.v[4];
@@ -125,7 +131,7 @@ bool KinematicFusedGradient::AccumulateChunk(const double* x, const Chunk& c, do
         grad[ip + 1] -= gaccel * fl.inv_2dt;
       } else {
         double r;
-        if (!d.Residual(cd0, e, mass, h, v, vs, accel, &r) || !std::isfinite(r)) return false;
+        if (!d.Residual(cd0, e, mass, h, v, vs, accel, level, &r) || !std::isfinite(r)) return false;
         sum += r * r;
       }
     }
@@ -148,16 +154,18 @@ bool KinematicFusedGradient::CostAndGradient(const double* x, double* cost, doub
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (threads_ > 1 && nc > 1)
 #endif
   for (int k = 0; k < nc; ++k) p[k].ok = AccumulateChunk(x, chunks_[k], &p[k].sum, p[k].g_polar, grad);
-  double sum = 0.0, g_cd0 = 0.0, g_e = 0.0;
+  double sum = 0.0, g_cd0 = 0.0, g_e = 0.0, g_level = 0.0;
   for (const ChunkSums& c : part) {
     if (!c.ok) return false;
     sum += c.sum;
     g_cd0 += c.g_polar[0];
     g_e += c.g_polar[1];
+    g_level += c.g_polar[2];
   }
   if (grad) {
     grad[cd0_] += g_cd0;
     grad[cd0_ + 1] += g_e;
+    if (level_ >= 0) grad[level_] += g_level;
   }
   *cost = 0.5 * sum;
   if (grad == nullptr) {

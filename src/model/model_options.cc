@@ -1,5 +1,6 @@
 #include "ste/model/model_options.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace ste::model {
@@ -28,6 +29,13 @@ bool FromString(const std::string& s, MassModel* m) {
   return false;
 }
 
+ThrustLevel ModelOptions::EffectiveThrustLevel() const {
+  ThrustLevel f = thrust_level;
+  if (kind != ModelKind::kKinematic) f.log_sd = 0.0;  // the paper's model holds f at its mean
+  else if (effects.thrust) f.log_sd = std::max(f.log_sd, kThrustCandidateLogSd);
+  return f;
+}
+
 bool ModelOptions::Validate(std::string* why) const {
   auto fail = [&](const std::string& s) {
     if (why) *why = s;
@@ -49,6 +57,12 @@ bool ModelOptions::Validate(std::string* why) const {
   if (!(recorded_mass_rel_sd > 0 && recorded_mass_rel_sd <= 0.5))
     return fail("the recorded mass's relative sd must be in (0, 0.5]");
   if (!(std::fabs(dT_K) <= 40)) return fail("ISA deviation must be within +-40 K");
+  const ThrustLevel& f = thrust_level;
+  if (!(positive(f.mean) && f.lower > 0 && f.lower < f.upper && std::isfinite(f.upper) && f.mean >= f.lower &&
+        f.mean <= f.upper))
+    return fail("the thrust level's mean must lie within its bounds, 0 < lower < upper");
+  if (!(std::isfinite(f.log_sd) && f.log_sd >= 0 && f.log_sd <= 1))
+    return fail("the thrust level's prior sd of log f must be in [0, 1] (0: held at its mean)");
   if (effects.any() && (kind != ModelKind::kKinematic || mass_model == MassModel::kTied))
     return fail("effect terms extend the kinematic model with per-flight masses only");
   return true;

@@ -16,15 +16,16 @@ using physics::IsaAtmosphere;
 // Fuel burned since the first step [kg]: the ICAO climb-out flow (85 % of rated
 // thrust at sea level) scaled by the ratio of available climb thrust to 85 % of
 // rated thrust, integrated with the trapezoidal rule on the observed states.
+// `level` is the thrust level's (prior) mean: the flow follows the thrust.
 std::vector<double> FuelBurned(const aircraft::AircraftSpec& ac, const AeroContext& ctx,
-                               const trajectory::FlightSeries& f, bool enabled) {
+                               const trajectory::FlightSeries& f, bool enabled, double level) {
   std::vector<double> burned(f.size(), 0.0);
   const double ff_ref = ac.engine.fuel_flow_climb_kg_s;
   if (!enabled || ff_ref <= 0) return burned;
   const double f85 = 0.85 * ac.engine.max_thrust_N * ac.n_engines;
   auto flow = [&](size_t t) {
     const double thrust = ctx.thrust.Climb(f.tas_mps[t], f.altitude_m[t], f.vs_mps[t], 0.0);
-    return ac.n_engines * ff_ref * thrust / f85;
+    return ac.n_engines * ff_ref * level * thrust / f85;
   };
   for (size_t t = 1; t < f.size(); ++t) burned[t] = burned[t - 1] + 0.5 * (flow(t - 1) + flow(t)) * f.dt_s;
   return burned;
@@ -74,6 +75,20 @@ void AddSharedEffectBlocks(SteModel& m) {
   if (e.config) b.flap_dcd0 = AddScalarBlock(m, kFlapDcd0Prior.name, kFlapDcd0Prior, -1);
   if (e.fuelburn) b.fuel_factor = AddScalarBlock(m, kFuelFactorPrior.name, kFuelFactorPrior, -1);
   if (e.compressibility) b.critical_mach = AddScalarBlock(m, kCriticalMachPrior.name, kCriticalMachPrior, -1);
+}
+
+// The thrust level f: a shared block with its log-normal prior when sampled,
+// else the fixed factor of the context.
+void AddThrustLevel(SteModel& m) {
+  const ThrustLevel f = m.options.EffectiveThrustLevel();
+  if (!f.sampled()) {
+    m.context.thrust_scale = f.mean;
+    return;
+  }
+  m.thrust_level_block = m.program.AddBlock("thrust_level", {f.mean});
+  m.program.SetBounds(m.thrust_level_block, 0, f.lower, f.upper);
+  m.program.AddTerm(LogNormalPrior::Create(std::log(f.mean), f.log_sd), {m.thrust_level_block}, ResidualTerm::kPrior,
+                    -1, -1);
 }
 
 int AddMassBlock(SteModel& m, const std::string& name, int flight, int step) {
@@ -204,6 +219,12 @@ void BuildKinematicFlight(SteModel& m, int fi) {
     }
     const double tau_obs = tau_observed && std::isfinite(f.temperature_obs_K[t]) ? f.temperature_obs_K[t] : -1.0;
     lay.drag_terms.push_back(static_cast<int>(m.program.terms().size()));
+    if (!eff.any() && m.thrust_level_block >= 0) {
+      m.program.AddTerm(KinematicLevelDragResidual::Create(m.context, o.sigma_cd, f.dt_s, burned, tau_obs, o.dT_K),
+                        {m.polar_block, mass_b, prev, cur, next, m.thrust_level_block},
+                        ResidualTerm::kDragCoefficient, fi, step);
+      continue;
+    }
     if (!eff.any()) {
       m.program.AddTerm(KinematicDragResidual::Create(m.context, o.sigma_cd, f.dt_s, burned, tau_obs, o.dT_K),
                         {m.polar_block, mass_b, prev, cur, next}, ResidualTerm::kDragCoefficient, fi, step);
@@ -221,6 +242,7 @@ void BuildKinematicFlight(SteModel& m, int fi) {
     slot(m.effect_blocks.fuel_factor, &slots.fuel_factor);
     slot(m.effect_blocks.critical_mach, &slots.critical_mach);
     slot(lay.delta_t_block, &slots.delta_t);
+    slot(m.thrust_level_block, &slots.thrust_level);
     EffectStepData data;
     data.burned_icao_kg = lay.burned_icao_kg[t];
     data.fixed_fuel_factor = o.fuel_burn ? 1.0 : 0.0;
@@ -250,14 +272,16 @@ SteModel BuildSteModel(const aircraft::AircraftSpec& aircraft, std::vector<traje
   m.flights = std::move(flights);
   m.layout.resize(m.flights.size());
   AddPolarBlock(m);
+  AddThrustLevel(m);
   AddSharedEffectBlocks(m);
   for (size_t fi = 0; fi < m.flights.size(); ++fi) {
     CheckFlight(m.flights[fi]);
     FlightLayout& lay = m.layout[fi];
     lay.tau_K = Temperatures(m.flights[fi], options.dT_K);
     const bool burn = options.fuel_burn && options.kind == ModelKind::kKinematic;
-    lay.burned_kg = FuelBurned(aircraft, m.context, m.flights[fi], burn);
-    if (options.effects.any()) lay.burned_icao_kg = FuelBurned(aircraft, m.context, m.flights[fi], true);
+    const double level = options.EffectiveThrustLevel().mean;
+    lay.burned_kg = FuelBurned(aircraft, m.context, m.flights[fi], burn, level);
+    if (options.effects.any()) lay.burned_icao_kg = FuelBurned(aircraft, m.context, m.flights[fi], true, level);
     lay.term_begin = static_cast<int>(m.program.terms().size());
     if (options.kind == ModelKind::kPaper)
       BuildPaperFlight(m, static_cast<int>(fi));
@@ -336,6 +360,8 @@ std::vector<StepRecord> SteModel::Steps(const double* x, int fi) const {
   const size_t n = f.size();
   std::vector<StepRecord> out(n);
   const double cd0 = Cd0(x), e = Oswald(x);
+  // A sampled level multiplies the thrust; a fixed one is in the context.
+  const double level = thrust_level_block >= 0 ? x[program.block(thrust_level_block).offset] : 1.0;
   for (size_t t = 0; t < n; ++t) {
     StepRecord& r = out[t];
     r.time_s = f.time_s[t];
@@ -367,7 +393,7 @@ std::vector<StepRecord> SteModel::Steps(const double* x, int fi) const {
       r.tau_K = has_tau ? f.temperature_obs_K[t] : IsaAtmosphere::Temperature(r.h_m, options.dT_K);
     }
     const StepAero<double> a =
-        EvaluateStep(context, cd0, e, r.mass_kg, r.tas_mps, r.accel_mps2, r.vs_mps, r.tau_K, r.h_m, r.gamma_rad);
+        EvaluateStep(context, cd0, e, r.mass_kg, r.tas_mps, r.accel_mps2, r.vs_mps, r.tau_K, r.h_m, r.gamma_rad, level);
     r.thrust_N = a.thrust_N;
     r.cl = a.cl;
     r.cd_energy = a.cd_energy;

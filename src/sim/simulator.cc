@@ -113,7 +113,7 @@ class Model {
   Model(const aircraft::AircraftSpec& ac, const SimOptions& opt, const SpeedSchedule& sched)
       : ac_(ac), opt_(opt), sched_(sched), thrust_(ac.MakeThrust(physics::ThrustForm::kExact)) {
     dT_ = opt.dT_K + opt.effects.temperature_dT_K;
-    tf_ = opt.thrust_factor * (1.0 - opt.effects.derate);
+    tf_ = opt.thrust_factor * opt.effects.thrust_level * (1.0 - opt.effects.derate);
     k_ = physics::InducedDragFactor(opt.oswald_e, ac.aspect_ratio);
     wind_dir_ = opt.start_heading_deg * kDeg_rad;  // the wind blows along the initial course
     wind_grad_ = opt.effects.wind_ref_mps / opt.effects.wind_ref_alt_m;
@@ -572,7 +572,8 @@ bool ObservationOptions::Validate(std::string* why) const {
 // ----- Effects --------------------------------------------------------------------------------
 
 const std::vector<std::string>& EffectNames() {
-  static const std::vector<std::string> names = {"wind", "temperature", "derate", "bank", "config", "fuelburn", "lag"};
+  static const std::vector<std::string> names = {"wind", "temperature", "derate", "thrust",
+                                                 "bank", "config", "fuelburn", "lag"};
   return names;
 }
 
@@ -583,6 +584,7 @@ std::vector<std::string> Effects::ActiveNames() const {
   if (wind_ref_mps != 0) n.push_back("wind");
   if (temperature_dT_K != 0) n.push_back("temperature");
   if (derate != 0) n.push_back("derate");
+  if (thrust_level != 1.0) n.push_back("thrust");
   if (bank_rad != 0) n.push_back("bank");
   if (config_dcd0 != 0 || config_k_factor != 1.0) n.push_back("config");
   if (fuelburn != 0) n.push_back("fuelburn");
@@ -596,6 +598,7 @@ bool Effects::Validate(std::string* why) const {
   if (!(wind_ref_alt_m > 0)) return Fail(why, "Effects: wind reference altitude must be > 0");
   if (!(std::fabs(temperature_dT_K) <= 40)) return Fail(why, "Effects: temperature deviation must be in [-40, 40] K");
   if (!(derate >= 0 && derate < 1)) return Fail(why, "Effects: derate must be in [0, 1)");
+  if (!(thrust_level >= 0.5 && thrust_level <= 2)) return Fail(why, "Effects: thrust level must be in [0.5, 2]");
   if (!(std::fabs(bank_rad) < 60 * kDeg_rad)) return Fail(why, "Effects: |bank| must be below 60 deg");
   if (!(bank_duration_s >= 0 && std::isfinite(bank_duration_s))) return Fail(why, "Effects: bank duration must be >= 0 s");
   if (!(bank_roll_rate_radps >= 0 && std::isfinite(bank_roll_rate_radps)))
@@ -637,13 +640,14 @@ bool ParseEffect(const std::string& spec, Effects* e, std::string* why) {
   if (name == "wind") t.wind_ref_mps = x * kKnot_mps;
   if (name == "temperature") t.temperature_dT_K = x;
   if (name == "derate") t.derate = x;
+  if (name == "thrust") t.thrust_level = x;
   if (name == "bank") t.bank_rad = x * kDeg_rad;
   if (name == "config") t.config_dcd0 = x;
   if (name == "fuelburn") t.fuelburn = x;
   if (name == "lag") t.lag_s = x;
   static const std::map<std::string, std::vector<std::string>> keys = {
       {"wind", {"ref_ft", "inertia"}}, {"bank", {"duration", "roll_rate"}}, {"config", {"alt_ft", "k"}},
-      {"lag", {"stream"}}, {"temperature", {}}, {"derate", {}}, {"fuelburn", {}}};
+      {"lag", {"stream"}}, {"temperature", {}}, {"derate", {}}, {"thrust", {}}, {"fuelburn", {}}};
   for (size_t i = 1; i < parts.size(); ++i) {
     std::string k, v;
     if (!split(parts[i], &k, &v)) return Fail(why, ctx + "option '" + parts[i] + "' is not key=value" + vocab);

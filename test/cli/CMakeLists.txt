@@ -71,6 +71,14 @@ if(TARGET ste_sim)
   set_tests_properties(cli.sim.option_ranges PROPERTIES LABELS cli TIMEOUT 60)
 endif()
 
+# The thrust level: calibration, options, a calibration record, recovery (label "cli").
+if(TARGET ste_sim)
+  add_test(NAME cli.thrust.calibration_and_recovery
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/thrust_level_test.sh $<TARGET_FILE_DIR:ste_fit>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cases/thrust)
+  set_tests_properties(cli.thrust.calibration_and_recovery PROPERTIES LABELS cli TIMEOUT 300)
+endif()
+
 # The README's commands, as written, on the bundled files (label "cli").
 if(TARGET ste_fit)
   add_test(NAME cli.readme.commands_run_as_written

@@ -51,6 +51,10 @@ struct LaplaceResult {
   std::string message;  // why it failed, if it did
   double cd0_sd = NAN, e_sd = NAN, k_sd = NAN, cd0_e_corr = NAN;
   std::vector<double> flight_mass_sd_kg;  // NaN where not available
+  // A sampled thrust level: its sd and its correlations with C_D0 and with
+  // each flight's mass (NaN when the level is held fixed).
+  double thrust_factor_sd = NAN, thrust_factor_cd0_corr = NAN;
+  std::vector<double> thrust_factor_mass_corr;
 };
 
 struct MapResult {
@@ -67,6 +71,8 @@ struct MapResult {
   double sigma_cd = 0;          // sigma_cd the final solve used
   int sigma_profile_steps = 0;
   double cd0 = NAN, e = NAN, k = NAN;
+  double thrust_factor = NAN;  // T = f T_max: the fitted level, or the level held fixed
+  bool thrust_factor_sampled = false;
   // e within 0.1 % of its prior's width of a bound (a warning says so). The
   // Laplace sd of e (and of k) is then not a statement about the data, since
   // the mode is the bound, not a stationary point of the density.

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "ste/aircraft/aircraft_db.h"
+#include "ste/aircraft/thrust_calibration.h"
 #include "ste/fit/map_fit.h"
 #include "ste/io/trajectory_csv.h"
 #include "ste/mcmc/run.h"
@@ -47,7 +48,36 @@ struct FitRequest {
   bool keep_duplicates = false;
   // Let manifests name absolute paths and paths outside their folder (io::ReadManifest).
   bool allow_outside_manifest = false;
+  // The thrust level of each type (model::ThrustLevel), by default from the
+  // engine's row of the calibration table (null: the built-in
+  // data/thrust_calibration.csv; the table must outlive the calls). kNone: the
+  // uncalibrated maximum-climb thrust, f = 1 (the physics of ste_sim); kPrior:
+  // thrust_factor_prior for every type. model.thrust_level is overwritten.
+  // With the calibration f is held at the record's factor unless
+  // sample_calibrated_level: on climbs alone a free f follows the shape of the
+  // thrust model's speed dependence rather than its level (docs/model.md).
+  enum class ThrustSource { kCalibration, kNone, kPrior };
+  ThrustSource thrust_source = ThrustSource::kCalibration;
+  bool sample_calibrated_level = false;
+  const aircraft::ThrustCalibrationTable* thrust_calibration = nullptr;
+  model::ThrustLevel thrust_factor_prior;
+  const aircraft::ThrustCalibrationTable& calibration() const {
+    return thrust_calibration ? *thrust_calibration : aircraft::ThrustCalibrationTable::Builtin();
+  }
 };
+
+// Which thrust level a type's fit used and why (summary.json "thrust_calibration").
+struct ThrustLevelChoice {
+  std::string source;        // "calibration", "none", "prior"
+  std::string table;         // the calibration table's name (source "calibration")
+  aircraft::ThrustCalibration record;  // the row used (source "calibration")
+  bool engine_matched = false;  // the engine has a row of its own (else the "*" row)
+  model::ThrustLevel level;
+  std::string note;          // one sentence for the assumptions and the output
+};
+// The thrust level of an aircraft under the request. @throw std::invalid_argument
+// when the table has neither the engine nor a "*" row.
+ThrustLevelChoice ChooseThrustLevel(const aircraft::AircraftSpec& aircraft, const FitRequest& req);
 
 // One input file and what became of it.
 struct FlightInput {
@@ -96,6 +126,7 @@ struct TypeFit {
   std::vector<int> flight_indices;
   model::SteModel model;
   MapResult map;
+  ThrustLevelChoice thrust;
   std::vector<std::string> assumptions;
 };
 

@@ -43,10 +43,17 @@ struct Posterior {
   mcmc::SampleResult raw;  // sampler statistics; its draws are `values` (only those are kept)
   // Quantities written per draw (constrained scale): cd0, e, k, then one mean
   // mass per flight ("mass_flight.<f>"), then per-step masses ("mass_step.<f>.<t>") when the
-  // model has them.
+  // model has them, then "thrust_factor" when the thrust level is sampled.
   std::vector<std::string> names;
   std::vector<Eigen::MatrixXd> values;  // per chain: draws x names.size()
   diagnostics::ParameterSummary cd0, e, k;
+  // The sampled thrust level ("thrust_factor", the last recorded quantity), and
+  // its posterior correlations with C_D0 and with each flight's mass; absent
+  // (has_thrust_factor false) when the level is held fixed.
+  bool has_thrust_factor = false;
+  diagnostics::ParameterSummary thrust_factor;
+  double thrust_factor_cd0_corr = NAN;
+  std::vector<double> thrust_factor_mass_corr;
   std::vector<diagnostics::ParameterSummary> flight_mass;   // per flight
   std::vector<diagnostics::ParameterSummary> step_mass;     // every per-step mass, if any
   std::vector<ChainDiagnostics> chains;

@@ -14,10 +14,10 @@
 
 namespace ste::gap {
 
-enum class Effect { kWind, kTemperature, kDerate, kBank, kConfig, kFuelBurn, kLag, kCompressibility };
+enum class Effect { kWind, kTemperature, kDerate, kThrust, kBank, kConfig, kFuelBurn, kLag, kCompressibility };
 using EffectSet = std::vector<Effect>;
 
-// wind, temperature, derate, bank, config, fuelburn, lag, compressibility (this order).
+// wind, temperature, derate, thrust, bank, config, fuelburn, lag, compressibility (this order).
 const std::vector<Effect>& AllEffects();
 const char* ToString(Effect e);
 bool FromString(const std::string& name, Effect* e);

@@ -26,7 +26,8 @@ struct ValidateOptions {
   std::vector<std::string> types = {"A320", "B738", "B744", "E190"};
   // Effects simulated (ste_sim's vocabulary; compressibility has no simulator
   // counterpart in a 3,000-10,000 ft climb) plus "none".
-  std::vector<std::string> effects = {"none", "wind", "temperature", "derate", "bank", "config", "fuelburn", "lag"};
+  std::vector<std::string> effects = {"none", "wind", "temperature", "derate", "thrust", "bank", "config", "fuelburn",
+                                      "lag"};
   int sets_per_effect = 6;  // spread over the types
   int flights_per_set = 5;
   uint64_t seed = 1;

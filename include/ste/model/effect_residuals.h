@@ -37,8 +37,10 @@ struct EffectSlots {
   int fuel_factor = -1;    // shared {c}: mass = m_f - c burned_icao
   int critical_mach = -1;  // shared {M_cr}: wave drag 20 (M - M_cr)^4 above it
   int delta_t = -1;        // per flight {dT} [K]
+  int thrust_level = -1;   // shared {f} of a sampled ThrustLevel: T = f T_max (times the derate factor)
   int count() const {
-    return (thrust_factor >= 0) + (flap_dcd0 >= 0) + (fuel_factor >= 0) + (critical_mach >= 0) + (delta_t >= 0);
+    return (thrust_factor >= 0) + (flap_dcd0 >= 0) + (fuel_factor >= 0) + (critical_mach >= 0) + (delta_t >= 0) +
+           (thrust_level >= 0);
   }
 };
 
@@ -75,7 +77,8 @@ class KinematicEffectDragResidual {
     const T fuel = slots_.fuel_factor >= 0 ? p[slots_.fuel_factor][0] : T(data_.fixed_fuel_factor);
     const T m = p[1][0] - fuel * T(data_.burned_icao_kg);
     const StepAir<T> air = EvaluateAir(ctx_, v, vs, tau, h);
-    const T thrust = slots_.thrust_factor >= 0 ? air.thrust_N * p[slots_.thrust_factor][0] : air.thrust_N;
+    T thrust = slots_.thrust_factor >= 0 ? air.thrust_N * p[slots_.thrust_factor][0] : air.thrust_N;
+    if (slots_.thrust_level >= 0) thrust *= p[slots_.thrust_level][0];
     const T cd_energy = physics::EnergyDragCoefficient(thrust, m, accel, vs, v, air.qs_N);
     const T cl = T(data_.load_factor) * physics::LiftCoefficientFromCos(m, physics::CosFromSin(sin_gamma), air.qs_N);
     T cd0 = polar[0];
@@ -91,7 +94,7 @@ class KinematicEffectDragResidual {
   }
 
   // blocks: the five base blocks, then one block of size 1 per present slot
-  // (at most 14 parameters: one pass of width-16 Jets).
+  // (at most 15 parameters: one pass of width-16 Jets).
   static ceres::CostFunction* Create(const AeroContext& ctx, double sigma_cd, double dt_s, double tau_obs_K,
                                      double dT_K, const EffectSlots& slots, const EffectStepData& data) {
     auto* c = new ceres::DynamicAutoDiffCostFunction<KinematicEffectDragResidual, 16>(

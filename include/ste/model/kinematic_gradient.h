@@ -3,8 +3,9 @@
 // calls each term's Ceres cost function and scatters its Jacobian; here the
 // observation, vertical-rate and smoothness terms are written out (they are
 // affine, their derivatives are constants) and the Delta C_D term is
-// differentiated with Jets over the 7 quantities it depends on (C_D0, e, mass,
-// h, V, VS, a; width 8, whole SIMD registers, the last slot unused) through
+// differentiated with Jets over the 8 quantities it depends on (C_D0, e, mass,
+// h, V, VS, a and the thrust level when it is sampled; width 8, whole SIMD
+// registers) through
 // the same KinematicDragResidual::Residual the Ceres cost uses. Priors and
 // anything else go through the generic path. Tests check the result against
 // ModelProgram::CostAndGradient.
@@ -53,14 +54,15 @@ class KinematicFusedGradient {
     int first = 0, last = 0;  // flights [first, last)
   };
   struct ChunkSums {
-    double sum = 0.0, g_polar[2] = {0.0, 0.0};
+    double sum = 0.0, g_polar[3] = {0.0, 0.0, 0.0};  // C_D0, e, thrust level
     bool ok = true;
   };
   explicit KinematicFusedGradient(const SteModel& model) : model_(model) {}
   bool AccumulateChunk(const double* x, const Chunk& c, double* sum, double* g_polar, double* grad) const;
 
   const SteModel& model_;
-  int cd0_ = 0;  // offset of {cd0, e}
+  int cd0_ = 0;     // offset of {cd0, e}
+  int level_ = -1;  // offset of the sampled thrust level, -1: none
   double inv_sigma_h_ = 0, inv_sigma_v_ = 0, inv_sigma_vs_ = 0;
   std::vector<Flight> flights_;
   std::vector<KinematicDragResidual> drag_;

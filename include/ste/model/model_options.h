@@ -39,8 +39,30 @@ struct EffectTerms {
   bool config = false;       // shared: flap Delta C_D0 below config_alt_m, prior N(0, 0.05), >= 0
   bool fuelburn = false;     // shared: factor on the ICAO fuel flow, prior N(1, 1) in [0, 5]
   bool compressibility = false;  // shared: critical Mach of the wave drag 20 (M - M_cr)^4, prior N(0.75, 0.05)
+  // shared: the thrust level of ThrustLevel sampled with a wide two-sided prior,
+  // log f ~ N(log f_base, kThrustCandidateLogSd), whatever the base model holds.
+  bool thrust = false;
   double config_alt_m = 1219.2;  // 4,000 ft
   bool any() const { return wind || temperature || derate || bank || config || fuelburn || compressibility; }
+};
+
+// Prior sd of log f of the `thrust` candidate: a level within a factor
+// exp(+-2 x 0.15) = 0.74-1.35 of the base at two sd.
+inline constexpr double kThrustCandidateLogSd = 0.15;
+
+// The level of the maximum-climb thrust, T = f T_max(V, h, VS, dT), shared by
+// the flights of a type. The Bartel-Young maximum-climb model, as OpenAP
+// evaluates it, is too low for real climbs (docs/model.md, "Thrust level"),
+// so f comes from a calibration record (aircraft/thrust_calibration.h) with a
+// prior on its log, log f ~ Normal(log mean, log_sd), and is fitted and sampled
+// with the polar. log_sd = 0 holds f at `mean` (f = 1: the uncalibrated model,
+// the physics of ste_sim). The kinematic model samples f; the paper's model
+// holds it at `mean`.
+struct ThrustLevel {
+  double mean = 1.0;
+  double log_sd = 0.0;
+  double lower = 0.5, upper = 2.0;  // bounds of a sampled f
+  bool sampled() const { return log_sd > 0; }
 };
 
 struct ModelOptions {
@@ -89,6 +111,7 @@ struct ModelOptions {
   bool paper_delta_states = false;
   physics::ThrustForm thrust_form = physics::ThrustForm::kSmooth;
   EffectTerms effects;  // kinematic model only
+  ThrustLevel thrust_level;
 
   // Switches kind and the mass model that goes with it.
   void SetKind(ModelKind k) {
@@ -96,6 +119,9 @@ struct ModelOptions {
     mass_model = (k == ModelKind::kPaper) ? MassModel::kPerStep : MassModel::kPerFlight;
   }
   bool Validate(std::string* why) const;
+  // The thrust level the model is built with: thrust_level, its prior widened
+  // to kThrustCandidateLogSd when the `thrust` effect is on (kinematic model).
+  ThrustLevel EffectiveThrustLevel() const;
 };
 
 }  // namespace ste::model

@@ -23,6 +23,9 @@ struct AeroContext {
   double wing_area_m2 = 0.0;
   double aspect_ratio = 0.0;
   physics::TurbofanThrust thrust;
+  // A thrust level held fixed (ModelOptions::thrust_level with log_sd 0):
+  // T = thrust_scale T_max. A sampled level is a parameter instead.
+  double thrust_scale = 1.0;
 };
 
 // The quantities of one step of the energy balance (paper eq. 9-13).
@@ -46,7 +49,7 @@ StepAir<T> EvaluateAirDirect(const AeroContext& ctx, const T& tas_mps, const T& 
   const T p = physics::IsaAtmosphere::Pressure(h_m);
   a.rho = p / (T(physics::kGasConstantAir) * tau_K);  // eq. 14 with the latent temperature
   a.qs_N = physics::DynamicPressureArea(a.rho, tas_mps, ctx.wing_area_m2);
-  a.thrust_N = ctx.thrust.ClimbAt(tas_mps, h_m, vs_mps, p, a.rho, tau_K);  // eq. 10
+  a.thrust_N = ctx.thrust.ClimbAt(tas_mps, h_m, vs_mps, p, a.rho, tau_K) * ctx.thrust_scale;  // eq. 10
   return a;
 }
 
@@ -80,14 +83,15 @@ StepAir<ceres::Jet<double, N>> EvaluateAir(const AeroContext& ctx, const ceres::
 // Evaluates eq. 10-13 at one step. tau_K is the static air temperature, h_m the
 // pressure altitude; the thrust model sees the deviation tau - T_isa(h). The
 // flight-path angle enters through cos(gamma) only (the lift, eq. 12).
+// thrust_level multiplies the thrust (a sampled ThrustLevel; 1 otherwise).
 template <typename T>
 StepAero<T> EvaluateStepCosGamma(const AeroContext& ctx, const T& cd0, const T& oswald_e, const T& mass_kg,
                                  const T& tas_mps, const T& accel_mps2, const T& vs_mps, const T& tau_K,
-                                 const T& h_m, const T& cos_gamma) {
+                                 const T& h_m, const T& cos_gamma, const T& thrust_level = T(1.0)) {
   const StepAir<T> air = EvaluateAir(ctx, tas_mps, vs_mps, tau_K, h_m);
   StepAero<T> s;
   s.qs_N = air.qs_N;
-  s.thrust_N = air.thrust_N;
+  s.thrust_N = air.thrust_N * thrust_level;
   s.cd_energy = physics::EnergyDragCoefficient(s.thrust_N, mass_kg, accel_mps2, vs_mps, tas_mps, s.qs_N);  // eq. 11
   s.cl = physics::LiftCoefficientFromCos(mass_kg, cos_gamma, s.qs_N);                    // eq. 12
   const T k = physics::InducedDragFactor(oswald_e, ctx.aspect_ratio);                     // eq. 5
@@ -98,10 +102,10 @@ StepAero<T> EvaluateStepCosGamma(const AeroContext& ctx, const T& cd0, const T& 
 template <typename T>
 StepAero<T> EvaluateStep(const AeroContext& ctx, const T& cd0, const T& oswald_e, const T& mass_kg,
                          const T& tas_mps, const T& accel_mps2, const T& vs_mps, const T& tau_K, const T& h_m,
-                         const T& gamma_rad) {
+                         const T& gamma_rad, const T& thrust_level = T(1.0)) {
   using std::cos;
   return EvaluateStepCosGamma(ctx, cd0, oswald_e, mass_kg, tas_mps, accel_mps2, vs_mps, tau_K, h_m,
-                              T(cos(gamma_rad)));
+                              T(cos(gamma_rad)), thrust_level);
 }
 
 template <typename T>
@@ -210,23 +214,25 @@ class KinematicDragResidual {
                   const T* const next, T* residual) const {
     const T vs = (next[0] - prev[0]) * T(inv_2dt_);
     const T accel = (next[1] - prev[1]) * T(inv_2dt_);
-    return Residual(polar[0], polar[1], mass[0], cur[0], cur[1], vs, accel, residual);
+    return Residual(polar[0], polar[1], mass[0], cur[0], cur[1], vs, accel, T(1.0), residual);
   }
   // The residual as a function of the step's quantities (C_D0, e, flight
-  // mass, h, V, VS, a); the fused gradient (kinematic_gradient.h) calls it too.
+  // mass, h, V, VS, a, thrust level); the fused gradient (kinematic_gradient.h)
+  // and KinematicLevelDragResidual call it too.
   template <typename T>
   bool Residual(const T& cd0, const T& oswald_e, const T& flight_mass, const T& h, const T& v, const T& vs,
-                const T& accel, T* residual) const {
+                const T& accel, const T& thrust_level, T* residual) const {
     const T tau = tau_obs_K_ > 0 ? T(tau_obs_K_) : physics::IsaAtmosphere::Temperature(h, T(dT_K_));
     if (!IsPlausibleState(v, tau, h)) return false;
     const T sin_gamma = vs / v;
     if (!(sin_gamma < T(0.7) && sin_gamma > T(-0.7))) return false;  // |gamma| > 44 deg: not a climb
     const T m = flight_mass - T(burned_kg_);
-    const StepAero<T> s =
-        EvaluateStepCosGamma(ctx_, cd0, oswald_e, m, v, accel, vs, tau, h, physics::CosFromSin(sin_gamma));
+    const StepAero<T> s = EvaluateStepCosGamma(ctx_, cd0, oswald_e, m, v, accel, vs, tau, h,
+                                               physics::CosFromSin(sin_gamma), thrust_level);
     residual[0] = s.delta_cd() * T(inv_sigma_);
     return true;
   }
+  double inv_2dt() const { return inv_2dt_; }
   static ceres::CostFunction* Create(const AeroContext& ctx, double sigma_cd, double dt_s, double burned_kg,
                                      double tau_obs_K, double dT_K) {
     return new ceres::AutoDiffCostFunction<KinematicDragResidual, 1, 2, 1, 2, 2, 2>(
@@ -236,6 +242,51 @@ class KinematicDragResidual {
  private:
   AeroContext ctx_;
   double inv_sigma_, inv_2dt_, burned_kg_, tau_obs_K_, dT_K_;
+};
+
+// KinematicDragResidual with a sampled thrust level f (T = f T_max).
+// Blocks: {cd0, e}, {mass_kg}, {h, V} at t-1, t, t+1, {f}.
+class KinematicLevelDragResidual {
+ public:
+  explicit KinematicLevelDragResidual(const KinematicDragResidual& base) : base_(base) {}
+  template <typename T>
+  bool operator()(const T* const polar, const T* const mass, const T* const prev, const T* const cur,
+                  const T* const next, const T* const level, T* residual) const {
+    const T vs = (next[0] - prev[0]) * T(base_.inv_2dt());
+    const T accel = (next[1] - prev[1]) * T(base_.inv_2dt());
+    return base_.Residual(polar[0], polar[1], mass[0], cur[0], cur[1], vs, accel, level[0], residual);
+  }
+  static ceres::CostFunction* Create(const AeroContext& ctx, double sigma_cd, double dt_s, double burned_kg,
+                                     double tau_obs_K, double dT_K) {
+    return new ceres::AutoDiffCostFunction<KinematicLevelDragResidual, 1, 2, 1, 2, 2, 2, 1>(
+        new KinematicLevelDragResidual(KinematicDragResidual(ctx, sigma_cd, dt_s, burned_kg, tau_obs_K, dT_K)));
+  }
+
+ private:
+  KinematicDragResidual base_;
+};
+
+// A log-normal prior on a positive scalar: log f ~ Normal(mu, sigma) as a
+// density in f. -log p(f) = (log f - mu)^2 / (2 sigma^2) + log f + const
+//                        = (log f - (mu - sigma^2))^2 / (2 sigma^2) + const,
+// so one whitened residual r = (log f - mu + sigma^2) / sigma carries it
+// exactly, Jacobian included. Blocks: {f}.
+class LogNormalPrior {
+ public:
+  LogNormalPrior(double log_mean, double log_sd) : centre_(log_mean - log_sd * log_sd), inv_sd_(1.0 / log_sd) {}
+  template <typename T>
+  bool operator()(const T* const f, T* residual) const {
+    using std::log;
+    if (!(f[0] > T(0.0))) return false;
+    residual[0] = (log(f[0]) - T(centre_)) * T(inv_sd_);
+    return true;
+  }
+  static ceres::CostFunction* Create(double log_mean, double log_sd) {
+    return new ceres::AutoDiffCostFunction<LogNormalPrior, 1, 1>(new LogNormalPrior(log_mean, log_sd));
+  }
+
+ private:
+  double centre_, inv_sd_;
 };
 
 // Independent Normal terms on the elements of one block: r_i = (x_i - mu_i) / sigma_i.

@@ -60,12 +60,17 @@ struct SteModel {
   std::vector<trajectory::FlightSeries> flights;
   ModelProgram program;
   int polar_block = -1;  // {cd0, e}
+  int thrust_level_block = -1;  // {f} when the thrust level is sampled (ThrustLevel::sampled)
   EffectBlocks effect_blocks;
   std::vector<FlightLayout> layout;
 
   double Cd0(const double* x) const { return x[program.block(polar_block).offset]; }
   double Oswald(const double* x) const { return x[program.block(polar_block).offset + 1]; }
   double K(const double* x) const { return physics::InducedDragFactor(Oswald(x), aircraft.aspect_ratio); }
+  // The thrust level f (T = f T_max): the sampled one, or the level held fixed.
+  double ThrustLevel(const double* x) const {
+    return thrust_level_block >= 0 ? x[program.block(thrust_level_block).offset] : context.thrust_scale;
+  }
   // Mass of flight f at step t, and averaged over the flight's window.
   double StepMass(const double* x, int f, int t) const;
   double MeanMass(const double* x, int f) const;

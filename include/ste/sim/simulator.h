@@ -141,6 +141,8 @@ struct ObservationOptions {
 //                      include the wind-shear inertial term, default 1)
 //   temperature=<K>    ISA deviation added to SimOptions::dT_K (density, Mach, thrust, climb rate)
 //   derate=<fraction>  thrust reduction: T = thrust_factor (1 - derate) Tmax; 0 <= derate < 1
+//   thrust=<factor>    thrust level of the engines above (or below) the model: T = thrust_factor factor
+//                      (1 - derate) Tmax; 0.5 <= factor <= 2 (real climbs: docs/model.md "Thrust level")
 //   bank=<deg>         one coordinated turn of this bank angle; keys: duration (s, default 60),
 //                      roll_rate (deg/s, default 5; 0 = instant); starts when a random pressure
 //                      altitude U[15 %, 55 %] of the way from start to end altitude is crossed
@@ -157,6 +159,7 @@ struct Effects {
   bool wind_shear_inertia = true;
   double temperature_dT_K = 0.0;
   double derate = 0.0;
+  double thrust_level = 1.0;
   double bank_rad = 0.0;
   double bank_duration_s = 60.0;         // at full bank, between roll-in and roll-out
   double bank_roll_rate_radps = 5.0 * 0.017453292519943295;
@@ -172,7 +175,7 @@ struct Effects {
   bool Validate(std::string* why) const;
 };
 
-// The effect vocabulary, in order: wind, temperature, derate, bank, config, fuelburn, lag.
+// The effect vocabulary, in order: wind, temperature, derate, thrust, bank, config, fuelburn, lag.
 const std::vector<std::string>& EffectNames();
 
 // Parses one effect string into *effects (other fields untouched).

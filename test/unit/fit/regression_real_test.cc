@@ -17,8 +17,13 @@
 namespace ste::fit {
 namespace {
 
-TypeFit FitFile(const std::string& file, const std::string& model, bool use_recorded_mass = true) {
+// thrust: the uncalibrated model (f = 1) by default, which the stored values
+// and the recorder's mass check are about; the calibrated default is checked
+// on its own below.
+TypeFit FitFile(const std::string& file, const std::string& model, bool use_recorded_mass = true,
+                FitRequest::ThrustSource thrust = FitRequest::ThrustSource::kNone) {
   FitRequest req;
+  req.thrust_source = thrust;
   req.model.use_recorded_mass = use_recorded_mass;
   req.inputs = {test::SourcePath("data/" + file)};
   model::ModelKind kind;
@@ -68,12 +73,29 @@ TEST(RegressionReal, RecorderFlightMassMatchesRecordedMass) {
   EXPECT_NEAR(f.map.flight_mass_kg[0], recorded, 2 * sd) << "sd " << sd;
 }
 
+// The calibrated thrust level (data/thrust_calibration.csv, the default) on
+// the recorder climb with its TAS and recorded mass: the C_D0 of a clean A320
+// lies in [0.018, 0.028] (the paper's Table VIII and OpenAP: 0.018-0.024),
+// where the uncalibrated model gives about 0.003. Independent of the stored
+// values: the calibration comes from the flight's fuel flow, not from a fit.
+TEST(RegressionReal, CalibratedThrustGivesAPlausibleRecorderPolar) {
+  const TypeFit f = FitFile("recorder/A320_qar2023_climb.csv", "kinematic", true,
+                            FitRequest::ThrustSource::kCalibration);
+  EXPECT_TRUE(f.map.converged);
+  EXPECT_EQ(f.thrust.source, "calibration");
+  EXPECT_TRUE(f.thrust.engine_matched);
+  EXPECT_GT(f.map.thrust_factor, 1.0);
+  EXPECT_GE(f.map.cd0, 0.018);
+  EXPECT_LE(f.map.cd0, 0.028);
+}
+
 // The bundled example (scripts/run_example.sh) with ste_fit's sampler defaults:
 // 4 x (500 + 2,000), split HMC, the default seed. Its posterior piles C_D0
 // against 0 (0.0013 +- 0.0012); under an exp transform of C_D0 that tail gave
 // 4 divergences in 8,000 draws. Clean diagnostics are the example's promise.
 TEST(RegressionReal, BundledExamplePosteriorHasCleanDiagnostics) {
-  const TypeFit f = FitFile("examples/B744_7c4779_202007220528_climb.csv", "kinematic");
+  const TypeFit f = FitFile("examples/B744_7c4779_202007220528_climb.csv", "kinematic", true,
+                            FitRequest::ThrustSource::kCalibration);
   mcmc::SamplerOptions o;
   o.integrator = mcmc::SamplerOptions::kGaussianSplit;
   const Posterior p = SamplePosterior(f.model, f.map, o, nullptr, nullptr);

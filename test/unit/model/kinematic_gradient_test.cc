@@ -140,3 +140,23 @@ TEST(KinematicFusedGradient, EqualsProgramPathWithRecordedMass) {
 
 }  // namespace
 }  // namespace ste::model
+
+namespace ste::model {
+namespace {
+
+// A sampled thrust level is the eighth Jet slot of the fused gradient; its
+// entry (and every other) equals the program path away from its prior mean.
+TEST(KinematicFusedGradient, EqualsProgramPathWithSampledThrustLevel) {
+  SteModel base = Model(2, false, true, false);
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  ModelOptions o;
+  o.thrust_level.mean = 1.2;
+  o.thrust_level.log_sd = 0.1;
+  SteModel m = BuildSteModel(ac, base.flights, o);
+  ASSERT_GE(m.thrust_level_block, 0);
+  m.program.mutable_initial()[m.program.block(m.thrust_level_block).offset] = 1.07;
+  ExpectSameAsProgram(m, 5);
+}
+
+}  // namespace
+}  // namespace ste::model

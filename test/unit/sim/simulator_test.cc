@@ -403,7 +403,7 @@ TEST(EffectsTest, ParseEffectVocabularyAndErrors) {
   EXPECT_DOUBLE_EQ(e.config_retract_alt_m, 5000 * kFoot_m);
   EXPECT_EQ(e.ActiveNames(), (std::vector<std::string>{"wind", "bank", "config", "lag"}));
   EXPECT_FALSE(ParseEffect("gust=3", &e, &why));
-  EXPECT_NE(why.find("wind, temperature, derate, bank, config, fuelburn, lag"), std::string::npos) << why;
+  EXPECT_NE(why.find("wind, temperature, derate, thrust, bank, config, fuelburn, lag"), std::string::npos) << why;
   EXPECT_FALSE(ParseEffect("wind", &e, &why));
   EXPECT_FALSE(ParseEffect("wind=abc", &e, &why));
   EXPECT_FALSE(ParseEffect("derate=1.5", &e, &why));
