@@ -49,7 +49,7 @@ struct CliOptions {
   bool map_only = false;
   bool plots = false;
   bool quiet = false;
-  bool no_fuel_burn = false, no_state_normaliser = false, ignore_recorded_mass = false;
+  bool no_fuel_burn = false, no_state_normaliser = false, ignore_recorded_mass = false, no_wind_shear = false;
   std::string sampler = mcmc::ToString(mcmc::SamplerOptions().algorithm);
   std::string metric = mcmc::ToString(mcmc::SamplerOptions().metric);
   std::string integrator = mcmc::ToString(mcmc::SamplerOptions().integrator);
@@ -107,6 +107,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"per-step", "per-flight", "tied"}));
   app.add_option("--mass-within-sd", req.model.mass_within_sd_kg, "Within-flight mass sd for --mass-model tied [kg]");
   app.add_flag("--no-fuel-burn", cli.no_fuel_burn, "Kinematic model: constant mass within a flight");
+  app.add_flag("--no-wind-shear", cli.no_wind_shear,
+               "With TAS and groundspeed: leave the along-track wind's rate d(groundspeed - TAS)/dt out of the "
+               "energy balance's acceleration (by default it is in: the inertial acceleration)");
   app.add_flag("--ignore-recorded-mass", cli.ignore_recorded_mass,
                "Do not use a file's mass column as an observation of the flight's mass (compare only)");
   app.add_option("--recorded-mass-sd", req.model.recorded_mass_rel_sd,
@@ -217,6 +220,7 @@ int main(int argc, char** argv) {
   req.model.estimate_sigma_cd = cli.estimate_sigma_cd;
   req.model.fuel_burn = !cli.no_fuel_burn;
   req.model.use_recorded_mass = !cli.ignore_recorded_mass;
+  req.preprocess.wind_shear_from_groundspeed = !cli.no_wind_shear;
   req.model.state_prior_normaliser = !cli.no_state_normaliser;
   req.sample = !cli.map_only;
   mcmc::FromString(cli.sampler, &req.sampler.algorithm);

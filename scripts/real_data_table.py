@@ -71,9 +71,16 @@ def read_csv(path):
         return list(csv.DictReader(f))
 
 
+# A model spec is a model name, optionally with ":none" for the uncalibrated thrust level
+# (--thrust-calibration none, f = 1): "kinematic:none" is the fit before the calibration.
+def model_args(spec):
+    name, _, thrust = spec.partition(":")
+    return ["--model", name] + (["--thrust-calibration", thrust] if thrust else [])
+
+
 def fit(bin_dir, inputs, out_dir, model, args, failures, extra=()):
     """Run ste_fit; return summary.json as a dict, or None (failure recorded)."""
-    cmd = [os.path.join(bin_dir, "ste_fit"), *inputs, "--model", model, "--out", out_dir, "-q", *extra]
+    cmd = [os.path.join(bin_dir, "ste_fit"), *inputs, *model_args(model), "--out", out_dir, "-q", *extra]
     if args.sample:
         cmd += ["--warmup", str(args.warmup), "--draws", str(args.draws), "--chains", str(args.chains),
                 "--seed", "1", "--sampler-threads", str(args.sampler_threads)]
@@ -131,7 +138,8 @@ def main():
                     help="folder with A320_qar2023_climb.csv and A320_qar2023_climb_adsb.csv")
     ap.add_argument("--results-page", action="store_true",
                     help="also write the tables to docs/results/real_data.md, stamped")
-    ap.add_argument("--models", default="kinematic,paper")
+    ap.add_argument("--models", default="kinematic:none,kinematic,paper",
+                    help="comma-separated model specs: kinematic, paper, and NAME:none for f = 1 (before calibration)")
     ap.add_argument("--sample", action="store_true", help="also sample the posterior (NUTS)")
     ap.add_argument("--warmup", type=int, default=300)
     ap.add_argument("--draws", type=int, default=500)
@@ -169,8 +177,8 @@ def main():
           "Differences are ours - reference. Mass frac: mean fitted mass within [OEW, MTOW] (0 = OEW, 1 = MTOW). "
           "e verdict: ste_fit's identifiability check.", "",
           "| type | model | flights used | skipped | C_D0 ± sd | paper C_D0 (Δ) | OpenAP C_D0 (Δ) | k | paper k (Δ) | "
-          "OpenAP k (Δ) | e ± sd | paper e | OpenAP e | e verdict | mean mass kg | mass frac |",
-          "|" + "---|" * 16]
+          "OpenAP k (Δ) | e ± sd | paper e | OpenAP e | e verdict | thrust f | mean mass kg | mass frac |",
+          "|" + "---|" * 17]
     post_md = []
     skipped_notes = []
     for typ, files in groups.items():
@@ -191,7 +199,7 @@ def main():
             s = fit(args.bin_dir, ["--manifest", man], os.path.join(tdir, model), model, args, failures,
                     ("--allow-outside-manifest",))
             if s is None:
-                md.append(f"| {typ} | {model} | 0/{len(files)} | fit failed | " + " | ".join(["–"] * 12) + " |")
+                md.append(f"| {typ} | {model} | 0/{len(files)} | fit failed | " + " | ".join(["–"] * 13) + " |")
                 continue
             mp = s["map"]
             cd0, k, e = fnum(mp.get("cd0")), fnum(mp.get("k")), fnum(mp.get("e"))
@@ -205,7 +213,7 @@ def main():
                 f"{fmt(p_cd0, '.4f')} ({diff(cd0, p_cd0, '+.4f')}) | {fmt(o_cd0, '.4f')} ({diff(cd0, o_cd0, '+.4f')}) | "
                 f"{fmt(k, '.4f')} | {fmt(p_k, '.4f')} ({diff(k, p_k, '+.4f')}) | {fmt(o_k, '.4f')} ({diff(k, o_k, '+.4f')}) | "
                 f"{pm(e, fnum(mp.get('e_sd')), '.3f')} | {fmt(p_e, '.3f')} | {fmt(o_e, '.3f')} | {verdict} | "
-                f"{fmt(mass, '.0f')} | {fmt(frac, '.2f')} |")
+                f"{fmt(fnum(mp.get('thrust_factor')), '.3f')} | {fmt(mass, '.0f')} | {fmt(frac, '.2f')} |")
             post = s.get("posterior")
             if post:
                 pc, pe = post.get("cd0", {}), post.get("e", {})
@@ -230,8 +238,8 @@ def main():
     md += ["", "## Recorder check: A320 flight with recorded mass", "",
            "Recorded mass = mean of the recorded gross weight over the fitted window (from the TAS file's "
            "summary.json); the ADS-B-only file is compared with the same value.", "",
-           "| input | model | airspeed source | C_D0 ± sd | e ± sd | fitted mass kg ± sd | recorded mass kg | "
-           "error kg | error % |", "|" + "---|" * 9]
+           "| input | model | airspeed source | C_D0 ± sd | e ± sd | thrust f | fitted mass kg ± sd | recorded mass kg | "
+           "error kg | error % |", "|" + "---|" * 10]
     recorded = None
     qrows = []
     # The TAS file's mass column is an observation of the mass by default: the independent check fits it
@@ -252,19 +260,20 @@ def main():
             qrows.append((label, model, s))
     for label, model, s in qrows:
         if s is None:
-            md.append(f"| {label} | {model} | fit failed | " + " | ".join(["–"] * 6) + " |")
+            md.append(f"| {label} | {model} | fit failed | " + " | ".join(["–"] * 7) + " |")
             continue
         mp, f0 = s["map"], s["flights"][0]
         m, msd = fnum(f0.get("mass_kg")), fnum(f0.get("mass_sd_kg"))
         err = None if m is None or recorded is None else m - recorded
         md.append(f"| {label} | {model} | {f0.get('airspeed_source', '?')} | {pm(fnum(mp.get('cd0')), fnum(mp.get('cd0_sd')), '.4f')} | "
-                  f"{pm(fnum(mp.get('e')), fnum(mp.get('e_sd')), '.3f')} | {pm(m, msd, '.0f')} | {fmt(recorded, '.0f')} | "
+                  f"{pm(fnum(mp.get('e')), fnum(mp.get('e_sd')), '.3f')} | {fmt(fnum(mp.get('thrust_factor')), '.3f')} | "
+                  f"{pm(m, msd, '.0f')} | {fmt(recorded, '.0f')} | "
                   f"{fmt(err, '+.0f')} | {fmt(None if err is None else 100 * err / recorded, '+.1f')} |")
         post = s.get("posterior")
         if post and post.get("flight_mass_kg"):
             pmass = post["flight_mass_kg"][0]
             md.append(f"| {label} (posterior) | {model} | | {pm(fnum(post['cd0'].get('mean')), fnum(post['cd0'].get('sd')), '.4f')} | "
-                      f"{pm(fnum(post['e'].get('mean')), fnum(post['e'].get('sd')), '.3f')} | "
+                      f"{pm(fnum(post['e'].get('mean')), fnum(post['e'].get('sd')), '.3f')} | | "
                       f"{pm(fnum(pmass.get('mean')), fnum(pmass.get('sd')), '.0f')} | {fmt(recorded, '.0f')} | "
                       f"{diff(fnum(pmass.get('mean')), recorded, '+.0f')} | |")
 

@@ -31,6 +31,14 @@ std::vector<double> FuelBurned(const aircraft::AircraftSpec& ac, const AeroConte
   return burned;
 }
 
+}  // namespace
+
+double WindAcceleration(const trajectory::FlightSeries& f, size_t t) {
+  return t < f.wind_accel_mps2.size() && std::isfinite(f.wind_accel_mps2[t]) ? f.wind_accel_mps2[t] : 0.0;
+}
+
+namespace {
+
 std::vector<double> Temperatures(const trajectory::FlightSeries& f, double dT_K) {
   std::vector<double> tau(f.size());
   for (size_t t = 0; t < f.size(); ++t) {
@@ -41,6 +49,8 @@ std::vector<double> Temperatures(const trajectory::FlightSeries& f, double dT_K)
 }
 
 void CheckFlight(const trajectory::FlightSeries& f) {
+  if (!f.wind_accel_mps2.empty() && f.wind_accel_mps2.size() != f.size())
+    throw std::invalid_argument("BuildSteModel: inconsistent wind-shear series length in '" + f.file + "'");
   const size_t n = f.size();
   if (n < 3) throw std::invalid_argument("BuildSteModel: flight '" + f.file + "' has fewer than 3 steps");
   for (const auto* v : {&f.altitude_m, &f.tas_mps, &f.accel_mps2, &f.vs_mps, &f.gamma_rad})
@@ -218,15 +228,17 @@ void BuildKinematicFlight(SteModel& m, int fi) {
       burned = 0.0;  // the step mass already carries it
     }
     const double tau_obs = tau_observed && std::isfinite(f.temperature_obs_K[t]) ? f.temperature_obs_K[t] : -1.0;
+    const double wind_accel = WindAcceleration(f, t);
     lay.drag_terms.push_back(static_cast<int>(m.program.terms().size()));
     if (!eff.any() && m.thrust_level_block >= 0) {
-      m.program.AddTerm(KinematicLevelDragResidual::Create(m.context, o.sigma_cd, f.dt_s, burned, tau_obs, o.dT_K),
+      m.program.AddTerm(KinematicLevelDragResidual::Create(m.context, o.sigma_cd, f.dt_s, burned, tau_obs, o.dT_K,
+                                                           wind_accel),
                         {m.polar_block, mass_b, prev, cur, next, m.thrust_level_block},
                         ResidualTerm::kDragCoefficient, fi, step);
       continue;
     }
     if (!eff.any()) {
-      m.program.AddTerm(KinematicDragResidual::Create(m.context, o.sigma_cd, f.dt_s, burned, tau_obs, o.dT_K),
+      m.program.AddTerm(KinematicDragResidual::Create(m.context, o.sigma_cd, f.dt_s, burned, tau_obs, o.dT_K, wind_accel),
                         {m.polar_block, mass_b, prev, cur, next}, ResidualTerm::kDragCoefficient, fi, step);
       continue;
     }
@@ -247,6 +259,7 @@ void BuildKinematicFlight(SteModel& m, int fi) {
     data.burned_icao_kg = lay.burned_icao_kg[t];
     data.fixed_fuel_factor = o.fuel_burn ? 1.0 : 0.0;
     data.flap_alt_m = eff.config_alt_m;
+    data.wind_accel_mps2 = wind_accel;
     if (eff.bank && t < f.track_rate_radps.size() && std::isfinite(f.track_rate_radps[t])) {
       const double turn = f.tas_mps[t] * f.track_rate_radps[t] / physics::kG0_mps2;  // tan(bank)
       data.load_factor = std::sqrt(1.0 + turn * turn);
@@ -392,8 +405,10 @@ std::vector<StepRecord> SteModel::Steps(const double* x, int fi) const {
       const bool has_tau = !f.temperature_obs_K.empty() && std::isfinite(f.temperature_obs_K[t]);
       r.tau_K = has_tau ? f.temperature_obs_K[t] : IsaAtmosphere::Temperature(r.h_m, options.dT_K);
     }
+    // The energy balance's acceleration is the inertial one (with the wind's rate).
+    const double accel = options.kind == ModelKind::kKinematic ? r.accel_mps2 + WindAcceleration(f, t) : r.accel_mps2;
     const StepAero<double> a =
-        EvaluateStep(context, cd0, e, r.mass_kg, r.tas_mps, r.accel_mps2, r.vs_mps, r.tau_K, r.h_m, r.gamma_rad, level);
+        EvaluateStep(context, cd0, e, r.mass_kg, r.tas_mps, accel, r.vs_mps, r.tau_K, r.h_m, r.gamma_rad, level);
     r.thrust_N = a.thrust_N;
     r.cl = a.cl;
     r.cd_energy = a.cd_energy;

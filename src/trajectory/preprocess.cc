@@ -527,6 +527,18 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
   const bool have_track = any_finite(rtrk);
   std::vector<LocalFit> ftrk;
   if (have_track) ftrk = LocalPolynomialFit(rt, UnwrapAngles(rtrk), te, fo);
+  // The along-track wind W = groundspeed - TAS at the raw samples that have both
+  // (cos gamma > 0.99 in a climb: the horizontal TAS is TAS to within 1 %), fitted
+  // like the states; its rate is the wind-shear part of the inertial acceleration.
+  std::vector<LocalFit> fw;
+  if (use_tas && opts.wind_shear_from_groundspeed && any_finite(raw.groundspeed_mps)) {
+    std::vector<double> wt, wv;
+    for (size_t k = rb; k < re; ++k) {
+      const double gs = At(raw.groundspeed_mps, idx[k]);
+      if (std::isfinite(gs) && std::isfinite(v[k])) wt.push_back(t[k] - t_ref), wv.push_back(gs - v[k]);
+    }
+    if (wt.size() >= static_cast<size_t>(opts.poly_order + 2)) fw = LocalPolynomialFit(wt, wv, te, fo);
+  }
 
   const size_t m = te.size();
   std::vector<double> alt(m), vs(m), tas(m), acc(m), gam(m), trate(m);
@@ -594,6 +606,7 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
     out.vs_mps.push_back(vs[g]);
     out.gamma_rad.push_back(gam[g]);
     if (have_track) out.track_rate_radps.push_back(trate[g]);
+    if (!fw.empty()) out.wind_accel_mps2.push_back(fw[g].n > 0 ? fw[g].d1 : 0.0);
   }
   {
     std::vector<double> y(rh.begin(), rh.end());  // cleaned (artefact-corrected) altitudes
@@ -625,6 +638,11 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
                               (raw.temperature_K.empty() ? "ISA temperature" : "the file's temperature"));
   else if (use_tas)
     out.assumptions.push_back("airspeed: TAS column");
+  if (!out.wind_accel_mps2.empty())
+    out.assumptions.push_back("wind shear: the along-track wind's rate d(groundspeed - TAS)/dt is part of the "
+                              "acceleration in the energy balance");
+  else if (use_tas)
+    out.assumptions.push_back("wind shear: none (no groundspeed beside the airspeed); acceleration dTAS/dt");
   else
     out.assumptions.push_back("no wind: airspeed taken as sqrt(groundspeed^2 + vertical_speed^2)");
   return out;

@@ -49,6 +49,7 @@ struct EffectStepData {
   double burned_icao_kg = 0;   // ICAO-flow fuel burned since the start
   double fixed_fuel_factor = 1;  // used without the fuel effect: 1 (fuel burn on) or 0
   double flap_alt_m = 1219.2;
+  double wind_accel_mps2 = 0;  // dW/dt of the along-track wind (KinematicDragResidual)
 };
 
 class KinematicEffectDragResidual {
@@ -79,7 +80,8 @@ class KinematicEffectDragResidual {
     const StepAir<T> air = EvaluateAir(ctx_, v, vs, tau, h);
     T thrust = slots_.thrust_factor >= 0 ? air.thrust_N * p[slots_.thrust_factor][0] : air.thrust_N;
     if (slots_.thrust_level >= 0) thrust *= p[slots_.thrust_level][0];
-    const T cd_energy = physics::EnergyDragCoefficient(thrust, m, accel, vs, v, air.qs_N);
+    const T cd_energy =
+        physics::EnergyDragCoefficient(thrust, m, accel + T(data_.wind_accel_mps2), vs, v, air.qs_N);
     const T cl = T(data_.load_factor) * physics::LiftCoefficientFromCos(m, physics::CosFromSin(sin_gamma), air.qs_N);
     T cd0 = polar[0];
     if (slots_.flap_dcd0 >= 0)  // flaps below the retraction altitude, a 100 ft wide step

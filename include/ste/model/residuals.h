@@ -203,12 +203,15 @@ class PaperDeltaLogJacobian {
 // acceleration are central differences, gamma = asin(VS / V).
 // The step's mass is mass - burned_kg (fuel burned since the flight's start).
 // tau_obs_K < 0 means "no temperature observed": ISA(h) + dT is used.
+// wind_accel_mps2 is the along-track wind's rate dW/dt at the step (from the
+// data, FlightSeries::wind_accel_mps2; 0 without): the energy balance takes the
+// inertial acceleration dV/dt + dW/dt, the dynamic pressure the airspeed.
 class KinematicDragResidual {
  public:
   KinematicDragResidual(const AeroContext& ctx, double sigma_cd, double dt_s, double burned_kg, double tau_obs_K,
-                        double dT_K)
+                        double dT_K, double wind_accel_mps2 = 0.0)
       : ctx_(ctx), inv_sigma_(1.0 / sigma_cd), inv_2dt_(0.5 / dt_s), burned_kg_(burned_kg),
-        tau_obs_K_(tau_obs_K), dT_K_(dT_K) {}
+        tau_obs_K_(tau_obs_K), dT_K_(dT_K), wind_accel_(wind_accel_mps2) {}
   template <typename T>
   bool operator()(const T* const polar, const T* const mass, const T* const prev, const T* const cur,
                   const T* const next, T* residual) const {
@@ -227,21 +230,21 @@ class KinematicDragResidual {
     const T sin_gamma = vs / v;
     if (!(sin_gamma < T(0.7) && sin_gamma > T(-0.7))) return false;  // |gamma| > 44 deg: not a climb
     const T m = flight_mass - T(burned_kg_);
-    const StepAero<T> s = EvaluateStepCosGamma(ctx_, cd0, oswald_e, m, v, accel, vs, tau, h,
+    const StepAero<T> s = EvaluateStepCosGamma(ctx_, cd0, oswald_e, m, v, accel + T(wind_accel_), vs, tau, h,
                                                physics::CosFromSin(sin_gamma), thrust_level);
     residual[0] = s.delta_cd() * T(inv_sigma_);
     return true;
   }
   double inv_2dt() const { return inv_2dt_; }
   static ceres::CostFunction* Create(const AeroContext& ctx, double sigma_cd, double dt_s, double burned_kg,
-                                     double tau_obs_K, double dT_K) {
+                                     double tau_obs_K, double dT_K, double wind_accel_mps2 = 0.0) {
     return new ceres::AutoDiffCostFunction<KinematicDragResidual, 1, 2, 1, 2, 2, 2>(
-        new KinematicDragResidual(ctx, sigma_cd, dt_s, burned_kg, tau_obs_K, dT_K));
+        new KinematicDragResidual(ctx, sigma_cd, dt_s, burned_kg, tau_obs_K, dT_K, wind_accel_mps2));
   }
 
  private:
   AeroContext ctx_;
-  double inv_sigma_, inv_2dt_, burned_kg_, tau_obs_K_, dT_K_;
+  double inv_sigma_, inv_2dt_, burned_kg_, tau_obs_K_, dT_K_, wind_accel_;
 };
 
 // KinematicDragResidual with a sampled thrust level f (T = f T_max).
@@ -257,9 +260,9 @@ class KinematicLevelDragResidual {
     return base_.Residual(polar[0], polar[1], mass[0], cur[0], cur[1], vs, accel, level[0], residual);
   }
   static ceres::CostFunction* Create(const AeroContext& ctx, double sigma_cd, double dt_s, double burned_kg,
-                                     double tau_obs_K, double dT_K) {
-    return new ceres::AutoDiffCostFunction<KinematicLevelDragResidual, 1, 2, 1, 2, 2, 2, 1>(
-        new KinematicLevelDragResidual(KinematicDragResidual(ctx, sigma_cd, dt_s, burned_kg, tau_obs_K, dT_K)));
+                                     double tau_obs_K, double dT_K, double wind_accel_mps2 = 0.0) {
+    return new ceres::AutoDiffCostFunction<KinematicLevelDragResidual, 1, 2, 1, 2, 2, 2, 1>(new KinematicLevelDragResidual(
+        KinematicDragResidual(ctx, sigma_cd, dt_s, burned_kg, tau_obs_K, dT_K, wind_accel_mps2)));
   }
 
  private:

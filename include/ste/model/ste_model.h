@@ -25,6 +25,11 @@ struct SteModel;
 // steps that have one; NaN without a recorded mass.
 double RecordedStartMass(const SteModel& m, int f);
 
+// The along-track wind's rate dW/dt at step t (FlightSeries::wind_accel_mps2),
+// 0 where the series has none: the kinematic model adds it to dV/dt in the
+// energy balance.
+double WindAcceleration(const trajectory::FlightSeries& f, size_t t);
+
 struct FlightLayout {
   int mass_block = -1;               // per-flight mass (kPerFlight, kTied); -1 otherwise
   std::vector<int> step_mass_blocks;  // per-step masses (kPerStep, kTied)

@@ -68,6 +68,10 @@ struct FlightSeries {
   std::vector<double> vs_mps;         // d altitude / dt
   std::vector<double> gamma_rad;      // flight-path angle asin(vs / tas)
   std::vector<double> track_rate_radps;  // d track / dt; empty if no track column
+  // d W / dt of the along-track wind W = groundspeed - TAS (smoothed like the
+  // states): the inertial acceleration is accel_mps2 + wind_accel_mps2. Empty
+  // unless the airspeed is air-relative and a groundspeed was recorded.
+  std::vector<double> wind_accel_mps2;
   // Observations interpolated onto the grid, not smoothed (NaN where missing).
   std::vector<double> altitude_obs_m;
   std::vector<double> tas_obs_mps;

@@ -55,6 +55,10 @@ struct PreprocessOptions {
   int poly_order = 2;                // 2 or 3 (1 is allowed but gives no acceleration of vs)
   double max_gap_s = 30.0;           // longer gaps cut the segment; the longest piece is kept
   bool use_tas_column = true;        // use a TAS column when the file has one
+  // With TAS and groundspeed both present: the rate of the along-track wind,
+  // dW/dt with W = groundspeed - TAS (FlightSeries::wind_accel_mps2), which the
+  // energy balance needs besides dTAS/dt (docs/model.md, "Wind shear").
+  bool wind_shear_from_groundspeed = true;
   // Scale of the spike thresholds (500 ft, 15,000 ft/min, 3,000 ft/min, 30 kt); 0 disables
   // outlier removal (domain guard still applies).
   double outlier_threshold = 1.0;

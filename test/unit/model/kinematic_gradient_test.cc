@@ -158,5 +158,18 @@ TEST(KinematicFusedGradient, EqualsProgramPathWithSampledThrustLevel) {
   ExpectSameAsProgram(m, 5);
 }
 
+// With the wind's rate per step (TAS and groundspeed data), the fused drag
+// terms take it as the program's do.
+TEST(KinematicFusedGradient, EqualsProgramPathWithWindShear) {
+  SteModel base = Model(2, false, true, false);
+  std::vector<trajectory::FlightSeries> flights = base.flights;
+  for (auto& f : flights) {
+    f.wind_accel_mps2.resize(f.size());
+    for (size_t t = 0; t < f.size(); ++t) f.wind_accel_mps2[t] = 0.03 * std::sin(0.05 * t);
+  }
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  ExpectSameAsProgram(BuildSteModel(ac, flights, ModelOptions{}), 6);
+}
+
 }  // namespace
 }  // namespace ste::model

@@ -61,6 +61,25 @@ TEST(ThrustLevel, HeldLevelEqualsSampledLevelAtTheSameValue) {
   EXPECT_GT(scaled, plain);  // more thrust, more drag implied by the energy balance
 }
 
+// The wind's rate enters the energy balance as acceleration: a residual with
+// dW/dt = w equals one whose latent dV/dt is larger by w, and its gradient
+// matches central differences.
+TEST(WindShear, EntersAsInertialAcceleration) {
+  const AeroContext ctx = A320Context();
+  const double w = 0.05, dt = 1.0;
+  const std::vector<std::vector<double>> base = {{0.021, 0.85}, {65000}, {1992, 140.0}, {2000, 140.3}, {2008, 140.5}};
+  auto shifted = base;  // V(t+1) - V(t-1) larger by 2 dt w: dV/dt larger by w
+  shifted[4][1] += 2 * dt * w;
+  const double with_wind = Evaluate(KinematicDragResidual::Create(ctx, 0.005, dt, 80.0, -1.0, 0.0, w), base);
+  const double moved = Evaluate(KinematicDragResidual::Create(ctx, 0.005, dt, 80.0, -1.0, 0.0), shifted);
+  EXPECT_NEAR(with_wind, moved, 1e-9 * std::fabs(moved));
+  EXPECT_LT(with_wind, Evaluate(KinematicDragResidual::Create(ctx, 0.005, dt, 80.0, -1.0, 0.0), base));
+  ExpectGradientOk(KinematicDragResidual::Create(ctx, 0.005, dt, 80.0, -1.0, 0.0, w), base);
+  auto with_level = base;
+  with_level.push_back({1.1});
+  ExpectGradientOk(KinematicLevelDragResidual::Create(ctx, 0.005, dt, 80.0, 270.0, 0.0, -w), with_level);
+}
+
 TEST(ThrustLevel, LogNormalPriorIsTheDensityInF) {
   // -log p(f) = (log f - mu)^2 / (2 s^2) + log f + const: differences of the
   // cost 0.5 r^2 between two values of f equal differences of -log p.

@@ -127,6 +127,31 @@ TEST(Preprocess, CasColumnGivesTheTrueAirspeed) {
   }
 }
 
+// TAS with a groundspeed that differs by a wind growing in time, W(t) = 5 +
+// 0.04 t m/s (a tailwind gradient met in the climb): the wind's rate 0.04
+// m/s^2 is reported per step (the energy balance needs it besides dTAS/dt),
+// and not when the option is off or there is no groundspeed.
+TEST(Preprocess, WindShearFromGroundspeedMinusTas) {
+  RawTrajectory raw = MakeRaw(Synth{});
+  for (size_t i = 0; i < raw.size(); ++i) raw.groundspeed_mps[i] = raw.tas_mps[i] + 5.0 + 0.04 * (raw.time_s[i] - kT0);
+  const FlightSeries s = Preprocess(raw);
+  ASSERT_EQ(s.wind_accel_mps2.size(), s.size());
+  for (size_t i = 0; i < s.size(); ++i) ASSERT_NEAR(s.wind_accel_mps2[i], 0.04, 1e-9) << i;
+  for (size_t i = 0; i < s.size(); ++i) ASSERT_NEAR(s.accel_mps2[i], 0.3, 1e-9) << i;  // dTAS/dt unchanged
+  bool stated = false;
+  for (const auto& a : s.assumptions) stated |= a.find("wind shear: the along-track wind") != std::string::npos;
+  EXPECT_TRUE(stated);
+  PreprocessOptions off;
+  off.wind_shear_from_groundspeed = false;
+  EXPECT_TRUE(Preprocess(raw, off).wind_accel_mps2.empty());
+  RawTrajectory no_gs = raw;
+  no_gs.groundspeed_mps.clear();
+  EXPECT_TRUE(Preprocess(no_gs).wind_accel_mps2.empty());
+  Synth gs_only;
+  gs_only.tas_column = false;  // the groundspeed is the speed: no wind to know
+  EXPECT_TRUE(Preprocess(MakeRaw(gs_only)).wind_accel_mps2.empty());
+}
+
 TEST(Preprocess, GroundspeedPathSpeedAndChainRule) {
   Synth syn;
   syn.tas_column = false;
