@@ -72,9 +72,12 @@ def read_csv(path):
 
 
 # A model spec is a model name, optionally with ":none" for the uncalibrated thrust level
-# (--thrust-calibration none, f = 1): "kinematic:none" is the fit before the calibration.
+# (--thrust-calibration none, f = 1: the fit before the calibration) or ":f=X" for the level held at X
+# for every type (--thrust-factor-prior X,0: a factor transferred to engines without a row).
 def model_args(spec):
     name, _, thrust = spec.partition(":")
+    if thrust.startswith("f="):
+        return ["--model", name, "--thrust-factor-prior", thrust[2:] + ",0"]
     return ["--model", name] + (["--thrust-calibration", thrust] if thrust else [])
 
 
@@ -138,8 +141,9 @@ def main():
                     help="folder with A320_qar2023_climb.csv and A320_qar2023_climb_adsb.csv")
     ap.add_argument("--results-page", action="store_true",
                     help="also write the tables to docs/results/real_data.md, stamped")
-    ap.add_argument("--models", default="kinematic:none,kinematic,paper",
-                    help="comma-separated model specs: kinematic, paper, and NAME:none for f = 1 (before calibration)")
+    ap.add_argument("--models", default="kinematic:none,kinematic,kinematic:f=1.251,paper",
+                    help="comma-separated model specs: kinematic, paper, NAME:none for f = 1 (before calibration), "
+                         "NAME:f=X for the level held at X for every type")
     ap.add_argument("--sample", action="store_true", help="also sample the posterior (NUTS)")
     ap.add_argument("--warmup", type=int, default=300)
     ap.add_argument("--draws", type=int, default=500)

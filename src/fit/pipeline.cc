@@ -320,10 +320,49 @@ Identifiability AssessIdentifiability(const TypeFit& fit, const Posterior* poste
   return id;
 }
 
+namespace {
+
+// The lowest clean C_D0 of the paper's Table VIII (20 types; the A388's 0.012):
+// a fitted polar below it is implausible for an airliner.
+constexpr double kLowestPublishedCleanCd0 = 0.012;
+
+// C_D0 (posterior mean, else MAP) below kLowestPublishedCleanCd0 with a thrust
+// level that no flight of this engine calibrated: the likely cause, named.
+std::string LowCd0ThrustWarning(const TypeFit& fit, const Posterior* posterior) {
+  const double cd0 = HasDraws(posterior) ? posterior->cd0.mean : fit.map.cd0;
+  const bool uncalibrated = fit.thrust.source == "none" ||
+                            (fit.thrust.source == "calibration" && !fit.thrust.engine_matched);
+  if (!(cd0 < kLowestPublishedCleanCd0) || !uncalibrated) return "";
+  // The evidence to quote: the built-in row with the most flights of known mass.
+  const aircraft::ThrustCalibration* best = nullptr;
+  for (const auto& r : aircraft::ThrustCalibrationTable::Builtin().records())
+    if (r.flights > 0 && (!best || r.flights > best->flights)) best = &r;
+  const std::string where = fit.thrust.source == "none" ? std::string("--thrust-calibration none")
+                                                        : "engine " + fit.aircraft.engine.name + ", which has no calibration";
+  char buf[640];
+  if (best)
+    std::snprintf(buf, sizeof buf,
+                  "C_D0 %.4f lies below the lowest published clean C_D0 (%.3f) with the thrust level f = %.3f of %s: "
+                  "the maximum-climb thrust model is too low for real climbs (f = %.3f for the calibrated %s), and a "
+                  "thrust level too low reads as too little drag; try --thrust-factor-prior %.3f,0 or calibrate the "
+                  "engine (docs/model.md, Thrust level)",
+                  cd0, kLowestPublishedCleanCd0, fit.map.thrust_factor, where.c_str(), best->factor,
+                  best->engine.c_str(), best->factor);
+  else
+    std::snprintf(buf, sizeof buf,
+                  "C_D0 %.4f lies below the lowest published clean C_D0 (%.3f) with the thrust level f = %.3f of %s: "
+                  "a thrust level too low reads as too little drag (docs/model.md, Thrust level)",
+                  cd0, kLowestPublishedCleanCd0, fit.map.thrust_factor, where.c_str());
+  return buf;
+}
+
+}  // namespace
+
 std::vector<std::string> MapWarnings(const TypeFit& fit, const Posterior* posterior) {
   std::vector<std::string> out;
   for (const auto& w : fit.map.warnings)
     if (!(HasDraws(posterior) && IsMapBoundWarning(w))) out.push_back(w);
+  if (const std::string w = LowCd0ThrustWarning(fit, posterior); !w.empty()) out.push_back(w);
   return out;
 }
 
@@ -367,6 +406,7 @@ std::vector<std::string> PolarCaveats(const TypeFit& fit, const Posterior* poste
     if (divergences > 0) out.push_back("divergent transitions");
   }
   if (static_cast<int>(fit.flight_indices.size()) < kFewFlights) out.push_back("few flights");
+  if (!LowCd0ThrustWarning(fit, posterior).empty()) out.push_back("C_D0 low: thrust level not calibrated");
   return out;
 }
 

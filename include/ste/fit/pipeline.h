@@ -187,7 +187,10 @@ std::vector<std::string> MapNotes(const TypeFit& fit, const Posterior* posterior
 // draws or the Laplace approximation), "e on a prior bound", "e prior-dominated"
 // (contraction below 0.5, see AssessIdentifiability), "R-hat above 1.01" or
 // "R-hat not available" (C_D0, k or e), "divergent transitions", "few flights"
-// (fewer than kFewFlights).
+// (fewer than kFewFlights), "C_D0 low: thrust level not calibrated" (C_D0 below
+// the lowest published clean C_D0, 0.012, with f = 1 from --thrust-calibration
+// none or the default row of an engine without a calibration; MapWarnings has
+// the sentence).
 std::vector<std::string> PolarCaveats(const TypeFit& fit, const Posterior* posterior);
 
 }  // namespace ste::fit

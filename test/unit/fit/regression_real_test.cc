@@ -7,6 +7,7 @@
 // against its recorded mass, and physical plausibility of every fit.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "ste/fit/pipeline.h"
@@ -87,6 +88,26 @@ TEST(RegressionReal, CalibratedThrustGivesAPlausibleRecorderPolar) {
   EXPECT_GT(f.map.thrust_factor, 1.0);
   EXPECT_GE(f.map.cd0, 0.018);
   EXPECT_LE(f.map.cd0, 0.028);
+}
+
+// A C_D0 below the lowest published clean value (0.012, the paper's Table VIII)
+// with an uncalibrated thrust level gets a warning naming that cause and the
+// engine; a calibrated engine's fit does not.
+TEST(RegressionReal, LowCd0WithAnUncalibratedThrustLevelIsNamed) {
+  const TypeFit b744 = FitFile("examples/B744_7c4779_202007220528_climb.csv", "kinematic", true,
+                               FitRequest::ThrustSource::kCalibration);
+  ASSERT_LT(b744.map.cd0, 0.012);
+  ASSERT_FALSE(b744.thrust.engine_matched);
+  int named = 0;
+  for (const auto& w : MapWarnings(b744, nullptr))
+    named += w.find("lowest published clean C_D0") != std::string::npos &&
+             w.find(b744.aircraft.engine.name) != std::string::npos;
+  EXPECT_EQ(named, 1);
+  const auto caveats = PolarCaveats(b744, nullptr);
+  EXPECT_NE(std::find(caveats.begin(), caveats.end(), "C_D0 low: thrust level not calibrated"), caveats.end());
+  const TypeFit a320 = FitFile("recorder/A320_qar2023_climb.csv", "kinematic", true,
+                               FitRequest::ThrustSource::kCalibration);
+  for (const auto& w : MapWarnings(a320, nullptr)) EXPECT_EQ(w.find("lowest published clean C_D0"), std::string::npos);
 }
 
 // The bundled example (scripts/run_example.sh) with ste_fit's sampler defaults:
