@@ -11,25 +11,11 @@
 
 namespace ste::model {
 namespace {
+using test_support::A320Context;
 using test_support::ExpectGradientOk;
+using test_support::EvaluateCost;
 
-AeroContext A320Context() {
-  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
-  AeroContext c;
-  c.wing_area_m2 = ac.wing_area_m2;
-  c.aspect_ratio = ac.aspect_ratio;
-  c.thrust = ac.MakeThrust(physics::ThrustForm::kSmooth);
-  return c;
-}
 
-double Eval(ceres::CostFunction* c, std::vector<std::vector<double>> blocks) {
-  std::unique_ptr<ceres::CostFunction> owned(c);
-  std::vector<const double*> p;
-  for (auto& b : blocks) p.push_back(b.data());
-  double r = NAN;
-  EXPECT_TRUE(c->Evaluate(p.data(), &r, nullptr));
-  return r;
-}
 
 const std::vector<std::vector<double>> kBase = {{0.024, 0.9}, {65000}, {2990, 150.0}, {3000, 150.2}, {3010, 150.5}};
 
@@ -38,8 +24,8 @@ TEST(KinematicEffectDragResidual, EqualsBaseResidualWithoutEffects) {
   for (double tau_obs : {-1.0, 270.0}) {
     EffectStepData d;
     d.burned_icao_kg = 140.0;
-    const double base = Eval(KinematicDragResidual::Create(ctx, 0.005, 1.0, 140.0, tau_obs, 2.0), kBase);
-    const double ext = Eval(KinematicEffectDragResidual::Create(ctx, 0.005, 1.0, tau_obs, 2.0, {}, d), kBase);
+    const double base = EvaluateCost(KinematicDragResidual::Create(ctx, 0.005, 1.0, 140.0, tau_obs, 2.0), kBase);
+    const double ext = EvaluateCost(KinematicEffectDragResidual::Create(ctx, 0.005, 1.0, tau_obs, 2.0, {}, d), kBase);
     EXPECT_NEAR(ext, base, 1e-12 * std::fabs(base));
   }
 }
@@ -56,7 +42,7 @@ TEST(KinematicEffectDragResidual, EachEffectShiftsDeltaCdAsDerived) {
   auto run = [&](EffectSlots slots, EffectStepData d, std::vector<std::vector<double>> extra) {
     std::vector<std::vector<double>> b = kBase;
     for (auto& x : extra) b.push_back(x);
-    return Eval(KinematicEffectDragResidual::Create(ctx, sigma, 1.0, -1.0, 0.0, slots, d), b) * sigma;
+    return EvaluateCost(KinematicEffectDragResidual::Create(ctx, sigma, 1.0, -1.0, 0.0, slots, d), b) * sigma;
   };
   EffectStepData none;
   const double base = run({}, none, {});
@@ -113,7 +99,7 @@ TEST(KinematicEffectDragResidual, GradientWithAllEffects) {
 }
 
 TEST(WindSpeedObservation, GroundspeedIsAirspeedPlusWindProfile) {
-  const double r = Eval(WindSpeedObservation::Create(170.0, 1.0), {{3048.0, 150.0}, {5.0, 12.0}});
+  const double r = EvaluateCost(WindSpeedObservation::Create(170.0, 1.0), {{3048.0, 150.0}, {5.0, 12.0}});
   EXPECT_NEAR(r, 150.0 + 5.0 + 12.0 - 170.0, 1e-12);
   ExpectGradientOk(WindSpeedObservation::Create(170.0, 1.0), {{3000.0, 150.0}, {5.0, 12.0}});
 }

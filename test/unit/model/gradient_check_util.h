@@ -11,7 +11,31 @@
 #include <utility>
 #include <vector>
 
+#include "ste/aircraft/aircraft_db.h"
+#include "ste/model/residuals.h"
+
 namespace ste::model::test_support {
+
+// The A320's aircraft constants with the smooth thrust form: the context of the
+// residual tests.
+inline AeroContext A320Context() {
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  AeroContext c;
+  c.wing_area_m2 = ac.wing_area_m2;
+  c.aspect_ratio = ac.aspect_ratio;
+  c.thrust = ac.MakeThrust(physics::ThrustForm::kSmooth);
+  return c;
+}
+
+// The single residual of `cost` at `blocks` (the cost is owned and deleted).
+inline double EvaluateCost(ceres::CostFunction* cost, std::vector<std::vector<double>> blocks) {
+  std::unique_ptr<ceres::CostFunction> owned(cost);
+  std::vector<const double*> p;
+  for (auto& b : blocks) p.push_back(b.data());
+  double r = NAN;
+  EXPECT_TRUE(cost->Evaluate(p.data(), &r, nullptr));
+  return r;
+}
 
 // Compares the autodiff Jacobian of a cost with central finite differences.
 // Step h = 1e-6 max(1, |x|) per parameter, or `abs_step` for the parameters that

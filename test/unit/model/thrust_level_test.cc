@@ -14,25 +14,11 @@
 
 namespace ste::model {
 namespace {
+using test_support::A320Context;
 using test_support::ExpectGradientOk;
+using test_support::EvaluateCost;
 
-AeroContext A320Context() {
-  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
-  AeroContext c;
-  c.wing_area_m2 = ac.wing_area_m2;
-  c.aspect_ratio = ac.aspect_ratio;
-  c.thrust = ac.MakeThrust(physics::ThrustForm::kSmooth);
-  return c;
-}
 
-double Evaluate(ceres::CostFunction* cost, std::vector<std::vector<double>> blocks) {
-  std::unique_ptr<ceres::CostFunction> owned(cost);
-  std::vector<const double*> p;
-  for (auto& b : blocks) p.push_back(b.data());
-  double r = NAN;
-  EXPECT_TRUE(cost->Evaluate(p.data(), &r, nullptr));
-  return r;
-}
 
 TEST(ThrustLevel, LevelResidualGradientMatchesCentralDifferences) {
   const AeroContext ctx = A320Context();
@@ -50,13 +36,13 @@ TEST(ThrustLevel, HeldLevelEqualsSampledLevelAtTheSameValue) {
   auto with_level = [&](double f) {
     auto b = states;
     b.push_back({f});
-    return Evaluate(KinematicLevelDragResidual::Create(ctx, 0.005, 1.0, 80.0, -1.0, 0.0), b);
+    return EvaluateCost(KinematicLevelDragResidual::Create(ctx, 0.005, 1.0, 80.0, -1.0, 0.0), b);
   };
-  const double plain = Evaluate(KinematicDragResidual::Create(ctx, 0.005, 1.0, 80.0, -1.0, 0.0), states);
+  const double plain = EvaluateCost(KinematicDragResidual::Create(ctx, 0.005, 1.0, 80.0, -1.0, 0.0), states);
   EXPECT_EQ(with_level(1.0), plain);
   AeroContext held = ctx;
   held.thrust_scale = 1.17;
-  const double scaled = Evaluate(KinematicDragResidual::Create(held, 0.005, 1.0, 80.0, -1.0, 0.0), states);
+  const double scaled = EvaluateCost(KinematicDragResidual::Create(held, 0.005, 1.0, 80.0, -1.0, 0.0), states);
   EXPECT_NEAR(scaled, with_level(1.17), 1e-12 * std::fabs(scaled));
   EXPECT_GT(scaled, plain);  // more thrust, more drag implied by the energy balance
 }
@@ -70,10 +56,10 @@ TEST(WindShear, EntersAsInertialAcceleration) {
   const std::vector<std::vector<double>> base = {{0.021, 0.85}, {65000}, {1992, 140.0}, {2000, 140.3}, {2008, 140.5}};
   auto shifted = base;  // V(t+1) - V(t-1) larger by 2 dt w: dV/dt larger by w
   shifted[4][1] += 2 * dt * w;
-  const double with_wind = Evaluate(KinematicDragResidual::Create(ctx, 0.005, dt, 80.0, -1.0, 0.0, w), base);
-  const double moved = Evaluate(KinematicDragResidual::Create(ctx, 0.005, dt, 80.0, -1.0, 0.0), shifted);
+  const double with_wind = EvaluateCost(KinematicDragResidual::Create(ctx, 0.005, dt, 80.0, -1.0, 0.0, w), base);
+  const double moved = EvaluateCost(KinematicDragResidual::Create(ctx, 0.005, dt, 80.0, -1.0, 0.0), shifted);
   EXPECT_NEAR(with_wind, moved, 1e-9 * std::fabs(moved));
-  EXPECT_LT(with_wind, Evaluate(KinematicDragResidual::Create(ctx, 0.005, dt, 80.0, -1.0, 0.0), base));
+  EXPECT_LT(with_wind, EvaluateCost(KinematicDragResidual::Create(ctx, 0.005, dt, 80.0, -1.0, 0.0), base));
   ExpectGradientOk(KinematicDragResidual::Create(ctx, 0.005, dt, 80.0, -1.0, 0.0, w), base);
   auto with_level = base;
   with_level.push_back({1.1});
@@ -86,7 +72,7 @@ TEST(ThrustLevel, LogNormalPriorIsTheDensityInF) {
   const double mu = std::log(1.2), s = 0.1;
   auto neg_log_p = [&](double f) { return 0.5 * std::pow((std::log(f) - mu) / s, 2) + std::log(f); };
   auto cost = [&](double f) {
-    const double r = Evaluate(LogNormalPrior::Create(mu, s), {{f}});
+    const double r = EvaluateCost(LogNormalPrior::Create(mu, s), {{f}});
     return 0.5 * r * r;
   };
   for (double f : {0.9, 1.1, 1.3, 1.6}) EXPECT_NEAR(cost(f) - cost(1.2), neg_log_p(f) - neg_log_p(1.2), 1e-12);
