@@ -84,6 +84,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--climb-ceiling", req.preprocess.climb_ceiling_ft, "Upper end of the climb window [ft]")
       ->capture_default_str();
+  app.add_option("--max-clean-cl", req.preprocess.max_clean_lift_coefficient,
+                 "Leave out grid points whose lift coefficient at MTOW exceeds this (flaps or slats out: "
+                 "not the clean polar); 0 keeps them")
+      ->capture_default_str();
   app.add_flag("--no-fuel-burn", no_fuel_burn, "Base model without fuel burn (constant mass per flight)");
   app.add_flag("--validate", validate,
                "Blind study instead: simulate flight sets with each effect (and none), diagnose them without "

@@ -31,11 +31,18 @@ Method
      stays within 100 ft of the run's median and that last >= 300 s.
      With x = ff / ((1 + b M) sqrt(theta)) and u = 1/c0 each row gives one linear equation
          x u - q S C_D0 - q S C_L^2 k = m (dV/dt + g sin gamma),
-     solved for (u, C_D0, k) by weighted linear least squares.  Each row of a segment has weight
-     1 / n_segment (rows scaled by its square root), so the climb (~200 rows) and the cruise (thousands)
-     carry equal total weight.  Reported: C_D0, k, e = 1 / (pi A k) with A = 10.336, c0 = 1/u.
-     The climb fixes the thrust minus drag (its m g sin gamma is large); the cruise (T = D) ties thrust to
-     drag at another C_L, Mach and altitude: together they separate the fuel-flow scale from the polar.
+     solved for (u, C_D0) by weighted linear least squares with k held.  Each row of a segment has
+     weight 1 / n_segment (rows scaled by its square root), so the climb (~150 rows) and the cruise
+     (thousands) carry equal total weight.  The climb fixes the thrust minus drag (its m g sin gamma
+     is large); the cruise (T = D) ties thrust to drag at another C_L, Mach and altitude: together they
+     separate the fuel-flow scale from C_D0.  k is NOT identified by these two segments (each spans a
+     narrow C_L range: clean climb ~0.5-0.8, cruise ~0.42-0.45; fitted freely it comes out at
+     0.05-0.10 with a bootstrap sd of 0.06, e = 0.3-0.6) and f moves with it (about +0.04 per +0.01
+     in k), so k comes from a prior on the Oswald factor, e ~ Normal(0.80, 0.05) (--e-prior; the
+     factors OpenAP gives the bundled types span 0.77-0.86, the A320's is 0.80), k = 1/(pi A e):
+     the point estimate holds e at the prior mean, and the bootstrap draws e from the prior.
+     Climb rows: those ste_fit itself fits (in_fit = 1 in its steps.csv, step 5), so the grid points
+     it leaves out as flown with flaps or slats out (C_L above 0.9 at MTOW) are left out here too.
   5. Thrust level: ste_fit --map-only --thrust-calibration none on the climb file writes steps.csv, whose
      thrust_N is the maximum-climb thrust T_max at each fitted step (f = 1 there).  Its rows with
      in_fit = 1 are matched to the QAR rows by timestamp (nearest second, at most 1 s apart) and kept
@@ -43,12 +50,10 @@ Method
      f = mean(r) (also the median, and per 1,000-ft altitude band).
   Spread: a moving-block bootstrap with 30-s blocks (each segment's rows cut into consecutive 30-row
   blocks, resampled with replacement within the segment, the same number of blocks as it has); every
-  replicate refits (u, C_D0, k) and recomputes f over its resampled climb blocks.  The sd of each
-  quantity over the replicates is reported (and the 2.5-97.5 % range).
-  Diagnostics (printed, not used): f with k held at 0.030-0.045 (u and C_D0 refitted), and the fit without
-  the climb rows of C_L > 0.8 (flown while the flaps retract, outside the clean polar).  Both segments
-  span narrow C_L ranges (clean climb ~0.5-0.57, cruise ~0.42-0.45), so k is weakly identified and f
-  moves with it (about +0.04 per +0.01 in k).
+  replicate draws e from its prior, refits (u, C_D0) and recomputes f over its resampled climb blocks.
+  The sd of each quantity over the replicates is reported (and the 2.5-97.5 % range).
+  Diagnostics (printed, not used): f with k held at 0.030-0.045 (u and C_D0 refitted), and the fit with
+  k free (the method of the first calibration, which gave f = 1.25 at e = 0.63).
 
 Output
   A text report on stdout; with --csv FILE one calibration row in the columns of
@@ -107,6 +112,8 @@ CRUISE_ACCEL_WINDOW_S = 61
 SMOOTH_S = 9              # centred running mean of TAS before differentiating
 BLOCK_S = 30              # bootstrap block length (rows at 1 Hz)
 B_GRID = (0.5, 1.0, 1.5)
+E_PRIOR = (0.80, 0.05)    # Oswald factor prior (mean, sd): OpenAP's factors of the bundled types, 0.77-0.86
+E_RANGE = (0.6, 1.0)      # its truncation
 
 COLUMNS = ("timestamp", "altitude", "vertical_rate", "TAS", "mass", "fuelflow")
 
@@ -319,13 +326,26 @@ def fit_fixed_k(d, climb_idx, cruise_idx, b, k):
     return sol / scale
 
 
-def analyse(d, climb_idx, cruise_runs_idx, tmax_of, b, n_boot, rng):
-    """Point estimates and block-bootstrap replicates for one TSFC Mach slope b."""
+def k_of(e):
+    return 1.0 / (math.pi * ASPECT * e)
+
+
+def draw_e(rng, e_prior):
+    """One e from Normal(mean, sd) truncated to E_RANGE."""
+    while True:
+        e = rng.normal(*e_prior)
+        if E_RANGE[0] <= e <= E_RANGE[1]:
+            return e
+
+
+def analyse(d, climb_idx, cruise_runs_idx, tmax_of, b, n_boot, rng, e_prior):
+    """Point estimates (e at its prior mean) and block-bootstrap replicates (e drawn from its prior)
+    for one TSFC Mach slope b."""
     cruise_idx = np.concatenate(cruise_runs_idx)
-    u, cd0, k = fit(d, climb_idx, cruise_idx, b)
+    k = k_of(e_prior[0])
+    u, cd0 = fit_fixed_k(d, climb_idx, cruise_idx, b, k)
     r = ratio(d, climb_idx, u, b, tmax_of[climb_idx])
-    est = dict(u=u, cd0=cd0, k=k, c0=1.0 / u, e=1.0 / (math.pi * ASPECT * k), f=r.mean(),
-               f_median=np.median(r), r=r)
+    est = dict(u=u, cd0=cd0, k=k, c0=1.0 / u, e=e_prior[0], f=r.mean(), f_median=np.median(r), r=r)
     cb = blocks_of([np.arange(len(climb_idx))])       # positions within climb_idx
     kb = blocks_of(cruise_runs_idx)                   # absolute rows of the cruise runs
     reps = []
@@ -333,9 +353,10 @@ def analyse(d, climb_idx, cruise_runs_idx, tmax_of, b, n_boot, rng):
         ci = np.concatenate([cb[j] for j in rng.integers(0, len(cb), len(cb))])
         ki = np.concatenate([kb[j] for j in rng.integers(0, len(kb), len(kb))])
         rows = climb_idx[ci]
-        ub, cd0b, kkb = fit(d, rows, ki, b)
+        eb = draw_e(rng, e_prior)
+        ub, cd0b = fit_fixed_k(d, rows, ki, b, k_of(eb))
         fb = ratio(d, rows, ub, b, tmax_of[rows]).mean()
-        reps.append((cd0b, kkb, 1.0 / (math.pi * ASPECT * kkb), 1.0 / ub, fb))
+        reps.append((cd0b, k_of(eb), eb, 1.0 / ub, fb))
     est["boot"] = np.array(reps)
     return est
 
@@ -357,10 +378,18 @@ def main(argv=None):
     ap.add_argument("--tsfc-mach-slope", type=float, default=1.0, help="b in c = c0 (1 + b M) sqrt(theta)")
     ap.add_argument("--bootstrap", type=int, default=1000, help="bootstrap replicates (default 1000)")
     ap.add_argument("--seed", type=int, default=20230329)
+    ap.add_argument("--e-prior", default=f"{E_PRIOR[0]},{E_PRIOR[1]}",
+                    help="MEAN,SD of the Oswald factor's Normal prior (k is not identified by the flight)")
     ap.add_argument("--csv", help="write one calibration row (columns of data/thrust_calibration.csv)")
     args = ap.parse_args(argv)
     if args.bootstrap < 2:
         ap.error("--bootstrap must be at least 2")
+    try:
+        e_prior = tuple(float(x) for x in args.e_prior.split(","))
+    except ValueError:
+        e_prior = ()
+    if len(e_prior) != 2 or not (E_RANGE[0] <= e_prior[0] <= E_RANGE[1]) or not (0.0 < e_prior[1] <= 0.2):
+        ap.error(f"--e-prior must be MEAN,SD with MEAN in [{E_RANGE[0]}, {E_RANGE[1]}] and SD in (0, 0.2]")
 
     full = read_trajectory(args.full)
     climb = read_trajectory(args.climb)
@@ -392,7 +421,7 @@ def main(argv=None):
         raise Fail(EX_DATAERR, f"only {len(climb_idx)} climb rows match an in-fit step of ste_fit")
 
     rng = np.random.default_rng(args.seed)
-    results = {b: analyse(d, climb_idx, cruise, tmax_of, b, args.bootstrap, rng)
+    results = {b: analyse(d, climb_idx, cruise, tmax_of, b, args.bootstrap, rng, e_prior)
                for b in sorted(set(B_GRID) | {args.tsfc_mach_slope})}
     main_b = args.tsfc_mach_slope
     res = results[main_b]
@@ -414,7 +443,8 @@ def main(argv=None):
     out.append(f"  weights      each segment 1/2 (rows 1/n_segment); dV/dt: gradient of a centred {SMOOTH_S}-s "
                f"mean of TAS; bootstrap {args.bootstrap} x {BLOCK_S}-s blocks")
     out.append("")
-    out.append(f"TSFC Mach slope b = {main_b:g}  (c = c0 (1 + b M) sqrt(theta))")
+    out.append(f"TSFC Mach slope b = {main_b:g}  (c = c0 (1 + b M) sqrt(theta)); e ~ Normal({e_prior[0]:g}, "
+               f"{e_prior[1]:g}): the point at the mean, the replicates drawn from it")
     bt = res["boot"]
     out.append(f"  C_D0 = {res['cd0']:.5f}   {spread(bt[:, 0])}")
     out.append(f"  k    = {res['k']:.5f}   {spread(bt[:, 1])}")
@@ -450,10 +480,9 @@ def main(argv=None):
         u_k, cd0_k = fit_fixed_k(d, climb_idx, cruise_idx, main_b, k_held)
         fk.append(f"k={k_held:.3f}: C_D0 {cd0_k:.4f} f {ratio(d, climb_idx, u_k, main_b, tmax_of[climb_idx]).mean():.3f}")
     out.append("  k held     " + ";  ".join(fk))
-    low_cl = climb_idx[d["cl"][climb_idx] <= 0.8]
-    u_c, cd0_c, k_c = fit(d, low_cl, cruise_idx, main_b)
-    out.append(f"  climb rows with C_L <= 0.8 only ({len(low_cl)}): C_D0 {cd0_c:.4f} k {k_c:.4f} "
-               f"f {ratio(d, low_cl, u_c, main_b, tmax_of[low_cl]).mean():.3f}")
+    u_c, cd0_c, k_c = fit(d, climb_idx, cruise_idx, main_b)
+    out.append(f"  k free: C_D0 {cd0_c:.4f} k {k_c:.4f} (e {1.0 / (math.pi * ASPECT * k_c):.3f}) "
+               f"f {ratio(d, climb_idx, u_c, main_b, tmax_of[climb_idx]).mean():.3f}")
     print("\n".join(out))
 
     if args.csv:
@@ -461,8 +490,9 @@ def main(argv=None):
                    types=args.type, altitude_band_ft=f"{CLIMB_BAND_FT[0]:.0f}-{CLIMB_BAND_FT[1]:.0f}",
                    speed_band_kt=f"{cas_band[0]}-{cas_band[1]}", data_date="2023-03-29",
                    # No commas: the engine's calibration reader is a plain CSV reader.
-                   method=(f"recorder fuel flow: T = ff/(c0 (1+bM) sqrt(theta)) b={main_b:g}; c0 and the polar "
-                           f"from a climb+cruise energy-balance fit; f = mean T/T_max(ste_fit)"),
+                   method=(f"recorder fuel flow: T = ff/(c0 (1+bM) sqrt(theta)) b={main_b:g}; c0 and C_D0 "
+                           f"from a climb+cruise energy-balance fit with e ~ N({e_prior[0]:g}; {e_prior[1]:g}); "
+                           f"clean-configuration climb rows; f = mean T/T_max(ste_fit)"),
                    source="data/recorder/A320_qar2023_full.csv.gz")
         buf = io.StringIO()
         w = csv.DictWriter(buf, fieldnames=list(row), lineterminator="\n")

@@ -73,11 +73,27 @@ def read_csv(path):
 
 # A model spec is a model name, optionally with ":none" for the uncalibrated thrust level
 # (--thrust-calibration none, f = 1: the fit before the calibration) or ":f=X" for the level held at X
-# for every type (--thrust-factor-prior X,0: a factor transferred to engines without a row).
+# for every type (--thrust-factor-prior X,0: a factor transferred to engines without a row); X may
+# name an engine of data/thrust_calibration.csv ("f=CFM56-5B4"), whose factor is then used.
+def calibrated_factor(value):
+    """value itself when it is a number, else the factor of that engine's calibration row."""
+    try:
+        float(value)
+        return value
+    except ValueError:
+        pass
+    table = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "data",
+                         "thrust_calibration.csv")
+    for row in read_csv(table):
+        if row["engine"] == value:
+            return row["factor"]
+    sys.exit(f"real_data_table: no engine {value} in {table}")
+
+
 def model_args(spec):
     name, _, thrust = spec.partition(":")
     if thrust.startswith("f="):
-        return ["--model", name, "--thrust-factor-prior", thrust[2:] + ",0"]
+        return ["--model", name, "--thrust-factor-prior", calibrated_factor(thrust[2:]) + ",0"]
     return ["--model", name] + (["--thrust-calibration", thrust] if thrust else [])
 
 
@@ -141,9 +157,9 @@ def main():
                     help="folder with A320_qar2023_climb.csv and A320_qar2023_climb_adsb.csv")
     ap.add_argument("--results-page", action="store_true",
                     help="also write the tables to docs/results/real_data.md, stamped")
-    ap.add_argument("--models", default="kinematic:none,kinematic,kinematic:f=1.251,paper",
+    ap.add_argument("--models", default="kinematic:none,kinematic,kinematic:f=CFM56-5B4,paper",
                     help="comma-separated model specs: kinematic, paper, NAME:none for f = 1 (before calibration), "
-                         "NAME:f=X for the level held at X for every type")
+                         "NAME:f=X for the level held at X for every type (X a number or an engine of data/thrust_calibration.csv)")
     ap.add_argument("--sample", action="store_true", help="also sample the posterior (NUTS)")
     ap.add_argument("--warmup", type=int, default=300)
     ap.add_argument("--draws", type=int, default=500)

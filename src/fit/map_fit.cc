@@ -340,6 +340,22 @@ MapResult FitMap(model::SteModel& m, const MapOptions& o) {
         best = second;
       }
     }
+    // e is the least identified direction of a climb, and its profile can fall
+    // towards both bounds (a small flat hump between them): a solve that ends on
+    // one bound is restarted from the other and the lower cost kept, so that the
+    // answer does not depend on the side the start was on.
+    const int e_index = m.program.block(m.polar_block).offset + 1;
+    const double e_end = (*xx)[e_index], span = m.options.e_max - m.options.e_min;
+    const bool at_min = e_end - m.options.e_min < 1e-3 * span, at_max = m.options.e_max - e_end < 1e-3 * span;
+    if (best.usable && (at_min || at_max)) {
+      std::vector<double> xo = *xx;
+      xo[e_index] = at_min ? m.options.e_max : m.options.e_min;
+      LocalSolve other = SolveLocal(m, &xo, o);
+      if (other.usable && other.final_cost < best.final_cost - 1e-9 * std::fabs(best.final_cost)) {
+        *xx = xo;
+        best = other;
+      }
+    }
     return best;
   };
 

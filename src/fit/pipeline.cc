@@ -81,6 +81,7 @@ LoadResult LoadFlights(const FitRequest& req) {
         const aircraft::AircraftSpec ac = ResolveAircraft(f.typecode, req);
         pre.lift_check_wing_area_m2 = ac.wing_area_m2;
         pre.lift_check_min_mass_kg = ac.mass_prior().lower_kg;
+        pre.clean_check_max_mass_kg = ac.mass_prior().upper_kg;
       } catch (const std::exception&) {
       }
       const auto t_pre = Clock::now();

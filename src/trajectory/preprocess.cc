@@ -45,6 +45,9 @@ constexpr double kMaxAirTemperature_K = 340.0;
 // reaches at most about 2.5-2.8 with take-off flaps, so a state needing more than 3 at OEW
 // (too slow for the altitude, or a wrong speed unit) cannot be flown.
 constexpr double kMaxLiftCoefficient = 3.0;
+// Lowest accepted limit of the clean-configuration check: a clean climb at 250 kt and MTOW
+// needs C_L 0.6-0.8 (wing loadings 630-810 kg/m^2), so a limit below 0.5 would drop clean flight.
+constexpr double kMinCleanLiftCoefficient = 0.5;
 constexpr double kAltitudeSpike_m = 500.0 * kFoot_m;
 constexpr double kMaxJumpRate_mps = 15000.0 * units::kFootPerMinute_mps;  // twice any airliner climb
 constexpr double kJumpAllowance_m = 50.0 * kFoot_m;  // two 25 ft quantisation steps
@@ -186,6 +189,12 @@ bool PreprocessOptions::Validate(std::string* why) const {
                 "] ft, the altitudes a transport aircraft flies");
   if (!(lift_check_wing_area_m2 >= 0.0 && lift_check_min_mass_kg >= 0.0))
     return fail("lift_check_wing_area_m2 and lift_check_min_mass_kg must be >= 0 (0 = no lift check)");
+  if (!(clean_check_max_mass_kg >= 0.0) || !std::isfinite(clean_check_max_mass_kg))
+    return fail("clean_check_max_mass_kg must be >= 0 (0 = no clean-configuration check)");
+  if (!(max_clean_lift_coefficient == 0.0 ||
+        (max_clean_lift_coefficient >= kMinCleanLiftCoefficient && max_clean_lift_coefficient <= kMaxLiftCoefficient)))
+    return fail("max_clean_lift_coefficient must be 0 (no clean-configuration check) or within [" +
+                Fmt(kMinCleanLiftCoefficient, 1) + ", " + Fmt(kMaxLiftCoefficient, 1) + "]");
   return true;
 }
 
@@ -543,7 +552,9 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
   const size_t m = te.size();
   std::vector<double> alt(m), vs(m), tas(m), acc(m), gam(m), trate(m);
   std::vector<bool> ok(m, true);
-  size_t n_nofit = 0, n_steep = 0, n_lift = 0;
+  size_t n_nofit = 0, n_steep = 0, n_lift = 0, n_flaps = 0;
+  const bool clean_check = opts.lift_check_wing_area_m2 > 0.0 && opts.clean_check_max_mass_kg > 0.0 &&
+                           opts.max_clean_lift_coefficient > 0.0;
   for (size_t g = 0; g < m; ++g) {
     if (fh[g].n == 0 || fv[g].n == 0) { ok[g] = false; ++n_nofit; continue; }
     alt[g] = fh[g].value;
@@ -565,6 +576,12 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
           opts.lift_check_min_mass_kg * physics::kG0_mps2 * std::cos(gam[g]) / (q_Pa * opts.lift_check_wing_area_m2);
       if (!(cl_min <= kMaxLiftCoefficient)) { ok[g] = false; ++n_lift; continue; }
     }
+    if (clean_check) {
+      const double q_Pa = 0.5 * physics::IsaAtmosphere::Density(alt[g], 0.0) * tas[g] * tas[g];
+      const double cl_max_mass =
+          opts.clean_check_max_mass_kg * physics::kG0_mps2 * std::cos(gam[g]) / (q_Pa * opts.lift_check_wing_area_m2);
+      if (!(cl_max_mass <= opts.max_clean_lift_coefficient)) { ok[g] = false; ++n_flaps; continue; }
+    }
     trate[g] = have_track && ftrk[g].n > 0 ? ftrk[g].d1 : std::nan("");
   }
   if (n_nofit) out.dropped["grid points without enough samples for the fit"] += static_cast<int>(n_nofit);
@@ -572,10 +589,13 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
   if (n_lift)
     out.dropped["grid points needing a lift coefficient above " + Fmt(kMaxLiftCoefficient) + " at OEW"] +=
         static_cast<int>(n_lift);
+  if (n_flaps)
+    out.dropped["grid points flown with flaps or slats out (C_L above " + Fmt(opts.max_clean_lift_coefficient, 2) +
+                " at MTOW)"] += static_cast<int>(n_flaps);
   size_t ob, oe;
   LongestRun(ok, &ob, &oe);
   if (oe - ob < m) {
-    const size_t outside = m - (oe - ob) - n_nofit - n_steep - n_lift;
+    const size_t outside = m - (oe - ob) - n_nofit - n_steep - n_lift - n_flaps;
     if (outside) out.dropped["grid points outside the longest gap-free piece"] += static_cast<int>(outside);
   }
   if (oe - ob < static_cast<size_t>(opts.min_grid_points))
@@ -583,7 +603,9 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
                     "no usable climb segment: " + std::to_string(oe - ob) + " usable grid points (minimum " +
                         std::to_string(opts.min_grid_points) + ")" + DropSummary(out.dropped) +
                         (n_lift ? "; the airspeeds are too low for the aircraft's weight: check the speed unit"
-                                : std::string()));
+                         : n_flaps ? "; the climb is flown below the minimum clean speed (--max-clean-cl 0 keeps "
+                                     "those points)"
+                                   : std::string()));
 
   // ---- 5. outputs and observations
   const double t0 = t_ref + te[ob];
@@ -630,6 +652,11 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
   out.assumptions.push_back("uniform grid: dt = " + Fmt(dt, dt == std::round(dt) ? 0 : 3) + " s" +
                             (opts.grid_step_s > 0.0 ? "" : " (median sampling interval " + Fmt(median_dt, 1) + " s)") +
                             ", " + std::to_string(out.size()) + " points from " + Utc(t0) + " UTC");
+  if (clean_check)
+    out.assumptions.push_back("clean configuration: grid points with C_L above " +
+                              Fmt(opts.max_clean_lift_coefficient, 2) + " at MTOW (" +
+                              Fmt(opts.clean_check_max_mass_kg, 0) + " kg) left out: " + std::to_string(n_flaps) +
+                              " of " + std::to_string(m));
   out.assumptions.push_back("smoothing: local polynomial of order " + std::to_string(opts.poly_order) +
                             " fitted by least squares to the raw samples within " + Fmt(fo.window_s, 0) +
                             " s around each grid point");

@@ -347,7 +347,11 @@ const std::vector<Case>& Cases() {
    0, nullptr, Kept::kSummary, [](const Env& e, const Run& r, const json& j) {  // was: 100 rows swallowed, exit 0
      std::string s = Fitted(1)(e, r, j);
      if (!s.empty()) return s;
-     return Expect(j["flights"][0]["rows_read"] == Base(e).rows.size() && j["flights"][0]["dropped"].empty(),
+     // Rows, not grid points: the clean-configuration check's grid points are preprocessing's.
+     bool rows_dropped = false;
+     for (const auto& [reason, n] : j["flights"][0]["dropped"].items())
+       rows_dropped = rows_dropped || reason.rfind("grid points", 0) != 0;
+     return Expect(j["flights"][0]["rows_read"] == Base(e).rows.size() && !rows_dropped,
                    "rows lost: rows_read " + j["flights"][0]["rows_read"].dump() + ", dropped " + j["flights"][0]["dropped"].dump()); }},
   {"open_quote_closed_rows_later", false, Edited("openq.csv", [](Table& t) {
      t.rows[10][kCallsign] = "\"AFR64JN"; t.rows[60][kCallsign] = "X\""; t.rows[100][kTs] = "garbage"; }),

@@ -68,6 +68,17 @@ struct PreprocessOptions {
   // check (the type is unknown). fit::LoadFlights sets them from each flight's type.
   double lift_check_wing_area_m2 = 0.0;
   double lift_check_min_mass_kg = 0.0;
+  // Clean configuration: the drag polar C_D0 + k C_L^2 is the clean wing's, but a climb
+  // through 3,000 ft is often still retracting its flaps and slats. A clean wing reaches
+  // C_L,max of about 1.5 at these Mach numbers and is not flown below 1.3 times its stall
+  // speed (the minimum clean speed), so C_L <= 1.5 / 1.3^2 = 0.89 in clean flight. A grid
+  // point whose C_L would exceed max_clean_lift_coefficient even at the heaviest mass
+  // (clean_check_max_mass_kg, the MTOW) is flown with high lift devices out and is dropped;
+  // the longest run of the others is fitted. At MTOW the check never drops a clean point of
+  // a heavy aircraft; it may drop a few of a light one flying near its minimum clean speed.
+  // 0 for either = no check (fit::LoadFlights sets the mass from the type).
+  double clean_check_max_mass_kg = 0.0;
+  double max_clean_lift_coefficient = 0.9;
 
   // false with *why for an empty or inverted climb window or one outside [-1,500 ft,
   // 51,000 ft], negative steps/windows, an order outside 1..3, max_gap_s below the grid step,

@@ -110,10 +110,12 @@ namespace {
 // With e on a bound of its prior (the rule on real climbs), Ceres' projected
 // steps stall and a plain local solve stops at a cost that depends on where it
 // started. The active-set re-solve (SolveLocal) holds the active bounds and
-// finishes the others: from masses spread over the whole prior range, with and
-// without the global start, the MAP cost agrees to the solver's tolerance.
+// finishes the others, and a solve ending on one bound of e is restarted from
+// the other (the B744 climb's profile in e falls towards both): from masses
+// spread over the whole prior range, with and without the global start, the MAP
+// cost agrees to the solver's tolerance.
 TEST(MapActiveSet, OneOptimumFromAnyStartWithEOnItsBound) {
-  for (const char* file : {"/data/examples/B744_7c4779_202007220528_climb.csv", "/data/recorder/A320_qar2023_climb.csv"}) {
+  for (const char* file : {"/data/examples/B744_7c4779_202007220528_climb.csv", "/data/examples/A319_3944e4_202110071409_climb.csv"}) {
     SCOPED_TRACE(file);
     FitRequest req;
     req.inputs = {std::string(STE_SOURCE_DIR) + file};

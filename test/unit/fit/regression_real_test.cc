@@ -77,7 +77,7 @@ TEST(RegressionReal, RecorderFlightMassMatchesRecordedMass) {
 // The calibrated thrust level (data/thrust_calibration.csv, the default) on
 // the recorder climb with its TAS and recorded mass: the C_D0 of a clean A320
 // lies in [0.018, 0.028] (the paper's Table VIII and OpenAP: 0.018-0.024),
-// where the uncalibrated model gives about 0.003. Independent of the stored
+// where the uncalibrated model gives about 0.007. Independent of the stored
 // values: the calibration comes from the flight's fuel flow, not from a fit.
 TEST(RegressionReal, CalibratedThrustGivesAPlausibleRecorderPolar) {
   const TypeFit f = FitFile("recorder/A320_qar2023_climb.csv", "kinematic", true,
@@ -88,6 +88,11 @@ TEST(RegressionReal, CalibratedThrustGivesAPlausibleRecorderPolar) {
   EXPECT_GT(f.map.thrust_factor, 1.0);
   EXPECT_GE(f.map.cd0, 0.018);
   EXPECT_LE(f.map.cd0, 0.028);
+  // The fitted mass within 2 % of the recorded one: with the flap-retraction points in the
+  // window (--max-clean-cl 0) the level pulled it 3.8 % above, 7 sd of its observation.
+  const double m_rec = model::RecordedStartMass(f.model, 0);
+  const double m_fit = f.map.x[f.model.program.block(f.model.layout[0].mass_block).offset];
+  EXPECT_NEAR(m_fit, m_rec, 0.02 * m_rec);
 }
 
 // A C_D0 below the lowest published clean value (0.012, the paper's Table VIII)
@@ -112,8 +117,8 @@ TEST(RegressionReal, LowCd0WithAnUncalibratedThrustLevelIsNamed) {
 
 // The bundled example (scripts/run_example.sh) with ste_fit's sampler defaults:
 // 4 x (500 + 2,000), split HMC, the default seed. Its posterior piles C_D0
-// against 0 (0.0013 +- 0.0012); under an exp transform of C_D0 that tail gave
-// 4 divergences in 8,000 draws. Clean diagnostics are the example's promise.
+// against 0; under an exp transform of C_D0 that tail gave 4 divergences in
+// 8,000 draws. Clean diagnostics are the example's promise.
 TEST(RegressionReal, BundledExamplePosteriorHasCleanDiagnostics) {
   const TypeFit f = FitFile("examples/B744_7c4779_202007220528_climb.csv", "kinematic", true,
                             FitRequest::ThrustSource::kCalibration);
@@ -129,9 +134,10 @@ TEST(RegressionReal, BundledExamplePosteriorHasCleanDiagnostics) {
     EXPECT_GT(s->ess_bulk, 400) << s->name;
     EXPECT_GT(s->ess_tail, 400) << s->name;
   }
-  // Piled against 0, as the README describes: the mean within 0.005 and the 5 % quantile below 0.001.
-  EXPECT_LT(p.cd0.mean, 0.005);
+  // Piled against 0, as the README describes: the 5 % quantile below 0.001 and the mean within
+  // two posterior sd of 0.
   EXPECT_LT(p.cd0.q05, 0.001);
+  EXPECT_LT(p.cd0.mean, 2 * p.cd0.sd);
   EXPECT_EQ(p.cd0_transform, model::Cd0Transform::kSoftplus);  // MAP 0.0103 +- 0.0064: within 3 sd of 0
 }
 

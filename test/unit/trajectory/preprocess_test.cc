@@ -339,6 +339,56 @@ TEST(Preprocess, OptionsValidate) {
   EXPECT_FALSE(o.Validate(&why));  // max_gap_s 30 < step
 }
 
+// Clean configuration: the analytic climb's C_L at a fixed mass falls as rho V^2 grows
+// (0.57 at 3,000 ft to 0.43 at the top for 78 t on 122.6 m^2), so a limit between the two
+// drops a leading run of grid points, as the flap retraction at a real climb's start does.
+// The expected points come from C_L computed here with the ISA troposphere written out.
+TEST(Preprocess, CleanConfigurationCheckDropsTheLeadingHighLiftPoints) {
+  const RawTrajectory raw = MakeRaw(Synth{});
+  PreprocessOptions off;
+  off.lift_check_wing_area_m2 = 122.6;
+  const FlightSeries all = Preprocess(raw, off);  // no mass: no check
+  PreprocessOptions on = off;
+  on.clean_check_max_mass_kg = 78000.0;
+  on.max_clean_lift_coefficient = 0.5;
+  const FlightSeries clean = Preprocess(raw, on);
+  size_t expected = 0;
+  for (size_t g = 0; g < all.size(); ++g) {
+    const double T = 288.15 - 0.0065 * all.altitude_m[g];
+    const double rho = 101325.0 * std::pow(T / 288.15, 9.80665 / (0.0065 * 287.05287)) / (287.05287 * T);
+    const double cl = 78000.0 * 9.80665 * std::cos(all.gamma_rad[g]) /
+                      (0.5 * rho * all.tas_mps[g] * all.tas_mps[g] * 122.6);
+    if (cl > 0.5) {
+      EXPECT_EQ(g, expected) << "the high-lift points are a leading run";
+      ++expected;
+    }
+  }
+  ASSERT_GT(expected, 5u);
+  ASSERT_LT(expected + 10, all.size());
+  ASSERT_EQ(clean.size(), all.size() - expected);
+  EXPECT_NEAR(clean.t0_epoch_s, all.t0_epoch_s + all.time_s[expected], 1e-9);
+  EXPECT_EQ(clean.dropped.at("grid points flown with flaps or slats out (C_L above 0.50 at MTOW)"),
+            static_cast<int>(expected));
+  bool stated = false;
+  for (const auto& a : clean.assumptions) stated |= a.find("clean configuration: grid points") != std::string::npos;
+  EXPECT_TRUE(stated);
+  // A limit of 0 keeps every point; so does a limit no point reaches.
+  PreprocessOptions keep = on;
+  keep.max_clean_lift_coefficient = 0.0;
+  EXPECT_EQ(Preprocess(raw, keep).size(), all.size());
+  keep.max_clean_lift_coefficient = 0.9;
+  EXPECT_EQ(Preprocess(raw, keep).size(), all.size());
+  // A limit that would drop clean flight, or a negative mass, is refused.
+  std::string why;
+  PreprocessOptions bad = on;
+  bad.max_clean_lift_coefficient = 0.3;
+  EXPECT_FALSE(bad.Validate(&why));
+  EXPECT_NE(why.find("max_clean_lift_coefficient"), std::string::npos);
+  bad = on;
+  bad.clean_check_max_mass_kg = -1.0;
+  EXPECT_FALSE(bad.Validate(&why));
+}
+
 TEST(Preprocess, TooShortSegment) {
   PreprocessOptions o;
   o.climb_ceiling_ft = 3200;  // 61 m at 11 m/s: about 7 grid points
