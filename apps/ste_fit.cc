@@ -12,6 +12,7 @@
 #include <set>
 
 #include "aircraft_table_options.h"
+#include "e_prior_option.h"
 #include "thrust_level_options.h"
 #include "ste/build_info.h"
 #include "ste/fit/openap_export.h"
@@ -131,8 +132,8 @@ int main(int argc, char** argv) {
   app.add_flag("--estimate-sigma-cd", cli.estimate_sigma_cd, "Profile sigma_cd in the MAP (RMS of Delta C_D)");
   app.add_option("--cd0-prior", req.model.cd0_prior_mean, "Prior mean of C_D0")->capture_default_str();
   app.add_option("--cd0-prior-sd", req.model.cd0_prior_sd, "Prior sd of C_D0")->capture_default_str();
-  app.add_option("--e-min", req.model.e_min, "Lower bound of the uniform prior of e")->capture_default_str();
-  app.add_option("--e-max", req.model.e_max, "Upper bound of the uniform prior of e")->capture_default_str();
+  cli::EPriorCli e_prior_cli;
+  cli::AddEPriorOptions(app, &req.model, &e_prior_cli);
   app.add_option("--dT", req.model.dT_K, "ISA temperature deviation assumed without temperature data [K]")
       ->capture_default_str();
   app.add_option("--climb-floor", req.preprocess.climb_floor_ft, "Lower end of the climb window [ft]")
@@ -220,6 +221,10 @@ int main(int argc, char** argv) {
   model::FromString(cli.model, &kind);
   req.model.SetKind(kind);
   if (!cli.mass_model.empty()) model::FromString(cli.mass_model, &req.model.mass_model);
+  {
+    std::string why;
+    if (!cli::ApplyEPriorOptions(e_prior_cli, &req.model, &why)) return Fail(io::kExitUsage, why);
+  }
   req.model.sigma_cd = cli.sigma_cd;
   req.model.estimate_sigma_cd = cli.estimate_sigma_cd;
   req.model.fuel_burn = !cli.no_fuel_burn;

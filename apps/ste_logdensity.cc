@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "aircraft_table_options.h"
+#include "e_prior_option.h"
 #include "ste/build_info.h"
 #include "ste/fit/pipeline.h"
 #include "ste/fit/request_check.h"
@@ -194,7 +195,9 @@ json ModelJson(const fit::FitRequest& req, const model::SteModel& m, const std::
                     {"foot_m", units::kFoot_m},
                     {"fpm_mps", units::kFootPerMinute_mps}};
   j["priors"] = {{"cd0", {{"dist", "normal"}, {"mean", o.cd0_prior_mean}, {"sd", o.cd0_prior_sd}, {"lower", 0.0}}},
-                 {"e", {{"dist", "uniform"}, {"lower", o.e_min}, {"upper", o.e_max}}},
+                 {"e", o.e_prior_flat() ? json{{"dist", "uniform"}, {"lower", o.e_min}, {"upper", o.e_max}}
+                                        : json{{"dist", "truncated_normal"}, {"mean", o.e_prior_mean},
+                                               {"sd", o.e_prior_sd}, {"lower", o.e_min}, {"upper", o.e_max}}},
                  {"mass", {{"dist", "truncated_normal"}, {"mean", mp.mean_kg}, {"sd", mp.sd_kg},
                            {"lower", mp.lower_kg}, {"upper", mp.upper_kg}}}};
   if (o.kind == model::ModelKind::kPaper)
@@ -269,6 +272,8 @@ int main(int argc, char** argv) {
   app.add_option("--thrust-form", thrust, "Thrust model form: smooth or exact")
       ->check(CLI::IsMember({"smooth", "exact"}))
       ->capture_default_str();
+  cli::EPriorCli e_prior_cli;
+  cli::AddEPriorOptions(app, &req.model, &e_prior_cli);
   app.add_option("--sigma-cd", sigma_cd, "Noise of Delta C_D (dimensionless)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
@@ -301,6 +306,10 @@ int main(int argc, char** argv) {
   model::ModelKind kind;
   model::FromString(model_name, &kind);
   req.model.SetKind(kind);
+  {
+    std::string why;
+    if (!cli::ApplyEPriorOptions(e_prior_cli, &req.model, &why)) return Fail(io::kExitUsage, why);
+  }
   req.model.sigma_cd = sigma_cd;
   req.model.fuel_burn = !no_fuel_burn;
   physics::FromString(thrust, &req.model.thrust_form);

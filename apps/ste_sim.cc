@@ -137,9 +137,8 @@ int main(int argc, char** argv) {
       ->check(cli::SeedCheck());
   app.add_option("--cd0", cd0, "true zero-lift drag coefficient C_D0 [-] (default: the type's OpenAP value, else 0.02)");
   std::ostringstream e_help;
-  e_help << "true Oswald factor e [-] (default: the midpoint of ste_fit's default prior of e, uniform on ["
-         << fit_defaults.e_min << ", " << fit_defaults.e_max
-         << "], so that a default fit can recover it; OpenAP's e for most types lies below that prior)";
+  e_help << "true Oswald factor e [-] (default: the centre of ste_fit's default prior of e, "
+         << fit_defaults.EPriorText() << ", so that a default fit can recover it)";
   app.add_option("--e", e, e_help.str())->capture_default_str();
   app.add_option("--mass-range", mass_range_s,
                  "initial mass range MIN,MAX [kg], uniform (default: OEW + [0.3, 0.8] (MTOW - OEW))");
@@ -303,8 +302,8 @@ int main(int argc, char** argv) {
     if (e_given)
       e_source << "--e";
     else
-      e_source << "default: the midpoint of ste_fit's default prior of e, uniform on [" << fit_defaults.e_min << ", "
-               << fit_defaults.e_max << "] (OpenAP's e for " << ac.typecode << ": " << sim::DefaultOswald(ac) << ")";
+      e_source << "default: the centre of ste_fit's default prior of e, " << fit_defaults.EPriorText() << " (OpenAP's e for "
+               << ac.typecode << ": " << sim::DefaultOswald(ac) << ")";
     truth["polar"] = {{"cd0", cd0_true},
                       {"e", e_true},
                       {"e_source", e_source.str()},
@@ -334,10 +333,15 @@ int main(int argc, char** argv) {
     // default fit: its posterior piles against the bound, and along the
     // C_D0-k-mass ridge C_D0 and the masses move to make up for it.
     truth["notes"] = json::array();
-    if (e_true < fit_defaults.e_min || e_true > fit_defaults.e_max) {
+    const bool e_outside = e_true < fit_defaults.e_min || e_true > fit_defaults.e_max;
+    const bool e_far = !fit_defaults.e_prior_flat() &&
+                       std::fabs(e_true - fit_defaults.e_prior_mean) > 2.0 * fit_defaults.e_prior_sd;
+    if (e_outside || e_far) {
       std::ostringstream note;
-      note << "true e " << e_true << " lies outside ste_fit's default prior of e, uniform on [" << fit_defaults.e_min
-           << ", " << fit_defaults.e_max << "]: a default fit cannot recover it (widen the prior with --e-min/--e-max)";
+      note << "true e " << e_true << (e_outside ? " lies outside" : " lies more than 2 sd from the mean of")
+           << " ste_fit's default prior of e, " << fit_defaults.EPriorText()
+           << (e_outside ? ": a default fit cannot recover it (widen the prior with --e-min/--e-max)"
+                         : ": a climb does not identify e, so a default fit pulls it towards the prior (--e-prior)");
       truth["notes"].push_back(note.str());
       if (!quiet) std::cerr << "ste_sim: note: " << note.str() << "\n";
     }

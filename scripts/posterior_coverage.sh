@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Posterior interval coverage on simulated single flights: for each seed an
-# A320 climb (true C_D0 0.023, true e drawn uniformly in 0.86-0.98, mass from
+# A320 climb (true C_D0 0.023, true e drawn uniformly in 0.86-0.98 and fitted with the paper's
+# prior of e, --e-prior paper; mass from
 # the simulator's default range, no fuel burn), fitted with the kinematic model
 # (--no-fuel-burn, to match), NUTS 2 x (300 + 400). Prints one row per seed:
 #   seed cd0_q05 cd0_q95 covered e_q05 e_q95 covered mass_covered mass_rel_error divergences
@@ -21,7 +22,7 @@ mkdir -p "$work"
 for seed in $(seq 1 "$n"); do
   e=$(python3 -c "import random; r=random.Random($seed); print(round(r.uniform(0.86,0.98),4))")
   "$bin/ste_sim" --type A320 --flights 1 --seed "$seed" --cd0 0.023 --e "$e" --out "$work/s$seed" >/dev/null
-  "$bin/ste_fit" "$work/s$seed" --no-fuel-burn --warmup 300 --draws 400 --chains 2 --seed "$seed" \
+  "$bin/ste_fit" "$work/s$seed" --e-prior paper --no-fuel-burn --warmup 300 --draws 400 --chains 2 --seed "$seed" \
     --out "$work/f$seed" -q 2>/dev/null || true
   python3 - "$work" "$seed" "$e" <<'PY'
 import json, sys

@@ -4,7 +4,8 @@
 What it does
   For each aircraft type and seed it simulates one set of climbs (``ste_sim``) with the true C_D0 of
   the paper's Table VIII (``cd0_clean`` in data/reference/paper_table_viii.csv), a
-  true Oswald factor e drawn uniformly in the prior range [0.85, 0.99] from random.Random("TYPE-SEED"),
+  true Oswald factor e drawn from ste_fit's default prior (Normal(0.80, 0.05) truncated to [0.6, 1.0])
+  with random.Random("TYPE-SEED"),
   and ste_sim's default mass range (OEW + [0.3, 0.8] (MTOW - OEW)).  Flight i of a seed is the same
   whatever the number of flights, so the 1-flight set is the first flight of the 5-flight set: one
   simulation of max(--n-flights) flights is made and subset manifests are fitted.  Every set is fitted
@@ -63,7 +64,8 @@ PAPER_TABLE = os.path.join(REPO, "data", "reference", "paper_table_viii.csv")
 PAPER_TYPES = ("A319 A320 A321 A332 A333 A359 A388 B734 B737 B738 B739 B744 B748 B772 B77W B788 B789 "
                "E75L E190 E195").split()
 DEFAULT_EFFECTS = "none,wind=20,temperature=10,derate=0.1,bank=25,config=0.02,fuelburn=1,lag=2"
-E_MIN, E_MAX = 0.85, 0.99   # ste_fit's default uniform prior of e
+E_MEAN, E_SD = 0.80, 0.05   # ste_fit's default prior of e: Normal(0.80, 0.05) truncated to [0.6, 1.0]
+E_MIN, E_MAX = 0.6, 1.0
 Z90 = 1.645                 # two-sided 90 % normal quantile
 WINDOW_FT = (3000.0, 10000.0)
 
@@ -83,8 +85,12 @@ def paper_cd0():
 
 
 def true_e(typ, seed):
-    """True Oswald factor: uniform in the prior, reproducible from (type, seed)."""
-    return random.Random(f"{typ}-{seed}").uniform(E_MIN, E_MAX)
+    """True Oswald factor drawn from the fit's default prior, reproducible from (type, seed)."""
+    rng = random.Random(f"{typ}-{seed}")
+    while True:
+        e = rng.gauss(E_MEAN, E_SD)
+        if E_MIN <= e <= E_MAX:
+            return e
 
 
 def run(cmd, log_lock, failures_path):
@@ -286,9 +292,9 @@ def markdown(rows, args, elapsed):
                f"aggregated per model x flights per fit")
     out.append("")
     out.append("Errors are estimate - truth (mass: mean fitted mass / mean true mass - 1). cov90 = share of fits "
-               "with |MAP - truth| <= 1.645 Laplace sd. e on bound = MAP e within 1e-4 of 0.85 or 0.99. "
-               "True e ~ U(0.85, 0.99), so a median e sd >> 0.04 (the prior's sd) means the e interval "
-               "spans the whole prior and its coverage is vacuous.")
+               f"with |MAP - truth| <= 1.645 Laplace sd. e on bound = MAP e within 1e-4 of {E_MIN} or {E_MAX}. "
+               f"True e ~ N({E_MEAN}, {E_SD}) truncated to [{E_MIN}, {E_MAX}], the fit's prior, so a median e sd "
+               f"near {E_SD} means the data add little to the prior of e.")
     out.append("")
     out.append("| model | flights " + MAP_HEAD)
     out.append("|" + "---|" * (2 + MAP_HEAD.count("|") - 1))

@@ -176,7 +176,8 @@ def main():
         files = sorted(glob.glob(os.path.join(sdir, "*", "*.csv")))
         files = [f for f in files if not f.endswith("manifest.csv")]
         cmd = [fit, *files, "--type", a.type, "--model", a.model, "--cd0-prior", str(a.cd0_prior), "--cd0-prior-sd",
-               str(a.cd0_prior_sd), "--e-min", str(a.e_min), "--e-max", str(a.e_max), "--chains", str(a.chains),
+               str(a.cd0_prior_sd), "--e-prior", "uniform", "--e-min", str(a.e_min), "--e-max", str(a.e_max),
+               "--chains", str(a.chains),
                "--warmup", str(a.warmup), "--draws", str(a.draws), "--seed", str(r), "--out", fdir, "-q"]
         if a.model == "kinematic":
             cmd.append("--no-fuel-burn")

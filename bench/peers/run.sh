@@ -88,7 +88,7 @@ peers="pymc numpyro"
 [ $stan = 1 ] && peers="$peers stan"
 declare -A peer_name=([pymc]=PyMC [numpyro]=NumPyro [stan]=Stan)
 for c in $cases; do
-  "$apps/ste_logdensity" --model paper --sigma-cd 0.005 --export "$out/export_$c" $(inputs $c) >&2
+  "$apps/ste_logdensity" --model paper --e-prior paper --sigma-cd 0.005 --export "$out/export_$c" $(inputs $c) >&2
   for p in $peers; do
     log "agreement: ${peer_name[$p]} on $c"
     if ! (cd "$here" && XDG_CACHE_HOME="$out/cache-agree" "$py" "peer_$p.py" agree "$out/export_$c" "$out/agree/${c}__$p.json") 2>"$out/agree/${c}__$p.log"; then
@@ -142,14 +142,14 @@ for c in $cases; do
   for th in 1 2; do
     set="$th thread"; [ $th = 2 ] && set="2 threads"
     run $c ste_fit "$set" sample "$capm" "$r/fit_${c}_t$th/summary.json" -- \
-      "$apps/ste_fit" --model paper --sigma-cd 0.005 $sampler_opts --sampler-threads $th --seed 1 -q \
+      "$apps/ste_fit" --model paper --e-prior paper --sigma-cd 0.005 $sampler_opts --sampler-threads $th --seed 1 -q \
       --out "$r/fit_${c}_t$th" $(inputs $c)
   done
   run $c ste_fit "1 thread" map "$capm" "$r/fit_${c}_map/summary.json" -- \
-    "$apps/ste_fit" --model paper --sigma-cd 0.005 --map-only -q --out "$r/fit_${c}_map" $(inputs $c)
+    "$apps/ste_fit" --model paper --e-prior paper --sigma-cd 0.005 --map-only -q --out "$r/fit_${c}_map" $(inputs $c)
   # The local solve alone (no NLopt global start), as find_MAP is a local L-BFGS-B solve.
   run $c ste_fit "local solve" map "$capm" "$r/fit_${c}_map_local/summary.json" -- \
-    "$apps/ste_fit" --model paper --sigma-cd 0.005 --map-only --global-start never -q \
+    "$apps/ste_fit" --model paper --e-prior paper --sigma-cd 0.005 --map-only --global-start never -q \
     --out "$r/fit_${c}_map_local" $(inputs $c)
   run $c PyMC "find_MAP" map "$capm" "$r/pymc_${c}_map.json" -- \
     bash -c "cd '$here' && exec '$py' peer_pymc.py map '$out/export_$c' '$r/pymc_${c}_map.json'"

@@ -50,6 +50,8 @@ class Export:
             self.index[k] = np.array([pos[f"state.{f}.{t}.{k}"] for f, t in zip(self.flight, self.step)])
         pr = self.model["priors"]
         self.cd0_mean, self.cd0_sd = pr["cd0"]["mean"], pr["cd0"]["sd"]
+        if pr["e"]["dist"] != "uniform":  # the peers port the paper's flat prior (--e-prior paper)
+            raise ValueError(f"the peers port a uniform prior of e, the export has {pr['e']['dist']}")
         self.e_lo, self.e_hi = pr["e"]["lower"], pr["e"]["upper"]
         self.m_mean, self.m_sd = pr["mass"]["mean"], pr["mass"]["sd"]
         self.m_lo, self.m_hi = pr["mass"]["lower"], pr["mass"]["upper"]

@@ -291,7 +291,7 @@ bool HasDraws(const Posterior* p) { return p && p->draws_per_chain >= 4 && std::
 Identifiability AssessIdentifiability(const TypeFit& fit, const Posterior* posterior) {
   Identifiability id;
   const auto& o = fit.model.options;
-  const double e_prior_sd = (o.e_max - o.e_min) / std::sqrt(12.0);
+  const double e_prior_sd = o.EPriorSd();
   if (HasDraws(posterior)) {
     id.source = "posterior";
     id.cd0_contraction = 1.0 - std::pow(posterior->cd0.sd / o.cd0_prior_sd, 2);

@@ -163,7 +163,10 @@ std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const T
   j["model"] = model::ToString(mo.kind);
   j["mass_model"] = model::ToString(mo.mass_model);
   j["model_options"] = {{"cd0_prior", {{"mean", mo.cd0_prior_mean}, {"sd", mo.cd0_prior_sd}}},
-                        {"e_prior", {{"min", mo.e_min}, {"max", mo.e_max}}},
+                        {"e_prior", mo.e_prior_flat()
+                                        ? nlohmann::json{{"dist", "uniform"}, {"min", mo.e_min}, {"max", mo.e_max}}
+                                        : nlohmann::json{{"dist", "truncated_normal"}, {"mean", mo.e_prior_mean},
+                                                         {"sd", mo.e_prior_sd}, {"min", mo.e_min}, {"max", mo.e_max}}},
                         {"sigma_cd", fit.map.sigma_cd},
                         {"sigma_cd_estimated", mo.estimate_sigma_cd},
                         {"thrust_form", physics::ToString(mo.thrust_form)},

@@ -33,6 +33,10 @@ std::string CheckRequestValues(const FitRequest& req) {
   if (!(m.e_min > 0)) return Bad("--e-min", m.e_min, "must be > 0");
   if (!(m.e_max <= 1.5)) return Bad("--e-max", m.e_max, "must be <= 1.5");
   if (!(m.e_min < m.e_max)) return Bad("--e-min", m.e_min, "must be below --e-max " + Value(m.e_max));
+  if (!m.e_prior_flat() && !(m.e_prior_mean >= m.e_min && m.e_prior_mean <= m.e_max))
+    return Bad("--e-min", m.e_min, "must, with --e-max " + Value(m.e_max) + ", enclose the mean " +
+                                       Value(m.e_prior_mean) + " of the prior of e (give --e-prior MEAN,SD, uniform or paper)");
+  if (!m.e_prior_flat() && !(m.e_prior_sd <= 0.5)) return Bad("--e-prior", m.e_prior_sd, "SD must be in (0, 0.5]");
   if (!std::isfinite(m.cd0_prior_mean)) return Bad("--cd0-prior", m.cd0_prior_mean, "must be finite");
   if (!(m.cd0_prior_sd > 0) || !std::isfinite(m.cd0_prior_sd)) return Bad("--cd0-prior-sd", m.cd0_prior_sd, "must be > 0");
   if (!(std::fabs(m.dT_K) <= 40)) return Bad("--dT", m.dT_K, "must be within +-40 K");

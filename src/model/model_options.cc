@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 namespace ste::model {
 
@@ -36,6 +37,26 @@ ThrustLevel ModelOptions::EffectiveThrustLevel() const {
   return f;
 }
 
+double ModelOptions::EPriorSd() const {
+  if (e_prior_flat()) return (e_max - e_min) / std::sqrt(12.0);
+  // Truncated Normal on [a, b] in standard units: var = s^2 (1 + (a phi(a) - b phi(b)) / Z
+  // - ((phi(a) - phi(b)) / Z)^2), Z = Phi(b) - Phi(a).
+  const double a = (e_min - e_prior_mean) / e_prior_sd, b = (e_max - e_prior_mean) / e_prior_sd;
+  auto phi = [](double z) { return std::exp(-0.5 * z * z) / std::sqrt(2.0 * M_PI); };
+  auto Phi = [](double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); };
+  const double Z = Phi(b) - Phi(a), m = (phi(a) - phi(b)) / Z;
+  return e_prior_sd * std::sqrt(1.0 + (a * phi(a) - b * phi(b)) / Z - m * m);
+}
+
+std::string ModelOptions::EPriorText() const {
+  std::ostringstream s;
+  if (e_prior_flat())
+    s << "uniform on [" << e_min << ", " << e_max << "]";
+  else
+    s << "Normal(" << e_prior_mean << ", " << e_prior_sd << ") truncated to [" << e_min << ", " << e_max << "]";
+  return s.str();
+}
+
 bool ModelOptions::Validate(std::string* why) const {
   auto fail = [&](const std::string& s) {
     if (why) *why = s;
@@ -45,6 +66,9 @@ bool ModelOptions::Validate(std::string* why) const {
   if (!positive(cd0_prior_sd)) return fail("cd0 prior sd must be positive");
   if (!std::isfinite(cd0_prior_mean)) return fail("cd0 prior mean must be finite");
   if (!(e_min > 0 && e_min < e_max && e_max <= 1.5)) return fail("need 0 < e_min < e_max <= 1.5");
+  if (!(e_prior_sd >= 0) || !std::isfinite(e_prior_sd)) return fail("the sd of e's prior must be >= 0 (0 = flat)");
+  if (e_prior_sd > 0 && !(e_prior_mean >= e_min && e_prior_mean <= e_max))
+    return fail("the mean of e's prior must lie within [e_min, e_max]");
   if (!positive(sigma_cd)) return fail("sigma_cd must be positive");
   for (double s : {sigma_v_mps, sigma_a_mps2, sigma_vs_mps, sigma_tau_K, sigma_h_m, sigma_gamma_deg})
     if (!positive(s)) return fail("paper-model observation sigmas must be positive");

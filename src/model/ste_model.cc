@@ -60,12 +60,14 @@ void CheckFlight(const trajectory::FlightSeries& f) {
 
 void AddPolarBlock(SteModel& m) {
   const ModelOptions& o = m.options;
-  m.polar_block = m.program.AddBlock("polar", {o.cd0_prior_mean, 0.5 * (o.e_min + o.e_max)});
-  // C_D0 > 0 physically; e ~ Uniform(e_min, e_max) is flat inside its bounds (eq. 17).
+  const double e_start = o.e_prior_flat() ? 0.5 * (o.e_min + o.e_max) : o.e_prior_mean;
+  m.polar_block = m.program.AddBlock("polar", {o.cd0_prior_mean, e_start});
+  // C_D0 > 0 physically; e lies within [e_min, e_max] (the paper's eq. 17 is flat inside them).
   m.program.SetBounds(m.polar_block, 0, 0.0, std::numeric_limits<double>::infinity());
   m.program.SetBounds(m.polar_block, 1, o.e_min, o.e_max);
-  // C_D0 ~ Normal(mu, sigma); sd 0 leaves e to its uniform prior (the bounds).
-  const double mean[2] = {o.cd0_prior_mean, 0.0}, sd[2] = {o.cd0_prior_sd, 0.0};
+  // C_D0 ~ Normal(mu, sigma), e ~ Normal truncated by the bounds; sd 0 leaves e flat. The
+  // truncation's normaliser is a constant: it changes neither the MAP nor the draws.
+  const double mean[2] = {o.cd0_prior_mean, o.e_prior_mean}, sd[2] = {o.cd0_prior_sd, o.e_prior_sd};
   m.program.AddTerm(NormalPrior<2>::Create(mean, sd), {m.polar_block}, ResidualTerm::kPrior);
 }
 

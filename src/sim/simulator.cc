@@ -725,7 +725,9 @@ bool FleetOptions::Validate(std::string* why) const {
 
 double DefaultCd0(const aircraft::AircraftSpec& ac) { return ac.openap_cd0 > 0 ? ac.openap_cd0 : 0.02; }
 double DefaultOswald(const aircraft::AircraftSpec& ac) { return ac.openap_e > 0 ? ac.openap_e : 0.8; }
-double OswaldInsideFitPrior(const model::ModelOptions& fit) { return 0.5 * (fit.e_min + fit.e_max); }
+double OswaldInsideFitPrior(const model::ModelOptions& fit) {
+  return fit.e_prior_flat() ? 0.5 * (fit.e_min + fit.e_max) : fit.e_prior_mean;
+}
 void DefaultMassRange(const aircraft::AircraftSpec& ac, double* lo, double* hi) {
   *lo = ac.oew_kg + 0.3 * (ac.mtow_kg - ac.oew_kg);
   *hi = ac.oew_kg + 0.8 * (ac.mtow_kg - ac.oew_kg);

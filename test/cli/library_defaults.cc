@@ -36,6 +36,7 @@ int main() {
     Line(tool, "--sigma-cd", mo.sigma_cd);
     Line(tool, "--climb-floor", po.climb_floor_ft);
     Line(tool, "--climb-ceiling", po.climb_ceiling_ft);
+    Line(tool, "--max-clean-cl", po.max_clean_lift_coefficient);
   }
   Line("ste_fit", "--global-start", fit::ToString(req.map.global_start));
   Line("ste_fit", "--cd0-prior", mo.cd0_prior_mean);

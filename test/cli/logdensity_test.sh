@@ -2,8 +2,10 @@
 # ste_logdensity: the export of the paper's and the kinematic model on a bundled
 # B744 climb parses and is consistent (layout, bounds, observations per step,
 # two distinct points inside the bounds), and the exported gradient matches
-# central finite differences of the hook's own log density at point A, for every
-# parameter, evaluated by a second call with --points.
+# central finite differences of the hook's own log density at point B, for every
+# parameter, evaluated by a second call with --points. B, not A: A is the MAP point,
+# where the gradient is zero to the solver's tolerance, and a relative comparison
+# there measures only the rounding of the differences.
 #   logdensity_test.sh <ste_logdensity> <data-dir> <scratch-dir>
 set -uo pipefail
 hook=$1 data=$2 dir=$3
@@ -51,9 +53,9 @@ assert abs(ld["logp_A_minus_B"] - (ld["points"]["A"]["logp"] - ld["points"]["B"]
 assert ld["sampler_target_gradient_max_rel_diff"] < 1e-8, ld["sampler_target_gradient_max_rel_diff"]
 fd = {}
 for i in range(n):
-    h = 1e-5 * max(abs(A[i]), 1e-2)
+    h = 1e-5 * max(abs(B[i]), 1e-2)
     for s in (1, -1):
-        x = list(A)
+        x = list(B)
         x[i] += s * h
         fd[f"{i}{'+' if s > 0 else '-'}"] = x
 json.dump({"layout": names, "points": fd}, open(f"{d}/fd_points.json", "w"))
@@ -63,8 +65,8 @@ PY
   python3 - "$out" <<'PY' || fail "$model: gradient against central differences"
 import json, sys
 d = sys.argv[1]
-A = json.load(open(f"{d}/points.json"))["points"]["A"]
-g = json.load(open(f"{d}/logdensity.json"))["points"]["A"]["grad"]
+A = json.load(open(f"{d}/points.json"))["points"]["B"]
+g = json.load(open(f"{d}/logdensity.json"))["points"]["B"]["grad"]
 fd = json.load(open(f"{d}/fd/logdensity.json"))["points"]
 worst, where = 0.0, -1
 gmax = max(abs(v) for v in g)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # ste_sim's default truth lies inside ste_fit's default prior for every built-in
 # type: the true e (truth.json polar.e, said to be the default in e_source) inside
-# the uniform prior of e, C_D0 positive, no note of a truth outside the prior;
+# the bounds of the prior of e, C_D0 positive, no note of a truth outside the prior
+# or far from its mean;
 # --help says what the default e is. Each type flies a short climb (to 6,000 ft: the
 # truth does not depend on the climb's length, and a small type such as the C550 does
 # not reach the default end altitude within the simulator's time limit).
@@ -13,7 +14,7 @@ fail() { echo "FAIL: $*"; exit 1; }
 "$lib" >"$work/library" || fail "ste_cli_library_defaults"
 e_min=$(awk '$1 == "ste_fit" && $2 == "--e-min" {print $3}' "$work/library")
 e_max=$(awk '$1 == "ste_fit" && $2 == "--e-max" {print $3}' "$work/library")
-"$sim" --help | tr -s ' \n' ' ' | grep -q "midpoint of ste_fit's default prior of e, uniform on \[$e_min, $e_max\]" ||
+"$sim" --help | tr -s ' \n' ' ' | grep -q "centre of ste_fit's default prior of e, Normal([0-9.]*, [0-9.]*) truncated to \[$e_min, $e_max\]" ||
   fail "--help does not say what the default e is"
 # The known types, from the message for an unknown one.
 "$sim" --type NONE --out "$work/none" >/dev/null 2>"$work/unknown"

@@ -69,9 +69,15 @@ struct ModelOptions {
   ModelKind kind = ModelKind::kKinematic;
   MassModel mass_model = MassModel::kPerFlight;  // set by SetKind(); kPaper uses kPerStep
 
-  // Priors on the polar (paper Table VI): C_D0 ~ Normal(0.02, 0.1), e ~ Uniform(0.85, 0.99).
+  // Priors on the polar. C_D0 ~ Normal(0.02, 0.1) (paper Table VI). e ~ Normal(e_prior_mean,
+  // e_prior_sd) truncated to [e_min, e_max]: a climb does not identify e (C_L barely changes),
+  // and on real climbs a flat prior lets e run to whichever bound it is given, with the masses
+  // along (docs/model.md, "Prior of e"), so the default carries what is known of transport
+  // wings: OpenAP's factors of the bundled types span 0.77-0.86. e_prior_sd = 0 is a flat
+  // prior on [e_min, e_max]; UsePaperEPrior() sets the paper's Uniform(0.85, 0.99).
   double cd0_prior_mean = 0.02, cd0_prior_sd = 0.1;
-  double e_min = 0.85, e_max = 0.99;
+  double e_min = 0.6, e_max = 1.0;
+  double e_prior_mean = 0.80, e_prior_sd = 0.05;
 
   // Noise of Delta C_D = C_D(energy) - C_D(polar). The paper does not state it.
   double sigma_cd = 0.005;
@@ -119,6 +125,12 @@ struct ModelOptions {
     mass_model = (k == ModelKind::kPaper) ? MassModel::kPerStep : MassModel::kPerFlight;
   }
   bool Validate(std::string* why) const;
+  bool e_prior_flat() const { return !(e_prior_sd > 0); }
+  void UsePaperEPrior() { e_min = 0.85, e_max = 0.99, e_prior_sd = 0.0, e_prior_mean = 0.92; }
+  // sd of the prior of e: the truncated Normal's, or (e_max - e_min) / sqrt(12) when flat.
+  double EPriorSd() const;
+  // "Normal(0.8, 0.05) truncated to [0.6, 1]" or "uniform on [0.85, 0.99]", for messages.
+  std::string EPriorText() const;
   // The thrust level the model is built with: thrust_level, its prior widened
   // to kThrustCandidateLogSd when the `thrust` effect is on (kinematic model).
   ThrustLevel EffectiveThrustLevel() const;

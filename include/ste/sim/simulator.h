@@ -299,11 +299,11 @@ SimulatedFlight SimulateFleetFlight(const aircraft::AircraftSpec& ac, const Flee
 // Resolved defaults of a fleet (what SimulateFleet uses).
 double DefaultCd0(const aircraft::AircraftSpec& ac);
 double DefaultOswald(const aircraft::AircraftSpec& ac);
-// The true e ste_sim simulates by default: the midpoint of the fit's prior of e
-// (`fit`'s e_min, e_max; by default ste_fit's), so that fitting simulated
-// flights with default options starts with the truth inside the prior. OpenAP's
-// e (DefaultOswald) lies below ste_fit's default prior for most types, and a
-// fit cannot recover a truth its prior excludes.
+// The true e ste_sim simulates by default: the centre of the fit's prior of e
+// (its mean, or the midpoint of a flat prior on [e_min, e_max]; by default
+// ste_fit's), so that fitting simulated flights with default options starts
+// with the truth where the prior puts it: a climb does not identify e, so a
+// truth far from the prior is not recovered (the prior pulls it).
 double OswaldInsideFitPrior(const model::ModelOptions& fit = model::ModelOptions());
 void DefaultMassRange(const aircraft::AircraftSpec& ac, double* min_kg, double* max_kg);
 

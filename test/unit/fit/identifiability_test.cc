@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "ste/fit/pipeline.h"
 #include "ste/fit/posterior.h"
@@ -15,8 +16,7 @@ namespace {
 // A fit whose MAP sits on the upper bound of e with a Laplace sd spanning the prior.
 TypeFit MapOnBound() {
   TypeFit fit;
-  fit.model.options.e_min = 0.85;
-  fit.model.options.e_max = 0.99;
+  fit.model.options.UsePaperEPrior();  // flat on [0.85, 0.99]: prior sd 0.14 / sqrt(12)
   fit.model.options.cd0_prior_sd = 0.005;
   fit.map.e = 0.99;
   fit.map.e_on_prior_bound = true;
@@ -36,6 +36,28 @@ Posterior PosteriorWith(double e_mean, double e_sd, double cd0_sd) {
   p.e.sd = e_sd;
   p.cd0.sd = cd0_sd;
   return p;
+}
+
+// The contraction of e is measured against the sd of its prior: for the default
+// truncated Normal that sd comes from the closed form, checked here by a
+// midpoint-rule integration of the truncated density.
+TEST(Identifiability, TruncatedNormalPriorSdOfE) {
+  model::ModelOptions o;
+  ASSERT_FALSE(o.e_prior_flat());
+  for (const auto& [lo, hi] : {std::pair{0.6, 1.0}, std::pair{0.78, 0.95}, std::pair{0.5, 0.81}}) {
+    o.e_min = lo, o.e_max = hi;
+    const int n = 200000;
+    double z = 0, m1 = 0, m2 = 0;
+    for (int i = 0; i < n; ++i) {
+      const double e = lo + (i + 0.5) * (hi - lo) / n;
+      const double w = std::exp(-0.5 * std::pow((e - o.e_prior_mean) / o.e_prior_sd, 2));
+      z += w, m1 += w * e, m2 += w * e * e;
+    }
+    const double mean = m1 / z;
+    EXPECT_NEAR(o.EPriorSd(), std::sqrt(m2 / z - mean * mean), 1e-7) << lo << " " << hi;
+  }
+  o.UsePaperEPrior();
+  EXPECT_DOUBLE_EQ(o.EPriorSd(), 0.14 / std::sqrt(12.0));
 }
 
 TEST(Identifiability, LaplaceWithoutPosterior) {

@@ -120,6 +120,7 @@ TEST(MapActiveSet, OneOptimumFromAnyStartWithEOnItsBound) {
     FitRequest req;
     req.inputs = {std::string(STE_SOURCE_DIR) + file};
     req.model.use_recorded_mass = false;
+    req.model.UsePaperEPrior();  // flat: these climbs' e goes to a bound
     const LoadResult loaded = LoadFlights(req);
     ASSERT_TRUE(loaded.flights.at(0).usable) << loaded.flights[0].error;
     const TypeFit tf = FitType(loaded, GroupByType(loaded).at(0), req);
@@ -198,6 +199,7 @@ TEST(MapFailure, SolverStoppedBeforeConvergenceIsReported) {
 // gives no Laplace sd for e or k (it would not describe the data).
 TEST(MapFailure, EOnItsBoundHasNoLaplaceSdInTheSummary) {
   FitRequest req;
+  req.model.UsePaperEPrior();  // flat: the climb's e goes to a bound
   req.inputs = {std::string(STE_SOURCE_DIR) + "/data/examples/B744_7c4779_202007220528_climb.csv"};
   const LoadResult loaded = LoadFlights(req);
   ASSERT_TRUE(loaded.flights.at(0).usable) << loaded.flights[0].error;

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "ste/fit/map_fit.h"
@@ -111,6 +112,29 @@ INSTANTIATE_TEST_SUITE_P(Models, LogDensityTest, ::testing::Values(ModelKind::kP
 
 namespace ste::model {
 namespace {
+
+// The prior of e is the one residual (e - mean) / sd: the cost of the default
+// model (Normal prior) exceeds that of the same model with a flat prior by
+// exactly (e - mean)^2 / (2 sd^2) at any point, whatever the other parameters.
+TEST(EPrior, NormalPriorAddsExactlyItsQuadraticTerm) {
+  for (const ModelKind kind : {ModelKind::kKinematic, ModelKind::kPaper}) {
+    const SteModel normal = SmallModel(kind);
+    ASSERT_FALSE(normal.options.e_prior_flat());
+    ModelOptions o = normal.options;
+    o.e_prior_sd = 0.0;
+    const SteModel flat = BuildSteModel(normal.aircraft, normal.flights, o);
+    std::vector<double> x = normal.program.initial();
+    const int e_index = normal.program.block(normal.polar_block).offset + 1;
+    for (const double e : {0.62, 0.8, 0.91, 0.99}) {
+      x[e_index] = e;
+      double cn = 0, cf = 0;
+      ASSERT_TRUE(normal.program.Cost(x.data(), &cn));
+      ASSERT_TRUE(flat.program.Cost(x.data(), &cf));
+      const double z = (e - o.e_prior_mean) / normal.options.e_prior_sd;
+      EXPECT_NEAR(cn - cf, 0.5 * z * z, 1e-9 * std::max(1.0, std::fabs(cn))) << e;
+    }
+  }
+}
 
 TEST(PaperDeltaStates, ChangeOfVariablesPreservesTheDensity) {
   // cost_delta(x_z) + sum_t (log qS_t - log m_t) must equal cost_paper(x) when

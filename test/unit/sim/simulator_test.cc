@@ -290,22 +290,22 @@ TEST(SimulatorTest, Determinism) {
   EXPECT_NE(f10[0].schedule.initial_cas_mps, f10[1].schedule.initial_cas_mps);
 }
 
-// ste_sim's default true e lies inside ste_fit's default prior of e (and moves
-// with a prior given), where OpenAP's e of most types does not.
+// ste_sim's default true e is the centre of ste_fit's default prior of e (its
+// mean), and moves with a prior given: the midpoint of a flat one.
 TEST(SimulatorTest, DefaultTrueEIsInsideTheFitsPrior) {
   const model::ModelOptions prior;
-  const double e = OswaldInsideFitPrior();
-  EXPECT_GT(e, prior.e_min);
-  EXPECT_LT(e, prior.e_max);
-  model::ModelOptions wide;
-  wide.e_min = 0.6;
-  wide.e_max = 0.7;
-  EXPECT_GT(OswaldInsideFitPrior(wide), 0.6);
-  EXPECT_LT(OswaldInsideFitPrior(wide), 0.7);
-  int below = 0;
-  for (const auto& t : aircraft::AircraftDatabase::Builtin().Typecodes())
-    below += DefaultOswald(aircraft::AircraftDatabase::Builtin().Find(t)) < prior.e_min;
-  EXPECT_GT(below, 0);  // why the default is not OpenAP's
+  ASSERT_FALSE(prior.e_prior_flat());
+  EXPECT_EQ(OswaldInsideFitPrior(), prior.e_prior_mean);
+  EXPECT_GT(OswaldInsideFitPrior(), prior.e_min);
+  EXPECT_LT(OswaldInsideFitPrior(), prior.e_max);
+  model::ModelOptions flat;
+  flat.e_prior_sd = 0.0;
+  flat.e_min = 0.6;
+  flat.e_max = 0.7;
+  EXPECT_DOUBLE_EQ(OswaldInsideFitPrior(flat), 0.65);
+  model::ModelOptions paper;
+  paper.UsePaperEPrior();
+  EXPECT_DOUBLE_EQ(OswaldInsideFitPrior(paper), 0.92);
 }
 
 TEST(SimulatorTest, ObservationQuantisationAndTiming) {
