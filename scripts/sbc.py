@@ -4,8 +4,12 @@
 What it does
   For each replicate r = 1..N it draws the parameters from the fit's own prior,
       C_D0 ~ Normal(MU, SD) truncated to C_D0 > 0    (ste_fit --cd0-prior MU --cd0-prior-sd SD)
-      e    ~ Uniform(E_MIN, E_MAX)                     (ste_fit --e-min/--e-max)
+      e    ~ Normal(0.80, 0.05) truncated to [0.6, 1.0] (ste_fit's default; --e-prior MEAN,SD|uniform,
+             --e-min/--e-max)
       mass ~ Normal((MTOW+OEW)/2, (MTOW-OEW)/2) truncated to [OEW, MTOW]   (per flight, the built-in prior)
+      f    ~ LogNormal(0, S) truncated to [0.5, 2] with --thrust-log-sd S > 0 (default 0.05): the thrust
+             level, simulated with ste_sim --effect thrust=f and sampled by the fit with
+             --thrust-factor-prior 1,S; S = 0 holds it at 1 (--thrust-calibration none)
   simulates --flights climbs of --type with those values (ste_sim, its ADS-B observation model: irregular
   updates, 25 ft / 1 kt / 64 ft/min quantisation, noise; drag-coefficient noise of sd --sim-cd-noise
   (default 0.005, the fit's sigma_cd) held over 1 s; no unmodelled effect, no fuel burn), fits them
@@ -93,6 +97,16 @@ def truncated_normal(rng, mu, sd, lo, hi):
             return x
 
 
+def truncated_normal_sd(mu, sd, lo, hi):
+    """sd of Normal(mu, sd) truncated to [lo, hi]."""
+    a, b = (lo - mu) / sd, (hi - mu) / sd
+    phi = lambda z: math.exp(-0.5 * z * z) / math.sqrt(2 * math.pi)
+    Phi = lambda z: 0.5 * math.erfc(-z / math.sqrt(2))
+    z = Phi(b) - Phi(a)
+    m = (phi(a) - phi(b)) / z
+    return sd * math.sqrt(1 + (a * phi(a) - b * phi(b)) / z - m * m)
+
+
 def read_draws(fit_dir):
     cols, rows = None, []
     for path in sorted(glob.glob(os.path.join(fit_dir, "draws_*.csv"))):
@@ -114,8 +128,11 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--cd0-prior", type=float, default=0.025)
     ap.add_argument("--cd0-prior-sd", type=float, default=0.005)
-    ap.add_argument("--e-min", type=float, default=0.85)
-    ap.add_argument("--e-max", type=float, default=0.99)
+    ap.add_argument("--e-prior", default="0.80,0.05", help="MEAN,SD (truncated Normal) or uniform")
+    ap.add_argument("--e-min", type=float, default=0.6)
+    ap.add_argument("--e-max", type=float, default=1.0)
+    ap.add_argument("--thrust-log-sd", type=float, default=0.05,
+                    help="sd of log f of the thrust level's prior (0: f held at 1)")
     ap.add_argument("--sim-cd-noise", type=float, default=0.005,
                     help="sd of ste_sim's drag-coefficient noise (1 s intervals); 0.005 is the fit's sigma_cd, so "
                          "the simulated Delta C_D noise is the one the model assumes (0: noise-free physics)")
@@ -129,6 +146,15 @@ def main():
     ap.add_argument("--results-page", action="store_true", help="also write the table to docs/results/sbc.md, stamped")
     ap.add_argument("--results-name", default="sbc", help="page name under docs/results/ (default sbc)")
     a = ap.parse_args()
+    if a.e_prior == "uniform":
+        e_mu = e_sd = None
+    else:
+        try:
+            e_mu, e_sd = (float(x) for x in a.e_prior.split(","))
+        except ValueError:
+            ap.error("--e-prior must be MEAN,SD or uniform")
+    if not (0 <= a.thrust_log_sd <= 0.5):
+        ap.error("--thrust-log-sd must be in [0, 0.5]")
     out = a.out or os.path.join(REPO, "out", f"sbc-{a.model}-{a.flights}")
     os.makedirs(out, exist_ok=True)
     sim, fit = os.path.join(a.bin_dir, "ste_sim"), os.path.join(a.bin_dir, "ste_fit")
@@ -148,15 +174,24 @@ def main():
     m_mu, m_sd = 0.5 * (mtow + oew), 0.5 * (mtow - oew)
 
     params = ["cd0", "e"] + [f"mass_flight.{i + 1}" for i in range(a.flights)]
-    prior_sd = {"cd0": a.cd0_prior_sd, "e": (a.e_max - a.e_min) / math.sqrt(12)}
+    prior_sd = {"cd0": a.cd0_prior_sd,
+                "e": (a.e_max - a.e_min) / math.sqrt(12) if e_sd is None
+                else truncated_normal_sd(e_mu, e_sd, a.e_min, a.e_max)}
+    if a.thrust_log_sd > 0:
+        params.append("thrust_factor")
+        s2 = a.thrust_log_sd ** 2
+        prior_sd["thrust_factor"] = math.sqrt((math.exp(s2) - 1) * math.exp(s2))
     rng = random.Random(a.seed)
     records, redrawn, failed = [], 0, 0
     t0 = time.time()
     for r in range(1, a.replicates + 1):
         for attempt in range(20):
             cd0 = truncated_normal(rng, a.cd0_prior, a.cd0_prior_sd, 0.0, math.inf)
-            e = rng.uniform(a.e_min, a.e_max)
+            e = (rng.uniform(a.e_min, a.e_max) if e_sd is None
+                 else truncated_normal(rng, e_mu, e_sd, a.e_min, a.e_max))
             masses = [truncated_normal(rng, m_mu, m_sd, oew, mtow) for _ in range(a.flights)]
+            level = (math.exp(truncated_normal(rng, 0.0, a.thrust_log_sd, math.log(0.5), math.log(2.0)))
+                     if a.thrust_log_sd > 0 else 1.0)
             sim_seed = rng.randrange(1 << 30)
             sdir, fdir = os.path.join(out, "runs", f"s{r}"), os.path.join(out, "runs", f"f{r}")
             shutil.rmtree(sdir, ignore_errors=True)
@@ -165,7 +200,8 @@ def main():
             for i, m in enumerate(masses):
                 p = subprocess.run([sim, "--type", a.type, "--flights", "1", "--seed", str(sim_seed + i), "--cd0",
                                     f"{cd0:.8g}", "--e", f"{e:.8g}", "--mass-range", f"{m:.3f},{m:.3f}",
-                                    "--cd-noise", f"{a.sim_cd_noise:.8g}", "--out", os.path.join(sdir, str(i))],
+                                    "--cd-noise", f"{a.sim_cd_noise:.8g}", "--out", os.path.join(sdir, str(i))]
+                                   + (["--effect", f"thrust={level:.8g}"] if a.thrust_log_sd > 0 else []),
                                    capture_output=True, text=True)
                 if p.returncode != 0:
                     ok = False
@@ -176,11 +212,13 @@ def main():
         files = sorted(glob.glob(os.path.join(sdir, "*", "*.csv")))
         files = [f for f in files if not f.endswith("manifest.csv")]
         cmd = [fit, *files, "--type", a.type, "--model", a.model, "--cd0-prior", str(a.cd0_prior), "--cd0-prior-sd",
-               str(a.cd0_prior_sd), "--e-prior", "uniform", "--e-min", str(a.e_min), "--e-max", str(a.e_max),
+               str(a.cd0_prior_sd), "--e-prior", a.e_prior, "--e-min", str(a.e_min), "--e-max", str(a.e_max),
                "--chains", str(a.chains),
                "--warmup", str(a.warmup), "--draws", str(a.draws), "--seed", str(r), "--out", fdir, "-q"]
         if a.model == "kinematic":
             cmd.append("--no-fuel-burn")
+        cmd += (["--thrust-factor-prior", f"1,{a.thrust_log_sd:g}"] if a.thrust_log_sd > 0
+                else ["--thrust-calibration", "none"])
         p = subprocess.run(cmd, capture_output=True, text=True)
         if p.returncode not in (0, 70) or not os.path.exists(os.path.join(fdir, "summary.json")):
             failed += 1
@@ -188,7 +226,7 @@ def main():
             continue
         cols, rows = read_draws(fdir)
         summary = json.load(open(os.path.join(fdir, "summary.json")))
-        truth = {"cd0": cd0, "e": e}
+        truth = {"cd0": cd0, "e": e, "thrust_factor": level}
         # Paper model: per-step masses; its flight mass is the mean over steps of flight i.
         for i, m in enumerate(masses):
             truth[f"mass_flight.{i + 1}"] = m
@@ -230,7 +268,10 @@ def main():
     lines = [f"SBC of the {a.model} model, {a.type}, {a.flights} flight(s) per replicate: {n} replicates "
              f"({failed} fits failed, {redrawn} unflyable prior draws redrawn), "
              f"NUTS {a.chains} x ({a.warmup} + {a.draws}), ranks among L = {L} thinned draws, {B} bins; "
-             f"prior C_D0 ~ N({a.cd0_prior}, {a.cd0_prior_sd}), e ~ U({a.e_min}, {a.e_max}), mass ~ built-in prior; "
+             f"prior C_D0 ~ N({a.cd0_prior}, {a.cd0_prior_sd}), "
+             f"e ~ {'U' if e_sd is None else f'N({e_mu}, {e_sd}) truncated to '}[{a.e_min}, {a.e_max}], "
+             f"mass ~ built-in prior, "
+             f"{f'log f ~ N(0, {a.thrust_log_sd:g}) on [0.5, 2]' if a.thrust_log_sd > 0 else 'f = 1'}; "
              f"simulated C_D noise sd {a.sim_cd_noise:g}; {time.time() - t0:.0f} s.", "",
              "| parameter | chi-square p | bin counts | 90 % coverage | mean contraction | verdict |",
              "|---|---|---|---|---|---|"]
