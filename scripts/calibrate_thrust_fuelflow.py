@@ -52,8 +52,10 @@ Method
   blocks, resampled with replacement within the segment, the same number of blocks as it has); every
   replicate draws e from its prior, refits (u, C_D0) and recomputes f over its resampled climb blocks.
   The sd of each quantity over the replicates is reported (and the 2.5-97.5 % range).
-  Diagnostics (printed, not used): f with k held at 0.030-0.045 (u and C_D0 refitted), and the fit with
-  k free (the method of the first calibration, which gave f = 1.25 at e = 0.63).
+  Diagnostics (printed, not used): f by 1,000-ft band and by 10-kt CAS band, and the slope of f over CAS
+  (least squares of the per-row ratio on CAS, bootstrap sd over the climb blocks: is a speed slope of the
+  thrust ratio needed besides the level?); f with k held at 0.030-0.045 (u and C_D0 refitted), and the
+  fit with k free (the method of the first calibration, which gave f = 1.25 at e = 0.63).
 
 Output
   A text report on stdout; with --csv FILE one calibration row in the columns of
@@ -458,6 +460,24 @@ def main(argv=None):
         sel = (h >= lo) & (h < lo + 1000) if lo + 1000 < CLIMB_BAND_FT[1] else (h >= lo) & (h <= lo + 1000)
         if sel.any():
             out.append(f"    {lo:5d}-{lo + 1000:5d} ft  {res['r'][sel].mean():.4f}  {np.median(res['r'][sel]):.4f}  {sel.sum():3d}")
+    # The speed dependence: does the ratio change with CAS within the window (a slope the model would
+    # need besides the level)? Least squares of r on (CAS - 230 kt) / 100 kt, with the block bootstrap's
+    # spread over the climb rows (the cruise's u held: the slope is a property of the climb's shape).
+    cas_rel = (cas_kt - 230.0) / 100.0
+    slope, icept = np.polyfit(cas_rel, res["r"], 1)
+    cb_pos = blocks_of([np.arange(len(climb_idx))])
+    boot_slopes = []
+    for _ in range(args.bootstrap):
+        ci = np.concatenate([cb_pos[j] for j in rng.integers(0, len(cb_pos), len(cb_pos))])
+        boot_slopes.append(np.polyfit(cas_rel[ci], res["r"][ci], 1)[0])
+    slope_sd = float(np.std(boot_slopes, ddof=1))
+    out.append("  f by CAS band (mean, rows):")
+    for lo in range(int(cas_kt.min() // 10 * 10), int(cas_kt.max()) + 1, 10):
+        sel = (cas_kt >= lo) & (cas_kt < lo + 10)
+        if sel.any():
+            out.append(f"    {lo:3d}-{lo + 10:3d} kt  {res['r'][sel].mean():.4f}  {sel.sum():3d}")
+    out.append(f"  slope of f over CAS: {slope / icept:+.3f} per 100 kt relative to f(230 kt) = {icept:.4f} "
+               f"(bootstrap sd {slope_sd / icept:.3f})")
     out.append("")
     out.append("Over the TSFC Mach slope b:")
     out.append("     b     C_D0       k        e       c0 (lb/lbf/h)  f mean  f median  sd(log f)")
