@@ -73,10 +73,23 @@ CSV_FIELDS = [
     "type", "seed", "n_flights", "model", "effect", "status", "exit_code",
     "truth_cd0", "truth_e", "truth_k", "truth_mass_kg",
     "est_cd0", "est_e", "est_k", "cd0_sd", "e_sd", "est_mass_kg", "mass_rel_err_pct",
-    "cover90_cd0", "cover90_e", "e_on_bound", "converged", "map_s",
+    "cover90_cd0", "cover90_e", "e_on_bound", "converged", "map_s", "est_thrust_factor", "thrust_factor_sd",
     "post_cd0_mean", "post_cd0_q05", "post_cd0_q95", "post_e_mean", "post_e_q05", "post_e_q95",
     "post_mass_kg", "post_cover90_cd0", "post_cover90_e", "post_rhat_max", "post_ess_min", "sampling_s",
 ]
+
+
+def model_args(spec):
+    """ste_fit's arguments for a model spec: the simulator's physics has the thrust level f = 1, so
+    every fit is told so (--thrust-calibration none) instead of taking the calibrated factor of real
+    engines; NAME+f samples f with the prior log f ~ N(0, 0.1) (--thrust-factor-prior 1,0.1), whose
+    recovery of the true f = 1 shows whether the free level biases the rest."""
+    name, _, extra = spec.partition("+")
+    if extra == "f":
+        return ["--model", name, "--thrust-factor-prior", "1,0.1"]
+    if extra:
+        sys.exit(f"recovery_study: unknown model spec {spec} (NAME or NAME+f)")
+    return ["--model", name, "--thrust-calibration", "none"]
 
 
 def paper_cd0():
@@ -130,7 +143,8 @@ def job(spec, args, lock):
     failures = os.path.join(args.out, "failures.log")
     nmax = max(n_flights)
     cmd = [os.path.join(args.bin_dir, "ste_sim"), "--type", typ, "--flights", str(nmax), "--seed", str(seed),
-           "--cd0", repr(cd0), "--e", repr(e), "--out", sim_dir]
+           "--cd0", repr(cd0), "--e", repr(e), "--out", sim_dir,
+           "--force"]  # the study owns the folder: a rerun finds its own manifests there
     if effect != "none":
         cmd += ["--effect", effect]
     common = {"type": typ, "seed": seed, "effect": effect, "truth_cd0": cd0, "truth_e": e}
@@ -154,7 +168,7 @@ def job(spec, args, lock):
         truth_mass = statistics.fmean(flight_mass[:n])
         for model in args.models:
             fit_dir = os.path.join(base, f"fit_{model}_n{n}")
-            fcmd = [os.path.join(args.bin_dir, "ste_fit"), "--manifest", man, "--model", model, "--out", fit_dir,
+            fcmd = [os.path.join(args.bin_dir, "ste_fit"), "--manifest", man, *model_args(model), "--out", fit_dir,
                     "-q"]
             if args.sample:
                 fcmd += ["--warmup", str(args.warmup), "--draws", str(args.draws), "--chains", str(args.chains),
@@ -183,6 +197,7 @@ def extract(s, row):
         "est_cd0": fnum(mp.get("cd0")), "est_e": fnum(mp.get("e")), "est_k": fnum(mp.get("k")),
         "cd0_sd": fnum(mp.get("cd0_sd")), "e_sd": fnum(mp.get("e_sd")),
         "converged": int(bool(mp.get("converged"))), "map_s": fnum(s.get("timing", {}).get("map_s")),
+        "est_thrust_factor": fnum(mp.get("thrust_factor")), "thrust_factor_sd": fnum(mp.get("thrust_factor_sd")),
     }
     masses = [fnum(f.get("mass_kg")) for f in s["flights"] if f.get("used", True)]
     masses = [m for m in masses if m is not None]
@@ -302,6 +317,14 @@ def markdown(rows, args, elapsed):
         for n in args.n_flights:
             out.append(map_row([m, str(n)], [r for r in base if r["model"] == m and r["n_flights"] == n]))
         out.append(map_row([m, "all"], [r for r in base if r["model"] == m]))
+    for m in args.models:
+        fs = [r["est_thrust_factor"] for r in base if r["model"] == m and r.get("status") == "ok"
+              and r.get("est_thrust_factor") is not None]
+        if m.endswith("+f") and len(fs) >= 2:
+            out.append("")
+            out.append(f"Thrust level of {m} (true f = 1, prior log f ~ N(0, 0.1)): mean fitted f "
+                       f"{statistics.fmean(fs):.4f}, spread {statistics.stdev(fs):.4f}, median "
+                       f"{statistics.median(fs):.4f} over {len(fs)} baseline fits.")
     effects = [e for e in args.effects if e != "none"]
     if effects:
         et = [t for t in args.effect_types if t in args.type_list]
@@ -347,7 +370,9 @@ def main():
     ap.add_argument("--seeds", type=int, default=3, help="number of seeds 1..N (default 3)")
     ap.add_argument("--seed-list", default=None, help="explicit comma-separated seeds (overrides --seeds)")
     ap.add_argument("--n-flights", default="1,5", help="flights per fit, comma-separated (default 1,5)")
-    ap.add_argument("--models", default="paper,kinematic")
+    ap.add_argument("--models", default="paper,kinematic,kinematic+f",
+                    help="model specs: NAME (f = 1, the simulator's physics) or NAME+f (f sampled, prior "
+                         "log f ~ N(0, 0.1)); default paper,kinematic,kinematic+f")
     ap.add_argument("--effects", default=DEFAULT_EFFECTS,
                     help=f"comma-separated effects in ste_sim syntax, 'none' = baseline (default {DEFAULT_EFFECTS}); "
                          "effects with extra keys: separate them with ';' instead of ','")
