@@ -12,6 +12,7 @@
 #include <set>
 
 #include "aircraft_table_options.h"
+#include "clean_config_option.h"
 #include "e_prior_option.h"
 #include "thrust_level_options.h"
 #include "ste/build_info.h"
@@ -140,10 +141,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--climb-ceiling", req.preprocess.climb_ceiling_ft, "Upper end of the climb window [ft]")
       ->capture_default_str();
-  app.add_option("--max-clean-cl", req.preprocess.max_clean_lift_coefficient,
-                 "Leave out grid points whose lift coefficient at MTOW exceeds this (flaps or slats out: "
-                 "not the clean polar); 0 keeps them")
-      ->capture_default_str();
+  cli::AddCleanConfigOption(app, &req.preprocess);
   app.add_option("--grid-step", req.preprocess.grid_step_s, "Resampling step [s]; 0 = the median sampling interval")
       ->capture_default_str();
   app.add_option("--smoothing-window", req.preprocess.smoothing_window_s, "Local-polynomial window [s]")

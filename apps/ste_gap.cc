@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "aircraft_table_options.h"
+#include "clean_config_option.h"
 #include "thrust_level_options.h"
 #include "ste/build_info.h"
 #include "ste/fit/pipeline.h"
@@ -84,10 +85,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--climb-ceiling", req.preprocess.climb_ceiling_ft, "Upper end of the climb window [ft]")
       ->capture_default_str();
-  app.add_option("--max-clean-cl", req.preprocess.max_clean_lift_coefficient,
-                 "Leave out grid points whose lift coefficient at MTOW exceeds this (flaps or slats out: "
-                 "not the clean polar); 0 keeps them")
-      ->capture_default_str();
+  cli::AddCleanConfigOption(app, &req.preprocess);
   app.add_flag("--no-fuel-burn", no_fuel_burn, "Base model without fuel burn (constant mass per flight)");
   app.add_flag("--validate", validate,
                "Blind study instead: simulate flight sets with each effect (and none), diagnose them without "

@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "aircraft_table_options.h"
+#include "clean_config_option.h"
 #include "e_prior_option.h"
 #include "ste/build_info.h"
 #include "ste/fit/pipeline.h"
@@ -282,10 +283,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--climb-ceiling", req.preprocess.climb_ceiling_ft, "Upper end of the climb window [ft]")
       ->capture_default_str();
-  app.add_option("--max-clean-cl", req.preprocess.max_clean_lift_coefficient,
-                 "Leave out grid points whose lift coefficient at MTOW exceeds this (flaps or slats out: "
-                 "not the clean polar); 0 keeps them")
-      ->capture_default_str();
+  cli::AddCleanConfigOption(app, &req.preprocess);
   app.add_option("--point", point, "Point A: map (the MAP point, default) or observed (the model's start: "
                                    "observations and prior means)")
       ->check(CLI::IsMember({"map", "observed"}));

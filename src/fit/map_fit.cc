@@ -234,6 +234,18 @@ std::vector<std::pair<int, int>> ActiveBounds(const model::ModelProgram& program
 // coordinates whose bound is active are held there and the others solved
 // again, until the set of active bounds no longer changes (an active-set
 // method around Ceres' solver).
+namespace {
+// Which bound of its prior e sits on (within 1e-3 of the prior's span), if any.
+struct EBound {
+  bool at_min = false, at_max = false;
+  bool any() const { return at_min || at_max; }
+};
+EBound EOnBound(const model::SteModel& m, double e) {
+  const double span = m.options.e_max - m.options.e_min;
+  return {e - m.options.e_min < 1e-3 * span, m.options.e_max - e < 1e-3 * span};
+}
+}  // namespace
+
 LocalSolve SolveLocal(const model::SteModel& m, std::vector<double>* x, const MapOptions& o) {
   LocalSolve r = SolveProgram(m.program, x, o);
   std::vector<std::pair<int, int>> held;
@@ -345,11 +357,10 @@ MapResult FitMap(model::SteModel& m, const MapOptions& o) {
     // one bound is restarted from the other and the lower cost kept, so that the
     // answer does not depend on the side the start was on.
     const int e_index = m.program.block(m.polar_block).offset + 1;
-    const double e_end = (*xx)[e_index], span = m.options.e_max - m.options.e_min;
-    const bool at_min = e_end - m.options.e_min < 1e-3 * span, at_max = m.options.e_max - e_end < 1e-3 * span;
-    if (best.usable && (at_min || at_max)) {
+    const EBound end = EOnBound(m, (*xx)[e_index]);
+    if (best.usable && end.any()) {
       std::vector<double> xo = *xx;
-      xo[e_index] = at_min ? m.options.e_max : m.options.e_min;
+      xo[e_index] = end.at_min ? m.options.e_max : m.options.e_min;
       LocalSolve other = SolveLocal(m, &xo, o);
       if (other.usable && other.final_cost < best.final_cost - 1e-9 * std::fabs(best.final_cost)) {
         *xx = xo;
@@ -404,8 +415,7 @@ MapResult FitMap(model::SteModel& m, const MapOptions& o) {
     double c;
     if (!m.program.Cost(x.data(), &c)) r.warnings.push_back("at the last point: " + FirstFailure(m, x.data()));
   }
-  const double span = m.options.e_max - m.options.e_min;
-  r.e_on_prior_bound = r.e - m.options.e_min < 1e-3 * span || m.options.e_max - r.e < 1e-3 * span;
+  r.e_on_prior_bound = EOnBound(m, r.e).any();
   if (r.e_on_prior_bound)
     r.warnings.push_back("e sits on a bound of its prior (" + std::to_string(r.e) +
                          "): the data do not identify it; its value and sd reflect the prior");

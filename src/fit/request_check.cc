@@ -30,10 +30,11 @@ std::string CheckRequestValues(const FitRequest& req) {
     return Bad("--grid-step", p.grid_step_s, "must be >= 0 s (0: the median sampling interval)");
   if (!(p.smoothing_window_s > 0) || !std::isfinite(p.smoothing_window_s))
     return Bad("--smoothing-window", p.smoothing_window_s, "must be > 0 s");
-  if (!(p.max_clean_lift_coefficient == 0 ||
-        (p.max_clean_lift_coefficient >= 0.5 && p.max_clean_lift_coefficient <= 3.0)))
+  if (!(p.max_clean_lift_coefficient == 0 || (p.max_clean_lift_coefficient >= trajectory::kMinCleanLiftCoefficient &&
+                                                p.max_clean_lift_coefficient <= trajectory::kMaxLiftCoefficient)))
     return Bad("--max-clean-cl", p.max_clean_lift_coefficient,
-               "must be 0 (keep every grid point) or a lift coefficient within [0.5, 3]");
+               "must be 0 (keep every grid point) or a lift coefficient within [" +
+                   Value(trajectory::kMinCleanLiftCoefficient) + ", " + Value(trajectory::kMaxLiftCoefficient) + "]");
   if (!(m.e_min > 0)) return Bad("--e-min", m.e_min, "must be > 0");
   if (!(m.e_max <= 1.5)) return Bad("--e-max", m.e_max, "must be <= 1.5");
   if (!(m.e_min < m.e_max)) return Bad("--e-min", m.e_min, "must be below --e-max " + Value(m.e_max));

@@ -41,13 +41,6 @@ constexpr double kMaxVerticalRate_mps = kMaxVerticalRate_fpm * units::kFootPerMi
 // air recorded (about 330 K), each with 10 K of margin; outside, the reading is not Kelvin.
 constexpr double kMinAirTemperature_K = 173.0;
 constexpr double kMaxAirTemperature_K = 340.0;
-// Lift coefficient of a grid point with the aircraft at its lightest (OEW): a transport wing
-// reaches at most about 2.5-2.8 with take-off flaps, so a state needing more than 3 at OEW
-// (too slow for the altitude, or a wrong speed unit) cannot be flown.
-constexpr double kMaxLiftCoefficient = 3.0;
-// Lowest accepted limit of the clean-configuration check: a clean climb at 250 kt and MTOW
-// needs C_L 0.6-0.8 (wing loadings 630-810 kg/m^2), so a limit below 0.5 would drop clean flight.
-constexpr double kMinCleanLiftCoefficient = 0.5;
 constexpr double kAltitudeSpike_m = 500.0 * kFoot_m;
 constexpr double kMaxJumpRate_mps = 15000.0 * units::kFootPerMinute_mps;  // twice any airliner climb
 constexpr double kJumpAllowance_m = 50.0 * kFoot_m;  // two 25 ft quantisation steps
@@ -569,18 +562,19 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
     }
     if (!(tas[g] > std::abs(vs[g]))) { ok[g] = false; ++n_steep; continue; }
     gam[g] = std::asin(vs[g] / tas[g]);
-    if (opts.lift_check_wing_area_m2 > 0.0 && opts.lift_check_min_mass_kg > 0.0) {
-      // ISA density: a real day's differs by a few percent, far inside the threshold's margin.
+    if (opts.lift_check_wing_area_m2 > 0.0) {
+      // C_L per kilogram of mass; ISA density: a real day's differs by a few percent, far
+      // inside both thresholds' margins.
       const double q_Pa = 0.5 * physics::IsaAtmosphere::Density(alt[g], 0.0) * tas[g] * tas[g];
-      const double cl_min =
-          opts.lift_check_min_mass_kg * physics::kG0_mps2 * std::cos(gam[g]) / (q_Pa * opts.lift_check_wing_area_m2);
-      if (!(cl_min <= kMaxLiftCoefficient)) { ok[g] = false; ++n_lift; continue; }
-    }
-    if (clean_check) {
-      const double q_Pa = 0.5 * physics::IsaAtmosphere::Density(alt[g], 0.0) * tas[g] * tas[g];
-      const double cl_max_mass =
-          opts.clean_check_max_mass_kg * physics::kG0_mps2 * std::cos(gam[g]) / (q_Pa * opts.lift_check_wing_area_m2);
-      if (!(cl_max_mass <= opts.max_clean_lift_coefficient)) { ok[g] = false; ++n_flaps; continue; }
+      const double cl_per_kg = physics::kG0_mps2 * std::cos(gam[g]) / (q_Pa * opts.lift_check_wing_area_m2);
+      if (opts.lift_check_min_mass_kg > 0.0 && !(opts.lift_check_min_mass_kg * cl_per_kg <= kMaxLiftCoefficient)) {
+        ok[g] = false, ++n_lift;
+        continue;
+      }
+      if (clean_check && !(opts.clean_check_max_mass_kg * cl_per_kg <= opts.max_clean_lift_coefficient)) {
+        ok[g] = false, ++n_flaps;
+        continue;
+      }
     }
     trate[g] = have_track && ftrk[g].n > 0 ? ftrk[g].d1 : std::nan("");
   }

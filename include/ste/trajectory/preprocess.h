@@ -34,6 +34,14 @@
 
 namespace ste::trajectory {
 
+// Lift coefficient of a grid point with the aircraft at its lightest (OEW): a transport wing
+// reaches at most about 2.5-2.8 with take-off flaps, so a state needing more than 3 at OEW
+// (too slow for the altitude, or a wrong speed unit) cannot be flown.
+inline constexpr double kMaxLiftCoefficient = 3.0;
+// Lowest accepted limit of the clean-configuration check: a clean climb at 250 kt and MTOW
+// needs C_L 0.6-0.8 (wing loadings 630-810 kg/m^2), so a limit below 0.5 would drop clean flight.
+inline constexpr double kMinCleanLiftCoefficient = 0.5;
+
 struct PreprocessOptions {
   double climb_floor_ft = 3000.0;    // climb window, pressure altitude
   double climb_ceiling_ft = 10000.0;
