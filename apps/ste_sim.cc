@@ -177,6 +177,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1e7));
   app.add_flag("--tas", so.obs.tas, "add a Mode-S-like TAS column [kt, 1 kt steps]");
   app.add_flag("--temperature", so.obs.temperature, "add a static air temperature column [K, 0.25 K steps]");
+  app.add_flag("--roll", so.obs.roll, "add a roll angle column [deg, 45/256 deg steps, no noise]");
   app.add_flag("--no-quantise", no_quantise, "report values unrounded (noise still added)");
   app.add_flag("--no-noise", no_noise, "no observation noise (quantisation still applies)");
   app.add_flag("--fixed-schedule", fixed_schedule,
@@ -328,7 +329,8 @@ int main(int argc, char** argv) {
                             {"sigma_vertical_rate_fpm", ob.sigma_vertical_rate_fpm},
                             {"sigma_track_deg", ob.sigma_track_deg},  {"sigma_position_m", ob.sigma_position_m},
                             {"sigma_tas_kt", ob.sigma_tas_kt},       {"sigma_temperature_K", ob.sigma_temperature_K},
-                            {"tas", ob.tas},                         {"temperature", ob.temperature}};
+                            {"tas", ob.tas},                         {"temperature", ob.temperature},
+                            {"roll", ob.roll}};
     // A truth outside ste_fit's default prior of e cannot be recovered by a
     // default fit: its posterior piles against the bound, and along the
     // C_D0-k-mass ridge C_D0 and the masses move to make up for it.

@@ -87,7 +87,7 @@ trajectory::FlightSeries ShiftVelocityStream(const trajectory::FlightSeries& f, 
     return std::vector<double>(v.begin() + lo + offset, v.begin() + lo + offset + m);
   };
   for (auto* v : {&g.tas_mps, &g.accel_mps2, &g.tas_obs_mps, &g.groundspeed_obs_mps, &g.vs_obs_mps,
-                  &g.track_rate_radps, &g.wind_accel_mps2})
+                  &g.track_rate_radps, &g.wind_accel_mps2, &g.load_factor})  // roll: BDS 5,0 with track rate
     *v = take(*v, shift);
   for (auto* v : {&g.altitude_m, &g.vs_mps, &g.gamma_rad, &g.altitude_obs_m, &g.temperature_obs_K, &g.mass_obs_kg})
     *v = take(*v, 0);

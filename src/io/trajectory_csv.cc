@@ -200,6 +200,7 @@ const std::vector<ColumnDef>& Columns() {
       {"cas", {"CAS", "cas", "IAS", "ias"}, Kind::kNumeric, Dim::kSpeed, &RawTrajectory::cas_mps, nullptr},
       {"mach", {"Mach", "mach"}, Kind::kNumeric, Dim::kPlain, &RawTrajectory::mach, nullptr},
       {"heading", {"heading"}, Kind::kNumeric, Dim::kAngle, &RawTrajectory::heading_rad, nullptr},
+      {"roll", {"roll", "bank"}, Kind::kNumeric, Dim::kAngle, &RawTrajectory::roll_rad, nullptr},
       {"temperature", {"temperature"}, Kind::kNumeric, Dim::kTemperature, &RawTrajectory::temperature_K, nullptr},
       {"wind_speed", {"wind_speed", "windspeed"}, Kind::kNumeric, Dim::kSpeed, &RawTrajectory::wind_speed_mps,
        nullptr},

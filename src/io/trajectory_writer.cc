@@ -104,6 +104,7 @@ void WriteTrajectoryCsv(const trajectory::RawTrajectory& t, std::ostream& out) {
   add("vertical_rate", t.vertical_rate_mps, units::kFootPerMinute_mps, false);
   add("TAS", t.tas_mps, units::kKnot_mps, false);
   add("temperature", t.temperature_K, 1.0, false);
+  add("roll", t.roll_rad, units::kDeg_rad, false);
 
   int decimals = 0;
   for (double x : t.time_s) {

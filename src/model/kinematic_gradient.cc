@@ -38,7 +38,8 @@ std::unique_ptr<KinematicFusedGradient> KinematicFusedGradient::Create(const Ste
         const bool tau_observed = !f.temperature_obs_K.empty() && std::isfinite(f.temperature_obs_K[t]);
         s.drag = static_cast<int>(g->drag_.size());
         g->drag_.emplace_back(m.context, o.sigma_cd, f.dt_s, lay.burned_kg[t],
-                              tau_observed ? f.temperature_obs_K[t] : -1.0, o.dT_K, WindAcceleration(f, t));
+                              tau_observed ? f.temperature_obs_K[t] : -1.0, o.dT_K, WindAcceleration(f, t),
+                              RollLoadFactor(f, t));
       }
       fl.steps.push_back(s);
     }

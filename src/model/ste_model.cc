@@ -37,6 +37,10 @@ double WindAcceleration(const trajectory::FlightSeries& f, size_t t) {
   return t < f.wind_accel_mps2.size() && std::isfinite(f.wind_accel_mps2[t]) ? f.wind_accel_mps2[t] : 0.0;
 }
 
+double RollLoadFactor(const trajectory::FlightSeries& f, size_t t) {
+  return t < f.load_factor.size() && std::isfinite(f.load_factor[t]) ? f.load_factor[t] : 1.0;
+}
+
 namespace {
 
 std::vector<double> Temperatures(const trajectory::FlightSeries& f, double dT_K) {
@@ -51,6 +55,8 @@ std::vector<double> Temperatures(const trajectory::FlightSeries& f, double dT_K)
 void CheckFlight(const trajectory::FlightSeries& f) {
   if (!f.wind_accel_mps2.empty() && f.wind_accel_mps2.size() != f.size())
     throw std::invalid_argument("BuildSteModel: inconsistent wind-shear series length in '" + f.file + "'");
+  if (!f.load_factor.empty() && f.load_factor.size() != f.size())
+    throw std::invalid_argument("BuildSteModel: inconsistent load-factor series length in '" + f.file + "'");
   const size_t n = f.size();
   if (n < 3) throw std::invalid_argument("BuildSteModel: flight '" + f.file + "' has fewer than 3 steps");
   for (const auto* v : {&f.altitude_m, &f.tas_mps, &f.accel_mps2, &f.vs_mps, &f.gamma_rad})
@@ -231,16 +237,18 @@ void BuildKinematicFlight(SteModel& m, int fi) {
     }
     const double tau_obs = tau_observed && std::isfinite(f.temperature_obs_K[t]) ? f.temperature_obs_K[t] : -1.0;
     const double wind_accel = WindAcceleration(f, t);
+    const double load_factor = RollLoadFactor(f, t);
     lay.drag_terms.push_back(static_cast<int>(m.program.terms().size()));
     if (!eff.any() && m.thrust_level_block >= 0) {
       m.program.AddTerm(KinematicLevelDragResidual::Create(m.context, o.sigma_cd, f.dt_s, burned, tau_obs, o.dT_K,
-                                                           wind_accel),
+                                                           wind_accel, load_factor),
                         {m.polar_block, mass_b, prev, cur, next, m.thrust_level_block},
                         ResidualTerm::kDragCoefficient, fi, step);
       continue;
     }
     if (!eff.any()) {
-      m.program.AddTerm(KinematicDragResidual::Create(m.context, o.sigma_cd, f.dt_s, burned, tau_obs, o.dT_K, wind_accel),
+      m.program.AddTerm(KinematicDragResidual::Create(m.context, o.sigma_cd, f.dt_s, burned, tau_obs, o.dT_K, wind_accel,
+                                                      load_factor),
                         {m.polar_block, mass_b, prev, cur, next}, ResidualTerm::kDragCoefficient, fi, step);
       continue;
     }
@@ -262,7 +270,9 @@ void BuildKinematicFlight(SteModel& m, int fi) {
     data.fixed_fuel_factor = o.fuel_burn ? 1.0 : 0.0;
     data.flap_alt_m = eff.config_alt_m;
     data.wind_accel_mps2 = wind_accel;
-    if (eff.bank && t < f.track_rate_radps.size() && std::isfinite(f.track_rate_radps[t])) {
+    data.load_factor = load_factor;
+    // The bank effect infers the bank from the track rate where no roll was recorded.
+    if (eff.bank && f.load_factor.empty() && t < f.track_rate_radps.size() && std::isfinite(f.track_rate_radps[t])) {
       const double turn = f.tas_mps[t] * f.track_rate_radps[t] / physics::kG0_mps2;  // tan(bank)
       data.load_factor = std::sqrt(1.0 + turn * turn);
     }
@@ -403,14 +413,20 @@ std::vector<StepRecord> SteModel::Steps(const double* x, int fi) const {
       const double span = (hi - lo) * f.dt_s;
       r.vs_mps = (sh[0] - sl[0]) / span;
       r.accel_mps2 = (sh[1] - sl[1]) / span;
-      r.gamma_rad = std::asin(std::clamp(r.vs_mps / r.tas_mps, -1.0, 1.0));
       const bool has_tau = !f.temperature_obs_K.empty() && std::isfinite(f.temperature_obs_K[t]);
       r.tau_K = has_tau ? f.temperature_obs_K[t] : IsaAtmosphere::Temperature(r.h_m, options.dT_K);
+      r.gamma_rad = std::asin(std::clamp(physics::GeometricClimbRate(r.vs_mps, r.tau_K, r.h_m) / r.tas_mps, -1.0, 1.0));
     }
     // The energy balance's acceleration is the inertial one (with the wind's rate).
     const double accel = options.kind == ModelKind::kKinematic ? r.accel_mps2 + WindAcceleration(f, t) : r.accel_mps2;
-    const StepAero<double> a =
-        EvaluateStep(context, cd0, e, r.mass_kg, r.tas_mps, accel, r.vs_mps, r.tau_K, r.h_m, r.gamma_rad, level);
+    // The kinematic model's energy balance takes the geometric climb rate and the lift the
+    // recorded roll, as KinematicDragResidual does; vs_mps stays the pressure-altitude rate
+    // beside its observation.
+    const bool kinematic = options.kind == ModelKind::kKinematic;
+    const double climb = kinematic ? physics::GeometricClimbRate(r.vs_mps, r.tau_K, r.h_m) : r.vs_mps;
+    const double n_load = kinematic ? RollLoadFactor(f, t) : 1.0;
+    const StepAero<double> a = EvaluateStepCosGamma(context, cd0, e, r.mass_kg, r.tas_mps, accel, climb, r.tau_K,
+                                                    r.h_m, n_load * std::cos(r.gamma_rad), level);
     r.thrust_N = a.thrust_N;
     r.cl = a.cl;
     r.cd_energy = a.cd_energy;

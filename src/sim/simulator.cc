@@ -564,7 +564,7 @@ bool ObservationOptions::Validate(std::string* why) const {
                    sigma_position_m, sigma_tas_kt, sigma_temperature_K})
     if (!(s >= 0 && std::isfinite(s))) return Fail(why, "ObservationOptions: noise sigmas must be finite and >= 0");
   for (double s : {altitude_step_ft, groundspeed_step_kt, vertical_rate_step_fpm, track_step_deg, tas_step_kt,
-                   temperature_step_K})
+                   temperature_step_K, roll_step_deg})
     if (!(s > 0 && std::isfinite(s))) return Fail(why, "ObservationOptions: quantisation steps must be > 0");
   return true;
 }
@@ -884,6 +884,8 @@ SimulatedFlight SimulateClimb(const aircraft::AircraftSpec& ac, const SimOptions
       const double t_c = interp.At(tr.temperature_K, t) - 273.15 + o.sigma_temperature_K * z_tmp;
       raw.temperature_K.push_back(Quantise(t_c, o.temperature_step_K, q) + 273.15);
     }
+    if (o.roll)  // quantised only: a noise draw here would change every other simulated column
+      raw.roll_rad.push_back(Quantise(interp.At(tr.bank_rad, t) / kDeg_rad, o.roll_step_deg, q) * kDeg_rad);
     out.mass_at_obs_kg.push_back(interp.At(tr.mass_kg, t));
 
     double step_s = opt.obs_interval_s + o.interval_jitter_s * (2.0 * u_jit - 1.0);

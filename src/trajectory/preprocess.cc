@@ -41,6 +41,10 @@ constexpr double kMaxVerticalRate_mps = kMaxVerticalRate_fpm * units::kFootPerMi
 // air recorded (about 330 K), each with 10 K of margin; outside, the reading is not Kelvin.
 constexpr double kMinAirTemperature_K = 173.0;
 constexpr double kMaxAirTemperature_K = 340.0;
+// Roll angle: an airliner's flight envelope protection holds the bank within 67 deg and
+// normal operations within 30 deg; a row beyond 60 deg is not part of a climb.
+constexpr double kMaxRoll_deg = 60.0;
+constexpr double kMaxRoll_rad = kMaxRoll_deg * units::kDeg_rad;
 constexpr double kAltitudeSpike_m = 500.0 * kFoot_m;
 constexpr double kMaxJumpRate_mps = 15000.0 * units::kFootPerMinute_mps;  // twice any airliner climb
 constexpr double kJumpAllowance_m = 50.0 * kFoot_m;  // two 25 ft quantisation steps
@@ -234,6 +238,7 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
   need(raw.vertical_rate_mps, "vertical_rate_mps");
   need(raw.track_rad, "track_rad");
   need(raw.temperature_K, "temperature_K");
+  need(raw.roll_rad, "roll_rad");
   need(raw.mass_kg, "mass_kg");
   if (raw.altitude_m.size() != n_raw) throw std::invalid_argument("Preprocess: RawTrajectory has no altitude_m");
 
@@ -269,6 +274,7 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
   const std::string vr_range = "vertical rate out of range (+-" + Fmt(kMaxVerticalRate_fpm) + " ft/min)";
   const std::string temperature_range =
       "temperature out of range [" + Fmt(kMinAirTemperature_K) + " K, " + Fmt(kMaxAirTemperature_K) + " K]";
+  const std::string roll_range = "roll beyond +-" + Fmt(kMaxRoll_deg) + " deg";
   std::vector<size_t> idx;
   idx.reserve(n_raw);
   for (size_t i = 0; i < n_raw; ++i) {
@@ -281,6 +287,7 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
     if (!(v > kMinAirspeed_mps && v < kMaxAirspeed_mps)) { ++out.dropped[speed_range]; continue; }
     if (std::abs(vr_i) > kMaxVerticalRate_mps) { ++out.dropped[vr_range]; continue; }  // NaN: no reading
     if (tau_i < kMinAirTemperature_K || tau_i > kMaxAirTemperature_K) { ++out.dropped[temperature_range]; continue; }
+    if (std::abs(At(raw.roll_rad, i)) > kMaxRoll_rad) { ++out.dropped[roll_range]; continue; }  // NaN: no reading
     if (!idx.empty() && !(t > raw.time_s[idx.back()]))
       throw std::invalid_argument("Preprocess: time_s not strictly increasing at row " + std::to_string(i));
     idx.push_back(i);
@@ -632,6 +639,14 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
   if (!vr.empty()) out.vs_obs_mps = obs(vr);
   if (!raw.temperature_K.empty()) out.temperature_obs_K = obs(raw.temperature_K);
   if (!raw.mass_kg.empty()) out.mass_obs_kg = obs(raw.mass_kg);
+  int roll_missing = 0;
+  if (!raw.roll_rad.empty()) {
+    out.load_factor = obs(raw.roll_rad);
+    for (double& n : out.load_factor) {
+      if (!std::isfinite(n)) ++roll_missing;
+      n = std::isfinite(n) ? 1.0 / std::cos(n) : 1.0;
+    }
+  }
   if (use_tas) {
     out.tas_obs_mps = obs(tas_column);
   } else {  // the observed counterpart of the path speed
@@ -659,6 +674,14 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
                               (raw.temperature_K.empty() ? "ISA temperature" : "the file's temperature"));
   else if (use_tas)
     out.assumptions.push_back("airspeed: TAS column");
+  if (!out.temperature_obs_K.empty())
+    out.assumptions.push_back("temperature: the file's static air temperature sets the air and turns the "
+                              "pressure-altitude rate into the geometric climb rate (times T / T_ISA)");
+  if (!out.load_factor.empty())
+    out.assumptions.push_back("roll: the lift carries the load factor 1 / cos(roll) of the roll column" +
+                              (roll_missing > 0 ? "; wings level at the " + std::to_string(roll_missing) +
+                                                      " grid points without a roll reading"
+                                                : std::string()));
   if (!out.wind_accel_mps2.empty())
     out.assumptions.push_back("wind shear: the along-track wind's rate d(groundspeed - TAS)/dt is part of the "
                               "acceleration in the energy balance");

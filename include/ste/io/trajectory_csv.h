@@ -10,7 +10,7 @@
 //   required   timestamp, altitude [ft], and a speed: groundspeed [kt] and/or TAS (tas) [kt]
 //   optional   vertical_rate [ft/min], track [deg], typecode, icao24, callsign,
 //              latitude, longitude [deg], geoaltitude [ft], IAS/CAS/cas [kt], Mach/mach,
-//              heading [deg], temperature [K], wind_speed/windspeed [kt],
+//              heading [deg], roll/bank [deg], temperature [K], wind_speed/windspeed [kt],
 //              wind_direction/winddirection [deg, direction the wind comes from], mass [kg]
 //   anything else is ignored.
 // timestamp: ISO 8601 ("2018-05-30 15:21:38+00:00", "T" separator, "Z", fractional
@@ -22,12 +22,12 @@
 //   unit spec    "<our name>=<unit>"                       e.g. "altitude=m", "groundspeed=km/h"
 // Our names are the column names above in lower case (timestamp, altitude, groundspeed,
 // vertical_rate, track, typecode, icao24, callsign, latitude, longitude, geoaltitude, tas,
-// cas, mach, heading, temperature, wind_speed, wind_direction, mass). Units accepted:
+// cas, mach, heading, roll, temperature, wind_speed, wind_direction, mass). Units accepted:
 //   timestamp                     iso (default: ISO text or epoch seconds, detected per cell), s, ms
 //   altitude, geoaltitude         ft (default), m, km
 //   groundspeed, tas, cas, wind_speed   kt (default), m/s (mps), km/h (kmh), mph
 //   vertical_rate                 ft/min (fpm, default), m/s (mps), ft/s (fps)
-//   track, heading, wind_direction      deg (default), rad
+//   track, heading, roll, wind_direction   deg (default), rad
 //   temperature                   K (default), degC (C)
 //   mass                          kg (default), t, lb
 //

@@ -14,7 +14,7 @@
 //   altitude [ft]                barometric (pressure) altitude
 //   geoaltitude [ft]             (optional)
 //   groundspeed [kt], track [deg], vertical_rate [ft/min]   (groundspeed/track/vertical_rate optional)
-//   TAS [kt], temperature [K]    (optional)
+//   TAS [kt], temperature [K], roll [deg]   (optional)
 // Numbers: 12 significant digits, integral values with ".0" (as pandas writes floats), so
 // quantised ADS-B values read as "1250.0", "231.0", "-64.0"; a NaN cell is empty.
 // Other optional RawTrajectory columns (CAS, Mach, heading, wind, mass) are not written.

@@ -45,7 +45,7 @@ struct EffectSlots {
 };
 
 struct EffectStepData {
-  double load_factor = 1.0;    // from the track rate (bank effect), else 1
+  double load_factor = 1.0;    // from a recorded roll angle, else from the track rate (bank effect), else 1
   double burned_icao_kg = 0;   // ICAO-flow fuel burned since the start
   double fixed_fuel_factor = 1;  // used without the fuel effect: 1 (fuel burn on) or 0
   double flap_alt_m = 1219.2;
@@ -73,15 +73,16 @@ class KinematicEffectDragResidual {
     const T dT = slots_.delta_t >= 0 ? p[slots_.delta_t][0] : T(0.0);
     const T tau = tau_obs_K_ > 0 ? T(tau_obs_K_) : physics::IsaAtmosphere::Temperature(h, T(dT_K_)) + dT;
     if (!IsPlausibleState(v, tau, h)) return false;
-    const T sin_gamma = vs / v;
+    const T climb = physics::GeometricClimbRate(vs, tau, h);  // as in KinematicDragResidual
+    const T sin_gamma = climb / v;
     if (!(sin_gamma < T(0.7) && sin_gamma > T(-0.7))) return false;
     const T fuel = slots_.fuel_factor >= 0 ? p[slots_.fuel_factor][0] : T(data_.fixed_fuel_factor);
     const T m = p[1][0] - fuel * T(data_.burned_icao_kg);
-    const StepAir<T> air = EvaluateAir(ctx_, v, vs, tau, h);
+    const StepAir<T> air = EvaluateAir(ctx_, v, climb, tau, h);
     T thrust = slots_.thrust_factor >= 0 ? air.thrust_N * p[slots_.thrust_factor][0] : air.thrust_N;
     if (slots_.thrust_level >= 0) thrust *= p[slots_.thrust_level][0];
     const T cd_energy =
-        physics::EnergyDragCoefficient(thrust, m, accel + T(data_.wind_accel_mps2), vs, v, air.qs_N);
+        physics::EnergyDragCoefficient(thrust, m, accel + T(data_.wind_accel_mps2), climb, v, air.qs_N);
     const T cl = T(data_.load_factor) * physics::LiftCoefficientFromCos(m, physics::CosFromSin(sin_gamma), air.qs_N);
     T cd0 = polar[0];
     if (slots_.flap_dcd0 >= 0)  // flaps below the retraction altitude, a 100 ft wide step

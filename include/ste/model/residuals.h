@@ -81,19 +81,21 @@ StepAir<ceres::Jet<double, N>> EvaluateAir(const AeroContext& ctx, const ceres::
 }
 
 // Evaluates eq. 10-13 at one step. tau_K is the static air temperature, h_m the
-// pressure altitude; the thrust model sees the deviation tau - T_isa(h). The
-// flight-path angle enters through cos(gamma) only (the lift, eq. 12).
+// pressure altitude; the thrust model sees the deviation tau - T_isa(h). vs_mps is
+// the climb rate of the energy balance (eq. 11). The flight-path angle enters the
+// lift (eq. 12) through n_cos_gamma = n cos(gamma) only, the lift per weight
+// (load factor n = 1 / cos(roll), 1 wings level).
 // thrust_level multiplies the thrust (a sampled ThrustLevel; 1 otherwise).
 template <typename T>
 StepAero<T> EvaluateStepCosGamma(const AeroContext& ctx, const T& cd0, const T& oswald_e, const T& mass_kg,
                                  const T& tas_mps, const T& accel_mps2, const T& vs_mps, const T& tau_K,
-                                 const T& h_m, const T& cos_gamma, const T& thrust_level = T(1.0)) {
+                                 const T& h_m, const T& n_cos_gamma, const T& thrust_level = T(1.0)) {
   const StepAir<T> air = EvaluateAir(ctx, tas_mps, vs_mps, tau_K, h_m);
   StepAero<T> s;
   s.qs_N = air.qs_N;
   s.thrust_N = air.thrust_N * thrust_level;
   s.cd_energy = physics::EnergyDragCoefficient(s.thrust_N, mass_kg, accel_mps2, vs_mps, tas_mps, s.qs_N);  // eq. 11
-  s.cl = physics::LiftCoefficientFromCos(mass_kg, cos_gamma, s.qs_N);                    // eq. 12
+  s.cl = physics::LiftCoefficientFromCos(mass_kg, n_cos_gamma, s.qs_N);                  // eq. 12
   const T k = physics::InducedDragFactor(oswald_e, ctx.aspect_ratio);                     // eq. 5
   s.cd_polar = physics::PolarDragCoefficient(cd0, k, s.cl);                              // eq. 13
   return s;
@@ -203,15 +205,20 @@ class PaperDeltaLogJacobian {
 // acceleration are central differences, gamma = asin(VS / V).
 // The step's mass is mass - burned_kg (fuel burned since the flight's start).
 // tau_obs_K < 0 means "no temperature observed": ISA(h) + dT is used.
+// h is the pressure altitude, so its rate is the pressure-altitude rate; the
+// energy balance and the path angle take the geometric rate (GeometricClimbRate,
+// a factor tau / T_std(h): exactly 1 in standard air).
 // wind_accel_mps2 is the along-track wind's rate dW/dt at the step (from the
 // data, FlightSeries::wind_accel_mps2; 0 without): the energy balance takes the
 // inertial acceleration dV/dt + dW/dt, the dynamic pressure the airspeed.
+// load_factor is n = 1 / cos(roll) from a recorded roll angle
+// (FlightSeries::load_factor; 1 without): the lift is n m g cos(gamma).
 class KinematicDragResidual {
  public:
   KinematicDragResidual(const AeroContext& ctx, double sigma_cd, double dt_s, double burned_kg, double tau_obs_K,
-                        double dT_K, double wind_accel_mps2 = 0.0)
+                        double dT_K, double wind_accel_mps2 = 0.0, double load_factor = 1.0)
       : ctx_(ctx), inv_sigma_(1.0 / sigma_cd), inv_2dt_(0.5 / dt_s), burned_kg_(burned_kg),
-        tau_obs_K_(tau_obs_K), dT_K_(dT_K), wind_accel_(wind_accel_mps2) {}
+        tau_obs_K_(tau_obs_K), dT_K_(dT_K), wind_accel_(wind_accel_mps2), load_factor_(load_factor) {}
   template <typename T>
   bool operator()(const T* const polar, const T* const mass, const T* const prev, const T* const cur,
                   const T* const next, T* residual) const {
@@ -227,24 +234,26 @@ class KinematicDragResidual {
                 const T& accel, const T& thrust_level, T* residual) const {
     const T tau = tau_obs_K_ > 0 ? T(tau_obs_K_) : physics::IsaAtmosphere::Temperature(h, T(dT_K_));
     if (!IsPlausibleState(v, tau, h)) return false;
-    const T sin_gamma = vs / v;
+    const T climb = physics::GeometricClimbRate(vs, tau, h);
+    const T sin_gamma = climb / v;
     if (!(sin_gamma < T(0.7) && sin_gamma > T(-0.7))) return false;  // |gamma| > 44 deg: not a climb
     const T m = flight_mass - T(burned_kg_);
-    const StepAero<T> s = EvaluateStepCosGamma(ctx_, cd0, oswald_e, m, v, accel + T(wind_accel_), vs, tau, h,
-                                               physics::CosFromSin(sin_gamma), thrust_level);
+    const StepAero<T> s = EvaluateStepCosGamma(ctx_, cd0, oswald_e, m, v, accel + T(wind_accel_), climb, tau, h,
+                                               T(load_factor_) * physics::CosFromSin(sin_gamma), thrust_level);
     residual[0] = s.delta_cd() * T(inv_sigma_);
     return true;
   }
   double inv_2dt() const { return inv_2dt_; }
   static ceres::CostFunction* Create(const AeroContext& ctx, double sigma_cd, double dt_s, double burned_kg,
-                                     double tau_obs_K, double dT_K, double wind_accel_mps2 = 0.0) {
+                                     double tau_obs_K, double dT_K, double wind_accel_mps2 = 0.0,
+                                     double load_factor = 1.0) {
     return new ceres::AutoDiffCostFunction<KinematicDragResidual, 1, 2, 1, 2, 2, 2>(
-        new KinematicDragResidual(ctx, sigma_cd, dt_s, burned_kg, tau_obs_K, dT_K, wind_accel_mps2));
+        new KinematicDragResidual(ctx, sigma_cd, dt_s, burned_kg, tau_obs_K, dT_K, wind_accel_mps2, load_factor));
   }
 
  private:
   AeroContext ctx_;
-  double inv_sigma_, inv_2dt_, burned_kg_, tau_obs_K_, dT_K_, wind_accel_;
+  double inv_sigma_, inv_2dt_, burned_kg_, tau_obs_K_, dT_K_, wind_accel_, load_factor_;
 };
 
 // KinematicDragResidual with a sampled thrust level f (T = f T_max).
@@ -260,9 +269,10 @@ class KinematicLevelDragResidual {
     return base_.Residual(polar[0], polar[1], mass[0], cur[0], cur[1], vs, accel, level[0], residual);
   }
   static ceres::CostFunction* Create(const AeroContext& ctx, double sigma_cd, double dt_s, double burned_kg,
-                                     double tau_obs_K, double dT_K, double wind_accel_mps2 = 0.0) {
+                                     double tau_obs_K, double dT_K, double wind_accel_mps2 = 0.0,
+                                     double load_factor = 1.0) {
     return new ceres::AutoDiffCostFunction<KinematicLevelDragResidual, 1, 2, 1, 2, 2, 2, 1>(new KinematicLevelDragResidual(
-        KinematicDragResidual(ctx, sigma_cd, dt_s, burned_kg, tau_obs_K, dT_K, wind_accel_mps2)));
+        KinematicDragResidual(ctx, sigma_cd, dt_s, burned_kg, tau_obs_K, dT_K, wind_accel_mps2, load_factor)));
   }
 
  private:

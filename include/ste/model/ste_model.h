@@ -29,6 +29,9 @@ double RecordedStartMass(const SteModel& m, int f);
 // 0 where the series has none: the kinematic model adds it to dV/dt in the
 // energy balance.
 double WindAcceleration(const trajectory::FlightSeries& f, size_t t);
+// The load factor n = 1 / cos(roll) of step t from a recorded roll angle
+// (FlightSeries::load_factor), 1 where none was recorded.
+double RollLoadFactor(const trajectory::FlightSeries& f, size_t t);
 
 struct FlightLayout {
   int mass_block = -1;               // per-flight mass (kPerFlight, kTied); -1 otherwise

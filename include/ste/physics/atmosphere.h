@@ -65,6 +65,17 @@ struct IsaAtmosphere {
   static constexpr bool kReferencePressureDependsOnDeltaT = false;
 };
 
+// Geometric climb rate dz/dt [m/s] from the pressure-altitude rate dh/dt at pressure
+// altitude h_m in air of temperature tau_K. Hydrostatic balance gives dp = -rho g dz and,
+// by the definition of pressure altitude, dp = -rho_std(h) g dh at the same pressure, so
+// dz/dh = rho_std / rho = tau / T_std(h): in air 15 K warmer than standard an aircraft
+// climbs about 5 % faster than its barometric altimeter shows, and the potential energy
+// it gains (m g dz) is that much larger.
+template <typename T>
+T GeometricClimbRate(const T& pressure_rate_mps, const T& tau_K, const T& h_m) {
+  return pressure_rate_mps * tau_K / IsaAtmosphere::StandardTemperature(h_m);
+}
+
 // OpenAP 2.6.2's atmosphere (openap/aero.py), kept only to reproduce OpenAP's
 // thrust numbers in tests. Differences from IsaAtmosphere: density from a
 // rounded exponent (4.256848) and a 6341.552 m scale height above 11 km, and a

@@ -125,9 +125,11 @@ struct ObservationOptions {
   // Quantisation steps.
   double altitude_step_ft = 25.0, groundspeed_step_kt = 1.0, vertical_rate_step_fpm = 64.0;
   double track_step_deg = 1.0, tas_step_kt = 1.0, temperature_step_K = 0.25;
+  double roll_step_deg = 45.0 / 256.0;  // Mode S BDS 5,0 roll angle resolution; no noise added
   // Optional Mode-S (EHS) columns.
   bool tas = false;          // TAS [kt]
   bool temperature = false;  // static air temperature [K]
+  bool roll = false;         // roll angle [deg]
   bool Validate(std::string* why) const;
 };
 

@@ -27,6 +27,7 @@ struct RawTrajectory {
   // Optional columns.
   std::vector<double> latitude_deg, longitude_deg, geoaltitude_m;
   std::vector<double> tas_mps, cas_mps, mach, heading_rad, temperature_K;
+  std::vector<double> roll_rad;     // bank angle, positive right wing down
   std::vector<double> wind_speed_mps, wind_direction_rad;  // direction wind comes FROM
   std::vector<double> mass_kg;      // recorder data only (QAR), never used by the fit
   std::map<std::string, int> dropped;  // rows dropped while reading, by reason
@@ -78,6 +79,9 @@ struct FlightSeries {
   std::vector<double> vs_obs_mps;     // reported vertical rate; empty if none
   std::vector<double> groundspeed_obs_mps;
   std::vector<double> temperature_obs_K;  // empty if the file has no temperature
+  // Load factor n = 1 / cos(roll) from a recorded roll angle, 1 at a missing cell; the
+  // lift is n m g cos(gamma). Empty if the file has no roll column.
+  std::vector<double> load_factor;
   std::vector<double> mass_obs_kg;        // recorder mass if present (validation only)
   AirspeedSource airspeed_source = AirspeedSource::kGroundspeed;
   std::vector<std::string> assumptions;    // stated in the output

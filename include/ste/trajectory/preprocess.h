@@ -10,7 +10,7 @@
 //  1. rows without time, altitude or airspeed; rows outside the physical domain of a
 //     transport aircraft in a climb (altitude outside [-1,500 ft, 51,000 ft], airspeed outside
 //     (50 kt, 700 kt), a reported vertical rate beyond +-15,000 ft/min, a temperature outside
-//     [173 K, 340 K]); altitude
+//     [173 K, 340 K], a roll beyond +-60 deg); altitude
 //     spikes (> 500 ft off a detrended 7-row running median, or a jump between consecutive
 //     rows faster than 15,000 ft/min), vertical-rate spikes (> 3,000 ft/min off the 7-row
 //     running median), airspeed spikes (> 30 kt off a detrended 7-row running median).
@@ -24,7 +24,8 @@
 //     and unwrapped track: altitude_m, vs_mps, tas_mps, accel_mps2, gamma_rad, track_rate_radps.
 //     With the aircraft given (lift_check_*), grid points whose lift coefficient would exceed 3
 //     even at OEW are dropped: no transport wing flies them.
-//  5. observations linearly interpolated onto the grid (the *_obs_* fields).
+//  5. observations linearly interpolated onto the grid (the *_obs_* fields), and the
+//     load factor 1 / cos(roll) of a roll column (FlightSeries::load_factor).
 #pragma once
 
 #include <string>

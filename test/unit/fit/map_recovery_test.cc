@@ -3,7 +3,9 @@
 // and noise), and what the NLopt global start does.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numeric>
 
 #include "ste/fit/map_fit.h"
@@ -21,7 +23,8 @@ struct SimSet {
   std::vector<double> mean_mass_kg;  // true mass averaged over each flight's window
 };
 
-SimSet Simulate(const std::string& type, int n, uint64_t seed, double cd0, double e) {
+SimSet Simulate(const std::string& type, int n, uint64_t seed, double cd0, double e,
+                const std::function<void(sim::FleetOptions*)>& configure = {}) {
   SimSet s;
   s.ac = aircraft::AircraftDatabase::Builtin().Find(type);
   sim::FleetOptions fo;
@@ -30,6 +33,7 @@ SimSet Simulate(const std::string& type, int n, uint64_t seed, double cd0, doubl
   fo.seed = seed;
   fo.cd0 = cd0;
   fo.oswald_e = e;
+  if (configure) configure(&fo);
   for (const auto& f : sim::SimulateFleet(s.ac, fo)) {
     s.flights.push_back(trajectory::Preprocess(f.observed, {}));
     s.mean_mass_kg.push_back(std::accumulate(f.mass_at_obs_kg.begin(), f.mass_at_obs_kg.end(), 0.0) /
@@ -64,6 +68,54 @@ TEST(MapRecovery, KinematicModelRecoversSmallTypeToo) {
   const MapResult r = FitMap(m, {});
   ASSERT_TRUE(r.converged);
   EXPECT_NEAR(r.cd0, 0.020, std::max(4 * r.laplace.cd0_sd, 0.05 * 0.020)) << "sd " << r.laplace.cd0_sd;
+}
+
+// A warm day (ISA + 20 K) with the temperature recorded: the aircraft climbs 7 % faster
+// than its pressure altitude shows. Recovery holds with the model's geometric climb rate
+// (the term itself is checked exactly in SimulatorConsistency; in a recovery of three
+// flights its effect on the masses is within their Laplace sd).
+TEST(MapRecovery, WarmDayWithTheTemperatureRecorded) {
+  const SimSet s = Simulate("A320", 3, 21, 0.022, 0.80, [](sim::FleetOptions* fo) {
+    fo->base.dT_K = 20.0;
+    fo->base.obs.temperature = true;
+  });
+  for (const auto& f : s.flights) ASSERT_FALSE(f.temperature_obs_K.empty());
+  model::SteModel m = model::BuildSteModel(s.ac, s.flights, {});
+  const MapResult r = FitMap(m, {});
+  ASSERT_TRUE(r.converged) << r.termination;
+  ASSERT_TRUE(r.laplace.ok) << r.laplace.message;
+  EXPECT_NEAR(r.cd0, 0.022, std::max(4 * r.laplace.cd0_sd, 0.05 * 0.022)) << "sd " << r.laplace.cd0_sd;
+  for (size_t f = 0; f < s.flights.size(); ++f) {
+    const double sd = r.laplace.flight_mass_sd_kg[f];
+    EXPECT_NEAR(r.flight_mass_kg[f], s.mean_mass_kg[f], std::max(4 * sd, 0.05 * s.mean_mass_kg[f]))
+        << "flight " << f << " sd " << sd;
+  }
+}
+
+// A 25 deg turn of two minutes in each climb with the roll recorded: the lift carries
+// the load factor 1.10, and a fit that knows it recovers C_D0 better than one that
+// reads the turn as wings level (its induced drag looks like extra C_D0 or mass).
+TEST(MapRecovery, BankedTurnWithTheRollRecorded) {
+  const SimSet s = Simulate("A320", 3, 23, 0.022, 0.80, [](sim::FleetOptions* fo) {
+    fo->base.effects.bank_rad = 25.0 * M_PI / 180.0;
+    fo->base.effects.bank_duration_s = 120.0;
+    fo->base.obs.roll = true;
+  });
+  std::vector<trajectory::FlightSeries> level = s.flights;
+  for (auto& f : level) {
+    ASSERT_FALSE(f.load_factor.empty());
+    EXPECT_NEAR(*std::max_element(f.load_factor.begin(), f.load_factor.end()), 1.0 / std::cos(25.0 * M_PI / 180),
+                0.005);
+    f.load_factor.clear();
+  }
+  MapOptions o;
+  o.compute_covariance = false;
+  model::SteModel with_roll = model::BuildSteModel(s.ac, s.flights, {});
+  model::SteModel wings_level = model::BuildSteModel(s.ac, level, {});
+  const MapResult r = FitMap(with_roll, o), r_level = FitMap(wings_level, o);
+  ASSERT_TRUE(r.converged && r_level.converged);
+  EXPECT_NEAR(r.cd0, 0.022, 0.05 * 0.022);
+  EXPECT_LT(std::fabs(r.cd0 - 0.022), std::fabs(r_level.cd0 - 0.022));
 }
 
 TEST(MapRecovery, PaperModelIsBiasedWhereKinematicIsNot) {

@@ -68,10 +68,12 @@ TEST(KinematicEffectDragResidual, EachEffectShiftsDeltaCdAsDerived) {
   sl.fuel_factor = 5;
   const StepAero<double> s_light = EvaluateStep(ctx, cd0, e, m - 2 * 500.0, v, a, vs, tau, h, gamma);
   EXPECT_NEAR(run(sl, fuel, {{2.0}}), s_light.delta_cd(), 1e-12);
-  // Temperature: dT enters tau (density, Mach, thrust).
+  // Temperature: dT enters tau (density, Mach, thrust) and the geometric climb rate, which
+  // is VS (tau + dT) / tau in air dT warmer than standard.
   sl = {};
   sl.delta_t = 5;
-  const StepAero<double> s_warm = EvaluateStep(ctx, cd0, e, m, v, a, vs, tau + 12.0, h, gamma);
+  const double vs_warm = vs * (tau + 12.0) / tau;
+  const StepAero<double> s_warm = EvaluateStep(ctx, cd0, e, m, v, a, vs_warm, tau + 12.0, h, std::asin(vs_warm / v));
   EXPECT_NEAR(run(sl, none, {{12.0}}), s_warm.delta_cd(), 1e-12);
   // Wave drag: 20 (M - M_cr)^4 above M_cr, nothing below.
   sl = {};

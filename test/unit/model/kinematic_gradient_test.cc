@@ -89,6 +89,29 @@ TEST(KinematicFusedGradient, EqualsProgramPath) { ExpectSameAsProgram(Model(2, f
 TEST(KinematicFusedGradient, EqualsProgramPathWithTemperatureNoFuelBurn) {
   ExpectSameAsProgram(Model(1, true, false, false), 2);
 }
+// A warm day with the temperature recorded (the geometric climb-rate factor 1.05) and a
+// roll column (load factors up to 1.15).
+TEST(KinematicFusedGradient, EqualsProgramPathOnAWarmDayWithRoll) {
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  sim::FleetOptions fo;
+  fo.typecode = "A320";
+  fo.n_flights = 2;
+  fo.seed = 12;
+  fo.base.dT_K = 15.0;
+  fo.base.obs.temperature = true;
+  std::vector<trajectory::FlightSeries> flights;
+  for (const auto& f : sim::SimulateFleet(ac, fo)) {
+    trajectory::PreprocessOptions po;
+    po.climb_floor_ft = 5000;
+    po.climb_ceiling_ft = 6500;
+    flights.push_back(trajectory::Preprocess(f.observed, po));
+    auto& g = flights.back();
+    g.load_factor.resize(g.size());
+    for (size_t t = 0; t < g.size(); ++t) g.load_factor[t] = 1.0 + 0.075 * (1.0 + std::sin(0.05 * t));
+  }
+  ExpectSameAsProgram(BuildSteModel(ac, flights, {}), 4);
+}
+
 TEST(KinematicFusedGradient, EqualsProgramPathWithMissingVerticalRates) {
   ExpectSameAsProgram(Model(2, false, true, true), 3);
 }

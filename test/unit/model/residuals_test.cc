@@ -83,6 +83,46 @@ TEST(ResidualGradients, KinematicDragAtOrdinaryAndEdgePoints) {
       }
 }
 
+// The kinematic residual in air 15 K warmer than standard, rolled 25 deg: written out
+// by hand, with the geometric climb rate from the hypsometric equation (the altitude
+// gained between the two pressure levels the aircraft passes) and the lift n m g cos(gamma).
+TEST(KinematicDragResidual, GeometricClimbRateAndRollAsHandComputed) {
+  const AeroContext ctx = B744Context(physics::ThrustForm::kExact);
+  const double h = 2000, dh = 8, v = 150, dt = 1.0, dT = 15.0, roll = 25 * M_PI / 180;
+  const double t_std = 288.15 - 0.0065 * h, tau = t_std + dT, mass = 300000, burned = 120;
+  // Hypsometric thickness of the layer h - dh .. h + dh at the mean temperature tau.
+  auto pressure = [](double z) { return 101325.0 * std::pow(1 - 0.0065 * z / 288.15, 9.80665 / (0.0065 * 287.05287)); };
+  const double thickness = 287.05287 * tau / 9.80665 * std::log(pressure(h - dh) / pressure(h + dh));
+  const double climb = thickness / (2 * dt);  // geometric, m/s
+  EXPECT_NEAR(climb / (dh / dt), tau / t_std, 1e-6);  // 5.6 % more than the altimeter shows
+  const double accel = (150.3 - 149.8) / (2 * dt), m = mass - burned;
+  const double rho = pressure(h) / (287.05287 * tau), qs = 0.5 * rho * v * v * 525.6;
+  const double thrust = ctx.thrust.Climb(v, h, climb, dT);
+  const double cd = (thrust - m * accel - m * 9.80665 * climb / v) / qs;
+  const double gamma = std::asin(climb / v);
+  const double cl = m * 9.80665 * std::cos(gamma) / std::cos(roll) / qs;
+  const double cd_star = 0.025 + cl * cl / (M_PI * 7.891 * 0.9);
+  const double polar[2] = {0.025, 0.9}, mass_b[1] = {mass};
+  const double prev[2] = {h - dh, 149.8}, cur[2] = {h, v}, next[2] = {h + dh, 150.3};
+  for (double tau_obs : {tau, -1.0}) {  // observed, or ISA + dT: the same air
+    KinematicDragResidual f(ctx, 0.005, dt, burned, tau_obs, dT, 0.0, 1.0 / std::cos(roll));
+    double r;
+    ASSERT_TRUE(f(polar, mass_b, prev, cur, next, &r));
+    EXPECT_TRUE(test::NearRel(r, (cd - cd_star) / 0.005, 1e-6)) << r << " vs " << (cd - cd_star) / 0.005;
+  }
+}
+
+TEST(ResidualGradients, KinematicDragWithRollAndTemperature) {
+  const AeroContext ctx = B744Context();
+  for (double tau_obs : {-1.0, 296.0})
+    for (double n : {1.0, 1.0 / std::cos(30 * M_PI / 180)}) {
+      ExpectGradientOk(KinematicDragResidual::Create(ctx, 0.005, 1.0, 120.0, tau_obs, 10.0, 0.02, n),
+                       {{0.025, 0.9}, {300000}, {1992, 149.8}, {2000, 150.0}, {2008, 150.3}});
+      ExpectGradientOk(KinematicLevelDragResidual::Create(ctx, 0.005, 1.0, 120.0, tau_obs, 10.0, 0.02, n),
+                       {{0.025, 0.9}, {300000}, {1992, 149.8}, {2000, 150.0}, {2008, 150.3}, {1.2}});
+    }
+}
+
 TEST(ResidualGradients, PriorsObservationsAndSmoothness) {
   const double mean6[6] = {150, 0.1, 8, 275, 2000, 0.05}, sd6[6] = {5, 0.5, 2, 2, 20, 0.035};
   ExpectGradientOk(NormalPrior<6>::Create(mean6, sd6), {{151, 0.0, 7, 276, 1990, 0.06}});

@@ -87,6 +87,26 @@ TEST(Airspeed, MachRoundTrip) {
   EXPECT_TRUE(NearRel(TasToMach(MachToTas(0.78, 10000.0, 5.0), 10000.0, 5.0), 0.78, 1e-14));
 }
 
+// The geometric climb rate against the hydrostatic equation integrated numerically
+// through the layer an aircraft crosses in one second (dz = -dp / (rho g), rho = p / (R T)),
+// in warm, standard and cold air, below and above the tropopause.
+TEST(Isa, GeometricClimbRateIntegratesHydrostaticEquation) {
+  for (double h : {1000.0, 9000.0, 12000.0})
+    for (double dT : {-20.0, 0.0, 15.0}) {
+      const double rate = 10.0, tau = IsaAtmosphere::Temperature(h, dT);  // pressure altitude per second
+      double z = 0.0;
+      const int n = 1000;
+      for (int i = 0; i < n; ++i) {  // midpoint rule over pressure altitude h .. h + rate * 1 s
+        const double h0 = h + rate * i / n, h1 = h + rate * (i + 1) / n, hm = 0.5 * (h0 + h1);
+        const double p0 = IsaAtmosphere::Pressure(h0), p1 = IsaAtmosphere::Pressure(h1);
+        const double rho = IsaAtmosphere::Pressure(hm) / (kGasConstantAir * IsaAtmosphere::Temperature(hm, dT));
+        z += (p0 - p1) / (rho * kG0_mps2);
+      }
+      EXPECT_TRUE(NearRel(GeometricClimbRate(rate, tau, h), z, 1e-4)) << h << " m, dT " << dT;
+    }
+  EXPECT_DOUBLE_EQ(GeometricClimbRate(7.0, IsaAtmosphere::StandardTemperature(3000.0), 3000.0), 7.0);
+}
+
 TEST(Isa, JetInstantiationMatchesDoubleAndDerivative) {
   using J = ceres::Jet<double, 1>;
   for (double h : {500.0, 3048.0, 10500.0, 12000.0}) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -67,6 +68,8 @@ sim::SimulatedFlight Flight(bool optional_columns) {
   o.seed = 5;
   o.obs.tas = optional_columns;
   o.obs.temperature = optional_columns;
+  o.obs.roll = optional_columns;
+  if (optional_columns) o.effects.bank_rad = 20.0 * M_PI / 180.0;  // a turn, so that roll is not all 0
   return sim::SimulateClimb(aircraft::AircraftDatabase::Builtin().Find("B744"), o);
 }
 
@@ -121,14 +124,22 @@ TEST(TrajectoryWriterTest, OptionalColumnsAndMissingCells) {
   const auto lines = Lines(path);
   EXPECT_EQ(lines[0],
             "timestamp,icao24,callsign,typecode,latitude,longitude,altitude,groundspeed,track,vertical_rate,TAS,"
-            "temperature");
+            "temperature,roll");
   const auto row = Split(lines[4]);
-  ASSERT_EQ(row.size(), 12u);
+  ASSERT_EQ(row.size(), 13u);
   EXPECT_EQ(row[9], "");
   const double tas = std::stod(row[10]);
   EXPECT_EQ(tas, std::round(tas));
   const double temp = std::stod(row[11]);
   EXPECT_NEAR(temp, f.truth.temperature_K[0], 1.0);
+  // Roll in degrees, on the 45/256 deg grid of Mode S, reaching the turn's 20 deg.
+  double max_roll = 0.0;
+  for (size_t i = 1; i < lines.size(); ++i) {
+    const double roll = std::stod(Split(lines[i])[12]);
+    EXPECT_NEAR(roll / (45.0 / 256.0), std::round(roll / (45.0 / 256.0)), 1e-6) << lines[i];
+    max_roll = std::max(max_roll, roll);
+  }
+  EXPECT_NEAR(max_roll, 20.0, 45.0 / 512.0);
 }
 
 TEST(TrajectoryWriterTest, RoundTripThroughTheReader) {
@@ -143,6 +154,7 @@ TEST(TrajectoryWriterTest, RoundTripThroughTheReader) {
   EXPECT_EQ(r.callsign, o.callsign);
   ASSERT_EQ(r.tas_mps.size(), o.size());
   ASSERT_EQ(r.temperature_K.size(), o.size());
+  ASSERT_EQ(r.roll_rad.size(), o.size());
   ASSERT_EQ(r.latitude_deg.size(), o.size());
   auto rel = [](double a, double b) { return std::fabs(a - b) <= 1e-11 * std::max(1.0, std::fabs(b)); };
   for (size_t i = 0; i < o.size(); ++i) {
@@ -153,6 +165,7 @@ TEST(TrajectoryWriterTest, RoundTripThroughTheReader) {
     EXPECT_TRUE(rel(r.track_rad[i], o.track_rad[i])) << i;
     EXPECT_TRUE(rel(r.tas_mps[i], o.tas_mps[i])) << i;
     EXPECT_TRUE(rel(r.temperature_K[i], o.temperature_K[i])) << i;
+    EXPECT_TRUE(rel(r.roll_rad[i], o.roll_rad[i])) << i;
     EXPECT_NEAR(r.latitude_deg[i], o.latitude_deg[i], 1e-9);
     EXPECT_NEAR(r.longitude_deg[i], o.longitude_deg[i], 1e-9);
     EXPECT_EQ(r.line[i], o.line[i]);

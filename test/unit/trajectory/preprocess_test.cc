@@ -152,6 +152,36 @@ TEST(Preprocess, WindShearFromGroundspeedMinusTas) {
   EXPECT_TRUE(Preprocess(MakeRaw(gs_only)).wind_accel_mps2.empty());
 }
 
+// A roll column: the load factor 1 / cos(roll) on the grid (a roll that grows linearly
+// to 30 deg and back, so the interpolated value is known), wings level at a missing cell,
+// a row beyond 60 deg dropped and counted, and the choice stated.
+TEST(Preprocess, RollColumnGivesTheLoadFactor) {
+  RawTrajectory raw = MakeRaw(Synth{});
+  const double deg = M_PI / 180;
+  auto roll_at = [&](double t) { return (t < 120 ? t : 240 - t) * 0.25 * deg; };  // 0 .. 30 deg .. 0
+  for (size_t i = 0; i < raw.size(); ++i) raw.roll_rad.push_back(roll_at(raw.time_s[i] - kT0));
+  raw.roll_rad[100] = 75 * deg;  // a wrong reading
+  raw.roll_rad[60] = trajectory::kMissing;
+  const FlightSeries s = Preprocess(raw);
+  ASSERT_EQ(s.load_factor.size(), s.size());
+  bool saw_missing = false;
+  for (size_t i = 0; i < s.size(); ++i) {
+    const double t = s.t0_epoch_s - kT0 + s.time_s[i];
+    if (std::fabs(t - 60) < 1e-6) {  // the missing cell: wings level
+      EXPECT_EQ(s.load_factor[i], 1.0);
+      saw_missing = true;
+    }
+    if (std::fabs(t - 60) <= 1.5 || std::fabs(t - 120) <= 1.5) continue;  // next to the gap, or across the peak
+    ASSERT_NEAR(s.load_factor[i], 1.0 / std::cos(roll_at(t)), 1e-9) << t;  // row 100's neighbours bridge it linearly
+  }
+  EXPECT_TRUE(saw_missing);
+  EXPECT_EQ(s.dropped.at("roll beyond +-60 deg"), 1);
+  bool stated = false;
+  for (const auto& a : s.assumptions) stated |= a.find("roll: the lift carries the load factor") != std::string::npos;
+  EXPECT_TRUE(stated);
+  EXPECT_TRUE(Preprocess(MakeRaw(Synth{})).load_factor.empty());
+}
+
 TEST(Preprocess, GroundspeedPathSpeedAndChainRule) {
   Synth syn;
   syn.tas_column = false;
