@@ -221,7 +221,11 @@ int main(int argc, char** argv) {
         if (!quiet) {
           std::cout << g.typecode << ": gap " << r.gap_before << " (reference " << r.reference.per_step << "), verdict";
           for (const auto& v : r.verdict) std::cout << " " << v;
-          std::cout << ", shrink " << static_cast<int>(100 * r.shrink + 0.5) << " %, " << r.seconds << " s\n";
+          std::cout << ", shrink " << static_cast<int>(100 * r.shrink + 0.5) << " %";
+          if (r.verdict_basis == "reference polar")
+            std::cout << " (on the reference polar: C_D0 " << r.reference_polar.base_cd0_with_reference << " -> "
+                      << r.reference_polar.candidate_cd0_with_reference << " with the published prior)";
+          std::cout << ", " << r.seconds << " s\n";
           for (const auto& c : r.wind_checks)
             std::cout << g.typecode << ": wind check " << c.file << ": fitted - measured mean " << c.mean_diff_mps
                       << " m/s, RMS " << c.rms_diff_mps << " m/s (no-wind RMS " << c.zero_wind_rms_mps << ")\n";

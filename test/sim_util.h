@@ -14,15 +14,18 @@
 namespace ste::test {
 
 // n climbs of `typecode` (seeded) with the given effects, preprocessed with the
-// default options and named flight1..flightN.
+// default options and named flight1..flightN. cd0: the true clean C_D0 (NaN: the
+// type's database value).
 inline std::vector<trajectory::FlightSeries> SimulatedFlights(const std::string& typecode, int n, uint64_t seed,
-                                                             const sim::Effects& effects = {}) {
+                                                             const sim::Effects& effects = {},
+                                                             double cd0 = sim::FleetOptions::kUseDatabase()) {
   const auto ac = aircraft::AircraftDatabase::Builtin().Find(typecode);
   sim::FleetOptions fo;
   fo.typecode = typecode;
   fo.n_flights = n;
   fo.seed = seed;
   fo.base.effects = effects;
+  fo.cd0 = cd0;
   std::vector<trajectory::FlightSeries> out;
   for (const auto& f : sim::SimulateFleet(ac, fo)) {
     out.push_back(trajectory::Preprocess(f.observed, {}));

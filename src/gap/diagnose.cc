@@ -29,14 +29,16 @@ constexpr size_t kMinCrossValidationFlights = 3;
 // Threads for the independent fits of the candidates and of each greedy step.
 constexpr int kWorkers = 2;
 
-// Prior (mean, sd) of each reported effect parameter (the model's table).
-std::pair<double, double> Prior(const std::string& name) {
+// How many prior sd an effect parameter lies from its prior mean (the model's
+// table). The thrust level's prior is on its log, about the base model's level
+// (the calibration, or 1 uncalibrated): log f ~ N(log f_base, kThrustCandidateLogSd).
+double PriorZ(const std::string& name, double value, const model::ModelOptions& base) {
+  if (name == "thrust_level")
+    return std::log(value / base.thrust_level.mean) / model::kThrustCandidateLogSd;
   for (const model::EffectPrior& p : {model::kThrustFactorPrior, model::kFlapDcd0Prior, model::kFuelFactorPrior,
                                       model::kCriticalMachPrior, model::kDeltaTPrior})
-    if (name == p.name) return {p.mean, p.sd};
-  // The thrust level: its candidate's prior about the base level (sd of log f ~ relative sd).
-  if (name == "thrust_level") return {1.0, model::kThrustCandidateLogSd};
-  return {model::kWindPrior.mean, model::kWindPrior.sd};  // wind_sea_level_mps, wind_10000ft_mps
+    if (name == p.name) return (value - p.mean) / p.sd;
+  return (value - model::kWindPrior.mean) / model::kWindPrior.sd;  // wind_sea_level_mps, wind_10000ft_mps
 }
 
 // Held-out misfits of one effect set: per flight (penalised, see
@@ -260,6 +262,35 @@ void SetInSample(const SetFit& extended, const SetFit& with, int added_parameter
   c->added_parameters = added_parameters;
 }
 
+// The reference-polar check (reference_polar.h): with the base fit's C_D0
+// outside the published span, the base model and each candidate are refitted
+// with the published values as the prior of C_D0. A lag candidate is left out:
+// its fit trims steps, so its cost is not comparable.
+ReferencePolarCheck CheckAgainstPublishedPolars(const aircraft::AircraftSpec& ac,
+                                                const std::vector<trajectory::FlightSeries>& flights,
+                                                const model::ModelOptions& base_options, const GapOptions& o,
+                                                const SetFit& base, const std::vector<Candidate>& candidates) {
+  if (!OutsidePublishedCleanSpan(base.summary.cd0)) return CheckReferencePolar(base.summary, {}, {});
+  if (o.progress) o.progress("reference polar: refits with the published prior on C_D0");
+  Diagnoser dr(ac, flights, WithPublishedCd0Prior(base_options), o);
+  dr.set_base(base);
+  const FitSummary base_with_reference = dr.FitAll({}).summary;
+  std::vector<const Candidate*> todo;
+  for (const Candidate& c : candidates)
+    if (c.applicable && c.effect != ToString(Effect::kLag)) todo.push_back(&c);
+  const std::vector<ReferenceCandidate> fits =
+      ParallelMap<ReferenceCandidate>(static_cast<int>(todo.size()), kWorkers, [&](int i) {
+        ReferenceCandidate rc;
+        rc.effect = todo[i]->effect;
+        rc.fit = todo[i]->fit;
+        Effect e;
+        FromString(rc.effect, &e);
+        rc.fit_with_reference = dr.FitAll({e}).summary;
+        return rc;
+      });
+  return CheckReferencePolar(base.summary, base_with_reference, fits);
+}
+
 }  // namespace
 
 double ScoreThreshold(const GapOptions& o) {
@@ -347,6 +378,8 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
                                                 [](const auto& f) { return !trajectory::IsAirRelative(f.airspeed_source); });
   const bool any_temperature_missing = std::any_of(flights.begin(), flights.end(),
                                                    [](const auto& f) { return f.temperature_obs_K.empty(); });
+  const bool any_roll_missing = std::any_of(flights.begin(), flights.end(),
+                                            [](const auto& f) { return f.load_factor.empty(); });
   const bool any_turn = std::any_of(base_misfits.begin(), base_misfits.end(), [](const StepMisfit& s) {
     return std::fabs(s.track_rate_radps) > 0.5 * 0.017453292519943295;
   });
@@ -377,6 +410,11 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
       c.note = "every flight has a temperature column: no ISA deviation to fit";
       return ev;
     }
+    if (e == Effect::kBank && !any_roll_missing) {
+      c.applicable = false;
+      c.note = "every flight has a roll column: its load factor is in the base model";
+      return ev;
+    }
     const EffectSet s = {e};
     ev.full = d.FitAll(s);
     const SetFit& full = ev.full;
@@ -394,8 +432,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     // How far each parameter moved from its prior, in prior sd.
     std::string shifts;
     for (const auto& [name, v] : full.summary.parameters) {
-      const auto [mu, sd] = Prior(name);
-      const double z = (v - mu) / sd;
+      const double z = PriorZ(name, v, base_options);
       if (std::fabs(z) >= 2.0) shifts += (shifts.empty() ? "" : "; ") + name + " " + Fmt(v) + " (" + Fmt(z, 1) +
                                          " prior sd from its prior mean)";
     }
@@ -513,6 +550,23 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     rep.after_fit = base.summary;
     rep.steps_after = base.misfits;
   }
+  // Effects without a mark on the residuals (a thrust level) can still show in
+  // the polar: with no verdict from the misfit, a C_D0 outside every published
+  // clean value is the evidence left, checked against the candidates' fits.
+  rep.reference_polar = CheckAgainstPublishedPolars(ac, flights, base_options, o, base, rep.candidates);
+  if (!chosen.empty()) {
+    rep.verdict_basis = "misfit";
+  } else if (!rep.reference_polar.candidate.empty()) {
+    Effect e;
+    FromString(rep.reference_polar.candidate, &e);
+    chosen.push_back(e);
+    const Evaluated& ev = cache.at(rep.reference_polar.candidate);
+    rep.after = ev.full.summary.misfit;
+    rep.after_fit = ev.full.summary;
+    rep.steps_after = ev.full.misfits;
+    rep.verdict_basis = "reference polar";
+  }
+  if (rep.reference_polar.applied) rep.notes.push_back("reference polar: " + rep.reference_polar.note);
   rep.steps_before = base.misfits;
   rep.steps_reference = ref_misfits;
   rep.score_threshold = score_needed;
@@ -527,9 +581,9 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   } else if (!std::isfinite(rep.gap_se))
     rep.notes.push_back("too few steps (" + std::to_string(base_misfits.size()) +
                         ") to measure the noise of the gap: no effect can be diagnosed");
-  else if (!rep.gap_significant && chosen.empty())
+  else if (!rep.gap_significant && rep.verdict_basis != "misfit")
     rep.notes.push_back("the misfit is within the reference level's noise and no effect improves the held-out fit: "
-                        "the data are consistent with the base model");
+                        "the residuals are consistent with the base model");
   else if (!rep.gap_significant)
     rep.notes.push_back("the gap against the reference is within its noise, but the effect(s) improve the held-out "
                         "fit of these flights");

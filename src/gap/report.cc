@@ -103,6 +103,24 @@ std::string GapJson(const GapReport& r) {
   j["misfit"]["after"] = MeasureJson(r.after);
   j["misfit"]["reference"] = MeasureJson(r.reference);
   j["verdict"]["effects"] = r.verdict;
+  j["verdict"]["basis"] = r.verdict_basis;
+  const ReferencePolarCheck& rp = r.reference_polar;
+  json gains = json::object();
+  for (const auto& [effect, gain] : rp.posterior_gains) gains[effect] = Num(gain);
+  j["verdict"]["reference_polar"] = {{"posterior_gains", gains},{"applied", rp.applied},
+                                     {"published_low", kPublishedCleanCd0Low},
+                                     {"published_median", kPublishedCleanCd0Median},
+                                     {"published_high", kPublishedCleanCd0High},
+                                     {"published_mean", kPublishedCleanCd0Mean},
+                                     {"published_sd", kPublishedCleanCd0Sd},
+                                     {"posterior_gain", Num(rp.posterior_gain)},
+                                     {"base_cd0_with_reference", Num(rp.base_cd0_with_reference)},
+                                     {"candidate_cd0_with_reference", Num(rp.candidate_cd0_with_reference)},
+                                     {"base_cd0", Num(rp.base_cd0)},
+                                     {"candidate", rp.candidate},
+                                     {"candidate_cd0", Num(rp.candidate_cd0)},
+                                     {"shrink", Num(rp.shrink)},
+                                     {"note", ToValidUtf8(rp.note)}};
   j["verdict"]["shrink"] = Num(r.shrink);
   j["verdict"]["notes"] = ToValidUtf8(r.notes);
   j["verdict"]["score_threshold"] = Num(r.score_threshold);
@@ -142,7 +160,12 @@ std::string GapMarkdown(const GapReport& r, const std::vector<std::string>& plot
     << (r.gap_significant ? " (significant)" : " (not significant)") << ".\n\n";
   s << "**Verdict:** ";
   for (size_t i = 0; i < r.verdict.size(); ++i) s << (i ? ", " : "") << "`" << r.verdict[i] << "`";
-  s << "; gap after " << F(r.gap_after) << ", shrink " << F(100 * r.shrink, 0) << " %.\n\n";
+  s << "; gap after " << F(r.gap_after) << ", shrink " << F(100 * r.shrink, 0) << " %";
+  if (r.verdict_basis == "reference polar")
+    s << " (named on the reference polar: with the published prior on C_D0, C_D0 "
+      << F(r.reference_polar.base_cd0_with_reference, 4) << " -> " << F(r.reference_polar.candidate_cd0_with_reference, 4)
+      << ", " << F(100 * r.reference_polar.shrink, 0) << " % of its distance to the published median closed)";
+  s << ".\n\n";
   for (const auto& n : r.notes) s << "- " << n << "\n";
   s << "\nBase fit: C_D0 " << F(r.base.cd0, 4) << ", e " << F(r.base.e) << ".\n\n";
   link("misfit_altitude.png", "misfit per step along altitude: data before and after the verdict, reference");

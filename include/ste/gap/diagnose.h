@@ -24,7 +24,9 @@
 //    ScoreThreshold (one-sided `held_out_alpha`, 1.96 at 2.5 %: does its gain
 //    carry to withheld flights? An effect that helps only held out compensates
 //    for globals fitted without the flight instead of explaining the data);
-//    ["none"] when no effect passes.
+//    ["none"] when no effect passes, unless the reference-polar check
+//    (reference_polar.h) names one: an effect that leaves no mark on the
+//    residuals but brings a C_D0 outside every published clean value inside.
 //
 //   gap::GapOptions o;
 //   gap::GapReport r = gap::Diagnose(spec, flights, model_options, o);
@@ -38,6 +40,7 @@
 #include "ste/aircraft/aircraft_db.h"
 #include "ste/gap/effects.h"
 #include "ste/gap/misfit.h"
+#include "ste/gap/reference_polar.h"
 #include "ste/gap/set_fit.h"
 #include "ste/gap/where.h"
 #include "ste/gap/wind_check.h"
@@ -97,6 +100,11 @@ struct GapReport {
   double gap_se = 0;                      // its standard error (30-step blocks, both sets)
   bool gap_significant = false;
   std::vector<std::string> verdict;       // ranked effect names, or {"none"}
+  // What the verdict rests on: "misfit" (the three tests), "reference polar"
+  // (no effect passes them but one brings a C_D0 outside every published clean
+  // value inside: reference_polar.h), or "none".
+  std::string verdict_basis = "none";
+  ReferencePolarCheck reference_polar;
   std::vector<std::string> notes;         // what could not be diagnosed and why
   std::vector<WhereEntry> where;
   std::vector<Candidate> candidates;      // single effects: passing ones by gain, then the rest by score

@@ -53,7 +53,31 @@ TEST(Diagnose, NoEffectNoGap) {
   EXPECT_LT(std::fabs(r.gap_before), 3.0 * r.gap_se);
   ASSERT_EQ(r.verdict.size(), 1u);
   EXPECT_EQ(r.verdict[0], "none");
+  EXPECT_EQ(r.verdict_basis, "none");
+  EXPECT_FALSE(r.reference_polar.applied) << r.reference_polar.note;  // a simulated C_D0 within the published span
   EXPECT_NEAR(r.score_threshold, ScoreThreshold(Options()), 1e-12);
+}
+
+// Thrust 30 % above the model's maximum-climb level (real climbs need about 25 %) on a
+// type with a low clean C_D0 (0.016, the low end of most published values): the residuals
+// barely change, since C_D0 and the masses absorb it, but the base fit's C_D0 falls below
+// every published clean value, and the thrust candidate brings it back.
+TEST(Diagnose, ThrustLevelWithoutAMarkIsNamedOnTheReferencePolar) {
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  sim::Effects e;
+  e.thrust_level = 1.3;
+  const std::vector<trajectory::FlightSeries> flights = test::SimulatedFlights("A320", 4, 23, e, 0.016);
+  GapOptions o = Options();
+  o.candidates = {Effect::kThrust, Effect::kDerate, Effect::kConfig};
+  const GapReport r = Diagnose(ac, flights, test::ConstantMassModel(), o);
+  ASSERT_TRUE(r.reference_polar.applied) << "base C_D0 " << r.base.cd0;
+  EXPECT_LT(r.base.cd0, kPublishedCleanCd0Low);
+  ASSERT_FALSE(r.verdict.empty());
+  EXPECT_EQ(r.verdict[0], "thrust") << r.reference_polar.note;
+  EXPECT_EQ(r.verdict_basis, "reference polar");  // no candidate passed the misfit tests
+  EXPECT_GT(r.reference_polar.candidate_cd0_with_reference, r.reference_polar.base_cd0_with_reference);
+  EXPECT_GT(r.reference_polar.shrink, 0.5);
+  EXPECT_GT(r.after_fit.parameters.at("thrust_level"), 1.1);  // two-sided, towards the simulated 1.3
 }
 
 TEST(Diagnose, FlapsBelowTheRetractionAltitudeAreFound) {

@@ -1,0 +1,78 @@
+#include "ste/gap/reference_polar.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace ste::gap {
+namespace {
+
+// Distance from the published median on the log scale (C_D0 is positive and its
+// published values are skewed towards high ones).
+double LogDistance(double cd0) { return std::fabs(std::log(cd0 / kPublishedCleanCd0Median)); }
+
+std::string Fmt(double v, int digits = 4) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+bool OutsidePublishedCleanSpan(double cd0) {
+  return cd0 > 0 && (cd0 < kPublishedCleanCd0Low || cd0 > kPublishedCleanCd0High);
+}
+
+model::ModelOptions WithPublishedCd0Prior(model::ModelOptions options) {
+  options.cd0_prior_mean = kPublishedCleanCd0Mean;
+  options.cd0_prior_sd = kPublishedCleanCd0Sd;
+  return options;
+}
+
+ReferencePolarCheck CheckReferencePolar(const FitSummary& base, const FitSummary& base_with_reference,
+                                        const std::vector<ReferenceCandidate>& candidates) {
+  ReferencePolarCheck r;
+  r.base_cd0 = base.cd0;
+  const std::string span = "[" + Fmt(kPublishedCleanCd0Low, 3) + ", " + Fmt(kPublishedCleanCd0High, 3) + "]";
+  if (!OutsidePublishedCleanSpan(base.cd0)) {
+    r.note = "C_D0 " + Fmt(base.cd0) + " is within the published clean span " + span;
+    return r;
+  }
+  r.applied = true;
+  const std::string where = base.cd0 < kPublishedCleanCd0Low ? "below" : "above";
+  r.note = "C_D0 " + Fmt(base.cd0) + " lies " + where + " the published clean span " + span;
+  if (!base_with_reference.converged) {
+    r.note += "; the base fit with the published prior on C_D0 did not converge: no attribution";
+    return r;
+  }
+  r.base_cd0_with_reference = base_with_reference.cd0;
+  const ReferenceCandidate* best = nullptr;
+  double best_gain = 0.0;
+  for (const ReferenceCandidate& c : candidates) {
+    if (!c.fit.converged || !c.fit_with_reference.converged || !(c.fit_with_reference.cd0 > 0)) continue;
+    const double gain = base_with_reference.cost - c.fit_with_reference.cost;
+    r.posterior_gains.emplace_back(c.effect, gain);
+    if (gain > best_gain) {
+      best = &c;
+      best_gain = gain;
+    }
+  }
+  const std::string prior = "Normal(" + Fmt(kPublishedCleanCd0Mean) + ", " + Fmt(kPublishedCleanCd0Sd) + ")";
+  if (!best) {
+    r.note += "; no candidate saves cost under the published prior on C_D0, " + prior;
+    return r;
+  }
+  r.candidate = best->effect;
+  r.candidate_cd0 = best->fit.cd0;
+  r.candidate_cd0_with_reference = best->fit_with_reference.cd0;
+  r.posterior_gain = best_gain;
+  const double before = LogDistance(base_with_reference.cd0);
+  r.shrink = before > 0 ? 1.0 - LogDistance(best->fit_with_reference.cd0) / before : 0.0;
+  r.note += "; under the published prior on C_D0, " + prior + ", " + best->effect + " saves the most (" +
+            Fmt(best_gain, 2) + " in -log posterior; C_D0 " + Fmt(base_with_reference.cd0) + " -> " +
+            Fmt(best->fit_with_reference.cd0) + "): named on the reference polar, not on the residuals";
+  return r;
+}
+
+}  // namespace ste::gap

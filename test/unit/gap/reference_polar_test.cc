@@ -1,0 +1,89 @@
+// The reference-polar check on hand-made fits: it applies only to a C_D0 outside the
+// published clean span, names the candidate that saves the most cost under the published
+// prior on C_D0, and names none when no candidate saves any.
+#include "ste/gap/reference_polar.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace ste::gap {
+namespace {
+
+FitSummary Fit(double cd0, double cost = 100.0) {
+  FitSummary f;
+  f.cd0 = cd0;
+  f.cost = cost;
+  f.converged = true;
+  return f;
+}
+
+// A candidate whose own fit has C_D0 cd0 and whose refit with the published prior has
+// C_D0 cd0_ref at cost cost_ref.
+ReferenceCandidate Make(const std::string& effect, double cd0, double cd0_ref, double cost_ref) {
+  return {effect, Fit(cd0), Fit(cd0_ref, cost_ref)};
+}
+
+TEST(ReferencePolar, NotAppliedInsideThePublishedSpan) {
+  for (double cd0 : {kPublishedCleanCd0Low, 0.02, kPublishedCleanCd0High}) {
+    const ReferencePolarCheck r = CheckReferencePolar(Fit(cd0), Fit(cd0), {Make("thrust", 0.024, 0.024, 90.0)});
+    EXPECT_FALSE(r.applied) << cd0;
+    EXPECT_TRUE(r.candidate.empty());
+    EXPECT_EQ(r.shrink, 0.0);
+  }
+  EXPECT_FALSE(OutsidePublishedCleanSpan(0.02));
+  EXPECT_TRUE(OutsidePublishedCleanSpan(0.0119));
+  EXPECT_TRUE(OutsidePublishedCleanSpan(0.034));
+}
+
+TEST(ReferencePolar, NamesTheLargestPosteriorGainUnderThePublishedPrior) {
+  ReferenceCandidate failed = Make("derate", 0.02, 0.024, 80.0);  // would save the most, but did not converge
+  failed.fit_with_reference.converged = false;
+  const std::vector<ReferenceCandidate> cands = {
+      failed,
+      Make("config", 0.009, 0.013, 99.0),  // saves 1
+      Make("thrust", 0.010, 0.021, 96.5),  // saves 3.5; its own fit stays low (the prior holds f)
+      Make("wind", 0.008, 0.012, 101.0)};  // costs more
+  const ReferencePolarCheck r = CheckReferencePolar(Fit(0.008), Fit(0.011, 100.0), cands);
+  ASSERT_TRUE(r.applied);
+  EXPECT_EQ(r.candidate, "thrust");
+  EXPECT_DOUBLE_EQ(r.candidate_cd0, 0.010);
+  EXPECT_DOUBLE_EQ(r.candidate_cd0_with_reference, 0.021);
+  EXPECT_DOUBLE_EQ(r.base_cd0_with_reference, 0.011);
+  EXPECT_DOUBLE_EQ(r.posterior_gain, 3.5);
+  ASSERT_EQ(r.posterior_gains.size(), 3u);  // the failed refit has none
+  EXPECT_EQ(r.posterior_gains[2].first, "wind");
+  EXPECT_DOUBLE_EQ(r.posterior_gains[2].second, -1.0);
+  // Distance to the median on the log scale, both with the published prior:
+  // |log(0.011 / m)| = 0.784, |log(0.021 / m)| = 0.138.
+  const double m = kPublishedCleanCd0Median;
+  EXPECT_NEAR(r.shrink, 1.0 - std::log(m / 0.021) / std::log(m / 0.011), 1e-12);
+  EXPECT_NEAR(r.shrink, 0.824, 0.001);
+}
+
+TEST(ReferencePolar, NamesNoneWhenNothingSavesCost) {
+  const ReferencePolarCheck r =
+      CheckReferencePolar(Fit(0.045), Fit(0.03, 100.0), {Make("thrust", 0.044, 0.03, 100.5)});
+  EXPECT_TRUE(r.applied);
+  EXPECT_TRUE(r.candidate.empty());
+  EXPECT_NE(r.note.find("above the published clean span"), std::string::npos) << r.note;
+  FitSummary base_failed = Fit(0.03);
+  base_failed.converged = false;
+  EXPECT_TRUE(CheckReferencePolar(Fit(0.045), base_failed, {Make("thrust", 0.04, 0.022, 50.0)}).candidate.empty());
+}
+
+// The published prior: the mean and sd of the 20 types of Table VIII
+// (data/reference/paper_table_viii.csv, column cd0_clean), replacing only the C_D0 prior.
+TEST(ReferencePolar, PublishedPriorReplacesOnlyTheCd0Prior) {
+  model::ModelOptions o;
+  o.e_prior_mean = 0.83;
+  const model::ModelOptions p = WithPublishedCd0Prior(o);
+  EXPECT_DOUBLE_EQ(p.cd0_prior_mean, kPublishedCleanCd0Mean);
+  EXPECT_DOUBLE_EQ(p.cd0_prior_sd, kPublishedCleanCd0Sd);
+  EXPECT_DOUBLE_EQ(p.e_prior_mean, 0.83);
+  EXPECT_LT(kPublishedCleanCd0Low, kPublishedCleanCd0Median);
+  EXPECT_LT(kPublishedCleanCd0Median, kPublishedCleanCd0High);
+}
+
+}  // namespace
+}  // namespace ste::gap
