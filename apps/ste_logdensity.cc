@@ -234,7 +234,8 @@ std::string Num(double v) {
 
 std::string ObservationsCsv(const model::SteModel& m) {
   std::ostringstream s;
-  s << "flight,step,t_s,V_mps,a_mps2,VS_mps,tau_K,h_m,gamma_rad,h_obs_m,V_obs_mps,VS_obs_mps,burned_kg\n";
+  s << "flight,step,t_s,V_mps,a_mps2,VS_mps,tau_K,h_m,gamma_rad,h_obs_m,V_obs_mps,VS_obs_mps,burned_kg,"
+       "wind_accel_mps2,load_factor\n";
   for (size_t f = 0; f < m.flights.size(); ++f) {
     const auto& fl = m.flights[f];
     const auto& lay = m.layout[f];
@@ -243,7 +244,8 @@ std::string ObservationsCsv(const model::SteModel& m) {
         << ',' << Num(fl.vs_mps[t]) << ',' << Num(lay.tau_K[t]) << ',' << Num(fl.altitude_m[t]) << ','
         << Num(fl.gamma_rad[t]) << ',' << Num(trajectory::ObservedOr(fl.altitude_obs_m, t, fl.altitude_m[t])) << ','
         << Num(trajectory::ObservedOr(fl.tas_obs_mps, t, fl.tas_mps[t])) << ','
-        << Num(trajectory::ObservedOr(fl.vs_obs_mps, t, fl.vs_mps[t])) << ',' << Num(lay.burned_kg[t]) << '\n';
+        << Num(trajectory::ObservedOr(fl.vs_obs_mps, t, fl.vs_mps[t])) << ',' << Num(lay.burned_kg[t]) << ','
+        << Num(model::WindAcceleration(fl, t)) << ',' << Num(model::RollLoadFactor(fl, t)) << '\n';
     }
   }
   return s.str();

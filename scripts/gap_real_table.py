@@ -4,14 +4,17 @@
   scripts/gap_real_table.py [--results-page] OUT_DIR [OUT_DIR ...]
 
 Each OUT_DIR is an `ste_gap --out` folder: one type (gap.json at its top) or
-several (one subfolder per type). The first table has one row per type (misfit,
-reference, gap, where the excess lies, verdict, shrink and the first-ranked
-candidate); the second the held-out check (holdout.json), for the types that
-have one. With --results-page the tables also go to docs/results/gap_real.md,
+several (one subfolder per type). The first table has one row per folder and
+type (misfit, reference, gap, where the excess lies, verdict and what it rests
+on, shrink, the reference-polar check and the first-ranked candidate); the
+second the held-out check (holdout.json), for the types that have one. With --results-page the tables also go to docs/results/gap_real.md,
 stamped (scripts/results_stamp.py). The folders come from runs such as
 
-  ste_gap --manifest REAL_DIR/manifest.csv --holdout --plots --out out/gap-real
+  ste_gap --manifest REAL_DIR/manifest.csv --out out/gap-real   # --holdout adds the second table
   ste_gap QAR_DIR/A320_qar2023_climb.csv --out out/gap-qar
+  ste_gap QAR_DIR/A320_qar2023_climb.csv --thrust-calibration none --out out/gap-qar-none
+  ste_gap QAR_DIR/A320_qar2023_climb_adsb.csv --out out/gap-qar-adsb
+  ste_gap QAR_DIR/A320_qar2023_climb_adsb.csv --thrust-calibration none --out out/gap-qar-adsb-none
 
 where REAL_DIR is the real-flight set and QAR_DIR the flight-recorder climb's folder.
 """
@@ -65,6 +68,18 @@ def first_candidate(g):
     return f"{c['effect']} ({score}" + (f"; {params})" if params else ")")
 
 
+def reference_polar(g):
+    """The reference-polar check: the base C_D0 and, where a candidate was named on
+    it, C_D0 before -> after with the published prior."""
+    rp = g["verdict"].get("reference_polar")
+    if not rp or not rp["applied"]:
+        return "inside" if rp else "—"
+    if not rp["candidate"]:
+        return f"{rp['base_cd0']:.4f}: no candidate"
+    return (f"{rp['base_cd0']:.4f}: {rp['candidate']} "
+            f"({rp['base_cd0_with_reference']:.4f} -> {rp['candidate_cd0_with_reference']:.4f})")
+
+
 def tables(roots):
     """The Markdown lines of both tables."""
     out = []
@@ -73,24 +88,25 @@ def tables(roots):
     for root in roots:
         for d in gap_files(root):
             g = json.load(open(os.path.join(d, "gap.json")))
-            rows.append((g["typecode"], d, g))
+            rows.append((g["typecode"], os.path.basename(os.path.normpath(root)), g))
             if os.path.exists(os.path.join(d, "holdout.json")):
                 held.append((g["typecode"], json.load(open(os.path.join(d, "holdout.json")))))
-    rows.sort(key=lambda r: r[0])
+    rows.sort(key=lambda r: (r[1], r[0]))
     held.sort(key=lambda r: r[0])
-    emit("| type | flights | misfit | reference | gap ± se | largest channel of the excess | most concentrated "
-          "| verdict | shrink | first-ranked candidate (score; fitted) |")
-    emit("|---|---|---|---|---|---|---|---|---|---|")
-    for t, _, g in rows:
+    emit("| set | type | flights | misfit | reference | gap ± se | largest channel of the excess | most concentrated "
+          "| verdict | basis | shrink | reference polar: base C_D0; named (C_D0 with the published prior) "
+          "| first-ranked candidate (score; fitted) |")
+    emit("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for t, where, g in rows:
         gap = g["gap"]
         has_ref = gap.get("reference") is not None and gap.get("se") is not None
         gap_txt = f"{fmt(gap['before'])} ± {fmt(gap['se'])}" if has_ref else "— (no reference)"
         ref = fmt(gap.get("reference")) if has_ref else "—"
         conc = most_concentrated(g["where"]) if (not has_ref or gap["before"] > 0) else "—"
         shrink = f"{100 * g['verdict']['shrink']:.0f} %" if has_ref else "—"
-        emit(f"| {t} | {g['flights']} | {fmt(g['misfit']['before']['per_step'])} | {ref} | {gap_txt} | "
+        emit(f"| {where} | {t} | {g['flights']} | {fmt(g['misfit']['before']['per_step'])} | {ref} | {gap_txt} | "
               f"{largest_channel(g)} | {conc} | {', '.join(g['verdict']['effects'])} | "
-              f"{shrink} | {first_candidate(g)} |")
+              f"{g['verdict'].get('basis', '—')} | {shrink} | {reference_polar(g)} | {first_candidate(g)} |")
     if not held:
         return out
     emit("")

@@ -278,11 +278,13 @@ ReferencePolarCheck CheckAgainstPublishedPolars(const aircraft::AircraftSpec& ac
   std::vector<const Candidate*> todo;
   for (const Candidate& c : candidates)
     if (c.applicable && c.effect != ToString(Effect::kLag)) todo.push_back(&c);
+  const int n_candidates = static_cast<int>(o.candidates.size());
   const std::vector<ReferenceCandidate> fits =
       ParallelMap<ReferenceCandidate>(static_cast<int>(todo.size()), kWorkers, [&](int i) {
         ReferenceCandidate rc;
         rc.effect = todo[i]->effect;
         rc.fit = todo[i]->fit;
+        rc.min_gain = 0.5 * LikelihoodRatioThreshold(o, n_candidates, std::max(1, todo[i]->added_parameters));
         Effect e;
         FromString(rc.effect, &e);
         rc.fit_with_reference = dr.FitAll({e}).summary;

@@ -53,14 +53,15 @@ ReferencePolarCheck CheckReferencePolar(const FitSummary& base, const FitSummary
     if (!c.fit.converged || !c.fit_with_reference.converged || !(c.fit_with_reference.cd0 > 0)) continue;
     const double gain = base_with_reference.cost - c.fit_with_reference.cost;
     r.posterior_gains.emplace_back(c.effect, gain);
-    if (gain > best_gain) {
+    if (gain >= c.min_gain && gain > best_gain) {
       best = &c;
       best_gain = gain;
     }
   }
   const std::string prior = "Normal(" + Fmt(kPublishedCleanCd0Mean) + ", " + Fmt(kPublishedCleanCd0Sd) + ")";
   if (!best) {
-    r.note += "; no candidate saves cost under the published prior on C_D0, " + prior;
+    r.note += "; no candidate saves enough under the published prior on C_D0, " + prior +
+              " (half the likelihood-ratio bound of its added parameters)";
     return r;
   }
   r.candidate = best->effect;

@@ -37,10 +37,13 @@ inline constexpr double kPublishedCleanCd0Median = 0.0241;
 model::ModelOptions WithPublishedCd0Prior(model::ModelOptions options);
 
 // A candidate for the attribution: its fit without the published prior (the
-// diagnosis's own) and with it.
+// diagnosis's own) and with it, and the saving it must reach: half the
+// likelihood-ratio bound of the misfit tests for its added parameters (at least
+// one), since twice the saving in -log posterior plays the likelihood ratio's part.
 struct ReferenceCandidate {
   std::string effect;
   FitSummary fit, fit_with_reference;
+  double min_gain = 0;
 };
 
 struct ReferencePolarCheck {
@@ -63,7 +66,8 @@ struct ReferencePolarCheck {
 
 // base: the base model's fit; base_with_reference: the same with the published
 // prior on C_D0. Candidates qualify when both their fits converged and they
-// save cost under the published prior; the largest saving is named.
+// save at least their min_gain under the published prior; the largest saving
+// is named.
 ReferencePolarCheck CheckReferencePolar(const FitSummary& base, const FitSummary& base_with_reference,
                                         const std::vector<ReferenceCandidate>& candidates);
 

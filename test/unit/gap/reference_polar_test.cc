@@ -1,6 +1,6 @@
 // The reference-polar check on hand-made fits: it applies only to a C_D0 outside the
 // published clean span, names the candidate that saves the most cost under the published
-// prior on C_D0, and names none when no candidate saves any.
+// prior on C_D0 among those that reach their bound, and names none when none does.
 #include "ste/gap/reference_polar.h"
 
 #include <gtest/gtest.h>
@@ -20,8 +20,8 @@ FitSummary Fit(double cd0, double cost = 100.0) {
 
 // A candidate whose own fit has C_D0 cd0 and whose refit with the published prior has
 // C_D0 cd0_ref at cost cost_ref.
-ReferenceCandidate Make(const std::string& effect, double cd0, double cd0_ref, double cost_ref) {
-  return {effect, Fit(cd0), Fit(cd0_ref, cost_ref)};
+ReferenceCandidate Make(const std::string& effect, double cd0, double cd0_ref, double cost_ref, double min_gain = 0.0) {
+  return {effect, Fit(cd0), Fit(cd0_ref, cost_ref), min_gain};
 }
 
 TEST(ReferencePolar, NotAppliedInsideThePublishedSpan) {
@@ -59,6 +59,20 @@ TEST(ReferencePolar, NamesTheLargestPosteriorGainUnderThePublishedPrior) {
   const double m = kPublishedCleanCd0Median;
   EXPECT_NEAR(r.shrink, 1.0 - std::log(m / 0.021) / std::log(m / 0.011), 1e-12);
   EXPECT_NEAR(r.shrink, 0.824, 0.001);
+}
+
+// Each candidate must save at least half the likelihood-ratio bound of its parameters:
+// a large saving from many parameters can lose to a smaller one from one.
+TEST(ReferencePolar, EachSavingMustReachItsBound) {
+  const std::vector<ReferenceCandidate> cands = {Make("wind", 0.008, 0.020, 94.0, 7.5),     // saves 6 < 7.5
+                                                 Make("thrust", 0.010, 0.019, 95.0, 3.74)};  // saves 5 >= 3.74
+  const ReferencePolarCheck r = CheckReferencePolar(Fit(0.008), Fit(0.011, 100.0), cands);
+  EXPECT_EQ(r.candidate, "thrust");
+  const ReferencePolarCheck none =
+      CheckReferencePolar(Fit(0.008), Fit(0.011, 100.0), {Make("derate", 0.008, 0.0112, 99.86, 3.74)});
+  EXPECT_TRUE(none.candidate.empty());  // 0.14 saved: not worth naming
+  ASSERT_EQ(none.posterior_gains.size(), 1u);
+  EXPECT_NEAR(none.posterior_gains[0].second, 0.14, 1e-9);
 }
 
 TEST(ReferencePolar, NamesNoneWhenNothingSavesCost) {
