@@ -4,7 +4,8 @@
 # documented keys and a verdict from the vocabulary; --plots writes valid PNGs that
 # report.md links when gnuplot is on PATH, and says how to get it (exit 0, the
 # diagnosis written) when it is not; --holdout on one flight says there is nothing
-# to withhold.
+# to withhold; on the flight-recorder climb with the uncalibrated thrust the
+# reference-polar check names the thrust level.
 #   gap_cli_test.sh <ste_gap> <data-dir> <scratch-dir>
 set -uo pipefail
 gap=$1 data=$2 dir=$3
@@ -83,6 +84,23 @@ assert 2.0 < w[0]["measured_mean_mps"] < 10.5, w[0]
 PY
   grep -q "## Wind check against measured airspeed" "$dir/o9/report.md" || fail "report.md: no wind check section"
 fi
+
+# The flight-recorder climb with its mass and the uncalibrated maximum-climb thrust: the level
+# leaves no mark on the residuals, but C_D0 falls below every published clean value, and the
+# reference-polar check names the thrust level. With the shipped calibration C_D0 is ordinary.
+qar="$data/recorder/A320_qar2023_climb.csv"
+"$gap" -q --thrust-calibration none --out "$dir/q1" "$qar" 2>"$dir/eq1" || fail "recorder climb: $(cat "$dir/eq1")"
+"$gap" -q --out "$dir/q2" "$qar" 2>"$dir/eq2" || fail "recorder climb, calibrated: $(cat "$dir/eq2")"
+python3 - "$dir/q1/gap.json" "$dir/q2/gap.json" <<'PY' || fail "reference polar on the recorder climb"
+import json, sys
+none, cal = (json.load(open(p)) for p in sys.argv[1:3])
+rp = none["verdict"]["reference_polar"]
+assert rp["applied"] and rp["base_cd0"] < rp["published_low"], rp
+assert none["verdict"]["effects"][0] == "thrust" and none["verdict"]["basis"] == "reference polar", none["verdict"]
+assert rp["candidate_cd0_with_reference"] > rp["base_cd0_with_reference"], rp
+assert not cal["verdict"]["reference_polar"]["applied"], cal["verdict"]["reference_polar"]
+assert cal["verdict"]["basis"] != "reference polar", cal["verdict"]
+PY
 
 "$gap" -q --holdout-folds 1 --out "$dir/o8" "$ex" 2>"$dir/e8"
 [ $? -eq 64 ] || fail "--holdout-folds 1: exit code"
