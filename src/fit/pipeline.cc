@@ -9,6 +9,7 @@
 #include <sstream>
 #include <thread>
 
+#include "ste/aircraft/published_polars.h"
 #include "ste/fit/polar_comparison.h"
 #include "ste/fit/posterior.h"
 #include "ste/internal/text.h"
@@ -22,13 +23,7 @@ using internal::Upper;
 using Clock = std::chrono::steady_clock;
 double Seconds(Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); }
 
-std::string Fixed(double v, int digits) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
+using internal::Fixed;
 
 }  // namespace
 
@@ -323,9 +318,8 @@ Identifiability AssessIdentifiability(const TypeFit& fit, const Posterior* poste
 
 namespace {
 
-// The lowest clean C_D0 of the paper's Table VIII (20 types; the A388's 0.012):
-// a fitted polar below it is implausible for an airliner.
-constexpr double kLowestPublishedCleanCd0 = 0.012;
+// A fitted polar below the lowest published clean C_D0 is implausible for an airliner.
+constexpr double kLowestPublishedCleanCd0 = aircraft::kPublishedCleanCd0Low;
 
 // C_D0 (posterior mean, else MAP) below kLowestPublishedCleanCd0 with a thrust
 // level that no flight of this engine calibrated: the likely cause, named.

@@ -1,7 +1,8 @@
 #include "ste/gap/reference_polar.h"
 
 #include <cmath>
-#include <sstream>
+
+#include "ste/internal/text.h"
 
 namespace ste::gap {
 namespace {
@@ -10,13 +11,7 @@ namespace {
 // published values are skewed towards high ones).
 double LogDistance(double cd0) { return std::fabs(std::log(cd0 / kPublishedCleanCd0Median)); }
 
-std::string Fmt(double v, int digits = 4) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
+std::string Fmt(double v, int digits = 4) { return internal::Fixed(v, digits); }
 
 }  // namespace
 

@@ -19,19 +19,17 @@
 #include <string>
 #include <vector>
 
+#include "ste/aircraft/published_polars.h"
 #include "ste/gap/set_fit.h"
 #include "ste/model/model_options.h"
 
 namespace ste::gap {
 
-// The clean C_D0 of the 20 types of the paper's Table VIII (Sun et al. 2018;
-// data/reference/paper_table_viii.csv): lowest (A388), highest, and the mean,
-// sd and median (log-normal fit) of the 20.
-inline constexpr double kPublishedCleanCd0Low = 0.012;
-inline constexpr double kPublishedCleanCd0High = 0.033;
-inline constexpr double kPublishedCleanCd0Mean = 0.0247;
-inline constexpr double kPublishedCleanCd0Sd = 0.0053;
-inline constexpr double kPublishedCleanCd0Median = 0.0241;
+using aircraft::kPublishedCleanCd0High;
+using aircraft::kPublishedCleanCd0Low;
+using aircraft::kPublishedCleanCd0Mean;
+using aircraft::kPublishedCleanCd0Median;
+using aircraft::kPublishedCleanCd0Sd;
 
 // `options` with the published values as the prior of C_D0, Normal(mean, sd).
 model::ModelOptions WithPublishedCd0Prior(model::ModelOptions options);

@@ -2,11 +2,21 @@
 #pragma once
 
 #include <cctype>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace ste::internal {
+
+// v in fixed-point notation with `digits` decimals ("0.0247").
+inline std::string Fixed(double v, int digits) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
 
 inline std::string Trim(const std::string& s) {
   size_t b = 0, e = s.size();

@@ -42,6 +42,18 @@ SimSet Simulate(const std::string& type, int n, uint64_t seed, double cd0, doubl
   return s;
 }
 
+// C_D0 and every flight's mass within 4 Laplace sd of the truth (a 1-in-15,000 miss if
+// the Laplace sd were exact), with a floor of 5 % of the value for the model error of a
+// 1 s grid and 20 s smoothing.
+void ExpectCd0AndMassesRecovered(const MapResult& r, const SimSet& s, double true_cd0) {
+  EXPECT_NEAR(r.cd0, true_cd0, std::max(4 * r.laplace.cd0_sd, 0.05 * true_cd0)) << "sd " << r.laplace.cd0_sd;
+  for (size_t f = 0; f < s.flights.size(); ++f) {
+    const double sd = r.laplace.flight_mass_sd_kg[f];
+    EXPECT_NEAR(r.flight_mass_kg[f], s.mean_mass_kg[f], std::max(4 * sd, 0.05 * s.mean_mass_kg[f]))
+        << "flight " << f << " sd " << sd;
+  }
+}
+
 TEST(MapRecovery, KinematicModelRecoversCd0AndMassOfFiveB744Flights) {
   const SimSet s = Simulate("B744", 5, 11, 0.025, 0.92);
   model::ModelOptions mo;  // kinematic, the default
@@ -49,14 +61,7 @@ TEST(MapRecovery, KinematicModelRecoversCd0AndMassOfFiveB744Flights) {
   const MapResult r = FitMap(m, {});
   ASSERT_TRUE(r.converged) << r.termination;
   ASSERT_TRUE(r.laplace.ok) << r.laplace.message;
-  // Tolerance: 4 Laplace sd (a 1-in-15,000 miss if the Laplace sd were exact)
-  // with a floor of 5 % of the value for the model error of a 1 s grid and 20 s smoothing.
-  EXPECT_NEAR(r.cd0, 0.025, std::max(4 * r.laplace.cd0_sd, 0.05 * 0.025)) << "sd " << r.laplace.cd0_sd;
-  for (size_t f = 0; f < s.flights.size(); ++f) {
-    const double sd = r.laplace.flight_mass_sd_kg[f];
-    EXPECT_NEAR(r.flight_mass_kg[f], s.mean_mass_kg[f], std::max(4 * sd, 0.05 * s.mean_mass_kg[f]))
-        << "flight " << f << " sd " << sd;
-  }
+  ExpectCd0AndMassesRecovered(r, s, 0.025);
   // e is weakly identified in a 3,000-10,000 ft climb: only its prior range is asserted.
   EXPECT_GE(r.e, mo.e_min);
   EXPECT_LE(r.e, mo.e_max);
@@ -84,12 +89,7 @@ TEST(MapRecovery, WarmDayWithTheTemperatureRecorded) {
   const MapResult r = FitMap(m, {});
   ASSERT_TRUE(r.converged) << r.termination;
   ASSERT_TRUE(r.laplace.ok) << r.laplace.message;
-  EXPECT_NEAR(r.cd0, 0.022, std::max(4 * r.laplace.cd0_sd, 0.05 * 0.022)) << "sd " << r.laplace.cd0_sd;
-  for (size_t f = 0; f < s.flights.size(); ++f) {
-    const double sd = r.laplace.flight_mass_sd_kg[f];
-    EXPECT_NEAR(r.flight_mass_kg[f], s.mean_mass_kg[f], std::max(4 * sd, 0.05 * s.mean_mass_kg[f]))
-        << "flight " << f << " sd " << sd;
-  }
+  ExpectCd0AndMassesRecovered(r, s, 0.022);
 }
 
 // A 25 deg turn of two minutes in each climb with the roll recorded: the lift carries

@@ -15,20 +15,31 @@
 namespace ste::model {
 namespace {
 
-SteModel Model(int n_flights, bool temperature, bool fuel_burn, bool drop_vs) {
-  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
-  sim::FleetOptions fo;
-  fo.typecode = "A320";
-  fo.n_flights = n_flights;
-  fo.seed = 11;
-  fo.base.obs.temperature = temperature;
+// Simulated A320 climbs preprocessed over 5,000-6,500 ft (a small model for dense checks).
+std::vector<trajectory::FlightSeries> Flights(const sim::FleetOptions& fo) {
   std::vector<trajectory::FlightSeries> flights;
-  for (const auto& f : sim::SimulateFleet(ac, fo)) {
+  for (const auto& f : sim::SimulateFleet(aircraft::AircraftDatabase::Builtin().Find("A320"), fo)) {
     trajectory::PreprocessOptions po;
     po.climb_floor_ft = 5000;
     po.climb_ceiling_ft = 6500;
     flights.push_back(trajectory::Preprocess(f.observed, po));
   }
+  return flights;
+}
+
+sim::FleetOptions A320Fleet(int n_flights, uint64_t seed) {
+  sim::FleetOptions fo;
+  fo.typecode = "A320";
+  fo.n_flights = n_flights;
+  fo.seed = seed;
+  return fo;
+}
+
+SteModel Model(int n_flights, bool temperature, bool fuel_burn, bool drop_vs) {
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  sim::FleetOptions fo = A320Fleet(n_flights, 11);
+  fo.base.obs.temperature = temperature;
+  std::vector<trajectory::FlightSeries> flights = Flights(fo);
   if (drop_vs)  // some steps without a vertical-rate observation
     for (auto& f : flights)
       for (size_t t = 0; t < f.vs_obs_mps.size(); t += 3) f.vs_obs_mps[t] = std::nan("");
@@ -92,24 +103,15 @@ TEST(KinematicFusedGradient, EqualsProgramPathWithTemperatureNoFuelBurn) {
 // A warm day with the temperature recorded (the geometric climb-rate factor 1.05) and a
 // roll column (load factors up to 1.15).
 TEST(KinematicFusedGradient, EqualsProgramPathOnAWarmDayWithRoll) {
-  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
-  sim::FleetOptions fo;
-  fo.typecode = "A320";
-  fo.n_flights = 2;
-  fo.seed = 12;
+  sim::FleetOptions fo = A320Fleet(2, 12);
   fo.base.dT_K = 15.0;
   fo.base.obs.temperature = true;
-  std::vector<trajectory::FlightSeries> flights;
-  for (const auto& f : sim::SimulateFleet(ac, fo)) {
-    trajectory::PreprocessOptions po;
-    po.climb_floor_ft = 5000;
-    po.climb_ceiling_ft = 6500;
-    flights.push_back(trajectory::Preprocess(f.observed, po));
-    auto& g = flights.back();
+  std::vector<trajectory::FlightSeries> flights = Flights(fo);
+  for (auto& g : flights) {
     g.load_factor.resize(g.size());
     for (size_t t = 0; t < g.size(); ++t) g.load_factor[t] = 1.0 + 0.075 * (1.0 + std::sin(0.05 * t));
   }
-  ExpectSameAsProgram(BuildSteModel(ac, flights, {}), 4);
+  ExpectSameAsProgram(BuildSteModel(aircraft::AircraftDatabase::Builtin().Find("A320"), flights, {}), 4);
 }
 
 TEST(KinematicFusedGradient, EqualsProgramPathWithMissingVerticalRates) {
