@@ -28,7 +28,7 @@
 #include "ste/io/atomic_file.h"
 #include "ste/io/errors.h"
 #include "ste/io/manifest.h"
-#include "ste/io/output_record.h"
+#include "ste/io/output_directory.h"
 #include "ste/io/progress.h"
 
 namespace {
@@ -255,18 +255,18 @@ int main(int argc, char** argv) {
   if (req.inputs.empty()) return Fail(io::kExitUsage, "no input files (see --help)");
   if (cli.plots && cli.out_dir.empty()) return Fail(io::kExitUsage, "--plots needs --out DIR (where the PNGs go)");
   aircraft::AircraftDatabase db;  // the built-in tables with --aircraft and --engines laid over them
-  std::optional<io::OutputRecord> record;  // what this run writes into --out
+  std::optional<io::OutputDirectory> out;  // --out: locked, written through a staging directory
   try {
     db = aircraft::AircraftDatabase::Builtin().WithFiles(cli.aircraft_file, cli.engines_file);
     if (!cli::ApplyThrustLevelOptions(thrust_cli, &req, &why)) return Fail(io::kExitUsage, why);
-    if (!cli.out_dir.empty()) record.emplace(cli.out_dir, "ste_fit", cli.force);
+    if (!cli.out_dir.empty()) out.emplace(cli.out_dir, "ste_fit", cli.force);
   } catch (const io::DataError& e) {
     return Fail(e.exit_code(), e.what());
   }
   req.aircraft_db = &db;
-  auto wrote = [&record](const auto& paths) {
-    if (record) record->Add(paths);
-  };
+  // Where a file that will be `path` is written until the run's set is complete.
+  auto staged = [&out](const std::string& path) { return out ? out->Path(path) : path; };
+  auto shown = [&out](const std::string& path) { return out ? out->FinalPath(path) : path; };
   if (!req.type_override.empty() && !db.Has(req.type_override)) {
     try {
       db.Find(req.type_override);
@@ -299,7 +299,6 @@ int main(int argc, char** argv) {
       }
     std::vector<fit::TypeGroup> groups = fit::GroupByType(loaded);
     if (groups.empty()) return Fail(first_error ? first_error : io::kExitData, "no usable flight in the input");
-    if (!cli.out_dir.empty()) io::MakeDirectories(cli.out_dir);
     int failed_types = 0, last_code = 0;
     std::vector<fit::PhaseRow> phase_rows;
     std::vector<aircraft::ThrustCalibration> calibration_records;
@@ -341,21 +340,17 @@ int main(int argc, char** argv) {
       if (!cli.quiet) std::cout << fit::HumanSummary(loaded, tf, post.get());
       if (!cli.out_dir.empty()) {
         const std::string dir = groups.size() == 1 ? cli.out_dir : cli.out_dir + "/" + g.typecode;
-        io::MakeDirectories(dir);
-        fit::WriteStepsCsv(tf, dir + "/steps.csv");
-        wrote(dir + "/steps.csv");
+        fit::WriteStepsCsv(tf, staged(dir + "/steps.csv"));
         if (post)
           for (size_t c = 0; c < post->values.size(); ++c)
-            wrote(mcmc::WriteStanCsvWithConfig(dir + "/draws_" + std::to_string(c + 1) + ".csv",
-                                               fit::PosteriorStanCsv(*post, static_cast<int>(c), "ste_" + g.typecode,
-                                                                     fit::FlightNames(tf))));
-        io::WriteFileAtomically(dir + "/summary.json", fit::SummaryJson(req, loaded, tf, run, post.get()));
-        wrote(dir + "/summary.json");
+            mcmc::WriteStanCsvWithConfig(staged(dir + "/draws_" + std::to_string(c + 1) + ".csv"),
+                                         fit::PosteriorStanCsv(*post, static_cast<int>(c), "ste_" + g.typecode,
+                                                               fit::FlightNames(tf)));
+        io::WriteFileAtomically(staged(dir + "/summary.json"), fit::SummaryJson(req, loaded, tf, run, post.get()));
         if (cli.plots) {  // an extra: a failure is reported, the fit's exit code stays
-          const fit::PlotResult pr = fit::WritePlots(tf, post.get(), dir);
-          wrote(pr.files);
+          const fit::PlotResult pr = fit::WritePlots(tf, post.get(), out->Directory(dir));
           if (!cli.quiet)
-            for (const auto& f : pr.files) std::cout << "  plot " << f << "\n";
+            for (const auto& f : pr.files) std::cout << "  plot " << shown(f) << "\n";
           if (!pr.error.empty()) std::cerr << "ste_fit: plots: " << pr.error << "\n";
         }
       }
@@ -385,7 +380,7 @@ int main(int argc, char** argv) {
           std::cerr << ")";
         }
         std::cerr << "\n";
-        if (record) record->Finish();
+        if (out) out->Commit();
         return io::kExitInterrupted;
       }
       if (!tf.map.converged) {
@@ -396,17 +391,15 @@ int main(int argc, char** argv) {
       }
     }
     if (!cli.out_dir.empty() && !phase_rows.empty()) {
-      io::WriteFileAtomically(cli.out_dir + "/drag_polar_table.csv", fit::PhaseTableCsv(phase_rows));
-      io::WriteFileAtomically(cli.out_dir + "/drag_polar_table.json", fit::PhaseTableJson(phase_rows));
+      io::WriteFileAtomically(staged(cli.out_dir + "/drag_polar_table.csv"), fit::PhaseTableCsv(phase_rows));
+      io::WriteFileAtomically(staged(cli.out_dir + "/drag_polar_table.json"), fit::PhaseTableJson(phase_rows));
       const auto compared = fit::ComparePolars(phase_rows, fit::PolarReferences::Builtin());
-      io::WriteFileAtomically(cli.out_dir + "/drag_polar_report.md", fit::PolarComparisonMarkdown(compared));
-      io::WriteFileAtomically(cli.out_dir + "/drag_polar_comparison.csv", fit::PolarComparisonCsv(compared));
-      for (const char* f : {"table.csv", "table.json", "report.md", "comparison.csv"})
-        wrote(cli.out_dir + "/drag_polar_" + f);
+      io::WriteFileAtomically(staged(cli.out_dir + "/drag_polar_report.md"), fit::PolarComparisonMarkdown(compared));
+      io::WriteFileAtomically(staged(cli.out_dir + "/drag_polar_comparison.csv"), fit::PolarComparisonCsv(compared));
     }
     if (!cli.write_calibration.empty()) {
       if (calibration_records.empty()) {
-        if (record) record->Finish();
+        if (out) out->Commit();
         return Fail(io::kExitData, "--write-thrust-calibration: no type could be calibrated; " +
                                        cli.write_calibration + " not written");
       }
@@ -414,20 +407,19 @@ int main(int argc, char** argv) {
       if (!cli.quiet) std::cout << "  thrust calibration " << cli.write_calibration << "\n";
     }
     if (!cli.export_openap.empty() && !phase_rows.empty()) {
-      io::MakeDirectories(cli.export_openap);
+      io::MakeDirectories(out ? out->Directory(cli.export_openap) : cli.export_openap);
       for (const auto& row : phase_rows) {
         const std::string path = cli.export_openap + "/" + fit::OpenapDragPolarFileName(row.typecode);
         const std::string name = db.Has(row.typecode) ? db.Find(row.typecode).name : "";
-        io::WriteFileAtomically(path, fit::OpenapDragPolarYaml(row, name, "ste_fit " STE_VERSION));
-        wrote(path);
+        io::WriteFileAtomically(staged(path), fit::OpenapDragPolarYaml(row, name, "ste_fit " STE_VERSION));
         if (!cli.quiet) std::cout << "  OpenAP drag polar " << path << "\n";
       }
     }
-    if (record) record->Finish();
+    if (out) out->Commit();
     if (failed_types) return last_code;
     return 0;
   } catch (const io::DataError& e) {
-    return Fail(e.exit_code(), e.what());
+    return Fail(e.exit_code(), out ? out->Shown(e.what()) : std::string(e.what()));
   } catch (const std::invalid_argument& e) {
     return Fail(io::kExitConfig, e.what());
   } catch (const std::exception& e) {

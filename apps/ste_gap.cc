@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <iostream>
+#include <optional>
 
 #include "aircraft_table_options.h"
 #include "clean_config_option.h"
@@ -23,7 +24,7 @@
 #include "ste/io/errors.h"
 #include "ste/io/manifest.h"
 #include "ste/io/trajectory_csv.h"
-#include "ste/io/output_record.h"
+#include "ste/io/output_directory.h"
 
 namespace {
 
@@ -125,22 +126,21 @@ int main(int argc, char** argv) {
   go.preprocess = req.preprocess;
   req.model.fuel_burn = !no_fuel_burn;
   req.type_override = type_override;
+  std::optional<io::OutputDirectory> out;  // locked; written through a staging directory
   try {
     const aircraft::AircraftDatabase db = aircraft::AircraftDatabase::Builtin().WithFiles(aircraft_file, engines_file);
     std::string why;
     if (!cli::ApplyThrustLevelOptions(thrust_cli, &req, &why)) return Fail(io::kExitUsage, why);
-    io::OutputRecord record(out_dir, "ste_gap", force);
-    io::MakeDirectories(out_dir);
+    out.emplace(out_dir, "ste_gap", force);
     if (validate) {
       vo.gap = go;
       vo.seed = go.seed;
       const gap::ValidationResult v = gap::RunValidation(vo);
-      io::WriteFileAtomically(out_dir + "/validation.json", gap::ValidationJson(v));
-      io::WriteFileAtomically(out_dir + "/validation.md", gap::ValidationMarkdown(v));
-      record.Add(std::vector<std::string>{out_dir + "/validation.json", out_dir + "/validation.md"});
+      io::WriteFileAtomically(out->Path(out_dir + "/validation.json"), gap::ValidationJson(v));
+      io::WriteFileAtomically(out->Path(out_dir + "/validation.md"), gap::ValidationMarkdown(v));
       if (!quiet) std::cout << gap::ValidationMarkdown(v);
       if (inputs.empty() && manifest.empty()) {
-        record.Finish();
+        out->Commit();
         return 0;
       }
       holdout = true;  // inputs given: the held-out check on them too
@@ -191,12 +191,10 @@ int main(int argc, char** argv) {
           if (go.progress) go.progress("wind check: " + flights[i].file + " without its TAS column");
           r.wind_checks.push_back(gap::CheckWind(ac, flights, i, gs.flights[0].series, base));
         }
-        io::MakeDirectories(dir);
         std::vector<std::string> png;
         if (plots) {  // an extra: a failure is reported, the diagnosis's exit code stays
-          const internal::PlotResult pr = gap::WriteGapPlots(r, dir);
+          const internal::PlotResult pr = gap::WriteGapPlots(r, out->Directory(dir));
           png = pr.files;
-          record.Add(pr.files);
           if (!pr.error.empty()) std::cerr << "ste_gap: plots: " << pr.error << "\n";
         }
         std::string md = gap::GapMarkdown(r, png);
@@ -205,8 +203,7 @@ int main(int argc, char** argv) {
           ho.folds = holdout_folds;
           ho.gap = go;
           const gap::HoldoutResult h = gap::Holdout(ac, flights, base, ho);
-          io::WriteFileAtomically(dir + "/holdout.json", gap::HoldoutJson(h));
-          record.Add(dir + "/holdout.json");
+          io::WriteFileAtomically(out->Path(dir + "/holdout.json"), gap::HoldoutJson(h));
           md += gap::HoldoutMarkdown(h);
           if (!quiet)
             std::cout << g.typecode << ": held-out gap " << h.gap_before << " -> " << h.gap_after << ", shrink "
@@ -215,9 +212,8 @@ int main(int argc, char** argv) {
         } else if (holdout) {
           md += "\n## Held-out check\n\nOne flight: nothing to withhold.\n";
         }
-        io::WriteFileAtomically(dir + "/gap.json", gap::GapJson(r));
-        io::WriteFileAtomically(dir + "/report.md", md);
-        record.Add(std::vector<std::string>{dir + "/gap.json", dir + "/report.md"});
+        io::WriteFileAtomically(out->Path(dir + "/gap.json"), gap::GapJson(r));
+        io::WriteFileAtomically(out->Path(dir + "/report.md"), md);
         if (!quiet) {
           std::cout << g.typecode << ": gap " << r.gap_before << " (reference " << r.reference.per_step << "), verdict";
           for (const auto& v : r.verdict) std::cout << " " << v;
@@ -238,10 +234,10 @@ int main(int argc, char** argv) {
         std::cerr << "ste_gap: type " << g.typecode << ": " << e.what() << "\n";
       }
     }
-    record.Finish();
+    out->Commit();
     return failed ? io::kExitConfig : 0;
   } catch (const io::DataError& e) {
-    return Fail(e.exit_code(), e.what());
+    return Fail(e.exit_code(), out ? out->Shown(e.what()) : std::string(e.what()));
   } catch (const std::exception& e) {
     return Fail(io::kExitSoftware, std::string("internal error: ") + e.what());
   }

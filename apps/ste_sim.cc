@@ -17,6 +17,7 @@
 #include <ctime>
 #include <iostream>
 #include <sstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,7 +28,7 @@
 #include "ste/internal/text.h"
 #include "ste/io/atomic_file.h"
 #include "ste/io/errors.h"
-#include "ste/io/output_record.h"
+#include "ste/io/output_directory.h"
 #include "ste/io/trajectory_writer.h"
 #include "ste/model/model_options.h"
 #include "ste/physics/drag_polar.h"
@@ -215,6 +216,7 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : io::kExitUsage;
   }
 
+  std::optional<io::OutputDirectory> out;  // locked; written through a staging directory
   try {
     fo.typecode = type;
     fo.cd0 = cd0;
@@ -260,7 +262,7 @@ int main(int argc, char** argv) {
       return io::kExitConfig;
     }
     so.typecode = ac.typecode;
-    io::OutputRecord record(out_dir, "ste_sim", force);  // refuses a foreign directory before simulating
+    out.emplace(out_dir, "ste_sim", force);  // refuses a foreign or busy directory before simulating
     // Validate everything before touching the disk.
     {
       std::string why;
@@ -391,22 +393,16 @@ int main(int argc, char** argv) {
       truth["flights"].push_back(fj);
       observed.push_back(std::move(f.observed));
     }
-    io::MakeDirectories(out_dir);
-    for (const auto& obs : observed) {
-      io::WriteTrajectoryCsv(obs, dir + obs.file);
-      record.Add(dir + obs.file);
-    }
-    io::WriteFileAtomically(dir + "manifest.csv", manifest.str());
-    record.Add(dir + "manifest.csv");
-    io::WriteFileAtomically(dir + "truth.json", internal::VersionedJson(truth, 1));
-    record.Add(dir + "truth.json");
-    record.Finish();
+    for (const auto& obs : observed) io::WriteTrajectoryCsv(obs, out->Path(dir + obs.file));
+    io::WriteFileAtomically(out->Path(dir + "manifest.csv"), manifest.str());
+    io::WriteFileAtomically(out->Path(dir + "truth.json"), internal::VersionedJson(truth, 1));
+    out->Commit();
     if (!quiet)
       std::cout << "ste_sim: wrote " << fo.n_flights << " " << ac.typecode << " flights (cd0 " << cd0_true << ", e "
               << e_true << ", k " << k << ") to " << out_dir << "\n";
     return io::kExitOk;
   } catch (const io::DataError& err) {
-    std::cerr << "ste_sim: " << err.what() << "\n";
+    std::cerr << "ste_sim: " << (out ? out->Shown(err.what()) : std::string(err.what())) << "\n";
     return err.exit_code();
   } catch (const std::invalid_argument& err) {
     std::cerr << "ste_sim: " << err.what() << "\n";

@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <mutex>
 #include <set>
@@ -21,6 +23,8 @@ std::set<std::string>& Pending() {
   return s;
 }
 
+std::string Cause(int err) { return err ? std::string(": ") + std::strerror(err) : std::string(); }
+
 }  // namespace
 
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
@@ -29,8 +33,9 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
     std::lock_guard<std::mutex> lock(PendingMutex());
     Pending().insert(tmp_path_);
   }
+  errno = 0;
   out_.open(tmp_path_, std::ios::binary | std::ios::trunc);
-  if (!out_) throw DataError(path_, 0, 0, "cannot create output file", kExitCantCreate);
+  if (!out_) throw DataError(path_, 0, 0, "cannot create output file" + Cause(errno), kExitCantCreate);
 }
 
 AtomicFile::~AtomicFile() {
@@ -43,12 +48,23 @@ AtomicFile::~AtomicFile() {
 }
 
 void AtomicFile::Commit() {
+  // A write error (a full disk) may surface at any write, the flush or the
+  // close: errno is taken at the first failure seen.
+  int err = out_ ? 0 : errno;
+  if (!err) errno = 0;
   out_.flush();
+  if (!out_ && !err) err = errno;
   const bool ok = static_cast<bool>(out_);
   out_.close();
-  if (!ok || std::rename(tmp_path_.c_str(), path_.c_str()) != 0) {
+  if (!out_ && !err) err = errno;
+  if (!ok || !out_) {
     std::remove(tmp_path_.c_str());
-    throw DataError(path_, 0, 0, "cannot write output file", kExitCantCreate);
+    throw DataError(path_, 0, 0, "cannot write output file" + Cause(err), kExitCantCreate);
+  }
+  if (std::rename(tmp_path_.c_str(), path_.c_str()) != 0) {
+    err = errno;
+    std::remove(tmp_path_.c_str());
+    throw DataError(path_, 0, 0, "cannot write output file" + Cause(err), kExitCantCreate);
   }
   committed_ = true;
 }

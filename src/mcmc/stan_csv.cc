@@ -1,7 +1,6 @@
 // Stan CSV writer and reader; see include/ste/mcmc/stan_csv.h.
 #include "ste/mcmc/stan_csv.h"
 
-#include <atomic>
 #include <charconv>
 #include <cstdio>
 #include <cstdlib>
@@ -11,6 +10,8 @@
 #include <system_error>
 
 #include <nlohmann/json.hpp>
+
+#include "ste/io/atomic_file.h"
 
 namespace ste::mcmc {
 namespace {
@@ -68,26 +69,6 @@ std::string JoinValues(const Eigen::VectorXd& v) {
     s += FormatDouble(v[i]);
   }
   return s;
-}
-
-// Writes `text` to "<path>.tmp.<n>" and renames it over `path`.
-void WriteTextAtomically(const std::string& path, const std::string& text, const char* who) {
-  static std::atomic<unsigned> counter{0};
-  const std::string tmp = path + ".tmp." + std::to_string(counter.fetch_add(1));
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw std::runtime_error(std::string(who) + ": cannot open " + tmp + " for writing");
-    f.write(text.data(), static_cast<std::streamsize>(text.size()));
-    f.close();
-    if (!f) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error(std::string(who) + ": error writing " + tmp);
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(std::string(who) + ": cannot rename " + tmp + " to " + path);
-  }
 }
 
 std::string BaseName(const std::string& path) {
@@ -216,7 +197,7 @@ void WriteStanCsv(const std::string& path, const StanCsvChain& chain) {
   out << "#                " << FormatSeconds(chain.warmup_seconds + chain.sampling_seconds)
       << " seconds (Total)\n";
   out << "#\n";
-  WriteTextAtomically(path, out.str(), "WriteStanCsv");
+  io::WriteFileAtomically(path, out.str());
 }
 
 std::string StanConfigPath(const std::string& csv_path) {
@@ -270,7 +251,7 @@ std::vector<std::string> WriteStanCsvWithConfig(const std::string& csv_path, Sta
   chain.output_file = BaseName(csv_path);
   WriteStanCsv(csv_path, chain);
   const std::string config = StanConfigPath(csv_path);
-  WriteTextAtomically(config, StanConfigJson(chain, chain.output_file), "WriteStanCsvWithConfig");
+  io::WriteFileAtomically(config, StanConfigJson(chain, chain.output_file));
   return {csv_path, config};
 }
 

@@ -186,3 +186,17 @@ if(STE_SANITIZE)
     endif()
   endforeach()
 endif()
+
+# The output stage under faults (a full file system, a failing rename, SIGKILL) and two
+# concurrent runs into one --out: whole or nothing (label "cli"). The shim is preloaded,
+# so it is built without sanitizers.
+if(TARGET ste_sim AND TARGET ste_gap)
+  add_library(ste_write_fault_shim SHARED write_fault_shim.cc)
+  target_link_libraries(ste_write_fault_shim PRIVATE ${CMAKE_DL_LIBS})
+  ste_target_warnings(ste_write_fault_shim)
+  add_test(NAME cli.output_fault.whole_or_nothing
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/output_fault_test.sh $<TARGET_FILE:ste_fit> $<TARGET_FILE:ste_sim>
+                   $<TARGET_FILE:ste_gap> $<TARGET_FILE:ste_write_fault_shim> ${PROJECT_SOURCE_DIR}/data
+                   ${CMAKE_CURRENT_BINARY_DIR}/cases/output_fault)
+  set_tests_properties(cli.output_fault.whole_or_nothing PROPERTIES LABELS cli TIMEOUT 600)
+endif()

@@ -9,8 +9,8 @@
 //   step size and inverse metric (diagonal: one line; dense: n lines), the draw
 //   rows, and the "#  Elapsed Time:" block.
 // Values are written in shortest round-trip form (std::to_chars), so reading
-// a file back gives bit-identical doubles. Files are written to "<path>.tmp.<n>"
-// and renamed over <path>, so readers never see a half-written file.
+// a file back gives bit-identical doubles. Files are written atomically
+// (io::WriteFileAtomically), so readers never see a half-written file.
 //
 // Example:
 //   ste::mcmc::StanCsvChain csv = ste::mcmc::MakeStanCsvChain(result, 0, "ste_b744");
@@ -69,8 +69,8 @@ std::string StanColumnName(const std::string& name);
 StanCsvChain MakeStanCsvChain(const SampleResult& result, int chain_index, const std::string& model);
 
 // @throw std::invalid_argument if values' shape does not match column_names or
-//        the inverse metric has the wrong size; std::runtime_error if the file
-//        cannot be written or renamed (the message names the path).
+//        the inverse metric has the wrong size; io::DataError (exit
+//        kExitCantCreate) naming the path and the cause if it cannot be written.
 void WriteStanCsv(const std::string& path, const StanCsvChain& chain);
 
 // "<stem>_config.json" beside "<stem>.csv": where CmdStan (with
