@@ -366,22 +366,24 @@ int main(int argc, char** argv) {
       if (post && post->draws_per_chain >= 4)
         phase_rows.push_back(fit::MakePhaseRow(tf.aircraft, post->cd0.mean, post->cd0.sd, post->k.mean, post->k.sd,
                                                post->e.mean, post->e.sd, n_flights, {}, "posterior"));
-      else
+      else if (tf.map.converged)
         phase_rows.push_back(fit::MakePhaseRow(tf.aircraft, tf.map.cd0, tf.map.laplace.cd0_sd, tf.map.k,
                                                tf.map.laplace.k_sd, tf.map.e, tf.map.laplace.e_sd, n_flights, {},
                                                "map"));
+      else  // a MAP that did not converge (often the prior itself) is no polar: its row has no numbers
+        phase_rows.push_back(fit::MakePhaseRow(tf.aircraft, NAN, NAN, NAN, NAN, NAN, NAN, n_flights, {}, "failed"));
       for (const auto& caveat : fit::PolarCaveats(tf, post.get()))
         phase_rows.back().warning += (phase_rows.back().warning.empty() ? "" : "; ") + caveat;
-      if (run.interrupted) {
+      // Interrupted: this type's draws so far are kept, and the types after it
+      // are written with their MAP points (found before any sampling), unsampled.
+      if (run.interrupted && post) {
         std::cerr << "ste_fit: interrupted; the draws made so far are saved and marked incomplete";
-        if (post) {  // chains stopped at different draws: all are cut to the shortest (equal lengths)
-          std::cerr << ", every chain cut to the " << post->draws_per_chain << " draws all chains completed (completed:";
-          for (int n : post->draws_completed) std::cerr << " " << n;
-          std::cerr << ")";
-        }
-        std::cerr << "\n";
-        if (out) out->Commit();
-        return io::kExitInterrupted;
+        // chains stopped at different draws: all are cut to the shortest (equal lengths)
+        std::cerr << ", every chain cut to the " << post->draws_per_chain << " draws all chains completed (completed:";
+        for (int n : post->draws_completed) std::cerr << " " << n;
+        std::cerr << ")\n";
+      } else if (run.interrupted && req.sample) {
+        std::cerr << "ste_fit: type " << g.typecode << ": interrupted before sampling; its MAP result is written\n";
       }
       if (!tf.map.converged) {
         ++failed_types;
@@ -409,6 +411,10 @@ int main(int argc, char** argv) {
     if (!cli.export_openap.empty() && !phase_rows.empty()) {
       io::MakeDirectories(out ? out->Directory(cli.export_openap) : cli.export_openap);
       for (const auto& row : phase_rows) {
+        if (row.source == "failed") {
+          std::cerr << "ste_fit: type " << row.typecode << ": no OpenAP drag polar written: its fit failed\n";
+          continue;
+        }
         const std::string path = cli.export_openap + "/" + fit::OpenapDragPolarFileName(row.typecode);
         const std::string name = db.Has(row.typecode) ? db.Find(row.typecode).name : "";
         io::WriteFileAtomically(staged(path), fit::OpenapDragPolarYaml(row, name, "ste_fit " STE_VERSION));
@@ -416,6 +422,7 @@ int main(int argc, char** argv) {
       }
     }
     if (out) out->Commit();
+    if (g_stop.load()) return io::kExitInterrupted;
     if (failed_types) return last_code;
     return 0;
   } catch (const io::DataError& e) {

@@ -43,7 +43,8 @@ int main(int argc, char** argv) {
       "flights are from flights simulated from the fitted model, locate the misfit, fit each candidate effect\n"
       "(wind, temperature, derate, thrust, bank, config, fuelburn, lag, compressibility), score it by cross-validation\n"
       "over flights and report the effect(s) that explain the gap. Writes DIR/gap.json and DIR/report.md.\n"
-      "Exit codes: 0 ok, 64 bad options, 65 bad data, 66 no input, 70 internal error, 73 cannot write (or --out\n"
+      "Exit codes: 0 ok, 64 bad options, 65 bad data, 66 no input, 70 internal error or a base fit that did not\n"
+      "converge (gap.json says so), 73 cannot write (or --out\n"
       "holds files ste_gap did not write, without --force), 78 config."};
   std::vector<std::string> inputs;
   std::string manifest, out_dir, type_override, effects, aircraft_file, engines_file;
@@ -157,7 +158,7 @@ int main(int argc, char** argv) {
       }
     const auto groups = fit::GroupByType(loaded);
     if (groups.empty()) return Fail(first_error ? first_error : io::kExitData, "no usable flight in the input");
-    int failed = 0;
+    int failed = 0, failed_fits = 0;
     for (const auto& g : groups) {
       const std::string dir = groups.size() > 1 ? out_dir + "/" + g.typecode : out_dir;
       try {
@@ -170,8 +171,13 @@ int main(int argc, char** argv) {
         base.thrust_level = thrust.level;
         gap::GapReport r = gap::Diagnose(ac, flights, base, go);
         r.notes.insert(r.notes.begin(), "base model: " + thrust.note);
+        if (r.verdict_basis == gap::kBaseFitFailed) {
+          ++failed_fits;
+          std::cerr << "ste_gap: type " << g.typecode << ": the base fit did not converge (cost " << r.base.cost
+                    << "): no diagnosis; gap.json and report.md are written and say so\n";
+        }
         // Flights with TAS: the wind diagnosis of their groundspeed-only view against the measured wind.
-        for (size_t i = 0; i < flights.size(); ++i) {
+        for (size_t i = 0; i < flights.size() && r.verdict_basis != gap::kBaseFitFailed; ++i) {
           if (!trajectory::IsAirRelative(flights[i].airspeed_source)) continue;
           if (loaded.flights[g.flight_indices[i]].file == io::kStdinName) {
             std::cerr << "ste_gap: wind check of " << io::kStdinName
@@ -235,7 +241,8 @@ int main(int argc, char** argv) {
       }
     }
     out->Commit();
-    return failed ? io::kExitConfig : 0;
+    if (failed) return io::kExitConfig;
+    return failed_fits ? io::kExitSoftware : 0;
   } catch (const io::DataError& e) {
     return Fail(e.exit_code(), out ? out->Shown(e.what()) : std::string(e.what()));
   } catch (const std::exception& e) {

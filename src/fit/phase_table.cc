@@ -53,12 +53,19 @@ std::string PhaseTableCsv(const std::vector<PhaseRow>& rows) {
   std::string s =
       "typecode,n_flights,source,cd0_clean,cd0_taxi,cd0_to,cd0_ic,cd0_ap,cd0_ld,k,e,cd0_sd,k_sd,e_sd,"
       "dcd0_gear_taxi,dcd0_gear_to,dcd0_gear_ld,warning\n";
-  char buf[512];
+  // A value that is not finite (a failed fit's row) is an empty cell.
+  auto cell = [](double v, const char* fmt) {
+    if (!std::isfinite(v)) return std::string(",");
+    char buf[64];
+    std::snprintf(buf, sizeof buf, fmt, v);
+    return std::string(buf) + ",";
+  };
   for (const auto& r : rows) {
-    std::snprintf(buf, sizeof buf, "%s,%d,%s,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.5f,%.5f,%.4f,%.5f,%.5f,%.5f,",
-                  r.typecode.c_str(), r.n_flights, r.source.c_str(), r.cd0_clean, r.cd0_taxi, r.cd0_to, r.cd0_ic,
-                  r.cd0_ap, r.cd0_ld, r.k, r.e, r.cd0_sd, r.k_sd, r.e_sd, r.gear_taxi, r.gear_to, r.gear_ld);
-    s += buf + CsvField(r.warning) + "\n";
+    s += CsvField(r.typecode) + "," + std::to_string(r.n_flights) + "," + CsvField(r.source) + ",";
+    for (double v : {r.cd0_clean, r.cd0_taxi, r.cd0_to, r.cd0_ic, r.cd0_ap, r.cd0_ld, r.k}) s += cell(v, "%.5f");
+    s += cell(r.e, "%.4f") + cell(r.cd0_sd, "%.5f") + cell(r.k_sd, "%.5f") + cell(r.e_sd, "%.4f");
+    for (double v : {r.gear_taxi, r.gear_to, r.gear_ld}) s += cell(v, "%.5f");
+    s += CsvField(r.warning) + "\n";
   }
   return s;
 }

@@ -41,6 +41,7 @@ std::string FittedCell(const Difference& d, const char* fmt) {
 // "0.0230 (-0.0040; -4.0 sd)"; "—" without a reference.
 std::string ReferenceCell(const Difference& d, const char* fmt, const char* diff_fmt) {
   if (!d.has_reference()) return kDash;
+  if (!std::isfinite(d.diff)) return Format(fmt, d.reference);  // nothing fitted to compare
   std::string s = Format(fmt, d.reference) + " (" + Format(diff_fmt, d.diff);
   if (std::isfinite(d.diff_sd)) s += "; " + SdMultiple(d.diff_sd);
   return s + ")";
@@ -53,6 +54,7 @@ void AddFlag(std::string* flags, const std::string& what, const Difference& d) {
 }
 
 std::string FinishFlags(std::string flags, const PolarComparison& c) {
+  if (c.source == "failed") flags = std::string("fit failed: no polar") + (flags.empty() ? "" : "; ") + flags;
   if (c.few_flights()) flags += std::string(flags.empty() ? "" : "; ") + "few flights";
   return flags;
 }

@@ -330,6 +330,21 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   d.set_base(base);
   rep.base = base.summary;
   rep.before = base.summary.misfit;
+  if (!base.summary.converged) {
+    // The misfit of a model that was not fitted says nothing about what the
+    // model lacks: no reference, no candidates, no verdict.
+    rep.verdict_basis = kBaseFitFailed;
+    rep.verdict = {"none"};
+    rep.notes.push_back("the base fit did not converge (cost " + Fmt(base.summary.cost, 1) +
+                        "): no diagnosis is made; check the data (units, a climb the type can fly) before the gap");
+    rep.reference.per_step = rep.gap_before = rep.gap_after = rep.gap_se = NAN;
+    rep.after = rep.before;
+    rep.after_fit = base.summary;
+    rep.steps_before = rep.steps_after = base.misfits;
+    rep.reference_polar = CheckReferencePolar(base.summary, {}, {});
+    rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return rep;
+  }
 
   // The reference (simulated flights fitted from the values they were simulated
   // with: a local solve, no global search) and the base model's held-out

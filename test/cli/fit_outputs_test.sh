@@ -2,7 +2,8 @@
 # What ste_fit writes for the bundled example: one name per flight in stdout,
 # summary.json, steps.csv and the draws; steps.csv's timestamp is the flight's
 # start plus time_s in ISO 8601 UTC; units follow the numbers they belong to;
-# the drag-polar table says why its row is not a polar to trust.
+# the drag-polar table says why its row is not a polar to trust, and a MAP that
+# did not converge (unsampled) gives a row without numbers, marked failed.
 #   fit_outputs_test.sh <ste_fit> <data-dir> <scratch-dir>
 set -uo pipefail
 fit=$1 data=$2 dir=$3
@@ -46,5 +47,24 @@ assert len(t) == 1 and "warning" in t[0], t
 assert "few flights" in t[0]["warning"], t[0]["warning"]
 j = json.load(open(f"{out}/drag_polar_table.json"))
 assert j["rows"][0]["warning"] == t[0]["warning"], j
+PY
+# A MAP stopped after one iteration, unsampled: exit 70, a "failed" row without numbers in every table.
+"$fit" "$ex" --max-iterations 1 --global-start never --map-only -q --out "$dir/failed" 2>"$dir/stderr_failed"
+rc=$?
+[ $rc -eq 70 ] || fail "a MAP that did not converge: exit $rc, expected 70"
+/usr/bin/python3 - "$dir/failed" <<'PY' || fail "failed-fit outputs"
+import csv, json, sys
+out = sys.argv[1]
+assert json.load(open(f"{out}/summary.json"))["map"]["converged"] is False
+t = list(csv.DictReader(open(f"{out}/drag_polar_table.csv")))
+assert len(t) == 1 and t[0]["source"] == "failed", t
+assert all(t[0][c] == "" for c in ("cd0_clean", "k", "e", "cd0_sd")), t[0]
+assert "MAP not converged" in t[0]["warning"], t[0]["warning"]
+j = json.load(open(f"{out}/drag_polar_table.json"))["rows"][0]
+assert j["source"] == "failed" and j["cd0"]["clean"] is None and j["e"] is None, j
+cmp = list(csv.DictReader(open(f"{out}/drag_polar_comparison.csv")))
+assert cmp and all(r["fitted"] == "" and r["diff"] == "" for r in cmp), cmp[0]
+md = open(f"{out}/drag_polar_report.md").read()
+assert "fit failed: no polar" in md and "nan" not in md, md
 PY
 echo "ok"

@@ -28,7 +28,7 @@ double GearDragIncrement(const aircraft::AircraftSpec& ac, double k_uc);
 struct PhaseRow {
   std::string typecode;
   int n_flights = 0;
-  std::string source;  // "posterior" or "map"
+  std::string source;  // "posterior", "map", or "failed" (a MAP that did not converge, unsampled: no numbers)
   double cd0_clean = 0, cd0_taxi = 0, cd0_to = 0, cd0_ic = 0, cd0_ap = 0, cd0_ld = 0;
   double cd0_sd = 0;  // the same for every phase
   double k = 0, k_sd = 0, e = 0, e_sd = 0;

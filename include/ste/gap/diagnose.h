@@ -91,6 +91,9 @@ struct Candidate {
   bool applicable = true;
 };
 
+// GapReport::verdict_basis when the base fit failed.
+inline constexpr const char* kBaseFitFailed = "base fit failed";
+
 struct GapReport {
   std::string typecode;
   int flights = 0, steps = 0;
@@ -102,7 +105,8 @@ struct GapReport {
   std::vector<std::string> verdict;       // ranked effect names, or {"none"}
   // What the verdict rests on: "misfit" (the three tests), "reference polar"
   // (no effect passes them but one brings a C_D0 outside every published clean
-  // value inside: reference_polar.h), or "none".
+  // value inside: reference_polar.h), kBaseFitFailed (the base model's MAP
+  // did not converge: nothing was diagnosed), or "none".
   std::string verdict_basis = "none";
   ReferencePolarCheck reference_polar;
   std::vector<std::string> notes;         // what could not be diagnosed and why

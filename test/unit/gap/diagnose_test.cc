@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "sim_util.h"
 
 namespace ste::gap {
@@ -56,6 +58,26 @@ TEST(Diagnose, NoEffectNoGap) {
   EXPECT_EQ(r.verdict_basis, "none");
   EXPECT_FALSE(r.reference_polar.applied) << r.reference_polar.note;  // a simulated C_D0 within the published span
   EXPECT_NEAR(r.score_threshold, ScoreThreshold(Options()), 1e-12);
+}
+
+// Observed vertical rates a million times the smoothed ones: the base model's MAP cannot fit
+// them and is not converged. Its misfit says nothing about unmodelled effects: no reference,
+// no candidate, verdict none on the basis "base fit failed".
+TEST(Diagnose, ABaseFitThatDidNotConvergeIsNotDiagnosed) {
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  std::vector<trajectory::FlightSeries> flights = Simulate(0.0, 21);
+  for (auto& f : flights)
+    for (double& v : f.vs_obs_mps) v *= 1e6;
+  const GapReport r = Diagnose(ac, flights, test::ConstantMassModel(), Options());
+  EXPECT_FALSE(r.base.converged);
+  EXPECT_EQ(r.verdict_basis, kBaseFitFailed);
+  ASSERT_EQ(r.verdict.size(), 1u);
+  EXPECT_EQ(r.verdict[0], "none");
+  EXPECT_TRUE(r.candidates.empty());
+  EXPECT_TRUE(std::isnan(r.gap_before));
+  bool said = false;
+  for (const auto& n : r.notes) said |= n.find("did not converge") != std::string::npos;
+  EXPECT_TRUE(said);
 }
 
 // Thrust 30 % above the model's maximum-climb level (real climbs need about 25 %) on a
