@@ -44,8 +44,8 @@ int main(int argc, char** argv) {
       "(wind, temperature, derate, thrust, bank, config, fuelburn, lag, compressibility), score it by cross-validation\n"
       "over flights and report the effect(s) that explain the gap. Writes DIR/gap.json and DIR/report.md.\n"
       "Exit codes: 0 ok, 64 bad options, 65 bad data, 66 no input, 70 internal error or a base fit that did not\n"
-      "converge (gap.json says so), 73 cannot write (or --out\n"
-      "holds files ste_gap did not write, without --force), 78 config."};
+      "converge (gap.json says so), 71 a resource limit, 73 cannot write (or --out\n"
+      "holds files ste_gap did not write, or another run writes there), 78 config."};
   std::vector<std::string> inputs;
   std::string manifest, out_dir, type_override, effects, aircraft_file, engines_file;
   bool quiet = false, validate = false, no_fuel_burn = false, plots = false, holdout = false, force = false;
@@ -246,6 +246,7 @@ int main(int argc, char** argv) {
   } catch (const io::DataError& e) {
     return Fail(e.exit_code(), out ? out->Shown(e.what()) : std::string(e.what()));
   } catch (const std::exception& e) {
+    if (const std::string resource = io::ResourceFailure(e); !resource.empty()) return Fail(io::kExitOsError, resource);
     return Fail(io::kExitSoftware, std::string("internal error: ") + e.what());
   }
 }

@@ -423,6 +423,7 @@ int main(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     return Fail(io::kExitConfig, e.what());
   } catch (const std::exception& e) {
+    if (const std::string resource = io::ResourceFailure(e); !resource.empty()) return Fail(io::kExitOsError, resource);
     return Fail(io::kExitSoftware, std::string("internal error: ") + e.what());
   }
 }

@@ -118,8 +118,8 @@ int main(int argc, char** argv) {
       ": simulate ADS-B climbs of one aircraft type from a known drag polar (C_D = C_D0 + k C_L^2,\n"
       "k = 1/(pi A e)) with a point-mass total-energy model (exact OpenAP/Bartel-Young climb thrust, ISA).\n"
       "Writes DIR/<TYPE>_sim<seed>_<i>.csv, DIR/manifest.csv and DIR/truth.json.\n"
-      "Exit codes: 0 ok, 64 bad options, 65 bad --aircraft/--engines row, 66 such a file missing, 73 output not\n"
-      "writable (or holding files ste_sim did not write, without --force), 78 unknown type or unflyable configuration."};
+      "Exit codes: 0 ok, 64 bad options, 65 bad --aircraft/--engines row, 66 such a file missing, 71 a resource limit, 73 output not\n"
+      "writable (or holding files ste_sim did not write, without --force, or another run writes there), 78 unknown type or unflyable configuration."};
   // Defaults are the library's: the option structs' default values, bound directly.
   sim::FleetOptions fo;
   sim::SimOptions& so = fo.base;
@@ -408,6 +408,10 @@ int main(int argc, char** argv) {
     std::cerr << "ste_sim: " << err.what() << "\n";
     return io::kExitUsage;
   } catch (const std::exception& err) {
+    if (const std::string resource = io::ResourceFailure(err); !resource.empty()) {
+      std::cerr << "ste_sim: " << resource << "\n";
+      return io::kExitOsError;
+    }
     std::cerr << "ste_sim: internal error: " << err.what() << "\n";
     return io::kExitSoftware;
   }

@@ -14,6 +14,7 @@
 #include "ste/fit/posterior.h"
 #include "ste/internal/text.h"
 #include "ste/io/manifest.h"
+#include "ste/internal/threads.h"
 
 namespace ste::fit {
 namespace {
@@ -258,8 +259,9 @@ std::vector<TypeOutcome> FitTypes(const LoadResult& loaded, const std::vector<Ty
         o.error = e.what();
         o.exit_code = io::kExitConfig;
       } catch (const std::exception& e) {
-        o.error = std::string("internal error: ") + e.what();
-        o.exit_code = io::kExitSoftware;
+        const std::string resource = io::ResourceFailure(e);
+        o.error = resource.empty() ? std::string("internal error: ") + e.what() : resource;
+        o.exit_code = resource.empty() ? io::kExitSoftware : io::kExitOsError;
       }
       const int d = ++done;
       if (progress) {
@@ -268,10 +270,7 @@ std::vector<TypeOutcome> FitTypes(const LoadResult& loaded, const std::vector<Ty
       }
     }
   };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < jobs; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
+  internal::RunOnThreads(jobs, worker);
   return out;
 }
 

@@ -5,9 +5,7 @@
 #include <cmath>
 #include <atomic>
 #include <exception>
-#include <future>
 #include <mutex>
-#include <thread>
 #include <memory>
 #include <random>
 #include <stdexcept>
@@ -18,6 +16,7 @@
 #include "ste/model/ste_model.h"
 #include "ste/sim/simulator.h"
 #include "ste/units.h"
+#include "ste/internal/threads.h"
 
 namespace ste::gap {
 namespace {
@@ -241,10 +240,7 @@ std::vector<R> ParallelMap(int n, int workers, F f) {
       }
     }
   };
-  std::vector<std::thread> threads;
-  for (int w = 1; w < workers; ++w) threads.emplace_back(work);
-  work();
-  for (auto& t : threads) t.join();
+  internal::RunOnThreads(workers, work);
   if (error) std::rethrow_exception(error);
   return out;
 }
@@ -350,7 +346,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   // with: a local solve, no global search) and the base model's held-out
   // misfits are independent: the reference on a second thread.
   progress("reference: flights simulated from the fitted model; cross-validating the base model");
-  auto reference_job = std::async(std::launch::async, [&] {
+  auto simulate_and_fit_reference = [&] {
     const auto ref_flights = ReferenceFlights(ac, base, base_options, o, o.reference_per_flight);
     std::pair<size_t, SetFit> out{ref_flights.size(), SetFit{}};
     if (ref_flights.empty()) return out;
@@ -363,10 +359,17 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     }
     out.second = FitSet(ac, ref_flights, base_options, 0, st, false);
     return out;
-  });
+  };
+  std::pair<size_t, SetFit> reference_result;
   HeldOutMisfit base_held_out;
-  if (flights.size() >= kMinCrossValidationFlights) base_held_out = d.HeldOut({});
-  const auto [n_reference, reference_fit] = reference_job.get();
+  ParallelMap<int>(2, 2, [&](int task) {
+    if (task == 0)
+      reference_result = simulate_and_fit_reference();
+    else if (flights.size() >= kMinCrossValidationFlights)
+      base_held_out = d.HeldOut({});
+    return 0;
+  });
+  const auto& [n_reference, reference_fit] = reference_result;
   const std::vector<StepMisfit>& ref_misfits = reference_fit.misfits;
   if (n_reference > 0) {
     rep.reference = reference_fit.summary.misfit;

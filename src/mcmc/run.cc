@@ -6,11 +6,11 @@
 #include <cmath>
 #include <memory>
 #include <stdexcept>
-#include <thread>
 
 #include "ste/mcmc/metropolis.h"
 #include "ste/mcmc/nuts.h"
 #include "ste/mcmc/rng.h"
+#include "ste/internal/threads.h"
 
 namespace ste::mcmc {
 
@@ -281,14 +281,7 @@ SampleResult RunChains(const LogDensity& density, const Eigen::VectorXd& init_un
       }
     }
   };
-  if (num_threads <= 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    pool.reserve(num_threads);
-    for (int t = 0; t < num_threads; ++t) pool.emplace_back(worker);
-    for (std::thread& t : pool) t.join();
-  }
+  internal::RunOnThreads(num_threads, worker);  // chains are seeded by index: the same draws on fewer threads
   for (const ChainResult& c : result.chains) result.interrupted = result.interrupted || c.interrupted;
   if (result.interrupted) CutToShortestChain(&result);
   return result;

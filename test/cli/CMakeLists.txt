@@ -200,3 +200,10 @@ if(TARGET ste_sim AND TARGET ste_gap)
                    ${CMAKE_CURRENT_BINARY_DIR}/cases/output_fault)
   set_tests_properties(cli.output_fault.whole_or_nothing PROPERTIES LABELS cli TIMEOUT 600)
 endif()
+
+# A memory limit that refuses threads: exit 71 with a message, no abort (label "cli").
+add_test(NAME cli.reliability.thread_refused_by_a_memory_limit
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resource_limit_test.sh $<TARGET_FILE:ste_fit> ${PROJECT_SOURCE_DIR}/data
+                 ${CMAKE_CURRENT_BINARY_DIR}/cases/resource_limit)
+set_tests_properties(cli.reliability.thread_refused_by_a_memory_limit PROPERTIES LABELS cli TIMEOUT 120
+                     SKIP_RETURN_CODE 77)

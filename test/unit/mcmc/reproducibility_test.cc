@@ -11,6 +11,7 @@
 #include "mcmc_test_targets.h"
 #include "ste/mcmc/rng.h"
 #include "ste/mcmc/run.h"
+#include "thread_limit.h"
 
 namespace ste::mcmc {
 namespace {
@@ -60,6 +61,24 @@ TEST_P(Reproducible, SameSeedSameDrawsForOneTwoOrOneThreadPerChain) {
   EXPECT_FALSE(one.chains[0].draws == one.chains[1].draws);
   const SampleResult other = RunChains(target, init, Small(100, 2, GetParam()), nullptr, nullptr);
   for (size_t c = 0; c < 4; ++c) EXPECT_FALSE(other.chains[c].draws == one.chains[c].draws) << c;
+}
+
+// Chain threads the system refuses (a memory limit) are no error: the calling
+// thread runs the chains, with the same draws (each chain is seeded by its index).
+TEST(Reproducible, ChainsTheSystemGivesNoThreadForRunOnTheCallerWithTheSameDraws) {
+  Eigen::MatrixXd cov(3, 3);
+  cov << 1, 0.5, 0.2, 0.5, 2, 0.3, 0.2, 0.3, 0.7;
+  testing::Gaussian target(Eigen::VectorXd::Ones(3), cov);
+  const Eigen::VectorXd init = Eigen::VectorXd::Zero(3);
+  const SampleResult threaded = RunChains(target, init, Small(7, 4, SamplerOptions::kNuts), nullptr, nullptr);
+  SampleResult refused;
+  {
+    test::RefuseNewThreads refuse;
+    if (!refuse.ok()) GTEST_SKIP() << "cannot set the default thread stack size here";
+    refused = RunChains(target, init, Small(7, 4, SamplerOptions::kNuts), nullptr, nullptr);
+  }
+  for (const ChainResult& c : refused.chains) EXPECT_TRUE(c.error.empty()) << c.error;
+  ExpectIdentical(threaded, refused);
 }
 
 // A recorder keeps f(theta) of each draw in place of theta, and only that: the
