@@ -176,7 +176,7 @@ int main(int argc, char** argv) {
   app.add_option("--draws", req.sampler.draws, "Kept draws per chain")
       ->check(CLI::Range(1, 10000000))
       ->capture_default_str();
-  app.add_option("--seed", req.sampler.seed, "Random seed (same seed, same draws, whatever the threads)")
+  app.add_option("--seed", req.sampler.seed, "Random seed (same seed, same draws, whatever the chain and gradient threads; --threads > 1 only to solver tolerance)")
       ->check(cli::SeedCheck())
       ->capture_default_str();
   app.add_option("--target-accept", req.sampler.target_accept, "NUTS target acceptance")
