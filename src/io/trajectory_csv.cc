@@ -752,8 +752,15 @@ RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const std::string& n
       if (b.def->kind == Kind::kText) {
         const std::string v = Trim(cell);
         std::string& dst = raw.*(b.def->text_target);
-        if (dst.empty()) dst = v;
-        else if (!v.empty() && v != dst && label == "icao24" && other_icao24.empty()) other_icao24 = v;
+        if (dst.empty()) {
+          dst = v;
+        } else if (label == "icao24" && !v.empty() && Upper(v) != Upper(dst)) {
+          // Another aircraft's row (a file of several, or two interleaved): a
+          // climb is one aircraft's, so only the first address's rows are used.
+          if (other_icao24.empty()) other_icao24 = v;
+          ++raw.dropped["another aircraft (icao24 other than the file's first)"];
+          drop = true;
+        }
         continue;
       }
       if (b.def->kind == Kind::kTime) {
@@ -834,7 +841,8 @@ RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const std::string& n
     raw.warnings.push_back(std::to_string(n) + " row(s) dropped: " + reason);
   if (!other_icao24.empty())
     raw.warnings.push_back("several icao24 addresses in one file (" + Quoted(raw.icao24) + ", " +
-                           Quoted(other_icao24) + ", ...): is it one aircraft?");
+                           Quoted(other_icao24) + ", ...): only the rows of " + Quoted(raw.icao24) +
+                           ", the first, are used; give each aircraft its own file to fit the others");
   return raw;
 }
 

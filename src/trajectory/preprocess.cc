@@ -48,6 +48,20 @@ constexpr double kMaxRoll_rad = kMaxRoll_deg * units::kDeg_rad;
 constexpr double kAltitudeSpike_m = 500.0 * kFoot_m;
 constexpr double kMaxJumpRate_mps = 15000.0 * units::kFootPerMinute_mps;  // twice any airliner climb
 constexpr double kJumpAllowance_m = 50.0 * kFoot_m;  // two 25 ft quantisation steps
+// A position farther from the last than twice the speed allows, plus 2 km (a
+// coarse or stale position fix), is a jump.
+constexpr double kPositionJumpAllowance_m = 2000.0;
+// More than this share of consecutive pairs jumping: several aircraft, not spikes.
+constexpr double kInterleavedShare = 0.25;
+
+// Haversine distance on a sphere of the mean Earth radius.
+double GreatCircleDistance_m(double lat1_deg, double lon1_deg, double lat2_deg, double lon2_deg) {
+  constexpr double kDeg = 3.14159265358979323846 / 180.0, kEarthRadius_m = 6371008.8;
+  const double dlat = (lat2_deg - lat1_deg) * kDeg, dlon = (lon2_deg - lon1_deg) * kDeg;
+  const double a = std::sin(dlat / 2) * std::sin(dlat / 2) +
+                   std::cos(lat1_deg * kDeg) * std::cos(lat2_deg * kDeg) * std::sin(dlon / 2) * std::sin(dlon / 2);
+  return 2.0 * kEarthRadius_m * std::asin(std::min(1.0, std::sqrt(a)));
+}
 constexpr double kVrSpike_mps = 3000.0 * units::kFootPerMinute_mps;
 constexpr double kSpeedSpike_mps = 30.0 * kKnot_mps;
 // Epoch times near 1.6e9 s carry ~2e-7 s of rounding: sample/grid coincidence within 1 us.
@@ -158,6 +172,34 @@ void LongestRun(const std::vector<bool>& mask, size_t* b, size_t* e) {
     if (j - i > *e - *b) { *b = i; *e = j; }
     i = j;
   }
+}
+
+// Two aircraft interleaved in one file (without an icao24 column to tell them
+// apart) make the altitude or the position jump back and forth between
+// consecutive rows, in a large share of them; one aircraft's spikes are a few.
+// Such a file is refused: no spike filter turns it into one climb.
+void CheckOneAircraft(const RawTrajectory& raw, const std::vector<size_t>& idx, const std::vector<double>& t,
+                      const std::vector<double>& h, const std::vector<double>& speed) {
+  const bool positions = !raw.latitude_deg.empty() && !raw.longitude_deg.empty();
+  size_t pairs = 0, jumps = 0, first = 0;
+  for (size_t k = 1; k < idx.size(); ++k) {
+    const double dt = t[k] - t[k - 1];
+    ++pairs;
+    bool jump = std::abs(h[k] - h[k - 1]) > kMaxJumpRate_mps * dt + kJumpAllowance_m;
+    if (positions && !jump) {
+      const double d = GreatCircleDistance_m(raw.latitude_deg[idx[k - 1]], raw.longitude_deg[idx[k - 1]],
+                                             raw.latitude_deg[idx[k]], raw.longitude_deg[idx[k]]);
+      const double fastest = std::max(speed[k], speed[k - 1]);
+      jump = std::isfinite(d) && std::isfinite(fastest) && d > 2.0 * fastest * dt + kPositionJumpAllowance_m;
+    }
+    if (jump && jumps++ == 0) first = k;
+  }
+  if (pairs >= 20 && jumps > kInterleavedShare * pairs)
+    throw DataError(raw.file, raw.line.empty() ? 0 : raw.line[idx[first]], 0,
+                    "the " + std::string(positions ? "altitude or position" : "altitude") +
+                        " jumps between consecutive rows in " + std::to_string(jumps) + " of " +
+                        std::to_string(pairs) + " pairs (first here): this looks like two or more aircraft "
+                        "interleaved in one file; give each aircraft its own file, or add an icao24 column");
 }
 
 }  // namespace
@@ -340,6 +382,7 @@ FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts)
     rebuild();
   };
 
+  CheckOneAircraft(raw, idx, t, h, v);
   const double s = opts.outlier_threshold;
   if (s > 0.0 && idx.size() >= 7) {
     {  // altitude spikes

@@ -233,6 +233,27 @@ std::function<std::string(const Env&, const Run&, const json&)> Warned(const std
   };
 }
 
+// The base climb and a second aircraft's (3,000 ft higher, 0.5 deg north, 0.5 s later, its
+// own icao24), rows interleaved in time; with_icao24 false drops that column.
+Table Interleaved(const Table& base, bool with_icao24) {
+  Table t;
+  t.header = base.header;
+  for (const Row& r : base.rows) {
+    t.rows.push_back(r);
+    Row o = r;
+    o[kTs] = Iso(Epoch(r[kTs]), "%Y-%m-%d %H:%M:%S.500+00:00");
+    o[kIcao] = "abc123";
+    o[kAlt] = Num(std::stod(r[kAlt]) + 3000.0);
+    o[kLat] = Num(std::stod(r[kLat]) + 0.5);
+    t.rows.push_back(o);
+  }
+  if (!with_icao24) {
+    t.header.erase(t.header.begin() + kIcao);
+    for (auto& r : t.rows) r.erase(r.begin() + kIcao);
+  }
+  return t;
+}
+
 std::vector<std::string> Args(const fs::path& p, std::vector<std::string> more = {"--type", "A319"}) {
   more.insert(more.begin(), p.string());
   return more;
@@ -666,6 +687,16 @@ const std::vector<Case>& Cases() {
    [](const Env&, const Run& r, const json&) { return Expect(r.err.find("s3cr3t") == std::string::npos, "file content echoed"); }},
 
   // ---- one climb given several times
+  // Two aircraft in one file, their rows interleaved (the second 3,000 ft higher, 0.5 deg
+  // north, half a second later): with icao24 only the first aircraft's rows are used (was:
+  // fitted as one climb, C_D0 0.06, exit 0); without it the file is refused.
+  {"two_aircraft_interleaved_icao24", false, [](const Env& e) {
+     return Args(Write(e, "interleaved.csv", ToCsv(Interleaved(Base(e), true)))); },
+   0, nullptr, Kept::kSummary, Dropped("another aircraft (icao24 other than the file's first)", 298)},
+  {"two_aircraft_interleaved_no_icao24", false, [](const Env& e) {
+     return Args(Write(e, "interleaved.csv", ToCsv(Interleaved(Base(e), false)))); },
+   65, R"(interleaved\.csv:[0-9]+: the altitude or position jumps between consecutive rows in [0-9]+ of [0-9]+ pairs.*two or more aircraft interleaved)",
+   Kept::kNoSummary, nullptr},
   {"eight_copies_without_icao24", false, [](const Env& e) {  // was: fitted as eight flights
      Table t = Base(e);
      t.header.erase(t.header.begin() + kIcao);
