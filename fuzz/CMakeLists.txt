@@ -19,9 +19,22 @@ target_include_directories(ste_fuzz_input PUBLIC ${PROJECT_SOURCE_DIR}/include P
 target_link_libraries(ste_fuzz_input PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB)
 target_compile_options(ste_fuzz_input PRIVATE -fsanitize=fuzzer-no-link ${STE_FUZZ_SANITIZERS})
 
-foreach(name fuzz_trajectory_csv fuzz_preprocess fuzz_manifest)
+# The writers of text from inputs (gap report, held-out check, drag-polar table).
+add_library(ste_fuzz_writers STATIC
+  ${PROJECT_SOURCE_DIR}/src/gap/report.cc
+  ${PROJECT_SOURCE_DIR}/src/fit/phase_table.cc)
+target_compile_features(ste_fuzz_writers PUBLIC cxx_std_17)
+target_include_directories(ste_fuzz_writers PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(ste_fuzz_writers PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_compile_options(ste_fuzz_writers PRIVATE -fsanitize=fuzzer-no-link ${STE_FUZZ_SANITIZERS})
+
+foreach(name fuzz_trajectory_csv fuzz_preprocess fuzz_manifest fuzz_report_writers)
   add_executable(${name} ${name}.cc)
-  target_link_libraries(${name} PRIVATE ste_fuzz_input)
+  if(name STREQUAL "fuzz_report_writers")
+    target_link_libraries(${name} PRIVATE ste_fuzz_writers)
+  else()
+    target_link_libraries(${name} PRIVATE ste_fuzz_input)
+  endif()
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer ${STE_FUZZ_SANITIZERS})
   target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
 endforeach()

@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # Seed corpora for the fuzz targets from the bundled data: small chunks (header + a few
 # rows) of data/examples/*.csv, dialect variants, and a few manifests.
-#   fuzz/make_corpus.sh <out-dir>     -> <out-dir>/{trajectory_csv,preprocess,manifest}/
+#   fuzz/make_corpus.sh <out-dir>     -> <out-dir>/{trajectory_csv,preprocess,manifest,report_writers}/
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out=${1:?usage: make_corpus.sh <out-dir>}
-mkdir -p "$out/trajectory_csv" "$out/preprocess" "$out/manifest"
+mkdir -p "$out/trajectory_csv" "$out/preprocess" "$out/manifest" "$out/report_writers"
 i=0
 for f in "$root"/data/examples/*.csv; do
   base=$(basename "$f" .csv)
@@ -35,5 +35,10 @@ printf 'typecode;file;note\nA320;"sub/b.csv";"x, y"\n\n' > "$out/manifest/semico
 printf '\xEF\xBB\xBFfile\r\na.csv\r\nmissing.csv\r\n' > "$out/manifest/missing.csv"
 printf 'file,typecode\n,A319\n' > "$out/manifest/empty_cell.csv"
 printf 'path\na.csv\n' > "$out/manifest/no_file_column.csv"
+# Report writers: NUL-separated texts (a typecode, file names, notes), some not UTF-8.
+printf 'A320\0data/A320_sim1_0.csv\0wind: note\0' > "$out/report_writers/plain"
+printf 'B7\xff44\0fl\xc3\x28ight.csv\0\xed\xa0\x80 surrogate\0\xf4\x90\x80\x80 beyond\0"quoted, cell"\n' \
+  > "$out/report_writers/invalid_utf8"
+printf '\xe2\x82\xac\0\xf0\x9f\x9b\xab\0|md|table|\0<b>\0' > "$out/report_writers/valid_multibyte"
 count() { find "$1" -type f | wc -l; }
-echo "corpus: $(count "$out/trajectory_csv") trajectory, $(count "$out/preprocess") preprocess, $(count "$out/manifest") manifest seeds in $out"
+echo "corpus: $(count "$out/trajectory_csv") trajectory, $(count "$out/preprocess") preprocess, $(count "$out/manifest") manifest, $(count "$out/report_writers") report-writer seeds in $out"

@@ -10,7 +10,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 secs=${1:-60}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(trajectory_csv preprocess manifest)
+[ ${#targets[@]} -gt 0 ] || targets=(trajectory_csv preprocess manifest report_writers)
 build=${STE_FUZZ_BUILD_DIR:-$root/build-fuzz}
 jobs=${STE_JOBS:-2}
 command -v clang++ >/dev/null || { echo "fuzz.sh: clang++ not found (apt-get install -y clang libclang-rt-14-dev)" >&2; exit 69; }

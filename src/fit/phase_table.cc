@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "ste/internal/json_output.h"
+#include "ste/internal/text.h"
 #include "ste/physics/constants.h"
 
 namespace ste::fit {
@@ -67,7 +68,7 @@ std::string PhaseTableCsv(const std::vector<PhaseRow>& rows) {
     for (double v : {r.gear_taxi, r.gear_to, r.gear_ld}) s += cell(v, "%.5f");
     s += CsvField(r.warning) + "\n";
   }
-  return s;
+  return internal::ToValidUtf8(s);
 }
 
 std::string PhaseTableJson(const std::vector<PhaseRow>& rows) {

@@ -146,7 +146,7 @@ std::vector<std::string> FlightNames(const std::vector<std::string>& files) {
         break;
       }
     }
-    stems.push_back(stem);
+    stems.push_back(internal::ToValidUtf8(stem));  // names go into CSV, JSON and text outputs
   }
   std::map<std::string, int> count;
   for (const auto& s : stems) ++count[s];

@@ -6,11 +6,6 @@
 
 namespace ste::gap {
 
-const char* ChannelName(int c) {
-  static const char* names[] = {"drag", "altitude", "speed", "vertical_rate"};
-  return c >= 0 && c < kNumChannels ? names[c] : "?";
-}
-
 std::vector<StepMisfit> Misfits(const model::SteModel& m, const double* x) {
   // Index the misfit entry of each (flight, step): interior steps only.
   std::vector<std::vector<int>> index(m.flights.size());

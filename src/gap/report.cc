@@ -216,7 +216,7 @@ std::string GapMarkdown(const GapReport& r, const std::vector<std::string>& plot
         << F(c.measured_sd_mps, 2) << ") | " << F(c.mean_diff_mps, 2) << ", " << F(c.rms_diff_mps, 2) << " | "
         << F(c.zero_wind_rms_mps, 2) << " |" << (c.note.empty() ? "" : " " + c.note) << "\n";
   }
-  return s.str();
+  return ToValidUtf8(s.str());  // file names and notes quote inputs
 }
 
 std::string HoldoutJson(const HoldoutResult& h) {
@@ -264,7 +264,7 @@ std::string HoldoutMarkdown(const HoldoutResult& h) {
     s << "| " << w.fold + 1 << " | " << v << " | " << F(f.cd0, 4) << ", " << F(f.e) << " | " << F(f.reference) << " | "
       << w.file << " | " << F(w.gap_before) << " | " << F(w.gap_after) << " |\n";
   }
-  return s.str();
+  return ToValidUtf8(s.str());  // file names and notes quote inputs
 }
 
 }  // namespace ste::gap

@@ -244,7 +244,7 @@ std::string StanConfigJson(const StanCsvChain& chain, const std::string& csv_fil
   // Values are written in shortest round-trip form: 17 significant digits at most.
   j["output"] = {{"file", csv_file_name}, {"sig_figs", 17}, {"save_cmdstan_config", true}};
   for (const auto& kv : chain.extra_config) j[kv.first] = kv.second;
-  return j.dump(2) + "\n";
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";  // U+FFFD for bytes that are not UTF-8
 }
 
 std::vector<std::string> WriteStanCsvWithConfig(const std::string& csv_path, StanCsvChain chain) {

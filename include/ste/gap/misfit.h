@@ -19,7 +19,10 @@
 namespace ste::gap {
 
 enum Channel { kDrag = 0, kAltitude, kSpeed, kVerticalRate, kNumChannels };
-const char* ChannelName(int c);
+inline const char* ChannelName(int c) {
+  static const char* const names[] = {"drag", "altitude", "speed", "vertical_rate"};
+  return c >= 0 && c < kNumChannels ? names[c] : "?";
+}
 
 struct StepMisfit {
   int flight = 0, step = 0;

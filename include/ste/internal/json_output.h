@@ -18,6 +18,9 @@ namespace ste::internal {
 constexpr int kJsonSchemaVersion = 1;
 
 // `object` with schema_version first, as text with `indent` spaces and a final newline.
+// Text that is not UTF-8 (a file name, a callsign or a cell quoted from an input)
+// is written with U+FFFD for each invalid byte, in keys and values alike, so no
+// input can stop a run at its output (nlohmann's type_error 316).
 // @throw std::invalid_argument if `object` is not a JSON object.
 inline std::string VersionedJson(const nlohmann::json& object, int indent) {
   if (!object.is_object()) throw std::invalid_argument("VersionedJson: the top level must be a JSON object");
@@ -27,7 +30,7 @@ inline std::string VersionedJson(const nlohmann::json& object, int indent) {
     if (it.key() == "schema_version") continue;
     out[it.key()] = nlohmann::ordered_json(it.value());
   }
-  return out.dump(indent) + "\n";
+  return out.dump(indent, ' ', /*ensure_ascii=*/false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace ste::internal
