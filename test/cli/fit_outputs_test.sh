@@ -67,4 +67,18 @@ assert cmp and all(r["fitted"] == "" and r["diff"] == "" for r in cmp), cmp[0]
 md = open(f"{out}/drag_polar_report.md").read()
 assert "fit failed: no polar" in md and "nan" not in md, md
 PY
+# The same MAP, then sampled from there: exit 70 (not 78), summary.json written with the
+# posterior, and the table's row (from the draws) says the MAP did not converge.
+"$fit" "$ex" --max-iterations 1 --global-start never --chains 2 --warmup 100 --draws 100 -q \
+  --out "$dir/failed_sampled" 2>"$dir/stderr_failed_sampled"
+rc=$?
+[ $rc -eq 70 ] || fail "a MAP that did not converge, then sampled: exit $rc, expected 70"
+/usr/bin/python3 - "$dir/failed_sampled" <<'PY' || fail "failed-then-sampled outputs"
+import csv, json, sys
+out = sys.argv[1]
+s = json.load(open(f"{out}/summary.json"))
+assert s["map"]["converged"] is False and s["posterior"]["draws_per_chain"] == 100, s["posterior"]
+t = list(csv.DictReader(open(f"{out}/drag_polar_table.csv")))
+assert t[0]["source"] == "posterior" and "MAP not converged" in t[0]["warning"], t[0]
+PY
 echo "ok"
