@@ -37,4 +37,11 @@ inline CLI::Validator NameValueCheck() {
       "NAME=VALUE");
 }
 
+// A path that is not empty: `--out ""` would otherwise mean "no output" to one
+// tool and "the working directory" to another.
+inline CLI::Validator NonEmptyPath() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string { return s.empty() ? "an empty path; give a directory" : ""; }, "DIR");
+}
+
 }  // namespace ste::cli

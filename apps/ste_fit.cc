@@ -91,7 +91,8 @@ int main(int argc, char** argv) {
                "later one in input order is skipped");
   app.add_option("--type", req.type_override, "ICAO type designator for files without a typecode column (forces it)");
   app.add_option("--out", cli.out_dir, "Output directory: summary.json and steps.csv (per type in a subfolder if several); "
-                                       "an earlier run's files there that this run does not write are removed");
+                                       "an earlier run's files there that this run does not write are removed")
+      ->check(cli::NonEmptyPath());
   app.add_flag("--force", cli.force, "Write into --out even if it holds files ste_fit did not write (they are kept)");
   cli::AddAircraftTableOptions(app, &cli.aircraft_file, &cli.engines_file);
   cli::ThrustLevelCli thrust_cli;

@@ -61,7 +61,8 @@ int main(int argc, char** argv) {
   app.add_option("--type", type_override, "ICAO type designator for files without a typecode column");
   app.add_option("--out", out_dir, "Output directory (gap.json, report.md; per type in a subfolder if several); an "
                                    "earlier run's files there that this run does not write are removed")
-      ->required();
+      ->required()
+      ->check(cli::NonEmptyPath());
   app.add_flag("--force", force, "Write into --out even if it holds files ste_gap did not write (they are kept)");
   cli::AddAircraftTableOptions(app, &aircraft_file, &engines_file);
   cli::ThrustLevelCli thrust_cli;

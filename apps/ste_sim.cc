@@ -201,7 +201,8 @@ int main(int argc, char** argv) {
                  "                  groundspeed|altitude)");
   app.add_option("--out", out_dir, "output directory (created if missing); an earlier run's files there that this "
                                    "run does not write are removed")
-      ->required();
+      ->required()
+      ->check(cli::NonEmptyPath());
   app.add_flag("--force", force, "write into --out even if it holds files ste_sim did not write (they are kept)");
   cli::AddAircraftTableOptions(app, &aircraft_file, &engines_file);
   app.add_flag("-q,--quiet", quiet, "print nothing but errors (notes stay in truth.json)");

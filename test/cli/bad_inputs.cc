@@ -532,6 +532,18 @@ const std::vector<Case>& Cases() {
      return Args(Write(e, "flight.csv", ToCsv(Base(e))), {"--type", "A319", "--out", (e.dir / "blocker" / "out").string()}); },
    73, R"(blocker/out: cannot create output directory)", Kept::kNoSummary, [](const Env& e, const Run&, const json&) {
      return Expect(fs::is_regular_file(e.dir / "blocker") && ReadText(e.dir / "blocker").rfind("a file", 0) == 0, "blocker changed"); }},
+  {"out_empty_path", false, [](const Env& e) {
+     return Args(Write(e, "flight.csv", ToCsv(Base(e))), {"--type", "A319", "--out", ""}); },
+   64, R"(--out: an empty path)", Kept::kNoSummary, nullptr},
+  {"out_is_a_file", false, [](const Env& e) {
+     WriteText(e.dir / "notadir", "a file");
+     return Args(Write(e, "flight.csv", ToCsv(Base(e))), {"--type", "A319", "--out", (e.dir / "notadir").string()}); },
+   73, R"(notadir: the output path exists and is not a directory)", Kept::kNoSummary, [](const Env& e, const Run&, const json&) {
+     return Expect(ReadText(e.dir / "notadir") == "a file", "the file was changed"); }},
+  {"out_dangling_symlink", false, [](const Env& e) {
+     fs::create_symlink(e.dir / "nowhere", e.dir / "dangling");
+     return Args(Write(e, "flight.csv", ToCsv(Base(e))), {"--type", "A319", "--out", (e.dir / "dangling").string()}); },
+   73, R"(dangling: cannot create output directory)", Kept::kNoSummary, nullptr},
   {"out_readonly_directory", false, [](const Env& e) {
      if (::geteuid() == 0) throw SkipCase("running as root: permissions do not stop writes");
      fs::create_directories(e.Out());
