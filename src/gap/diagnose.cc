@@ -12,6 +12,7 @@
 
 #include "ste/diagnostics/diagnostics.h"
 #include "ste/fit/map_fit.h"
+#include "ste/gap/plausibility.h"
 #include "ste/model/effect_residuals.h"
 #include "ste/model/ste_model.h"
 #include "ste/sim/simulator.h"
@@ -57,6 +58,13 @@ struct Scored {
   bool cross_validated = false;
   HeldOutMisfit held;  // of the set scored (cross-validated only)
 };
+
+// A fit outside the physical bounds of its effect is not a finding (plausibility.h).
+void MarkImplausible(Candidate* c) {
+  c->implausible = Implausible(c->fit);
+  if (!c->implausible.empty())
+    c->note += (c->note.empty() ? "" : "; ") + std::string("not a finding, implausible: ") + c->implausible;
+}
 
 class Diagnoser {
  public:
@@ -459,6 +467,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     if (e == Effect::kBank && !any_turn) c.note = "no turns in the data (track rate below 0.5 deg/s): no mark possible";
     if (e == Effect::kLag) c.note = "best shift " + std::to_string(full.summary.lag_steps) + " step(s) of the velocity stream";
     if (!shifts.empty()) c.note += (c.note.empty() ? "" : "; ") + std::string("moves against its prior: ") + shifts;
+    MarkImplausible(&c);
     return ev;
   };
   // Two workers: each candidate's fits are independent.
@@ -492,7 +501,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
            c.lr_statistic >= LikelihoodRatioThreshold(o, n_candidates, c.added_parameters);
   };
   auto passes = [&](const Candidate& c) {
-    if (!c.applicable || !(c.cv_gain > 0)) return false;
+    if (!c.applicable || !c.implausible.empty() || !(c.cv_gain > 0)) return false;
     // One or two flights: no cross-validation, so a larger in-sample gain is asked for.
     if (!c.cross_validated) return c.cv_gain >= 3.0 * gain_needed;
     return passes_held_out(c) && passes_in_sample(c);
@@ -535,6 +544,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
       cc.gap_after = ev.full.summary.misfit.per_step - rep.reference.per_step;
       cc.cd0_shift = ev.full.summary.cd0 - base.summary.cd0;
       cc.e_shift = ev.full.summary.e - base.summary.e;
+      MarkImplausible(&cc);
       return ev;
     };
     while (static_cast<int>(chosen.size()) < o.max_effects) {

@@ -1,5 +1,7 @@
 #include "ste/gap/reference_polar.h"
 
+#include "ste/gap/plausibility.h"
+
 #include <cmath>
 
 #include "ste/internal/text.h"
@@ -48,6 +50,7 @@ ReferencePolarCheck CheckReferencePolar(const FitSummary& base, const FitSummary
     if (!c.fit.converged || !c.fit_with_reference.converged || !(c.fit_with_reference.cd0 > 0)) continue;
     const double gain = base_with_reference.cost - c.fit_with_reference.cost;
     r.posterior_gains.emplace_back(c.effect, gain);
+    if (!Implausible(c.fit_with_reference).empty()) continue;  // an implausible fit is no attribution
     if (gain >= c.min_gain && gain > best_gain) {
       best = &c;
       best_gain = gain;

@@ -36,6 +36,8 @@ json FitJson(const FitSummary& f) {
   j["converged"] = f.converged;
   j["parameters"] = json::object();
   for (const auto& [k, v] : f.parameters) j["parameters"][k] = Num(v);
+  j["parameter_range"] = json::object();
+  for (const auto& [k, lh] : f.parameter_range) j["parameter_range"][k] = {Num(lh.first), Num(lh.second)};
   return j;
 }
 
@@ -55,6 +57,7 @@ json CandidateJson(const Candidate& c) {
   j["e_shift"] = Num(c.e_shift);
   j["fit"] = FitJson(c.fit);
   j["note"] = ToValidUtf8(c.note);
+  j["implausible"] = c.implausible;
   return j;
 }
 

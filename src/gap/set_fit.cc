@@ -82,16 +82,26 @@ SetFit FitSet(const aircraft::AircraftSpec& ac, std::vector<trajectory::FlightSe
   // Per-flight effect parameters: their means over flights.
   double dt_sum = 0, w0 = 0, w1 = 0;
   int n_dt = 0, n_w = 0;
+  auto widen = [&s](const char* name, double v) {
+    auto [it, fresh] = s.parameter_range.try_emplace(name, v, v);
+    if (!fresh) it->second = {std::min(it->second.first, v), std::max(it->second.second, v)};
+  };
   for (size_t f = 0; f < m.flights.size(); ++f) {
     const model::FlightLayout& lay = m.layout[f];
     if (lay.delta_t_block >= 0) {
-      dt_sum += r.x[m.program.block(lay.delta_t_block).offset];
+      const double v = r.x[m.program.block(lay.delta_t_block).offset];
+      dt_sum += v;
       ++n_dt;
+      widen("dT_K", v);
     }
     if (lay.wind_block >= 0) {
-      w0 += r.x[m.program.block(lay.wind_block).offset];
-      w1 += r.x[m.program.block(lay.wind_block).offset + 1];
+      const double a = r.x[m.program.block(lay.wind_block).offset];
+      const double b = r.x[m.program.block(lay.wind_block).offset + 1];
+      w0 += a;
+      w1 += b;
       ++n_w;
+      widen("wind_sea_level_mps", a);
+      widen("wind_10000ft_mps", a + b);
     }
   }
   if (n_dt) s.parameters["dT_K"] = dt_sum / n_dt;

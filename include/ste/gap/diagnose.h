@@ -89,6 +89,9 @@ struct Candidate {
   FitSummary fit;
   std::string note;                // identifiability, prior shifts, why it is not applicable
   bool applicable = true;
+  // Why the fit is not a finding: its parameters outside their physical bounds
+  // (plausibility.h); "" when plausible. An implausible candidate is never named.
+  std::string implausible;
 };
 
 // GapReport::verdict_basis when the base fit failed.

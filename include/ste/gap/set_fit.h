@@ -10,6 +10,7 @@
 #pragma once
 
 #include <map>
+#include <utility>
 #include <memory>
 #include <string>
 #include <vector>
@@ -28,6 +29,8 @@ struct FitSummary {
   GapMeasure misfit;
   std::map<std::string, double> parameters;      // fitted effect parameters (shared; per-flight means)
   std::map<std::string, double> parameter_sd;    // their Laplace sd where available
+  // Per-flight parameters (dT_K, wind_*): their smallest and largest value over the flights.
+  std::map<std::string, std::pair<double, double>> parameter_range;
   int lag_steps = 0;
   bool converged = false;
 };
