@@ -406,7 +406,7 @@ int main(int argc, char** argv) {
         return Fail(io::kExitData, "--write-thrust-calibration: no type could be calibrated; " +
                                        cli.write_calibration + " not written");
       }
-      io::WriteFileAtomically(cli.write_calibration, aircraft::ThrustCalibrationCsv(calibration_records));
+      io::WriteFileAtomically(staged(cli.write_calibration), aircraft::ThrustCalibrationCsv(calibration_records));
       if (!cli.quiet) std::cout << "  thrust calibration " << cli.write_calibration << "\n";
     }
     if (!cli.export_openap.empty() && !phase_rows.empty()) {

@@ -46,6 +46,13 @@ assert rec[0]["data_date"] == "2023-03-29", rec
 PY
 # The record reads back as a calibration table.
 "$bin/ste_fit" "$qar" --map-only -q --thrust-calibration "$work/cal.csv" --out "$work/readback" || fail "read back"
+# A record written inside --out is part of the run's set: the next run into that directory is
+# not refused for it (it is the earlier run's file, listed in .ste_outputs).
+for i in 1 2; do
+  "$bin/ste_fit" "$qar" --map-only -q --thrust-factor-prior 1.2,0.1 --write-thrust-calibration "$work/inside/cal.csv" \
+    --out "$work/inside" || fail "calibration record inside --out, run $i"
+done
+grep -qx "cal.csv" "$work/inside/.ste_outputs" || fail "the record inside --out is not in .ste_outputs"
 # Without a recorded mass there is nothing to calibrate: exit 65, no file.
 "$bin/ste_fit" "$root/data/recorder/A320_qar2023_climb_adsb.csv" --map-only -q --thrust-factor-prior 1.2,0.1 \
   --write-thrust-calibration "$work/none.csv" 2>"$work/e_nomass"
