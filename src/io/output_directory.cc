@@ -167,13 +167,9 @@ OutputDirectory::~OutputDirectory() {
 }
 
 std::string OutputDirectory::Path(const std::string& final_path) const {
-  const std::string rel = Relative(base_, final_path);
-  if (rel.empty()) return final_path;
-  const fs::path staged = fs::path(staging_) / rel;
-  std::error_code ec;
-  fs::create_directories(staged.parent_path(), ec);
-  if (ec) CantCreate(FinalPath(staged.parent_path().string()), "cannot create output directory: " + ec.message());
-  return staged.string();
+  if (Relative(base_, final_path).empty()) return final_path;  // outside dir
+  const fs::path p = fs::absolute(final_path);
+  return (fs::path(Directory(p.parent_path().string())) / p.filename()).string();
 }
 
 std::string OutputDirectory::Directory(const std::string& final_dir) const {

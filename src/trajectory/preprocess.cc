@@ -56,7 +56,7 @@ constexpr double kInterleavedShare = 0.25;
 
 // Haversine distance on a sphere of the mean Earth radius.
 double GreatCircleDistance_m(double lat1_deg, double lon1_deg, double lat2_deg, double lon2_deg) {
-  constexpr double kDeg = 3.14159265358979323846 / 180.0, kEarthRadius_m = 6371008.8;
+  constexpr double kDeg = units::kDeg_rad, kEarthRadius_m = 6371008.8;  // IUGG mean radius
   const double dlat = (lat2_deg - lat1_deg) * kDeg, dlon = (lon2_deg - lon1_deg) * kDeg;
   const double a = std::sin(dlat / 2) * std::sin(dlat / 2) +
                    std::cos(lat1_deg * kDeg) * std::cos(lat2_deg * kDeg) * std::sin(dlon / 2) * std::sin(dlon / 2);
