@@ -12,6 +12,7 @@
 
 #include "ste/diagnostics/diagnostics.h"
 #include "ste/fit/map_fit.h"
+#include "ste/gap/paired.h"
 #include "ste/gap/plausibility.h"
 #include "ste/model/effect_residuals.h"
 #include "ste/model/ste_model.h"
@@ -40,15 +41,6 @@ double PriorZ(const std::string& name, double value, const model::ModelOptions& 
     if (name == p.name) return (value - p.mean) / p.sd;
   return (value - model::kWindPrior.mean) / model::kWindPrior.sd;  // wind_sea_level_mps, wind_10000ft_mps
 }
-
-// Held-out misfits of one effect set: per flight (penalised, see
-// PenalisedMisfit) and per block of about 30 steps of each flight, the blocks
-// cut by time fraction so that two effect sets' blocks of a flight cover the
-// same part of its climb (a lag shift trims a few steps) and can be paired.
-struct HeldOutMisfit {
-  std::vector<double> per_flight;
-  std::vector<std::vector<double>> blocks;
-};
 
 // Blocks per flight: one per 30 steps, at least one.
 int BlocksOf(const trajectory::FlightSeries& f) { return std::max(1, static_cast<int>(f.size()) / 30); }
@@ -140,16 +132,10 @@ class Diagnoser {
     const int n = static_cast<int>(flights_.size());
     if (static_cast<size_t>(n) >= kMinCrossValidationFlights) {
       sc.held = HeldOut(s, full.summary.lag_steps);
-      std::vector<double> g;
-      for (int i = 0; i < n; ++i)
-        for (size_t b = 0; b < sc.held.blocks[i].size() && b < reference_held_out.blocks[i].size(); ++b) {
-          const double d = reference_held_out.blocks[i][b] - sc.held.blocks[i][b];
-          if (std::isfinite(d)) g.push_back(d);
-        }
-      const auto [mean, se] = MeanAndStandardError(g);
-      sc.gain = g.empty() ? 0.0 : mean;
-      sc.se = se;
-      sc.score = sc.se > 0 ? sc.gain / sc.se : (sc.gain > 0 ? 1e9 : 0.0);
+      const PairedGain g = ComparePaired(reference_held_out, sc.held);
+      sc.gain = g.pairs ? g.gain : 0.0;
+      sc.se = g.se;
+      sc.score = g.score;
       sc.cross_validated = true;
     } else {  // too few flights: in-sample gain less a BIC penalty for every added parameter
       const double steps = std::max(1, full.summary.misfit.steps);
@@ -297,6 +283,52 @@ ReferencePolarCheck CheckAgainstPublishedPolars(const aircraft::AircraftSpec& ac
   return CheckReferencePolar(base.summary, base_with_reference, fits);
 }
 
+// Before the best candidate is named it must beat the runner-up (the next one
+// that passes) on the same withheld blocks. If it does not, the data do not
+// ask for the richer of the two: the one adding fewer parameters is named
+// (ties: the larger gain), and two members of one confounded family are
+// reported as the family, with what would separate them. Needs the
+// candidates ranked (those that pass first); scored in sample (fewer than 3
+// flights), nothing is compared.
+template <typename HeldOf, typename Passes>
+void SeparateTheBestTwo(HeldOf held_of, double score_needed, Passes passes, GapReport* rep) {
+  std::vector<Candidate>& c = rep->candidates;
+  if (c.size() < 2 || !passes(c[0]) || !passes(c[1]) || !c[0].cross_validated) return;
+  PairedGain pg = ComparePaired(held_of(c[1].effect), held_of(c[0].effect));
+  if (pg.score < score_needed && c[1].added_parameters < c[0].added_parameters) {
+    std::swap(c[0], c[1]);
+    pg.gain = -pg.gain;
+    pg.score = -pg.score;
+  }
+  Separation& sep = rep->separation;
+  sep.first = c[0].effect;
+  sep.second = c[1].effect;
+  sep.paired = pg;
+  sep.separated = pg.score >= score_needed;
+  if (sep.separated) return;
+  Effect a, b;
+  FromString(sep.first, &a);
+  FromString(sep.second, &b);
+  const ConfoundedFamily* family = FamilyOf(a);
+  const std::string versus = sep.first + " and " + sep.second + " explain the misfit alike (paired held-out score " +
+                             Fmt(pg.score, 2) + " of " + sep.first + " against " + sep.second + ", below " +
+                             Fmt(score_needed, 2) + ")";
+  if (family && family == FamilyOf(b)) {
+    sep.family = family->name;
+    sep.separated_by = family->separated_by;
+    rep->notes.push_back(versus + ": an effect of the '" + sep.family +
+                         "' family is there, these data do not say which (" + sep.first + " is named as " +
+                         (c[0].added_parameters < c[1].added_parameters ? "the one with fewer parameters"
+                                                                         : "the larger gain") +
+                         "); " + sep.separated_by + " would separate them");
+  } else {
+    rep->notes.push_back(versus + ": " + sep.first + " is named as " +
+                         (c[0].added_parameters < c[1].added_parameters ? "the one with fewer parameters"
+                                                                         : "the larger gain") +
+                         ", but " + sep.second + " is not excluded");
+  }
+}
+
 }  // namespace
 
 double ScoreThreshold(const GapOptions& o) {
@@ -378,9 +410,25 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     return 0;
   });
   const auto& [n_reference, reference_fit] = reference_result;
-  const std::vector<StepMisfit>& ref_misfits = reference_fit.misfits;
+  // The reference at the data's own noise level: each channel of the simulated
+  // reference scaled by how much noisier the data's residuals are than the
+  // reference flights' at high frequency (misfit.h, HighFrequencyVariance).
+  // The simulated observation model is one author's guess at ADS-B noise
+  // (quantisation, stale repeats, update pattern); an effect has a shape over
+  // tens of seconds and hardly shows step to step, so the scaled reference is
+  // what the base model should leave on these data without any effect.
+  std::vector<StepMisfit> ref_misfits = reference_fit.misfits;
   if (n_reference > 0) {
-    rep.reference = reference_fit.summary.misfit;
+    rep.reference_simulated = reference_fit.summary.misfit;
+    const auto hf_data = HighFrequencyVariance(base.misfits);
+    const auto hf_reference = HighFrequencyVariance(ref_misfits);
+    for (int c = 0; c < kNumChannels; ++c) {
+      const double ratio = hf_data[c] / hf_reference[c];
+      rep.noise_ratio[c] = std::isfinite(ratio) && ratio > 0 ? ratio : 1.0;
+    }
+    for (StepMisfit& m : ref_misfits)
+      for (int c = 0; c < kNumChannels; ++c) m.sq[c] *= rep.noise_ratio[c];
+    rep.reference = Measure(ref_misfits, static_cast<int>(n_reference));
   } else {
     rep.notes.push_back("no reference flight could be simulated from the fitted model (it cannot climb): "
                         "the gap is not defined; candidates are still scored against the base model");
@@ -450,11 +498,32 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     c.gap_after = full.summary.misfit.per_step - rep.reference.per_step;
     c.cd0_shift = full.summary.cd0 - base.summary.cd0;
     c.e_shift = full.summary.e - base.summary.e;
-    Scored sc = d.Score(s, {}, base_held_out, full, base);
+    // The base model refitted from where the candidate ended: both on one
+    // optimiser path, so that a candidate whose fit only found a better point
+    // of the base model's own parameters (e off its bound, other masses) is
+    // not credited with it. A lag's fit is on shifted, trimmed flights: no
+    // start for the base.
+    SetFit base_refit;
+    const SetFit* base_on_path = &base;
+    if (e != Effect::kLag && full.model && full.summary.converged) {
+      FitStart st;
+      st.from = full.model.get();
+      st.from_x = &full.x;
+      base_refit = FitSet(ac, flights, base_options, 0, st, false);
+      if (base_refit.summary.converged && base_refit.summary.misfit.per_step < base.summary.misfit.per_step) {
+        c.base_refit_gain = base.summary.misfit.per_step - base_refit.summary.misfit.per_step;
+        base_on_path = &base_refit;
+      }
+    }
+    Scored sc = d.Score(s, {}, base_held_out, full, *base_on_path);
     ev.held = std::move(sc.held);
     c.cv_gain = sc.gain;
     c.cv_gain_se = sc.se;
-    SetInSample(base, full, AddedParameters(s, {}, flights), &c);
+    SetInSample(*base_on_path, full, AddedParameters(s, {}, flights), &c);
+    if (c.base_refit_gain > 0.01 * base.summary.misfit.per_step)
+      c.note += (c.note.empty() ? "" : "; ") + std::string("the base model refitted from this fit's point removes ") +
+                Fmt(c.base_refit_gain) + " per step itself (the optimiser's, not the effect's): the in-sample gain is " +
+                "measured against that fit";
     c.score = sc.score;
     c.cross_validated = sc.cross_validated;
     // How far each parameter moved from its prior, in prior sd.
@@ -517,6 +586,9 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     return a.score > b.score;
   };
   std::stable_sort(rep.candidates.begin(), rep.candidates.end(), ranks_before);
+  SeparateTheBestTwo(
+      [&](const std::string& effect) -> const HeldOutMisfit& { return cache.at(effect).held; }, score_needed, passes,
+      &rep);
   EffectSet chosen;
   const bool measurable = std::isfinite(rep.gap_se) || ref_misfits.empty();
   if (!rep.candidates.empty() && measurable && passes(rep.candidates.front())) {

@@ -29,6 +29,24 @@ const char* ToString(Effect e) {
   return "?";
 }
 
+const ConfoundedFamily* FamilyOf(Effect e) {
+  // A lower thrust (derate, thrust level), a warmer day (less thrust, thinner
+  // air) and a burning mass all change the excess power smoothly over a climb,
+  // as a heavier aircraft or a higher C_D0 does: only data on the mass, the
+  // fuel or the air, or a segment where thrust matters less, separate them.
+  static const ConfoundedFamily thrust_and_mass = {
+      "thrust and mass",
+      "a known mass (a mass column), fuel flow, airspeed with a temperature column, or the idle descent of the same "
+      "flights"};
+  switch (e) {
+    case Effect::kDerate:
+    case Effect::kThrust:
+    case Effect::kTemperature:
+    case Effect::kFuelBurn: return &thrust_and_mass;
+    default: return nullptr;
+  }
+}
+
 bool FromString(const std::string& name, Effect* e) {
   for (Effect x : AllEffects())
     if (name == ToString(x)) {

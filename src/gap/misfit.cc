@@ -41,13 +41,18 @@ std::vector<StepMisfit> Misfits(const model::SteModel& m, const double* x) {
     StepMisfit& s = out[at];
     if (t.kind == model::ResidualTerm::kDragCoefficient) {
       s.sq[kDrag] += r[0] * r[0];
+      s.r[kDrag] += r[0];
     } else if (t.cost->num_residuals() == 2) {  // {h, V} observations
       s.sq[kAltitude] += r[0] * r[0];
       s.sq[kSpeed] += r[1] * r[1];
+      s.r[kAltitude] += r[0];
+      s.r[kSpeed] += r[1];
     } else if (t.blocks.size() == 2 && t.blocks[1] == m.layout[t.flight].wind_block) {
       s.sq[kSpeed] += r[0] * r[0];  // groundspeed against V + wind
+      s.r[kSpeed] += r[0];
     } else {
       s.sq[kVerticalRate] += r[0] * r[0];
+      s.r[kVerticalRate] += r[0];
     }
   }
   return out;
@@ -70,6 +75,18 @@ GapMeasure Measure(const std::vector<StepMisfit>& misfits, int n_flights) {
   }
   for (int f = 0; f < n_flights; ++f) g.per_flight[f] = count[f] ? g.per_flight[f] / count[f] : NAN;
   return g;
+}
+
+std::array<double, kNumChannels> HighFrequencyVariance(const std::vector<StepMisfit>& m) {
+  std::array<double, kNumChannels> sum{};
+  int n = 0;
+  for (size_t i = 1; i < m.size(); ++i) {
+    if (m[i].flight != m[i - 1].flight || m[i].step != m[i - 1].step + 1) continue;
+    for (int c = 0; c < kNumChannels; ++c) sum[c] += 0.5 * (m[i].r[c] - m[i - 1].r[c]) * (m[i].r[c] - m[i - 1].r[c]);
+    ++n;
+  }
+  for (double& v : sum) v = n ? v / n : NAN;
+  return sum;
 }
 
 std::pair<double, double> MeanAndStandardError(const std::vector<double>& v) {

@@ -58,6 +58,7 @@ json CandidateJson(const Candidate& c) {
   j["fit"] = FitJson(c.fit);
   j["note"] = ToValidUtf8(c.note);
   j["implausible"] = c.implausible;
+  j["base_refit_gain"] = Num(c.base_refit_gain);
   return j;
 }
 
@@ -101,6 +102,8 @@ std::string GapJson(const GapReport& r) {
   j["gap"]["after"] = Num(r.gap_after);
   j["gap"]["reference"] = Num(r.reference.per_step);
   j["gap"]["se"] = Num(r.gap_se);
+  j["gap"]["reference_simulated"] = Num(r.reference_simulated.per_step);
+  for (int c = 0; c < kNumChannels; ++c) j["gap"]["noise_ratio"][ChannelName(c)] = Num(r.noise_ratio[c]);
   j["gap"]["significant"] = r.gap_significant;
   j["misfit"]["before"] = MeasureJson(r.before);
   j["misfit"]["after"] = MeasureJson(r.after);
@@ -124,6 +127,16 @@ std::string GapJson(const GapReport& r) {
                                      {"candidate_cd0", Num(rp.candidate_cd0)},
                                      {"shrink", Num(rp.shrink)},
                                      {"note", ToValidUtf8(rp.note)}};
+  const Separation& sep = r.separation;
+  j["verdict"]["separation"] = {{"first", sep.first},
+                                {"second", sep.second},
+                                {"paired_gain", Num(sep.paired.gain)},
+                                {"paired_se", Num(sep.paired.se)},
+                                {"paired_score", Num(sep.paired.score)},
+                                {"pairs", sep.paired.pairs},
+                                {"separated", sep.separated},
+                                {"family", sep.family},
+                                {"separated_by", sep.separated_by}};
   j["verdict"]["shrink"] = Num(r.shrink);
   j["verdict"]["notes"] = ToValidUtf8(r.notes);
   j["verdict"]["score_threshold"] = Num(r.score_threshold);
@@ -160,7 +173,14 @@ std::string GapMarkdown(const GapReport& r, const std::vector<std::string>& plot
   s << "Misfit per step (sum of squared whitened residuals at the MAP point): data " << F(r.before.per_step)
     << ", flights simulated from the fitted model " << F(r.reference.per_step) << ". Gap " << F(r.gap_before)
     << " +- " << F(r.gap_se)
-    << (r.gap_significant ? " (significant)" : " (not significant)") << ".\n\n";
+    << (r.gap_significant ? " (significant)" : " (not significant)") << ".";
+  if (std::isfinite(r.reference_simulated.per_step)) {
+    s << " The reference is the simulated flights' " << F(r.reference_simulated.per_step)
+      << " scaled per channel to the data's own high-frequency noise (variance ratio";
+    for (int c = 0; c < kNumChannels; ++c) s << (c ? ", " : " ") << ChannelName(c) << " " << F(r.noise_ratio[c], 2);
+    s << ").";
+  }
+  s << "\n\n";
   s << "**Verdict:** ";
   for (size_t i = 0; i < r.verdict.size(); ++i) s << (i ? ", " : "") << "`" << r.verdict[i] << "`";
   s << "; gap after " << F(r.gap_after) << ", shrink " << F(100 * r.shrink, 0) << " %";
@@ -169,6 +189,10 @@ std::string GapMarkdown(const GapReport& r, const std::vector<std::string>& plot
       << F(r.reference_polar.base_cd0_with_reference, 4) << " -> " << F(r.reference_polar.candidate_cd0_with_reference, 4)
       << ", " << F(100 * r.reference_polar.shrink, 0) << " % of its distance to the published median closed)";
   s << ".\n\n";
+  if (!r.separation.second.empty() && r.separation.separated)
+    s << "`" << r.separation.first << "` is named over the runner-up `" << r.separation.second
+      << "` by a paired held-out score of " << F(r.separation.paired.score, 1) << " (gain " << F(r.separation.paired.gain)
+      << " per step over " << r.separation.paired.pairs << " withheld blocks).\n\n";
   for (const auto& n : r.notes) s << "- " << n << "\n";
   s << "\nBase fit: C_D0 " << F(r.base.cd0, 4) << ", e " << F(r.base.e) << ".\n\n";
   link("misfit_altitude.png", "misfit per step along altitude: data before and after the verdict, reference");

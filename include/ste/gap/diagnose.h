@@ -7,7 +7,10 @@
 //  - reference: the same on flights simulated from the fitted model (its C_D0,
 //    e and masses, randomised speed schedules, the ADS-B observation model, no
 //    effect), fitted with the same model from the values they were simulated
-//    with (a local solve);
+//    with (a local solve), each channel scaled to the data's own noise: by the
+//    ratio of the high-frequency variance of the data's residuals to the
+//    reference flights' (HighFrequencyVariance), so that the reference does
+//    not rest on the simulator's noise model;
 //  - gap = misfit - reference (per step); 0 means the data look simulated;
 //  - a candidate's score: the cross-validated gain in misfit per step over the
 //    base model (folds over flights; globals fitted on the training flights and
@@ -24,6 +27,11 @@
 //    ScoreThreshold (one-sided `held_out_alpha`, 1.96 at 2.5 %: does its gain
 //    carry to withheld flights? An effect that helps only held out compensates
 //    for globals fitted without the flight instead of explaining the data);
+//    before one is named, the two best that pass are compared on the same
+//    withheld blocks (paired.h): if the first does not beat the second by
+//    the score threshold, the one adding fewer parameters is named and, when
+//    both belong to one confounded family (effects.h), the family is
+//    reported rather than a member;
 //    ["none"] when no effect passes, unless the reference-polar check
 //    (reference_polar.h) names one: an effect that leaves no mark on the
 //    residuals but brings a C_D0 outside every published clean value inside.
@@ -32,6 +40,7 @@
 //   gap::GapReport r = gap::Diagnose(spec, flights, model_options, o);
 #pragma once
 
+#include <array>
 #include <functional>
 #include <map>
 #include <string>
@@ -40,6 +49,7 @@
 #include "ste/aircraft/aircraft_db.h"
 #include "ste/gap/effects.h"
 #include "ste/gap/misfit.h"
+#include "ste/gap/paired.h"
 #include "ste/gap/reference_polar.h"
 #include "ste/gap/set_fit.h"
 #include "ste/gap/where.h"
@@ -82,6 +92,12 @@ struct Candidate {
   // statistic must reach the chi-square bound LikelihoodRatioThreshold.
   double lr_statistic = 0;
   int added_parameters = 0;
+  // Misfit per step the base model itself removes when refitted from this
+  // candidate's MAP point (its effect parameters dropped): the part of an
+  // apparent gain that is the optimiser's, not the effect's. The in-sample
+  // gain is measured against the better of the two base fits, so a candidate
+  // that changes nothing gains nothing.
+  double base_refit_gain = 0;
   double score = 0;                // cv_gain / cv_gain_se (0 when not cross-validated)
   bool cross_validated = false;    // false with one flight (in-sample gain less a BIC penalty)
   double gap_after = 0;            // gap of the full-data fit with the effect
@@ -94,24 +110,40 @@ struct Candidate {
   std::string implausible;
 };
 
+// The paired held-out comparison of the two best candidates that pass the
+// tests, before one is named (paired.h).
+struct Separation {
+  std::string first, second;  // the named candidate and the runner-up; empty with fewer than two
+  PairedGain paired;          // first against second (gain > 0: first predicts the withheld flights better)
+  bool separated = true;      // paired score at least ScoreThreshold
+  // Not separated and both of one ConfoundedFamily: its name and what would
+  // separate its members; empty otherwise.
+  std::string family, separated_by;
+};
+
 // GapReport::verdict_basis when the base fit failed.
 inline constexpr const char* kBaseFitFailed = "base fit failed";
 
 struct GapReport {
   std::string typecode;
   int flights = 0, steps = 0;
-  GapMeasure before, after, reference;
+  // reference: the simulated reference flights' misfit with each channel
+  // scaled by noise_ratio, the data's high-frequency residual variance over
+  // theirs (misfit.h); reference_simulated: unscaled, at the simulator's noise.
+  GapMeasure before, after, reference, reference_simulated;
+  std::array<double, kNumChannels> noise_ratio{1.0, 1.0, 1.0, 1.0};
   double gap_before = 0, gap_after = 0;   // misfit - reference, per step
   double shrink = 0;                      // 1 - gap_after / gap_before (0 when no gap)
   double gap_se = 0;                      // its standard error (30-step blocks, both sets)
   bool gap_significant = false;
   std::vector<std::string> verdict;       // ranked effect names, or {"none"}
-  // What the verdict rests on: "misfit" (the three tests), "reference polar"
+  // What the verdict rests on: "misfit" (the four tests), "reference polar"
   // (no effect passes them but one brings a C_D0 outside every published clean
   // value inside: reference_polar.h), kBaseFitFailed (the base model's MAP
   // did not converge: nothing was diagnosed), or "none".
   std::string verdict_basis = "none";
   ReferencePolarCheck reference_polar;
+  Separation separation;
   std::vector<std::string> notes;         // what could not be diagnosed and why
   std::vector<WhereEntry> where;
   std::vector<Candidate> candidates;      // single effects: passing ones by gain, then the rest by score

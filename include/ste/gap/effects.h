@@ -30,6 +30,15 @@ EffectSet ParseEffects(const std::string& list);
 model::ModelOptions WithEffects(const model::ModelOptions& base, const EffectSet& s);
 bool Contains(const EffectSet& s, Effect e);
 
+// Effects that trade against each other, and against the masses and C_D0, in
+// a climb: ADS-B data may show that one of them is there without telling which.
+struct ConfoundedFamily {
+  const char* name;
+  const char* separated_by;  // the data that would tell the members apart
+};
+// The family of `e`, or nullptr for an effect with a shape of its own.
+const ConfoundedFamily* FamilyOf(Effect e);
+
 // The velocity stream (one ADS-B airborne-velocity message: speed, track and
 // reported vertical rate, with the smoothed speed and acceleration) read
 // `shift` steps later than altitude: the correction of a velocity stream that

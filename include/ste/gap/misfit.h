@@ -27,6 +27,7 @@ inline const char* ChannelName(int c) {
 struct StepMisfit {
   int flight = 0, step = 0;
   std::array<double, kNumChannels> sq{};  // squared whitened residuals per channel
+  std::array<double, kNumChannels> r{};   // the whitened residuals themselves (summed where a channel has two)
   double total() const { return sq[0] + sq[1] + sq[2] + sq[3]; }
   // Step features for the breakdown (from the MAP trajectory and the data).
   double altitude_m = 0, tas_mps = 0, accel_mps2 = 0, track_rate_radps = 0, time_fraction = 0;
@@ -42,6 +43,15 @@ struct GapMeasure {
   int steps = 0;
 };
 GapMeasure Measure(const std::vector<StepMisfit>& misfits, int n_flights);
+
+// The high-frequency part of each channel's whitened residuals: half the mean
+// squared difference of consecutive steps of a flight. For white noise it is
+// the noise variance; a smooth misfit (an effect's shape over tens of seconds)
+// barely adds to it. The ratio of this number between data and simulated
+// reference flights fitted alike measures how much noisier the data are than
+// the observation model simulated (see diagnose.h, reference). NaN for a
+// channel without consecutive steps.
+std::array<double, kNumChannels> HighFrequencyVariance(const std::vector<StepMisfit>& m);
 
 // Mean of v and its standard error sd / sqrt(n): NaN mean when v is empty,
 // infinite error with fewer than 2 values.
