@@ -72,12 +72,14 @@ class Diagnoser {
       st.from = base_fit_.model.get();
       st.from_x = &base_fit_.x;
     }
-    return FitWithLag(s, flights_, st, base_fit_.files.empty());
+    return FitProfiled(s, flights_, st, base_fit_.files.empty());
   }
 
   // Held-out misfits (penalised), by folds over flights. A lag is profiled on
-  // all flights once (lag_steps) and held.
-  HeldOutMisfit HeldOut(const EffectSet& s, int lag_steps = 0) const {
+  // all flights once (`lag`: its stream and steps) and held.
+  HeldOutMisfit HeldOut(const EffectSet& s, const FitSummary& form = {}) const {
+    const StreamShift lag = form.lag;
+    const model::ModelOptions mo = WithFormOf(model_options(s), form);
     const int n = static_cast<int>(flights_.size());
     const int k = std::min(o_.folds, n);
     HeldOutMisfit out;
@@ -94,11 +96,11 @@ class Diagnoser {
           train.push_back(flights_[i]);
         }
       }
-      const SetFit tr = FitSet(ac_, train, model_options(s), lag_steps, StartFromBase(), false);
+      const SetFit tr = FitSet(ac_, train, mo, lag, StartFromBase(), false);
       FitStart st = StartFromBase();
       st.fix_globals = true;
       st.globals = tr.globals;
-      const SetFit te = FitSet(ac_, test, model_options(s), lag_steps, st, false);
+      const SetFit te = FitSet(ac_, test, mo, lag, st, false);
       for (size_t j = 0; j < test_idx.size(); ++j) {
         const int i = test_idx[j];
         const double penalty = PenalisedMisfit(0.0, s, flights_[i]);
@@ -131,7 +133,7 @@ class Diagnoser {
     Scored sc;
     const int n = static_cast<int>(flights_.size());
     if (static_cast<size_t>(n) >= kMinCrossValidationFlights) {
-      sc.held = HeldOut(s, full.summary.lag_steps);
+      sc.held = HeldOut(s, full.summary);
       const PairedGain g = ComparePaired(reference_held_out, sc.held);
       sc.gain = g.pairs ? g.gain : 0.0;
       sc.se = g.se;
@@ -159,18 +161,27 @@ class Diagnoser {
     return st;
   }
 
-  SetFit FitWithLag(const EffectSet& s, const std::vector<trajectory::FlightSeries>& flights, const FitStart& st,
+  SetFit FitProfiled(const EffectSet& s, const std::vector<trajectory::FlightSeries>& flights, const FitStart& st,
                     bool global) const {
-    const model::ModelOptions mo = model_options(s);
-    if (!Contains(s, Effect::kLag)) return FitSet(ac_, flights, mo, 0, st, global);
+    // Profiled over the effects' forms: the config effect's retraction rule,
+    // and a lag's shift and the stream it applies to (no shift is the same fit
+    // for either stream: once).
     SetFit best;
     bool have = false;
-    for (int lag = -o_.max_lag_steps; lag <= o_.max_lag_steps; ++lag) {
-      SetFit f = FitSet(ac_, flights, mo, lag, st, global && lag == 0);
-      if (!have || f.summary.misfit.per_step < best.summary.misfit.per_step) {
-        best = std::move(f);
-        have = true;
-      }
+    auto keep = [&](SetFit f) {
+      if (!have || f.summary.misfit.per_step < best.summary.misfit.per_step) best = std::move(f);
+      have = true;
+    };
+    const bool config = Contains(s, Effect::kConfig);
+    for (bool at_acceleration : {false, true}) {
+      if (at_acceleration && !config) break;
+      model::ModelOptions mo = model_options(s);
+      mo.effects.config_at_acceleration = at_acceleration;
+      keep(FitSet(ac_, flights, mo, {}, st, global && !at_acceleration));
+      if (!Contains(s, Effect::kLag)) continue;
+      for (LagStream stream : AllLagStreams())
+        for (int steps = -o_.max_lag_steps; steps <= o_.max_lag_steps; ++steps)
+          if (steps != 0) keep(FitSet(ac_, flights, mo, {steps, stream}, st, false));
     }
     return best;
   }
@@ -397,7 +408,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
       const int index = std::stoi(f.file.substr(f.file.rfind('_') + 1));
       st.mass_by_file[f.file] = std::clamp(base.flight_mass_kg[index / o.reference_per_flight], ac.oew_kg * 1.02, ac.mtow_kg);
     }
-    out.second = FitSet(ac, ref_flights, base_options, 0, st, false);
+    out.second = FitSet(ac, ref_flights, base_options, {}, st, false);
     return out;
   };
   std::pair<size_t, SetFit> reference_result;
@@ -509,7 +520,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
       FitStart st;
       st.from = full.model.get();
       st.from_x = &full.x;
-      base_refit = FitSet(ac, flights, base_options, 0, st, false);
+      base_refit = FitSet(ac, flights, base_options, {}, st, false);
       if (base_refit.summary.converged && base_refit.summary.misfit.per_step < base.summary.misfit.per_step) {
         c.base_refit_gain = base.summary.misfit.per_step - base_refit.summary.misfit.per_step;
         base_on_path = &base_refit;
@@ -534,7 +545,13 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
                                          " prior sd from its prior mean)";
     }
     if (e == Effect::kBank && !any_turn) c.note = "no turns in the data (track rate below 0.5 deg/s): no mark possible";
-    if (e == Effect::kLag) c.note = "best shift " + std::to_string(full.summary.lag_steps) + " step(s) of the velocity stream";
+    if (e == Effect::kConfig)
+      c.note = full.summary.flaps_at_acceleration
+                   ? "flaps retracting where each flight's first acceleration starts (below 6,000 ft)"
+                   : "flaps retracting at 4,000 ft";
+    if (e == Effect::kLag)
+      c.note = "best shift " + std::to_string(full.summary.lag.steps) + " step(s) of the " + ToString(full.summary.lag.stream) +
+               (full.summary.lag.stream == LagStream::kGroundspeed ? " (against altitude and vertical rate)" : " (against altitude)");
     if (!shifts.empty()) c.note += (c.note.empty() ? "" : "; ") + std::string("moves against its prior: ") + shifts;
     MarkImplausible(&c);
     return ev;

@@ -94,19 +94,36 @@ model::ModelOptions WithEffects(const model::ModelOptions& base, const EffectSet
   return o;
 }
 
-trajectory::FlightSeries ShiftVelocityStream(const trajectory::FlightSeries& f, int shift) {
+const std::vector<LagStream>& AllLagStreams() {
+  static const std::vector<LagStream> all = {LagStream::kVelocityMessage, LagStream::kGroundspeed};
+  return all;
+}
+
+const char* ToString(LagStream s) {
+  switch (s) {
+    case LagStream::kVelocityMessage: return "velocity message";
+    case LagStream::kGroundspeed: return "groundspeed";
+  }
+  return "?";
+}
+
+trajectory::FlightSeries ShiftStream(const trajectory::FlightSeries& f, StreamShift s) {
+  const int shift = s.steps;
   const int n = static_cast<int>(f.size());
   const int m = n - std::abs(shift);
-  if (m < 5) throw std::invalid_argument("ShiftVelocityStream: too few steps left after the shift");
+  if (m < 5) throw std::invalid_argument("ShiftStream: too few steps left after the shift");
   const int lo = std::max(0, -shift);  // first kept index of the other streams
   trajectory::FlightSeries g = f;
   auto take = [&](const std::vector<double>& v, int offset) {
     if (v.empty()) return v;
     return std::vector<double>(v.begin() + lo + offset, v.begin() + lo + offset + m);
   };
-  for (auto* v : {&g.tas_mps, &g.accel_mps2, &g.tas_obs_mps, &g.groundspeed_obs_mps, &g.vs_obs_mps,
-                  &g.track_rate_radps, &g.wind_accel_mps2, &g.load_factor})  // roll: BDS 5,0 with track rate
+  // The speed and what is derived from it move in either form; roll (BDS 5,0)
+  // goes with the track rate.
+  for (auto* v : {&g.tas_mps, &g.accel_mps2, &g.tas_obs_mps, &g.groundspeed_obs_mps, &g.track_rate_radps,
+                  &g.wind_accel_mps2, &g.load_factor})
     *v = take(*v, shift);
+  g.vs_obs_mps = take(g.vs_obs_mps, s.stream == LagStream::kVelocityMessage ? shift : 0);
   for (auto* v : {&g.altitude_m, &g.vs_mps, &g.gamma_rad, &g.altitude_obs_m, &g.temperature_obs_K, &g.mass_obs_kg})
     *v = take(*v, 0);
   g.time_s.resize(m);

@@ -36,6 +36,8 @@ json FitJson(const FitSummary& f) {
   j["converged"] = f.converged;
   j["parameters"] = json::object();
   for (const auto& [k, v] : f.parameters) j["parameters"][k] = Num(v);
+  j["lag_stream"] = f.lag.steps != 0 ? ToString(f.lag.stream) : "";
+  j["flaps_at_acceleration"] = f.flaps_at_acceleration;
   j["parameter_range"] = json::object();
   for (const auto& [k, lh] : f.parameter_range) j["parameter_range"][k] = {Num(lh.first), Num(lh.second)};
   return j;

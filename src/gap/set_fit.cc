@@ -18,10 +18,16 @@ std::vector<int> SharedBlocks(const model::SteModel& m) {
           m.effect_blocks.critical_mach, m.thrust_level_block};
 }
 
+model::ModelOptions WithFormOf(model::ModelOptions options, const FitSummary& fit) {
+  options.effects.config_at_acceleration = options.effects.config && fit.flaps_at_acceleration;
+  return options;
+}
+
 SetFit FitSet(const aircraft::AircraftSpec& ac, std::vector<trajectory::FlightSeries> flights,
-              const model::ModelOptions& options, int lag_steps, const FitStart& start, bool global) {
+              const model::ModelOptions& options, StreamShift lag, const FitStart& start, bool global) {
+  const int lag_steps = lag.steps;
   if (lag_steps != 0)
-    for (auto& f : flights) f = ShiftVelocityStream(f, lag_steps);
+    for (auto& f : flights) f = ShiftStream(f, lag);
   auto model_ptr = std::make_shared<model::SteModel>(model::BuildSteModel(ac, flights, options));
   model::SteModel& m = *model_ptr;
   std::vector<double>& x0 = m.program.mutable_initial();
@@ -64,7 +70,8 @@ SetFit FitSet(const aircraft::AircraftSpec& ac, std::vector<trajectory::FlightSe
   s.e = r.e;
   s.cost = r.cost;
   s.converged = r.converged;
-  s.lag_steps = lag_steps;
+  s.lag = lag;
+  s.flaps_at_acceleration = options.effects.config && options.effects.config_at_acceleration;
   out.misfits = Misfits(m, r.x.data());
   out.model = model_ptr;
   out.x = r.x;

@@ -128,7 +128,7 @@ ValidationResult RunValidation(const ValidateOptions& o) {
           twin_flights.push_back(trajectory::Preprocess(f.observed, o.gap.preprocess));
           twin_flights.back().file = c.type + "_twin_" + std::to_string(twin_flights.size());
         }
-        const SetFit twin_fit = FitSet(ac, twin_flights, mo, 0, FitStart{}, true);
+        const SetFit twin_fit = FitSet(ac, twin_flights, mo, {}, FitStart{}, true);
         twin_misfits = twin_fit.misfits;
         twin_per_step = twin_fit.summary.misfit.per_step;
       }

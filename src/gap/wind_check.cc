@@ -40,7 +40,7 @@ WindCheck CheckWind(const aircraft::AircraftSpec& ac, const std::vector<trajecto
     throw std::invalid_argument("CheckWind: the groundspeed-only view of " + tas.file + " still uses TAS");
   std::vector<trajectory::FlightSeries> set = flights;
   set[index] = view;
-  const SetFit fit = FitSet(ac, set, WithEffects(base, {Effect::kWind}), 0, FitStart{}, true);
+  const SetFit fit = FitSet(ac, set, WithEffects(base, {Effect::kWind}), {}, FitStart{}, true);
   const model::SteModel& m = *fit.model;
   const int wb = m.layout[index].wind_block;
   if (wb < 0) throw std::logic_error("CheckWind: the view has no wind block");

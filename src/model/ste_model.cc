@@ -41,6 +41,27 @@ double RollLoadFactor(const trajectory::FlightSeries& f, size_t t) {
   return t < f.load_factor.size() && std::isfinite(f.load_factor[t]) ? f.load_factor[t] : 1.0;
 }
 
+double FlapRetractionAltitude(const trajectory::FlightSeries& f, double fallback_m) {
+  constexpr double kAccelerating_mps2 = 0.15;  // the phase threshold of docs/gap.md
+  constexpr double kSustained_s = 20.0;
+  constexpr double kCleanUpBelow_m = 6000.0 * units::kFoot_m;
+  const size_t n = f.size();
+  const size_t w = std::max<size_t>(1, static_cast<size_t>(std::lround(kSustained_s / std::max(f.dt_s, 1e-3))));
+  if (f.accel_mps2.size() < n || n < w) return fallback_m;
+  double sum = 0;
+  for (size_t t = 0; t < w; ++t) sum += f.accel_mps2[t];
+  for (size_t t = 0;; ++t) {  // window [t, t + w)
+    if (f.altitude_m[t] >= kCleanUpBelow_m) break;
+    if (sum / w > kAccelerating_mps2) {  // the window holds it: where within the window it starts
+      for (size_t k = t; k < t + w; ++k)
+        if (f.accel_mps2[k] > kAccelerating_mps2) return f.altitude_m[k];
+    }
+    if (t + w >= n) break;
+    sum += f.accel_mps2[t + w] - f.accel_mps2[t];
+  }
+  return fallback_m;
+}
+
 namespace {
 
 std::vector<double> Temperatures(const trajectory::FlightSeries& f, double dT_K) {
@@ -212,6 +233,8 @@ void BuildKinematicFlight(SteModel& m, int fi) {
                         ResidualTerm::kObservation, fi, static_cast<int>(t));
   }
   const bool tau_observed = !f.temperature_obs_K.empty();
+  const double flap_alt_m =
+      eff.config && eff.config_at_acceleration ? FlapRetractionAltitude(f, eff.config_alt_m) : eff.config_alt_m;
   for (size_t t = 0; t < n; ++t) {
     if (t == 0 || t + 1 == n) {
       lay.drag_terms.push_back(-1);
@@ -268,7 +291,7 @@ void BuildKinematicFlight(SteModel& m, int fi) {
     EffectStepData data;
     data.burned_icao_kg = lay.burned_icao_kg[t];
     data.fixed_fuel_factor = o.fuel_burn ? 1.0 : 0.0;
-    data.flap_alt_m = eff.config_alt_m;
+    data.flap_alt_m = flap_alt_m;
     data.wind_accel_mps2 = wind_accel;
     data.load_factor = load_factor;
     // The bank effect infers the bank from the track rate where no roll was recorded.

@@ -63,7 +63,7 @@ namespace ste::gap {
 struct GapOptions {
   EffectSet candidates = AllEffects();
   int folds = 5;                  // cross-validation folds over flights (at most one per flight)
-  int max_lag_steps = 4;          // lag candidates: velocity stream shifted by -4..4 steps
+  int max_lag_steps = 4;          // lag candidates: one stream (LagStream) shifted by -4..4 steps
   // Family-wise false-alarm level of the in-sample likelihood-ratio tests
   // (LikelihoodRatioThreshold) and the one-sided level of each candidate's
   // held-out score (ScoreThreshold).

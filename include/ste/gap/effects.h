@@ -39,11 +39,30 @@ struct ConfoundedFamily {
 // The family of `e`, or nullptr for an effect with a shape of its own.
 const ConfoundedFamily* FamilyOf(Effect e);
 
-// The velocity stream (one ADS-B airborne-velocity message: speed, track and
-// reported vertical rate, with the smoothed speed and acceleration) read
-// `shift` steps later than altitude: the correction of a velocity stream that
-// lags by shift * dt. The result is
-// shorter by |shift| steps. @throw std::invalid_argument if fewer than 5 steps remain.
-trajectory::FlightSeries ShiftVelocityStream(const trajectory::FlightSeries& f, int shift);
+// Which observations a time lag delays against the others. ADS-B carries
+// altitude in the position message and groundspeed, track and vertical rate
+// in the airborne-velocity message; receivers and trackers also smooth or
+// resample either, so a lag may sit between the messages or between the
+// speed and the rest.
+enum class LagStream {
+  kVelocityMessage,  // groundspeed, track and vertical rate against altitude
+  kGroundspeed,      // groundspeed and track against altitude and vertical rate
+};
+const std::vector<LagStream>& AllLagStreams();
+// "velocity message", "groundspeed".
+const char* ToString(LagStream s);
+
+// A lag correction: `steps` steps of `stream`.
+struct StreamShift {
+  int steps = 0;
+  LagStream stream = LagStream::kVelocityMessage;
+};
+
+// The flight with `s.stream` (and the smoothed speed and acceleration that
+// follow from the groundspeed) read s.steps steps later than the other
+// observations: the correction of a stream that lags by steps * dt. The result
+// is shorter by |steps| steps. @throw std::invalid_argument if fewer than 5
+// steps remain.
+trajectory::FlightSeries ShiftStream(const trajectory::FlightSeries& f, StreamShift s);
 
 }  // namespace ste::gap

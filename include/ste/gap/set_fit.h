@@ -5,7 +5,7 @@
 // the result and its parameters by name.
 //
 //   gap::FitStart st;                       // defaults: prior start, everything free
-//   gap::SetFit f = gap::FitSet(ac, flights, gap::WithEffects(base, {gap::Effect::kConfig}), 0, st, true);
+//   gap::SetFit f = gap::FitSet(ac, flights, gap::WithEffects(base, {gap::Effect::kConfig}), {}, st, true);
 //   f.summary.misfit.per_step; f.globals.at("flap_dcd0");
 #pragma once
 
@@ -31,7 +31,8 @@ struct FitSummary {
   std::map<std::string, double> parameter_sd;    // their Laplace sd where available
   // Per-flight parameters (dT_K, wind_*): their smallest and largest value over the flights.
   std::map<std::string, std::pair<double, double>> parameter_range;
-  int lag_steps = 0;
+  StreamShift lag;  // the lag correction the fit was made with (0 steps: none)
+  bool flaps_at_acceleration = false;  // config: retraction where each flight accelerates (model_options.h)
   bool converged = false;
 };
 
@@ -59,14 +60,18 @@ struct SetFit {
   std::vector<std::string> files;
 };
 
+// `options` with the effect forms a fit was made with (the config effect's
+// retraction rule), so that held-out fits use the form the full fit chose.
+model::ModelOptions WithFormOf(model::ModelOptions options, const FitSummary& fit);
+
 // thrust_factor, flap_dcd0, fuel_factor, critical_mach.
 const std::vector<std::string>& SharedBlockNames();
 
-// Fits `flights` (velocity stream shifted by lag_steps) under `options`.
+// Fits `flights` (one stream shifted by `lag`, ShiftStream) under `options`.
 // global: allow the NLopt global start. @throw std::out_of_range if
 // fix_globals is set and a needed global is missing.
 SetFit FitSet(const aircraft::AircraftSpec& ac, std::vector<trajectory::FlightSeries> flights,
-              const model::ModelOptions& options, int lag_steps, const FitStart& start, bool global);
+              const model::ModelOptions& options, StreamShift lag, const FitStart& start, bool global);
 
 // Parameters each flight fits on its own under an effect set (each carries a
 // BIC penalty log(n)/n when the flight is held out).

@@ -43,6 +43,10 @@ struct EffectTerms {
   // log f ~ N(log f_base, kThrustCandidateLogSd), whatever the base model holds.
   bool thrust = false;
   double config_alt_m = 1219.2;  // 4,000 ft
+  // The flaps retract where each flight's first sustained acceleration starts
+  // below 6,000 ft (FlapRetractionAltitude), at config_alt_m for a flight
+  // without one; false: at config_alt_m for every flight.
+  bool config_at_acceleration = false;
   bool any() const { return wind || temperature || derate || bank || config || fuelburn || compressibility; }
 };
 

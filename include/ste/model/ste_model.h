@@ -33,6 +33,12 @@ double WindAcceleration(const trajectory::FlightSeries& f, size_t t);
 // (FlightSeries::load_factor), 1 where none was recorded.
 double RollLoadFactor(const trajectory::FlightSeries& f, size_t t);
 
+// Where the config effect's flaps retract on flight f: the altitude at which
+// its first sustained acceleration (dV/dt above 0.15 m/s^2 on average over
+// 20 s) starts below 6,000 ft, where airlines clean up the wing; `fallback_m`
+// for a flight without one.
+double FlapRetractionAltitude(const trajectory::FlightSeries& f, double fallback_m);
+
 struct FlightLayout {
   int mass_block = -1;               // per-flight mass (kPerFlight, kTied); -1 otherwise
   std::vector<int> step_mass_blocks;  // per-step masses (kPerStep, kTied)

@@ -1,4 +1,4 @@
-// Effect vocabulary parsing and the velocity-stream shift.
+// Effect vocabulary parsing and the stream shifts of the lag candidate.
 #include "ste/gap/effects.h"
 
 #include <gtest/gtest.h>
@@ -46,17 +46,29 @@ trajectory::FlightSeries Ramp(int n) {
 
 TEST(Effects, ShiftReadsTheVelocityStreamLater) {
   const trajectory::FlightSeries f = Ramp(20);
-  const trajectory::FlightSeries g = ShiftVelocityStream(f, 3);  // velocity lags by 3 s: read it 3 s later
+  const trajectory::FlightSeries g = ShiftStream(f, {3, LagStream::kVelocityMessage});  // velocity lags by 3 s: read it 3 s later
   ASSERT_EQ(g.size(), 17u);
   EXPECT_DOUBLE_EQ(g.altitude_m[0], f.altitude_m[0]);
   EXPECT_DOUBLE_EQ(g.tas_obs_mps[0], f.tas_obs_mps[3]);
   EXPECT_DOUBLE_EQ(g.vs_obs_mps[16], f.vs_obs_mps[19]);
-  const trajectory::FlightSeries h = ShiftVelocityStream(f, -2);
+  const trajectory::FlightSeries h = ShiftStream(f, {-2, LagStream::kVelocityMessage});
   ASSERT_EQ(h.size(), 18u);
   EXPECT_DOUBLE_EQ(h.altitude_m[0], f.altitude_m[2]);
   EXPECT_DOUBLE_EQ(h.tas_obs_mps[0], f.tas_obs_mps[0]);
   EXPECT_DOUBLE_EQ(h.t0_epoch_s, f.t0_epoch_s + 2.0);
-  EXPECT_THROW(ShiftVelocityStream(Ramp(6), 2), std::invalid_argument);
+  EXPECT_THROW(ShiftStream(Ramp(6), {2, LagStream::kGroundspeed}), std::invalid_argument);
+}
+
+TEST(Effects, AGroundspeedShiftLeavesTheVerticalRateWithTheAltitude) {
+  const trajectory::FlightSeries f = Ramp(20);
+  const trajectory::FlightSeries g = ShiftStream(f, {3, LagStream::kGroundspeed});
+  ASSERT_EQ(g.size(), 17u);
+  EXPECT_DOUBLE_EQ(g.tas_obs_mps[0], f.tas_obs_mps[3]);
+  EXPECT_DOUBLE_EQ(g.vs_obs_mps[0], f.vs_obs_mps[0]);  // reported vertical rate: altitude's time
+  EXPECT_DOUBLE_EQ(g.altitude_obs_m[16], f.altitude_obs_m[16]);
+  const trajectory::FlightSeries h = ShiftStream(f, {-2, LagStream::kGroundspeed});
+  EXPECT_DOUBLE_EQ(h.vs_obs_mps[0], f.vs_obs_mps[2]);
+  EXPECT_DOUBLE_EQ(h.tas_obs_mps[0], f.tas_obs_mps[0]);
 }
 
 }  // namespace
