@@ -51,7 +51,18 @@ std::vector<LocalFit> LocalPolynomialFit(const std::vector<double>& t_s, const s
       const double eps = 1e-9 * std::max(1.0, half);
       lo = std::lower_bound(ts.begin(), ts.end(), te - half - eps) - ts.begin();
       hi = std::upper_bound(ts.begin(), ts.end(), te + half + eps) - ts.begin();
-      if (static_cast<int>(hi - lo) >= min_n || half >= max_half) break;
+      // Samples on both sides of te as well: in a reception gap the nearest
+      // min_n samples may all lie on one side, and a polynomial extrapolated
+      // from them (stale, quantised values) runs off by hundreds of metres.
+      // (Only where the data go on past te: at their ends a fit is one-sided.)
+      bool both_sides = true;
+      if (!ts.empty()) {
+        const auto first = ts.begin() + lo, last = ts.begin() + hi;
+        const bool left = !(te > ts.front()) || std::lower_bound(first, last, te) != first;
+        const bool right = !(te < ts.back()) || std::upper_bound(first, last, te) != last;
+        both_sides = left && right;
+      }
+      if ((static_cast<int>(hi - lo) >= min_n && both_sides) || half >= max_half) break;
       half = std::min(max_half, half * 1.25);
     }
     const int n = static_cast<int>(hi - lo);

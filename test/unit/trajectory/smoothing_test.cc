@@ -61,6 +61,32 @@ TEST(Smoothing, NanSkippedAndWindowWidens) {
   EXPECT_TRUE(std::isnan(f[0].d1));
 }
 
+// A reception gap: the nearest samples of a point inside it lie on one side, the
+// last ones stale (a value repeated while no new message came). The window
+// widens until it holds samples on both sides, so the fit interpolates across
+// the gap instead of extrapolating the stale tail (by tens of metres here;
+// hundreds on a simulated climb with quantised altitude).
+TEST(Smoothing, AGapIsBridgedFromBothSides) {
+  std::vector<double> t, y;
+  for (int i = 0; i <= 50; ++i) t.push_back(i), y.push_back(i <= 46 ? 10.0 * i : 460.0);  // stale from 47 s
+  for (int i = 74; i <= 120; ++i) t.push_back(i), y.push_back(10.0 * i);
+  LocalFitOptions o;
+  o.window_s = 10.0;
+  o.order = 2;
+  o.max_window_s = 60.0;
+  // At 54 s the 4 nearest samples (47-50 s) are all stale: a fit from them
+  // alone reads 460 m and a climb rate of 0. From both sides: 526 m and 9.9 m/s
+  // (least squares over 30-77 s; the truth is 540 m and 10 m/s).
+  const auto f = LocalPolynomialFit(t, y, {54.0}, o);
+  ASSERT_GT(f[0].n, 0);
+  EXPECT_NEAR(f[0].value, 540.0, 20.0);
+  EXPECT_NEAR(f[0].d1, 10.0, 1.0);
+  // At the ends of the data a fit is one-sided, and the window does not widen for it.
+  const auto end = LocalPolynomialFit(t, y, {120.0}, o);
+  EXPECT_NEAR(end[0].value, 1200.0, 1e-9);
+  EXPECT_LE(end[0].n, 12);
+}
+
 TEST(Smoothing, RejectsBadArguments) {
   EXPECT_THROW(LocalPolynomialDerivative({0, 1}, {0}, {0}, 1.0), std::invalid_argument);
   EXPECT_THROW(LocalPolynomialDerivative({0, 0, 1}, {0, 0, 1}, {0}, 1.0), std::invalid_argument);
