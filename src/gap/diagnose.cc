@@ -27,6 +27,23 @@ namespace {
 // two held-out gains means nothing); fewer are scored in sample.
 constexpr size_t kMinCrossValidationFlights = 3;
 
+// The lag of the noise level's variogram (HighFrequencyVariance): about 3 s,
+// so that noise correlated over a second or two (a value repeated until the
+// next message, a smoothed stream) counts in full in data and reference
+// alike, and far below the tens of seconds over which an effect changes the
+// residuals. On an effect-free set of the independent simulator the twin's
+// scaled gap is 0.19 below the data at 1 s (stale altitudes there decorrelate
+// within a step, not in ste_sim) and 0.05 at 3 s. Data on a coarser grid
+// than kNoiseLagMaxDt_s cannot separate noise from misfit this way and keep
+// the simulated reference.
+constexpr double kNoiseLag_s = 3.0;
+constexpr double kNoiseLagMaxDt_s = 3.0;
+// Scaled: the observation channels, whose noise is the ADS-B data's. The
+// drag channel's sigma is the model's, not an observation's, and the energy
+// balance is where the effects show: it keeps the simulated reference.
+constexpr bool kScaledChannel[kNumChannels] = {false, true, true, true};
+static_assert(kDrag == 0, "kScaledChannel is in Channel order");
+
 // Threads for the independent fits of the candidates and of each greedy step.
 constexpr int kWorkers = 2;
 
@@ -265,8 +282,9 @@ void SetInSample(const SetFit& extended, const SetFit& with, int added_parameter
 
 // The reference-polar check (reference_polar.h): with the base fit's C_D0
 // outside the published span, the base model and each candidate are refitted
-// with the published values as the prior of C_D0. A lag candidate is left out:
-// its fit trims steps, so its cost is not comparable.
+// with the published values as the prior of C_D0. A lag candidate is left out
+// (its fit trims steps, so its cost is not comparable), and so is one that is
+// not identifiable (Candidate::not_identifiable).
 ReferencePolarCheck CheckAgainstPublishedPolars(const aircraft::AircraftSpec& ac,
                                                 const std::vector<trajectory::FlightSeries>& flights,
                                                 const model::ModelOptions& base_options, const GapOptions& o,
@@ -278,7 +296,7 @@ ReferencePolarCheck CheckAgainstPublishedPolars(const aircraft::AircraftSpec& ac
   const FitSummary base_with_reference = dr.FitAll({}).summary;
   std::vector<const Candidate*> todo;
   for (const Candidate& c : candidates)
-    if (c.applicable && c.effect != ToString(Effect::kLag)) todo.push_back(&c);
+    if (c.applicable && c.effect != ToString(Effect::kLag) && c.not_identifiable.empty()) todo.push_back(&c);
   const int n_candidates = static_cast<int>(o.candidates.size());
   const std::vector<ReferenceCandidate> fits =
       ParallelMap<ReferenceCandidate>(static_cast<int>(todo.size()), kWorkers, [&](int i) {
@@ -431,11 +449,21 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   std::vector<StepMisfit> ref_misfits = reference_fit.misfits;
   if (n_reference > 0) {
     rep.reference_simulated = reference_fit.summary.misfit;
-    const auto hf_data = HighFrequencyVariance(base.misfits);
-    const auto hf_reference = HighFrequencyVariance(ref_misfits);
-    for (int c = 0; c < kNumChannels; ++c) {
-      const double ratio = hf_data[c] / hf_reference[c];
-      rep.noise_ratio[c] = std::isfinite(ratio) && ratio > 0 ? ratio : 1.0;
+    std::vector<double> dts;
+    for (const auto& f : flights) dts.push_back(f.dt_s);
+    std::nth_element(dts.begin(), dts.begin() + dts.size() / 2, dts.end());
+    const double dt = dts[dts.size() / 2];
+    if (dt <= kNoiseLagMaxDt_s) {
+      const int lag = std::max(1, static_cast<int>(std::lround(kNoiseLag_s / dt)));
+      const auto hf_data = HighFrequencyVariance(base.misfits, lag);
+      const auto hf_reference = HighFrequencyVariance(ref_misfits, lag);
+      for (int c = 0; c < kNumChannels; ++c) {
+        const double ratio = hf_data[c] / hf_reference[c];
+        if (kScaledChannel[c] && std::isfinite(ratio) && ratio > 0) rep.noise_ratio[c] = ratio;
+      }
+    } else {
+      rep.notes.push_back("update interval " + Fmt(dt, 1) + " s: the data's own noise level cannot be told from " +
+                          "their misfit at this spacing; the reference is the simulated flights' unscaled");
     }
     for (StepMisfit& m : ref_misfits)
       for (int c = 0; c < kNumChannels; ++c) m.sq[c] *= rep.noise_ratio[c];
@@ -554,6 +582,10 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
                (full.summary.lag.stream == LagStream::kGroundspeed ? " (against altitude and vertical rate)" : " (against altitude)");
     if (!shifts.empty()) c.note += (c.note.empty() ? "" : "; ") + std::string("moves against its prior: ") + shifts;
     MarkImplausible(&c);
+    if (e == Effect::kWind || e == Effect::kTemperature)
+      c.not_identifiable = std::string("a per-flight ") + (e == Effect::kWind ? "wind" : "ISA deviation") +
+                           " fitted without " + (e == Effect::kWind ? "airspeed" : "a temperature column") +
+                           " trades against the flight's mass and C_D0: its value is not identified";
     return ev;
   };
   // Two workers: each candidate's fits are independent.
@@ -586,12 +618,13 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     return c.in_sample_gain >= gain_needed &&
            c.lr_statistic >= LikelihoodRatioThreshold(o, n_candidates, c.added_parameters);
   };
-  auto passes = [&](const Candidate& c) {
+  auto passes_tests = [&](const Candidate& c) {
     if (!c.applicable || !c.implausible.empty() || !(c.cv_gain > 0)) return false;
     // One or two flights: no cross-validation, so a larger in-sample gain is asked for.
     if (!c.cross_validated) return c.cv_gain >= 3.0 * gain_needed;
     return passes_held_out(c) && passes_in_sample(c);
   };
+  auto passes = [&](const Candidate& c) { return passes_tests(c) && c.not_identifiable.empty(); };
   // Ranked: the candidates that pass first, by the misfit they remove (a large
   // gain that varies over the climb explains more than a small steady one),
   // then the others by score (by gain when not cross-validated).
@@ -603,6 +636,13 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
     return a.score > b.score;
   };
   std::stable_sort(rep.candidates.begin(), rep.candidates.end(), ranks_before);
+  for (const Candidate& c : rep.candidates)
+    if (passes_tests(c) && !c.not_identifiable.empty()) {
+      rep.unidentified.push_back(c.effect);
+      rep.notes.push_back(c.effect + " passes the misfit tests (gain " + Fmt(c.cv_gain) +
+                          " per step held out) but is not named: " + c.not_identifiable +
+                          ". Something of its kind is in these flights (a per-flight error of the energy balance)");
+    }
   SeparateTheBestTwo(
       [&](const std::string& effect) -> const HeldOutMisfit& { return cache.at(effect).held; }, score_needed, passes,
       &rep);
@@ -700,6 +740,9 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   } else if (!std::isfinite(rep.gap_se))
     rep.notes.push_back("too few steps (" + std::to_string(base_misfits.size()) +
                         ") to measure the noise of the gap: no effect can be diagnosed");
+  else if (!rep.gap_significant && rep.verdict_basis != "misfit" && !rep.unidentified.empty())
+    rep.notes.push_back("the gap against the reference is within its noise; no effect is named, but the candidate(s) "
+                        "above that are not identifiable improve the held-out fit");
   else if (!rep.gap_significant && rep.verdict_basis != "misfit")
     rep.notes.push_back("the misfit is within the reference level's noise and no effect improves the held-out fit: "
                         "the residuals are consistent with the base model");

@@ -77,12 +77,13 @@ GapMeasure Measure(const std::vector<StepMisfit>& misfits, int n_flights) {
   return g;
 }
 
-std::array<double, kNumChannels> HighFrequencyVariance(const std::vector<StepMisfit>& m) {
+std::array<double, kNumChannels> HighFrequencyVariance(const std::vector<StepMisfit>& m, int lag) {
   std::array<double, kNumChannels> sum{};
   int n = 0;
-  for (size_t i = 1; i < m.size(); ++i) {
-    if (m[i].flight != m[i - 1].flight || m[i].step != m[i - 1].step + 1) continue;
-    for (int c = 0; c < kNumChannels; ++c) sum[c] += 0.5 * (m[i].r[c] - m[i - 1].r[c]) * (m[i].r[c] - m[i - 1].r[c]);
+  for (size_t i = lag; i < m.size(); ++i) {
+    const StepMisfit& a = m[i - lag];
+    if (m[i].flight != a.flight || m[i].step != a.step + lag) continue;
+    for (int c = 0; c < kNumChannels; ++c) sum[c] += 0.5 * (m[i].r[c] - a.r[c]) * (m[i].r[c] - a.r[c]);
     ++n;
   }
   for (double& v : sum) v = n ? v / n : NAN;

@@ -61,6 +61,7 @@ json CandidateJson(const Candidate& c) {
   j["note"] = ToValidUtf8(c.note);
   j["implausible"] = c.implausible;
   j["base_refit_gain"] = Num(c.base_refit_gain);
+  j["not_identifiable"] = ToValidUtf8(c.not_identifiable);
   return j;
 }
 
@@ -139,6 +140,7 @@ std::string GapJson(const GapReport& r) {
                                 {"separated", sep.separated},
                                 {"family", sep.family},
                                 {"separated_by", sep.separated_by}};
+  j["verdict"]["unidentified"] = r.unidentified;
   j["verdict"]["shrink"] = Num(r.shrink);
   j["verdict"]["notes"] = ToValidUtf8(r.notes);
   j["verdict"]["score_threshold"] = Num(r.score_threshold);
@@ -178,7 +180,7 @@ std::string GapMarkdown(const GapReport& r, const std::vector<std::string>& plot
     << (r.gap_significant ? " (significant)" : " (not significant)") << ".";
   if (std::isfinite(r.reference_simulated.per_step)) {
     s << " The reference is the simulated flights' " << F(r.reference_simulated.per_step)
-      << " scaled per channel to the data's own high-frequency noise (variance ratio";
+      << " scaled per channel to the data's own short-range noise (variance ratio";
     for (int c = 0; c < kNumChannels; ++c) s << (c ? ", " : " ") << ChannelName(c) << " " << F(r.noise_ratio[c], 2);
     s << ").";
   }

@@ -51,6 +51,11 @@ if(TARGET ste_gap)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gap_cli_test.sh $<TARGET_FILE:ste_gap> ${PROJECT_SOURCE_DIR}/data
                    ${CMAKE_CURRENT_BINARY_DIR}/cases/gap)
   set_tests_properties(cli.gap.options_and_outputs PROPERTIES LABELS cli TIMEOUT 300)
+  # A set of the independent simulator and its effect-free twin (test/data/openap_sim).
+  add_test(NAME cli.gap.independent_simulator
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/independent_sim_test.sh $<TARGET_FILE:ste_gap>
+                   ${PROJECT_SOURCE_DIR}/test/data ${CMAKE_CURRENT_BINARY_DIR}/cases/independent_sim)
+  set_tests_properties(cli.gap.independent_simulator PROPERTIES LABELS cli TIMEOUT 300)
 endif()
 
 # ste_logdensity: export files and the gradient against finite differences (label "cli").

@@ -7,8 +7,8 @@
 //  - reference: the same on flights simulated from the fitted model (its C_D0,
 //    e and masses, randomised speed schedules, the ADS-B observation model, no
 //    effect), fitted with the same model from the values they were simulated
-//    with (a local solve), each channel scaled to the data's own noise: by the
-//    ratio of the high-frequency variance of the data's residuals to the
+//    with (a local solve), each observation channel scaled to the data's own noise: by the
+//    ratio of the short-range variance (3 s) of the data's residuals to the
 //    reference flights' (HighFrequencyVariance), so that the reference does
 //    not rest on the simulator's noise model;
 //  - gap = misfit - reference (per step); 0 means the data look simulated;
@@ -108,6 +108,13 @@ struct Candidate {
   // Why the fit is not a finding: its parameters outside their physical bounds
   // (plausibility.h); "" when plausible. An implausible candidate is never named.
   std::string implausible;
+  // Why its value cannot be told from these data even where it improves the
+  // fit: a per-flight wind or ISA deviation fitted from ADS-B alone trades
+  // against the flight's mass and C_D0 (airspeed or a temperature column would
+  // measure it, and then it is no candidate). "" otherwise. A candidate that is
+  // not identifiable is never named; where it passes the tests, the report
+  // says so (GapReport::unidentified).
+  std::string not_identifiable;
 };
 
 // The paired held-out comparison of the two best candidates that pass the
@@ -128,7 +135,7 @@ struct GapReport {
   std::string typecode;
   int flights = 0, steps = 0;
   // reference: the simulated reference flights' misfit with each channel
-  // scaled by noise_ratio, the data's high-frequency residual variance over
+  // scaled by noise_ratio, the data's short-range residual variance over
   // theirs (misfit.h); reference_simulated: unscaled, at the simulator's noise.
   GapMeasure before, after, reference, reference_simulated;
   std::array<double, kNumChannels> noise_ratio{1.0, 1.0, 1.0, 1.0};
@@ -144,6 +151,10 @@ struct GapReport {
   std::string verdict_basis = "none";
   ReferencePolarCheck reference_polar;
   Separation separation;
+  // Candidates that pass the misfit tests but are not identifiable
+  // (Candidate::not_identifiable): something of their kind is in the data,
+  // and they are not named.
+  std::vector<std::string> unidentified;
   std::vector<std::string> notes;         // what could not be diagnosed and why
   std::vector<WhereEntry> where;
   std::vector<Candidate> candidates;      // single effects: passing ones by gain, then the rest by score

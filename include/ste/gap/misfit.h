@@ -44,14 +44,15 @@ struct GapMeasure {
 };
 GapMeasure Measure(const std::vector<StepMisfit>& misfits, int n_flights);
 
-// The high-frequency part of each channel's whitened residuals: half the mean
-// squared difference of consecutive steps of a flight. For white noise it is
-// the noise variance; a smooth misfit (an effect's shape over tens of seconds)
-// barely adds to it. The ratio of this number between data and simulated
-// reference flights fitted alike measures how much noisier the data are than
-// the observation model simulated (see diagnose.h, reference). NaN for a
-// channel without consecutive steps.
-std::array<double, kNumChannels> HighFrequencyVariance(const std::vector<StepMisfit>& m);
+// The short-range part of each channel's whitened residuals: half the mean
+// squared difference of steps `lag` apart within a flight (the variogram at
+// that lag). For noise correlated over fewer than `lag` steps it is the noise
+// variance; a smooth misfit (an effect's shape over tens of seconds) barely
+// adds to it. The ratio of this number between data and simulated reference
+// flights fitted alike measures how much noisier the data are than the
+// observation model simulated (see diagnose.h, reference). NaN for a channel
+// without such pairs.
+std::array<double, kNumChannels> HighFrequencyVariance(const std::vector<StepMisfit>& m, int lag = 1);
 
 // Mean of v and its standard error sd / sqrt(n): NaN mean when v is empty,
 // infinite error with fewer than 2 values.

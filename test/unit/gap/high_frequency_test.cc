@@ -1,7 +1,7 @@
-// The high-frequency variance that scales the gap's reference to the data's own
-// noise: it recovers the variance of white residuals, a smooth misfit of the
-// size an effect leaves hardly moves it, and it never pairs steps across
-// flights or gaps.
+// The short-range variance (variogram at a lag of a few steps) that scales the
+// gap's reference to the data's own noise: it recovers the variance of white
+// residuals, a smooth misfit of the size an effect leaves hardly moves it, and
+// it never pairs steps across flights or gaps.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -44,6 +44,16 @@ TEST(HighFrequencyVariance, ASmoothMisfitBarelyAddsToIt) {
   std::mt19937_64 rng(6);
   const auto v = HighFrequencyVariance(Residuals(rng, 6, 400, 1.0, 3.0));
   for (int c = 0; c < kNumChannels; ++c) EXPECT_NEAR(v[c], 1.0, 0.1) << ChannelName(c);
+}
+
+TEST(HighFrequencyVariance, AtALagOfThreeStepsTooForWhiteNoise) {
+  // The lag the diagnosis uses: still the noise variance; the 120-step sine of
+  // amplitude 3 adds A^2 (1 - cos(2 pi 3 / 120)) / 2 = 0.055.
+  std::mt19937_64 rng(7);
+  const auto white = HighFrequencyVariance(Residuals(rng, 6, 400, 1.7, 0.0), 3);
+  for (int c = 0; c < kNumChannels; ++c) EXPECT_NEAR(white[c] / (1.7 * 1.7), 1.0, 4 * 0.025) << ChannelName(c);
+  const auto smooth = HighFrequencyVariance(Residuals(rng, 6, 400, 1.0, 3.0), 3);
+  for (int c = 0; c < kNumChannels; ++c) EXPECT_NEAR(smooth[c], 1.055, 0.1) << ChannelName(c);
 }
 
 TEST(HighFrequencyVariance, PairsOnlyConsecutiveStepsOfOneFlight) {
