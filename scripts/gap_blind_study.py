@@ -13,7 +13,10 @@ What it does
   (docs/schemas/gap.schema.json).
 
   A set leaves a mark when its base misfit per step (misfit.before.per_step) exceeds its twin's by more
-  than 2.5 sqrt(se_set^2 + se_twin^2) (gap.se of each) and by more than 5 % of the twin's misfit; a
+  than 2.5 standard errors and by more than 5 % of the twin's misfit. The standard error is that of the
+  per-flight differences (misfit.before.per_flight of set and twin: the same flights, whose shared
+  observation noise cancels), or sqrt(se_set^2 + se_twin^2) from gap.se when the two did not keep the
+  same flights; a
   none set counts as marked (it is correct when it reads none). The shrink against the twin is
   (misfit_before - misfit_after) / (misfit_before - twin_misfit_before), misfit_after being the misfit
   with the verdict's effects (misfit.after.per_step).
@@ -123,6 +126,8 @@ def read_gap(path):
         "e": num(g.get("base", {}).get("e")),
         "steps": g.get("steps"),
         "flights": g.get("flights"),
+        "files": [os.path.basename(x) for x in g.get("files", [])],
+        "misfit_per_flight": [num(x) for x in g.get("misfit", {}).get("before", {}).get("per_flight", [])],
         "seconds": num(g.get("seconds")),
     }
 
@@ -176,8 +181,20 @@ def judge(case):
         case["excess"] = case["excess_z"] = case["shrink_vs_twin"] = None
         return case
     ms, mt = s["misfit_before"], t["misfit_before"]
-    se = math.sqrt((s.get("gap_se") or 0.0) ** 2 + (t.get("gap_se") or 0.0) ** 2)
     excess = ms - mt
+    # Paired by flight where both diagnosed the same flights (the twin is the
+    # same flights without the effect: their observation noise cancels in the
+    # difference), as the first study pairs 30-step blocks; otherwise unpaired
+    # from both gap standard errors.
+    pf_s, pf_t = s.get("misfit_per_flight") or [], t.get("misfit_per_flight") or []
+    diffs = [a - b for a, b in zip(pf_s, pf_t) if a is not None and b is not None]
+    if s.get("files") and s.get("files") == t.get("files") and len(diffs) == len(pf_s) >= 3:
+        mean = sum(diffs) / len(diffs)
+        se = math.sqrt(sum((d - mean) ** 2 for d in diffs) / (len(diffs) - 1) / len(diffs))
+        case["mark_paired"] = True
+    else:
+        se = math.sqrt((s.get("gap_se") or 0.0) ** 2 + (t.get("gap_se") or 0.0) ** 2)
+        case["mark_paired"] = False
     case["excess"] = excess
     case["excess_z"] = excess / se if se > 0 else None
     case["marked"] = bool(excess > 2.5 * se and excess > 0.05 * mt)
@@ -255,8 +272,10 @@ def markdown(study, cases, summary, effects):
     L.append("")
     L.append(f"- sets per effect: {st['sets_per_effect']}, flights per set: {st['flights']}, seed: {st['seed']}")
     L.append(f"- types (cycled): {', '.join(st['types'])}")
-    L.append("- mark: base misfit per step above the effect-free twin's by > 2.5 sqrt(se_set^2 + se_twin^2) "
-             "and > 5 % of the twin's; `none` sets count as marked")
+    L.append("- mark: base misfit per step above the effect-free twin's by > 2.5 standard errors of the "
+             "per-flight differences (paired: the same flights without the effect; unpaired from both gap "
+             "standard errors where the two kept different flights) and > 5 % of the twin's; `none` sets count "
+             "as marked")
     L.append("- shrink: ste_gap's `verdict.shrink`; vs twin: (misfit before - after) / (misfit before - "
              "twin's misfit before); medians over the sets whose effect was named")
     L.append("")
