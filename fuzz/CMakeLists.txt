@@ -22,6 +22,7 @@ target_compile_options(ste_fuzz_input PRIVATE -fsanitize=fuzzer-no-link ${STE_FU
 # The writers of text from inputs (gap report, held-out check, drag-polar table).
 add_library(ste_fuzz_writers STATIC
   ${PROJECT_SOURCE_DIR}/src/gap/report.cc
+  ${PROJECT_SOURCE_DIR}/src/gap/effects.cc
   ${PROJECT_SOURCE_DIR}/src/fit/phase_table.cc)
 target_compile_features(ste_fuzz_writers PUBLIC cxx_std_17)
 target_include_directories(ste_fuzz_writers PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
