@@ -280,6 +280,33 @@ void SetInSample(const SetFit& extended, const SetFit& with, int added_parameter
   c->added_parameters = added_parameters;
 }
 
+// The reference at the data's own noise (diagnose.h): each observation channel
+// of the reference flights' misfits scaled by the ratio of the data's
+// short-range residual variance to theirs, the ratios in rep->noise_ratio;
+// unscaled, with a note, on a grid too coarse to tell noise from misfit.
+void ScaleReferenceToDataNoise(const std::vector<trajectory::FlightSeries>& flights,
+                               const std::vector<StepMisfit>& data, std::vector<StepMisfit>* reference,
+                               GapReport* rep) {
+  std::vector<double> dts;
+  for (const auto& f : flights) dts.push_back(f.dt_s);
+  std::nth_element(dts.begin(), dts.begin() + dts.size() / 2, dts.end());
+  const double dt = dts[dts.size() / 2];
+  if (dt <= kNoiseLagMaxDt_s) {
+    const int lag = std::max(1, static_cast<int>(std::lround(kNoiseLag_s / dt)));
+    const auto hf_data = HighFrequencyVariance(data, lag);
+    const auto hf_reference = HighFrequencyVariance(*reference, lag);
+    for (int c = 0; c < kNumChannels; ++c) {
+      const double ratio = hf_data[c] / hf_reference[c];
+      if (kScaledChannel[c] && std::isfinite(ratio) && ratio > 0) rep->noise_ratio[c] = ratio;
+    }
+  } else {
+    rep->notes.push_back("update interval " + Fmt(dt, 1) + " s: the data's own noise level cannot be told from " +
+                         "their misfit at this spacing; the reference is the simulated flights' unscaled");
+  }
+  for (StepMisfit& m : *reference)
+    for (int c = 0; c < kNumChannels; ++c) m.sq[c] *= rep->noise_ratio[c];
+}
+
 // The reference-polar check (reference_polar.h): with the base fit's C_D0
 // outside the published span, the base model and each candidate are refitted
 // with the published values as the prior of C_D0. A lag candidate is left out
@@ -449,24 +476,7 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   std::vector<StepMisfit> ref_misfits = reference_fit.misfits;
   if (n_reference > 0) {
     rep.reference_simulated = reference_fit.summary.misfit;
-    std::vector<double> dts;
-    for (const auto& f : flights) dts.push_back(f.dt_s);
-    std::nth_element(dts.begin(), dts.begin() + dts.size() / 2, dts.end());
-    const double dt = dts[dts.size() / 2];
-    if (dt <= kNoiseLagMaxDt_s) {
-      const int lag = std::max(1, static_cast<int>(std::lround(kNoiseLag_s / dt)));
-      const auto hf_data = HighFrequencyVariance(base.misfits, lag);
-      const auto hf_reference = HighFrequencyVariance(ref_misfits, lag);
-      for (int c = 0; c < kNumChannels; ++c) {
-        const double ratio = hf_data[c] / hf_reference[c];
-        if (kScaledChannel[c] && std::isfinite(ratio) && ratio > 0) rep.noise_ratio[c] = ratio;
-      }
-    } else {
-      rep.notes.push_back("update interval " + Fmt(dt, 1) + " s: the data's own noise level cannot be told from " +
-                          "their misfit at this spacing; the reference is the simulated flights' unscaled");
-    }
-    for (StepMisfit& m : ref_misfits)
-      for (int c = 0; c < kNumChannels; ++c) m.sq[c] *= rep.noise_ratio[c];
+    ScaleReferenceToDataNoise(flights, base.misfits, &ref_misfits, &rep);
     rep.reference = Measure(ref_misfits, static_cast<int>(n_reference));
   } else {
     rep.notes.push_back("no reference flight could be simulated from the fitted model (it cannot climb): "
