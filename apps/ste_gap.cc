@@ -222,7 +222,12 @@ int main(int argc, char** argv) {
         io::WriteFileAtomically(out->Path(dir + "/gap.json"), gap::GapJson(r));
         io::WriteFileAtomically(out->Path(dir + "/report.md"), md);
         if (!quiet) {
-          std::cout << g.typecode << ": gap " << r.gap_before << " (reference " << r.reference.per_step << "), verdict";
+          // Without simulated reference flights (the fitted model cannot climb)
+          // there is no gap to print, only the misfit.
+          if (std::isfinite(r.reference.per_step))
+            std::cout << g.typecode << ": gap " << r.gap_before << " (reference " << r.reference.per_step << "), verdict";
+          else
+            std::cout << g.typecode << ": misfit " << r.before.per_step << " per step (no reference), verdict";
           for (const auto& v : r.verdict) std::cout << " " << v;
           std::cout << ", shrink " << static_cast<int>(100 * r.shrink + 0.5) << " %";
           if (r.verdict_basis == "reference polar")

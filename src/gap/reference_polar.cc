@@ -51,6 +51,10 @@ ReferencePolarCheck CheckReferencePolar(const FitSummary& base, const FitSummary
     const double gain = base_with_reference.cost - c.fit_with_reference.cost;
     r.posterior_gains.emplace_back(c.effect, gain);
     if (!Implausible(c.fit_with_reference).empty()) continue;  // an implausible fit is no attribution
+    // The attribution names the effect that lets the polar be an ordinary one: a
+    // candidate whose C_D0 stays outside the published span under the published
+    // prior explains the cost of something else, not the polar.
+    if (OutsidePublishedCleanSpan(c.fit_with_reference.cd0)) continue;
     if (gain >= c.min_gain && gain > best_gain) {
       best = &c;
       best_gain = gain;
@@ -58,8 +62,8 @@ ReferencePolarCheck CheckReferencePolar(const FitSummary& base, const FitSummary
   }
   const std::string prior = "Normal(" + Fmt(kPublishedCleanCd0Mean) + ", " + Fmt(kPublishedCleanCd0Sd) + ")";
   if (!best) {
-    r.note += "; no candidate saves enough under the published prior on C_D0, " + prior +
-              " (half the likelihood-ratio bound of its added parameters)";
+    r.note += "; no candidate brings C_D0 inside that span and saves enough under the published prior on C_D0, " +
+              prior + " (half the likelihood-ratio bound of its added parameters)";
     return r;
   }
   r.candidate = best->effect;

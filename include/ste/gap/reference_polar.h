@@ -63,9 +63,9 @@ struct ReferencePolarCheck {
 };
 
 // base: the base model's fit; base_with_reference: the same with the published
-// prior on C_D0. Candidates qualify when both their fits converged and they
-// save at least their min_gain under the published prior; the largest saving
-// is named.
+// prior on C_D0. Candidates qualify when both their fits converged, their C_D0
+// under the published prior lies inside the published clean span, and they
+// save at least their min_gain under that prior; the largest saving is named.
 ReferencePolarCheck CheckReferencePolar(const FitSummary& base, const FitSummary& base_with_reference,
                                         const std::vector<ReferenceCandidate>& candidates);
 

@@ -75,6 +75,22 @@ TEST(ReferencePolar, EachSavingMustReachItsBound) {
   EXPECT_NEAR(none.posterior_gains[0].second, 0.14, 1e-9);
 }
 
+// A candidate that saves the most but leaves C_D0 outside the published span
+// under the published prior does not explain the polar (seen on a real A333 set:
+// 0.0429 -> 0.0433 named); the next one that brings it inside is named.
+TEST(ReferencePolar, ACandidateThatLeavesThePolarOutsideIsNotNamed) {
+  const std::vector<ReferenceCandidate> cands = {Make("config", 0.043, 0.0433, 95.0),   // saves 5, stays above
+                                                 Make("thrust", 0.040, 0.030, 97.0)};  // saves 3, inside
+  const ReferencePolarCheck r = CheckReferencePolar(Fit(0.043), Fit(0.0429, 100.0), cands);
+  ASSERT_TRUE(r.applied);
+  EXPECT_EQ(r.candidate, "thrust");
+  ASSERT_EQ(r.posterior_gains.size(), 2u);  // both savings are still reported
+  EXPECT_DOUBLE_EQ(r.posterior_gains[0].second, 5.0);
+  const ReferencePolarCheck none = CheckReferencePolar(Fit(0.043), Fit(0.0429, 100.0), {cands[0]});
+  EXPECT_TRUE(none.candidate.empty());
+  EXPECT_NE(none.note.find("inside that span"), std::string::npos) << none.note;
+}
+
 TEST(ReferencePolar, NamesNoneWhenNothingSavesCost) {
   const ReferencePolarCheck r =
       CheckReferencePolar(Fit(0.045), Fit(0.03, 100.0), {Make("thrust", 0.044, 0.03, 100.5)});
