@@ -12,8 +12,10 @@ What it does
   the simulator flies at) without telling it which effect is there, and gap.json is read
   (docs/schemas/gap.schema.json).
 
-  A set leaves a mark when its base misfit per step (misfit.before.per_step) exceeds its twin's by more
-  than 2.5 standard errors and by more than 5 % of the twin's misfit. The standard error is that of the
+  A set leaves a mark when its base misfit per step (misfit.before.per_step) exceeds its baseline's by
+  more than 2.5 standard errors and by more than 5 % of the baseline's misfit. The baseline is the twin,
+  except for a thrust level (ORACLE_EFFECTS): there the twin flies a slower climb, so the baseline is
+  the same set refitted with the true level held (--thrust-factor-prior LEVEL,0), the oracle. The standard error is that of the
   per-flight differences (misfit.before.per_flight of set and twin: the same flights, whose shared
   observation noise cancels), or sqrt(se_set^2 + se_twin^2) from gap.se when the two did not keep the
   same flights; a
@@ -31,7 +33,7 @@ How to run (from the repository root)
 
 What it writes
   WORK/<effect>/set<j>/{data,twin}/   the simulated flights (CSV per flight, truth.json)
-  WORK/<effect>/set<j>/{gap,twin_gap}/ ste_gap's outputs
+  WORK/<effect>/set<j>/{gap,twin_gap}/ ste_gap's outputs (and oracle_gap/ for a thrust level)
   WORK/blind_study.json              every case (paths relative to WORK)
   WORK/blind_study.md (or --markdown) the confusion matrix, the per-effect rows and the summary;
                                      no machine paths. Progress goes to standard error.
@@ -54,6 +56,12 @@ SIMULATOR = os.path.join(REPO, "validation", "openap_sim", "simulate.py")
 EFFECTS = ("none", "wind", "temperature", "derate", "thrust", "bank", "config", "fuelburn", "lag",
            "compressibility")
 DEFAULT_TYPES = ("A320", "B738", "B744", "E190", "A321", "A333", "B77W", "B788", "A319", "B772")
+# Effects whose twin is no baseline for the mark: a thrust level makes the twin fly a different (slower)
+# climb, and a faster climb alone raises the misfit at the same noise (stale and quantised altitudes cost
+# more at a higher climb rate). The same flights refitted with the true level held, the oracle, leave
+# the same misfit as the base fit, since the level trades exactly against the masses and the polar
+# (docs/validation.md): the base misfit is measured against the oracle's.
+ORACLE_EFFECTS = ("thrust",)
 MARKER = ".gap_blind_study"  # marks a work directory this script made, so that it may clear its sets
 
 
@@ -132,11 +140,15 @@ def read_gap(path):
     }
 
 
-def diagnose(args, data_dir, out_dir, typecode, env):
+def diagnose(args, data_dir, out_dir, typecode, env, thrust=("--thrust-calibration", "none"), candidates=None):
+    """ste_gap on one set; thrust: how the tool's thrust level is set (default: OpenAP's, f = 1, as the
+    simulator flies); candidates: --effects (default all)."""
     files = sorted(glob.glob(os.path.join(data_dir, "*.csv")))
     if not files:
         return {"rc": "no input", "seconds": 0.0, "stderr": "the simulator wrote no flight"}
-    cmd = [args.ste_gap, "--quiet", "--thrust-calibration", "none", "--type", typecode, "--out", out_dir]
+    cmd = [args.ste_gap, "--quiet", *thrust, "--type", typecode, "--out", out_dir]
+    if candidates:
+        cmd += ["--effects", candidates]
     if args.no_fuel_burn:
         cmd.append("--no-fuel-burn")
     rc, secs, err = run(cmd + files, env, args.timeout)
@@ -164,8 +176,11 @@ def simulate(args, effect, typecode, seed, out_dir, twin):
 
 
 def judge(case):
-    """Mark, correctness and the shrink against the twin, from the two gap.json."""
-    s, t = case.get("set", {}), case.get("twin", {})
+    """Mark, correctness and the shrink against the baseline, from the two gap.json. The baseline is
+    the twin, or for a thrust level the oracle (the set with the true level held): see ORACLE_EFFECTS."""
+    s = case.get("set", {})
+    case["mark_against"] = "oracle" if "oracle" in case else "twin"
+    t = case.get(case["mark_against"], {})
     case["failed"] = s.get("rc") != 0 or s.get("misfit_before") is None
     top = s.get("verdict")[0] if s.get("verdict") else None
     case["top1"] = top if not case["failed"] else "failed"
@@ -255,7 +270,7 @@ def summarise(cases, effects):
                                       "n": len(withfx)},
         "failures": [{"effect": c["effect"], "set": c["set_index"], "type": c["type"],
                       "stage": stage, "rc": c[stage]["rc"], "stderr": c[stage].get("stderr", "")}
-                     for c in cases for stage in ("sim", "twin_sim", "set", "twin")
+                     for c in cases for stage in ("sim", "twin_sim", "set", "twin", "oracle")
                      if stage in c and c[stage].get("rc") not in (0, None)],
     }
 
@@ -272,17 +287,19 @@ def markdown(study, cases, summary, effects):
     L.append("")
     L.append(f"- sets per effect: {st['sets_per_effect']}, flights per set: {st['flights']}, seed: {st['seed']}")
     L.append(f"- types (cycled): {', '.join(st['types'])}")
-    L.append("- mark: base misfit per step above the effect-free twin's by > 2.5 standard errors of the "
-             "per-flight differences (paired: the same flights without the effect; unpaired from both gap "
-             "standard errors where the two kept different flights) and > 5 % of the twin's; `none` sets count "
-             "as marked")
-    L.append("- shrink: ste_gap's `verdict.shrink`; vs twin: (misfit before - after) / (misfit before - "
-             "twin's misfit before); medians over the sets whose effect was named")
+    L.append("- mark: base misfit per step above the baseline's by > 2.5 standard errors of the "
+             "per-flight differences (paired: the same flights; unpaired from both gap "
+             "standard errors where the two kept different flights) and > 5 % of the baseline's; `none` sets count "
+             "as marked. The baseline is the effect-free twin (the same flights without the effect), or for "
+             "`" + "`, `".join(ORACLE_EFFECTS) + "` the oracle: the same set refitted with the true thrust level "
+             "held, since without the effect the twin flies a slower climb, whose misfit is lower at the same noise")
+    L.append("- shrink: ste_gap's `verdict.shrink`; vs baseline: (misfit before - after) / (misfit before - "
+             "baseline's misfit before); medians over the sets whose effect was named")
     L.append("")
     L.append("## Confusion matrix (rows: true effect, columns: top-1 diagnosis)")
     L.append("")
     head = ["true \\ read"] + used + ["sets", "correct", "leaves a mark", "correct where marked",
-                                      "median shrink", "median shrink vs twin"]
+                                      "median shrink", "median shrink vs baseline"]
     L.append("| " + " | ".join(head) + " |")
     L.append("|" + "---|" * len(head))
     for e in effects:
@@ -304,7 +321,7 @@ def markdown(study, cases, summary, effects):
              + (" (false: " + ", ".join(f"{x['effect']} set {x['set']} read {x['read']}" for x in fg) + ")"
                 if fg else ""))
     L.append(f"- median shrink where found ({summary['found']} sets): ste_gap's {f(summary['median_shrink_where_found'])}, "
-             f"against the twin {f(summary['median_shrink_vs_twin_where_found'])}")
+             f"against the baseline {f(summary['median_shrink_vs_twin_where_found'])}")
     ef, wf = summary["cd0_rel_error_effect_free"], summary["cd0_rel_error_with_effect"]
     L.append(f"- base fit's C_D0 against the true (OpenAP) clean C_D0: effect-free sets (`none` and twins, n = "
              f"{ef['n']}) median error {f(ef['median'], '+.1%')}, median |error| {f(ef['median_abs'], '.1%')}; "
@@ -315,15 +332,17 @@ def markdown(study, cases, summary, effects):
     L.append("")
     L.append("## Sets")
     L.append("")
-    L.append("| effect | set | type | seed | verdict | basis | mark | misfit set / twin | excess / se | shrink | "
-             "shrink vs twin | C_D0 true | C_D0 set | C_D0 twin | ste_gap s |")
+    L.append("| effect | set | type | seed | verdict | basis | mark | misfit set / baseline | excess / se | shrink | "
+             "shrink vs baseline | C_D0 true | C_D0 set | C_D0 twin | ste_gap s |")
     L.append("|" + "---|" * 15)
     for c in cases:
         s, t = c.get("set", {}), c.get("twin", {})
         verdict = ",".join(s.get("verdict") or []) if not c["failed"] else f"failed ({s.get('rc')})"
         mark = {True: "yes", False: "no", None: "?"}[c.get("marked")]
         ms = f(s.get("misfit_before"), ".3f")
-        mt = f(t.get("misfit_before"), ".3f") if c["effect"] != "none" else "-"
+        b = c.get(c.get("mark_against", "twin"), {})
+        mt = (f(b.get("misfit_before"), ".3f") + (" (oracle)" if c.get("mark_against") == "oracle" else "")
+              if c["effect"] != "none" else "-")
         L.append(f"| {c['effect']} | {c['set_index']} | {c['type']} | {c['seed']} | {verdict} | {s.get('basis') or '-'} | "
                  f"{mark} | {ms} / {mt} | {f(c.get('excess_z'), '.1f')} | {f(s.get('shrink'))} | "
                  f"{f(c.get('shrink_vs_twin'))} | {f(c.get('true_cd0'), '.4f')} | {f(s.get('cd0'), '.4f')} | "
@@ -442,6 +461,10 @@ def main():
                     case["twin_sim"] = simulate(args, effect, typecode, seed, twin, twin=True)
                     case["twin"] = (diagnose(args, twin, tgap, typecode, env) if case["twin_sim"]["rc"] == 0
                                     else {"rc": "simulator failed"})
+                if effect in ORACLE_EFFECTS and case["sim"]["rc"] == 0:
+                    level = case["effect_parameters"]["thrust_level"]
+                    case["oracle"] = diagnose(args, data, os.path.join(base, "oracle_gap"), typecode, env,
+                                              thrust=("--thrust-factor-prior", f"{level!r},0"), candidates="thrust")
                 judge(case)
             except Exception as e:  # a broken case is a recorded failure, never the end of the study
                 case["error"] = scrub(f"{type(e).__name__}: {e}", args.work)
