@@ -399,217 +399,256 @@ double LikelihoodRatioThreshold(const GapOptions& o, int candidates, int added) 
   return diagnostics::ChiSquareQuantile(1.0 - o.family_alpha / std::max(1, candidates), added);
 }
 
-GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajectory::FlightSeries>& flights,
-                   const model::ModelOptions& base_options, const GapOptions& o) {
-  const auto t0 = std::chrono::steady_clock::now();
-  if (flights.empty()) throw std::invalid_argument("Diagnose: no flights");
-  if (base_options.kind != model::ModelKind::kKinematic || base_options.mass_model != model::MassModel::kPerFlight)
-    throw std::invalid_argument("Diagnose: the diagnosis extends the kinematic model with per-flight masses");
-  auto progress = [&](const std::string& s) {
-    if (o.progress) o.progress(s);
-  };
-  GapReport rep;
-  rep.typecode = ac.typecode;
-  rep.flights = static_cast<int>(flights.size());
-  for (const auto& f : flights) {
-    rep.flight_names.push_back(f.file);
-    rep.steps += static_cast<int>(f.size());
-  }
-  Diagnoser d(ac, flights, base_options, o);
+namespace {
 
-  progress("base fit");
-  const SetFit base = d.FitAll({});
-  d.set_base(base);
-  rep.base = base.summary;
-  rep.before = base.summary.misfit;
-  if (!base.summary.converged) {
-    // The misfit of a model that was not fitted says nothing about what the
-    // model lacks: no reference, no candidates, no verdict.
-    rep.verdict_basis = kBaseFitFailed;
-    rep.verdict = {"none"};
-    rep.notes.push_back("the base fit did not converge (cost " + Fmt(base.summary.cost, 1) +
-                        "): no diagnosis is made; check the data (units, a climb the type can fly) before the gap");
-    rep.reference.per_step = rep.gap_before = rep.gap_after = rep.gap_se = NAN;
-    rep.after = rep.before;
-    rep.after_fit = base.summary;
-    rep.steps_before = rep.steps_after = base.misfits;
-    rep.reference_polar = CheckReferencePolar(base.summary, {}, {});
-    rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return rep;
+// A candidate with its full-data fit and held-out misfits, kept so that the
+// greedy steps reuse them instead of fitting the chosen set again.
+struct Evaluated {
+  Candidate c;
+  SetFit full;
+  HeldOutMisfit held;
+};
+
+// One diagnosis, as its stages: the base fit; the reference and the gap; each
+// candidate against the base model; the tests and the ranking; the greedy
+// combination; the reference-polar attribution; the notes. Each stage reads
+// what the earlier ones left in the members and adds to the report.
+class DiagnosisRun {
+ public:
+  DiagnosisRun(const aircraft::AircraftSpec& ac, const std::vector<trajectory::FlightSeries>& flights,
+               const model::ModelOptions& base_options, const GapOptions& o)
+      : ac_(ac), flights_(flights), base_options_(base_options), o_(o), d_(ac, flights, base_options, o),
+        n_candidates_(static_cast<int>(o.candidates.size())), score_needed_(ScoreThreshold(o)) {}
+
+  GapReport Run() {
+    const auto t0 = std::chrono::steady_clock::now();
+    DescribeFlights();
+    if (FitBase()) {
+      MeasureReferenceAndGap();
+      EvaluateCandidates();
+      Rank();
+      EffectSet chosen = CombineGreedily();
+      if (chosen.empty()) AttributeOnReferencePolar(&chosen);
+      else RunReferencePolarCheck();
+      Conclude(chosen);
+      AnnotateCandidates(chosen);
+    }
+    rep_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return std::move(rep_);
   }
 
-  // The reference (simulated flights fitted from the values they were simulated
-  // with: a local solve, no global search) and the base model's held-out
-  // misfits are independent: the reference on a second thread.
-  progress("reference: flights simulated from the fitted model; cross-validating the base model");
-  auto simulate_and_fit_reference = [&] {
-    const auto ref_flights = ReferenceFlights(ac, base, base_options, o, o.reference_per_flight);
+ private:
+  void Progress(const std::string& msg) const {
+    if (!o_.progress) return;
+    std::lock_guard<std::mutex> lock(progress_mutex_);
+    o_.progress(msg);
+  }
+
+  void DescribeFlights() {
+    rep_.typecode = ac_.typecode;
+    rep_.flights = static_cast<int>(flights_.size());
+    for (const auto& f : flights_) {
+      rep_.flight_names.push_back(f.file);
+      rep_.steps += static_cast<int>(f.size());
+    }
+  }
+
+  // The base model's fit. False when it did not converge: the misfit of a
+  // model that was not fitted says nothing about what the model lacks, so the
+  // report then has no reference, no candidates and no verdict.
+  bool FitBase() {
+    Progress("base fit");
+    base_ = d_.FitAll({});
+    d_.set_base(base_);
+    rep_.base = base_.summary;
+    rep_.before = base_.summary.misfit;
+    if (base_.summary.converged) return true;
+    rep_.verdict_basis = kBaseFitFailed;
+    rep_.verdict = {"none"};
+    rep_.notes.push_back("the base fit did not converge (cost " + Fmt(base_.summary.cost, 1) +
+                         "): no diagnosis is made; check the data (units, a climb the type can fly) before the gap");
+    rep_.reference.per_step = rep_.gap_before = rep_.gap_after = rep_.gap_se = NAN;
+    rep_.after = rep_.before;
+    rep_.after_fit = base_.summary;
+    rep_.steps_before = rep_.steps_after = base_.misfits;
+    rep_.reference_polar = CheckReferencePolar(base_.summary, {}, {});
+    return false;
+  }
+
+  // Flights simulated from the fitted base model, fitted from the values they
+  // were simulated with (a local solve, no global search). Returns how many
+  // could be simulated, and their fit.
+  std::pair<size_t, SetFit> SimulateAndFitReference() const {
+    const auto ref_flights = ReferenceFlights(ac_, base_, base_options_, o_, o_.reference_per_flight);
     std::pair<size_t, SetFit> out{ref_flights.size(), SetFit{}};
     if (ref_flights.empty()) return out;
     FitStart st;
-    st.cd0 = std::max(base.summary.cd0, 0.005);
-    st.e = base.summary.e;
+    st.cd0 = std::max(base_.summary.cd0, 0.005);
+    st.e = base_.summary.e;
     for (const auto& f : ref_flights) {
       const int index = std::stoi(f.file.substr(f.file.rfind('_') + 1));
-      st.mass_by_file[f.file] = std::clamp(base.flight_mass_kg[index / o.reference_per_flight], ac.oew_kg * 1.02, ac.mtow_kg);
+      st.mass_by_file[f.file] =
+          std::clamp(base_.flight_mass_kg[index / o_.reference_per_flight], ac_.oew_kg * 1.02, ac_.mtow_kg);
     }
-    out.second = FitSet(ac, ref_flights, base_options, {}, st, false);
+    out.second = FitSet(ac_, ref_flights, base_options_, {}, st, false);
     return out;
-  };
-  std::pair<size_t, SetFit> reference_result;
-  HeldOutMisfit base_held_out;
-  ParallelMap<int>(2, 2, [&](int task) {
-    if (task == 0)
-      reference_result = simulate_and_fit_reference();
-    else if (flights.size() >= kMinCrossValidationFlights)
-      base_held_out = d.HeldOut({});
-    return 0;
-  });
-  const auto& [n_reference, reference_fit] = reference_result;
-  // The reference at the data's own noise level: each channel of the simulated
-  // reference scaled by how much noisier the data's residuals are than the
-  // reference flights' at high frequency (misfit.h, HighFrequencyVariance).
-  // The simulated observation model is one author's guess at ADS-B noise
-  // (quantisation, stale repeats, update pattern); an effect has a shape over
-  // tens of seconds and hardly shows step to step, so the scaled reference is
-  // what the base model should leave on these data without any effect.
-  std::vector<StepMisfit> ref_misfits = reference_fit.misfits;
-  if (n_reference > 0) {
-    rep.reference_simulated = reference_fit.summary.misfit;
-    ScaleReferenceToDataNoise(flights, base.misfits, &ref_misfits, &rep);
-    rep.reference = Measure(ref_misfits, static_cast<int>(n_reference));
-  } else {
-    rep.notes.push_back("no reference flight could be simulated from the fitted model (it cannot climb): "
-                        "the gap is not defined; candidates are still scored against the base model");
-    rep.reference.per_step = NAN;
   }
-  const size_t wanted = flights.size() * o.reference_per_flight;
-  if (n_reference < wanted && n_reference > 0)
-    rep.notes.push_back(std::to_string(wanted - n_reference) +
-                        " reference flight(s) could not be simulated and were left out");
 
-  // The gap and whether it is significant (block means, both sets).
-  const std::vector<StepMisfit>& base_misfits = base.misfits;
-  rep.gap_before = rep.before.per_step - rep.reference.per_step;
-  const auto [mb, sb] = BlockMean(base_misfits);
-  const auto [mr, sr] = BlockMean(ref_misfits);
-  const double se = std::sqrt(sb * sb + sr * sr);
-  rep.gap_se = se;
-  rep.gap_significant = rep.gap_before > o.min_gap_se * se && rep.gap_before > o.min_gap_share * rep.reference.per_step;
-  rep.where = WhereIsTheGap(base_misfits, rep.reference.channel, rep.flight_names);
+  // The reference, scaled to the data's noise, the gap against it and whether
+  // it is significant, and where it lies. The reference and the base model's
+  // held-out misfits are independent: the reference on a second thread.
+  void MeasureReferenceAndGap() {
+    Progress("reference: flights simulated from the fitted model; cross-validating the base model");
+    std::pair<size_t, SetFit> reference_result;
+    ParallelMap<int>(2, 2, [&](int task) {
+      if (task == 0)
+        reference_result = SimulateAndFitReference();
+      else if (flights_.size() >= kMinCrossValidationFlights)
+        base_held_out_ = d_.HeldOut({});
+      return 0;
+    });
+    const auto& [n_reference, reference_fit] = reference_result;
+    // The reference at the data's own noise level: each channel of the simulated
+    // reference scaled by how much noisier the data's residuals are than the
+    // reference flights' at high frequency (misfit.h, HighFrequencyVariance).
+    // The simulated observation model is one author's guess at ADS-B noise
+    // (quantisation, stale repeats, update pattern); an effect has a shape over
+    // tens of seconds and hardly shows step to step, so the scaled reference is
+    // what the base model should leave on these data without any effect.
+    ref_misfits_ = reference_fit.misfits;
+    if (n_reference > 0) {
+      rep_.reference_simulated = reference_fit.summary.misfit;
+      ScaleReferenceToDataNoise(flights_, base_.misfits, &ref_misfits_, &rep_);
+      rep_.reference = Measure(ref_misfits_, static_cast<int>(n_reference));
+    } else {
+      rep_.notes.push_back("no reference flight could be simulated from the fitted model (it cannot climb): "
+                           "the gap is not defined; candidates are still scored against the base model");
+      rep_.reference.per_step = NAN;
+    }
+    const size_t wanted = flights_.size() * o_.reference_per_flight;
+    if (n_reference < wanted && n_reference > 0)
+      rep_.notes.push_back(std::to_string(wanted - n_reference) +
+                           " reference flight(s) could not be simulated and were left out");
+    // The gap and whether it is significant (block means, both sets).
+    rep_.gap_before = rep_.before.per_step - rep_.reference.per_step;
+    const auto [mb, sb] = BlockMean(base_.misfits);
+    const auto [mr, sr] = BlockMean(ref_misfits_);
+    const double se = std::sqrt(sb * sb + sr * sr);
+    rep_.gap_se = se;
+    rep_.gap_significant =
+        rep_.gap_before > o_.min_gap_se * se && rep_.gap_before > o_.min_gap_share * rep_.reference.per_step;
+    rep_.where = WhereIsTheGap(base_.misfits, rep_.reference.channel, rep_.flight_names);
+  }
 
-  // Candidates, one at a time, against the base model.
-  const bool any_airspeed_missing = std::any_of(flights.begin(), flights.end(),
-                                                [](const auto& f) { return !trajectory::IsAirRelative(f.airspeed_source); });
-  const bool any_temperature_missing = std::any_of(flights.begin(), flights.end(),
-                                                   [](const auto& f) { return f.temperature_obs_K.empty(); });
-  const bool any_roll_missing = std::any_of(flights.begin(), flights.end(),
-                                            [](const auto& f) { return f.load_factor.empty(); });
-  const bool any_turn = std::any_of(base_misfits.begin(), base_misfits.end(), [](const StepMisfit& s) {
-    return std::fabs(s.track_rate_radps) > 0.5 * 0.017453292519943295;
-  });
-  // A candidate with its full-data fit and held-out misfits, kept so that the
-  // greedy steps reuse them instead of fitting the chosen set again.
-  struct Evaluated {
-    Candidate c;
-    SetFit full;
-    HeldOutMisfit held;
-  };
-  std::map<std::string, Evaluated> cache;  // by ToString(effect set)
-  std::mutex progress_mutex;
-  auto progress_from_worker = [&](const std::string& msg) {
-    std::lock_guard<std::mutex> lock(progress_mutex);
-    progress(msg);
-  };
-  auto evaluate = [&](Effect e) {
+  // Why a candidate cannot apply to these data ("" if it can): what it would
+  // fit is measured in every flight.
+  std::string NotApplicable(Effect e) const {
+    auto every = [&](auto has) { return std::all_of(flights_.begin(), flights_.end(), has); };
+    if (e == Effect::kWind && every([](const auto& f) { return trajectory::IsAirRelative(f.airspeed_source); }))
+      return "every flight has airspeed: the wind is measured (groundspeed - airspeed), not fitted";
+    if (e == Effect::kTemperature && every([](const auto& f) { return !f.temperature_obs_K.empty(); }))
+      return "every flight has a temperature column: no ISA deviation to fit";
+    if (e == Effect::kBank && every([](const auto& f) { return !f.load_factor.empty(); }))
+      return "every flight has a roll column: its load factor is in the base model";
+    return "";
+  }
+
+  bool AnyTurn() const {
+    return std::any_of(base_.misfits.begin(), base_.misfits.end(), [](const StepMisfit& s) {
+      return std::fabs(s.track_rate_radps) > 0.5 * units::kDeg_rad;
+    });
+  }
+
+  // One candidate against the base model: its full-data fit, its held-out
+  // score, its in-sample evidence on the same optimiser path, and its notes.
+  Evaluated Evaluate(Effect e) const {
     Evaluated ev;
     Candidate& c = ev.c;
     c.effect = ToString(e);
-    if (e == Effect::kWind && !any_airspeed_missing) {
+    c.note = NotApplicable(e);
+    if (!c.note.empty()) {
       c.applicable = false;
-      c.note = "every flight has airspeed: the wind is measured (groundspeed - airspeed), not fitted";
-      return ev;
-    }
-    if (e == Effect::kTemperature && !any_temperature_missing) {
-      c.applicable = false;
-      c.note = "every flight has a temperature column: no ISA deviation to fit";
-      return ev;
-    }
-    if (e == Effect::kBank && !any_roll_missing) {
-      c.applicable = false;
-      c.note = "every flight has a roll column: its load factor is in the base model";
       return ev;
     }
     const EffectSet s = {e};
-    ev.full = d.FitAll(s);
+    ev.full = d_.FitAll(s);
     const SetFit& full = ev.full;
     c.fit = full.summary;
-    c.gap_after = full.summary.misfit.per_step - rep.reference.per_step;
-    c.cd0_shift = full.summary.cd0 - base.summary.cd0;
-    c.e_shift = full.summary.e - base.summary.e;
+    c.gap_after = full.summary.misfit.per_step - rep_.reference.per_step;
+    c.cd0_shift = full.summary.cd0 - base_.summary.cd0;
+    c.e_shift = full.summary.e - base_.summary.e;
     // The base model refitted from where the candidate ended: both on one
     // optimiser path, so that a candidate whose fit only found a better point
     // of the base model's own parameters (e off its bound, other masses) is
     // not credited with it. A lag's fit is on shifted, trimmed flights: no
     // start for the base.
     SetFit base_refit;
-    const SetFit* base_on_path = &base;
+    const SetFit* base_on_path = &base_;
     if (e != Effect::kLag && full.model && full.summary.converged) {
       FitStart st;
       st.from = full.model.get();
       st.from_x = &full.x;
-      base_refit = FitSet(ac, flights, base_options, {}, st, false);
-      if (base_refit.summary.converged && base_refit.summary.misfit.per_step < base.summary.misfit.per_step) {
-        c.base_refit_gain = base.summary.misfit.per_step - base_refit.summary.misfit.per_step;
+      base_refit = FitSet(ac_, flights_, base_options_, {}, st, false);
+      if (base_refit.summary.converged && base_refit.summary.misfit.per_step < base_.summary.misfit.per_step) {
+        c.base_refit_gain = base_.summary.misfit.per_step - base_refit.summary.misfit.per_step;
         base_on_path = &base_refit;
       }
     }
-    Scored sc = d.Score(s, {}, base_held_out, full, *base_on_path);
+    Scored sc = d_.Score(s, {}, base_held_out_, full, *base_on_path);
     ev.held = std::move(sc.held);
     c.cv_gain = sc.gain;
     c.cv_gain_se = sc.se;
-    SetInSample(*base_on_path, full, AddedParameters(s, {}, flights), &c);
-    if (c.base_refit_gain > 0.01 * base.summary.misfit.per_step)
+    SetInSample(*base_on_path, full, AddedParameters(s, {}, flights_), &c);
+    if (c.base_refit_gain > 0.01 * base_.summary.misfit.per_step)
       c.note += (c.note.empty() ? "" : "; ") + std::string("the base model refitted from this fit's point removes ") +
                 Fmt(c.base_refit_gain) + " per step itself (the optimiser's, not the effect's): the in-sample gain is " +
                 "measured against that fit";
     c.score = sc.score;
     c.cross_validated = sc.cross_validated;
-    // How far each parameter moved from its prior, in prior sd.
-    std::string shifts;
-    for (const auto& [name, v] : full.summary.parameters) {
-      const double z = PriorZ(name, v, base_options);
-      if (std::fabs(z) >= 2.0) shifts += (shifts.empty() ? "" : "; ") + name + " " + Fmt(v) + " (" + Fmt(z, 1) +
-                                         " prior sd from its prior mean)";
-    }
-    if (e == Effect::kBank && !any_turn) c.note = "no turns in the data (track rate below 0.5 deg/s): no mark possible";
-    if (e == Effect::kConfig)
-      c.note = full.summary.flaps_at_acceleration
-                   ? "flaps retracting where each flight's first acceleration starts (below 6,000 ft)"
-                   : "flaps retracting at 4,000 ft";
-    if (e == Effect::kLag)
-      c.note = "best shift " + std::to_string(full.summary.lag.steps) + " step(s) of the " + ToString(full.summary.lag.stream) +
-               (full.summary.lag.stream == LagStream::kGroundspeed ? " (against altitude and vertical rate)" : " (against altitude)");
-    if (!shifts.empty()) c.note += (c.note.empty() ? "" : "; ") + std::string("moves against its prior: ") + shifts;
+    DescribeForm(e, full.summary, &c);
     MarkImplausible(&c);
     if (e == Effect::kWind || e == Effect::kTemperature)
       c.not_identifiable = std::string("a per-flight ") + (e == Effect::kWind ? "wind" : "ISA deviation") +
                            " fitted without " + (e == Effect::kWind ? "airspeed" : "a temperature column") +
                            " trades against the flight's mass and C_D0: its value is not identified";
     return ev;
-  };
-  // Two workers: each candidate's fits are independent.
-  const std::vector<Effect> todo = o.candidates;
-  std::vector<Evaluated> evaluated =
-      ParallelMap<Evaluated>(static_cast<int>(todo.size()), kWorkers, [&](int i) {
-        progress_from_worker(std::string("candidate ") + ToString(todo[i]) + " (" + std::to_string(i + 1) + "/" +
-                             std::to_string(todo.size()) + ")");
-        return evaluate(todo[i]);
-      });
-  for (Evaluated& ev : evaluated) {
-    rep.candidates.push_back(ev.c);
-    if (ev.c.applicable) cache[ev.c.effect] = std::move(ev);
   }
+
+  // The notes on a candidate's fitted form: the shape it took, and how far
+  // each parameter moved from its prior, in prior sd.
+  void DescribeForm(Effect e, const FitSummary& fit, Candidate* c) const {
+    std::string shifts;
+    for (const auto& [name, v] : fit.parameters) {
+      const double z = PriorZ(name, v, base_options_);
+      if (std::fabs(z) >= 2.0) shifts += (shifts.empty() ? "" : "; ") + name + " " + Fmt(v) + " (" + Fmt(z, 1) +
+                                         " prior sd from its prior mean)";
+    }
+    if (e == Effect::kBank && !AnyTurn()) c->note = "no turns in the data (track rate below 0.5 deg/s): no mark possible";
+    if (e == Effect::kConfig)
+      c->note = fit.flaps_at_acceleration ? "flaps retracting where each flight's first acceleration starts (below 6,000 ft)"
+                                          : "flaps retracting at 4,000 ft";
+    if (e == Effect::kLag)
+      c->note = "best shift " + std::to_string(fit.lag.steps) + " step(s) of the " + ToString(fit.lag.stream) +
+                (fit.lag.stream == LagStream::kGroundspeed ? " (against altitude and vertical rate)" : " (against altitude)");
+    if (!shifts.empty()) c->note += (c->note.empty() ? "" : "; ") + std::string("moves against its prior: ") + shifts;
+  }
+
+  // Every candidate, one at a time, on kWorkers threads (their fits are independent).
+  void EvaluateCandidates() {
+    gain_needed_ = o_.min_gain_share * rep_.before.per_step;
+    const std::vector<Effect> todo = o_.candidates;
+    std::vector<Evaluated> evaluated =
+        ParallelMap<Evaluated>(static_cast<int>(todo.size()), kWorkers, [&](int i) {
+          Progress(std::string("candidate ") + ToString(todo[i]) + " (" + std::to_string(i + 1) + "/" +
+                   std::to_string(todo.size()) + ")");
+          return Evaluate(todo[i]);
+        });
+    for (Evaluated& ev : evaluated) {
+      rep_.candidates.push_back(ev.c);
+      if (ev.c.applicable) cache_[ev.c.effect] = std::move(ev);
+    }
+  }
+
   // An effect explains part of the misfit when its in-sample likelihood ratio
   // says it is there, its held-out score says the gain carries to withheld
   // flights, and the gain is a share of the misfit worth naming. The gap
@@ -618,77 +657,86 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
   // flight can absorb what globals fitted without it miss (per-flight winds can
   // show a large held-out gain with almost no in-sample gain); that is not an
   // explanation.
-  const double gain_needed = o.min_gain_share * rep.before.per_step;
-  const double score_needed = ScoreThreshold(o);
-  auto passes_held_out = [&](const Candidate& c) {
-    return c.cross_validated && c.score >= score_needed && c.cv_gain >= gain_needed;
-  };
-  const int n_candidates = static_cast<int>(o.candidates.size());
-  auto passes_in_sample = [&](const Candidate& c) {
-    return c.in_sample_gain >= gain_needed &&
-           c.lr_statistic >= LikelihoodRatioThreshold(o, n_candidates, c.added_parameters);
-  };
-  auto passes_tests = [&](const Candidate& c) {
+  bool PassesHeldOut(const Candidate& c) const {
+    return c.cross_validated && c.score >= score_needed_ && c.cv_gain >= gain_needed_;
+  }
+  bool PassesInSample(const Candidate& c) const {
+    return c.in_sample_gain >= gain_needed_ &&
+           c.lr_statistic >= LikelihoodRatioThreshold(o_, n_candidates_, c.added_parameters);
+  }
+  bool PassesTests(const Candidate& c) const {
     if (!c.applicable || !c.implausible.empty() || !(c.cv_gain > 0)) return false;
     // One or two flights: no cross-validation, so a larger in-sample gain is asked for.
-    if (!c.cross_validated) return c.cv_gain >= 3.0 * gain_needed;
-    return passes_held_out(c) && passes_in_sample(c);
-  };
-  auto passes = [&](const Candidate& c) { return passes_tests(c) && c.not_identifiable.empty(); };
+    if (!c.cross_validated) return c.cv_gain >= 3.0 * gain_needed_;
+    return PassesHeldOut(c) && PassesInSample(c);
+  }
+  bool Passes(const Candidate& c) const { return PassesTests(c) && c.not_identifiable.empty(); }
+
   // Ranked: the candidates that pass first, by the misfit they remove (a large
   // gain that varies over the climb explains more than a small steady one),
-  // then the others by score (by gain when not cross-validated).
-  auto ranks_before = [&](const Candidate& a, const Candidate& b) {
-    if (a.applicable != b.applicable) return a.applicable;
-    const bool pa = passes(a), pb = passes(b);
-    if (pa != pb) return pa;
-    if (pa || !a.cross_validated) return a.cv_gain > b.cv_gain;
-    return a.score > b.score;
-  };
-  std::stable_sort(rep.candidates.begin(), rep.candidates.end(), ranks_before);
-  for (const Candidate& c : rep.candidates)
-    if (passes_tests(c) && !c.not_identifiable.empty()) {
-      rep.unidentified.push_back(c.effect);
-      rep.notes.push_back(c.effect + " passes the misfit tests (gain " + Fmt(c.cv_gain) +
-                          " per step held out) but is not named: " + c.not_identifiable +
-                          ". Something of its kind is in these flights (a per-flight error of the energy balance)");
-    }
-  SeparateTheBestTwo(
-      [&](const std::string& effect) -> const HeldOutMisfit& { return cache.at(effect).held; }, score_needed, passes,
-      &rep);
-  EffectSet chosen;
-  const bool measurable = std::isfinite(rep.gap_se) || ref_misfits.empty();
-  if (!rep.candidates.empty() && measurable && passes(rep.candidates.front())) {
-    Effect e;
-    FromString(rep.candidates.front().effect, &e);
-    chosen.push_back(e);
-    // Greedy: the next effect given the ones chosen; the combinations of a step
-    // two at a time (independent fits), the chosen set's fits reused.
-    SetFit current = cache.at(ToString(chosen)).full;
-    HeldOutMisfit current_held = cache.at(ToString(chosen)).held;
-    auto combine = [&](const EffectSet& s, const SetFit& cur, const HeldOutMisfit& cur_held,
-                       const EffectSet& prev) {
-      Evaluated ev;
-      ev.full = d.FitAll(s);
-      Scored sc = d.Score(s, prev, cur_held, ev.full, cur);
-      ev.held = std::move(sc.held);
-      Candidate& cc = ev.c;
-      cc.effect = ToString(s);
-      cc.cv_gain = sc.gain;
-      cc.cv_gain_se = sc.se;
-      SetInSample(cur, ev.full, AddedParameters(s, prev, flights), &cc);
-      cc.score = sc.score;
-      cc.cross_validated = sc.cross_validated;
-      cc.fit = ev.full.summary;
-      cc.gap_after = ev.full.summary.misfit.per_step - rep.reference.per_step;
-      cc.cd0_shift = ev.full.summary.cd0 - base.summary.cd0;
-      cc.e_shift = ev.full.summary.e - base.summary.e;
-      MarkImplausible(&cc);
-      return ev;
+  // then the others by score (by gain when not cross-validated). Those that
+  // pass but are not identifiable are listed; the best two are compared.
+  void Rank() {
+    auto ranks_before = [&](const Candidate& a, const Candidate& b) {
+      if (a.applicable != b.applicable) return a.applicable;
+      const bool pa = Passes(a), pb = Passes(b);
+      if (pa != pb) return pa;
+      if (pa || !a.cross_validated) return a.cv_gain > b.cv_gain;
+      return a.score > b.score;
     };
-    while (static_cast<int>(chosen.size()) < o.max_effects) {
+    std::stable_sort(rep_.candidates.begin(), rep_.candidates.end(), ranks_before);
+    for (const Candidate& c : rep_.candidates)
+      if (PassesTests(c) && !c.not_identifiable.empty()) {
+        rep_.unidentified.push_back(c.effect);
+        rep_.notes.push_back(c.effect + " passes the misfit tests (gain " + Fmt(c.cv_gain) +
+                             " per step held out) but is not named: " + c.not_identifiable +
+                             ". Something of its kind is in these flights (a per-flight error of the energy balance)");
+      }
+    SeparateTheBestTwo([&](const std::string& effect) -> const HeldOutMisfit& { return cache_.at(effect).held; },
+                       score_needed_, [&](const Candidate& c) { return Passes(c); }, &rep_);
+  }
+
+  // A combination `s` against the chosen set `prev` (fit `cur`, held-out `cur_held`).
+  Evaluated Combine(const EffectSet& s, const SetFit& cur, const HeldOutMisfit& cur_held, const EffectSet& prev) const {
+    Evaluated ev;
+    ev.full = d_.FitAll(s);
+    Scored sc = d_.Score(s, prev, cur_held, ev.full, cur);
+    ev.held = std::move(sc.held);
+    Candidate& cc = ev.c;
+    cc.effect = ToString(s);
+    cc.cv_gain = sc.gain;
+    cc.cv_gain_se = sc.se;
+    SetInSample(cur, ev.full, AddedParameters(s, prev, flights_), &cc);
+    cc.score = sc.score;
+    cc.cross_validated = sc.cross_validated;
+    cc.fit = ev.full.summary;
+    cc.gap_after = ev.full.summary.misfit.per_step - rep_.reference.per_step;
+    cc.cd0_shift = ev.full.summary.cd0 - base_.summary.cd0;
+    cc.e_shift = ev.full.summary.e - base_.summary.e;
+    MarkImplausible(&cc);
+    return ev;
+  }
+
+  // The verdict on the misfit: the first-ranked candidate if it passes, then
+  // greedily the next effect given the ones chosen (the combinations of a step
+  // two at a time, the chosen set's fits reused). Empty when none passes.
+  EffectSet CombineGreedily() {
+    EffectSet chosen;
+    const bool measurable = std::isfinite(rep_.gap_se) || ref_misfits_.empty();
+    if (rep_.candidates.empty() || !measurable || !Passes(rep_.candidates.front())) {
+      rep_.after = rep_.before;
+      rep_.after_fit = base_.summary;
+      rep_.steps_after = base_.misfits;
+      return chosen;
+    }
+    Effect e;
+    FromString(rep_.candidates.front().effect, &e);
+    chosen.push_back(e);
+    SetFit current = cache_.at(ToString(chosen)).full;
+    HeldOutMisfit current_held = cache_.at(ToString(chosen)).held;
+    while (static_cast<int>(chosen.size()) < o_.max_effects) {
       std::vector<EffectSet> sets;
-      for (const Candidate& c : rep.candidates) {
+      for (const Candidate& c : rep_.candidates) {
         Effect ce;
         if (!c.applicable || !FromString(c.effect, &ce) || Contains(chosen, ce)) continue;
         EffectSet s = chosen;
@@ -697,92 +745,131 @@ GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajector
       }
       const std::vector<Evaluated> results =
           ParallelMap<Evaluated>(static_cast<int>(sets.size()), kWorkers, [&](int i) {
-            progress_from_worker("combination " + ToString(sets[i]));
-            return combine(sets[i], current, current_held, chosen);
+            Progress("combination " + ToString(sets[i]));
+            return Combine(sets[i], current, current_held, chosen);
           });
       const Evaluated* best = nullptr;
       for (const Evaluated& ev : results) {  // in candidate order, as before
         const Candidate& cc = ev.c;
-        rep.combination.push_back(cc);
-        if (passes(cc) && (!best || cc.cv_gain > best->c.cv_gain)) best = &ev;
+        rep_.combination.push_back(cc);
+        if (Passes(cc) && (!best || cc.cv_gain > best->c.cv_gain)) best = &ev;
       }
       if (!best) break;
       chosen.push_back(ParseEffects(best->c.effect.substr(best->c.effect.rfind('+') + 1)).front());
       current = best->full;
       current_held = best->held;
     }
-    rep.after = current.summary.misfit;
-    rep.after_fit = current.summary;
-    rep.steps_after = current.misfits;
-  } else {
-    rep.after = rep.before;
-    rep.after_fit = base.summary;
-    rep.steps_after = base.misfits;
+    rep_.after = current.summary.misfit;
+    rep_.after_fit = current.summary;
+    rep_.steps_after = current.misfits;
+    rep_.verdict_basis = "misfit";
+    return chosen;
   }
+
   // Effects without a mark on the residuals (a thrust level) can still show in
-  // the polar: with no verdict from the misfit, a C_D0 outside every published
-  // clean value is the evidence left, checked against the candidates' fits.
-  rep.reference_polar = CheckAgainstPublishedPolars(ac, flights, base_options, o, base, rep.candidates);
-  if (!chosen.empty()) {
-    rep.verdict_basis = "misfit";
-  } else if (!rep.reference_polar.candidate.empty()) {
+  // the polar: a C_D0 outside every published clean value is evidence,
+  // checked against the candidates' fits. It never overrides a verdict of the misfit.
+  void RunReferencePolarCheck() {
+    rep_.reference_polar = CheckAgainstPublishedPolars(ac_, flights_, base_options_, o_, base_, rep_.candidates);
+    if (rep_.reference_polar.applied) rep_.notes.push_back("reference polar: " + rep_.reference_polar.note);
+  }
+
+  // With no verdict from the misfit, the candidate named on the reference polar, if any.
+  void AttributeOnReferencePolar(EffectSet* chosen) {
+    RunReferencePolarCheck();
+    if (rep_.reference_polar.candidate.empty()) return;
     Effect e;
-    FromString(rep.reference_polar.candidate, &e);
-    chosen.push_back(e);
-    const Evaluated& ev = cache.at(rep.reference_polar.candidate);
-    rep.after = ev.full.summary.misfit;
-    rep.after_fit = ev.full.summary;
-    rep.steps_after = ev.full.misfits;
-    rep.verdict_basis = "reference polar";
+    FromString(rep_.reference_polar.candidate, &e);
+    chosen->push_back(e);
+    const Evaluated& ev = cache_.at(rep_.reference_polar.candidate);
+    rep_.after = ev.full.summary.misfit;
+    rep_.after_fit = ev.full.summary;
+    rep_.steps_after = ev.full.misfits;
+    rep_.verdict_basis = "reference polar";
   }
-  if (rep.reference_polar.applied) rep.notes.push_back("reference polar: " + rep.reference_polar.note);
-  rep.steps_before = base.misfits;
-  rep.steps_reference = ref_misfits;
-  rep.score_threshold = score_needed;
-  // One or two flights: scored in sample, against three times the share (see `passes`).
-  rep.gain_threshold = (flights.size() >= kMinCrossValidationFlights ? 1.0 : 3.0) * o.min_gain_share * rep.before.per_step;
-  for (Effect e : chosen) rep.verdict.push_back(ToString(e));
-  if (rep.verdict.empty()) rep.verdict.push_back("none");
-  rep.gap_after = rep.after.per_step - rep.reference.per_step;
-  rep.shrink = rep.gap_before > 0 ? 1.0 - std::max(0.0, rep.gap_after) / rep.gap_before : 0.0;
-  if (ref_misfits.empty()) {
-    // said above
-  } else if (!std::isfinite(rep.gap_se))
-    rep.notes.push_back("too few steps (" + std::to_string(base_misfits.size()) +
-                        ") to measure the noise of the gap: no effect can be diagnosed");
-  else if (!rep.gap_significant && rep.verdict_basis != "misfit" && !rep.unidentified.empty())
-    rep.notes.push_back("the gap against the reference is within its noise; no effect is named, but the candidate(s) "
-                        "above that are not identifiable improve the held-out fit");
-  else if (!rep.gap_significant && rep.verdict_basis != "misfit")
-    rep.notes.push_back("the misfit is within the reference level's noise and no effect improves the held-out fit: "
-                        "the residuals are consistent with the base model");
-  else if (!rep.gap_significant)
-    rep.notes.push_back("the gap against the reference is within its noise, but the effect(s) improve the held-out "
-                        "fit of these flights");
-  if (flights.size() < kMinCrossValidationFlights)
-    rep.notes.push_back("fewer than 3 flights: candidates are scored in sample with a BIC penalty, not cross-validated");
-  for (Candidate& c : rep.candidates) {
-    if (!c.applicable || Contains(chosen, ParseEffects(c.effect).front())) continue;
-    if (passes_held_out(c) && !passes_in_sample(c))
-      c.note += std::string(c.note.empty() ? "" : "; ") + "improves the held-out fit (gain " + Fmt(c.cv_gain) +
-                " per step) but not the fit of all flights (" + Fmt(c.in_sample_gain) + " per step, likelihood ratio " +
-                Fmt(c.lr_statistic, 1) + " for " + std::to_string(c.added_parameters) + " parameter(s), bound " +
-                Fmt(LikelihoodRatioThreshold(o, n_candidates, c.added_parameters), 1) +
-                "): its per-flight parameters absorb what globals fitted without a flight miss; not counted";
-    const bool no_mark = c.cross_validated ? std::fabs(c.score) < 2.0 : std::fabs(c.cv_gain) < 0.01 * rep.before.per_step;
-    if (!no_mark) continue;
-    // The effect leaves no mark on the residuals of these data: not identifiable from them.
-    const std::string why = c.effect == "wind" ? " (without airspeed a wind trades off against the flight's mass and C_D0)"
-                            : c.effect == "derate" || c.effect == "thrust" || c.effect == "fuelburn"
-                                ? " (it trades off against C_D0 and mass)"
-                                : "";
-    c.note += std::string(c.note.empty() ? "" : "; ") + "no mark on the residuals: not identifiable from these data" + why;
-    if (c.note.find("moves against") != std::string::npos)
-      rep.notes.push_back(c.effect + ": no mark on the residuals, but its parameter " +
-                          c.note.substr(c.note.find("moves against")));
+
+  // The verdict, the gap after it and its shrink, and what the report says of them.
+  void Conclude(const EffectSet& chosen) {
+    rep_.steps_before = base_.misfits;
+    rep_.steps_reference = ref_misfits_;
+    rep_.score_threshold = score_needed_;
+    // One or two flights: scored in sample, against three times the share (see PassesTests).
+    rep_.gain_threshold =
+        (flights_.size() >= kMinCrossValidationFlights ? 1.0 : 3.0) * o_.min_gain_share * rep_.before.per_step;
+    for (Effect e : chosen) rep_.verdict.push_back(ToString(e));
+    if (rep_.verdict.empty()) rep_.verdict.push_back("none");
+    rep_.gap_after = rep_.after.per_step - rep_.reference.per_step;
+    rep_.shrink = rep_.gap_before > 0 ? 1.0 - std::max(0.0, rep_.gap_after) / rep_.gap_before : 0.0;
+    if (ref_misfits_.empty()) {
+      // said when the reference was measured
+    } else if (!std::isfinite(rep_.gap_se))
+      rep_.notes.push_back("too few steps (" + std::to_string(base_.misfits.size()) +
+                           ") to measure the noise of the gap: no effect can be diagnosed");
+    else if (!rep_.gap_significant && rep_.verdict_basis != "misfit" && !rep_.unidentified.empty())
+      rep_.notes.push_back("the gap against the reference is within its noise; no effect is named, but the candidate(s) "
+                           "above that are not identifiable improve the held-out fit");
+    else if (!rep_.gap_significant && rep_.verdict_basis != "misfit")
+      rep_.notes.push_back("the misfit is within the reference level's noise and no effect improves the held-out fit: "
+                           "the residuals are consistent with the base model");
+    else if (!rep_.gap_significant)
+      rep_.notes.push_back("the gap against the reference is within its noise, but the effect(s) improve the held-out "
+                           "fit of these flights");
+    if (flights_.size() < kMinCrossValidationFlights)
+      rep_.notes.push_back("fewer than 3 flights: candidates are scored in sample with a BIC penalty, not cross-validated");
   }
-  rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return rep;
+
+  // What each candidate not in the verdict shows: a held-out gain its
+  // in-sample fit does not confirm, or no mark on these data at all.
+  void AnnotateCandidates(const EffectSet& chosen) {
+    for (Candidate& c : rep_.candidates) {
+      if (!c.applicable || Contains(chosen, ParseEffects(c.effect).front())) continue;
+      if (PassesHeldOut(c) && !PassesInSample(c))
+        c.note += std::string(c.note.empty() ? "" : "; ") + "improves the held-out fit (gain " + Fmt(c.cv_gain) +
+                  " per step) but not the fit of all flights (" + Fmt(c.in_sample_gain) + " per step, likelihood ratio " +
+                  Fmt(c.lr_statistic, 1) + " for " + std::to_string(c.added_parameters) + " parameter(s), bound " +
+                  Fmt(LikelihoodRatioThreshold(o_, n_candidates_, c.added_parameters), 1) +
+                  "): its per-flight parameters absorb what globals fitted without a flight miss; not counted";
+      const bool no_mark =
+          c.cross_validated ? std::fabs(c.score) < 2.0 : std::fabs(c.cv_gain) < 0.01 * rep_.before.per_step;
+      if (!no_mark) continue;
+      // The effect leaves no mark on the residuals of these data: not identifiable from them.
+      Effect e;
+      FromString(c.effect, &e);
+      const std::string why = e == Effect::kWind ? " (without airspeed a wind trades off against the flight's mass and C_D0)"
+                              : e == Effect::kDerate || e == Effect::kThrust || e == Effect::kFuelBurn
+                                  ? " (it trades off against C_D0 and mass)"
+                                  : "";
+      c.note += std::string(c.note.empty() ? "" : "; ") + "no mark on the residuals: not identifiable from these data" + why;
+      if (c.note.find("moves against") != std::string::npos)
+        rep_.notes.push_back(c.effect + ": no mark on the residuals, but its parameter " +
+                             c.note.substr(c.note.find("moves against")));
+    }
+  }
+
+  const aircraft::AircraftSpec& ac_;
+  const std::vector<trajectory::FlightSeries>& flights_;
+  const model::ModelOptions& base_options_;
+  const GapOptions& o_;
+  Diagnoser d_;
+  const int n_candidates_;
+  const double score_needed_;
+  double gain_needed_ = 0;
+  GapReport rep_;
+  SetFit base_;
+  HeldOutMisfit base_held_out_;
+  std::vector<StepMisfit> ref_misfits_;  // the reference flights' misfits, scaled to the data's noise
+  std::map<std::string, Evaluated> cache_;  // applicable candidates, by ToString(effect set)
+  mutable std::mutex progress_mutex_;
+};
+
+}  // namespace
+
+GapReport Diagnose(const aircraft::AircraftSpec& ac, const std::vector<trajectory::FlightSeries>& flights,
+                   const model::ModelOptions& base_options, const GapOptions& o) {
+  if (flights.empty()) throw std::invalid_argument("Diagnose: no flights");
+  if (base_options.kind != model::ModelKind::kKinematic || base_options.mass_model != model::MassModel::kPerFlight)
+    throw std::invalid_argument("Diagnose: the diagnosis extends the kinematic model with per-flight masses");
+  return DiagnosisRun(ac, flights, base_options, o).Run();
 }
 
 }  // namespace ste::gap
