@@ -168,6 +168,8 @@ def simulate(args, effect, typecode, seed, out_dir, twin):
         cmd.append("--twin")
     if args.long_gaps:
         cmd.append("--long-gaps")
+    if args.strength != 1.0:
+        cmd += ["--strength", repr(args.strength)]
     rc, secs, err = run(cmd, None, args.timeout)
     res = {"rc": rc, "seconds": secs}
     if rc != 0:
@@ -285,7 +287,8 @@ def markdown(study, cases, summary, effects):
              f"`ste_gap` ({st['ste_gap_version']}) with `{' '.join(st['ste_gap_args'])}`, without being told "
              "the effect.")
     L.append("")
-    L.append(f"- sets per effect: {st['sets_per_effect']}, flights per set: {st['flights']}, seed: {st['seed']}")
+    L.append(f"- sets per effect: {st['sets_per_effect']}, flights per set: {st['flights']}, seed: {st['seed']}, "
+             f"effect strength: {st.get('strength', 1.0):g} (the simulator's `--strength`)")
     L.append(f"- types (cycled): {', '.join(st['types'])}")
     L.append("- mark: base misfit per step above the baseline's by > 2.5 standard errors of the "
              "per-flight differences (paired: the same flights; unpaired from both gap "
@@ -409,6 +412,8 @@ def main():
     ap.add_argument("--no-fuel-burn", action="store_true",
                     help="pass --no-fuel-burn to ste_gap (base model with constant mass, as the simulator's "
                          "baseline)")
+    ap.add_argument("--strength", type=float, default=1.0,
+                    help="the simulator's --strength: each effect's size times this (default 1)")
     ap.add_argument("--long-gaps", action="store_true",
                     help="let the simulator give about one flight in five a 10-30 s reception gap")
     args = ap.parse_args()
@@ -426,7 +431,7 @@ def main():
     gap_args = ["ste_gap", "--quiet", "--thrust-calibration", "none", "--type", "TYPE", "--out", "DIR"] + \
                (["--no-fuel-burn"] if args.no_fuel_burn else []) + ["<set>/*.csv"]
     study = {"sets_per_effect": args.sets_per_effect, "flights": args.flights, "seed": args.seed,
-             "types": types, "effects": effects, "long_gaps": args.long_gaps, "ste_gap_version": ste_gap_version(args.ste_gap),
+             "types": types, "effects": effects, "long_gaps": args.long_gaps, "strength": args.strength, "ste_gap_version": ste_gap_version(args.ste_gap),
              "ste_gap_args": gap_args, "openap": openap_version(args.python), "threads": args.threads}
     total = len(effects) * args.sets_per_effect
     cases, k = [], 0

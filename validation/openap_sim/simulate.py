@@ -44,6 +44,7 @@ FPM = aero.fpm
 H10 = 10000.0 * FT  # [m] the altitude the profiles are scaled to
 
 DT = 0.5                 # [s] integration step
+WAVE_DRAG_COEFFICIENT = 20.0  # Lock's form of the compressibility effect: dC_D = 20 (M - M_cr)^4
 H_START_FT = 1300.0      # first simulated altitude: rows start below the 3,000 ft window floor
 H_END_FT = 11600.0       # last simulated altitude: rows end above the 10,000 ft ceiling
 T_MAX = 3600.0           # [s] longest climb; message times and noise are drawn over this span
@@ -220,6 +221,52 @@ def draw_effect(effect, seed, plans, ac):
     raise ValueError(effect)
 
 
+def strengthen(effect, eff_set, per, k):
+    """The effect with its departure from no effect scaled by k (1: as drawn). The draws are the same
+    at every k, so a set at k = 2 is the same flights with the effect twice as large: a wind, ISA
+    deviation, lag, flap angle or bank angle times k (bank at most 45 deg, flaps at most 40 deg), a
+    thrust or fuel-flow factor's departure from 1 times k (a derate's factor at least 0.5), and the
+    wave drag's coefficient times k."""
+    if k == 1.0:
+        return eff_set, per
+    eff_set = dict(eff_set, strength=k)
+    if effect == "wind":
+        eff_set["speed_scale_mps"] *= k
+        per = [dict(p, speed_10000ft_mps=p["speed_10000ft_mps"] * k, speed_surface_mps=p["speed_surface_mps"] * k)
+               for p in per]
+    elif effect == "temperature":
+        eff_set["mean_dT_K"] *= k
+        out = []
+        for p in per:
+            lapse = p["dT_per_10000ft_K"] * k
+            d0 = p["dT_sea_level_K"] * k
+            # OpenAP clips an ISA deviation to [-25, 15] K inside its thrust model: stay inside it.
+            d0 = min(max(d0, -25.0 - min(lapse, 0.0) * 1.2), 15.0 - max(lapse, 0.0) * 1.2)
+            out.append({"dT_sea_level_K": d0, "dT_per_10000ft_K": lapse})
+        per = out
+    elif effect == "derate":
+        per = [{"thrust_factor": max(0.5, 1.0 - (1.0 - p["thrust_factor"]) * k)} for p in per]
+    elif effect == "thrust":
+        eff_set["thrust_level"] = 1.0 + (eff_set["thrust_level"] - 1.0) * k
+        per = [{"thrust_factor": eff_set["thrust_level"]} for _ in per]
+    elif effect == "bank":
+        eff_set["bank_max_deg"] = min(45.0, eff_set["bank_max_deg"] * k)
+        per = [dict(p, turns=[dict(t, bank_deg=min(45.0, t["bank_deg"] * k)) for t in p["turns"]]) for p in per]
+    elif effect == "config":
+        eff_set["flap_deg"] = min(40.0, eff_set["flap_deg"] * k)
+        per = [dict(p, flap_deg=min(40.0, p["flap_deg"] * k)) for p in per]
+    elif effect == "fuelburn":
+        eff_set["fuel_flow_factor"] = 1.0 + (eff_set["fuel_flow_factor"] - 1.0) * k
+        per = [{"fuel_flow_factor": eff_set["fuel_flow_factor"]} for _ in per]
+    elif effect == "lag":
+        eff_set["lag_s"] *= k
+        per = [{"lag_s": eff_set["lag_s"]} for _ in per]
+    elif effect == "compressibility":
+        eff_set["wave_drag_coefficient"] = WAVE_DRAG_COEFFICIENT * k
+        eff_set["form"] = eff_set["form"].replace(f"{WAVE_DRAG_COEFFICIENT:g} (", f"{WAVE_DRAG_COEFFICIENT * k:g} (")
+    return eff_set, per
+
+
 # ---------------------------------------------------------------------------------------------------
 # Physics
 # ---------------------------------------------------------------------------------------------------
@@ -306,6 +353,7 @@ class Context:
     thrust_factor: float = 1.0
     fuel_factor: float = 0.0          # 0: constant mass
     mcrit0: float = None              # compressibility: M_cr at C_L 0.5, None: no wave drag
+    wave_coefficient: float = WAVE_DRAG_COEFFICIENT  # compressibility: dC_D = coefficient (M - M_cr)^4
     flap: dict = None                 # config effect
     turns: dict = None                # bank effect
     # event state, updated between steps
@@ -371,7 +419,7 @@ def forces(ctx, t, y, vs_geo):
     if ctx.mcrit0 is not None:
         mcr = ctx.mcrit0 - 0.08 * (cl - 0.5)
         if mach > mcr:
-            wave = 20.0 * (mach - mcr) ** 4 * qs
+            wave = ctx.wave_coefficient * (mach - mcr) ** 4 * qs
     return dict(thrust=thrust, drag=drag + wave, wave=wave, theta=theta, temp=temp, rho=rho, phi=phi,
                 cl=cl, mach=mach, cos_g=cos_g, flap=flap, dT=dT)
 
@@ -456,6 +504,7 @@ def simulate_flight(ac, plan, effect, eff_set, eff_flight, apply_effect):
         ctx.fuel_factor = eff_flight["fuel_flow_factor"]
     if on and effect == "compressibility":
         ctx.mcrit0 = eff_set["critical_mach_at_cl_0.5"]
+        ctx.wave_coefficient = eff_set.get("wave_drag_coefficient", WAVE_DRAG_COEFFICIENT)
     flap_trigger = math.inf
     if on and effect == "config":
         ctx.flap = eff_flight
@@ -744,6 +793,9 @@ def parse_args(argv):
                          "position messages' own irregular times")
     ap.add_argument("--long-gaps", action="store_true",
                     help="give about one flight in five a long reception gap (10-30 s); off by default")
+    ap.add_argument("--strength", type=float, default=1.0,
+                    help="scale the effect's size (its departure from no effect) by this factor, 0.25-4 "
+                         "(default 1); the draws are the same at every strength")
     ap.add_argument("--truth-tracks", action="store_true",
                     help="also write the noise-free state of each flight to truth/<flight>.csv")
     a = ap.parse_args(argv)
@@ -754,6 +806,8 @@ def parse_args(argv):
         ap.error(f"--type {a.typecode!r} is not supported; one of {', '.join(TYPES)}")
     if not 1 <= a.flights <= 200:
         ap.error(f"--flights {a.flights} is outside 1-200")
+    if not 0.25 <= a.strength <= 4.0:
+        ap.error(f"--strength {a.strength:g} is outside 0.25-4")
     if not 0 <= a.seed < 2 ** 63:
         ap.error(f"--seed {a.seed} is outside [0, 2^63)")
     return a
@@ -763,7 +817,7 @@ def main(argv=None):
     a = parse_args(sys.argv[1:] if argv is None else argv)
     ac = Airframe(a.typecode)
     plans = draw_plans(a.seed, a.flights, ac)
-    eff_set, eff_flights = draw_effect(a.effect, a.seed, plans, ac)
+    eff_set, eff_flights = strengthen(a.effect, *draw_effect(a.effect, a.seed, plans, ac), a.strength)
     apply_effect = not a.twin
     prepare_out(a.out)
     if a.truth_tracks:
