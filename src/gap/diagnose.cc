@@ -68,11 +68,13 @@ struct Scored {
   HeldOutMisfit held;  // of the set scored (cross-validated only)
 };
 
+// A candidate's notes, one clause after another.
+void AddNote(Candidate* c, const std::string& text) { c->note += (c->note.empty() ? "" : "; ") + text; }
+
 // A fit outside the physical bounds of its effect is not a finding (plausibility.h).
 void MarkImplausible(Candidate* c) {
   c->implausible = Implausible(c->fit);
-  if (!c->implausible.empty())
-    c->note += (c->note.empty() ? "" : "; ") + std::string("not a finding, implausible: ") + c->implausible;
+  if (!c->implausible.empty()) AddNote(c, "not a finding, implausible: " + c->implausible);
 }
 
 class Diagnoser {
@@ -600,9 +602,8 @@ class DiagnosisRun {
     c.cv_gain_se = sc.se;
     SetInSample(*base_on_path, full, AddedParameters(s, {}, flights_), &c);
     if (c.base_refit_gain > 0.01 * base_.summary.misfit.per_step)
-      c.note += (c.note.empty() ? "" : "; ") + std::string("the base model refitted from this fit's point removes ") +
-                Fmt(c.base_refit_gain) + " per step itself (the optimiser's, not the effect's): the in-sample gain is " +
-                "measured against that fit";
+      AddNote(&c, "the base model refitted from this fit's point removes " + Fmt(c.base_refit_gain) +
+                      " per step itself (the optimiser's, not the effect's): the in-sample gain is measured against that fit");
     c.score = sc.score;
     c.cross_validated = sc.cross_validated;
     DescribeForm(e, full.summary, &c);
@@ -623,14 +624,15 @@ class DiagnosisRun {
       if (std::fabs(z) >= 2.0) shifts += (shifts.empty() ? "" : "; ") + name + " " + Fmt(v) + " (" + Fmt(z, 1) +
                                          " prior sd from its prior mean)";
     }
-    if (e == Effect::kBank && !AnyTurn()) c->note = "no turns in the data (track rate below 0.5 deg/s): no mark possible";
+    if (e == Effect::kBank && !AnyTurn()) AddNote(c, "no turns in the data (track rate below 0.5 deg/s): no mark possible");
     if (e == Effect::kConfig)
-      c->note = fit.flaps_at_acceleration ? "flaps retracting where each flight's first acceleration starts (below 6,000 ft)"
-                                          : "flaps retracting at 4,000 ft";
+      AddNote(c, fit.flaps_at_acceleration ? "flaps retracting where each flight's first acceleration starts (below 6,000 ft)"
+                                           : "flaps retracting at 4,000 ft");
     if (e == Effect::kLag)
-      c->note = "best shift " + std::to_string(fit.lag.steps) + " step(s) of the " + ToString(fit.lag.stream) +
-                (fit.lag.stream == LagStream::kGroundspeed ? " (against altitude and vertical rate)" : " (against altitude)");
-    if (!shifts.empty()) c->note += (c->note.empty() ? "" : "; ") + std::string("moves against its prior: ") + shifts;
+      AddNote(c, "best shift " + std::to_string(fit.lag.steps) + " step(s) of the " + ToString(fit.lag.stream) +
+                     (fit.lag.stream == LagStream::kGroundspeed ? " (against altitude and vertical rate)" : " (against altitude)"));
+    c->prior_shifts = shifts;
+    if (!shifts.empty()) AddNote(c, "moves against its prior: " + shifts);
   }
 
   // Every candidate, one at a time, on kWorkers threads (their fits are independent).
@@ -824,11 +826,11 @@ class DiagnosisRun {
     for (Candidate& c : rep_.candidates) {
       if (!c.applicable || Contains(chosen, ParseEffects(c.effect).front())) continue;
       if (PassesHeldOut(c) && !PassesInSample(c))
-        c.note += std::string(c.note.empty() ? "" : "; ") + "improves the held-out fit (gain " + Fmt(c.cv_gain) +
-                  " per step) but not the fit of all flights (" + Fmt(c.in_sample_gain) + " per step, likelihood ratio " +
-                  Fmt(c.lr_statistic, 1) + " for " + std::to_string(c.added_parameters) + " parameter(s), bound " +
-                  Fmt(LikelihoodRatioThreshold(o_, n_candidates_, c.added_parameters), 1) +
-                  "): its per-flight parameters absorb what globals fitted without a flight miss; not counted";
+        AddNote(&c, "improves the held-out fit (gain " + Fmt(c.cv_gain) + " per step) but not the fit of all flights (" +
+                        Fmt(c.in_sample_gain) + " per step, likelihood ratio " + Fmt(c.lr_statistic, 1) + " for " +
+                        std::to_string(c.added_parameters) + " parameter(s), bound " +
+                        Fmt(LikelihoodRatioThreshold(o_, n_candidates_, c.added_parameters), 1) +
+                        "): its per-flight parameters absorb what globals fitted without a flight miss; not counted");
       const bool no_mark =
           c.cross_validated ? std::fabs(c.score) < 2.0 : std::fabs(c.cv_gain) < 0.01 * rep_.before.per_step;
       if (!no_mark) continue;
@@ -839,10 +841,10 @@ class DiagnosisRun {
                               : e == Effect::kDerate || e == Effect::kThrust || e == Effect::kFuelBurn
                                   ? " (it trades off against C_D0 and mass)"
                                   : "";
-      c.note += std::string(c.note.empty() ? "" : "; ") + "no mark on the residuals: not identifiable from these data" + why;
-      if (c.note.find("moves against") != std::string::npos)
-        rep_.notes.push_back(c.effect + ": no mark on the residuals, but its parameter " +
-                             c.note.substr(c.note.find("moves against")));
+      AddNote(&c, "no mark on the residuals: not identifiable from these data" + why);
+      if (!c.prior_shifts.empty())
+        rep_.notes.push_back(c.effect + ": no mark on the residuals, but its parameter moves against its prior: " +
+                             c.prior_shifts);
     }
   }
 

@@ -104,6 +104,7 @@ struct Candidate {
   double cd0_shift = 0, e_shift = 0;
   FitSummary fit;
   std::string note;                // identifiability, prior shifts, why it is not applicable
+  std::string prior_shifts;        // the parameters 2 or more prior sd from their prior mean ("" if none)
   bool applicable = true;
   // Why the fit is not a finding: its parameters outside their physical bounds
   // (plausibility.h); "" when plausible. An implausible candidate is never named.

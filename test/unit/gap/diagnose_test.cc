@@ -24,6 +24,24 @@ GapOptions Options() {
   return o;
 }
 
+// Each clause a candidate earned is in its note: the notes on its form (a
+// config candidate's retraction rule) no longer overwrite what came before them
+// (the base model's own refit gain), and its prior shifts are named.
+void ExpectNotesComplete(const GapReport& r) {
+  for (const Candidate& c : r.candidates) {
+    if (!c.applicable) continue;
+    if (c.base_refit_gain > 0.01 * r.before.per_step) {
+      EXPECT_NE(c.note.find("refitted from this fit's point"), std::string::npos) << c.effect << ": " << c.note;
+    }
+    if (c.effect == "config") {
+      EXPECT_NE(c.note.find("flaps retracting"), std::string::npos) << c.note;
+    }
+    if (!c.prior_shifts.empty()) {
+      EXPECT_NE(c.note.find(c.prior_shifts), std::string::npos) << c.note;
+    }
+  }
+}
+
 // One-sided normal quantiles against the table: z(0.025) = 1.9600, z(0.05) = 1.6449.
 TEST(Diagnose, ScoreThresholdIsTheOneSidedNormalQuantile) {
   GapOptions o;
@@ -100,6 +118,7 @@ TEST(Diagnose, ThrustLevelWithoutAMarkIsNamedOnTheReferencePolar) {
   EXPECT_GT(r.reference_polar.candidate_cd0_with_reference, r.reference_polar.base_cd0_with_reference);
   EXPECT_GT(r.reference_polar.shrink, 0.5);
   EXPECT_GT(r.after_fit.parameters.at("thrust_level"), 1.1);  // two-sided, towards the simulated 1.3
+  ExpectNotesComplete(r);
 }
 
 TEST(Diagnose, FlapsBelowTheRetractionAltitudeAreFound) {
@@ -113,6 +132,7 @@ TEST(Diagnose, FlapsBelowTheRetractionAltitudeAreFound) {
   const Candidate& c = r.candidates.front();
   EXPECT_EQ(c.effect, "config");
   EXPECT_NEAR(c.fit.parameters.at("flap_dcd0"), 0.03, 0.01);
+  ExpectNotesComplete(r);
   // The misfit sits below 4,000 ft: the 3,000-4,000 ft band holds more of the
   // gap than of the steps.
   const WhereEntry* low = nullptr;
