@@ -332,7 +332,8 @@ ReferencePolarCheck CheckAgainstPublishedPolars(const aircraft::AircraftSpec& ac
         ReferenceCandidate rc;
         rc.effect = todo[i]->effect;
         rc.fit = todo[i]->fit;
-        rc.min_gain = 0.5 * LikelihoodRatioThreshold(o, n_candidates, std::max(1, todo[i]->added_parameters));
+        rc.added_parameters = std::max(1, todo[i]->added_parameters);
+        rc.min_gain = 0.5 * LikelihoodRatioThreshold(o, n_candidates, rc.added_parameters);
         Effect e;
         FromString(rc.effect, &e);
         rc.fit_with_reference = dr.FitAll({e}).summary;

@@ -1,7 +1,9 @@
 #include "ste/gap/reference_polar.h"
 
+#include "ste/gap/effects.h"
 #include "ste/gap/plausibility.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "ste/internal/text.h"
@@ -44,8 +46,7 @@ ReferencePolarCheck CheckReferencePolar(const FitSummary& base, const FitSummary
     return r;
   }
   r.base_cd0_with_reference = base_with_reference.cd0;
-  const ReferenceCandidate* best = nullptr;
-  double best_gain = 0.0;
+  std::vector<std::pair<const ReferenceCandidate*, double>> qualified;  // with their savings
   for (const ReferenceCandidate& c : candidates) {
     if (!c.fit.converged || !c.fit_with_reference.converged || !(c.fit_with_reference.cd0 > 0)) continue;
     const double gain = base_with_reference.cost - c.fit_with_reference.cost;
@@ -55,9 +56,35 @@ ReferencePolarCheck CheckReferencePolar(const FitSummary& base, const FitSummary
     // candidate whose C_D0 stays outside the published span under the published
     // prior explains the cost of something else, not the polar.
     if (OutsidePublishedCleanSpan(c.fit_with_reference.cd0)) continue;
-    if (gain >= c.min_gain && gain > best_gain) {
-      best = &c;
-      best_gain = gain;
+    if (gain >= c.min_gain && gain > 0) qualified.emplace_back(&c, gain);
+  }
+  std::stable_sort(qualified.begin(), qualified.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  const ReferenceCandidate* best = qualified.empty() ? nullptr : qualified[0].first;
+  double best_gain = qualified.empty() ? 0.0 : qualified[0].second;
+  std::string separation;
+  if (qualified.size() >= 2) {
+    auto [second, second_gain] = qualified[1];
+    r.runner_up = second->effect;
+    r.separated = best_gain - second_gain >= std::min(best->min_gain, second->min_gain);
+    if (!r.separated) {
+      // The data do not ask for the richer of the two: name the one adding fewer parameters.
+      if (second->added_parameters < best->added_parameters) {
+        std::swap(best, second);
+        std::swap(best_gain, second_gain);
+        r.runner_up = second->effect;
+      }
+      Effect a, b;
+      const ConfoundedFamily* family = FromString(best->effect, &a) ? FamilyOf(a) : nullptr;
+      if (family && FromString(second->effect, &b) && family == FamilyOf(b)) {
+        r.family = family->name;
+        r.separated_by = family->separated_by;
+      }
+      separation = "; " + second->effect + " saves about as much (" + Fmt(second_gain, 2) + "): " +
+                   (r.family.empty() ? best->effect + " is named as the one with fewer parameters, " + second->effect +
+                                           " is not excluded"
+                                     : "an effect of the '" + r.family + "' family lets the polar be an ordinary one, "
+                                       "these data do not say which (" + best->effect + " is named as the one with "
+                                       "fewer parameters); " + r.separated_by + " would separate them");
     }
   }
   const std::string prior = "Normal(" + Fmt(kPublishedCleanCd0Mean) + ", " + Fmt(kPublishedCleanCd0Sd) + ")";
@@ -74,7 +101,7 @@ ReferencePolarCheck CheckReferencePolar(const FitSummary& base, const FitSummary
   r.shrink = before > 0 ? 1.0 - LogDistance(best->fit_with_reference.cd0) / before : 0.0;
   r.note += "; under the published prior on C_D0, " + prior + ", " + best->effect + " saves the most (" +
             Fmt(best_gain, 2) + " in -log posterior; C_D0 " + Fmt(base_with_reference.cd0) + " -> " +
-            Fmt(best->fit_with_reference.cd0) + "): named on the reference polar, not on the residuals";
+            Fmt(best->fit_with_reference.cd0) + "): named on the reference polar, not on the residuals" + separation;
   return r;
 }
 

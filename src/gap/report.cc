@@ -127,6 +127,10 @@ std::string GapJson(const GapReport& r) {
                                      {"candidate_cd0_with_reference", Num(rp.candidate_cd0_with_reference)},
                                      {"base_cd0", Num(rp.base_cd0)},
                                      {"candidate", rp.candidate},
+                                     {"runner_up", rp.runner_up},
+                                     {"separated", rp.separated},
+                                     {"family", rp.family},
+                                     {"separated_by", rp.separated_by},
                                      {"candidate_cd0", Num(rp.candidate_cd0)},
                                      {"shrink", Num(rp.shrink)},
                                      {"note", ToValidUtf8(rp.note)}};

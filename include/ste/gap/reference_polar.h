@@ -42,6 +42,7 @@ struct ReferenceCandidate {
   std::string effect;
   FitSummary fit, fit_with_reference;
   double min_gain = 0;
+  int added_parameters = 1;
 };
 
 struct ReferencePolarCheck {
@@ -55,6 +56,13 @@ struct ReferencePolarCheck {
   // prior, against the base model under it, in candidate order.
   std::vector<std::pair<std::string, double>> posterior_gains;
   double posterior_gain = NAN;  // the named candidate's
+  // The runner-up among the candidates that qualify, and whether the named one
+  // saves more than it by at least the smaller of their min_gain. When not,
+  // the one adding fewer parameters is named and, if both belong to one
+  // confounded family (effects.h), the family and what would separate them.
+  std::string runner_up;
+  bool separated = true;
+  std::string family, separated_by;
   // 1 - |log(C_D0 cand / median)| / |log(C_D0 base / median)|, both with the
   // published prior: how much nearer the published median the candidate lets
   // the polar sit (0 when not applied).
@@ -65,7 +73,8 @@ struct ReferencePolarCheck {
 // base: the base model's fit; base_with_reference: the same with the published
 // prior on C_D0. Candidates qualify when both their fits converged, their C_D0
 // under the published prior lies inside the published clean span, and they
-// save at least their min_gain under that prior; the largest saving is named.
+// save at least their min_gain under that prior; the largest saving is named,
+// unless the runner-up is not separated from it (ReferencePolarCheck::separated).
 ReferencePolarCheck CheckReferencePolar(const FitSummary& base, const FitSummary& base_with_reference,
                                         const std::vector<ReferenceCandidate>& candidates);
 

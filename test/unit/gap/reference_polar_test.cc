@@ -91,6 +91,40 @@ TEST(ReferencePolar, ACandidateThatLeavesThePolarOutsideIsNotNamed) {
   EXPECT_NE(none.note.find("inside that span"), std::string::npos) << none.note;
 }
 
+// Two members of the thrust-and-mass family that save about as much (0.85 apart, below
+// the 1-parameter bound 3.74): the one with fewer parameters (thrust, 1; derate, one per
+// flight) is named and the family reported (seen on a real A333 set: thrust 25.67,
+// derate 24.82). With a clear margin the larger saving is named, separated.
+TEST(ReferencePolar, TwoMembersOfAFamilyThatSaveAlikeAreReportedAsTheFamily) {
+  ReferenceCandidate derate = Make("derate", 0.043, 0.031, 74.33, 3.74 * 2);
+  derate.added_parameters = 2;
+  ReferenceCandidate thrust = Make("thrust", 0.043, 0.031, 75.18, 3.74);
+  const ReferencePolarCheck r = CheckReferencePolar(Fit(0.043), Fit(0.0429, 100.0), {derate, thrust});
+  EXPECT_EQ(r.candidate, "thrust");
+  EXPECT_EQ(r.runner_up, "derate");
+  EXPECT_FALSE(r.separated);
+  EXPECT_EQ(r.family, "thrust and mass");
+  EXPECT_FALSE(r.separated_by.empty());
+  EXPECT_NEAR(r.posterior_gain, 24.82, 1e-9);  // the named candidate's own saving
+  EXPECT_NE(r.note.find("family"), std::string::npos) << r.note;
+
+  ReferenceCandidate clear = Make("derate", 0.043, 0.031, 60.0, 3.74 * 2);
+  clear.added_parameters = 2;
+  const ReferencePolarCheck s = CheckReferencePolar(Fit(0.043), Fit(0.0429, 100.0), {clear, thrust});
+  EXPECT_EQ(s.candidate, "derate");  // 40 against 24.82: more than the bound apart
+  EXPECT_EQ(s.runner_up, "thrust");
+  EXPECT_TRUE(s.separated);
+  EXPECT_TRUE(s.family.empty());
+
+  // Different families, not separated: the simpler one is named, the other not excluded.
+  ReferenceCandidate config = Make("config", 0.043, 0.031, 74.5, 3.74);
+  const ReferencePolarCheck t = CheckReferencePolar(Fit(0.043), Fit(0.0429, 100.0), {derate, config});
+  EXPECT_EQ(t.candidate, "config");
+  EXPECT_FALSE(t.separated);
+  EXPECT_TRUE(t.family.empty());
+  EXPECT_NE(t.note.find("not excluded"), std::string::npos) << t.note;
+}
+
 TEST(ReferencePolar, NamesNoneWhenNothingSavesCost) {
   const ReferencePolarCheck r =
       CheckReferencePolar(Fit(0.045), Fit(0.03, 100.0), {Make("thrust", 0.044, 0.03, 100.5)});
