@@ -257,482 +257,574 @@ std::vector<double> TasFromCasColumn(const RawTrajectory& raw) {
 
 }  // namespace
 
-FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts) {
-  std::string why;
-  if (!opts.Validate(&why)) throw std::invalid_argument("Preprocess: " + why);
-  FlightSeries out;
-  out.file = raw.file;
-  out.typecode = raw.typecode;
-  out.icao24 = raw.icao24;
-  out.callsign = raw.callsign;
-  out.dropped = raw.dropped;
-  out.warnings = raw.warnings;
-  const size_t n_raw = raw.time_s.size();
-  auto need = [&](const std::vector<double>& v, const char* name) {
-    if (!v.empty() && v.size() != n_raw)
-      throw std::invalid_argument(std::string("Preprocess: RawTrajectory::") + name + " has " +
-                                  std::to_string(v.size()) + " rows, time_s has " + std::to_string(n_raw));
-  };
-  need(raw.altitude_m, "altitude_m");
-  need(raw.groundspeed_mps, "groundspeed_mps");
-  need(raw.tas_mps, "tas_mps");
-  need(raw.cas_mps, "cas_mps");
-  need(raw.vertical_rate_mps, "vertical_rate_mps");
-  need(raw.track_rad, "track_rad");
-  need(raw.temperature_K, "temperature_K");
-  need(raw.roll_rad, "roll_rad");
-  need(raw.mass_kg, "mass_kg");
-  if (raw.altitude_m.size() != n_raw) throw std::invalid_argument("Preprocess: RawTrajectory has no altitude_m");
+namespace {
 
-  // ---- airspeed source
-  auto any_finite = [](const std::vector<double>& v) {
+// One flight's preprocessing, as its stages: the columns checked, the airspeed
+// chosen, the rows cleaned (ranges, the 25-ft artefact, outliers), the climb
+// segment found and its units checked, the uniform grid laid over its longest
+// gap-free piece, the states fitted on it, and the outputs with their
+// observations and assumptions. Each stage reads what the earlier ones left in
+// the members; what it drops is counted in out_.dropped, what it assumes goes
+// to out_.assumptions.
+class Preprocessor {
+ public:
+  Preprocessor(const RawTrajectory& raw, const PreprocessOptions& opts)
+      : raw_(raw), opts_(opts), n_raw_(raw.time_s.size()), vr_(raw.vertical_rate_mps) {}
+
+  FlightSeries Run() {
+    CheckColumns();
+    ChooseAirspeed();
+    KeepRowsInRange();
+    FixQuantisationArtefact();
+    CheckOneAircraft(raw_, idx_, t_, h_, v_);
+    RemoveOutliers();
+    FindClimbSegment();
+    CheckUnits();
+    LayGrid();
+    FitStates();
+    WriteOutputs();
+    DescribeAssumptions();
+    return std::move(out_);
+  }
+
+ private:
+  static bool AnyFinite(const std::vector<double>& v) {
     return std::any_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
-  };
+  }
+
+  void CheckColumns() {
+    out_.file = raw_.file;
+    out_.typecode = raw_.typecode;
+    out_.icao24 = raw_.icao24;
+    out_.callsign = raw_.callsign;
+    out_.dropped = raw_.dropped;
+    out_.warnings = raw_.warnings;
+    auto need = [&](const std::vector<double>& v, const char* name) {
+      if (!v.empty() && v.size() != n_raw_)
+        throw std::invalid_argument(std::string("Preprocess: RawTrajectory::") + name + " has " +
+                                    std::to_string(v.size()) + " rows, time_s has " + std::to_string(n_raw_));
+    };
+    need(raw_.altitude_m, "altitude_m");
+    need(raw_.groundspeed_mps, "groundspeed_mps");
+    need(raw_.tas_mps, "tas_mps");
+    need(raw_.cas_mps, "cas_mps");
+    need(raw_.vertical_rate_mps, "vertical_rate_mps");
+    need(raw_.track_rad, "track_rad");
+    need(raw_.temperature_K, "temperature_K");
+    need(raw_.roll_rad, "roll_rad");
+    need(raw_.mass_kg, "mass_kg");
+    if (raw_.altitude_m.size() != n_raw_) throw std::invalid_argument("Preprocess: RawTrajectory has no altitude_m");
+  }
+
   // Without a TAS column, a CAS (or IAS) column gives the true airspeed through
   // the ISA at the row's pressure altitude, with the file's temperature where
   // it has one: an air-relative speed, so no no-wind assumption is needed.
-  const bool have_cas = !any_finite(raw.tas_mps) && any_finite(raw.cas_mps);
-  const std::vector<double> tas_from_cas = have_cas ? TasFromCasColumn(raw) : std::vector<double>{};
-  const std::vector<double>& tas_column = have_cas ? tas_from_cas : raw.tas_mps;
-  const bool have_tas = any_finite(tas_column);
-  const bool have_gs = any_finite(raw.groundspeed_mps);
-  bool use_tas = have_tas && (opts.use_tas_column || !have_gs);
-  if (have_tas && !opts.use_tas_column && !have_gs)
-    out.warnings.push_back("use_tas_column is off but the file has no groundspeed values: " +
-                           std::string(have_cas ? "TAS from CAS" : "TAS") + " used");
-  if (!have_tas && !have_gs)
-    throw DataError(raw.file, 0, 0,
-                    "no airspeed: the " + std::string(raw.groundspeed_mps.empty() ? "TAS" : "groundspeed") +
-                        " column has no values in " + std::to_string(n_raw) + " rows");
-  const std::vector<double>& speed = use_tas ? tas_column : raw.groundspeed_mps;
-  out.airspeed_source = !use_tas ? AirspeedSource::kGroundspeed : have_cas ? AirspeedSource::kCas : AirspeedSource::kTas;
-  const std::vector<double>& vr = raw.vertical_rate_mps;
-
-  // ---- 1. cleaning
-  const std::string altitude_range =
-      "altitude out of range [" + Fmt(kMinAltitude_ft) + " ft, " + Fmt(kMaxAltitude_ft) + " ft]";
-  const std::string speed_range =
-      "speed out of range (" + Fmt(kMinAirspeed_kt) + " kt, " + Fmt(kMaxAirspeed_kt) + " kt)";
-  const std::string vr_range = "vertical rate out of range (+-" + Fmt(kMaxVerticalRate_fpm) + " ft/min)";
-  const std::string temperature_range =
-      "temperature out of range [" + Fmt(kMinAirTemperature_K) + " K, " + Fmt(kMaxAirTemperature_K) + " K]";
-  const std::string roll_range = "roll beyond +-" + Fmt(kMaxRoll_deg) + " deg";
-  std::vector<size_t> idx;
-  idx.reserve(n_raw);
-  for (size_t i = 0; i < n_raw; ++i) {
-    const double t = raw.time_s[i], h = raw.altitude_m[i], v = speed[i];
-    const double vr_i = At(vr, i), tau_i = At(raw.temperature_K, i);
-    if (!std::isfinite(t)) { ++out.dropped["missing time"]; continue; }
-    if (!std::isfinite(h)) { ++out.dropped["missing altitude"]; continue; }
-    if (!std::isfinite(v)) { ++out.dropped["missing speed"]; continue; }
-    if (h < kMinAltitude_m || h > kMaxAltitude_m) { ++out.dropped[altitude_range]; continue; }
-    if (!(v > kMinAirspeed_mps && v < kMaxAirspeed_mps)) { ++out.dropped[speed_range]; continue; }
-    if (std::abs(vr_i) > kMaxVerticalRate_mps) { ++out.dropped[vr_range]; continue; }  // NaN: no reading
-    if (tau_i < kMinAirTemperature_K || tau_i > kMaxAirTemperature_K) { ++out.dropped[temperature_range]; continue; }
-    if (std::abs(At(raw.roll_rad, i)) > kMaxRoll_rad) { ++out.dropped[roll_range]; continue; }  // NaN: no reading
-    if (!idx.empty() && !(t > raw.time_s[idx.back()]))
-      throw std::invalid_argument("Preprocess: time_s not strictly increasing at row " + std::to_string(i));
-    idx.push_back(i);
+  void ChooseAirspeed() {
+    have_cas_ = !AnyFinite(raw_.tas_mps) && AnyFinite(raw_.cas_mps);
+    if (have_cas_) tas_from_cas_ = TasFromCasColumn(raw_);
+    tas_column_ = have_cas_ ? &tas_from_cas_ : &raw_.tas_mps;
+    const bool have_tas = AnyFinite(*tas_column_);
+    const bool have_gs = AnyFinite(raw_.groundspeed_mps);
+    use_tas_ = have_tas && (opts_.use_tas_column || !have_gs);
+    if (have_tas && !opts_.use_tas_column && !have_gs)
+      out_.warnings.push_back("use_tas_column is off but the file has no groundspeed values: " +
+                              std::string(have_cas_ ? "TAS from CAS" : "TAS") + " used");
+    if (!have_tas && !have_gs)
+      throw DataError(raw_.file, 0, 0,
+                      "no airspeed: the " + std::string(raw_.groundspeed_mps.empty() ? "TAS" : "groundspeed") +
+                          " column has no values in " + std::to_string(n_raw_) + " rows");
+    speed_ = use_tas_ ? tas_column_ : &raw_.groundspeed_mps;
+    out_.airspeed_source =
+        !use_tas_ ? AirspeedSource::kGroundspeed : have_cas_ ? AirspeedSource::kCas : AirspeedSource::kTas;
   }
-  if (idx.empty())
-    throw DataError(raw.file, 0, 0,
-                    "no usable climb segment: no row has time, altitude and speed in range" + DropSummary(out.dropped));
 
-  std::vector<double> t, h, v;
-  auto rebuild = [&]() {
-    t.resize(idx.size()); v.resize(idx.size());
-    for (size_t k = 0; k < idx.size(); ++k) { t[k] = raw.time_s[idx[k]]; v[k] = speed[idx[k]]; }
-  };
-  rebuild();
-  h.resize(idx.size());
-  for (size_t k = 0; k < idx.size(); ++k) h[k] = raw.altitude_m[idx[k]];
+  // The rows inside the physical domain (the constants above), in strictly increasing time.
+  void KeepRowsInRange() {
+    const std::string altitude_range =
+        "altitude out of range [" + Fmt(kMinAltitude_ft) + " ft, " + Fmt(kMaxAltitude_ft) + " ft]";
+    const std::string speed_range =
+        "speed out of range (" + Fmt(kMinAirspeed_kt) + " kt, " + Fmt(kMaxAirspeed_kt) + " kt)";
+    const std::string vr_range = "vertical rate out of range (+-" + Fmt(kMaxVerticalRate_fpm) + " ft/min)";
+    const std::string temperature_range =
+        "temperature out of range [" + Fmt(kMinAirTemperature_K) + " K, " + Fmt(kMaxAirTemperature_K) + " K]";
+    const std::string roll_range = "roll beyond +-" + Fmt(kMaxRoll_deg) + " deg";
+    const std::vector<double>& speed = *speed_;
+    auto& dropped = out_.dropped;
+    idx_.reserve(n_raw_);
+    for (size_t i = 0; i < n_raw_; ++i) {
+      const double t = raw_.time_s[i], h = raw_.altitude_m[i], v = speed[i];
+      const double vr_i = At(vr_, i), tau_i = At(raw_.temperature_K, i);
+      if (!std::isfinite(t)) { ++dropped["missing time"]; continue; }
+      if (!std::isfinite(h)) { ++dropped["missing altitude"]; continue; }
+      if (!std::isfinite(v)) { ++dropped["missing speed"]; continue; }
+      if (h < kMinAltitude_m || h > kMaxAltitude_m) { ++dropped[altitude_range]; continue; }
+      if (!(v > kMinAirspeed_mps && v < kMaxAirspeed_mps)) { ++dropped[speed_range]; continue; }
+      if (std::abs(vr_i) > kMaxVerticalRate_mps) { ++dropped[vr_range]; continue; }  // NaN: no reading
+      if (tau_i < kMinAirTemperature_K || tau_i > kMaxAirTemperature_K) { ++dropped[temperature_range]; continue; }
+      if (std::abs(At(raw_.roll_rad, i)) > kMaxRoll_rad) { ++dropped[roll_range]; continue; }  // NaN: no reading
+      if (!idx_.empty() && !(t > raw_.time_s[idx_.back()]))
+        throw std::invalid_argument("Preprocess: time_s not strictly increasing at row " + std::to_string(i));
+      idx_.push_back(i);
+    }
+    if (idx_.empty())
+      throw DataError(raw_.file, 0, 0,
+                      "no usable climb segment: no row has time, altitude and speed in range" + DropSummary(dropped));
+    RebuildTimeAndSpeed();
+    h_.resize(idx_.size());
+    for (size_t k = 0; k < idx_.size(); ++k) h_[k] = raw_.altitude_m[idx_[k]];
+  }
+
+  void RebuildTimeAndSpeed() {
+    t_.resize(idx_.size());
+    v_.resize(idx_.size());
+    for (size_t k = 0; k < idx_.size(); ++k) {
+      t_[k] = raw_.time_s[idx_[k]];
+      v_[k] = (*speed_)[idx_[k]];
+    }
+  }
 
   // 25-ft feeds report some values 1 ft low (x24 instead of x25); undo it only when the file
   // is clearly quantised to 25 ft, so genuine 1-ft data are left alone.
-  if (opts.fix_quantisation_artefact && h.size() >= 20) {
-    size_t on_grid = 0, low = 0;
-    for (double x : h) {
+  void FixQuantisationArtefact() {
+    if (!opts_.fix_quantisation_artefact || h_.size() < 20) return;
+    auto remainder_ft = [](double x) {
       const double ft = x / kFoot_m;
-      const double r = ft - 25.0 * std::floor(ft / 25.0 + 1e-9);
+      return ft - 25.0 * std::floor(ft / 25.0 + 1e-9);
+    };
+    size_t on_grid = 0, low = 0;
+    for (double x : h_) {
+      const double r = remainder_ft(x);
       if (std::abs(r) < 1e-6 || std::abs(r - 25.0) < 1e-6) ++on_grid;
       else if (std::abs(r - 24.0) < 1e-6) ++low;
     }
-    if (low > 0 && on_grid + low >= 0.9 * h.size() && low >= 0.02 * h.size()) {
-      for (double& x : h) {
-        const double ft = x / kFoot_m;
-        const double r = ft - 25.0 * std::floor(ft / 25.0 + 1e-9);
-        if (std::abs(r - 24.0) < 1e-6) x += kFoot_m;
-      }
-      out.assumptions.push_back("altitude: " + std::to_string(low) + " of " + std::to_string(h.size()) +
-                                " values 1 ft below a multiple of 25 ft raised by 1 ft (rounding artefact of "
-                                "25-ft-quantised feeds)");
-    }
+    if (low == 0 || on_grid + low < 0.9 * h_.size() || low < 0.02 * h_.size()) return;
+    for (double& x : h_)
+      if (std::abs(remainder_ft(x) - 24.0) < 1e-6) x += kFoot_m;
+    out_.assumptions.push_back("altitude: " + std::to_string(low) + " of " + std::to_string(h_.size()) +
+                               " values 1 ft below a multiple of 25 ft raised by 1 ft (rounding artefact of "
+                               "25-ft-quantised feeds)");
   }
 
-  auto keep_if = [&](const std::vector<bool>& bad, const std::string& reason) {
+  // Drops the rows marked bad, counted under `reason`.
+  void KeepIf(const std::vector<bool>& bad, const std::string& reason) {
     size_t w = 0;
     int n_bad = 0;
-    for (size_t k = 0; k < idx.size(); ++k) {
+    for (size_t k = 0; k < idx_.size(); ++k) {
       if (bad[k]) { ++n_bad; continue; }
-      idx[w] = idx[k]; h[w] = h[k];
+      idx_[w] = idx_[k];
+      h_[w] = h_[k];
       ++w;
     }
-    idx.resize(w); h.resize(w);
-    if (n_bad) out.dropped[reason] += n_bad;
-    rebuild();
-  };
+    idx_.resize(w);
+    h_.resize(w);
+    if (n_bad) out_.dropped[reason] += n_bad;
+    RebuildTimeAndSpeed();
+  }
 
-  CheckOneAircraft(raw, idx, t, h, v);
-  const double s = opts.outlier_threshold;
-  if (s > 0.0 && idx.size() >= 7) {
-    {  // altitude spikes
-      const auto dev = DetrendedDeviation(t, h);
-      std::vector<bool> bad(idx.size());
-      for (size_t k = 0; k < idx.size(); ++k) bad[k] = std::abs(dev[k]) > s * kAltitudeSpike_m;
-      keep_if(bad, "altitude spike (> 500 ft off running median)");
-    }
-    for (int pass = 0; pass < 5 && idx.size() >= 7; ++pass) {  // jumps between consecutive rows
-      const auto dev = DetrendedDeviation(t, h);
-      std::vector<bool> bad(idx.size(), false);
-      bool any = false;
-      for (size_t k = 1; k < idx.size(); ++k) {
-        const double dt = t[k] - t[k - 1];
-        if (std::abs(h[k] - h[k - 1]) > s * (kMaxJumpRate_mps * dt + kJumpAllowance_m)) {
-          bad[std::abs(dev[k]) >= std::abs(dev[k - 1]) ? k : k - 1] = true;
-          any = true;
-        }
+  // Altitude spikes and jumps, vertical-rate and airspeed spikes, against running medians.
+  void RemoveOutliers() {
+    const double s = opts_.outlier_threshold;
+    if (s > 0.0 && idx_.size() >= 7) {
+      {  // altitude spikes
+        const auto dev = DetrendedDeviation(t_, h_);
+        std::vector<bool> bad(idx_.size());
+        for (size_t k = 0; k < idx_.size(); ++k) bad[k] = std::abs(dev[k]) > s * kAltitudeSpike_m;
+        KeepIf(bad, "altitude spike (> 500 ft off running median)");
       }
-      if (!any) break;
-      keep_if(bad, "altitude jump (implausible vertical speed)");
+      for (int pass = 0; pass < 5 && idx_.size() >= 7; ++pass) {  // jumps between consecutive rows
+        const auto dev = DetrendedDeviation(t_, h_);
+        std::vector<bool> bad(idx_.size(), false);
+        bool any = false;
+        for (size_t k = 1; k < idx_.size(); ++k) {
+          const double dt = t_[k] - t_[k - 1];
+          if (std::abs(h_[k] - h_[k - 1]) > s * (kMaxJumpRate_mps * dt + kJumpAllowance_m)) {
+            bad[std::abs(dev[k]) >= std::abs(dev[k - 1]) ? k : k - 1] = true;
+            any = true;
+          }
+        }
+        if (!any) break;
+        KeepIf(bad, "altitude jump (implausible vertical speed)");
+      }
+      if (!vr_.empty() && idx_.size() >= 7) {  // vertical-rate spikes
+        std::vector<double> r(idx_.size());
+        for (size_t k = 0; k < idx_.size(); ++k) r[k] = vr_[idx_[k]];
+        const auto med = RunningMedian(r, 3);
+        std::vector<bool> bad(idx_.size());
+        for (size_t k = 0; k < idx_.size(); ++k)
+          bad[k] = std::isfinite(r[k]) && std::abs(r[k] - med[k]) > s * kVrSpike_mps;
+        KeepIf(bad, "vertical-rate spike (> 3000 ft/min off running median)");
+      }
+      if (idx_.size() >= 7) {  // airspeed spikes
+        const auto dev = DetrendedDeviation(t_, v_);
+        std::vector<bool> bad(idx_.size());
+        for (size_t k = 0; k < idx_.size(); ++k) bad[k] = std::abs(dev[k]) > s * kSpeedSpike_mps;
+        KeepIf(bad, std::string(use_tas_ ? "TAS" : "groundspeed") + " spike (> 30 kt off running median)");
+      }
     }
-    if (!vr.empty() && idx.size() >= 7) {  // vertical-rate spikes
-      std::vector<double> r(idx.size());
-      for (size_t k = 0; k < idx.size(); ++k) r[k] = vr[idx[k]];
-      const auto med = RunningMedian(r, 3);
-      std::vector<bool> bad(idx.size());
-      for (size_t k = 0; k < idx.size(); ++k)
-        bad[k] = std::isfinite(r[k]) && std::abs(r[k] - med[k]) > s * kVrSpike_mps;
-      keep_if(bad, "vertical-rate spike (> 3000 ft/min off running median)");
-    }
-    if (idx.size() >= 7) {  // airspeed spikes
-      const auto dev = DetrendedDeviation(t, v);
-      std::vector<bool> bad(idx.size());
-      for (size_t k = 0; k < idx.size(); ++k) bad[k] = std::abs(dev[k]) > s * kSpeedSpike_mps;
-      keep_if(bad, std::string(use_tas ? "TAS" : "groundspeed") + " spike (> 30 kt off running median)");
-    }
+    n_ = idx_.size();
   }
-  const size_t n = idx.size();
 
-  // ---- 2. climb segmentation on a 5-row running median
-  const double floor_m = opts.climb_floor_ft * kFoot_m, ceil_m = opts.climb_ceiling_ft * kFoot_m;
-  const auto hmed = RunningMedian(h, 2);
-  std::vector<std::pair<size_t, size_t>> climbs;
-  long last_below = -1;
-  for (size_t k = 0; k < n; ++k) {
-    if (hmed[k] <= floor_m) last_below = static_cast<long>(k);
-    else if (hmed[k] >= ceil_m && last_below >= 0) {
-      climbs.emplace_back(static_cast<size_t>(last_below), k);
-      last_below = -1;
+  // The requested climb through the window, on a 5-row running median of altitude.
+  void FindClimbSegment() {
+    const double floor_m = opts_.climb_floor_ft * kFoot_m, ceil_m = opts_.climb_ceiling_ft * kFoot_m;
+    const auto hmed = RunningMedian(h_, 2);
+    std::vector<std::pair<size_t, size_t>> climbs;
+    long last_below = -1;
+    for (size_t k = 0; k < n_; ++k) {
+      if (hmed[k] <= floor_m) last_below = static_cast<long>(k);
+      else if (hmed[k] >= ceil_m && last_below >= 0) {
+        climbs.emplace_back(static_cast<size_t>(last_below), k);
+        last_below = -1;
+      }
     }
+    window_ = Fmt(opts_.climb_floor_ft) + "-" + Fmt(opts_.climb_ceiling_ft) + " ft";
+    if (climbs.size() <= static_cast<size_t>(opts_.climb_index)) ThrowNoClimb(climbs.size());
+    seg_b_ = climbs[opts_.climb_index].first;
+    seg_e_ = climbs[opts_.climb_index].second;
+    auto line = [&](size_t k) { return std::to_string(raw_.line.empty() ? 0 : raw_.line[idx_[k]]); };
+    out_.assumptions.push_back("climb window " + window_ + ": segment from the last row at or below " +
+                               Fmt(opts_.climb_floor_ft) + " ft (line " + line(seg_b_) + ", " + Utc(t_[seg_b_]) +
+                               " UTC) to the first at or above " + Fmt(opts_.climb_ceiling_ft) + " ft (line " +
+                               line(seg_e_) + ", " + Utc(t_[seg_e_]) + " UTC), on a 5-row running median of altitude");
+    if (climbs.size() > 1)
+      out_.warnings.push_back("the file has " + std::to_string(climbs.size()) + " climbs through " + window_ +
+                              "; climb " + std::to_string(opts_.climb_index) + " used");
   }
-  const std::string window = Fmt(opts.climb_floor_ft) + "-" + Fmt(opts.climb_ceiling_ft) + " ft";
-  if (climbs.size() <= static_cast<size_t>(opts.climb_index)) {
-    const double lo = *std::min_element(h.begin(), h.end()) / kFoot_m;
-    const double hi = *std::max_element(h.begin(), h.end()) / kFoot_m;
-    std::string msg = climbs.empty() ? "no climb through " + window
-                                     : "climb " + std::to_string(opts.climb_index) + " through " + window +
-                                           " requested, the file has " + std::to_string(climbs.size());
+
+  // Altitude gained over rows [b, e] against the vertical_rate column's
+  // integral over the same rows (pairs across a gap left out).
+  std::pair<double, double> AltitudeAndVerticalRateIntegral(size_t b, size_t e) const {
+    double dh = 0.0, dvr = 0.0;
+    for (size_t k = b; k < e; ++k) {
+      const double a = vr_[idx_[k]], c = vr_[idx_[k + 1]], dt = t_[k + 1] - t_[k];
+      if (!std::isfinite(a) || !std::isfinite(c) || dt > opts_.max_gap_s) continue;
+      dh += h_[k + 1] - h_[k];
+      dvr += 0.5 * (a + c) * dt;
+    }
+    return {dh, dvr};
+  }
+
+  [[noreturn]] void ThrowNoClimb(size_t climbs) const {
+    const double lo = *std::min_element(h_.begin(), h_.end()) / kFoot_m;
+    const double hi = *std::max_element(h_.begin(), h_.end()) / kFoot_m;
+    std::string msg = climbs == 0 ? "no climb through " + window_
+                                  : "climb " + std::to_string(opts_.climb_index) + " through " + window_ +
+                                        " requested, the file has " + std::to_string(climbs);
     msg += ": altitude range " + Fmt(lo) + "-" + Fmt(hi) + " ft";
-    if (climbs.empty() && lo <= opts.climb_floor_ft && hi >= opts.climb_ceiling_ft)
+    if (climbs == 0 && lo <= opts_.climb_floor_ft && hi >= opts_.climb_ceiling_ft)
       msg += " (the window is crossed, but not climbing)";
     // Metres labelled as feet stay below the window: say so when the vertical rate agrees.
-    if (!vr.empty() && hi < opts.climb_ceiling_ft) {
-      double dh = 0.0, dvr = 0.0;
-      for (size_t k = 0; k + 1 < n; ++k) {
-        const double a = vr[idx[k]], b = vr[idx[k + 1]], dt = t[k + 1] - t[k];
-        if (!std::isfinite(a) || !std::isfinite(b) || dt > opts.max_gap_s) continue;
-        dh += h[k + 1] - h[k];
-        dvr += 0.5 * (a + b) * dt;
-      }
+    if (!vr_.empty() && hi < opts_.climb_ceiling_ft && n_ > 0) {
+      const auto [dh, dvr] = AltitudeAndVerticalRateIntegral(0, n_ - 1);
       const double ratio = dh / dvr;
       if (std::abs(dvr) > 300.0 && ratio > 0.2 && ratio < 0.45)
         msg += "; the altitudes look like metres labelled as feet (altitude rate / vertical_rate = " +
                Fmt(ratio, 2) + ", 0.3048 expected for metres): check --unit altitude=m";
     }
-    throw DataError(raw.file, 0, 0, msg + DropSummary(out.dropped));
+    throw DataError(raw_.file, 0, 0, msg + DropSummary(out_.dropped));
   }
-  const size_t seg_b = climbs[opts.climb_index].first, seg_e = climbs[opts.climb_index].second;
-  out.assumptions.push_back("climb window " + window + ": segment from the last row at or below " +
-                            Fmt(opts.climb_floor_ft) + " ft (line " + std::to_string(raw.line.empty() ? 0 : raw.line[idx[seg_b]]) +
-                            ", " + Utc(t[seg_b]) + " UTC) to the first at or above " + Fmt(opts.climb_ceiling_ft) +
-                            " ft (line " + std::to_string(raw.line.empty() ? 0 : raw.line[idx[seg_e]]) + ", " +
-                            Utc(t[seg_e]) + " UTC), on a 5-row running median of altitude");
-  if (climbs.size() > 1)
-    out.warnings.push_back("the file has " + std::to_string(climbs.size()) + " climbs through " + window +
-                           "; climb " + std::to_string(opts.climb_index) + " used");
 
-  // ---- unit sanity (warnings only): altitude rate vs the reported vertical rate, speed level
-  if (!vr.empty()) {
-    double dh = 0.0, dvr = 0.0;
-    for (size_t k = seg_b; k < seg_e; ++k) {
-      const double a = vr[idx[k]], b = vr[idx[k + 1]], dt = t[k + 1] - t[k];
-      if (!std::isfinite(a) || !std::isfinite(b) || dt > opts.max_gap_s) continue;
-      dh += h[k + 1] - h[k];
-      dvr += 0.5 * (a + b) * dt;
+  // Unit sanity (warnings only): the altitude rate against the reported vertical rate, the speed level.
+  void CheckUnits() {
+    if (!vr_.empty()) {
+      const auto [dh, dvr] = AltitudeAndVerticalRateIntegral(seg_b_, seg_e_);
+      if (std::abs(dvr) > 300.0) {
+        const double ratio = dh / dvr;
+        if (ratio > 0.2 && ratio < 0.45)
+          out_.warnings.push_back("altitudes look like metres labelled as feet: altitude rate / vertical_rate = " +
+                                  Fmt(ratio, 2) + " (0.3048 expected for metres); check --unit altitude=m");
+        else if (ratio < 0.7 || ratio > 1.4)
+          out_.warnings.push_back("altitude rate and vertical_rate column disagree (ratio " + Fmt(ratio, 2) +
+                                  "): check the units of both columns");
+      }
     }
-    if (std::abs(dvr) > 300.0) {
-      const double ratio = dh / dvr;
-      if (ratio > 0.2 && ratio < 0.45)
-        out.warnings.push_back("altitudes look like metres labelled as feet: altitude rate / vertical_rate = " +
-                               Fmt(ratio, 2) + " (0.3048 expected for metres); check --unit altitude=m");
-      else if (ratio < 0.7 || ratio > 1.4)
-        out.warnings.push_back("altitude rate and vertical_rate column disagree (ratio " + Fmt(ratio, 2) +
-                               "): check the units of both columns");
-    }
-  }
-  {
-    std::vector<double> seg_v(v.begin() + seg_b, v.begin() + seg_e + 1);
+    std::vector<double> seg_v(v_.begin() + seg_b_, v_.begin() + seg_e_ + 1);
     const double med_kt = Median(seg_v) / kKnot_mps;
     if (med_kt < 80.0 || med_kt > 450.0)
-      out.warnings.push_back("airspeeds look absurd for a climb through " + window + " (median " + Fmt(med_kt) +
-                             " kt): check the speed unit");
+      out_.warnings.push_back("airspeeds look absurd for a climb through " + window_ + " (median " + Fmt(med_kt) +
+                              " kt): check the speed unit");
   }
 
-  // ---- 3. uniform grid over the segment
-  std::vector<double> seg_dt;
-  for (size_t k = seg_b; k < seg_e; ++k) seg_dt.push_back(t[k + 1] - t[k]);
-  const double median_dt = Median(seg_dt);
-  const double dt = opts.grid_step_s > 0.0 ? opts.grid_step_s : std::max(1.0, std::round(median_dt));
-  const double t_b = t[seg_b], t_e = t[seg_e];
-  // A timestamp jump inside the segment (years, or garbage epochs) would ask for billions of
-  // grid points (15 GB for 1e9 s at 1 s): refuse before allocating, and before the cast.
-  const double n_grid_d = std::floor((t_e - t_b + kTimeTol_s) / dt) + 1.0;
-  if (!(n_grid_d <= kMaxGridPoints))
-    throw DataError(raw.file, raw.line.empty() ? 0 : raw.line[idx[seg_e]], 0,
-                    "climb segment spans " + Fmt(t_e - t_b) + " s (" + Fmt(n_grid_d) + " grid points of " +
-                        Fmt(dt) + " s, limit " + Fmt(kMaxGridPoints) +
-                        "): timestamps jump; is the file one flight with sorted times?");
-  const size_t n_grid = static_cast<size_t>(n_grid_d);
-  std::vector<double> grid(n_grid);
-  for (size_t g = 0; g < n_grid; ++g) grid[g] = t_b + g * dt;
-  // Gap runs: rows split where consecutive samples are more than max_gap_s apart.
-  std::vector<size_t> run_of(n, 0);
-  for (size_t k = 1; k < n; ++k) run_of[k] = run_of[k - 1] + (t[k] - t[k - 1] > opts.max_gap_s ? 1 : 0);
-  std::vector<bool> valid(n_grid, true);
-  std::vector<size_t> grid_run(n_grid, 0);
-  size_t n_gap_points = 0;
-  for (size_t g = 0; g < n_grid; ++g) {
-    size_t j = std::upper_bound(t.begin(), t.end(), grid[g] + kTimeTol_s) - t.begin();  // first row after
-    const size_t i = j == 0 ? 0 : j - 1;                                           // last row at/before
-    grid_run[g] = run_of[i];
-    if (std::abs(grid[g] - t[i]) < kTimeTol_s) continue;  // on a sample
-    if (j >= n || t[j] - t[i] > opts.max_gap_s) { valid[g] = false; ++n_gap_points; }
-  }
-  // A valid stretch never spans a gap, but guard the run change explicitly.
-  for (size_t g = 1; g < n_grid; ++g)
-    if (valid[g] && valid[g - 1] && grid_run[g] != grid_run[g - 1]) valid[g] = false;
-  size_t gb, ge;
-  LongestRun(valid, &gb, &ge);
-  if (n_gap_points > 0) {
-    const std::string reason = "grid points in gaps > " + Fmt(opts.max_gap_s) + " s";
-    out.dropped[reason] += static_cast<int>(n_gap_points);
-    const size_t outside = n_grid - (ge - gb) - n_gap_points;
-    if (outside) out.dropped["grid points outside the longest gap-free piece"] += static_cast<int>(outside);
-    out.warnings.push_back("segment cut at gaps longer than " + Fmt(opts.max_gap_s) + " s: kept " +
-                           std::to_string(ge - gb) + " of " + std::to_string(n_grid) + " grid points (" +
-                           Utc(ge > gb ? grid[gb] : t_b) + "-" + Utc(ge > gb ? grid[ge - 1] : t_e) + " UTC)");
-  }
-  if (ge - gb < static_cast<size_t>(opts.min_grid_points))
-    throw DataError(raw.file, 0, 0,
-                    "no usable climb segment: " + std::to_string(ge - gb) + " grid points (minimum " +
-                        std::to_string(opts.min_grid_points) + ") after cutting at gaps > " + Fmt(opts.max_gap_s) +
-                        " s" +
-                        // Epoch milliseconds read as seconds make every interval 1000 s.
-                        (median_dt > opts.max_gap_s && std::abs(median_dt / 1000.0 - std::round(median_dt / 1000.0)) < 0.05
-                             ? "; median sampling interval " + Fmt(median_dt) + " s: milliseconds? (--unit timestamp=ms)"
-                             : std::string()));
-  const size_t run = grid_run[gb];
-  // Samples of this gap-free run feed the fits, including those just outside the segment.
-  size_t rb = 0;
-  while (run_of[rb] != run) ++rb;
-  size_t re = rb;
-  while (re < n && run_of[re] == run) ++re;
-  const double t_ref = grid[gb];
-  std::vector<double> rt, rh, rv, rtrk;
-  for (size_t k = rb; k < re; ++k) {
-    rt.push_back(t[k] - t_ref);
-    rh.push_back(h[k]);
-    rv.push_back(v[k]);
-    rtrk.push_back(At(raw.track_rad, idx[k]));
-  }
-  std::vector<double> te;
-  for (size_t g = gb; g < ge; ++g) te.push_back(grid[g] - t_ref);
-
-  // ---- 4. local polynomial fits
-  LocalFitOptions fo;
-  fo.order = opts.poly_order;
-  // Sparse data: keep poly_order + 2 sampling intervals in the window.
-  fo.window_s = std::max(opts.smoothing_window_s, (opts.poly_order + 2) * median_dt);
-  fo.max_window_s = 3.0 * fo.window_s;
-  const auto fh = LocalPolynomialFit(rt, rh, te, fo);
-  const auto fv = LocalPolynomialFit(rt, rv, te, fo);
-  const bool have_track = any_finite(rtrk);
-  std::vector<LocalFit> ftrk;
-  if (have_track) ftrk = LocalPolynomialFit(rt, UnwrapAngles(rtrk), te, fo);
-  // The along-track wind W = groundspeed - TAS at the raw samples that have both
-  // (cos gamma > 0.99 in a climb: the horizontal TAS is TAS to within 1 %), fitted
-  // like the states; its rate is the wind-shear part of the inertial acceleration.
-  std::vector<LocalFit> fw;
-  if (use_tas && opts.wind_shear_from_groundspeed && any_finite(raw.groundspeed_mps)) {
-    std::vector<double> wt, wv;
-    for (size_t k = rb; k < re; ++k) {
-      const double gs = At(raw.groundspeed_mps, idx[k]);
-      if (std::isfinite(gs) && std::isfinite(v[k])) wt.push_back(t[k] - t_ref), wv.push_back(gs - v[k]);
-    }
-    if (wt.size() >= static_cast<size_t>(opts.poly_order + 2)) fw = LocalPolynomialFit(wt, wv, te, fo);
-  }
-
-  const size_t m = te.size();
-  std::vector<double> alt(m), vs(m), tas(m), acc(m), gam(m), trate(m);
-  std::vector<bool> ok(m, true);
-  size_t n_nofit = 0, n_steep = 0, n_lift = 0, n_flaps = 0;
-  const bool clean_check = opts.lift_check_wing_area_m2 > 0.0 && opts.clean_check_max_mass_kg > 0.0 &&
-                           opts.max_clean_lift_coefficient > 0.0;
-  for (size_t g = 0; g < m; ++g) {
-    if (fh[g].n == 0 || fv[g].n == 0) { ok[g] = false; ++n_nofit; continue; }
-    alt[g] = fh[g].value;
-    vs[g] = fh[g].d1;
-    if (use_tas) {
-      tas[g] = fv[g].value;
-      acc[g] = fv[g].d1;
-    } else {  // path speed with no wind; d/dt by the chain rule
-      const double gs = fv[g].value;
-      tas[g] = std::sqrt(gs * gs + vs[g] * vs[g]);
-      acc[g] = (gs * fv[g].d1 + vs[g] * fh[g].d2) / tas[g];
-    }
-    if (!(tas[g] > std::abs(vs[g]))) { ok[g] = false; ++n_steep; continue; }
-    gam[g] = std::asin(vs[g] / tas[g]);
-    if (opts.lift_check_wing_area_m2 > 0.0) {
-      // C_L per kilogram of mass; ISA density: a real day's differs by a few percent, far
-      // inside both thresholds' margins.
-      const double q_Pa = 0.5 * physics::IsaAtmosphere::Density(alt[g], 0.0) * tas[g] * tas[g];
-      const double cl_per_kg = physics::kG0_mps2 * std::cos(gam[g]) / (q_Pa * opts.lift_check_wing_area_m2);
-      if (opts.lift_check_min_mass_kg > 0.0 && !(opts.lift_check_min_mass_kg * cl_per_kg <= kMaxLiftCoefficient)) {
-        ok[g] = false, ++n_lift;
-        continue;
-      }
-      if (clean_check && !(opts.clean_check_max_mass_kg * cl_per_kg <= opts.max_clean_lift_coefficient)) {
-        ok[g] = false, ++n_flaps;
-        continue;
+  // The uniform grid over the segment, cut to its longest gap-free piece, and
+  // the raw samples of that piece's run (including those just outside the segment).
+  void LayGrid() {
+    std::vector<double> seg_dt;
+    for (size_t k = seg_b_; k < seg_e_; ++k) seg_dt.push_back(t_[k + 1] - t_[k]);
+    median_dt_ = Median(seg_dt);
+    dt_ = opts_.grid_step_s > 0.0 ? opts_.grid_step_s : std::max(1.0, std::round(median_dt_));
+    const double t_b = t_[seg_b_], t_e = t_[seg_e_];
+    // A timestamp jump inside the segment (years, or garbage epochs) would ask for billions of
+    // grid points (15 GB for 1e9 s at 1 s): refuse before allocating, and before the cast.
+    const double n_grid_d = std::floor((t_e - t_b + kTimeTol_s) / dt_) + 1.0;
+    if (!(n_grid_d <= kMaxGridPoints))
+      throw DataError(raw_.file, raw_.line.empty() ? 0 : raw_.line[idx_[seg_e_]], 0,
+                      "climb segment spans " + Fmt(t_e - t_b) + " s (" + Fmt(n_grid_d) + " grid points of " +
+                          Fmt(dt_) + " s, limit " + Fmt(kMaxGridPoints) +
+                          "): timestamps jump; is the file one flight with sorted times?");
+    const size_t n_grid = static_cast<size_t>(n_grid_d);
+    std::vector<double> grid(n_grid);
+    for (size_t g = 0; g < n_grid; ++g) grid[g] = t_b + g * dt_;
+    // Gap runs: rows split where consecutive samples are more than max_gap_s apart.
+    std::vector<size_t> run_of(n_, 0);
+    for (size_t k = 1; k < n_; ++k) run_of[k] = run_of[k - 1] + (t_[k] - t_[k - 1] > opts_.max_gap_s ? 1 : 0);
+    std::vector<bool> valid(n_grid, true);
+    std::vector<size_t> grid_run(n_grid, 0);
+    size_t n_gap_points = 0;
+    for (size_t g = 0; g < n_grid; ++g) {
+      size_t j = std::upper_bound(t_.begin(), t_.end(), grid[g] + kTimeTol_s) - t_.begin();  // first row after
+      const size_t i = j == 0 ? 0 : j - 1;                                                 // last row at/before
+      grid_run[g] = run_of[i];
+      if (std::abs(grid[g] - t_[i]) < kTimeTol_s) continue;  // on a sample
+      if (j >= n_ || t_[j] - t_[i] > opts_.max_gap_s) {
+        valid[g] = false;
+        ++n_gap_points;
       }
     }
-    trate[g] = have_track && ftrk[g].n > 0 ? ftrk[g].d1 : std::nan("");
-  }
-  if (n_nofit) out.dropped["grid points without enough samples for the fit"] += static_cast<int>(n_nofit);
-  if (n_steep) out.dropped["grid points with |vs| >= airspeed"] += static_cast<int>(n_steep);
-  if (n_lift)
-    out.dropped["grid points needing a lift coefficient above " + Fmt(kMaxLiftCoefficient) + " at OEW"] +=
-        static_cast<int>(n_lift);
-  if (n_flaps)
-    out.dropped["grid points flown with flaps or slats out (C_L above " + Fmt(opts.max_clean_lift_coefficient, 2) +
-                " at MTOW)"] += static_cast<int>(n_flaps);
-  size_t ob, oe;
-  LongestRun(ok, &ob, &oe);
-  if (oe - ob < m) {
-    const size_t outside = m - (oe - ob) - n_nofit - n_steep - n_lift - n_flaps;
-    if (outside) out.dropped["grid points outside the longest gap-free piece"] += static_cast<int>(outside);
-  }
-  if (oe - ob < static_cast<size_t>(opts.min_grid_points))
-    throw DataError(raw.file, 0, 0,
-                    "no usable climb segment: " + std::to_string(oe - ob) + " usable grid points (minimum " +
-                        std::to_string(opts.min_grid_points) + ")" + DropSummary(out.dropped) +
-                        (n_lift ? "; the airspeeds are too low for the aircraft's weight: check the speed unit"
-                         : n_flaps ? "; the climb is flown below the minimum clean speed (--max-clean-cl 0 keeps "
-                                     "those points)"
-                                   : std::string()));
-
-  // ---- 5. outputs and observations
-  const double t0 = t_ref + te[ob];
-  out.t0_epoch_s = t0;
-  out.dt_s = dt;
-  std::vector<double> abs_t(rt.size());
-  for (size_t k = 0; k < rt.size(); ++k) abs_t[k] = rt[k] + t_ref - t0;
-  auto obs = [&](const std::vector<double>& col) {
-    std::vector<double> y(re - rb);
-    for (size_t k = rb; k < re; ++k) y[k - rb] = At(col, idx[k]);
-    std::vector<double> r;
-    for (size_t g = ob; g < oe; ++g) r.push_back(Interp(abs_t, y, te[g] + t_ref - t0));
-    return r;
-  };
-  for (size_t g = ob; g < oe; ++g) {
-    out.time_s.push_back(te[g] + t_ref - t0);
-    out.altitude_m.push_back(alt[g]);
-    out.tas_mps.push_back(tas[g]);
-    out.accel_mps2.push_back(acc[g]);
-    out.vs_mps.push_back(vs[g]);
-    out.gamma_rad.push_back(gam[g]);
-    if (have_track) out.track_rate_radps.push_back(trate[g]);
-    if (!fw.empty()) out.wind_accel_mps2.push_back(fw[g].n > 0 ? fw[g].d1 : 0.0);
-  }
-  {
-    std::vector<double> y(rh.begin(), rh.end());  // cleaned (artefact-corrected) altitudes
-    for (size_t g = ob; g < oe; ++g) out.altitude_obs_m.push_back(Interp(abs_t, y, te[g] + t_ref - t0));
-  }
-  out.groundspeed_obs_mps = obs(raw.groundspeed_mps);  // NaN throughout if the file has none
-  if (!vr.empty()) out.vs_obs_mps = obs(vr);
-  if (!raw.temperature_K.empty()) out.temperature_obs_K = obs(raw.temperature_K);
-  if (!raw.mass_kg.empty()) out.mass_obs_kg = obs(raw.mass_kg);
-  int roll_missing = 0;
-  if (!raw.roll_rad.empty()) {
-    out.load_factor = obs(raw.roll_rad);
-    for (double& n : out.load_factor) {
-      if (!std::isfinite(n)) ++roll_missing;
-      n = std::isfinite(n) ? 1.0 / std::cos(n) : 1.0;
+    // A valid stretch never spans a gap, but guard the run change explicitly.
+    for (size_t g = 1; g < n_grid; ++g)
+      if (valid[g] && valid[g - 1] && grid_run[g] != grid_run[g - 1]) valid[g] = false;
+    size_t gb, ge;
+    LongestRun(valid, &gb, &ge);
+    if (n_gap_points > 0) {
+      const std::string reason = "grid points in gaps > " + Fmt(opts_.max_gap_s) + " s";
+      out_.dropped[reason] += static_cast<int>(n_gap_points);
+      const size_t outside = n_grid - (ge - gb) - n_gap_points;
+      if (outside) out_.dropped["grid points outside the longest gap-free piece"] += static_cast<int>(outside);
+      out_.warnings.push_back("segment cut at gaps longer than " + Fmt(opts_.max_gap_s) + " s: kept " +
+                              std::to_string(ge - gb) + " of " + std::to_string(n_grid) + " grid points (" +
+                              Utc(ge > gb ? grid[gb] : t_b) + "-" + Utc(ge > gb ? grid[ge - 1] : t_e) + " UTC)");
     }
-  }
-  if (use_tas) {
-    out.tas_obs_mps = obs(tas_column);
-  } else {  // the observed counterpart of the path speed
-    out.tas_obs_mps.resize(out.size());
-    for (size_t g = 0; g < out.size(); ++g) {
-      const double gs = out.groundspeed_obs_mps[g];
-      const double w = !out.vs_obs_mps.empty() && std::isfinite(out.vs_obs_mps[g]) ? out.vs_obs_mps[g] : out.vs_mps[g];
-      out.tas_obs_mps[g] = std::sqrt(gs * gs + w * w);
+    if (ge - gb < static_cast<size_t>(opts_.min_grid_points))
+      throw DataError(raw_.file, 0, 0,
+                      "no usable climb segment: " + std::to_string(ge - gb) + " grid points (minimum " +
+                          std::to_string(opts_.min_grid_points) + ") after cutting at gaps > " +
+                          Fmt(opts_.max_gap_s) + " s" +
+                          // Epoch milliseconds read as seconds make every interval 1000 s.
+                          (median_dt_ > opts_.max_gap_s &&
+                                   std::abs(median_dt_ / 1000.0 - std::round(median_dt_ / 1000.0)) < 0.05
+                               ? "; median sampling interval " + Fmt(median_dt_) + " s: milliseconds? (--unit timestamp=ms)"
+                               : std::string()));
+    const size_t run = grid_run[gb];
+    rb_ = 0;
+    while (run_of[rb_] != run) ++rb_;
+    re_ = rb_;
+    while (re_ < n_ && run_of[re_] == run) ++re_;
+    t_ref_ = grid[gb];
+    for (size_t k = rb_; k < re_; ++k) {
+      rt_.push_back(t_[k] - t_ref_);
+      rh_.push_back(h_[k]);
+      rv_.push_back(v_[k]);
+      rtrk_.push_back(At(raw_.track_rad, idx_[k]));
     }
+    for (size_t g = gb; g < ge; ++g) te_.push_back(grid[g] - t_ref_);
   }
 
-  out.assumptions.push_back("uniform grid: dt = " + Fmt(dt, dt == std::round(dt) ? 0 : 3) + " s" +
-                            (opts.grid_step_s > 0.0 ? "" : " (median sampling interval " + Fmt(median_dt, 1) + " s)") +
-                            ", " + std::to_string(out.size()) + " points from " + Utc(t0) + " UTC");
-  if (clean_check)
-    out.assumptions.push_back("clean configuration: grid points with C_L above " +
-                              Fmt(opts.max_clean_lift_coefficient, 2) + " at MTOW (" +
-                              Fmt(opts.clean_check_max_mass_kg, 0) + " kg) left out: " + std::to_string(n_flaps) +
-                              " of " + std::to_string(m));
-  out.assumptions.push_back("smoothing: local polynomial of order " + std::to_string(opts.poly_order) +
-                            " fitted by least squares to the raw samples within " + Fmt(fo.window_s, 0) +
-                            " s around each grid point");
-  if (use_tas && have_cas)
-    out.assumptions.push_back(std::string("airspeed: TAS from the CAS column through the ISA at the pressure altitude, ") +
-                              (raw.temperature_K.empty() ? "ISA temperature" : "the file's temperature"));
-  else if (use_tas)
-    out.assumptions.push_back("airspeed: TAS column");
-  if (!out.temperature_obs_K.empty())
-    out.assumptions.push_back("temperature: the file's static air temperature sets the air and turns the "
-                              "pressure-altitude rate into the geometric climb rate (times T / T_ISA)");
-  if (!out.load_factor.empty())
-    out.assumptions.push_back("roll: the lift carries the load factor 1 / cos(roll) of the roll column" +
-                              (roll_missing > 0 ? "; wings level at the " + std::to_string(roll_missing) +
-                                                      " grid points without a roll reading"
-                                                : std::string()));
-  if (!out.wind_accel_mps2.empty())
-    out.assumptions.push_back("wind shear: the along-track wind's rate d(groundspeed - TAS)/dt is part of the "
-                              "acceleration in the energy balance");
-  else if (use_tas)
-    out.assumptions.push_back("wind shear: none (no groundspeed beside the airspeed); acceleration dTAS/dt");
-  else
-    out.assumptions.push_back("no wind: airspeed taken as sqrt(groundspeed^2 + vertical_speed^2)");
-  return out;
+  // Local polynomial fits of altitude, speed, track and the along-track wind
+  // at the grid points; the states from them; the points the model cannot use
+  // (no fit, |vs| >= airspeed, lift beyond any wing, flaps out) dropped and counted.
+  void FitStates() {
+    fo_.order = opts_.poly_order;
+    // Sparse data: keep poly_order + 2 sampling intervals in the window.
+    fo_.window_s = std::max(opts_.smoothing_window_s, (opts_.poly_order + 2) * median_dt_);
+    fo_.max_window_s = 3.0 * fo_.window_s;
+    const auto fh = LocalPolynomialFit(rt_, rh_, te_, fo_);
+    const auto fv = LocalPolynomialFit(rt_, rv_, te_, fo_);
+    have_track_ = AnyFinite(rtrk_);
+    std::vector<LocalFit> ftrk;
+    if (have_track_) ftrk = LocalPolynomialFit(rt_, UnwrapAngles(rtrk_), te_, fo_);
+    // The along-track wind W = groundspeed - TAS at the raw samples that have both
+    // (cos gamma > 0.99 in a climb: the horizontal TAS is TAS to within 1 %), fitted
+    // like the states; its rate is the wind-shear part of the inertial acceleration.
+    if (use_tas_ && opts_.wind_shear_from_groundspeed && AnyFinite(raw_.groundspeed_mps)) {
+      std::vector<double> wt, wv;
+      for (size_t k = rb_; k < re_; ++k) {
+        const double gs = At(raw_.groundspeed_mps, idx_[k]);
+        if (std::isfinite(gs) && std::isfinite(v_[k])) wt.push_back(t_[k] - t_ref_), wv.push_back(gs - v_[k]);
+      }
+      if (wt.size() >= static_cast<size_t>(opts_.poly_order + 2)) fw_ = LocalPolynomialFit(wt, wv, te_, fo_);
+    }
+
+    const size_t m = te_.size();
+    alt_.assign(m, 0.0), vs_.assign(m, 0.0), tas_.assign(m, 0.0), acc_.assign(m, 0.0), gam_.assign(m, 0.0),
+        trate_.assign(m, 0.0);
+    std::vector<bool> ok(m, true);
+    size_t n_nofit = 0, n_steep = 0, n_lift = 0;
+    clean_check_ = opts_.lift_check_wing_area_m2 > 0.0 && opts_.clean_check_max_mass_kg > 0.0 &&
+                   opts_.max_clean_lift_coefficient > 0.0;
+    for (size_t g = 0; g < m; ++g) {
+      if (fh[g].n == 0 || fv[g].n == 0) { ok[g] = false; ++n_nofit; continue; }
+      alt_[g] = fh[g].value;
+      vs_[g] = fh[g].d1;
+      if (use_tas_) {
+        tas_[g] = fv[g].value;
+        acc_[g] = fv[g].d1;
+      } else {  // path speed with no wind; d/dt by the chain rule
+        const double gs = fv[g].value;
+        tas_[g] = std::sqrt(gs * gs + vs_[g] * vs_[g]);
+        acc_[g] = (gs * fv[g].d1 + vs_[g] * fh[g].d2) / tas_[g];
+      }
+      if (!(tas_[g] > std::abs(vs_[g]))) { ok[g] = false; ++n_steep; continue; }
+      gam_[g] = std::asin(vs_[g] / tas_[g]);
+      if (opts_.lift_check_wing_area_m2 > 0.0) {
+        // C_L per kilogram of mass; ISA density: a real day's differs by a few percent, far
+        // inside both thresholds' margins.
+        const double q_Pa = 0.5 * physics::IsaAtmosphere::Density(alt_[g], 0.0) * tas_[g] * tas_[g];
+        const double cl_per_kg = physics::kG0_mps2 * std::cos(gam_[g]) / (q_Pa * opts_.lift_check_wing_area_m2);
+        if (opts_.lift_check_min_mass_kg > 0.0 && !(opts_.lift_check_min_mass_kg * cl_per_kg <= kMaxLiftCoefficient)) {
+          ok[g] = false, ++n_lift;
+          continue;
+        }
+        if (clean_check_ && !(opts_.clean_check_max_mass_kg * cl_per_kg <= opts_.max_clean_lift_coefficient)) {
+          ok[g] = false, ++n_flaps_;
+          continue;
+        }
+      }
+      trate_[g] = have_track_ && ftrk[g].n > 0 ? ftrk[g].d1 : std::nan("");
+    }
+    auto& dropped = out_.dropped;
+    if (n_nofit) dropped["grid points without enough samples for the fit"] += static_cast<int>(n_nofit);
+    if (n_steep) dropped["grid points with |vs| >= airspeed"] += static_cast<int>(n_steep);
+    if (n_lift)
+      dropped["grid points needing a lift coefficient above " + Fmt(kMaxLiftCoefficient) + " at OEW"] +=
+          static_cast<int>(n_lift);
+    if (n_flaps_)
+      dropped["grid points flown with flaps or slats out (C_L above " + Fmt(opts_.max_clean_lift_coefficient, 2) +
+              " at MTOW)"] += static_cast<int>(n_flaps_);
+    LongestRun(ok, &ob_, &oe_);
+    if (oe_ - ob_ < m) {
+      const size_t outside = m - (oe_ - ob_) - n_nofit - n_steep - n_lift - n_flaps_;
+      if (outside) dropped["grid points outside the longest gap-free piece"] += static_cast<int>(outside);
+    }
+    if (oe_ - ob_ < static_cast<size_t>(opts_.min_grid_points))
+      throw DataError(raw_.file, 0, 0,
+                      "no usable climb segment: " + std::to_string(oe_ - ob_) + " usable grid points (minimum " +
+                          std::to_string(opts_.min_grid_points) + ")" + DropSummary(dropped) +
+                          (n_lift ? "; the airspeeds are too low for the aircraft's weight: check the speed unit"
+                           : n_flaps_ ? "; the climb is flown below the minimum clean speed (--max-clean-cl 0 keeps "
+                                        "those points)"
+                                      : std::string()));
+  }
+
+  // The states on the usable grid, and each observed column interpolated to it.
+  void WriteOutputs() {
+    t0_ = t_ref_ + te_[ob_];
+    out_.t0_epoch_s = t0_;
+    out_.dt_s = dt_;
+    std::vector<double> abs_t(rt_.size());
+    for (size_t k = 0; k < rt_.size(); ++k) abs_t[k] = rt_[k] + t_ref_ - t0_;
+    auto obs = [&](const std::vector<double>& col) {
+      std::vector<double> y(re_ - rb_);
+      for (size_t k = rb_; k < re_; ++k) y[k - rb_] = At(col, idx_[k]);
+      std::vector<double> r;
+      for (size_t g = ob_; g < oe_; ++g) r.push_back(Interp(abs_t, y, te_[g] + t_ref_ - t0_));
+      return r;
+    };
+    for (size_t g = ob_; g < oe_; ++g) {
+      out_.time_s.push_back(te_[g] + t_ref_ - t0_);
+      out_.altitude_m.push_back(alt_[g]);
+      out_.tas_mps.push_back(tas_[g]);
+      out_.accel_mps2.push_back(acc_[g]);
+      out_.vs_mps.push_back(vs_[g]);
+      out_.gamma_rad.push_back(gam_[g]);
+      if (have_track_) out_.track_rate_radps.push_back(trate_[g]);
+      if (!fw_.empty()) out_.wind_accel_mps2.push_back(fw_[g].n > 0 ? fw_[g].d1 : 0.0);
+    }
+    // the cleaned (artefact-corrected) altitudes
+    for (size_t g = ob_; g < oe_; ++g) out_.altitude_obs_m.push_back(Interp(abs_t, rh_, te_[g] + t_ref_ - t0_));
+    out_.groundspeed_obs_mps = obs(raw_.groundspeed_mps);  // NaN throughout if the file has none
+    if (!vr_.empty()) out_.vs_obs_mps = obs(vr_);
+    if (!raw_.temperature_K.empty()) out_.temperature_obs_K = obs(raw_.temperature_K);
+    if (!raw_.mass_kg.empty()) out_.mass_obs_kg = obs(raw_.mass_kg);
+    if (!raw_.roll_rad.empty()) {
+      out_.load_factor = obs(raw_.roll_rad);
+      for (double& n : out_.load_factor) {
+        if (!std::isfinite(n)) ++roll_missing_;
+        n = std::isfinite(n) ? 1.0 / std::cos(n) : 1.0;
+      }
+    }
+    if (use_tas_) {
+      out_.tas_obs_mps = obs(*tas_column_);
+    } else {  // the observed counterpart of the path speed
+      out_.tas_obs_mps.resize(out_.size());
+      for (size_t g = 0; g < out_.size(); ++g) {
+        const double gs = out_.groundspeed_obs_mps[g];
+        const double w =
+            !out_.vs_obs_mps.empty() && std::isfinite(out_.vs_obs_mps[g]) ? out_.vs_obs_mps[g] : out_.vs_mps[g];
+        out_.tas_obs_mps[g] = std::sqrt(gs * gs + w * w);
+      }
+    }
+  }
+
+  void DescribeAssumptions() {
+    auto& a = out_.assumptions;
+    a.push_back("uniform grid: dt = " + Fmt(dt_, dt_ == std::round(dt_) ? 0 : 3) + " s" +
+                (opts_.grid_step_s > 0.0 ? "" : " (median sampling interval " + Fmt(median_dt_, 1) + " s)") + ", " +
+                std::to_string(out_.size()) + " points from " + Utc(t0_) + " UTC");
+    if (clean_check_)
+      a.push_back("clean configuration: grid points with C_L above " + Fmt(opts_.max_clean_lift_coefficient, 2) +
+                  " at MTOW (" + Fmt(opts_.clean_check_max_mass_kg, 0) + " kg) left out: " + std::to_string(n_flaps_) +
+                  " of " + std::to_string(te_.size()));
+    a.push_back("smoothing: local polynomial of order " + std::to_string(opts_.poly_order) +
+                " fitted by least squares to the raw samples within " + Fmt(fo_.window_s, 0) +
+                " s around each grid point");
+    if (use_tas_ && have_cas_)
+      a.push_back(std::string("airspeed: TAS from the CAS column through the ISA at the pressure altitude, ") +
+                  (raw_.temperature_K.empty() ? "ISA temperature" : "the file's temperature"));
+    else if (use_tas_)
+      a.push_back("airspeed: TAS column");
+    if (!out_.temperature_obs_K.empty())
+      a.push_back("temperature: the file's static air temperature sets the air and turns the "
+                  "pressure-altitude rate into the geometric climb rate (times T / T_ISA)");
+    if (!out_.load_factor.empty())
+      a.push_back("roll: the lift carries the load factor 1 / cos(roll) of the roll column" +
+                  (roll_missing_ > 0 ? "; wings level at the " + std::to_string(roll_missing_) +
+                                           " grid points without a roll reading"
+                                     : std::string()));
+    if (!out_.wind_accel_mps2.empty())
+      a.push_back("wind shear: the along-track wind's rate d(groundspeed - TAS)/dt is part of the "
+                  "acceleration in the energy balance");
+    else if (use_tas_)
+      a.push_back("wind shear: none (no groundspeed beside the airspeed); acceleration dTAS/dt");
+    else
+      a.push_back("no wind: airspeed taken as sqrt(groundspeed^2 + vertical_speed^2)");
+  }
+
+  const RawTrajectory& raw_;
+  const PreprocessOptions& opts_;
+  const size_t n_raw_;
+  const std::vector<double>& vr_;  // the vertical_rate column (may be empty)
+  FlightSeries out_;
+  // airspeed
+  bool have_cas_ = false, use_tas_ = false;
+  std::vector<double> tas_from_cas_;
+  const std::vector<double>* tas_column_ = nullptr;  // TAS, or TAS from CAS
+  const std::vector<double>* speed_ = nullptr;       // the speed used: the TAS column or groundspeed
+  // cleaned rows: raw indices, and their time, altitude and speed
+  std::vector<size_t> idx_;
+  std::vector<double> t_, h_, v_;
+  size_t n_ = 0;
+  // climb segment (indices into the cleaned rows) and grid
+  std::string window_;
+  size_t seg_b_ = 0, seg_e_ = 0;
+  double median_dt_ = 0, dt_ = 0, t_ref_ = 0, t0_ = 0;
+  size_t rb_ = 0, re_ = 0;                  // cleaned rows of the grid's gap-free run
+  std::vector<double> rt_, rh_, rv_, rtrk_;  // their time (from t_ref_), altitude, speed, track
+  std::vector<double> te_;                   // grid times (from t_ref_)
+  // fitted states on the grid, and the usable piece [ob_, oe_)
+  LocalFitOptions fo_;
+  std::vector<LocalFit> fw_;
+  bool have_track_ = false, clean_check_ = false;
+  std::vector<double> alt_, vs_, tas_, acc_, gam_, trate_;
+  size_t n_flaps_ = 0, ob_ = 0, oe_ = 0;
+  int roll_missing_ = 0;
+};
+
+}  // namespace
+
+FlightSeries Preprocess(const RawTrajectory& raw, const PreprocessOptions& opts) {
+  std::string why;
+  if (!opts.Validate(&why)) throw std::invalid_argument("Preprocess: " + why);
+  return Preprocessor(raw, opts).Run();
 }
 
 }  // namespace ste::trajectory
