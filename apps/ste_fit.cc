@@ -69,17 +69,18 @@ int Fail(int code, const std::string& msg) {
   return code;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  const auto t0 = std::chrono::steady_clock::now();
+// The options' parsed values: the CLI's own, the request's, and the two option groups shared with other tools.
+struct ParsedOptions {
   CliOptions cli;
   fit::FitRequest req;
-  CLI::App app{"ste_fit " STE_VERSION
-               ": estimate the drag polar C_D = C_D0 + k C_L^2 (k = 1/(pi A e)) and the masses of one or more\n"
-               "aircraft types from ADS-B climbs with the stochastic total-energy (STE) model.\n"
-               "Inputs: trajectory CSV files (traffic/OpenSky export), directories of them, or a manifest CSV\n"
-               "with a `file` column. Flights are grouped by type and each type is fitted jointly."};
+  cli::ThrustLevelCli thrust_cli;
+  cli::EPriorCli e_prior_cli;
+};
+
+// Inputs, outputs and the aircraft tables.
+void AddInputOutputOptions(CLI::App& app, ParsedOptions* p) {
+  CliOptions& cli = p->cli;
+  fit::FitRequest& req = p->req;
   app.add_option("inputs", cli.inputs, "Trajectory CSV files, directories or manifests");
   app.add_option("--manifest", cli.manifest, "Manifest CSV (columns file, typecode; paths relative to it)");
   app.add_flag("--allow-outside-manifest", req.allow_outside_manifest,
@@ -95,13 +96,18 @@ int main(int argc, char** argv) {
       ->check(cli::NonEmptyPath());
   app.add_flag("--force", cli.force, "Write into --out even if it holds files ste_fit did not write (they are kept)");
   cli::AddAircraftTableOptions(app, &cli.aircraft_file, &cli.engines_file);
-  cli::ThrustLevelCli thrust_cli;
-  cli::AddThrustLevelOptions(app, &thrust_cli);
+  cli::AddThrustLevelOptions(app, &p->thrust_cli);
   app.add_option("--write-thrust-calibration", cli.write_calibration,
                  "Also write FILE: a calibration record (the columns of data/thrust_calibration.csv) per type whose "
                  "flights include one with a recorded mass, from the fitted thrust level (posterior, else MAP)");
   app.add_option("--export-openap", cli.export_openap, "Also write the fitted clean polar of each type as DIR/<type>.yml "
                                                        "in OpenAP's drag-polar layout (posterior or MAP, sd as comments)");
+}
+
+// The model, its priors, the preprocessing and how the input's columns are read.
+void AddModelOptions(CLI::App& app, ParsedOptions* p) {
+  CliOptions& cli = p->cli;
+  fit::FitRequest& req = p->req;
   app.add_option("--model", cli.model, "Model: kinematic (latent trajectory, per-flight mass) or paper "
                                        "(Sun et al. 2018 as printed)")
       ->check(CLI::IsMember({"kinematic", "paper"}))
@@ -134,8 +140,7 @@ int main(int argc, char** argv) {
   app.add_flag("--estimate-sigma-cd", cli.estimate_sigma_cd, "Profile sigma_cd in the MAP (RMS of Delta C_D)");
   app.add_option("--cd0-prior", req.model.cd0_prior_mean, "Prior mean of C_D0")->capture_default_str();
   app.add_option("--cd0-prior-sd", req.model.cd0_prior_sd, "Prior sd of C_D0")->capture_default_str();
-  cli::EPriorCli e_prior_cli;
-  cli::AddEPriorOptions(app, &req.model, &e_prior_cli);
+  cli::AddEPriorOptions(app, &req.model, &p->e_prior_cli);
   app.add_option("--dT", req.model.dT_K, "ISA temperature deviation assumed without temperature data [K]")
       ->capture_default_str();
   app.add_option("--climb-floor", req.preprocess.climb_floor_ft, "Lower end of the climb window [ft]")
@@ -153,6 +158,12 @@ int main(int argc, char** argv) {
   app.add_option("--unit", cli.units, "Unit of a column: NAME=UNIT (e.g. altitude=m, groundspeed=km/h); repeatable")
       ->allow_extra_args(false)
       ->check(cli::NameValueCheck());
+}
+
+// The MAP solve, the sampler, and what the run prints and plots.
+void AddRunOptions(CLI::App& app, ParsedOptions* p) {
+  CliOptions& cli = p->cli;
+  fit::FitRequest& req = p->req;
   app.add_option("--global-start", cli.global_start, "NLopt global start after the local solve: auto (always up to "
                                                      "20,000 steps, beyond only if the local solve fails or C_D0 ends "
                                                      "on 0), always, never")
@@ -204,26 +215,20 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 256))
       ->capture_default_str();
   app.add_flag("-q,--quiet", cli.quiet, "Print nothing but errors");
-  app.set_version_flag("--version", [] {
-    std::string v = ste::VersionText("ste_fit");
-    return v.substr(0, v.size() - 1);  // CLI11 adds the final newline
-  }, "Print the version, commit and build options, and exit");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : io::kExitUsage;
-  }
+}
 
-  // Options into the request, each validated.
+// The options' values into the request, each validated: "" if all are
+// usable, else the message, with its exit code in *code.
+std::string ApplyOptions(ParsedOptions* p, int* code) {
+  const CliOptions& cli = p->cli;
+  fit::FitRequest& req = p->req;
+  *code = io::kExitUsage;
   model::ModelKind kind;
   model::FromString(cli.model, &kind);
   req.model.SetKind(kind);
   if (!cli.mass_model.empty()) model::FromString(cli.mass_model, &req.model.mass_model);
-  {
-    std::string why;
-    if (!cli::ApplyEPriorOptions(e_prior_cli, &req.model, &why)) return Fail(io::kExitUsage, why);
-  }
+  std::string why;
+  if (!cli::ApplyEPriorOptions(p->e_prior_cli, &req.model, &why)) return why;
   req.model.sigma_cd = cli.sigma_cd;
   req.model.estimate_sigma_cd = cli.estimate_sigma_cd;
   req.model.fuel_burn = !cli.no_fuel_burn;
@@ -235,39 +240,174 @@ int main(int argc, char** argv) {
   mcmc::FromString(cli.metric, &req.sampler.metric);
   mcmc::FromString(cli.integrator, &req.sampler.integrator);
   if (req.sampler.integrator == mcmc::SamplerOptions::kGaussianSplit && req.sampler.metric == mcmc::SamplerOptions::kDense)
-    return Fail(io::kExitUsage, "--integrator split needs --metric diag");
+    return "--integrator split needs --metric diag";
   physics::FromString(cli.thrust, &req.model.thrust_form);
   fit::FromString(cli.global_start, &req.map.global_start);
   if (!aircraft::FromString(cli.engine, &req.engine_choice)) req.engine_name = cli.engine;
-  std::string why;
   for (const auto& c : cli.columns)
-    if (!req.csv.AddColumnSpec(c, &why)) return Fail(io::kExitUsage, "--column " + c + ": " + why);
+    if (!req.csv.AddColumnSpec(c, &why)) return "--column " + c + ": " + why;
   for (const auto& u : cli.units)
-    if (!req.csv.AddUnitSpec(u, &why)) return Fail(io::kExitUsage, "--unit " + u + ": " + why);
-  if (!req.csv.Validate(&why)) return Fail(io::kExitUsage, why);
-  if (const std::string bad = fit::CheckRequestValues(req); !bad.empty()) return Fail(io::kExitConfig, bad);
+    if (!req.csv.AddUnitSpec(u, &why)) return "--unit " + u + ": " + why;
+  if (!req.csv.Validate(&why)) return why;
+  *code = io::kExitConfig;
+  if (const std::string bad = fit::CheckRequestValues(req); !bad.empty()) return bad;
   req.csv.max_file_bytes = cli.max_file_mb << 20;
-  if (!req.model.Validate(&why)) return Fail(io::kExitConfig, "model options: " + why);
-  if (!req.map.Validate(&why)) return Fail(io::kExitConfig, "solver options: " + why);
-  if (!req.preprocess.Validate(&why)) return Fail(io::kExitConfig, "preprocessing options: " + why);
-  if (!req.sampler.Validate(&why)) return Fail(io::kExitConfig, "sampler options: " + why);
+  if (!req.model.Validate(&why)) return "model options: " + why;
+  if (!req.map.Validate(&why)) return "solver options: " + why;
+  if (!req.preprocess.Validate(&why)) return "preprocessing options: " + why;
+  if (!req.sampler.Validate(&why)) return "sampler options: " + why;
+  *code = io::kExitUsage;
   req.inputs = cli.inputs;
   if (!cli.manifest.empty()) req.inputs.push_back(cli.manifest);
-  if (req.inputs.empty()) return Fail(io::kExitUsage, "no input files (see --help)");
-  if (cli.plots && cli.out_dir.empty()) return Fail(io::kExitUsage, "--plots needs --out DIR (where the PNGs go)");
+  if (req.inputs.empty()) return "no input files (see --help)";
+  if (cli.plots && cli.out_dir.empty()) return "--plots needs --out DIR (where the PNGs go)";
+  return "";
+}
+
+// The all-phase drag-polar row of a type: the posterior if sampled, else the
+// MAP; a MAP that did not converge (often the prior itself) is no polar, and
+// its row has no numbers.
+fit::PhaseRow DragPolarRow(const fit::TypeFit& tf, const fit::Posterior* post) {
+  const int n_flights = static_cast<int>(tf.flight_indices.size());
+  fit::PhaseRow row =
+      post && post->draws_per_chain >= 4
+          ? fit::MakePhaseRow(tf.aircraft, post->cd0.mean, post->cd0.sd, post->k.mean, post->k.sd, post->e.mean,
+                              post->e.sd, n_flights, {}, "posterior")
+      : tf.map.converged ? fit::MakePhaseRow(tf.aircraft, tf.map.cd0, tf.map.laplace.cd0_sd, tf.map.k,
+                                             tf.map.laplace.k_sd, tf.map.e, tf.map.laplace.e_sd, n_flights, {}, "map")
+                         : fit::MakePhaseRow(tf.aircraft, NAN, NAN, NAN, NAN, NAN, NAN, n_flights, {}, "failed");
+  for (const auto& caveat : fit::PolarCaveats(tf, post))
+    row.warning += (row.warning.empty() ? "" : "; ") + caveat;
+  return row;
+}
+
+// The posterior of one type, sampled with a progress bar (stopped by `stop`).
+std::unique_ptr<fit::Posterior> Sample(const fit::TypeFit& tf, const std::string& typecode,
+                                       const mcmc::SamplerOptions& sampler, io::ProgressMode mode) {
+  io::ProgressBar bar("ste_fit " + typecode + " sampling", sampler.chains, mode);
+  const int warmup = sampler.warmup;
+  auto progress = [&bar, warmup](int chain, int it, int total, mcmc::Phase) {
+    bar.Update(chain, it, total, it <= warmup ? "warmup" : "sample");
+  };
+  auto post = std::make_unique<fit::Posterior>(fit::SamplePosterior(tf.model, tf.map, sampler, progress, &g_stop));
+  bar.Finish();
+  return post;
+}
+
+// An interrupted type: its draws so far are kept, and the types after it are
+// written with their MAP points (found before any sampling), unsampled.
+void ReportInterruption(const std::string& typecode, const fit::Posterior* post, bool sampling) {
+  if (post) {
+    std::cerr << "ste_fit: interrupted; the draws made so far are saved and marked incomplete";
+    // chains stopped at different draws: all are cut to the shortest (equal lengths)
+    std::cerr << ", every chain cut to the " << post->draws_per_chain << " draws all chains completed (completed:";
+    for (int n : post->draws_completed) std::cerr << " " << n;
+    std::cerr << ")\n";
+  } else if (sampling) {
+    std::cerr << "ste_fit: type " << typecode << ": interrupted before sampling; its MAP result is written\n";
+  }
+}
+
+// One type's files in `dir`: steps, draws, summary and the plots.
+void WriteTypeOutputs(const std::string& dir, const std::string& typecode, const ParsedOptions& p,
+                      const fit::LoadResult& loaded, const fit::TypeFit& tf, const fit::RunInfo& run,
+                      const fit::Posterior* post, io::OutputDirectory* out) {
+  fit::WriteStepsCsv(tf, out->Path(dir + "/steps.csv"));
+  if (post)
+    for (size_t c = 0; c < post->values.size(); ++c)
+      mcmc::WriteStanCsvWithConfig(out->Path(dir + "/draws_" + std::to_string(c + 1) + ".csv"),
+                                   fit::PosteriorStanCsv(*post, static_cast<int>(c), "ste_" + typecode,
+                                                         fit::FlightNames(tf)));
+  io::WriteFileAtomically(out->Path(dir + "/summary.json"), fit::SummaryJson(p.req, loaded, tf, run, post));
+  if (p.cli.plots) {  // an extra: a failure is reported, the fit's exit code stays
+    const fit::PlotResult pr = fit::WritePlots(tf, post, out->Directory(dir));
+    if (!p.cli.quiet)
+      for (const auto& f : pr.files) std::cout << "  plot " << out->FinalPath(f) << "\n";
+    if (!pr.error.empty()) std::cerr << "ste_fit: plots: " << pr.error << "\n";
+  }
+}
+
+// The run's tables over all types: the drag-polar table and its comparison
+// with published polars, the thrust calibration and the OpenAP export. Returns
+// an exit code other than 0 when a requested table cannot be written.
+int WriteRunTables(const ParsedOptions& p, const std::vector<fit::PhaseRow>& phase_rows,
+                   const std::vector<aircraft::ThrustCalibration>& calibration_records,
+                   const aircraft::AircraftDatabase& db, std::optional<io::OutputDirectory>& out) {
+  const CliOptions& cli = p.cli;
+  auto staged = [&out](const std::string& path) { return out ? out->Path(path) : path; };
+  if (!cli.out_dir.empty() && !phase_rows.empty()) {
+    io::WriteFileAtomically(staged(cli.out_dir + "/drag_polar_table.csv"), fit::PhaseTableCsv(phase_rows));
+    io::WriteFileAtomically(staged(cli.out_dir + "/drag_polar_table.json"), fit::PhaseTableJson(phase_rows));
+    const auto compared = fit::ComparePolars(phase_rows, fit::PolarReferences::Builtin());
+    io::WriteFileAtomically(staged(cli.out_dir + "/drag_polar_report.md"), fit::PolarComparisonMarkdown(compared));
+    io::WriteFileAtomically(staged(cli.out_dir + "/drag_polar_comparison.csv"), fit::PolarComparisonCsv(compared));
+  }
+  if (!cli.write_calibration.empty()) {
+    if (calibration_records.empty()) {
+      if (out) out->Commit();
+      return Fail(io::kExitData, "--write-thrust-calibration: no type could be calibrated; " + cli.write_calibration +
+                                     " not written");
+    }
+    io::WriteFileAtomically(staged(cli.write_calibration), aircraft::ThrustCalibrationCsv(calibration_records));
+    if (!cli.quiet) std::cout << "  thrust calibration " << cli.write_calibration << "\n";
+  }
+  if (!cli.export_openap.empty() && !phase_rows.empty()) {
+    io::MakeDirectories(out ? out->Directory(cli.export_openap) : cli.export_openap);
+    for (const auto& row : phase_rows) {
+      if (row.source == "failed") {
+        std::cerr << "ste_fit: type " << row.typecode << ": no OpenAP drag polar written: its fit failed\n";
+        continue;
+      }
+      const std::string path = cli.export_openap + "/" + fit::OpenapDragPolarFileName(row.typecode);
+      const std::string name = db.Has(row.typecode) ? db.Find(row.typecode).name : "";
+      io::WriteFileAtomically(staged(path), fit::OpenapDragPolarYaml(row, name, "ste_fit " STE_VERSION));
+      if (!cli.quiet) std::cout << "  OpenAP drag polar " << path << "\n";
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ParsedOptions p;
+  CliOptions& cli = p.cli;
+  fit::FitRequest& req = p.req;
+  CLI::App app{"ste_fit " STE_VERSION
+               ": estimate the drag polar C_D = C_D0 + k C_L^2 (k = 1/(pi A e)) and the masses of one or more\n"
+               "aircraft types from ADS-B climbs with the stochastic total-energy (STE) model.\n"
+               "Inputs: trajectory CSV files (traffic/OpenSky export), directories of them, or a manifest CSV\n"
+               "with a `file` column. Flights are grouped by type and each type is fitted jointly."};
+  AddInputOutputOptions(app, &p);
+  AddModelOptions(app, &p);
+  AddRunOptions(app, &p);
+  app.set_version_flag("--version", [] {
+    std::string v = ste::VersionText("ste_fit");
+    return v.substr(0, v.size() - 1);  // CLI11 adds the final newline
+  }, "Print the version, commit and build options, and exit");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : io::kExitUsage;
+  }
+
+  {
+    int code = 0;
+    if (const std::string bad = ApplyOptions(&p, &code); !bad.empty()) return Fail(code, bad);
+  }
+  std::string why;
   aircraft::AircraftDatabase db;  // the built-in tables with --aircraft and --engines laid over them
   std::optional<io::OutputDirectory> out;  // --out: locked, written through a staging directory
   try {
     db = aircraft::AircraftDatabase::Builtin().WithFiles(cli.aircraft_file, cli.engines_file);
-    if (!cli::ApplyThrustLevelOptions(thrust_cli, &req, &why)) return Fail(io::kExitUsage, why);
+    if (!cli::ApplyThrustLevelOptions(p.thrust_cli, &req, &why)) return Fail(io::kExitUsage, why);
     if (!cli.out_dir.empty()) out.emplace(cli.out_dir, "ste_fit", cli.force);
   } catch (const io::DataError& e) {
     return Fail(e.exit_code(), e.what());
   }
   req.aircraft_db = &db;
-  // Where a file that will be `path` is written until the run's set is complete.
-  auto staged = [&out](const std::string& path) { return out ? out->Path(path) : path; };
-  auto shown = [&out](const std::string& path) { return out ? out->FinalPath(path) : path; };
   if (!req.type_override.empty() && !db.Has(req.type_override)) {
     try {
       db.Find(req.type_override);
@@ -326,34 +466,13 @@ int main(int argc, char** argv) {
       for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);
       run.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       std::unique_ptr<fit::Posterior> post;
-      if (req.sample && !g_stop.load()) {
-        io::ProgressBar bar("ste_fit " + g.typecode + " sampling", req.sampler.chains, progress_mode);
-        const int warmup = req.sampler.warmup;
-        auto progress = [&bar, warmup](int chain, int it, int total, mcmc::Phase ph) {
-          bar.Update(chain, it, total, it <= warmup ? "warmup" : "sample");
-          (void)ph;
-        };
-        post = std::make_unique<fit::Posterior>(fit::SamplePosterior(tf.model, tf.map, req.sampler, progress, &g_stop));
-        bar.Finish();
-      }
+      if (req.sample && !g_stop.load()) post = Sample(tf, g.typecode, req.sampler, progress_mode);
       run.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       run.interrupted = g_stop.load();
       if (!cli.quiet) std::cout << fit::HumanSummary(loaded, tf, post.get());
-      if (!cli.out_dir.empty()) {
+      if (out) {
         const std::string dir = groups.size() == 1 ? cli.out_dir : cli.out_dir + "/" + g.typecode;
-        fit::WriteStepsCsv(tf, staged(dir + "/steps.csv"));
-        if (post)
-          for (size_t c = 0; c < post->values.size(); ++c)
-            mcmc::WriteStanCsvWithConfig(staged(dir + "/draws_" + std::to_string(c + 1) + ".csv"),
-                                         fit::PosteriorStanCsv(*post, static_cast<int>(c), "ste_" + g.typecode,
-                                                               fit::FlightNames(tf)));
-        io::WriteFileAtomically(staged(dir + "/summary.json"), fit::SummaryJson(req, loaded, tf, run, post.get()));
-        if (cli.plots) {  // an extra: a failure is reported, the fit's exit code stays
-          const fit::PlotResult pr = fit::WritePlots(tf, post.get(), out->Directory(dir));
-          if (!cli.quiet)
-            for (const auto& f : pr.files) std::cout << "  plot " << shown(f) << "\n";
-          if (!pr.error.empty()) std::cerr << "ste_fit: plots: " << pr.error << "\n";
-        }
+        WriteTypeOutputs(dir, g.typecode, p, loaded, tf, run, post.get(), &*out);
       }
       if (!cli.write_calibration.empty()) {
         std::string why_not;
@@ -362,30 +481,8 @@ int main(int argc, char** argv) {
         else
           std::cerr << "ste_fit: type " << g.typecode << ": no thrust calibration record: " << why_not << "\n";
       }
-      // The all-phase drag-polar row of this type (posterior if sampled, else MAP).
-      const int n_flights = static_cast<int>(tf.flight_indices.size());
-      if (post && post->draws_per_chain >= 4)
-        phase_rows.push_back(fit::MakePhaseRow(tf.aircraft, post->cd0.mean, post->cd0.sd, post->k.mean, post->k.sd,
-                                               post->e.mean, post->e.sd, n_flights, {}, "posterior"));
-      else if (tf.map.converged)
-        phase_rows.push_back(fit::MakePhaseRow(tf.aircraft, tf.map.cd0, tf.map.laplace.cd0_sd, tf.map.k,
-                                               tf.map.laplace.k_sd, tf.map.e, tf.map.laplace.e_sd, n_flights, {},
-                                               "map"));
-      else  // a MAP that did not converge (often the prior itself) is no polar: its row has no numbers
-        phase_rows.push_back(fit::MakePhaseRow(tf.aircraft, NAN, NAN, NAN, NAN, NAN, NAN, n_flights, {}, "failed"));
-      for (const auto& caveat : fit::PolarCaveats(tf, post.get()))
-        phase_rows.back().warning += (phase_rows.back().warning.empty() ? "" : "; ") + caveat;
-      // Interrupted: this type's draws so far are kept, and the types after it
-      // are written with their MAP points (found before any sampling), unsampled.
-      if (run.interrupted && post) {
-        std::cerr << "ste_fit: interrupted; the draws made so far are saved and marked incomplete";
-        // chains stopped at different draws: all are cut to the shortest (equal lengths)
-        std::cerr << ", every chain cut to the " << post->draws_per_chain << " draws all chains completed (completed:";
-        for (int n : post->draws_completed) std::cerr << " " << n;
-        std::cerr << ")\n";
-      } else if (run.interrupted && req.sample) {
-        std::cerr << "ste_fit: type " << g.typecode << ": interrupted before sampling; its MAP result is written\n";
-      }
+      phase_rows.push_back(DragPolarRow(tf, post.get()));
+      if (run.interrupted) ReportInterruption(g.typecode, post.get(), req.sample);
       if (!tf.map.converged) {
         ++failed_types;
         last_code = io::kExitSoftware;
@@ -393,35 +490,7 @@ int main(int argc, char** argv) {
                   << "); results written are marked converged=false\n";
       }
     }
-    if (!cli.out_dir.empty() && !phase_rows.empty()) {
-      io::WriteFileAtomically(staged(cli.out_dir + "/drag_polar_table.csv"), fit::PhaseTableCsv(phase_rows));
-      io::WriteFileAtomically(staged(cli.out_dir + "/drag_polar_table.json"), fit::PhaseTableJson(phase_rows));
-      const auto compared = fit::ComparePolars(phase_rows, fit::PolarReferences::Builtin());
-      io::WriteFileAtomically(staged(cli.out_dir + "/drag_polar_report.md"), fit::PolarComparisonMarkdown(compared));
-      io::WriteFileAtomically(staged(cli.out_dir + "/drag_polar_comparison.csv"), fit::PolarComparisonCsv(compared));
-    }
-    if (!cli.write_calibration.empty()) {
-      if (calibration_records.empty()) {
-        if (out) out->Commit();
-        return Fail(io::kExitData, "--write-thrust-calibration: no type could be calibrated; " +
-                                       cli.write_calibration + " not written");
-      }
-      io::WriteFileAtomically(staged(cli.write_calibration), aircraft::ThrustCalibrationCsv(calibration_records));
-      if (!cli.quiet) std::cout << "  thrust calibration " << cli.write_calibration << "\n";
-    }
-    if (!cli.export_openap.empty() && !phase_rows.empty()) {
-      io::MakeDirectories(out ? out->Directory(cli.export_openap) : cli.export_openap);
-      for (const auto& row : phase_rows) {
-        if (row.source == "failed") {
-          std::cerr << "ste_fit: type " << row.typecode << ": no OpenAP drag polar written: its fit failed\n";
-          continue;
-        }
-        const std::string path = cli.export_openap + "/" + fit::OpenapDragPolarFileName(row.typecode);
-        const std::string name = db.Has(row.typecode) ? db.Find(row.typecode).name : "";
-        io::WriteFileAtomically(staged(path), fit::OpenapDragPolarYaml(row, name, "ste_fit " STE_VERSION));
-        if (!cli.quiet) std::cout << "  OpenAP drag polar " << path << "\n";
-      }
-    }
+    if (const int rc = WriteRunTables(p, phase_rows, calibration_records, db, out); rc != 0) return rc;
     if (out) out->Commit();
     if (g_stop.load()) return io::kExitInterrupted;
     if (failed_types) return last_code;
