@@ -109,25 +109,27 @@ json EffectsJson(const ste::sim::EffectRecord& r) {
   return j;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  using namespace ste;
-  CLI::App app{
-      "ste_sim " STE_VERSION
-      ": simulate ADS-B climbs of one aircraft type from a known drag polar (C_D = C_D0 + k C_L^2,\n"
-      "k = 1/(pi A e)) with a point-mass total-energy model (exact OpenAP/Bartel-Young climb thrust, ISA).\n"
-      "Writes DIR/<TYPE>_sim<seed>_<i>.csv, DIR/manifest.csv and DIR/truth.json.\n"
-      "Exit codes: 0 ok, 64 bad options, 65 bad --aircraft/--engines row, 66 such a file missing, 71 a resource limit, 73 output not\n"
-      "writable (or holding files ste_sim did not write, without --force, or another run writes there), 78 unknown type or unflyable configuration."};
-  // Defaults are the library's: the option structs' default values, bound directly.
-  sim::FleetOptions fo;
-  sim::SimOptions& so = fo.base;
-  std::string type, engine_s = aircraft::ToString(fo.engine), out_dir, mass_range_s, aircraft_file, engines_file;
-  double cd0 = sim::FleetOptions::kUseDatabase(), e = sim::OswaldInsideFitPrior();
+// The options' parsed values. Defaults are the library's: the option structs'
+// default values, bound directly.
+struct SimCli {
+  ste::sim::FleetOptions fo;
+  std::string type, engine_s = ste::aircraft::ToString(ste::sim::FleetOptions().engine), out_dir, mass_range_s,
+                    aircraft_file, engines_file;
+  double cd0 = ste::sim::FleetOptions::kUseDatabase(), e = ste::sim::OswaldInsideFitPrior();
   bool no_quantise = false, no_noise = false, fixed_schedule = false, force = false;
   bool quiet = false;
   std::vector<std::string> effect_specs;
+};
+
+void AddOptions(CLI::App& app, SimCli* c) {
+  using namespace ste;
+  sim::FleetOptions& fo = c->fo;
+  sim::SimOptions& so = fo.base;
+  std::string &type = c->type, &engine_s = c->engine_s, &out_dir = c->out_dir, &mass_range_s = c->mass_range_s;
+  double &cd0 = c->cd0, &e = c->e;
+  bool &no_quantise = c->no_quantise, &no_noise = c->no_noise, &fixed_schedule = c->fixed_schedule,
+       &force = c->force, &quiet = c->quiet;
+  std::vector<std::string>& effect_specs = c->effect_specs;
   const model::ModelOptions fit_defaults;
   app.add_option("--type", type, "ICAO aircraft type designator, e.g. B744")->required();
   app.add_option("--flights", fo.n_flights, "number of flights (1-100000)")
@@ -204,8 +206,128 @@ int main(int argc, char** argv) {
       ->required()
       ->check(cli::NonEmptyPath());
   app.add_flag("--force", force, "write into --out even if it holds files ste_sim did not write (they are kept)");
-  cli::AddAircraftTableOptions(app, &aircraft_file, &engines_file);
+  cli::AddAircraftTableOptions(app, &c->aircraft_file, &c->engines_file);
   app.add_flag("-q,--quiet", quiet, "print nothing but errors (notes stay in truth.json)");
+}
+
+// truth.json without its flights: the polar, the aircraft, the model, the
+// observation model, and a note when the true e lies where a default fit
+// cannot recover it.
+json TruthJson(const SimCli& c, const ste::aircraft::AircraftSpec& ac, bool e_given, double cd0_true, double m_lo,
+               double m_hi) {
+  using namespace ste;
+  const sim::FleetOptions& fo = c.fo;
+  const sim::SimOptions& so = fo.base;
+  const double e_true = c.e;
+  const double k = physics::InducedDragFactor(e_true, ac.aspect_ratio);
+  const model::ModelOptions fit_defaults;
+  const bool quiet = c.quiet, fixed_schedule = c.fixed_schedule;
+  const std::vector<std::string>& effect_specs = c.effect_specs;
+  json truth;
+  truth["generator"] = std::string("ste_sim ") + STE_VERSION;
+  truth["typecode"] = ac.typecode;
+  truth["engine"] = ac.engine.name;
+  truth["engine_choice"] = aircraft::ToString(fo.engine);
+  truth["seed"] = fo.seed;
+  truth["n_flights"] = fo.n_flights;
+  std::ostringstream e_source;
+  if (e_given)
+    e_source << "--e";
+  else
+    e_source << "default: the centre of ste_fit's default prior of e, " << fit_defaults.EPriorText() << " (OpenAP's e for "
+             << ac.typecode << ": " << sim::DefaultOswald(ac) << ")";
+  truth["polar"] = {{"cd0", cd0_true},
+                    {"e", e_true},
+                    {"e_source", e_source.str()},
+                    {"k", k},
+                    {"aspect_ratio", ac.aspect_ratio}};
+  truth["aircraft"] = {{"wing_area_m2", ac.wing_area_m2}, {"oew_kg", ac.oew_kg}, {"mtow_kg", ac.mtow_kg},
+                       {"n_engines", ac.n_engines}};
+  truth["model"] = {{"thrust_form", "exact"},
+                    {"atmosphere", "isa"},
+                    {"integration_dt_s", so.integration_dt_s},
+                    {"vertical_rate", "pressure-altitude rate (barometric)"},
+                    {"mass_kg", "true mass interpolated at each observation time (row order)"}};
+  truth["mass_range_kg"] = {m_lo, m_hi};
+  truth["randomised_schedule"] = !fixed_schedule;
+  truth["effect_specs"] = effect_specs;
+  const auto& ob = so.obs;
+  truth["observation"] = {{"obs_interval_s", so.obs_interval_s},  {"interval_jitter_s", ob.interval_jitter_s},
+                          {"gap_probability", ob.gap_probability}, {"gap_min_s", ob.gap_min_s},
+                          {"gap_max_s", ob.gap_max_s},            {"quantise", ob.quantise},
+                          {"sigma_altitude_ft", ob.sigma_altitude_ft},
+                          {"sigma_groundspeed_kt", ob.sigma_groundspeed_kt},
+                          {"sigma_vertical_rate_fpm", ob.sigma_vertical_rate_fpm},
+                          {"sigma_track_deg", ob.sigma_track_deg},  {"sigma_position_m", ob.sigma_position_m},
+                          {"sigma_tas_kt", ob.sigma_tas_kt},       {"sigma_temperature_K", ob.sigma_temperature_K},
+                          {"tas", ob.tas},                         {"temperature", ob.temperature},
+                          {"roll", ob.roll}};
+  // A truth outside ste_fit's default prior of e cannot be recovered by a
+  // default fit: its posterior piles against the bound, and along the
+  // C_D0-k-mass ridge C_D0 and the masses move to make up for it.
+  truth["notes"] = json::array();
+  const bool e_outside = e_true < fit_defaults.e_min || e_true > fit_defaults.e_max;
+  const bool e_far = !fit_defaults.e_prior_flat() &&
+                     std::fabs(e_true - fit_defaults.e_prior_mean) > 2.0 * fit_defaults.e_prior_sd;
+  if (e_outside || e_far) {
+    std::ostringstream note;
+    note << "true e " << e_true << (e_outside ? " lies outside" : " lies more than 2 sd from the mean of")
+         << " ste_fit's default prior of e, " << fit_defaults.EPriorText()
+         << (e_outside ? ": a default fit cannot recover it (widen the prior with --e-min/--e-max)"
+                       : ": a climb does not identify e, so a default fit pulls it towards the prior (--e-prior)");
+    truth["notes"].push_back(note.str());
+    if (!quiet) std::cerr << "ste_sim: note: " << note.str() << "\n";
+  }
+  return truth;
+}
+
+// A flight's entry in truth.json.
+json FlightJson(const ste::sim::SimulatedFlight& f, const std::string& name, int i) {
+  using namespace ste;
+  json fj;
+  fj["file"] = internal::ToValidUtf8(name);
+  fj["index"] = i;
+  fj["seed"] = f.options.seed;
+  fj["icao24"] = internal::ToValidUtf8(f.options.icao24);
+  fj["callsign"] = internal::ToValidUtf8(f.options.callsign);
+  fj["n_rows"] = f.observed.size();
+  fj["start_time_s"] = f.truth.time_s.front();
+  fj["end_time_s"] = f.truth.time_s.back();
+  fj["mass_start_kg"] = f.truth.mass_kg.front();
+  fj["mass_end_kg"] = f.truth.mass_kg.back();
+  fj["mass_kg"] = f.mass_at_obs_kg;
+  fj["thrust_factor"] = f.options.thrust_factor;
+  fj["thrust_factor_effective"] = f.effects.thrust_factor_effective;
+  fj["dT_K"] = f.options.dT_K;
+  fj["cd_noise_sd"] = f.options.cd_noise_sd;
+  fj["cd_noise_interval_s"] = f.options.cd_noise_interval_s;
+  fj["total_dT_K"] = f.effects.total_dT_K;
+  fj["start_heading_deg"] = f.options.start_heading_deg;
+  fj["start_alt_ft"] = f.options.start_alt_ft;
+  fj["end_alt_ft"] = f.options.end_alt_ft;
+  fj["schedule"] = ScheduleJson(f.schedule);
+  fj["effects"] = EffectsJson(f.effects);
+  return fj;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace ste;
+  CLI::App app{
+      "ste_sim " STE_VERSION
+      ": simulate ADS-B climbs of one aircraft type from a known drag polar (C_D = C_D0 + k C_L^2,\n"
+      "k = 1/(pi A e)) with a point-mass total-energy model (exact OpenAP/Bartel-Young climb thrust, ISA).\n"
+      "Writes DIR/<TYPE>_sim<seed>_<i>.csv, DIR/manifest.csv and DIR/truth.json.\n"
+      "Exit codes: 0 ok, 64 bad options, 65 bad --aircraft/--engines row, 66 such a file missing, 71 a resource limit, 73 output not\n"
+      "writable (or holding files ste_sim did not write, without --force, or another run writes there), 78 unknown type or unflyable configuration."};
+  SimCli c;
+  AddOptions(app, &c);
+  sim::FleetOptions& fo = c.fo;
+  sim::SimOptions& so = fo.base;
+  const std::string &type = c.type, &engine_s = c.engine_s, &out_dir = c.out_dir, &mass_range_s = c.mass_range_s;
+  const double &cd0 = c.cd0, &e = c.e;  // references: bound before parsing
+  const bool& quiet = c.quiet;
   app.set_version_flag("--version", [] {
     std::string v = ste::VersionText("ste_sim");
     return v.substr(0, v.size() - 1);  // CLI11 adds the final newline
@@ -222,7 +344,7 @@ int main(int argc, char** argv) {
     fo.typecode = type;
     fo.cd0 = cd0;
     fo.oswald_e = e;
-    fo.randomise_schedule = !fixed_schedule;
+    fo.randomise_schedule = !c.fixed_schedule;
     if (!aircraft::FromString(engine_s, &fo.engine)) {
       std::cerr << "ste_sim: --engine '" << engine_s << "' unknown (default, max-thrust)\n";
       return io::kExitUsage;
@@ -239,12 +361,12 @@ int main(int argc, char** argv) {
     }
     const bool custom_mass = !mass_range_s.empty();
     so.typecode = type;
-    so.obs.quantise = !no_quantise;
-    if (no_noise) {
+    so.obs.quantise = !c.no_quantise;
+    if (c.no_noise) {
       so.obs.sigma_altitude_ft = so.obs.sigma_groundspeed_kt = so.obs.sigma_vertical_rate_fpm = 0;
       so.obs.sigma_track_deg = so.obs.sigma_position_m = so.obs.sigma_tas_kt = so.obs.sigma_temperature_K = 0;
     }
-    for (const auto& spec : effect_specs) {
+    for (const auto& spec : c.effect_specs) {
       std::string why;
       if (!sim::ParseEffect(spec, &so.effects, &why)) {
         std::cerr << "ste_sim: --" << why << "\n";
@@ -252,7 +374,7 @@ int main(int argc, char** argv) {
       }
     }
 
-    const aircraft::AircraftDatabase db = aircraft::AircraftDatabase::Builtin().WithFiles(aircraft_file, engines_file);
+    const aircraft::AircraftDatabase db = aircraft::AircraftDatabase::Builtin().WithFiles(c.aircraft_file, c.engines_file);
     aircraft::AircraftSpec ac;
     try {
       ac = db.Find(type, fo.engine);
@@ -263,7 +385,7 @@ int main(int argc, char** argv) {
       return io::kExitConfig;
     }
     so.typecode = ac.typecode;
-    out.emplace(out_dir, "ste_sim", force);  // refuses a foreign or busy directory before simulating
+    out.emplace(out_dir, "ste_sim", c.force);  // refuses a foreign or busy directory before simulating
     // Validate everything before touching the disk.
     {
       std::string why;
@@ -292,64 +414,9 @@ int main(int argc, char** argv) {
     if (std::isnan(m_lo)) sim::DefaultMassRange(ac, &m_lo, &m_hi);
     const double cd0_true = std::isnan(cd0) ? sim::DefaultCd0(ac) : cd0;
     const double e_true = e;
-    const bool e_given = app.count("--e") > 0;
     const double k = physics::InducedDragFactor(e_true, ac.aspect_ratio);
 
-    json truth;
-    truth["generator"] = std::string("ste_sim ") + STE_VERSION;
-    truth["typecode"] = ac.typecode;
-    truth["engine"] = ac.engine.name;
-    truth["engine_choice"] = aircraft::ToString(fo.engine);
-    truth["seed"] = fo.seed;
-    truth["n_flights"] = fo.n_flights;
-    std::ostringstream e_source;
-    if (e_given)
-      e_source << "--e";
-    else
-      e_source << "default: the centre of ste_fit's default prior of e, " << fit_defaults.EPriorText() << " (OpenAP's e for "
-               << ac.typecode << ": " << sim::DefaultOswald(ac) << ")";
-    truth["polar"] = {{"cd0", cd0_true},
-                      {"e", e_true},
-                      {"e_source", e_source.str()},
-                      {"k", k},
-                      {"aspect_ratio", ac.aspect_ratio}};
-    truth["aircraft"] = {{"wing_area_m2", ac.wing_area_m2}, {"oew_kg", ac.oew_kg}, {"mtow_kg", ac.mtow_kg},
-                         {"n_engines", ac.n_engines}};
-    truth["model"] = {{"thrust_form", "exact"},
-                      {"atmosphere", "isa"},
-                      {"integration_dt_s", so.integration_dt_s},
-                      {"vertical_rate", "pressure-altitude rate (barometric)"},
-                      {"mass_kg", "true mass interpolated at each observation time (row order)"}};
-    truth["mass_range_kg"] = {m_lo, m_hi};
-    truth["randomised_schedule"] = !fixed_schedule;
-    truth["effect_specs"] = effect_specs;
-    const auto& ob = so.obs;
-    truth["observation"] = {{"obs_interval_s", so.obs_interval_s},  {"interval_jitter_s", ob.interval_jitter_s},
-                            {"gap_probability", ob.gap_probability}, {"gap_min_s", ob.gap_min_s},
-                            {"gap_max_s", ob.gap_max_s},            {"quantise", ob.quantise},
-                            {"sigma_altitude_ft", ob.sigma_altitude_ft},
-                            {"sigma_groundspeed_kt", ob.sigma_groundspeed_kt},
-                            {"sigma_vertical_rate_fpm", ob.sigma_vertical_rate_fpm},
-                            {"sigma_track_deg", ob.sigma_track_deg},  {"sigma_position_m", ob.sigma_position_m},
-                            {"sigma_tas_kt", ob.sigma_tas_kt},       {"sigma_temperature_K", ob.sigma_temperature_K},
-                            {"tas", ob.tas},                         {"temperature", ob.temperature},
-                            {"roll", ob.roll}};
-    // A truth outside ste_fit's default prior of e cannot be recovered by a
-    // default fit: its posterior piles against the bound, and along the
-    // C_D0-k-mass ridge C_D0 and the masses move to make up for it.
-    truth["notes"] = json::array();
-    const bool e_outside = e_true < fit_defaults.e_min || e_true > fit_defaults.e_max;
-    const bool e_far = !fit_defaults.e_prior_flat() &&
-                       std::fabs(e_true - fit_defaults.e_prior_mean) > 2.0 * fit_defaults.e_prior_sd;
-    if (e_outside || e_far) {
-      std::ostringstream note;
-      note << "true e " << e_true << (e_outside ? " lies outside" : " lies more than 2 sd from the mean of")
-           << " ste_fit's default prior of e, " << fit_defaults.EPriorText()
-           << (e_outside ? ": a default fit cannot recover it (widen the prior with --e-min/--e-max)"
-                         : ": a climb does not identify e, so a default fit pulls it towards the prior (--e-prior)");
-      truth["notes"].push_back(note.str());
-      if (!quiet) std::cerr << "ste_sim: note: " << note.str() << "\n";
-    }
+    json truth = TruthJson(c, ac, app.count("--e") > 0, cd0_true, m_lo, m_hi);
     truth["flights"] = json::array();
     std::ostringstream manifest;
     manifest << "file,typecode\n";
@@ -368,29 +435,7 @@ int main(int argc, char** argv) {
       const std::string name = ac.typecode + "_sim" + std::to_string(fo.seed) + "_" + std::to_string(i) + ".csv";
       f.observed.file = name;
       manifest << name << "," << ac.typecode << "\n";
-      json fj;
-      fj["file"] = internal::ToValidUtf8(name);
-      fj["index"] = i;
-      fj["seed"] = f.options.seed;
-      fj["icao24"] = internal::ToValidUtf8(f.options.icao24);
-      fj["callsign"] = internal::ToValidUtf8(f.options.callsign);
-      fj["n_rows"] = f.observed.size();
-      fj["start_time_s"] = f.truth.time_s.front();
-      fj["end_time_s"] = f.truth.time_s.back();
-      fj["mass_start_kg"] = f.truth.mass_kg.front();
-      fj["mass_end_kg"] = f.truth.mass_kg.back();
-      fj["mass_kg"] = f.mass_at_obs_kg;
-      fj["thrust_factor"] = f.options.thrust_factor;
-      fj["thrust_factor_effective"] = f.effects.thrust_factor_effective;
-      fj["dT_K"] = f.options.dT_K;
-      fj["cd_noise_sd"] = f.options.cd_noise_sd;
-      fj["cd_noise_interval_s"] = f.options.cd_noise_interval_s;
-      fj["total_dT_K"] = f.effects.total_dT_K;
-      fj["start_heading_deg"] = f.options.start_heading_deg;
-      fj["start_alt_ft"] = f.options.start_alt_ft;
-      fj["end_alt_ft"] = f.options.end_alt_ft;
-      fj["schedule"] = ScheduleJson(f.schedule);
-      fj["effects"] = EffectsJson(f.effects);
+      json fj = FlightJson(f, name, i);
       truth["flights"].push_back(fj);
       observed.push_back(std::move(f.observed));
     }
