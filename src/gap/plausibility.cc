@@ -25,6 +25,10 @@ const std::vector<PlausibleRange>& PlausibleRanges() {
       // Surface winds above 30 m/s (58 kt) stop departures; 50 m/s (97 kt) at 10,000 ft is a jet-stream day.
       {"wind_sea_level_mps", -30.0, 30.0, "the strongest surface winds airliners depart in"},
       {"wind_10000ft_mps", -50.0, 50.0, "the strongest winds at 10,000 ft"},
+      // Position and velocity messages are each broadcast twice a second; an offset between
+      // the streams of a feed or a receiver is seconds (0.3-4 s on the real sets). A stream
+      // held back by more than 15 s is a reception gap, not a lag.
+      {"lag_s", -15.0, 15.0, "an offset between the ADS-B position and velocity streams"},
   };
   return ranges;
 }

@@ -30,6 +30,8 @@ TEST(Plausibility, ValuesOutsideTheirBoundsAreNamed) {
   EXPECT_NE(Implausible(With("thrust_factor", 0.5)), "");
   EXPECT_NE(Implausible(With("wind_10000ft_mps", -80.0)), "");
   EXPECT_NE(Implausible(With("thrust_level", NAN)), "");
+  EXPECT_NE(Implausible(With("lag_s", 40.0)), "");  // 4 steps of a 10 s grid (a real B744 climb)
+  EXPECT_NE(Implausible(With("lag_s", -20.0)), "");
   FitSummary two = With("thrust_level", 0.5);
   two.parameters["dT_K"] = 50.0;
   const std::string both = Implausible(two);
@@ -61,7 +63,10 @@ TEST(Plausibility, EveryEffectTheBlindStudySimulatesIsPlausible) {
                                                    {"thrust_level", calibrated * std::exp(0.22)},
                                                    {"flap_dcd0", 0.03},
                                                    {"fuel_factor", 2.0},
-                                                   {"fuel_factor", 1.0}})
+                                                   {"fuel_factor", 1.0},
+                                                   // velocity 2-3 s late; the independent simulator's 2-12 s
+                                                   {"lag_s", 3.0},
+                                                   {"lag_s", -12.0}})
     EXPECT_EQ(Implausible(With(name, v)), "") << name << " " << v;
 }
 
