@@ -18,6 +18,7 @@
 #include "ste/build_info.h"
 #include "ste/fit/openap_export.h"
 #include "cli_checks.h"
+#include "version_and_parse.h"
 #include "ste/fit/phase_table.h"
 #include "ste/fit/pipeline.h"
 #include "ste/fit/plots.h"
@@ -382,16 +383,8 @@ int main(int argc, char** argv) {
   AddInputOutputOptions(app, &p);
   AddModelOptions(app, &p);
   AddRunOptions(app, &p);
-  app.set_version_flag("--version", [] {
-    std::string v = ste::VersionText("ste_fit");
-    return v.substr(0, v.size() - 1);  // CLI11 adds the final newline
-  }, "Print the version, commit and build options, and exit");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : io::kExitUsage;
-  }
+  cli::AddVersionFlag(app, "ste_fit");
+  if (const int rc = cli::ParseOrExitCode(app, argc, argv); rc >= 0) return rc;
 
   {
     int code = 0;

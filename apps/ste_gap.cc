@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli_checks.h"
+#include "version_and_parse.h"
 
 #include <cmath>
 #include <iostream>
@@ -214,15 +215,8 @@ int main(int argc, char** argv) {
       "holds files ste_gap did not write, or another run writes there), 78 config."};
   GapCli c;
   AddOptions(app, &c);
-  app.set_version_flag("--version", [] {
-    std::string v = ste::VersionText("ste_gap");
-    return v.substr(0, v.size() - 1);  // CLI11 adds the final newline
-  }, "Print the version, commit and build options, and exit");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : io::kExitUsage;
-  }
+  cli::AddVersionFlag(app, "ste_gap");
+  if (const int rc = cli::ParseOrExitCode(app, argc, argv); rc >= 0) return rc;
   gap::GapOptions& go = c.go;
   fit::FitRequest& req = c.req;
   try {

@@ -20,6 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "version_and_parse.h"
 #include "aircraft_table_options.h"
 #include "clean_config_option.h"
 #include "e_prior_option.h"
@@ -251,6 +252,45 @@ std::string ObservationsCsv(const model::SteModel& m) {
   return s.str();
 }
 
+// logdensity.json: the log density and its gradient at each point. For the
+// points A and B (compare_sampler) also the sampler's target at each, whose
+// gradient mapped back must equal the model's, and logp(A) - logp(B).
+json LogDensityJson(const model::SteModel& m, const std::vector<std::string>& names,
+                    const std::vector<std::pair<std::string, std::vector<double>>>& pts, bool compare_sampler) {
+  json ld;
+  ld["log_density"] = "constrained space, no Jacobian, unnormalised";
+  ld["layout"] = names;
+  double max_sampler_rel = 0;
+  for (const auto& [name, x] : pts) {
+    double lp = 0;
+    std::vector<double> g;
+    json e;
+    if (!ProgramLogDensity(m, x, &lp, &g)) {
+      e["logp"] = nullptr;
+      e["error"] = "the model cannot be evaluated at this point";
+    } else {
+      e["logp"] = lp;
+      e["grad"] = g;
+      if (compare_sampler) {  // the sampler's target, mapped back, must give the same gradient
+        double lps = 0;
+        std::vector<double> gs;
+        if (SamplerLogDensity(m, x, &lps, &gs))
+          for (size_t i = 0; i < g.size(); ++i)
+            max_sampler_rel = std::max(max_sampler_rel, std::fabs(gs[i] - g[i]) / std::max(1.0, std::fabs(g[i])));
+        e["logp_sampler_target"] = lps;
+      }
+    }
+    ld["points"][name] = e;
+  }
+  if (compare_sampler) {
+    const json& a = ld["points"]["A"]["logp"];
+    const json& b = ld["points"]["B"]["logp"];
+    ld["logp_A_minus_B"] = a.is_number() && b.is_number() ? json(a.get<double>() - b.get<double>()) : json(nullptr);
+    ld["sampler_target_gradient_max_rel_diff"] = max_sampler_rel;
+  }
+  return ld;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -293,16 +333,8 @@ int main(int argc, char** argv) {
                                           "points {name: [values]}) instead of A and B; writes logdensity.json only");
   app.add_option("--export", export_dir, "Output directory")->required();
   app.add_flag("-q,--quiet", quiet, "Print nothing but errors");
-  app.set_version_flag("--version", [] {
-    std::string v = ste::VersionText("ste_logdensity");
-    return v.substr(0, v.size() - 1);  // CLI11 adds the final newline
-  }, "Print the version, commit and build options, and exit");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : io::kExitUsage;
-  }
+  cli::AddVersionFlag(app, "ste_logdensity");
+  if (const int rc = cli::ParseOrExitCode(app, argc, argv); rc >= 0) return rc;
   model::ModelKind kind;
   model::FromString(model_name, &kind);
   req.model.SetKind(kind);
@@ -370,36 +402,8 @@ int main(int argc, char** argv) {
       }
     }
 
-    json ld;
-    ld["log_density"] = "constrained space, no Jacobian, unnormalised";
-    ld["layout"] = names;
-    double max_sampler_rel = 0;
-    for (const auto& [name, x] : pts) {
-      double lp = 0;
-      std::vector<double> g;
-      json e;
-      if (!ProgramLogDensity(m, x, &lp, &g)) {
-        e["logp"] = nullptr;
-        e["error"] = "the model cannot be evaluated at this point";
-      } else {
-        e["logp"] = lp;
-        e["grad"] = g;
-        if (points_file.empty()) {  // the sampler's target, mapped back, must give the same gradient
-          double lps = 0;
-          std::vector<double> gs;
-          if (SamplerLogDensity(m, x, &lps, &gs))
-            for (size_t i = 0; i < g.size(); ++i)
-              max_sampler_rel = std::max(max_sampler_rel, std::fabs(gs[i] - g[i]) / std::max(1.0, std::fabs(g[i])));
-          e["logp_sampler_target"] = lps;
-        }
-      }
-      ld["points"][name] = e;
-    }
+    const json ld = LogDensityJson(m, names, pts, points_file.empty());
     if (points_file.empty()) {
-      ld["logp_A_minus_B"] = ld["points"]["A"]["logp"].is_number() && ld["points"]["B"]["logp"].is_number()
-                                 ? json(ld["points"]["A"]["logp"].get<double>() - ld["points"]["B"]["logp"].get<double>())
-                                 : json(nullptr);
-      ld["sampler_target_gradient_max_rel_diff"] = max_sampler_rel;
       json pj;
       pj["layout"] = names;
       pj["A_source"] = point == "map" ? "MAP point moved 1e-3 of the bounded width inside its bounds"

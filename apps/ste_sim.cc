@@ -9,6 +9,7 @@
 // type or a configuration the aircraft cannot fly (e.g. too heavy to climb), 70 internal error.
 #include <CLI/CLI.hpp>
 
+#include "version_and_parse.h"
 #include "cli_checks.h"
 #include <nlohmann/json.hpp>
 
@@ -328,16 +329,8 @@ int main(int argc, char** argv) {
   const std::string &type = c.type, &engine_s = c.engine_s, &out_dir = c.out_dir, &mass_range_s = c.mass_range_s;
   const double &cd0 = c.cd0, &e = c.e;  // references: bound before parsing
   const bool& quiet = c.quiet;
-  app.set_version_flag("--version", [] {
-    std::string v = ste::VersionText("ste_sim");
-    return v.substr(0, v.size() - 1);  // CLI11 adds the final newline
-  }, "Print the version, commit and build options, and exit");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& err) {
-    const int rc = app.exit(err);
-    return rc == 0 ? 0 : io::kExitUsage;
-  }
+  cli::AddVersionFlag(app, "ste_sim");
+  if (const int rc = cli::ParseOrExitCode(app, argc, argv); rc >= 0) return rc;
 
   std::optional<io::OutputDirectory> out;  // locked; written through a staging directory
   try {

@@ -1,0 +1,34 @@
+// The --version flag and the command-line parse every tool shares: the same
+// text for --version and the same exit codes for --help and bad options.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <string>
+
+#include "ste/build_info.h"
+#include "ste/io/errors.h"
+
+namespace ste::cli {
+
+// --version prints VersionText(tool): the version, commit and build options.
+inline void AddVersionFlag(CLI::App& app, const std::string& tool) {
+  app.set_version_flag("--version", [tool] {
+    std::string v = ste::VersionText(tool);
+    return v.substr(0, v.size() - 1);  // CLI11 adds the final newline
+  }, "Print the version, commit and build options, and exit");
+}
+
+// Parses the command line. Returns -1 when the run goes on, else the exit
+// code: 0 after --help or --version, io::kExitUsage for a bad option (CLI11
+// has printed why).
+inline int ParseOrExitCode(CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : io::kExitUsage;
+  }
+  return -1;
+}
+
+}  // namespace ste::cli
