@@ -151,6 +151,16 @@ def draw_plans(seed, n, ac):
 # Effects: set-level magnitude and per-flight parameters, drawn from their own streams
 # ---------------------------------------------------------------------------------------------------
 
+def within_openap_dT(d0, lapse):
+    """The sea-level ISA deviation d0 [K] moved inside the range OpenAP's thrust model keeps to
+    ([-25, 15] K, clipped inside it) over the climb, given the lapse [K per 10,000 ft]."""
+    return min(max(d0, -25.0 - min(lapse, 0.0) * 1.2), 15.0 - max(lapse, 0.0) * 1.2)
+
+
+def wave_drag_form(coefficient):
+    return f"dC_D = {coefficient:g} (M - M_cr)^4, M_cr = M0 - 0.08 (C_L - 0.5)"
+
+
 def draw_effect(effect, seed, plans, ac):
     """Return (set-level parameters, per-flight parameters) of the effect."""
     eid = EFFECTS.index(effect)
@@ -173,9 +183,7 @@ def draw_effect(effect, seed, plans, ac):
         per = []
         for r in rf:
             lapse = u(r, -4.0, 4.0)                      # [K per 10,000 ft] on top of the ISA lapse
-            d0 = mean + float(r.normal(0.0, 3.0))
-            # OpenAP clips an ISA deviation to [-25, 15] K inside its thrust model: stay inside it.
-            d0 = min(max(d0, -25.0 - min(lapse, 0.0) * 1.2), 15.0 - max(lapse, 0.0) * 1.2)
+            d0 = within_openap_dT(mean + float(r.normal(0.0, 3.0)), lapse)
             per.append({"dT_sea_level_K": d0, "dT_per_10000ft_K": lapse})
         return {"mean_dT_K": mean}, per
     if effect == "derate":
@@ -217,7 +225,7 @@ def draw_effect(effect, seed, plans, ac):
     if effect == "compressibility":
         m0 = u(rs, 0.40, 0.58)
         return {"critical_mach_at_cl_0.5": m0, "critical_mach_per_cl": -0.08,
-                "form": "dC_D = 20 (M - M_cr)^4, M_cr = M0 - 0.08 (C_L - 0.5)"}, [{} for _ in rf]
+                "form": wave_drag_form(WAVE_DRAG_COEFFICIENT)}, [{} for _ in rf]
     raise ValueError(effect)
 
 
@@ -239,10 +247,8 @@ def strengthen(effect, eff_set, per, k):
         out = []
         for p in per:
             lapse = p["dT_per_10000ft_K"] * k
-            d0 = p["dT_sea_level_K"] * k
-            # OpenAP clips an ISA deviation to [-25, 15] K inside its thrust model: stay inside it.
-            d0 = min(max(d0, -25.0 - min(lapse, 0.0) * 1.2), 15.0 - max(lapse, 0.0) * 1.2)
-            out.append({"dT_sea_level_K": d0, "dT_per_10000ft_K": lapse})
+            out.append({"dT_sea_level_K": within_openap_dT(p["dT_sea_level_K"] * k, lapse),
+                        "dT_per_10000ft_K": lapse})
         per = out
     elif effect == "derate":
         per = [{"thrust_factor": max(0.5, 1.0 - (1.0 - p["thrust_factor"]) * k)} for p in per]
@@ -263,7 +269,7 @@ def strengthen(effect, eff_set, per, k):
         per = [{"lag_s": eff_set["lag_s"]} for _ in per]
     elif effect == "compressibility":
         eff_set["wave_drag_coefficient"] = WAVE_DRAG_COEFFICIENT * k
-        eff_set["form"] = eff_set["form"].replace(f"{WAVE_DRAG_COEFFICIENT:g} (", f"{WAVE_DRAG_COEFFICIENT * k:g} (")
+        eff_set["form"] = wave_drag_form(WAVE_DRAG_COEFFICIENT * k)
     return eff_set, per
 
 
