@@ -80,6 +80,88 @@ model::Cd0Transform Cd0TransformFor(const model::SteModel& m, const MapResult& m
   return piled ? model::Cd0Transform::kSoftplus : model::Cd0Transform::kLog;
 }
 
+namespace {
+
+// Per chain: divergences, tree depth, step size, times, mean leapfrogs and
+// acceptance, and the E-BFMI of its energy.
+std::vector<ChainDiagnostics> DiagnoseChains(const mcmc::SampleResult& raw) {
+  std::vector<ChainDiagnostics> out;
+  const int i_leap = raw.StatIndex("n_leapfrog__"), i_acc = raw.StatIndex("accept_stat__");
+  const Eigen::MatrixXd energy = raw.StatDraws("energy__");
+  const Eigen::VectorXd bfmi = energy.size() ? diagnostics::Ebfmi(energy) : Eigen::VectorXd();
+  for (size_t c = 0; c < raw.chains.size(); ++c) {
+    const auto& ch = raw.chains[c];
+    ChainDiagnostics d;
+    d.divergences = ch.num_divergent;
+    d.divergences_warmup = ch.num_divergent_warmup;
+    d.max_depth_hits = ch.num_max_depth;
+    d.step_size = ch.adaptation.step_size;
+    d.warmup_seconds = ch.warmup_seconds;
+    d.sampling_seconds = ch.sampling_seconds;
+    d.evaluations = ch.num_evaluations;
+    d.interrupted = ch.interrupted;
+    d.error = ch.error;
+    if (ch.stats.rows() > 0) {
+      if (i_leap >= 0) d.mean_leapfrogs = ch.stats.col(i_leap).mean();
+      if (i_acc >= 0) d.mean_accept = ch.stats.col(i_acc).mean();
+    }
+    if (static_cast<int>(c) < bfmi.size()) d.ebfmi = bfmi[c];
+    out.push_back(d);
+  }
+  return out;
+}
+
+// What the summaries and the chains say against the posterior: R-hat and ESS,
+// divergences, tree depth, E-BFMI, failed chains, e or C_D0 or a mass piled
+// against a bound, an interruption.
+void AddWarnings(const model::SteModel& m, int max_depth, Posterior* p) {
+  const int nf = static_cast<int>(m.flights.size());
+  const int n = p->draws_per_chain;
+  for (const auto* s : {&p->cd0, &p->e, &p->k}) CheckSummary(*s, &p->warnings);
+  if (p->has_thrust_factor) CheckSummary(p->thrust_factor, &p->warnings);
+  std::vector<std::string> files;
+  for (const auto& fl : m.flights) files.push_back(fl.file);
+  const std::vector<std::string> flight_names = FlightNames(files);
+  for (size_t f = 0; f < p->flight_mass.size(); ++f)
+    CheckSummary(p->flight_mass[f], &p->warnings, "mass of flight " + flight_names[f]);
+  int div = 0, depth = 0;
+  for (const auto& d : p->chains) {
+    div += d.divergences;
+    depth += d.max_depth_hits;
+    if (std::isfinite(d.ebfmi) && d.ebfmi < 0.3)
+      p->warnings.push_back("E-BFMI " + Fmt(d.ebfmi, 3) + " < 0.3 in a chain: the energy is poorly explored");
+    if (!d.error.empty()) p->warnings.push_back("a chain failed: " + d.error);
+  }
+  if (div) p->warnings.push_back(std::to_string(div) + " divergent transitions after warm-up: the posterior has regions "
+                                "the sampler cannot follow; results may be biased");
+  if (depth) p->warnings.push_back(std::to_string(depth) + " transitions hit the maximum tree depth " +
+                                  std::to_string(max_depth));
+  if (n >= 4) {
+    const double e_near = ShareNearBound(Column(p->values, 1, n), m.options.e_min, m.options.e_max);
+    p->e_piled_at_bound = e_near > 0.1;
+    p->cd0_piled_at_zero = std::isfinite(p->cd0.q05) && p->cd0.q05 < 1e-3;
+    if (p->e_piled_at_bound)
+      p->warnings.push_back("e piles against a bound of its prior (" + Fmt(100 * e_near, 3) +
+                           " % of draws within 1 % of it): the data do not identify e");
+    if (p->cd0_piled_at_zero)
+      p->warnings.push_back("C_D0 piles against 0 (5 % quantile " + Fmt(p->cd0.q05, 3) +
+                           "): the data imply less drag than the thrust model allows; see the sim-to-real gap "
+                           "(wind, thrust setting, mass)");
+    const aircraft::MassPrior mp = m.aircraft.mass_prior();
+    for (int f = 0; f < nf; ++f) {
+      const double near = ShareNearBound(Column(p->values, 3 + f, n), mp.lower_kg, mp.upper_kg);
+      if (near > 0.1)
+        p->warnings.push_back("mass of flight " + flight_names[f] + " piles against the OEW/MTOW bound (" +
+                             Fmt(100 * near, 3) + " % of draws)");
+    }
+  }
+  if (p->interrupted)
+    p->warnings.push_back("sampling was interrupted: every chain is cut to the " + std::to_string(n) +
+                         " draws all chains completed; summaries use those");
+}
+
+}  // namespace
+
 Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, const mcmc::SamplerOptions& options,
                           const mcmc::ProgressCallback& progress, const std::atomic<bool>* stop,
                           bool reparameterise) {
@@ -170,29 +252,7 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
   }
   p.draws_per_chain = std::max(n_min, 0);
 
-  // Per-chain diagnostics.
-  const int i_leap = p.raw.StatIndex("n_leapfrog__"), i_acc = p.raw.StatIndex("accept_stat__");
-  const Eigen::MatrixXd energy = p.raw.StatDraws("energy__");
-  const Eigen::VectorXd bfmi = energy.size() ? diagnostics::Ebfmi(energy) : Eigen::VectorXd();
-  for (size_t c = 0; c < p.raw.chains.size(); ++c) {
-    const auto& ch = p.raw.chains[c];
-    ChainDiagnostics d;
-    d.divergences = ch.num_divergent;
-    d.divergences_warmup = ch.num_divergent_warmup;
-    d.max_depth_hits = ch.num_max_depth;
-    d.step_size = ch.adaptation.step_size;
-    d.warmup_seconds = ch.warmup_seconds;
-    d.sampling_seconds = ch.sampling_seconds;
-    d.evaluations = ch.num_evaluations;
-    d.interrupted = ch.interrupted;
-    d.error = ch.error;
-    if (ch.stats.rows() > 0) {
-      if (i_leap >= 0) d.mean_leapfrogs = ch.stats.col(i_leap).mean();
-      if (i_acc >= 0) d.mean_accept = ch.stats.col(i_acc).mean();
-    }
-    if (static_cast<int>(c) < bfmi.size()) d.ebfmi = bfmi[c];
-    p.chains.push_back(d);
-  }
+  p.chains = DiagnoseChains(p.raw);
 
   // Summaries (need at least 4 draws in every chain).
   const int n = p.draws_per_chain;
@@ -216,48 +276,7 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
     }
   }
 
-  // Warnings.
-  for (const auto* s : {&p.cd0, &p.e, &p.k}) CheckSummary(*s, &p.warnings);
-  if (p.has_thrust_factor) CheckSummary(p.thrust_factor, &p.warnings);
-  std::vector<std::string> files;
-  for (const auto& fl : m.flights) files.push_back(fl.file);
-  const std::vector<std::string> flight_names = FlightNames(files);
-  for (size_t f = 0; f < p.flight_mass.size(); ++f)
-    CheckSummary(p.flight_mass[f], &p.warnings, "mass of flight " + flight_names[f]);
-  int div = 0, depth = 0;
-  for (const auto& d : p.chains) {
-    div += d.divergences;
-    depth += d.max_depth_hits;
-    if (std::isfinite(d.ebfmi) && d.ebfmi < 0.3)
-      p.warnings.push_back("E-BFMI " + Fmt(d.ebfmi, 3) + " < 0.3 in a chain: the energy is poorly explored");
-    if (!d.error.empty()) p.warnings.push_back("a chain failed: " + d.error);
-  }
-  if (div) p.warnings.push_back(std::to_string(div) + " divergent transitions after warm-up: the posterior has regions "
-                                "the sampler cannot follow; results may be biased");
-  if (depth) p.warnings.push_back(std::to_string(depth) + " transitions hit the maximum tree depth " +
-                                  std::to_string(options.max_depth));
-  if (n >= 4) {
-    const double e_near = ShareNearBound(Column(p.values, 1, n), m.options.e_min, m.options.e_max);
-    p.e_piled_at_bound = e_near > 0.1;
-    p.cd0_piled_at_zero = std::isfinite(p.cd0.q05) && p.cd0.q05 < 1e-3;
-    if (p.e_piled_at_bound)
-      p.warnings.push_back("e piles against a bound of its prior (" + Fmt(100 * e_near, 3) +
-                           " % of draws within 1 % of it): the data do not identify e");
-    if (p.cd0_piled_at_zero)
-      p.warnings.push_back("C_D0 piles against 0 (5 % quantile " + Fmt(p.cd0.q05, 3) +
-                           "): the data imply less drag than the thrust model allows; see the sim-to-real gap "
-                           "(wind, thrust setting, mass)");
-    const aircraft::MassPrior mp = m.aircraft.mass_prior();
-    for (int f = 0; f < nf; ++f) {
-      const double near = ShareNearBound(Column(p.values, 3 + f, n), mp.lower_kg, mp.upper_kg);
-      if (near > 0.1)
-        p.warnings.push_back("mass of flight " + flight_names[f] + " piles against the OEW/MTOW bound (" +
-                             Fmt(100 * near, 3) + " % of draws)");
-    }
-  }
-  if (p.interrupted)
-    p.warnings.push_back("sampling was interrupted: every chain is cut to the " + std::to_string(n) +
-                         " draws all chains completed; summaries use those");
+  AddWarnings(m, options.max_depth, &p);
   p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return p;
 }
