@@ -205,6 +205,65 @@ void BuildPaperFlight(SteModel& m, int fi) {
   }
 }
 
+// Where flight fi's flaps retract for the config effect (EffectTerms::config_at_acceleration).
+double FlapAltitude(const SteModel& m, int fi) {
+  const EffectTerms& eff = m.options.effects;
+  return eff.config && eff.config_at_acceleration ? FlapRetractionAltitude(m.flights[fi], eff.config_alt_m)
+                                                  : eff.config_alt_m;
+}
+
+// The Delta C_D term of kinematic step t of flight fi as the model fits it:
+// its blocks ({cd0, e}, the mass, {h, V} at t-1, t, t+1, then one per effect
+// slot), slots and data. The builder makes the term from it and Steps()
+// evaluates the step from it, so the two cannot drift apart. At a flight's
+// ends (no term) the neighbouring blocks are clamped to the flight.
+struct KinematicDragTerm {
+  std::vector<int> blocks;
+  EffectSlots slots;
+  EffectStepData data;
+};
+
+KinematicDragTerm KinematicDragTermAt(const SteModel& m, int fi, size_t t, double flap_alt_m) {
+  const trajectory::FlightSeries& f = m.flights[fi];
+  const FlightLayout& lay = m.layout[fi];
+  const ModelOptions& o = m.options;
+  const EffectTerms& eff = o.effects;
+  const size_t n = f.size(), lo = t == 0 ? 0 : t - 1, hi = t + 1 == n ? t : t + 1;
+  KinematicDragTerm term;
+  KinematicStepData& d = term.data.step;
+  int mass_b = lay.mass_block;
+  d.burned_kg = eff.fuelburn ? lay.burned_icao_kg[t] : lay.burned_kg[t];
+  if (!lay.step_mass_blocks.empty()) {  // tied: the step's own mass carries the burn (interior steps)
+    const int last = static_cast<int>(lay.step_mass_blocks.size()) - 1;
+    mass_b = lay.step_mass_blocks[std::clamp(static_cast<int>(t) - 1, 0, last)];
+    d.burned_kg = 0.0;
+  }
+  term.blocks = {m.polar_block, mass_b, lay.state_blocks[lo], lay.state_blocks[t], lay.state_blocks[hi]};
+  const bool tau_observed = !f.temperature_obs_K.empty() && std::isfinite(f.temperature_obs_K[t]);
+  d.tau_obs_K = tau_observed ? f.temperature_obs_K[t] : -1.0;
+  d.dT_K = o.dT_K;
+  d.wind_accel_mps2 = WindAcceleration(f, t);
+  d.load_factor = RollLoadFactor(f, t);
+  // The bank effect infers the bank from the track rate where no roll was recorded.
+  if (eff.bank && f.load_factor.empty() && t < f.track_rate_radps.size() && std::isfinite(f.track_rate_radps[t])) {
+    const double turn = f.tas_mps[t] * f.track_rate_radps[t] / physics::kG0_mps2;  // tan(bank)
+    d.load_factor = std::sqrt(1.0 + turn * turn);
+  }
+  term.data.flap_alt_m = flap_alt_m;
+  auto slot = [&](int block, int* where) {
+    if (block < 0) return;
+    *where = static_cast<int>(term.blocks.size());
+    term.blocks.push_back(block);
+  };
+  slot(m.effect_blocks.thrust_factor, &term.slots.thrust_factor);
+  slot(m.effect_blocks.flap_dcd0, &term.slots.flap_dcd0);
+  slot(m.effect_blocks.fuel_factor, &term.slots.fuel_factor);
+  slot(m.effect_blocks.critical_mach, &term.slots.critical_mach);
+  slot(lay.delta_t_block, &term.slots.delta_t);
+  slot(m.thrust_level_block, &term.slots.thrust_level);
+  return term;
+}
+
 void BuildKinematicFlight(SteModel& m, int fi) {
   const trajectory::FlightSeries& f = m.flights[fi];
   const ModelOptions& o = m.options;
@@ -232,9 +291,7 @@ void BuildKinematicFlight(SteModel& m, int fi) {
       m.program.AddTerm(WindSpeedObservation::Create(v_obs, o.obs_sigma_v_mps), {sb, lay.wind_block},
                         ResidualTerm::kObservation, fi, static_cast<int>(t));
   }
-  const bool tau_observed = !f.temperature_obs_K.empty();
-  const double flap_alt_m =
-      eff.config && eff.config_at_acceleration ? FlapRetractionAltitude(f, eff.config_alt_m) : eff.config_alt_m;
+  const double flap_alt_m = FlapAltitude(m, fi);
   for (size_t t = 0; t < n; ++t) {
     if (t == 0 || t + 1 == n) {
       lay.drag_terms.push_back(-1);
@@ -247,60 +304,29 @@ void BuildKinematicFlight(SteModel& m, int fi) {
     if (t < f.vs_obs_mps.size() && std::isfinite(f.vs_obs_mps[t]))
       m.program.AddTerm(VerticalRateObservation::Create(f.vs_obs_mps[t], o.obs_sigma_vs_mps, f.dt_s), {prev, next},
                         ResidualTerm::kObservation, fi, step);
-    int mass_b = lay.mass_block;
-    double burned = lay.burned_kg[t];
     if (o.mass_model == MassModel::kTied) {
       const aircraft::MassPrior p = m.aircraft.mass_prior();
-      mass_b = m.program.AddBlock("mass." + std::to_string(fi) + "." + std::to_string(t), {p.mean_kg - burned});
+      const double burned = lay.burned_kg[t];
+      const int mass_b =
+          m.program.AddBlock("mass." + std::to_string(fi) + "." + std::to_string(t), {p.mean_kg - burned});
       m.program.SetBounds(mass_b, 0, p.lower_kg, p.upper_kg);
       m.program.AddTerm(TiedMassResidual::Create(burned, o.mass_within_sd_kg), {lay.mass_block, mass_b},
                         ResidualTerm::kPrior, fi, step);
       lay.step_mass_blocks.push_back(mass_b);
-      burned = 0.0;  // the step mass already carries it
     }
-    const double tau_obs = tau_observed && std::isfinite(f.temperature_obs_K[t]) ? f.temperature_obs_K[t] : -1.0;
-    const double wind_accel = WindAcceleration(f, t);
-    const double load_factor = RollLoadFactor(f, t);
+    const KinematicDragTerm term = KinematicDragTermAt(m, fi, t, flap_alt_m);
+    const KinematicStepData& d = term.data.step;
     lay.drag_terms.push_back(static_cast<int>(m.program.terms().size()));
-    if (!eff.any() && m.thrust_level_block >= 0) {
-      m.program.AddTerm(KinematicLevelDragResidual::Create(m.context, o.sigma_cd, f.dt_s, burned, tau_obs, o.dT_K,
-                                                           wind_accel, load_factor),
-                        {m.polar_block, mass_b, prev, cur, next, m.thrust_level_block},
-                        ResidualTerm::kDragCoefficient, fi, step);
-      continue;
-    }
-    if (!eff.any()) {
-      m.program.AddTerm(KinematicDragResidual::Create(m.context, o.sigma_cd, f.dt_s, burned, tau_obs, o.dT_K, wind_accel,
-                                                      load_factor),
-                        {m.polar_block, mass_b, prev, cur, next}, ResidualTerm::kDragCoefficient, fi, step);
-      continue;
-    }
-    std::vector<int> blocks = {m.polar_block, mass_b, prev, cur, next};
-    EffectSlots slots;
-    auto slot = [&](int block, int* where) {
-      if (block < 0) return;
-      *where = static_cast<int>(blocks.size());
-      blocks.push_back(block);
-    };
-    slot(m.effect_blocks.thrust_factor, &slots.thrust_factor);
-    slot(m.effect_blocks.flap_dcd0, &slots.flap_dcd0);
-    slot(m.effect_blocks.fuel_factor, &slots.fuel_factor);
-    slot(m.effect_blocks.critical_mach, &slots.critical_mach);
-    slot(lay.delta_t_block, &slots.delta_t);
-    slot(m.thrust_level_block, &slots.thrust_level);
-    EffectStepData data;
-    data.burned_icao_kg = lay.burned_icao_kg[t];
-    data.fixed_fuel_factor = o.fuel_burn ? 1.0 : 0.0;
-    data.flap_alt_m = flap_alt_m;
-    data.wind_accel_mps2 = wind_accel;
-    data.load_factor = load_factor;
-    // The bank effect infers the bank from the track rate where no roll was recorded.
-    if (eff.bank && f.load_factor.empty() && t < f.track_rate_radps.size() && std::isfinite(f.track_rate_radps[t])) {
-      const double turn = f.tas_mps[t] * f.track_rate_radps[t] / physics::kG0_mps2;  // tan(bank)
-      data.load_factor = std::sqrt(1.0 + turn * turn);
-    }
-    m.program.AddTerm(KinematicEffectDragResidual::Create(m.context, o.sigma_cd, f.dt_s, tau_obs, o.dT_K, slots, data),
-                      blocks, ResidualTerm::kDragCoefficient, fi, step);
+    ceres::CostFunction* cost = nullptr;
+    if (eff.any())
+      cost = KinematicEffectDragResidual::Create(m.context, o.sigma_cd, f.dt_s, term.slots, term.data);
+    else if (m.thrust_level_block >= 0)
+      cost = KinematicLevelDragResidual::Create(m.context, o.sigma_cd, f.dt_s, d.burned_kg, d.tau_obs_K, d.dT_K,
+                                                d.wind_accel_mps2, d.load_factor);
+    else
+      cost = KinematicDragResidual::Create(m.context, o.sigma_cd, f.dt_s, d.burned_kg, d.tau_obs_K, d.dT_K,
+                                           d.wind_accel_mps2, d.load_factor);
+    m.program.AddTerm(cost, term.blocks, ResidualTerm::kDragCoefficient, fi, step);
   }
 }
 
@@ -404,13 +430,8 @@ int SteModel::num_drag_terms() const {
 
 std::vector<StepRecord> SteModel::Steps(const double* x, int fi) const {
   const trajectory::FlightSeries& f = flights[fi];
-  const FlightLayout& lay = layout[fi];
-  const size_t n = f.size();
-  std::vector<StepRecord> out(n);
-  const double cd0 = Cd0(x), e = Oswald(x);
-  // A sampled level multiplies the thrust; a fixed one is in the context.
-  const double level = thrust_level_block >= 0 ? x[program.block(thrust_level_block).offset] : 1.0;
-  for (size_t t = 0; t < n; ++t) {
+  std::vector<StepRecord> out(f.size());
+  for (size_t t = 0; t < f.size(); ++t) {
     StepRecord& r = out[t];
     r.time_s = f.time_s[t];
     r.h_obs_m = trajectory::ObservedOr(f.altitude_obs_m, t, f.altitude_m[t]);
@@ -418,46 +439,76 @@ std::vector<StepRecord> SteModel::Steps(const double* x, int fi) const {
     r.accel_obs_mps2 = f.accel_mps2[t];
     r.vs_obs_mps = trajectory::ObservedOr(f.vs_obs_mps, t, f.vs_mps[t]);
     r.gamma_obs_rad = f.gamma_rad[t];
-    r.mass_kg = StepMass(x, fi, static_cast<int>(t));
+    r.has_drag_term = layout[fi].drag_terms[t] >= 0;
+  }
+  if (options.kind == ModelKind::kPaper)
+    FillPaperSteps(x, fi, &out);
+  else
+    FillKinematicSteps(x, fi, &out);
+  return out;
+}
+
+void SteModel::FillPaperSteps(const double* x, int fi, std::vector<StepRecord>* out) const {
+  const FlightLayout& lay = layout[fi];
+  const double cd0 = Cd0(x), e = Oswald(x);
+  for (size_t t = 0; t < out->size(); ++t) {
+    StepRecord& r = (*out)[t];
     const double* s = x + program.block(lay.state_blocks[t]).offset;
-    if (options.kind == ModelKind::kPaper) {
-      r.tas_mps = s[0];
-      r.accel_mps2 = s[1];
-      r.vs_mps = s[2];
-      r.tau_K = s[3];
-      r.h_m = s[4];
-      r.gamma_rad = s[5];
-    } else {
-      r.h_m = s[0];
-      r.tas_mps = s[1];
-      const size_t lo = t == 0 ? 0 : t - 1, hi = t + 1 == n ? t : t + 1;
-      const double* sl = x + program.block(lay.state_blocks[lo]).offset;
-      const double* sh = x + program.block(lay.state_blocks[hi]).offset;
-      const double span = (hi - lo) * f.dt_s;
-      r.vs_mps = (sh[0] - sl[0]) / span;
-      r.accel_mps2 = (sh[1] - sl[1]) / span;
-      const bool has_tau = !f.temperature_obs_K.empty() && std::isfinite(f.temperature_obs_K[t]);
-      r.tau_K = has_tau ? f.temperature_obs_K[t] : IsaAtmosphere::Temperature(r.h_m, options.dT_K);
-      r.gamma_rad = std::asin(std::clamp(physics::GeometricClimbRate(r.vs_mps, r.tau_K, r.h_m) / r.tas_mps, -1.0, 1.0));
-    }
-    // The energy balance's acceleration is the inertial one (with the wind's rate).
-    const double accel = options.kind == ModelKind::kKinematic ? r.accel_mps2 + WindAcceleration(f, t) : r.accel_mps2;
-    // The kinematic model's energy balance takes the geometric climb rate and the lift the
-    // recorded roll, as KinematicDragResidual does; vs_mps stays the pressure-altitude rate
-    // beside its observation.
-    const bool kinematic = options.kind == ModelKind::kKinematic;
-    const double climb = kinematic ? physics::GeometricClimbRate(r.vs_mps, r.tau_K, r.h_m) : r.vs_mps;
-    const double n_load = kinematic ? RollLoadFactor(f, t) : 1.0;
-    const StepAero<double> a = EvaluateStepCosGamma(context, cd0, e, r.mass_kg, r.tas_mps, accel, climb, r.tau_K,
-                                                    r.h_m, n_load * std::cos(r.gamma_rad), level);
+    r.tas_mps = s[0];
+    r.accel_mps2 = s[1];
+    r.vs_mps = s[2];
+    r.tau_K = s[3];
+    r.h_m = s[4];
+    r.gamma_rad = s[5];
+    r.mass_kg = StepMass(x, fi, static_cast<int>(t));
+    const StepAero<double> a = EvaluateStep(context, cd0, e, r.mass_kg, r.tas_mps, r.accel_mps2, r.vs_mps, r.tau_K,
+                                            r.h_m, r.gamma_rad);
     r.thrust_N = a.thrust_N;
     r.cl = a.cl;
     r.cd_energy = a.cd_energy;
     r.cd_polar = a.cd_polar;
     r.delta_cd = a.delta_cd();
-    r.has_drag_term = lay.drag_terms[t] >= 0;
   }
-  return out;
+}
+
+void SteModel::FillKinematicSteps(const double* x, int fi, std::vector<StepRecord>* out) const {
+  const trajectory::FlightSeries& f = flights[fi];
+  const FlightLayout& lay = layout[fi];
+  const size_t n = f.size();
+  const double flap_alt_m = FlapAltitude(*this, fi);
+  std::vector<const double*> p;
+  for (size_t t = 0; t < n; ++t) {
+    StepRecord& r = (*out)[t];
+    const double* s = x + program.block(lay.state_blocks[t]).offset;
+    r.h_m = s[0];
+    r.tas_mps = s[1];
+    // The fit's central differences; one-sided at the flight's ends, which have no Delta C_D term.
+    const size_t lo = t == 0 ? 0 : t - 1, hi = t + 1 == n ? t : t + 1;
+    const double* sl = x + program.block(lay.state_blocks[lo]).offset;
+    const double* sh = x + program.block(lay.state_blocks[hi]).offset;
+    const double span = (hi - lo) * f.dt_s;
+    r.vs_mps = (sh[0] - sl[0]) / span;  // the pressure-altitude rate, beside its observation
+    r.accel_mps2 = (sh[1] - sl[1]) / span;
+    // The step as the fit evaluates it, effects included (KinematicDragTermAt).
+    const KinematicDragTerm term = KinematicDragTermAt(*this, fi, t, flap_alt_m);
+    p.clear();
+    for (int b : term.blocks) p.push_back(x + program.block(b).offset);
+    const KinematicEffectDragResidual step(context, options.sigma_cd, f.dt_s, term.slots, term.data);
+    KinematicStep<double> k;
+    if (!step.Step(p.data(), r.vs_mps, r.accel_mps2, &k)) {
+      // Outside the physics (only at an end step, where no term constrains it): no energy balance.
+      r.tau_K = r.gamma_rad = r.mass_kg = r.thrust_N = r.cl = r.cd_energy = r.cd_polar = r.delta_cd = NAN;
+      continue;
+    }
+    r.tau_K = k.tau_K;
+    r.gamma_rad = std::asin(k.sin_gamma);
+    r.mass_kg = k.mass_kg;
+    r.thrust_N = k.aero.thrust_N;
+    r.cl = k.aero.cl;
+    r.cd_energy = k.aero.cd_energy;
+    r.cd_polar = k.aero.cd_polar;
+    r.delta_cd = k.aero.delta_cd();
+  }
 }
 
 }  // namespace ste::model

@@ -44,64 +44,64 @@ struct EffectSlots {
   }
 };
 
+// A step's data with the effects': where the flaps of the config effect retract.
 struct EffectStepData {
-  double load_factor = 1.0;    // from a recorded roll angle, else from the track rate (bank effect), else 1
-  double burned_icao_kg = 0;   // ICAO-flow fuel burned since the start
-  double fixed_fuel_factor = 1;  // used without the fuel effect: 1 (fuel burn on) or 0
+  KinematicStepData step;  // burned_kg is the ICAO-flow burn when the fuel effect scales it;
+                           // load_factor may come from the bank effect's track rate
   double flap_alt_m = 1219.2;
-  double wind_accel_mps2 = 0;  // dW/dt of the along-track wind (KinematicDragResidual)
 };
 
+// The kinematic step (EvaluateKinematicStep) with the effect parameters of
+// `slots`: a thrust factor and level, a flap C_D0 below the retraction
+// altitude, a factor on the fuel burned, a critical Mach of the wave drag, a
+// per-flight ISA deviation. With no slot it equals KinematicDragResidual (tested).
 class KinematicEffectDragResidual {
  public:
-  KinematicEffectDragResidual(const AeroContext& ctx, double sigma_cd, double dt_s, double tau_obs_K, double dT_K,
-                              const EffectSlots& slots, const EffectStepData& data)
-      : ctx_(ctx), inv_sigma_(1.0 / sigma_cd), inv_2dt_(0.5 / dt_s), tau_obs_K_(tau_obs_K), dT_K_(dT_K),
-        slots_(slots), data_(data) {}
+  KinematicEffectDragResidual(const AeroContext& ctx, double sigma_cd, double dt_s, const EffectSlots& slots,
+                              const EffectStepData& data)
+      : ctx_(ctx), inv_sigma_(1.0 / sigma_cd), inv_2dt_(0.5 / dt_s), slots_(slots), data_(data) {}
 
   template <typename T>
   bool operator()(T const* const* p, T* residual) const {
-    using std::tanh;
-    const T* polar = p[0];
-    const T* prev = p[2];
-    const T* cur = p[3];
-    const T* next = p[4];
-    const T& h = cur[0];
-    const T& v = cur[1];
-    const T vs = (next[0] - prev[0]) * T(inv_2dt_);
-    const T accel = (next[1] - prev[1]) * T(inv_2dt_);
-    const T dT = slots_.delta_t >= 0 ? p[slots_.delta_t][0] : T(0.0);
-    const T tau = tau_obs_K_ > 0 ? T(tau_obs_K_) : physics::IsaAtmosphere::Temperature(h, T(dT_K_)) + dT;
-    if (!IsPlausibleState(v, tau, h)) return false;
-    const T climb = physics::GeometricClimbRate(vs, tau, h);  // as in KinematicDragResidual
-    const T sin_gamma = climb / v;
-    if (!(sin_gamma < T(0.7) && sin_gamma > T(-0.7))) return false;
-    const T fuel = slots_.fuel_factor >= 0 ? p[slots_.fuel_factor][0] : T(data_.fixed_fuel_factor);
-    const T m = p[1][0] - fuel * T(data_.burned_icao_kg);
-    const StepAir<T> air = EvaluateAir(ctx_, v, climb, tau, h);
-    T thrust = slots_.thrust_factor >= 0 ? air.thrust_N * p[slots_.thrust_factor][0] : air.thrust_N;
-    if (slots_.thrust_level >= 0) thrust *= p[slots_.thrust_level][0];
-    const T cd_energy =
-        physics::EnergyDragCoefficient(thrust, m, accel + T(data_.wind_accel_mps2), climb, v, air.qs_N);
-    const T cl = T(data_.load_factor) * physics::LiftCoefficientFromCos(m, physics::CosFromSin(sin_gamma), air.qs_N);
-    T cd0 = polar[0];
-    if (slots_.flap_dcd0 >= 0)  // flaps below the retraction altitude, a 100 ft wide step
-      cd0 += p[slots_.flap_dcd0][0] * T(0.5) * (T(1.0) - tanh((h - T(data_.flap_alt_m)) / T(30.48)));
-    if (slots_.critical_mach >= 0) {  // Lock's wave drag above the critical Mach
-      const T x = v / physics::SpeedOfSoundFromTemperature(tau) - p[slots_.critical_mach][0];
-      if (x > T(0.0)) cd0 += T(20.0) * x * x * x * x;
-    }
-    const T k = physics::InducedDragFactor(polar[1], ctx_.aspect_ratio);
-    residual[0] = (cd_energy - physics::PolarDragCoefficient(cd0, k, cl)) * T(inv_sigma_);
+    const T vs = (p[4][0] - p[2][0]) * T(inv_2dt_);
+    const T accel = (p[4][1] - p[2][1]) * T(inv_2dt_);
+    KinematicStep<T> s;
+    if (!Step(p, vs, accel, &s)) return false;
+    residual[0] = s.aero.delta_cd() * T(inv_sigma_);
     return true;
+  }
+
+  // The step at the state p[3] = {h, V} with the rates vs and accel (the
+  // central differences in the fit; SteModel::Steps passes one-sided ones at a
+  // flight's ends). The blocks p[2] and p[4] are not read.
+  template <typename T>
+  bool Step(T const* const* p, const T& vs, const T& accel, KinematicStep<T>* out) const {
+    using std::tanh;
+    StepModifiers<T> mod;
+    if (slots_.thrust_factor >= 0) mod.thrust_factor = p[slots_.thrust_factor][0];
+    if (slots_.thrust_level >= 0) mod.thrust_level = p[slots_.thrust_level][0];
+    if (slots_.delta_t >= 0) mod.delta_t_K = p[slots_.delta_t][0];
+    if (slots_.fuel_factor >= 0) mod.fuel_factor = p[slots_.fuel_factor][0];
+    auto cd0_of_step = [&](const T& cd0, const T& h, const T& v, const T& tau) {
+      T c = cd0;
+      if (slots_.flap_dcd0 >= 0)  // flaps below the retraction altitude, a 100 ft wide step
+        c += p[slots_.flap_dcd0][0] * T(0.5) * (T(1.0) - tanh((h - T(data_.flap_alt_m)) / T(30.48)));
+      if (slots_.critical_mach >= 0) {  // Lock's wave drag above the critical Mach
+        const T x = v / physics::SpeedOfSoundFromTemperature(tau) - p[slots_.critical_mach][0];
+        if (x > T(0.0)) c += T(20.0) * x * x * x * x;
+      }
+      return c;
+    };
+    return EvaluateKinematicStep(ctx_, data_.step, p[0][0], p[0][1], p[1][0], p[3][0], p[3][1], vs, accel, mod, out,
+                                 cd0_of_step);
   }
 
   // blocks: the five base blocks, then one block of size 1 per present slot
   // (at most 15 parameters: one pass of width-16 Jets).
-  static ceres::CostFunction* Create(const AeroContext& ctx, double sigma_cd, double dt_s, double tau_obs_K,
-                                     double dT_K, const EffectSlots& slots, const EffectStepData& data) {
+  static ceres::CostFunction* Create(const AeroContext& ctx, double sigma_cd, double dt_s, const EffectSlots& slots,
+                                     const EffectStepData& data) {
     auto* c = new ceres::DynamicAutoDiffCostFunction<KinematicEffectDragResidual, 16>(
-        new KinematicEffectDragResidual(ctx, sigma_cd, dt_s, tau_obs_K, dT_K, slots, data));
+        new KinematicEffectDragResidual(ctx, sigma_cd, dt_s, slots, data));
     for (int s : {2, 1, 2, 2, 2}) c->AddParameterBlock(s);
     for (int i = 0; i < slots.count(); ++i) c->AddParameterBlock(1);
     c->SetNumResiduals(1);
@@ -110,7 +110,7 @@ class KinematicEffectDragResidual {
 
  private:
   AeroContext ctx_;
-  double inv_sigma_, inv_2dt_, tau_obs_K_, dT_K_;
+  double inv_sigma_, inv_2dt_;
   EffectSlots slots_;
   EffectStepData data_;
 };

@@ -12,110 +12,9 @@
 #include <cmath>
 #include <vector>
 
-#include "ste/physics/atmosphere.h"
-#include "ste/physics/drag_polar.h"
-#include "ste/physics/thrust.h"
+#include "ste/model/step.h"
 
 namespace ste::model {
-
-// Aircraft constants one step needs.
-struct AeroContext {
-  double wing_area_m2 = 0.0;
-  double aspect_ratio = 0.0;
-  physics::TurbofanThrust thrust;
-  // A thrust level held fixed (ModelOptions::thrust_level with log_sd 0):
-  // T = thrust_scale T_max. A sampled level is a parameter instead.
-  double thrust_scale = 1.0;
-};
-
-// The quantities of one step of the energy balance (paper eq. 9-13).
-template <typename T>
-struct StepAero {
-  T thrust_N, qs_N, cl, cd_energy, cd_polar;
-  T delta_cd() const { return cd_energy - cd_polar; }
-};
-
-// The air and the thrust at one step: the costly part of a step (pressure,
-// CAS, the thrust model's exponentials), a function of (V, VS, tau, h) only.
-template <typename T>
-struct StepAir {
-  T rho, qs_N, thrust_N;
-};
-
-template <typename T>
-StepAir<T> EvaluateAirDirect(const AeroContext& ctx, const T& tas_mps, const T& vs_mps, const T& tau_K,
-                             const T& h_m) {
-  StepAir<T> a;
-  const T p = physics::IsaAtmosphere::Pressure(h_m);
-  a.rho = p / (T(physics::kGasConstantAir) * tau_K);  // eq. 14 with the latent temperature
-  a.qs_N = physics::DynamicPressureArea(a.rho, tas_mps, ctx.wing_area_m2);
-  a.thrust_N = ctx.thrust.ClimbAt(tas_mps, h_m, vs_mps, p, a.rho, tau_K) * ctx.thrust_scale;  // eq. 10
-  return a;
-}
-
-template <typename T>
-StepAir<T> EvaluateAir(const AeroContext& ctx, const T& tas_mps, const T& vs_mps, const T& tau_K, const T& h_m) {
-  return EvaluateAirDirect(ctx, tas_mps, vs_mps, tau_K, h_m);
-}
-
-// The same for autodiff scalars of any width N: the air is differentiated with
-// respect to its four inputs only (Jets of width 4) and the result carried to
-// the N parameters by the chain rule. A drag term has 9 parameters, so this
-// does the long thrust computation at less than half the width.
-template <int N>
-StepAir<ceres::Jet<double, N>> EvaluateAir(const AeroContext& ctx, const ceres::Jet<double, N>& tas_mps,
-                                           const ceres::Jet<double, N>& vs_mps, const ceres::Jet<double, N>& tau_K,
-                                           const ceres::Jet<double, N>& h_m) {
-  using J4 = ceres::Jet<double, 4>;
-  using JN = ceres::Jet<double, N>;
-  if constexpr (N <= 4) return EvaluateAirDirect(ctx, tas_mps, vs_mps, tau_K, h_m);
-  const StepAir<J4> a =
-      EvaluateAirDirect(ctx, J4(tas_mps.a, 0), J4(vs_mps.a, 1), J4(tau_K.a, 2), J4(h_m.a, 3));
-  auto lift = [&](const J4& q) {
-    JN r;
-    r.a = q.a;
-    r.v = q.v[0] * tas_mps.v + q.v[1] * vs_mps.v + q.v[2] * tau_K.v + q.v[3] * h_m.v;
-    return r;
-  };
-  return {lift(a.rho), lift(a.qs_N), lift(a.thrust_N)};
-}
-
-// Evaluates eq. 10-13 at one step. tau_K is the static air temperature, h_m the
-// pressure altitude; the thrust model sees the deviation tau - T_isa(h). vs_mps is
-// the climb rate of the energy balance (eq. 11). The flight-path angle enters the
-// lift (eq. 12) through n_cos_gamma = n cos(gamma) only, the lift per weight
-// (load factor n = 1 / cos(roll), 1 wings level).
-// thrust_level multiplies the thrust (a sampled ThrustLevel; 1 otherwise).
-template <typename T>
-StepAero<T> EvaluateStepCosGamma(const AeroContext& ctx, const T& cd0, const T& oswald_e, const T& mass_kg,
-                                 const T& tas_mps, const T& accel_mps2, const T& vs_mps, const T& tau_K,
-                                 const T& h_m, const T& n_cos_gamma, const T& thrust_level = T(1.0)) {
-  const StepAir<T> air = EvaluateAir(ctx, tas_mps, vs_mps, tau_K, h_m);
-  StepAero<T> s;
-  s.qs_N = air.qs_N;
-  s.thrust_N = air.thrust_N * thrust_level;
-  s.cd_energy = physics::EnergyDragCoefficient(s.thrust_N, mass_kg, accel_mps2, vs_mps, tas_mps, s.qs_N);  // eq. 11
-  s.cl = physics::LiftCoefficientFromCos(mass_kg, n_cos_gamma, s.qs_N);                  // eq. 12
-  const T k = physics::InducedDragFactor(oswald_e, ctx.aspect_ratio);                     // eq. 5
-  s.cd_polar = physics::PolarDragCoefficient(cd0, k, s.cl);                              // eq. 13
-  return s;
-}
-
-template <typename T>
-StepAero<T> EvaluateStep(const AeroContext& ctx, const T& cd0, const T& oswald_e, const T& mass_kg,
-                         const T& tas_mps, const T& accel_mps2, const T& vs_mps, const T& tau_K, const T& h_m,
-                         const T& gamma_rad, const T& thrust_level = T(1.0)) {
-  using std::cos;
-  return EvaluateStepCosGamma(ctx, cd0, oswald_e, mass_kg, tas_mps, accel_mps2, vs_mps, tau_K, h_m,
-                              T(cos(gamma_rad)), thrust_level);
-}
-
-template <typename T>
-bool IsPlausibleState(const T& tas_mps, const T& tau_K, const T& h_m) {
-  // Outside these the physics is undefined (negative speed or temperature,
-  // altitude beyond the 20 km atmosphere); the evaluation fails instead of clamping.
-  return tas_mps > T(1.0) && tau_K > T(100.0) && h_m > T(-2000.0) && h_m < T(20000.0);
-}
 
 // Paper model, eq. 15: Delta C_D at one step, whitened by sigma_cd.
 // Blocks: {cd0, e}, {mass_kg}, {V, a, VS, tau, h, gamma} (the step's latent states).
@@ -200,25 +99,20 @@ class PaperDeltaLogJacobian {
   double wing_area_m2_;
 };
 
-// Kinematic model: Delta C_D at interior step t of a latent trajectory.
-// Blocks: {cd0, e}, {mass_kg}, {h, V} at t-1, t, t+1. Vertical speed and
-// acceleration are central differences, gamma = asin(VS / V).
+// Kinematic model: Delta C_D at interior step t of a latent trajectory
+// (EvaluateKinematicStep, step.h). Blocks: {cd0, e}, {mass_kg}, {h, V} at t-1,
+// t, t+1. Vertical speed and acceleration are central differences.
 // The step's mass is mass - burned_kg (fuel burned since the flight's start).
 // tau_obs_K < 0 means "no temperature observed": ISA(h) + dT is used.
-// h is the pressure altitude, so its rate is the pressure-altitude rate; the
-// energy balance and the path angle take the geometric rate (GeometricClimbRate,
-// a factor tau / T_std(h): exactly 1 in standard air).
 // wind_accel_mps2 is the along-track wind's rate dW/dt at the step (from the
-// data, FlightSeries::wind_accel_mps2; 0 without): the energy balance takes the
-// inertial acceleration dV/dt + dW/dt, the dynamic pressure the airspeed.
-// load_factor is n = 1 / cos(roll) from a recorded roll angle
-// (FlightSeries::load_factor; 1 without): the lift is n m g cos(gamma).
+// data, FlightSeries::wind_accel_mps2; 0 without), load_factor n = 1 / cos(roll)
+// from a recorded roll angle (FlightSeries::load_factor; 1 without).
 class KinematicDragResidual {
  public:
   KinematicDragResidual(const AeroContext& ctx, double sigma_cd, double dt_s, double burned_kg, double tau_obs_K,
                         double dT_K, double wind_accel_mps2 = 0.0, double load_factor = 1.0)
-      : ctx_(ctx), inv_sigma_(1.0 / sigma_cd), inv_2dt_(0.5 / dt_s), burned_kg_(burned_kg),
-        tau_obs_K_(tau_obs_K), dT_K_(dT_K), wind_accel_(wind_accel_mps2), load_factor_(load_factor) {}
+      : ctx_(ctx), inv_sigma_(1.0 / sigma_cd), inv_2dt_(0.5 / dt_s),
+        data_{tau_obs_K, dT_K, burned_kg, wind_accel_mps2, load_factor} {}
   template <typename T>
   bool operator()(const T* const polar, const T* const mass, const T* const prev, const T* const cur,
                   const T* const next, T* residual) const {
@@ -232,15 +126,11 @@ class KinematicDragResidual {
   template <typename T>
   bool Residual(const T& cd0, const T& oswald_e, const T& flight_mass, const T& h, const T& v, const T& vs,
                 const T& accel, const T& thrust_level, T* residual) const {
-    const T tau = tau_obs_K_ > 0 ? T(tau_obs_K_) : physics::IsaAtmosphere::Temperature(h, T(dT_K_));
-    if (!IsPlausibleState(v, tau, h)) return false;
-    const T climb = physics::GeometricClimbRate(vs, tau, h);
-    const T sin_gamma = climb / v;
-    if (!(sin_gamma < T(0.7) && sin_gamma > T(-0.7))) return false;  // |gamma| > 44 deg: not a climb
-    const T m = flight_mass - T(burned_kg_);
-    const StepAero<T> s = EvaluateStepCosGamma(ctx_, cd0, oswald_e, m, v, accel + T(wind_accel_), climb, tau, h,
-                                               T(load_factor_) * physics::CosFromSin(sin_gamma), thrust_level);
-    residual[0] = s.delta_cd() * T(inv_sigma_);
+    StepModifiers<T> mod;
+    mod.thrust_level = thrust_level;
+    KinematicStep<T> s;
+    if (!EvaluateKinematicStep(ctx_, data_, cd0, oswald_e, flight_mass, h, v, vs, accel, mod, &s)) return false;
+    residual[0] = s.aero.delta_cd() * T(inv_sigma_);
     return true;
   }
   double inv_2dt() const { return inv_2dt_; }
@@ -253,7 +143,8 @@ class KinematicDragResidual {
 
  private:
   AeroContext ctx_;
-  double inv_sigma_, inv_2dt_, burned_kg_, tau_obs_K_, dT_K_, wind_accel_, load_factor_;
+  double inv_sigma_, inv_2dt_;
+  KinematicStepData data_;
 };
 
 // KinematicDragResidual with a sampled thrust level f (T = f T_max).

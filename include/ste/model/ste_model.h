@@ -88,9 +88,16 @@ struct SteModel {
   // Mass of flight f at step t, and averaged over the flight's window.
   double StepMass(const double* x, int f, int t) const;
   double MeanMass(const double* x, int f) const;
+  // Every step of flight f at the parameters x: for the kinematic model the
+  // step as the fit evaluates it (effects included), so delta_cd / sigma_cd is
+  // the fitted residual at each step with a Delta C_D term.
   std::vector<StepRecord> Steps(const double* x, int f) const;
   int num_steps() const;
   int num_drag_terms() const;
+
+ private:
+  void FillPaperSteps(const double* x, int f, std::vector<StepRecord>* out) const;
+  void FillKinematicSteps(const double* x, int f, std::vector<StepRecord>* out) const;
 };
 
 // Builds the model. @throw std::invalid_argument on invalid options or an

@@ -23,10 +23,12 @@ TEST(KinematicEffectDragResidual, EqualsBaseResidualWithoutEffects) {
   const AeroContext ctx = A320Context();
   for (double tau_obs : {-1.0, 270.0}) {
     EffectStepData d;
-    d.burned_icao_kg = 140.0;
+    d.step.burned_kg = 140.0;
+    d.step.tau_obs_K = tau_obs;
+    d.step.dT_K = 2.0;
     const double base = EvaluateCost(KinematicDragResidual::Create(ctx, 0.005, 1.0, 140.0, tau_obs, 2.0), kBase);
-    const double ext = EvaluateCost(KinematicEffectDragResidual::Create(ctx, 0.005, 1.0, tau_obs, 2.0, {}, d), kBase);
-    EXPECT_NEAR(ext, base, 1e-12 * std::fabs(base));
+    const double ext = EvaluateCost(KinematicEffectDragResidual::Create(ctx, 0.005, 1.0, {}, d), kBase);
+    EXPECT_EQ(ext, base);  // the same step kernel with modifiers that change nothing, exactly
   }
 }
 
@@ -42,7 +44,7 @@ TEST(KinematicEffectDragResidual, EachEffectShiftsDeltaCdAsDerived) {
   auto run = [&](EffectSlots slots, EffectStepData d, std::vector<std::vector<double>> extra) {
     std::vector<std::vector<double>> b = kBase;
     for (auto& x : extra) b.push_back(x);
-    return EvaluateCost(KinematicEffectDragResidual::Create(ctx, sigma, 1.0, -1.0, 0.0, slots, d), b) * sigma;
+    return EvaluateCost(KinematicEffectDragResidual::Create(ctx, sigma, 1.0, slots, d), b) * sigma;
   };
   EffectStepData none;
   const double base = run({}, none, {});
@@ -59,11 +61,11 @@ TEST(KinematicEffectDragResidual, EachEffectShiftsDeltaCdAsDerived) {
   EXPECT_NEAR(run(sl, low, {{0.02}}) - base, -0.02, 1e-12);
   // Bank: C_L scales with n, the induced term with n^2.
   EffectStepData bank = none;
-  bank.load_factor = 1.2;
+  bank.step.load_factor = 1.2;
   EXPECT_NEAR(run({}, bank, {}) - base, -k * s.cl * s.cl * (1.44 - 1.0), 1e-12);
   // Fuel: mass m - c burned.
   EffectStepData fuel = none;
-  fuel.burned_icao_kg = 500;
+  fuel.step.burned_kg = 500;
   sl = {};
   sl.fuel_factor = 5;
   const StepAero<double> s_light = EvaluateStep(ctx, cd0, e, m - 2 * 500.0, v, a, vs, tau, h, gamma);
@@ -92,12 +94,12 @@ TEST(KinematicEffectDragResidual, GradientWithAllEffects) {
   sl.critical_mach = 8;
   sl.delta_t = 9;
   EffectStepData d;
-  d.burned_icao_kg = 300;
-  d.load_factor = 1.05;
+  d.step.burned_kg = 300;
+  d.step.load_factor = 1.05;
   d.flap_alt_m = 3010;  // inside the flap step
   auto blocks = kBase;
   for (double x : {0.95, 0.01, 1.2, 0.40, 4.0}) blocks.push_back({x});
-  ExpectGradientOk(KinematicEffectDragResidual::Create(ctx, 0.005, 1.0, -1.0, 0.0, sl, d), blocks);
+  ExpectGradientOk(KinematicEffectDragResidual::Create(ctx, 0.005, 1.0, sl, d), blocks);
 }
 
 TEST(WindSpeedObservation, GroundspeedIsAirspeedPlusWindProfile) {
