@@ -47,7 +47,8 @@ int Fail(int code, const std::string& msg) {
 }
 
 // Names of every element of the flat parameter vector. Paper-model states are
-// {V, a, VS, tau, h, gamma}, kinematic states {h, V}: "state.<flight>.<step>.<element>".
+// {V, a, VS, tau, h, gamma}, kinematic states {h, V}: "state.<flight>.<step>.<element>",
+// flights and steps counted from 1 (the block names; observations.csv counts the same).
 std::vector<std::string> LayoutNames(const model::SteModel& m) {
   static const char* kPaper[6] = {"V", "a", "VS", "tau", "h", "gamma"};
   static const char* kKinematic[2] = {"h", "V"};
@@ -63,7 +64,7 @@ std::vector<std::string> LayoutNames(const model::SteModel& m) {
       std::string n = b.name;
       if (state && m.options.kind == model::ModelKind::kPaper && b.size == 6) n += std::string(".") + kPaper[i];
       else if (state && b.size == 2) n += std::string(".") + kKinematic[i];
-      else if (b.size > 1) n += "." + std::to_string(i);
+      else if (b.size > 1) n += "." + std::to_string(i + 1);
       names[b.offset + i] = n;
     }
   }
@@ -241,7 +242,7 @@ std::string ObservationsCsv(const model::SteModel& m) {
     const auto& fl = m.flights[f];
     const auto& lay = m.layout[f];
     for (size_t t = 0; t < fl.size(); ++t) {
-      s << f << ',' << t << ',' << Num(fl.time_s[t]) << ',' << Num(fl.tas_mps[t]) << ',' << Num(fl.accel_mps2[t])
+      s << f + 1 << ',' << t + 1 << ',' << Num(fl.time_s[t]) << ',' << Num(fl.tas_mps[t]) << ',' << Num(fl.accel_mps2[t])
         << ',' << Num(fl.vs_mps[t]) << ',' << Num(lay.tau_K[t]) << ',' << Num(fl.altitude_m[t]) << ','
         << Num(fl.gamma_rad[t]) << ',' << Num(trajectory::ObservedOr(fl.altitude_obs_m, t, fl.altitude_m[t])) << ','
         << Num(trajectory::ObservedOr(fl.tas_obs_mps, t, fl.tas_mps[t])) << ','

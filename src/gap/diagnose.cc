@@ -47,18 +47,6 @@ static_assert(kDrag == 0, "kScaledChannel is in Channel order");
 // Threads for the independent fits of the candidates and of each greedy step.
 constexpr int kWorkers = 2;
 
-// How many prior sd an effect parameter lies from its prior mean (the model's
-// table). The thrust level's prior is on its log, about the base model's level
-// (the calibration, or 1 uncalibrated): log f ~ N(log f_base, kThrustCandidateLogSd).
-double PriorZ(const std::string& name, double value, const model::ModelOptions& base) {
-  if (name == "thrust_level")
-    return std::log(value / base.thrust_level.mean) / model::kThrustCandidateLogSd;
-  for (const model::EffectPrior& p : {model::kThrustFactorPrior, model::kFlapDcd0Prior, model::kFuelFactorPrior,
-                                      model::kCriticalMachPrior, model::kDeltaTPrior})
-    if (name == p.name) return (value - p.mean) / p.sd;
-  return (value - model::kWindPrior.mean) / model::kWindPrior.sd;  // wind_sea_level_mps, wind_10000ft_mps
-}
-
 // Blocks per flight: one per 30 steps, at least one.
 int BlocksOf(const trajectory::FlightSeries& f) { return std::max(1, static_cast<int>(f.size()) / 30); }
 
@@ -621,7 +609,7 @@ class DiagnosisRun {
   void DescribeForm(Effect e, const FitSummary& fit, Candidate* c) const {
     std::string shifts;
     for (const auto& [name, v] : fit.parameters) {
-      const double z = PriorZ(name, v, base_options_);
+      const double z = PriorDistance(name, v, base_options_);
       if (std::fabs(z) >= 2.0) shifts += (shifts.empty() ? "" : "; ") + name + " " + Fmt(v) + " (" + Fmt(z, 1) +
                                          " prior sd from its prior mean)";
     }

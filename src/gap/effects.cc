@@ -1,9 +1,11 @@
 #include "ste/gap/effects.h"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "ste/internal/text.h"
+#include "ste/model/effect_priors.h"
 
 namespace ste::gap {
 
@@ -132,6 +134,17 @@ trajectory::FlightSeries ShiftStream(const trajectory::FlightSeries& f, StreamSh
   // gamma follows from the shifted speed
   for (int t = 0; t < m; ++t) g.gamma_rad[t] = std::asin(std::clamp(g.vs_mps[t] / g.tas_mps[t], -1.0, 1.0));
   return g;
+}
+
+double PriorDistance(const std::string& parameter, double value, const model::ModelOptions& base) {
+  if (parameter == "thrust_level") return std::log(value / base.thrust_level.mean) / model::kThrustCandidateLogSd;
+  for (const model::EffectPrior& p : {model::kThrustFactorPrior, model::kFlapDcd0Prior, model::kFuelFactorPrior,
+                                      model::kCriticalMachPrior, model::kDeltaTPrior})
+    if (parameter == p.name) return (value - p.mean) / p.sd;
+  if (parameter == "wind_sea_level_mps") return (value - model::kWindPrior.mean) / model::kWindPrior.sd;
+  if (parameter == "wind_10000ft_mps") return (value - 2.0 * model::kWindPrior.mean) / (std::sqrt(2.0) * model::kWindPrior.sd);
+  if (parameter == "lag_s") return NAN;
+  throw std::invalid_argument("PriorDistance: no effect has a parameter named '" + parameter + "'");
 }
 
 }  // namespace ste::gap

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
+#include <string>
 
 #include "ste/model/effect_residuals.h"
 #include "ste/model/state_prior_normaliser.h"
@@ -98,6 +100,15 @@ void AddPolarBlock(SteModel& m) {
   m.program.AddTerm(NormalPrior<2>::Create(mean, sd), {m.polar_block}, ResidualTerm::kPrior);
 }
 
+// The name of a flight's block, or of one of its steps: "mass.3", "state.3.17",
+// with flights and steps counted from 1 as in every output (the draws'
+// mass_flight.<n>, summary.json's flights[].index).
+std::string BlockName(const char* what, int flight, size_t step = SIZE_MAX) {
+  std::string name = std::string(what) + "." + std::to_string(flight + 1);
+  if (step != SIZE_MAX) name += "." + std::to_string(step + 1);
+  return name;
+}
+
 // A one-element block with a Normal prior and bounds.
 int AddScalarBlock(SteModel& m, const std::string& name, const EffectPrior& p, int flight) {
   const int b = m.program.AddBlock(name, {p.mean});
@@ -162,11 +173,11 @@ void BuildPaperFlight(SteModel& m, int fi) {
   FlightLayout& lay = m.layout[fi];
   const double sig[6] = {o.sigma_v_mps, o.sigma_a_mps2, o.sigma_vs_mps, o.sigma_tau_K, o.sigma_h_m,
                          o.sigma_gamma_deg * units::kDeg_rad};
-  if (o.mass_model != MassModel::kPerStep) lay.mass_block = AddMassBlock(m, "mass." + std::to_string(fi), fi, -1);
+  if (o.mass_model != MassModel::kPerStep) lay.mass_block = AddMassBlock(m, BlockName("mass", fi), fi, -1);
   const bool delta = o.paper_delta_states;
   for (size_t t = 0; t < f.size(); ++t) {
     const double obs[6] = {f.tas_mps[t], f.accel_mps2[t], f.vs_mps[t], lay.tau_K[t], f.altitude_m[t], f.gamma_rad[t]};
-    const int sb = m.program.AddBlock("state." + std::to_string(fi) + "." + std::to_string(t),
+    const int sb = m.program.AddBlock(BlockName("state", fi, t),
                                       std::vector<double>(obs, obs + 6));
     lay.state_blocks.push_back(sb);
     if (delta) {
@@ -180,11 +191,11 @@ void BuildPaperFlight(SteModel& m, int fi) {
     }
     int mass_b = lay.mass_block;
     if (o.mass_model == MassModel::kPerStep) {
-      mass_b = AddMassBlock(m, "mass." + std::to_string(fi) + "." + std::to_string(t), fi, static_cast<int>(t));
+      mass_b = AddMassBlock(m, BlockName("mass", fi, t), fi, static_cast<int>(t));
       lay.step_mass_blocks.push_back(mass_b);
     } else if (o.mass_model == MassModel::kTied) {
       const aircraft::MassPrior p = m.aircraft.mass_prior();
-      mass_b = m.program.AddBlock("mass." + std::to_string(fi) + "." + std::to_string(t), {p.mean_kg - lay.burned_kg[t]});
+      mass_b = m.program.AddBlock(BlockName("mass", fi, t), {p.mean_kg - lay.burned_kg[t]});
       m.program.SetBounds(mass_b, 0, p.lower_kg, p.upper_kg);
       m.program.AddTerm(TiedMassResidual::Create(lay.burned_kg[t], o.mass_within_sd_kg), {lay.mass_block, mass_b},
                         ResidualTerm::kPrior, fi, static_cast<int>(t));
@@ -269,17 +280,17 @@ void BuildKinematicFlight(SteModel& m, int fi) {
   const ModelOptions& o = m.options;
   FlightLayout& lay = m.layout[fi];
   const size_t n = f.size();
-  lay.mass_block = AddMassBlock(m, "mass." + std::to_string(fi), fi, -1);
+  lay.mass_block = AddMassBlock(m, BlockName("mass", fi), fi, -1);
   const EffectTerms& eff = o.effects;
   if (eff.temperature && f.temperature_obs_K.empty())
-    lay.delta_t_block = AddScalarBlock(m, "dT." + std::to_string(fi), kDeltaTPrior, fi);
+    lay.delta_t_block = AddScalarBlock(m, BlockName("dT", fi), kDeltaTPrior, fi);
   if (eff.wind && !trajectory::IsAirRelative(f.airspeed_source)) {
-    lay.wind_block = m.program.AddBlock("wind." + std::to_string(fi), {0.0, 0.0});
+    lay.wind_block = m.program.AddBlock(BlockName("wind", fi), {0.0, 0.0});
     const double mean[2] = {kWindPrior.mean, kWindPrior.mean}, sd[2] = {kWindPrior.sd, kWindPrior.sd};
     m.program.AddTerm(NormalPrior<2>::Create(mean, sd), {lay.wind_block}, ResidualTerm::kPrior, fi, -1);
   }
   for (size_t t = 0; t < n; ++t) {
-    const int sb = m.program.AddBlock("state." + std::to_string(fi) + "." + std::to_string(t),
+    const int sb = m.program.AddBlock(BlockName("state", fi, t),
                                       {f.altitude_m[t], f.tas_mps[t]});
     lay.state_blocks.push_back(sb);
     const double h_obs = trajectory::ObservedOr(f.altitude_obs_m, t, f.altitude_m[t]);
@@ -308,7 +319,7 @@ void BuildKinematicFlight(SteModel& m, int fi) {
       const aircraft::MassPrior p = m.aircraft.mass_prior();
       const double burned = lay.burned_kg[t];
       const int mass_b =
-          m.program.AddBlock("mass." + std::to_string(fi) + "." + std::to_string(t), {p.mean_kg - burned});
+          m.program.AddBlock(BlockName("mass", fi, t), {p.mean_kg - burned});
       m.program.SetBounds(mass_b, 0, p.lower_kg, p.upper_kg);
       m.program.AddTerm(TiedMassResidual::Create(burned, o.mass_within_sd_kg), {lay.mass_block, mass_b},
                         ResidualTerm::kPrior, fi, step);

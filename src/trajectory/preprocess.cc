@@ -429,7 +429,7 @@ class Preprocessor {
         const auto dev = DetrendedDeviation(t_, h_);
         std::vector<bool> bad(idx_.size());
         for (size_t k = 0; k < idx_.size(); ++k) bad[k] = std::abs(dev[k]) > s * kAltitudeSpike_m;
-        KeepIf(bad, "altitude spike (> 500 ft off running median)");
+        KeepIf(bad, "altitude spike (> " + Fmt(s * kAltitudeSpike_m / kFoot_m) + " ft off running median)");
       }
       for (int pass = 0; pass < 5 && idx_.size() >= 7; ++pass) {  // jumps between consecutive rows
         const auto dev = DetrendedDeviation(t_, h_);
@@ -452,13 +452,15 @@ class Preprocessor {
         std::vector<bool> bad(idx_.size());
         for (size_t k = 0; k < idx_.size(); ++k)
           bad[k] = std::isfinite(r[k]) && std::abs(r[k] - med[k]) > s * kVrSpike_mps;
-        KeepIf(bad, "vertical-rate spike (> 3000 ft/min off running median)");
+        KeepIf(bad, "vertical-rate spike (> " + Fmt(s * kVrSpike_mps / units::kFootPerMinute_mps) +
+                        " ft/min off running median)");
       }
       if (idx_.size() >= 7) {  // airspeed spikes
         const auto dev = DetrendedDeviation(t_, v_);
         std::vector<bool> bad(idx_.size());
         for (size_t k = 0; k < idx_.size(); ++k) bad[k] = std::abs(dev[k]) > s * kSpeedSpike_mps;
-        KeepIf(bad, std::string(use_tas_ ? "TAS" : "groundspeed") + " spike (> 30 kt off running median)");
+        KeepIf(bad, std::string(use_tas_ ? "TAS" : "groundspeed") + " spike (> " + Fmt(s * kSpeedSpike_mps / kKnot_mps) +
+                        " kt off running median)");
       }
     }
     n_ = idx_.size();

@@ -41,6 +41,9 @@ steps = sum(f["steps"] for f in m["flights"])
 assert len(rows) == steps > 10, (len(rows), steps)
 state = "V" if model == "paper" else "h"
 assert all(f"state.{r['flight']}.{r['step']}.{state}" in set(names) for r in rows), "a step without its state"
+# Flights and steps are counted from 1, as in the draws' mass_flight.<n> and summary.json's flights[].index.
+assert {int(r["flight"]) for r in rows} == set(range(1, len(m["flights"]) + 1)), "flights not counted from 1"
+assert min(int(r["step"]) for r in rows) == 1, "steps not counted from 1"
 A, B = p["points"]["A"], p["points"]["B"]
 assert len(A) == len(B) == n and A != B
 for x in (A, B):

@@ -30,6 +30,15 @@ EffectSet ParseEffects(const std::string& list);
 model::ModelOptions WithEffects(const model::ModelOptions& base, const EffectSet& s);
 bool Contains(const EffectSet& s, Effect e);
 
+// How many prior sd the fitted value of an effect parameter (a key of
+// FitSummary::parameters) lies from its prior mean, from the model's prior
+// table (model::EffectPrior). The thrust level's prior is on its log, about the
+// base model's level. The wind at 10,000 ft is w0 + w1, whose prior sd is
+// sqrt(2) that of each. NaN for `lag_s`: a shift found by search, with no prior
+// (the plausibility check bounds it). @throw std::invalid_argument for a name
+// no effect has.
+double PriorDistance(const std::string& parameter, double value, const model::ModelOptions& base);
+
 // Effects that trade against each other, and against the masses and C_D0, in
 // a climb: ADS-B data may show that one of them is there without telling which.
 struct ConfoundedFamily {

@@ -9,25 +9,11 @@
 #include <ceres/dynamic_autodiff_cost_function.h>
 
 #include <cmath>
-#include <limits>
 
+#include "ste/model/effect_priors.h"
 #include "ste/model/residuals.h"
 
 namespace ste::model {
-
-// Priors of the effect parameters (Normal(mean, sd) within [lower, upper]):
-// one table for the model builder and for reports of how far a parameter moved.
-struct EffectPrior {
-  const char* name;
-  double mean, sd, lower, upper;
-};
-inline constexpr EffectPrior kThrustFactorPrior{"thrust_factor", 1.0, 0.1, 0.5, 1.3};
-inline constexpr double kNoBound = std::numeric_limits<double>::infinity();
-inline constexpr EffectPrior kFlapDcd0Prior{"flap_dcd0", 0.0, 0.05, 0.0, kNoBound};
-inline constexpr EffectPrior kFuelFactorPrior{"fuel_factor", 1.0, 1.0, 0.0, 5.0};
-inline constexpr EffectPrior kCriticalMachPrior{"critical_mach", 0.75, 0.05, 0.3, 1.0};
-inline constexpr EffectPrior kDeltaTPrior{"dT_K", 0.0, 10.0, -40.0, 40.0};
-inline constexpr EffectPrior kWindPrior{"wind_mps", 0.0, 15.0, -kNoBound, kNoBound};  // w0 and w1
 
 // Where the optional effect blocks sit in the residual's block list (-1: absent).
 // Blocks 0-4 are {cd0, e}, {mass}, {h, V} at t-1, t, t+1, as in KinematicDragResidual.

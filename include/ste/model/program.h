@@ -17,7 +17,7 @@
 namespace ste::model {
 
 struct ParameterBlock {
-  std::string name;  // e.g. "polar", "mass.2", "state.1.37"
+  std::string name;  // e.g. "polar", "mass.2", "state.1.37" (flights and steps from 1)
   int offset = 0;    // into the flat vector
   int size = 0;
   std::vector<double> lower, upper;  // per element; +-inf when unbounded

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 namespace ste::gap {
 namespace {
 
@@ -69,6 +71,22 @@ TEST(Effects, AGroundspeedShiftLeavesTheVerticalRateWithTheAltitude) {
   const trajectory::FlightSeries h = ShiftStream(f, {-2, LagStream::kGroundspeed});
   EXPECT_DOUBLE_EQ(h.vs_obs_mps[0], f.vs_obs_mps[2]);
   EXPECT_DOUBLE_EQ(h.tas_obs_mps[0], f.tas_obs_mps[0]);
+}
+
+// Each parameter is judged against its own prior; a lag has none (a 30 s
+// shift of 10 s data is not "3 prior sd" of anything), and a name no effect has
+// is an error rather than the wind's prior.
+TEST(Effects, PriorDistanceUsesEachParametersOwnPrior) {
+  model::ModelOptions base;
+  base.thrust_level.mean = 1.15;
+  EXPECT_DOUBLE_EQ(PriorDistance("dT_K", 20.0, base), 2.0);                      // N(0, 10)
+  EXPECT_DOUBLE_EQ(PriorDistance("thrust_factor", 0.8, base), -2.0);             // N(1, 0.1)
+  EXPECT_DOUBLE_EQ(PriorDistance("critical_mach", 0.65, base), -2.0);            // N(0.75, 0.05)
+  EXPECT_NEAR(PriorDistance("thrust_level", 1.15 * std::exp(0.3), base), 2.0, 1e-12);  // log f ~ N(log 1.15, 0.15)
+  EXPECT_DOUBLE_EQ(PriorDistance("wind_sea_level_mps", -30.0, base), -2.0);      // w0 ~ N(0, 15)
+  EXPECT_NEAR(PriorDistance("wind_10000ft_mps", 30.0, base), 2.0 / std::sqrt(2.0), 1e-12);  // w0 + w1
+  EXPECT_TRUE(std::isnan(PriorDistance("lag_s", 30.0, base)));
+  EXPECT_THROW(PriorDistance("wind_mps", 1.0, base), std::invalid_argument);
 }
 
 }  // namespace

@@ -63,8 +63,8 @@ std::vector<double> AwayFromStart(const SteModel& m) {
   set("flap_dcd0", 0.004);
   set("fuel_factor", 1.4);
   set("critical_mach", 0.35);  // below the climb's Mach: the wave drag is on
-  set("dT.0", 6.0);
-  set("dT.1", -4.0);
+  set("dT.1", 6.0);
+  set("dT.2", -4.0);
   set("thrust_level", 1.12);
   return x;
 }

@@ -328,6 +328,14 @@ TEST(Preprocess, SpikesRemovedAndCounted) {
   PreprocessOptions off;
   off.outlier_threshold = 0;
   EXPECT_EQ(Preprocess(a, off).dropped.count("altitude spike (> 500 ft off running median)"), 0u);
+  // A scaled threshold is the one the reasons state: the 700 ft spike stays a spike no longer.
+  PreprocessOptions lax;
+  lax.outlier_threshold = 2;
+  const FlightSeries l = Preprocess(a, lax);
+  EXPECT_EQ(l.dropped.count("altitude spike (> 500 ft off running median)"), 0u);
+  EXPECT_EQ(l.dropped.at("altitude spike (> 1000 ft off running median)"), 1);
+  EXPECT_EQ(l.dropped.at("vertical-rate spike (> 6000 ft/min off running median)"), 1);
+  EXPECT_EQ(l.dropped.at("TAS spike (> 60 kt off running median)"), 1);
 }
 
 TEST(Preprocess, UnitWarnings) {
