@@ -66,7 +66,7 @@ std::string FirstFailure(const model::SteModel& m, const double* x) {
       const auto& t = m.program.terms()[k];
       first = t.flight >= 0 ? "flight " + m.flights[t.flight].file : std::string("a shared term");
       if (t.flight >= 0 && t.step >= 0)
-        first += ", step " + std::to_string(t.step) + " (t = " + std::to_string(m.flights[t.flight].time_s[t.step]) +
+        first += ", step " + std::to_string(t.step + 1) + " (t = " + std::to_string(m.flights[t.flight].time_s[t.step]) +
                  " s from the window's start)";
     }
   }
@@ -329,7 +329,8 @@ MapResult FitMap(model::SteModel& m, const MapOptions& o) {
   std::vector<double> x = m.program.initial();
   if (!m.program.Cost(x.data(), &r.initial_cost)) {
     r.initial_cost = NAN;
-    r.warnings.push_back("the model cannot be evaluated at its starting point: " + FirstFailure(m, x.data()));
+    r.warnings.push_back({FindingCode::kStartNotEvaluable,
+                          "the model cannot be evaluated at its starting point: " + FirstFailure(m, x.data())});
   }
 
   auto solve_once = [&](std::vector<double>* xx) {
@@ -387,7 +388,8 @@ MapResult FitMap(model::SteModel& m, const MapOptions& o) {
       s = solve_once(&x);
     }
     if (r.sigma_cd <= o.sigma_cd_floor * 1.0001)
-      r.warnings.push_back("sigma_cd hit its floor: the model can absorb Delta C_D in its latent states");
+      r.warnings.push_back({FindingCode::kSigmaCdAtFloor,
+                            "sigma_cd hit its floor: the model can absorb Delta C_D in its latent states"});
   }
   r.map_seconds = Seconds(t0);
   r.x = x;
@@ -403,27 +405,32 @@ MapResult FitMap(model::SteModel& m, const MapOptions& o) {
   r.thrust_factor_sampled = m.thrust_level_block >= 0;
   r.rms_delta_cd = RmsDeltaCd(m, x.data());
   for (size_t f = 0; f < m.flights.size(); ++f) r.flight_mass_kg.push_back(m.MeanMass(x.data(), static_cast<int>(f)));
-  if (!s.usable) r.warnings.push_back("the solver returned no usable solution: " + s.termination);
-  if (s.usable && !s.converged) r.warnings.push_back("the solver stopped before convergence: " + s.termination);
+  if (!s.usable)
+    r.warnings.push_back({FindingCode::kNoUsableSolution, "the solver returned no usable solution: " + s.termination});
+  if (s.usable && !s.converged)
+    r.warnings.push_back({FindingCode::kSolverNotConverged, "the solver stopped before convergence: " + s.termination});
   if (CostAbsurd(m, r.cost)) {  // never called converged, whatever the solver reports
     r.converged = false;
     r.termination += ", final cost not finite or absurd";
-    r.warnings.push_back("the final cost " + std::to_string(r.cost) + " is not finite or absurd for " +
-                         std::to_string(NumResiduals(m)) + " residuals: the MAP point is no fit of these data");
+    r.warnings.push_back({FindingCode::kCostAbsurd, "the final cost " + std::to_string(r.cost) +
+                                                        " is not finite or absurd for " + std::to_string(NumResiduals(m)) +
+                                                        " residuals: the MAP point is no fit of these data"});
   }
   if (!s.usable || !r.converged) {
     double c;
-    if (!m.program.Cost(x.data(), &c)) r.warnings.push_back("at the last point: " + FirstFailure(m, x.data()));
+    if (!m.program.Cost(x.data(), &c))
+      r.warnings.push_back({FindingCode::kLastPointNotEvaluable, "at the last point: " + FirstFailure(m, x.data())});
   }
   r.e_on_prior_bound = EOnBound(m, r.e).any();
   if (r.e_on_prior_bound)
-    r.warnings.push_back("e sits on a bound of its prior (" + std::to_string(r.e) +
-                         "): the data do not identify it; its value and sd reflect the prior");
+    r.warnings.push_back({FindingCode::kEOnPriorBound, "e sits on a bound of its prior (" + std::to_string(r.e) +
+                                                           "): the data do not identify it; its value and sd reflect the prior"});
   if (o.compute_covariance) {
     const auto tc = Clock::now();
     ComputeLaplace(m, x, o, &r);
     r.covariance_seconds = Seconds(tc);
-    if (!r.laplace.ok) r.warnings.push_back("Laplace approximation failed: " + r.laplace.message);
+    if (!r.laplace.ok)
+      r.warnings.push_back({FindingCode::kLaplaceFailed, "Laplace approximation failed: " + r.laplace.message});
   }
   return r;
 }

@@ -276,8 +276,6 @@ std::vector<TypeOutcome> FitTypes(const LoadResult& loaded, const std::vector<Ty
 
 namespace {
 
-bool IsMapBoundWarning(const std::string& w) { return w.find("e sits on a bound") != std::string::npos; }
-
 bool HasDraws(const Posterior* p) { return p && p->draws_per_chain >= 4 && std::isfinite(p->e.sd); }
 
 }  // namespace
@@ -298,7 +296,7 @@ Identifiability AssessIdentifiability(const TypeFit& fit, const Posterior* poste
   // One verdict per run: the posterior's own bound check, when it fires, is
   // what the output's warning says too, so the verdict says the same.
   std::string v;
-  if (HasDraws(posterior) && posterior->e_piled_at_bound)
+  if (HasDraws(posterior) && posterior->e_piled_at_bound())
     v = "e piles against a bound of its prior: not identified by these data";
   else if (!std::isfinite(id.e_contraction) || id.e_contraction < 0.5)
     v = "e is weakly identified (prior-dominated): report k and e with their prior in mind";
@@ -352,26 +350,26 @@ std::string LowCd0ThrustWarning(const TypeFit& fit, const Posterior* posterior) 
 
 }  // namespace
 
-std::vector<std::string> MapWarnings(const TypeFit& fit, const Posterior* posterior) {
-  std::vector<std::string> out;
-  for (const auto& w : fit.map.warnings)
-    if (!(HasDraws(posterior) && IsMapBoundWarning(w))) out.push_back(w);
-  if (const std::string w = LowCd0ThrustWarning(fit, posterior); !w.empty()) out.push_back(w);
+std::vector<Finding> MapWarnings(const TypeFit& fit, const Posterior* posterior) {
+  std::vector<Finding> out;
+  for (const Finding& w : fit.map.warnings)
+    if (!(HasDraws(posterior) && w.code == FindingCode::kEOnPriorBound)) out.push_back(w);
+  if (std::string w = LowCd0ThrustWarning(fit, posterior); !w.empty())
+    out.push_back({FindingCode::kLowCd0UncalibratedThrust, std::move(w)});
   return out;
 }
 
 std::vector<std::string> MapNotes(const TypeFit& fit, const Posterior* posterior) {
   std::vector<std::string> out;
   if (!HasDraws(posterior)) return out;
-  for (const auto& w : fit.map.warnings)
-    if (IsMapBoundWarning(w)) {
-      char buf[256];
-      std::snprintf(buf, sizeof buf,
-                    "the MAP of e lies on a bound of its prior (%.3f) while its posterior mean is %.3f: along the "
-                    "C_D0-k ridge the mode is not typical of the posterior; use the posterior",
-                    fit.map.e, posterior->e.mean);
-      out.push_back(buf);
-    }
+  if (Contains(fit.map.warnings, FindingCode::kEOnPriorBound)) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "the MAP of e lies on a bound of its prior (%.3f) while its posterior mean is %.3f: along the "
+                  "C_D0-k ridge the mode is not typical of the posterior; use the posterior",
+                  fit.map.e, posterior->e.mean);
+    out.push_back(buf);
+  }
   return out;
 }
 
@@ -383,8 +381,8 @@ std::vector<std::string> PolarCaveats(const TypeFit& fit, const Posterior* poste
   if (posterior && posterior->interrupted) out.push_back("sampling interrupted");
   // C_D0's 5 % quantile below 0.001, from the draws or from the Laplace approximation.
   const double laplace_q05 = m.laplace.ok ? m.cd0 - 1.645 * m.laplace.cd0_sd : m.cd0;
-  if (draws ? posterior->cd0_piled_at_zero : laplace_q05 < 1e-3) out.push_back("C_D0 piled at 0");
-  if (draws ? posterior->e_piled_at_bound : m.e_on_prior_bound) out.push_back("e on a prior bound");
+  if (draws ? posterior->cd0_piled_at_zero() : laplace_q05 < 1e-3) out.push_back("C_D0 piled at 0");
+  if (draws ? posterior->e_piled_at_bound() : m.e_on_prior_bound) out.push_back("e on a prior bound");
   const Identifiability id = AssessIdentifiability(fit, posterior);
   if (!std::isfinite(id.e_contraction) || id.e_contraction < 0.5) out.push_back("e prior-dominated");
   if (draws) {

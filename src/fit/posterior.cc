@@ -36,13 +36,16 @@ double Correlation(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 }
 
 // `label` names the quantity in the warnings (default: its column name).
-void CheckSummary(const diagnostics::ParameterSummary& s, std::vector<std::string>* w, const std::string& label = "") {
+void CheckSummary(const diagnostics::ParameterSummary& s, std::vector<Finding>* w, const std::string& label = "") {
   const std::string& n = label.empty() ? s.name : label;
   if (std::isfinite(s.rhat) && s.rhat > 1.01)
-    w->push_back(n + ": R-hat " + Fmt(s.rhat) + " > 1.01 (chains disagree; run longer or reparameterise)");
-  if (std::isfinite(s.ess_bulk) && s.ess_bulk < 400) w->push_back(n + ": bulk ESS " + Fmt(s.ess_bulk, 3) + " < 400");
-  if (std::isfinite(s.ess_tail) && s.ess_tail < 400) w->push_back(n + ": tail ESS " + Fmt(s.ess_tail, 3) + " < 400");
-  if (!std::isfinite(s.rhat)) w->push_back(n + ": R-hat not available (constant or non-finite draws)");
+    w->push_back({FindingCode::kRhatHigh, n + ": R-hat " + Fmt(s.rhat) + " > 1.01 (chains disagree; run longer or reparameterise)"});
+  if (std::isfinite(s.ess_bulk) && s.ess_bulk < 400)
+    w->push_back({FindingCode::kEssBulkLow, n + ": bulk ESS " + Fmt(s.ess_bulk, 3) + " < 400"});
+  if (std::isfinite(s.ess_tail) && s.ess_tail < 400)
+    w->push_back({FindingCode::kEssTailLow, n + ": tail ESS " + Fmt(s.ess_tail, 3) + " < 400"});
+  if (!std::isfinite(s.rhat))
+    w->push_back({FindingCode::kRhatUnavailable, n + ": R-hat not available (constant or non-finite draws)"});
 }
 
 // Share of draws within 1 % of the bound's width from a bound.
@@ -129,35 +132,40 @@ void AddWarnings(const model::SteModel& m, int max_depth, Posterior* p) {
     div += d.divergences;
     depth += d.max_depth_hits;
     if (std::isfinite(d.ebfmi) && d.ebfmi < 0.3)
-      p->warnings.push_back("E-BFMI " + Fmt(d.ebfmi, 3) + " < 0.3 in a chain: the energy is poorly explored");
-    if (!d.error.empty()) p->warnings.push_back("a chain failed: " + d.error);
+      p->warnings.push_back(
+          {FindingCode::kEbfmiLow, "E-BFMI " + Fmt(d.ebfmi, 3) + " < 0.3 in a chain: the energy is poorly explored"});
+    if (!d.error.empty()) p->warnings.push_back({FindingCode::kChainFailed, "a chain failed: " + d.error});
   }
-  if (div) p->warnings.push_back(std::to_string(div) + " divergent transitions after warm-up: the posterior has regions "
-                                "the sampler cannot follow; results may be biased");
-  if (depth) p->warnings.push_back(std::to_string(depth) + " transitions hit the maximum tree depth " +
-                                  std::to_string(max_depth));
+  if (div)
+    p->warnings.push_back({FindingCode::kDivergences, std::to_string(div) +
+                                                          " divergent transitions after warm-up: the posterior has regions "
+                                                          "the sampler cannot follow; results may be biased"});
+  if (depth)
+    p->warnings.push_back({FindingCode::kMaxTreeDepth, std::to_string(depth) + " transitions hit the maximum tree depth " +
+                                                           std::to_string(max_depth)});
   if (n >= 4) {
     const double e_near = ShareNearBound(Column(p->values, 1, n), m.options.e_min, m.options.e_max);
-    p->e_piled_at_bound = e_near > 0.1;
-    p->cd0_piled_at_zero = std::isfinite(p->cd0.q05) && p->cd0.q05 < 1e-3;
-    if (p->e_piled_at_bound)
-      p->warnings.push_back("e piles against a bound of its prior (" + Fmt(100 * e_near, 3) +
-                           " % of draws within 1 % of it): the data do not identify e");
-    if (p->cd0_piled_at_zero)
-      p->warnings.push_back("C_D0 piles against 0 (5 % quantile " + Fmt(p->cd0.q05, 3) +
-                           "): the data imply less drag than the thrust model allows; see the sim-to-real gap "
-                           "(wind, thrust setting, mass)");
+    if (e_near > 0.1)
+      p->warnings.push_back({FindingCode::kEPiledAtBound, "e piles against a bound of its prior (" + Fmt(100 * e_near, 3) +
+                                                              " % of draws within 1 % of it): the data do not identify e"});
+    if (std::isfinite(p->cd0.q05) && p->cd0.q05 < 1e-3)
+      p->warnings.push_back({FindingCode::kCd0PiledAtZero,
+                             "C_D0 piles against 0 (5 % quantile " + Fmt(p->cd0.q05, 3) +
+                                 "): the data imply less drag than the thrust model allows; see the sim-to-real gap "
+                                 "(wind, thrust setting, mass)"});
     const aircraft::MassPrior mp = m.aircraft.mass_prior();
     for (int f = 0; f < nf; ++f) {
       const double near = ShareNearBound(Column(p->values, 3 + f, n), mp.lower_kg, mp.upper_kg);
       if (near > 0.1)
-        p->warnings.push_back("mass of flight " + flight_names[f] + " piles against the OEW/MTOW bound (" +
-                             Fmt(100 * near, 3) + " % of draws)");
+        p->warnings.push_back({FindingCode::kMassPiledAtBound, "mass of flight " + flight_names[f] +
+                                                                   " piles against the OEW/MTOW bound (" +
+                                                                   Fmt(100 * near, 3) + " % of draws)"});
     }
   }
   if (p->interrupted)
-    p->warnings.push_back("sampling was interrupted: every chain is cut to the " + std::to_string(n) +
-                         " draws all chains completed; summaries use those");
+    p->warnings.push_back({FindingCode::kInterrupted, "sampling was interrupted: every chain is cut to the " +
+                                                          std::to_string(n) +
+                                                          " draws all chains completed; summaries use those"});
 }
 
 }  // namespace

@@ -136,7 +136,7 @@ json DiagnosticsJson(const Posterior& p) {
   }
   j["divergences"] = div;
   j["max_depth_hits"] = depth;
-  j["warnings"] = p.warnings;
+  j["warnings"] = ToValidUtf8(Messages(p.warnings));
   return j;
 }
 
@@ -246,12 +246,17 @@ std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const T
                           {"e_contraction", Num(id.e_contraction)},
                           {"source", id.source},
                           {"verdict", id.verdict}};
-  j["warnings"] = ToValidUtf8(MapWarnings(fit, posterior));
+  // The run's findings, coded, and their messages alone in `warnings`.
+  std::vector<Finding> findings = MapWarnings(fit, posterior);
+  if (posterior) findings.insert(findings.end(), posterior->warnings.begin(), posterior->warnings.end());
+  j["warnings"] = ToValidUtf8(Messages(findings));
+  j["findings"] = json::array();
+  for (const Finding& f : findings)
+    j["findings"].push_back({{"code", ToString(f.code)}, {"message", ToValidUtf8(f.message)}});
   j["map"]["notes"] = MapNotes(fit, posterior);
   if (posterior) {
     j["posterior"] = PosteriorJson(*posterior, req.sampler);
     j["diagnostics"] = DiagnosticsJson(*posterior);
-    for (const auto& w : posterior->warnings) j["warnings"].push_back(w);
     for (size_t i = 0; i < posterior->flight_mass.size() && i < j["flights"].size(); ++i)
       j["flights"][i]["mass_posterior_kg"] = SummaryJsonOf(posterior->flight_mass[i]);
   }
@@ -346,10 +351,10 @@ std::string HumanSummary(const LoadResult& loaded, const TypeFit& fit, const Pos
     int div = 0;
     for (const auto& c : post->chains) div += c.divergences;
     o << "    " << div << " divergences, sampling " << Format("%.2f", post->seconds) << " s\n";
-    for (const auto& w : post->warnings) o << "  warning: " << w << "\n";
+    for (const auto& w : post->warnings) o << "  warning: " << w.message << "\n";
   }
   o << "  " << AssessIdentifiability(fit, post).verdict << "\n";
-  for (const auto& w : MapWarnings(fit, post)) o << "  warning: " << w << "\n";
+  for (const auto& w : MapWarnings(fit, post)) o << "  warning: " << w.message << "\n";
   for (const auto& n : MapNotes(fit, post)) o << "  note: " << n << "\n";
   o << "  MAP in " << Format("%.3f", m.map_seconds) << " s (" << m.termination << ", " << m.iterations
     << " iterations)\n";

@@ -45,6 +45,13 @@ s = load(os.path.join(d, "fit/summary.json"))
 for broken in ({k: v for k, v in s.items() if k != "schema_version"}, dict(s, steps_used="many"),
                dict(s, flights=[{k: v for k, v in s["flights"][0].items() if k != "name"}])):
     assert list(jsonschema.Draft202012Validator(summary).iter_errors(broken)), "accepted a broken summary"
+# Findings: coded, in the order of the warnings, one per warning; an unknown code fails.
+for f in ("fit/summary.json", "map/summary.json"):
+    t = load(os.path.join(d, f))
+    assert t["warnings"] == [x["message"] for x in t["findings"]], f
+assert s["findings"], "the bundled example's fit has findings (its thrust level is uncalibrated)"
+bad = copy.deepcopy(s); bad["findings"][0]["code"] = "something_else"
+assert list(jsonschema.Draft202012Validator(summary).iter_errors(bad)), "accepted an unknown finding code"
 g = load(os.path.join(d, "gap/gap.json"))
 g2 = copy.deepcopy(g); del g2["gap"]["before"]
 assert list(jsonschema.Draft202012Validator(gap).iter_errors(g2)), "accepted a broken gap.json"

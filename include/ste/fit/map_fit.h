@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "ste/fit/finding.h"
 #include "ste/model/ste_model.h"
 
 namespace ste::fit {
@@ -81,7 +82,7 @@ struct MapResult {
   double rms_delta_cd = NAN;           // RMS of Delta C_D over the steps with a drag term
   LaplaceResult laplace;
   double map_seconds = 0, global_seconds = 0, covariance_seconds = 0;
-  std::vector<std::string> warnings;
+  std::vector<Finding> warnings;
 };
 
 // @throw std::invalid_argument for invalid options. Numerical failure is

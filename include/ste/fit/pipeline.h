@@ -177,7 +177,7 @@ Identifiability AssessIdentifiability(const TypeFit& fit, const Posterior* poste
 // bound of its prior is then a note, not a warning, because the posterior (which
 // averages over the C_D0-k ridge the MAP lies on) is the estimate and carries
 // its own check for draws piled against a bound.
-std::vector<std::string> MapWarnings(const TypeFit& fit, const Posterior* posterior);
+std::vector<Finding> MapWarnings(const TypeFit& fit, const Posterior* posterior);
 // The MAP notes the posterior turns warnings into (see MapWarnings).
 std::vector<std::string> MapNotes(const TypeFit& fit, const Posterior* posterior);
 

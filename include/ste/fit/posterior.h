@@ -67,12 +67,11 @@ struct Posterior {
   model::Cd0Transform cd0_transform = model::Cd0Transform::kLog;  // see Cd0TransformFor
   WhiteningCentreKind whitening_centre = WhiteningCentreKind::kMap;
   double whitening_centre_e = NAN;  // e at that centre
-  std::vector<std::string> warnings;
-  // Findings behind two of the warnings, for code that decides on them: more
-  // than 10 % of the draws of e within 1 % of a prior bound; C_D0's 5 %
-  // quantile below 0.001.
-  bool e_piled_at_bound = false;
-  bool cd0_piled_at_zero = false;
+  // Among them kEPiledAtBound (more than 10 % of the draws of e within 1 % of
+  // a prior bound) and kCd0PiledAtZero (C_D0's 5 % quantile below 0.001).
+  std::vector<Finding> warnings;
+  bool e_piled_at_bound() const { return Contains(warnings, FindingCode::kEPiledAtBound); }
+  bool cd0_piled_at_zero() const { return Contains(warnings, FindingCode::kCd0PiledAtZero); }
   double seconds = 0;
 };
 

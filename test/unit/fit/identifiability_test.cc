@@ -23,9 +23,8 @@ TypeFit MapOnBound() {
   fit.map.laplace.ok = true;
   fit.map.laplace.cd0_sd = 0.004;
   fit.map.laplace.e_sd = 0.25;
-  fit.map.warnings = {"the solver stopped before convergence: x",
-                      "e sits on a bound of its prior (0.990000): the data do not identify it; its value and sd "
-                      "reflect the prior"};
+  fit.map.warnings = {{FindingCode::kSolverNotConverged, "the solver stopped before convergence: x"},
+                      {FindingCode::kEOnPriorBound, "e sits on a bound of its prior (0.990000)"}};
   return fit;
 }
 
@@ -85,7 +84,7 @@ TEST(Identifiability, PosteriorDecidesWhenPresent) {
   // The bound warning becomes a note naming both values; the other warning stays.
   const auto w = MapWarnings(fit, &weak);
   ASSERT_EQ(w.size(), 1u);
-  EXPECT_NE(w[0].find("before convergence"), std::string::npos);
+  EXPECT_EQ(w[0].code, FindingCode::kSolverNotConverged);
   const auto n = MapNotes(fit, &weak);
   ASSERT_EQ(n.size(), 1u);
   EXPECT_NE(n[0].find("0.990"), std::string::npos);
@@ -109,7 +108,7 @@ TEST(Identifiability, PosteriorDecidesWhenPresent) {
 TEST(Identifiability, DrawsPiledAtABoundAreNotConstrained) {
   TypeFit fit = MapOnBound();
   Posterior piled = PosteriorWith(0.985, 0.004, 0.001);
-  piled.e_piled_at_bound = true;
+  piled.warnings.push_back({FindingCode::kEPiledAtBound, "e piles against a bound of its prior"});
   const Identifiability id = AssessIdentifiability(fit, &piled);
   EXPECT_GT(id.e_contraction, 0.5);
   EXPECT_EQ(id.verdict.find("constrained"), std::string::npos) << id.verdict;

@@ -38,8 +38,9 @@ TEST(MapAbsurdCost, ObservationsNothingCanFitAreNotConverged) {
   o.compute_covariance = false;
   const MapResult r = FitMap(m, o);
   EXPECT_FALSE(r.converged) << "cost " << r.cost << ", " << r.termination;
+  EXPECT_TRUE(Contains(r.warnings, FindingCode::kCostAbsurd));
   bool warned = false;
-  for (const auto& w : r.warnings) warned |= w.find("not finite or absurd") != std::string::npos;
+  for (const auto& w : r.warnings) warned |= w.message.find("not finite or absurd") != std::string::npos;
   EXPECT_TRUE(warned);
 }
 

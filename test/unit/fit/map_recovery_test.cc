@@ -205,7 +205,7 @@ namespace {
 
 TEST(MapFailure, NamesTheFlightAndStepThatCannotBeEvaluated) {
   SimSet s = Simulate("A320", 1, 4, 0.022, 0.9);
-  s.flights[0].tas_mps[17] = -5.0;  // a non-physical starting state at step 17
+  s.flights[0].tas_mps[17] = -5.0;  // a non-physical starting state at step 18 (counted from 1)
   s.flights[0].tas_obs_mps[17] = -5.0;
   model::SteModel m = model::BuildSteModel(s.ac, s.flights, {});
   MapOptions o;
@@ -213,8 +213,9 @@ TEST(MapFailure, NamesTheFlightAndStepThatCannotBeEvaluated) {
   o.global_start = GlobalStart::kNever;
   const MapResult r = FitMap(m, o);
   bool named = false;
-  for (const auto& w : r.warnings) named |= w.find("step 17") != std::string::npos;
-  EXPECT_TRUE(named) << (r.warnings.empty() ? "no warning" : r.warnings[0]);
+  for (const auto& w : r.warnings)
+    named |= w.code == FindingCode::kStartNotEvaluable && w.message.find("step 18 ") != std::string::npos;
+  EXPECT_TRUE(named) << (r.warnings.empty() ? "no warning" : r.warnings[0].message);
   EXPECT_TRUE(std::isnan(r.initial_cost));
 }
 
@@ -235,9 +236,7 @@ TEST(MapFailure, SolverStoppedBeforeConvergenceIsReported) {
   o.max_iterations = 1;
   const MapResult cut = FitMap(m, o);
   auto says_stopped = [](const MapResult& r) {
-    for (const auto& w : r.warnings)
-      if (w.find("stopped before convergence") != std::string::npos) return true;
-    return false;
+    return Contains(r.warnings, FindingCode::kSolverNotConverged);
   };
   EXPECT_FALSE(cut.converged);
   EXPECT_TRUE(says_stopped(cut));

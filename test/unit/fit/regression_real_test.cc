@@ -105,14 +105,15 @@ TEST(RegressionReal, LowCd0WithAnUncalibratedThrustLevelIsNamed) {
   ASSERT_FALSE(b744.thrust.engine_matched);
   int named = 0;
   for (const auto& w : MapWarnings(b744, nullptr))
-    named += w.find("lowest published clean C_D0") != std::string::npos &&
-             w.find(b744.aircraft.engine.name) != std::string::npos;
+    named += w.code == FindingCode::kLowCd0UncalibratedThrust &&
+             w.message.find("lowest published clean C_D0") != std::string::npos &&
+             w.message.find(b744.aircraft.engine.name) != std::string::npos;
   EXPECT_EQ(named, 1);
   const auto caveats = PolarCaveats(b744, nullptr);
   EXPECT_NE(std::find(caveats.begin(), caveats.end(), "C_D0 low: thrust level not calibrated"), caveats.end());
   const TypeFit a320 = FitFile("recorder/A320_qar2023_climb.csv", "kinematic", true,
                                FitRequest::ThrustSource::kCalibration);
-  for (const auto& w : MapWarnings(a320, nullptr)) EXPECT_EQ(w.find("lowest published clean C_D0"), std::string::npos);
+  EXPECT_FALSE(Contains(MapWarnings(a320, nullptr), FindingCode::kLowCd0UncalibratedThrust));
 }
 
 // The bundled example (scripts/run_example.sh) with ste_fit's sampler defaults:

@@ -1,0 +1,52 @@
+// What a fit found that its user must know: a code that code decides on, and
+// a message for people. summary.json lists each as {code, message} in
+// `findings`; `warnings` keeps the messages alone (docs/outputs.md).
+//
+//   if (fit::Contains(map.warnings, fit::FindingCode::kEOnPriorBound)) ...
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace ste::fit {
+
+enum class FindingCode {
+  // The MAP fit (FitMap).
+  kStartNotEvaluable,      // the model cannot be evaluated at its starting point
+  kSigmaCdAtFloor,         // a profiled sigma_cd ended on its floor
+  kNoUsableSolution,       // the solver returned no usable point
+  kSolverNotConverged,     // it stopped before convergence
+  kCostAbsurd,             // the final cost is not finite, or absurd for the residuals
+  kLastPointNotEvaluable,  // the model cannot be evaluated at the last point
+  kEOnPriorBound,          // the MAP of e on a bound of its prior
+  kLaplaceFailed,          // no Laplace covariance
+  // The fit of a type (fit::MapWarnings).
+  kLowCd0UncalibratedThrust,  // C_D0 below the published range with an uncalibrated thrust level
+  // The posterior (SamplePosterior).
+  kRhatHigh,            // R-hat above 1.01
+  kRhatUnavailable,     // constant or non-finite draws
+  kEssBulkLow,          // bulk ESS below 400
+  kEssTailLow,          // tail ESS below 400
+  kEbfmiLow,            // E-BFMI below 0.3 in a chain
+  kChainFailed,         // a chain stopped on an error
+  kDivergences,         // divergent transitions after warm-up
+  kMaxTreeDepth,        // transitions at the maximum tree depth
+  kEPiledAtBound,       // draws of e piled against a bound of its prior
+  kCd0PiledAtZero,      // draws of C_D0 piled against 0
+  kMassPiledAtBound,    // draws of a flight's mass piled against OEW or MTOW
+  kInterrupted,         // sampling stopped by a signal: chains cut to a common length
+};
+
+// The code's stable snake_case name, as written to summary.json: "e_on_prior_bound".
+const char* ToString(FindingCode code);
+
+struct Finding {
+  FindingCode code;
+  std::string message;
+};
+
+bool Contains(const std::vector<Finding>& findings, FindingCode code);
+// The messages, in order.
+std::vector<std::string> Messages(const std::vector<Finding>& findings);
+
+}  // namespace ste::fit

@@ -1,0 +1,35 @@
+// Every finding code has its own stable snake_case name (what summary.json
+// writes and programs decide on); Contains and Messages keep the order.
+#include "ste/fit/finding.h"
+
+#include <gtest/gtest.h>
+
+#include <cctype>
+#include <set>
+#include <string>
+
+namespace ste::fit {
+namespace {
+
+TEST(Finding, EveryCodeHasItsOwnSnakeCaseName) {
+  std::set<std::string> names;
+  const int last = static_cast<int>(FindingCode::kInterrupted);
+  for (int c = 0; c <= last; ++c) {
+    const std::string name = ToString(static_cast<FindingCode>(c));
+    EXPECT_NE(name, "unknown") << "code " << c;
+    for (char ch : name) EXPECT_TRUE(std::islower(static_cast<unsigned char>(ch)) || ch == '_' || std::isdigit(ch)) << name;
+    names.insert(name);
+  }
+  EXPECT_EQ(names.size(), static_cast<size_t>(last + 1));
+}
+
+TEST(Finding, ContainsAndMessages) {
+  const std::vector<Finding> f = {{FindingCode::kDivergences, "3 divergent transitions"},
+                                  {FindingCode::kEssBulkLow, "cd0: bulk ESS 120 < 400"}};
+  EXPECT_TRUE(Contains(f, FindingCode::kEssBulkLow));
+  EXPECT_FALSE(Contains(f, FindingCode::kEPiledAtBound));
+  EXPECT_EQ(Messages(f), (std::vector<std::string>{"3 divergent transitions", "cd0: bulk ESS 120 < 400"}));
+}
+
+}  // namespace
+}  // namespace ste::fit
