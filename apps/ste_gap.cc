@@ -147,7 +147,7 @@ void PrintSummary(const std::string& typecode, const gap::GapReport& r) {
     std::cout << typecode << ": misfit " << r.before.per_step << " per step (no reference), verdict";
   for (const auto& v : r.verdict) std::cout << " " << v;
   std::cout << ", shrink " << static_cast<int>(100 * r.shrink + 0.5) << " %";
-  if (r.verdict_basis == "reference polar")
+  if (r.verdict_basis == gap::VerdictBasis::kReferencePolar)
     std::cout << " (on the reference polar: C_D0 " << r.reference_polar.base_cd0_with_reference << " -> "
               << r.reference_polar.candidate_cd0_with_reference << " with the published prior)";
   std::cout << ", " << r.seconds << " s\n";
@@ -169,7 +169,7 @@ bool DiagnoseType(const aircraft::AircraftDatabase& db, const fit::LoadResult& l
   base.thrust_level = thrust.level;
   gap::GapReport r = gap::Diagnose(ac, flights, base, c.go);
   r.notes.insert(r.notes.begin(), "base model: " + thrust.note);
-  const bool converged = r.verdict_basis != gap::kBaseFitFailed;
+  const bool converged = r.verdict_basis != gap::VerdictBasis::kBaseFitFailed;
   if (!converged)
     std::cerr << "ste_gap: type " << g.typecode << ": the base fit did not converge (cost " << r.base.cost
               << "): no diagnosis; gap.json and report.md are written and say so\n";

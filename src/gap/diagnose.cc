@@ -204,10 +204,14 @@ class Diagnoser {
 // model) from the fitted base model: its C_D0 and e, each flight's fitted mass,
 // randomised speed schedules as in ste_sim, no unmodelled effect, fuel burn as
 // the model assumes it; `per_flight` simulated flights per data flight.
-std::vector<trajectory::FlightSeries> ReferenceFlights(const aircraft::AircraftSpec& ac, const SetFit& base,
-                                                        const model::ModelOptions& mo, const GapOptions& o,
-                                                        int per_flight) {
-  std::vector<trajectory::FlightSeries> out;
+struct ReferenceSet {
+  std::vector<trajectory::FlightSeries> flights;
+  std::vector<double> mass_kg;  // the initial mass each was simulated with
+};
+
+ReferenceSet ReferenceFlights(const aircraft::AircraftSpec& ac, const SetFit& base, const model::ModelOptions& mo,
+                              const GapOptions& o, int per_flight) {
+  ReferenceSet out;
   int index = 0;
   for (size_t i = 0; i < base.flight_mass_kg.size(); ++i)
     for (int k = 0; k < per_flight; ++k, ++index) {
@@ -225,7 +229,8 @@ std::vector<trajectory::FlightSeries> ReferenceFlights(const aircraft::AircraftS
         const sim::SimulatedFlight sf = sim::SimulateFleetFlight(ac, fo, index);
         trajectory::FlightSeries fs = trajectory::Preprocess(sf.observed, o.preprocess);
         fs.file = "reference_" + std::to_string(index);
-        out.push_back(std::move(fs));
+        out.flights.push_back(std::move(fs));
+        out.mass_kg.push_back(fo.mass_min_kg);
       } catch (const std::exception&) {
         // A reference the aircraft cannot fly (fitted mass or drag too high) is left out.
       }
@@ -313,18 +318,16 @@ ReferencePolarCheck CheckAgainstPublishedPolars(const aircraft::AircraftSpec& ac
   const FitSummary base_with_reference = dr.FitAll({}).summary;
   std::vector<const Candidate*> todo;
   for (const Candidate& c : candidates)
-    if (c.applicable && c.effect != ToString(Effect::kLag) && c.not_identifiable.empty()) todo.push_back(&c);
+    if (c.applicable && !Contains(c.effects, Effect::kLag) && c.not_identifiable.empty()) todo.push_back(&c);
   const int n_candidates = static_cast<int>(o.candidates.size());
   const std::vector<ReferenceCandidate> fits =
       ParallelMap<ReferenceCandidate>(static_cast<int>(todo.size()), kWorkers, [&](int i) {
         ReferenceCandidate rc;
-        rc.effect = todo[i]->effect;
+        rc.effect = todo[i]->effects.front();
         rc.fit = todo[i]->fit;
         rc.added_parameters = std::max(1, todo[i]->added_parameters);
         rc.min_gain = 0.5 * LikelihoodRatioThreshold(o, n_candidates, rc.added_parameters);
-        Effect e;
-        FromString(rc.effect, &e);
-        rc.fit_with_reference = dr.FitAll({e}).summary;
+        rc.fit_with_reference = dr.FitAll({rc.effect}).summary;
         return rc;
       });
   return CheckReferencePolar(base.summary, base_with_reference, fits);
@@ -341,7 +344,7 @@ template <typename HeldOf, typename Passes>
 void SeparateTheBestTwo(HeldOf held_of, double score_needed, Passes passes, GapReport* rep) {
   std::vector<Candidate>& c = rep->candidates;
   if (c.size() < 2 || !passes(c[0]) || !passes(c[1]) || !c[0].cross_validated) return;
-  PairedGain pg = ComparePaired(held_of(c[1].effect), held_of(c[0].effect));
+  PairedGain pg = ComparePaired(held_of(c[1].effects), held_of(c[0].effects));
   if (pg.score < score_needed && c[1].added_parameters < c[0].added_parameters) {
     std::swap(c[0], c[1]);
     pg.gain = -pg.gain;
@@ -353,9 +356,7 @@ void SeparateTheBestTwo(HeldOf held_of, double score_needed, Passes passes, GapR
   sep.paired = pg;
   sep.separated = pg.score >= score_needed;
   if (sep.separated) return;
-  Effect a, b;
-  FromString(sep.first, &a);
-  FromString(sep.second, &b);
+  const Effect a = c[0].effects.front(), b = c[1].effects.front();
   const ConfoundedFamily* family = FamilyOf(a);
   const std::string versus = sep.first + " and " + sep.second + " explain the misfit alike (paired held-out score " +
                              Fmt(pg.score, 2) + " of " + sep.first + " against " + sep.second + ", below " +
@@ -454,7 +455,7 @@ class DiagnosisRun {
     rep_.base = base_.summary;
     rep_.before = base_.summary.misfit;
     if (base_.summary.converged) return true;
-    rep_.verdict_basis = kBaseFitFailed;
+    rep_.verdict_basis = VerdictBasis::kBaseFitFailed;
     rep_.verdict = {"none"};
     rep_.notes.push_back("the base fit did not converge (cost " + Fmt(base_.summary.cost, 1) +
                          "): no diagnosis is made; check the data (units, a climb the type can fly) before the gap");
@@ -470,18 +471,14 @@ class DiagnosisRun {
   // were simulated with (a local solve, no global search). Returns how many
   // could be simulated, and their fit.
   std::pair<size_t, SetFit> SimulateAndFitReference() const {
-    const auto ref_flights = ReferenceFlights(ac_, base_, base_options_, o_, o_.reference_per_flight);
-    std::pair<size_t, SetFit> out{ref_flights.size(), SetFit{}};
-    if (ref_flights.empty()) return out;
+    const ReferenceSet ref = ReferenceFlights(ac_, base_, base_options_, o_, o_.reference_per_flight);
+    std::pair<size_t, SetFit> out{ref.flights.size(), SetFit{}};
+    if (ref.flights.empty()) return out;
     FitStart st;
     st.cd0 = std::max(base_.summary.cd0, 0.005);
     st.e = base_.summary.e;
-    for (const auto& f : ref_flights) {
-      const int index = std::stoi(f.file.substr(f.file.rfind('_') + 1));
-      st.mass_by_file[f.file] =
-          std::clamp(base_.flight_mass_kg[index / o_.reference_per_flight], ac_.oew_kg * 1.02, ac_.mtow_kg);
-    }
-    out.second = FitSet(ac_, ref_flights, base_options_, {}, st, false);
+    for (size_t j = 0; j < ref.flights.size(); ++j) st.mass_by_file[ref.flights[j].file] = ref.mass_kg[j];
+    out.second = FitSet(ac_, ref.flights, base_options_, {}, st, false);
     return out;
   }
 
@@ -556,6 +553,7 @@ class DiagnosisRun {
     Evaluated ev;
     Candidate& c = ev.c;
     c.effect = ToString(e);
+    c.effects = {e};
     c.note = NotApplicable(e);
     if (!c.note.empty()) {
       c.applicable = false;
@@ -636,7 +634,7 @@ class DiagnosisRun {
         });
     for (Evaluated& ev : evaluated) {
       rep_.candidates.push_back(ev.c);
-      if (ev.c.applicable) cache_[ev.c.effect] = std::move(ev);
+      if (ev.c.applicable) cache_[ev.c.effects] = std::move(ev);
     }
   }
 
@@ -683,7 +681,7 @@ class DiagnosisRun {
                              " per step held out) but is not named: " + c.not_identifiable +
                              ". Something of its kind is in these flights (a per-flight error of the energy balance)");
       }
-    SeparateTheBestTwo([&](const std::string& effect) -> const HeldOutMisfit& { return cache_.at(effect).held; },
+    SeparateTheBestTwo([&](const EffectSet& effects) -> const HeldOutMisfit& { return cache_.at(effects).held; },
                        score_needed_, [&](const Candidate& c) { return Passes(c); }, &rep_);
   }
 
@@ -695,6 +693,7 @@ class DiagnosisRun {
     ev.held = std::move(sc.held);
     Candidate& cc = ev.c;
     cc.effect = ToString(s);
+    cc.effects = s;
     cc.cv_gain = sc.gain;
     cc.cv_gain_se = sc.se;
     SetInSample(cur, ev.full, AddedParameters(s, prev, flights_), &cc);
@@ -720,18 +719,15 @@ class DiagnosisRun {
       rep_.steps_after = base_.misfits;
       return chosen;
     }
-    Effect e;
-    FromString(rep_.candidates.front().effect, &e);
-    chosen.push_back(e);
-    SetFit current = cache_.at(ToString(chosen)).full;
-    HeldOutMisfit current_held = cache_.at(ToString(chosen)).held;
+    chosen = rep_.candidates.front().effects;
+    SetFit current = cache_.at(chosen).full;
+    HeldOutMisfit current_held = cache_.at(chosen).held;
     while (static_cast<int>(chosen.size()) < o_.max_effects) {
       std::vector<EffectSet> sets;
       for (const Candidate& c : rep_.candidates) {
-        Effect ce;
-        if (!c.applicable || !FromString(c.effect, &ce) || Contains(chosen, ce)) continue;
+        if (!c.applicable || Contains(chosen, c.effects.front())) continue;
         EffectSet s = chosen;
-        s.push_back(ce);
+        s.push_back(c.effects.front());
         sets.push_back(s);
       }
       const std::vector<Evaluated> results =
@@ -746,14 +742,14 @@ class DiagnosisRun {
         if (Passes(cc) && (!best || cc.cv_gain > best->c.cv_gain)) best = &ev;
       }
       if (!best) break;
-      chosen.push_back(ParseEffects(best->c.effect.substr(best->c.effect.rfind('+') + 1)).front());
+      chosen = best->c.effects;
       current = best->full;
       current_held = best->held;
     }
     rep_.after = current.summary.misfit;
     rep_.after_fit = current.summary;
     rep_.steps_after = current.misfits;
-    rep_.verdict_basis = "misfit";
+    rep_.verdict_basis = VerdictBasis::kMisfit;
     return chosen;
   }
 
@@ -769,14 +765,13 @@ class DiagnosisRun {
   void AttributeOnReferencePolar(EffectSet* chosen) {
     RunReferencePolarCheck();
     if (rep_.reference_polar.candidate.empty()) return;
-    Effect e;
-    FromString(rep_.reference_polar.candidate, &e);
-    chosen->push_back(e);
-    const Evaluated& ev = cache_.at(rep_.reference_polar.candidate);
+    const EffectSet& named = rep_.reference_polar.candidate_effects;
+    chosen->insert(chosen->end(), named.begin(), named.end());
+    const Evaluated& ev = cache_.at(named);
     rep_.after = ev.full.summary.misfit;
     rep_.after_fit = ev.full.summary;
     rep_.steps_after = ev.full.misfits;
-    rep_.verdict_basis = "reference polar";
+    rep_.verdict_basis = VerdictBasis::kReferencePolar;
   }
 
   // The verdict, the gap after it and its shrink, and what the report says of them.
@@ -787,6 +782,7 @@ class DiagnosisRun {
     // One or two flights: scored in sample, against three times the share (see PassesTests).
     rep_.gain_threshold =
         (flights_.size() >= kMinCrossValidationFlights ? 1.0 : 3.0) * o_.min_gain_share * rep_.before.per_step;
+    rep_.chosen = chosen;
     for (Effect e : chosen) rep_.verdict.push_back(ToString(e));
     if (rep_.verdict.empty()) rep_.verdict.push_back("none");
     rep_.gap_after = rep_.after.per_step - rep_.reference.per_step;
@@ -796,10 +792,10 @@ class DiagnosisRun {
     } else if (!std::isfinite(rep_.gap_se))
       rep_.notes.push_back("too few steps (" + std::to_string(base_.misfits.size()) +
                            ") to measure the noise of the gap: no effect can be diagnosed");
-    else if (!rep_.gap_significant && rep_.verdict_basis != "misfit" && !rep_.unidentified.empty())
+    else if (!rep_.gap_significant && rep_.verdict_basis != VerdictBasis::kMisfit && !rep_.unidentified.empty())
       rep_.notes.push_back("the gap against the reference is within its noise; no effect is named, but the candidate(s) "
                            "above that are not identifiable improve the held-out fit");
-    else if (!rep_.gap_significant && rep_.verdict_basis != "misfit")
+    else if (!rep_.gap_significant && rep_.verdict_basis != VerdictBasis::kMisfit)
       rep_.notes.push_back("the misfit is within the reference level's noise and no effect improves the held-out fit: "
                            "the residuals are consistent with the base model");
     else if (!rep_.gap_significant)
@@ -824,8 +820,7 @@ class DiagnosisRun {
           c.cross_validated ? std::fabs(c.score) < 2.0 : std::fabs(c.cv_gain) < 0.01 * rep_.before.per_step;
       if (!no_mark) continue;
       // The effect leaves no mark on the residuals of these data: not identifiable from them.
-      Effect e;
-      FromString(c.effect, &e);
+      const Effect e = c.effects.front();
       const std::string why = e == Effect::kWind ? " (without airspeed a wind trades off against the flight's mass and C_D0)"
                               : e == Effect::kDerate || e == Effect::kThrust || e == Effect::kFuelBurn
                                   ? " (it trades off against C_D0 and mass)"
@@ -849,7 +844,7 @@ class DiagnosisRun {
   SetFit base_;
   HeldOutMisfit base_held_out_;
   std::vector<StepMisfit> ref_misfits_;  // the reference flights' misfits, scaled to the data's noise
-  std::map<std::string, Evaluated> cache_;  // applicable candidates, by ToString(effect set)
+  std::map<EffectSet, Evaluated> cache_;  // applicable candidates, by their effect set
   mutable std::mutex progress_mutex_;
 };
 

@@ -11,13 +11,6 @@
 namespace ste::gap {
 namespace {
 
-EffectSet VerdictEffects(const std::vector<std::string>& verdict) {
-  EffectSet s;
-  for (const std::string& v : verdict)
-    if (v != "none") s.push_back(ParseEffects(v).front());
-  return s;
-}
-
 // C_D0, e and the shared effect parameters of a training fit, as FitStart::globals.
 std::map<std::string, double> Globals(const FitSummary& f) {
   std::map<std::string, double> g = {{"cd0", f.cd0}, {"e", f.e}};
@@ -88,13 +81,14 @@ HoldoutResult Holdout(const aircraft::AircraftSpec& ac, const std::vector<trajec
     }
     const GapReport r = Diagnose(ac, train, base, go);
     hf.verdict = r.verdict;
+    hf.chosen = r.chosen;
     hf.cd0 = r.base.cd0;
     hf.e = r.base.e;
     hf.cd0_after = r.after_fit.cd0;
     hf.e_after = r.after_fit.e;
     hf.reference = r.reference.per_step;
     hf.cross_validated = train.size() >= 3;
-    const EffectSet chosen = VerdictEffects(r.verdict);
+    const EffectSet& chosen = r.chosen;
     const std::vector<double> before = Withheld(ac, test, base, {}, r.base);
     const std::vector<double> after = chosen.empty() ? before : Withheld(ac, test, base, chosen, r.after_fit);
     for (size_t j = 0; j < test.size(); ++j) {
@@ -134,8 +128,8 @@ HoldoutResult Holdout(const aircraft::AircraftSpec& ac, const std::vector<trajec
   }
   bool any_none = false, all_same = true;
   for (const HoldoutFold& f : res.folds) {
-    any_none = any_none || f.verdict.front() == "none";
-    all_same = all_same && f.verdict == res.folds.front().verdict;
+    any_none = any_none || f.chosen.empty();
+    all_same = all_same && f.chosen == res.folds.front().chosen;
   }
   if (!all_same) res.notes.push_back("the training sets disagree on the verdict: the selection is not stable");
   if (any_none && all_same) res.notes.push_back("no effect selected on any training set: nothing to carry to the withheld flights (shrink 0)");

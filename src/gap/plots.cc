@@ -61,7 +61,7 @@ void PlotMisfitAltitude(internal::Gnuplot& gp, const GapReport& r) {
   if (r.steps_before.empty()) return gp.Fail("misfit_altitude.png: no steps");
   double top = 0;
   const std::string before = gp.Data("before.dat", BandMeans(r.steps_before, &top));
-  const bool have_after = r.verdict.front() != "none";
+  const bool have_after = !r.chosen.empty();
   const std::string after = have_after ? gp.Data("after.dat", BandMeans(r.steps_after, &top)) : "";
   const std::string ref = r.steps_reference.empty() ? "" : gp.Data("ref.dat", BandMeans(r.steps_reference, &top));
   std::ostringstream pts;
@@ -145,7 +145,7 @@ void PlotCandidates(internal::Gnuplot& gp, const GapReport& r) {
   double s_lo = 0, s_hi = 0, g_lo = 0, g_hi = 0;
   for (int i = 0; i < n; ++i) {
     const Candidate& c = r.candidates[i];
-    const bool chosen = std::find(r.verdict.begin(), r.verdict.end(), c.effect) != r.verdict.end();
+    const bool chosen = c.effects.size() == 1 && Contains(r.chosen, c.effects.front());
     const std::string label = c.effect + (c.applicable ? "" : " (n/a)") + (chosen ? " ✔" : "");
     const double score = c.applicable && c.cross_validated && std::isfinite(c.score) ? c.score : 0.0;
     const double gain = c.applicable && std::isfinite(c.cv_gain) ? c.cv_gain : 0.0;

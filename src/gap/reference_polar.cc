@@ -17,6 +17,8 @@ double LogDistance(double cd0) { return std::fabs(std::log(cd0 / kPublishedClean
 
 std::string Fmt(double v, int digits = 4) { return internal::Fixed(v, digits); }
 
+std::string Name(Effect e) { return ToString(e); }
+
 }  // namespace
 
 bool OutsidePublishedCleanSpan(double cd0) {
@@ -50,7 +52,7 @@ ReferencePolarCheck CheckReferencePolar(const FitSummary& base, const FitSummary
   for (const ReferenceCandidate& c : candidates) {
     if (!c.fit.converged || !c.fit_with_reference.converged || !(c.fit_with_reference.cd0 > 0)) continue;
     const double gain = base_with_reference.cost - c.fit_with_reference.cost;
-    r.posterior_gains.emplace_back(c.effect, gain);
+    r.posterior_gains.emplace_back(Name(c.effect), gain);
     if (!Implausible(c.fit_with_reference).empty()) continue;  // an implausible fit is no attribution
     // The attribution names the effect that lets the polar be an ordinary one: a
     // candidate whose C_D0 stays outside the published span under the published
@@ -64,26 +66,25 @@ ReferencePolarCheck CheckReferencePolar(const FitSummary& base, const FitSummary
   std::string separation;
   if (qualified.size() >= 2) {
     auto [second, second_gain] = qualified[1];
-    r.runner_up = second->effect;
+    r.runner_up = Name(second->effect);
     r.separated = best_gain - second_gain >= std::min(best->min_gain, second->min_gain);
     if (!r.separated) {
       // The data do not ask for the richer of the two: name the one adding fewer parameters.
       if (second->added_parameters < best->added_parameters) {
         std::swap(best, second);
         std::swap(best_gain, second_gain);
-        r.runner_up = second->effect;
+        r.runner_up = Name(second->effect);
       }
-      Effect a, b;
-      const ConfoundedFamily* family = FromString(best->effect, &a) ? FamilyOf(a) : nullptr;
-      if (family && FromString(second->effect, &b) && family == FamilyOf(b)) {
+      const ConfoundedFamily* family = FamilyOf(best->effect);
+      if (family && family == FamilyOf(second->effect)) {
         r.family = family->name;
         r.separated_by = family->separated_by;
       }
-      separation = "; " + second->effect + " saves about as much (" + Fmt(second_gain, 2) + "): " +
-                   (r.family.empty() ? best->effect + " is named as the one with fewer parameters, " + second->effect +
+      separation = "; " + Name(second->effect) + " saves about as much (" + Fmt(second_gain, 2) + "): " +
+                   (r.family.empty() ? Name(best->effect) + " is named as the one with fewer parameters, " + Name(second->effect) +
                                            " is not excluded"
                                      : "an effect of the '" + r.family + "' family lets the polar be an ordinary one, "
-                                       "these data do not say which (" + best->effect + " is named as the one with "
+                                       "these data do not say which (" + Name(best->effect) + " is named as the one with "
                                        "fewer parameters); " + r.separated_by + " would separate them");
     }
   }
@@ -93,13 +94,14 @@ ReferencePolarCheck CheckReferencePolar(const FitSummary& base, const FitSummary
               prior + " (half the likelihood-ratio bound of its added parameters)";
     return r;
   }
-  r.candidate = best->effect;
+  r.candidate = Name(best->effect);
+  r.candidate_effects = {best->effect};
   r.candidate_cd0 = best->fit.cd0;
   r.candidate_cd0_with_reference = best->fit_with_reference.cd0;
   r.posterior_gain = best_gain;
   const double before = LogDistance(base_with_reference.cd0);
   r.shrink = before > 0 ? 1.0 - LogDistance(best->fit_with_reference.cd0) / before : 0.0;
-  r.note += "; under the published prior on C_D0, " + prior + ", " + best->effect + " saves the most (" +
+  r.note += "; under the published prior on C_D0, " + prior + ", " + Name(best->effect) + " saves the most (" +
             Fmt(best_gain, 2) + " in -log posterior; C_D0 " + Fmt(base_with_reference.cd0) + " -> " +
             Fmt(best->fit_with_reference.cd0) + "): named on the reference polar, not on the residuals" + separation;
   return r;

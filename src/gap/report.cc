@@ -112,7 +112,7 @@ std::string GapJson(const GapReport& r) {
   j["misfit"]["after"] = MeasureJson(r.after);
   j["misfit"]["reference"] = MeasureJson(r.reference);
   j["verdict"]["effects"] = r.verdict;
-  j["verdict"]["basis"] = r.verdict_basis;
+  j["verdict"]["basis"] = ToString(r.verdict_basis);
   const ReferencePolarCheck& rp = r.reference_polar;
   json gains = json::object();
   for (const auto& [effect, gain] : rp.posterior_gains) gains[effect] = Num(gain);
@@ -192,7 +192,7 @@ std::string GapMarkdown(const GapReport& r, const std::vector<std::string>& plot
   s << "**Verdict:** ";
   for (size_t i = 0; i < r.verdict.size(); ++i) s << (i ? ", " : "") << "`" << r.verdict[i] << "`";
   s << "; gap after " << F(r.gap_after) << ", shrink " << F(100 * r.shrink, 0) << " %";
-  if (r.verdict_basis == "reference polar")
+  if (r.verdict_basis == VerdictBasis::kReferencePolar)
     s << " (named on the reference polar: with the published prior on C_D0, C_D0 "
       << F(r.reference_polar.base_cd0_with_reference, 4) << " -> " << F(r.reference_polar.candidate_cd0_with_reference, 4)
       << ", " << F(100 * r.reference_polar.shrink, 0) << " % of its distance to the published median closed)";

@@ -144,7 +144,7 @@ ValidationResult RunValidation(const ValidateOptions& o) {
       c.cd0_before = r.base.cd0;
       c.cd0_after = c.cd0_before;
       for (const Candidate& k : r.candidates) {
-        if (!r.verdict.empty() && k.effect == r.verdict.front()) c.cd0_after = k.fit.cd0;
+        if (!r.chosen.empty() && k.effects == EffectSet{r.chosen.front()}) c.cd0_after = k.fit.cd0;
         if (k.applicable) c.candidates.push_back({k.effect, k.score, k.cv_gain, k.in_sample_gain, k.lr_statistic, k.added_parameters});
       }
       c.score_threshold = r.score_threshold;

@@ -81,7 +81,8 @@ struct GapOptions {
 };
 
 struct Candidate {
-  std::string effect;              // vocabulary name, or "a+b" for a combination
+  std::string effect;              // vocabulary name, or "a+b" for a combination: for people
+  EffectSet effects;               // the same, for code: the effect, or a combination's in the order chosen
   double cv_gain = 0;              // cross-validated misfit gain per step (base - effect), penalised
   double cv_gain_se = 0;
   // Misfit per step the full-data fit removes against the model it extends
@@ -129,8 +130,24 @@ struct Separation {
   std::string family, separated_by;
 };
 
-// GapReport::verdict_basis when the base fit failed.
-inline constexpr const char* kBaseFitFailed = "base fit failed";
+// What a diagnosis's verdict rests on.
+enum class VerdictBasis {
+  kNone,            // no effect is named
+  kMisfit,          // the four tests on the misfit
+  kReferencePolar,  // no effect passes them, but one brings a C_D0 outside every published clean value
+                    // inside (reference_polar.h)
+  kBaseFitFailed,   // the base model's MAP did not converge: nothing was diagnosed
+};
+// "none", "misfit", "reference polar", "base fit failed": gap.json's verdict.basis.
+inline const char* ToString(VerdictBasis b) {
+  switch (b) {
+    case VerdictBasis::kMisfit: return "misfit";
+    case VerdictBasis::kReferencePolar: return "reference polar";
+    case VerdictBasis::kBaseFitFailed: return "base fit failed";
+    case VerdictBasis::kNone: break;
+  }
+  return "none";
+}
 
 struct GapReport {
   std::string typecode;
@@ -144,12 +161,9 @@ struct GapReport {
   double shrink = 0;                      // 1 - gap_after / gap_before (0 when no gap)
   double gap_se = 0;                      // its standard error (30-step blocks, both sets)
   bool gap_significant = false;
-  std::vector<std::string> verdict;       // ranked effect names, or {"none"}
-  // What the verdict rests on: "misfit" (the four tests), "reference polar"
-  // (no effect passes them but one brings a C_D0 outside every published clean
-  // value inside: reference_polar.h), kBaseFitFailed (the base model's MAP
-  // did not converge: nothing was diagnosed), or "none".
-  std::string verdict_basis = "none";
+  std::vector<std::string> verdict;       // ranked effect names, or {"none"}: for people and gap.json
+  EffectSet chosen;                       // the same for code: the ranked effects, empty for none
+  VerdictBasis verdict_basis = VerdictBasis::kNone;
   ReferencePolarCheck reference_polar;
   Separation separation;
   // Candidates that pass the misfit tests but are not identifiable

@@ -34,6 +34,7 @@ struct HoldoutFlight {
 struct HoldoutFold {
   std::vector<std::string> train, test;
   std::vector<std::string> verdict;   // the diagnosis of the training flights
+  EffectSet chosen;                   // the same for code (empty: none)
   double cd0 = 0, e = 0;              // training base polar (held fixed on the withheld flights)
   double cd0_after = 0, e_after = 0;  // training polar with the verdict's effects
   double reference = 0;               // training reference misfit per step

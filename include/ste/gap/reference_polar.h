@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "ste/aircraft/published_polars.h"
+#include "ste/gap/effects.h"
 #include "ste/gap/set_fit.h"
 #include "ste/model/model_options.h"
 
@@ -39,7 +40,7 @@ model::ModelOptions WithPublishedCd0Prior(model::ModelOptions options);
 // likelihood-ratio bound of the misfit tests for its added parameters (at least
 // one), since twice the saving in -log posterior plays the likelihood ratio's part.
 struct ReferenceCandidate {
-  std::string effect;
+  Effect effect = Effect::kWind;
   FitSummary fit, fit_with_reference;
   double min_gain = 0;
   int added_parameters = 1;
@@ -50,6 +51,7 @@ struct ReferencePolarCheck {
   double base_cd0 = NAN;
   double base_cd0_with_reference = NAN;  // the base fit's C_D0 with the published prior
   std::string candidate;    // the candidate named on the reference polar ("" if none qualifies)
+  EffectSet candidate_effects;  // the same, for code (empty if none qualifies)
   double candidate_cd0 = NAN;                 // its C_D0, fitted without the published prior
   double candidate_cd0_with_reference = NAN;  // and with it
   // Cost (negative log posterior) each candidate saves under the published

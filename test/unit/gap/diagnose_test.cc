@@ -73,7 +73,7 @@ TEST(Diagnose, NoEffectNoGap) {
   EXPECT_LT(std::fabs(r.gap_before), 3.0 * r.gap_se);
   ASSERT_EQ(r.verdict.size(), 1u);
   EXPECT_EQ(r.verdict[0], "none");
-  EXPECT_EQ(r.verdict_basis, "none");
+  EXPECT_EQ(r.verdict_basis, VerdictBasis::kNone);
   EXPECT_FALSE(r.reference_polar.applied) << r.reference_polar.note;  // a simulated C_D0 within the published span
   EXPECT_NEAR(r.score_threshold, ScoreThreshold(Options()), 1e-12);
 }
@@ -88,7 +88,7 @@ TEST(Diagnose, ABaseFitThatDidNotConvergeIsNotDiagnosed) {
     for (double& v : f.vs_obs_mps) v *= 1e6;
   const GapReport r = Diagnose(ac, flights, test::ConstantMassModel(), Options());
   EXPECT_FALSE(r.base.converged);
-  EXPECT_EQ(r.verdict_basis, kBaseFitFailed);
+  EXPECT_EQ(r.verdict_basis, VerdictBasis::kBaseFitFailed);
   ASSERT_EQ(r.verdict.size(), 1u);
   EXPECT_EQ(r.verdict[0], "none");
   EXPECT_TRUE(r.candidates.empty());
@@ -114,7 +114,7 @@ TEST(Diagnose, ThrustLevelWithoutAMarkIsNamedOnTheReferencePolar) {
   EXPECT_LT(r.base.cd0, kPublishedCleanCd0Low);
   ASSERT_FALSE(r.verdict.empty());
   EXPECT_EQ(r.verdict[0], "thrust") << r.reference_polar.note;
-  EXPECT_EQ(r.verdict_basis, "reference polar");  // no candidate passed the misfit tests
+  EXPECT_EQ(r.verdict_basis, VerdictBasis::kReferencePolar);  // no candidate passed the misfit tests
   EXPECT_GT(r.reference_polar.candidate_cd0_with_reference, r.reference_polar.base_cd0_with_reference);
   EXPECT_GT(r.reference_polar.shrink, 0.5);
   EXPECT_GT(r.after_fit.parameters.at("thrust_level"), 1.1);  // two-sided, towards the simulated 1.3

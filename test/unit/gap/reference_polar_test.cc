@@ -21,7 +21,9 @@ FitSummary Fit(double cd0, double cost = 100.0) {
 // A candidate whose own fit has C_D0 cd0 and whose refit with the published prior has
 // C_D0 cd0_ref at cost cost_ref.
 ReferenceCandidate Make(const std::string& effect, double cd0, double cd0_ref, double cost_ref, double min_gain = 0.0) {
-  return {effect, Fit(cd0), Fit(cd0_ref, cost_ref), min_gain};
+  Effect e;
+  EXPECT_TRUE(FromString(effect, &e)) << effect;
+  return {e, Fit(cd0), Fit(cd0_ref, cost_ref), min_gain};
 }
 
 TEST(ReferencePolar, NotAppliedInsideThePublishedSpan) {
