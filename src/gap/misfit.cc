@@ -42,15 +42,15 @@ std::vector<StepMisfit> Misfits(const model::SteModel& m, const double* x) {
     if (t.kind == model::ResidualTerm::kDragCoefficient) {
       s.sq[kDrag] += r[0] * r[0];
       s.r[kDrag] += r[0];
-    } else if (t.cost->num_residuals() == 2) {  // {h, V} observations
+    } else if (t.observes == model::ResidualTerm::kAltitudeAndSpeed) {
       s.sq[kAltitude] += r[0] * r[0];
       s.sq[kSpeed] += r[1] * r[1];
       s.r[kAltitude] += r[0];
       s.r[kSpeed] += r[1];
-    } else if (t.blocks.size() == 2 && t.blocks[1] == m.layout[t.flight].wind_block) {
+    } else if (t.observes == model::ResidualTerm::kGroundspeed) {
       s.sq[kSpeed] += r[0] * r[0];  // groundspeed against V + wind
       s.r[kSpeed] += r[0];
-    } else {
+    } else if (t.observes == model::ResidualTerm::kVerticalRate) {
       s.sq[kVerticalRate] += r[0] * r[0];
       s.r[kVerticalRate] += r[0];
     }

@@ -23,9 +23,10 @@ Eigen::SparseMatrix<double> GaussNewtonHessian(const SteLogDensity& base, const 
   // Accumulate J^T J term by term from the cost functions' block Jacobians.
   std::vector<Eigen::Triplet<double>> trip;
   std::vector<double> r(prog.max_residuals_per_term());
-  std::vector<std::vector<double>> jac(ModelProgram::kMaxBlocksPerTerm);
-  const double* params[ModelProgram::kMaxBlocksPerTerm];
-  double* jptr[ModelProgram::kMaxBlocksPerTerm];
+  const size_t max_blocks = static_cast<size_t>(prog.max_blocks_per_term());
+  std::vector<std::vector<double>> jac(max_blocks);
+  std::vector<const double*> params(max_blocks);
+  std::vector<double*> jptr(max_blocks);
   for (const ResidualTerm& t : prog.terms()) {
     if (t.kind == ResidualTerm::kLogTerm) continue;  // not a square: no Gauss-Newton curvature
     if (t.kind == ResidualTerm::kMapOnly) continue;  // not part of the density sampled
@@ -37,7 +38,7 @@ Eigen::SparseMatrix<double> GaussNewtonHessian(const SteLogDensity& base, const 
       jac[i].resize(static_cast<size_t>(nr) * b.size);
       jptr[i] = jac[i].data();
     }
-    if (!t.cost->Evaluate(params, r.data(), jptr)) continue;  // a failed term adds no curvature
+    if (!t.cost->Evaluate(params.data(), r.data(), jptr.data())) continue;  // a failed term adds no curvature
     for (int i = 0; i < nb; ++i) {
       const ParameterBlock& bi = prog.block(t.blocks[i]);
       for (int j = 0; j < nb; ++j) {

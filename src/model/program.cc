@@ -33,12 +33,11 @@ void ModelProgram::SetElementConstant(int block, int element) {
 }
 
 void ModelProgram::AddTerm(ceres::CostFunction* cost, std::vector<int> blocks, ResidualTerm::Kind kind, int flight,
-                           int step) {
+                           int step, ResidualTerm::Observes observes) {
   ResidualTerm t;
   t.cost.reset(cost);
   const auto& sizes = cost->parameter_block_sizes();
   if (sizes.size() != blocks.size()) throw std::invalid_argument("ModelProgram::AddTerm: block count mismatch");
-  if (blocks.size() > kMaxBlocksPerTerm) throw std::invalid_argument("ModelProgram::AddTerm: too many blocks");
   for (size_t i = 0; i < blocks.size(); ++i)
     if (blocks_.at(blocks[i]).size != sizes[i])
       throw std::invalid_argument("ModelProgram::AddTerm: block size mismatch for " + blocks_[blocks[i]].name);
@@ -50,15 +49,18 @@ void ModelProgram::AddTerm(ceres::CostFunction* cost, std::vector<int> blocks, R
   }
   t.flight = flight;
   t.step = step;
+  t.observes = observes;
   max_residuals_ = std::max(max_residuals_, cost->num_residuals());
+  max_blocks_ = std::max(max_blocks_, static_cast<int>(t.blocks.size()));
   terms_.push_back(std::move(t));
 }
 
 bool ModelProgram::TermResiduals(int term, const double* x, double* residuals) const {
   const ResidualTerm& t = terms_[term];
-  const double* params[kMaxBlocksPerTerm];
+  thread_local std::vector<const double*> params;
+  params.resize(t.blocks.size());
   for (size_t i = 0; i < t.blocks.size(); ++i) params[i] = x + blocks_[t.blocks[i]].offset;
-  if (!t.cost->Evaluate(params, residuals, nullptr)) return false;
+  if (!t.cost->Evaluate(params.data(), residuals, nullptr)) return false;
   for (int i = 0; i < t.cost->num_residuals(); ++i)
     if (!std::isfinite(residuals[i])) return false;
   return true;
@@ -97,11 +99,13 @@ bool ModelProgram::CostAndGradient(const double* x, double* cost, double* grad) 
 bool ModelProgram::AccumulateTerms(const double* x, const std::vector<int>& terms, double* cost,
                                    double* grad) const {
   thread_local std::vector<double> r, jac_storage;
+  thread_local std::vector<const double*> params;
+  thread_local std::vector<double*> jacobians;
   r.resize(max_residuals_);
-  jac_storage.resize(static_cast<size_t>(max_residuals_) * max_block_size_ * kMaxBlocksPerTerm);
+  jac_storage.resize(static_cast<size_t>(max_residuals_) * max_block_size_ * max_blocks_);
+  params.resize(max_blocks_);
+  jacobians.resize(max_blocks_);
   double sum = 0.0;
-  const double* params[kMaxBlocksPerTerm];
-  double* jacobians[kMaxBlocksPerTerm];
   for (int k : terms) {
     const ResidualTerm& t = terms_[k];
     const int nr = t.cost->num_residuals();
@@ -110,7 +114,7 @@ bool ModelProgram::AccumulateTerms(const double* x, const std::vector<int>& term
       params[i] = x + blocks_[t.blocks[i]].offset;
       jacobians[i] = jac_storage.data() + static_cast<size_t>(i) * max_residuals_ * max_block_size_;
     }
-    if (!t.cost->Evaluate(params, r.data(), grad ? jacobians : nullptr)) return false;
+    if (!t.cost->Evaluate(params.data(), r.data(), grad ? jacobians.data() : nullptr)) return false;
     const bool log_term = t.kind == ResidualTerm::kLogTerm;
     for (int j = 0; j < nr; ++j) {
       if (!std::isfinite(r[j])) return false;

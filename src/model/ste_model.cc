@@ -185,9 +185,11 @@ void BuildPaperFlight(SteModel& m, int fi) {
       const double mean[6] = {obs[0], 0.0, obs[2], obs[3], obs[4], obs[5]};
       const double sd[6] = {sig[0], 1.0, sig[2], sig[3], sig[4], sig[5]};
       m.program.mutable_initial()[m.program.block(sb).offset + 1] = 0.0;
-      m.program.AddTerm(NormalPrior<6>::Create(mean, sd), {sb}, ResidualTerm::kObservation, fi, static_cast<int>(t));
+      m.program.AddTerm(NormalPrior<6>::Create(mean, sd), {sb}, ResidualTerm::kObservation, fi, static_cast<int>(t),
+                        ResidualTerm::kPaperState);
     } else {
-      m.program.AddTerm(NormalPrior<6>::Create(obs, sig), {sb}, ResidualTerm::kObservation, fi, static_cast<int>(t));
+      m.program.AddTerm(NormalPrior<6>::Create(obs, sig), {sb}, ResidualTerm::kObservation, fi, static_cast<int>(t),
+                        ResidualTerm::kPaperState);
     }
     int mass_b = lay.mass_block;
     if (o.mass_model == MassModel::kPerStep) {
@@ -297,10 +299,11 @@ void BuildKinematicFlight(SteModel& m, int fi) {
     const double v_obs = trajectory::ObservedOr(f.tas_obs_mps, t, f.tas_mps[t]);
     const bool wind = lay.wind_block >= 0;  // the speed observed is groundspeed = V + w(h)
     const double mean[2] = {h_obs, v_obs}, sd[2] = {o.obs_sigma_h_m, wind ? 0.0 : o.obs_sigma_v_mps};
-    m.program.AddTerm(NormalPrior<2>::Create(mean, sd), {sb}, ResidualTerm::kObservation, fi, static_cast<int>(t));
+    m.program.AddTerm(NormalPrior<2>::Create(mean, sd), {sb}, ResidualTerm::kObservation, fi, static_cast<int>(t),
+                      ResidualTerm::kAltitudeAndSpeed);
     if (wind)
       m.program.AddTerm(WindSpeedObservation::Create(v_obs, o.obs_sigma_v_mps), {sb, lay.wind_block},
-                        ResidualTerm::kObservation, fi, static_cast<int>(t));
+                        ResidualTerm::kObservation, fi, static_cast<int>(t), ResidualTerm::kGroundspeed);
   }
   const double flap_alt_m = FlapAltitude(m, fi);
   for (size_t t = 0; t < n; ++t) {
@@ -314,7 +317,7 @@ void BuildKinematicFlight(SteModel& m, int fi) {
                       {prev, cur, next}, ResidualTerm::kSmoothness, fi, step);
     if (t < f.vs_obs_mps.size() && std::isfinite(f.vs_obs_mps[t]))
       m.program.AddTerm(VerticalRateObservation::Create(f.vs_obs_mps[t], o.obs_sigma_vs_mps, f.dt_s), {prev, next},
-                        ResidualTerm::kObservation, fi, step);
+                        ResidualTerm::kObservation, fi, step, ResidualTerm::kVerticalRate);
     if (o.mass_model == MassModel::kTied) {
       const aircraft::MassPrior p = m.aircraft.mass_prior();
       const double burned = lay.burned_kg[t];

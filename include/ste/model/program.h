@@ -37,6 +37,9 @@ struct ResidualTerm {
   // Laplace volume of the latent states, which makes the joint mode approximate
   // the marginal mode of C_D0, e and the masses); the sampler leaves it out.
   enum Kind { kDragCoefficient, kObservation, kSmoothness, kPrior, kLogTerm, kMapOnly } kind = kPrior;
+  // What a kObservation term observes: the misfit per observation channel
+  // (gap/misfit.h) is read from it. kPaperState: the paper model's six states.
+  enum Observes { kNothing, kAltitudeAndSpeed, kVerticalRate, kGroundspeed, kPaperState } observes = kNothing;
 };
 
 class ModelProgram;
@@ -45,7 +48,6 @@ std::vector<int> PosteriorTerms(const ModelProgram& program);
 
 class ModelProgram {
  public:
-  static constexpr int kMaxBlocksPerTerm = 12;
   // Adds a block and returns its index; initial values are appended to initial().
   int AddBlock(const std::string& name, const std::vector<double>& initial);
   void SetBounds(int block, int element, double lower, double upper);
@@ -55,7 +57,7 @@ class ModelProgram {
   // conditional mode); the block's other elements stay free.
   void SetElementConstant(int block, int element);
   void AddTerm(ceres::CostFunction* cost, std::vector<int> blocks, ResidualTerm::Kind kind, int flight = -1,
-               int step = -1);
+               int step = -1, ResidualTerm::Observes observes = ResidualTerm::kNothing);
 
   int num_parameters() const { return static_cast<int>(initial_.size()); }
   const std::vector<ParameterBlock>& blocks() const { return blocks_; }
@@ -64,6 +66,7 @@ class ModelProgram {
   std::vector<double>& mutable_initial() { return initial_; }
   const ParameterBlock& block(int i) const { return blocks_[i]; }
   int max_residuals_per_term() const { return max_residuals_; }
+  int max_blocks_per_term() const { return max_blocks_; }
 
   // 0.5 * sum r^2 at x. Returns false if any term cannot be evaluated.
   bool Cost(const double* x, double* cost) const;
@@ -87,6 +90,7 @@ class ModelProgram {
   std::vector<ResidualTerm> terms_;
   std::vector<double> initial_;
   int max_residuals_ = 0;
+  int max_blocks_ = 0;  // a term may have any number of blocks; buffers are sized by this
   int max_block_size_ = 0;
   bool has_log_terms_ = false;
 };
