@@ -570,16 +570,12 @@ std::string FormatTimestamp(double epoch_s) {
 
 // ---------------------------------------------------------------- reader
 
-RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const std::string& name, const CsvReadOptions& opts) {
-  std::string why;
-  if (!opts.Validate(&why)) throw std::invalid_argument("ReadTrajectoryCsv: invalid CsvReadOptions: " + why);
+namespace {
 
-  RawTrajectory raw;
-  raw.file = name;
-  CsvRecordReader reader(in, ',');
-  reader.set_multiline_quotes(false);  // no trajectory cell holds a line break: one row per line
-  reader.set_max_bytes(opts.max_file_bytes);
-
+// The header line: checked to be CSV text, its delimiter detected (or the one
+// given), its names trimmed and unique. Leaves `reader` at the first data row.
+std::vector<std::string> ReadHeader(CsvRecordReader& reader, const std::string& name, const CsvReadOptions& opts,
+                                    char* delimiter) {
   std::string first;
   if (!reader.PeekFirstLine(&first)) {
     if (reader.size_limit_hit()) throw DataError(name, 1, 0, FileTooLarge(opts.max_file_bytes));
@@ -595,8 +591,8 @@ RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const std::string& n
                                                 : "(is this a CSV text file?)"));
   }
   if (Trim(first).empty()) throw DataError(name, 1, 0, "empty file or blank header line (expected column names)");
-  const char delim = opts.delimiter ? opts.delimiter : DetectDelimiter(first);
-  reader.set_delimiter(delim);
+  *delimiter = opts.delimiter ? opts.delimiter : DetectDelimiter(first);
+  reader.set_delimiter(*delimiter);
 
   std::vector<std::string> header;
   reader.Next(&header);
@@ -604,19 +600,37 @@ RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const std::string& n
     throw DataError(name, 1, 0, "header has " + std::to_string(header.size()) + " columns (limit " +
                                     std::to_string(kMaxColumns) + "): is this a trajectory table?");
   for (auto& h : header) h = Trim(h);
-  {
-    std::unordered_map<std::string, size_t> first_column;  // linear in the number of columns
-    for (size_t j = 0; j < header.size(); ++j) {
-      if (header[j].empty()) continue;  // unnamed index columns from pandas
-      const auto [it, inserted] = first_column.emplace(header[j], j);
-      if (!inserted)
-        throw DataError(name, 1, static_cast<int>(j + 1),
-                        "duplicated column name " + Quoted(header[j]) + " (columns " + std::to_string(it->second + 1) +
-                            " and " + std::to_string(j + 1) + ")");
-    }
+  std::unordered_map<std::string, size_t> first_column;  // linear in the number of columns
+  for (size_t j = 0; j < header.size(); ++j) {
+    if (header[j].empty()) continue;  // unnamed index columns from pandas
+    const auto [it, inserted] = first_column.emplace(header[j], j);
+    if (!inserted)
+      throw DataError(name, 1, static_cast<int>(j + 1),
+                      "duplicated column name " + Quoted(header[j]) + " (columns " + std::to_string(it->second + 1) +
+                          " and " + std::to_string(j + 1) + ")");
   }
+  return header;
+}
 
-  // Resolve our columns to header indices.
+// One of our columns bound to a header index, with its unit.
+struct BoundColumn {
+  const ColumnDef* def;
+  int index;
+  UnitMap unit;
+  bool required;
+};
+
+struct ColumnBinding {
+  std::vector<BoundColumn> columns;
+  size_t timestamp = 0;          // index into columns
+  const BoundColumn* typecode = nullptr;
+};
+
+// Our columns found in the header: a name given in opts.columns, else the
+// exact spelling of an alias, else an alias in any case. @throw DataError for a
+// given name not found, or a required column missing.
+ColumnBinding BindColumns(const std::vector<std::string>& header, const std::string& name,
+                          const CsvReadOptions& opts) {
   const auto find_header = [&](const std::string& want) -> int {
     for (size_t i = 0; i < header.size(); ++i)
       if (header[i] == want) return static_cast<int>(i);
@@ -625,13 +639,7 @@ RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const std::string& n
       if (Lower(header[i]) == lw) return static_cast<int>(i);
     return -1;
   };
-  struct Bound {
-    const ColumnDef* def;
-    int index;
-    UnitMap unit;
-    bool required;
-  };
-  std::vector<Bound> bound;
+  ColumnBinding b;
   for (const auto& def : Columns()) {
     int idx = -1;
     auto it = opts.columns.find(def.name);
@@ -655,11 +663,11 @@ RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const std::string& n
     UnitMap unit = DefaultUnit(def.dim);
     auto u = opts.units.find(def.name);
     if (u != opts.units.end()) LookupUnit(def.dim, u->second, &unit);
-    bound.push_back({&def, idx, unit, false});
+    b.columns.push_back({&def, idx, unit, false});
   }
-  auto bound_of = [&](const char* n) -> Bound* {
-    for (auto& b : bound)
-      if (std::string(b.def->name) == n) return &b;
+  auto bound_of = [&](const char* n) -> BoundColumn* {
+    for (auto& c : b.columns)
+      if (std::string(c.def->name) == n) return &c;
     return nullptr;
   };
   std::vector<std::string> missing;
@@ -674,42 +682,70 @@ RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const std::string& n
   bound_of("timestamp")->required = true;
   bound_of("altitude")->required = true;
   (bound_of("groundspeed") ? bound_of("groundspeed") : bound_of("tas") ? bound_of("tas") : bound_of("cas"))->required = true;
-  Bound* ts_col = bound_of("timestamp");
-  Bound* type_col = bound_of("typecode");
+  b.timestamp = static_cast<size_t>(bound_of("timestamp") - b.columns.data());
+  b.typecode = bound_of("typecode");
+  return b;
+}
 
-  const bool decimal_comma = delim == ';';
-  std::vector<double> values(bound.size());
-  std::vector<std::string> row;
-  int n_records = 0;
-  int first_bad_line = 0, first_bad_col = 0;
-  std::string first_bad_what;
-  int typecode_line = 0;
-  double last_time = -INFINITY;
-  int last_time_line = 0;
-  std::map<std::string, int> first_line_of_bad_cell;
-  std::string other_icao24;
+// The data rows, one at a time, into a RawTrajectory: a row that cannot be
+// used is dropped and counted by reason, a cell that cannot be read in an
+// optional column is read as missing and counted; mixed aircraft types and
+// time going backwards are errors of the file.
+class RowReader {
+ public:
+  RowReader(const std::string& name, const std::vector<std::string>& header, const ColumnBinding& binding,
+            char delimiter, RawTrajectory* raw)
+      : name_(name), header_(header), b_(binding), decimal_comma_(delimiter == ';'), raw_(*raw),
+        values_(binding.columns.size()) {}
 
-  auto note_bad = [&](int line, int col, const std::string& what) {
-    if (first_bad_line == 0) {
-      first_bad_line = line;
-      first_bad_col = col;
-      first_bad_what = what;
-    }
-  };
-
-  while (reader.Next(&row)) {
-    const int line = reader.line();
+  void Read(const std::vector<std::string>& row, int line, const CsvRecordReader& reader) {
     if (reader.line_too_long()) {
-      ++n_records;
-      ++raw.dropped["line too long"];
-      note_bad(line, 0, "line longer than " + std::to_string(kMaxLineBytes) + " bytes");
-      continue;
+      ++n_records_;
+      ++raw_.dropped["line too long"];
+      NoteBad(line, 0, "line longer than " + std::to_string(kMaxLineBytes) + " bytes");
+      return;
     }
-    bool blank = true;
+    if (IsBlank(row)) return;  // blank or trailing empty lines
+    ++n_records_;
+    if (!Screened(row, line, reader)) return;
+    CheckTypecode(row, line);
+    if (!ParseCells(row, line)) return;
+    Append(row, line);
+  }
+
+  // The run's end: an error when no row was usable, and the warnings that count what was dropped.
+  void Finish() {
+    if (raw_.time_s.empty()) {
+      if (n_records_ == 0) throw DataError(name_, 1, 0, "header only: no data rows");
+      throw DataError(name_, first_bad_line_, first_bad_col_, "no usable row; first problem: " + first_bad_what_);
+    }
+    for (const auto& [reason, n] : raw_.bad_cells)
+      raw_.warnings.push_back(std::to_string(n) + " cell(s) with " + reason + " read as missing (first on line " +
+                              std::to_string(first_line_of_bad_cell_[reason]) + ")");
+    for (const auto& [reason, n] : raw_.dropped)
+      raw_.warnings.push_back(std::to_string(n) + " row(s) dropped: " + reason);
+    if (!other_icao24_.empty())
+      raw_.warnings.push_back("several icao24 addresses in one file (" + Quoted(raw_.icao24) + ", " +
+                              Quoted(other_icao24_) + ", ...): only the rows of " + Quoted(raw_.icao24) +
+                              ", the first, are used; give each aircraft its own file to fit the others");
+  }
+
+ private:
+  static bool IsBlank(const std::vector<std::string>& row) {
     for (const auto& f : row)
-      if (!Trim(f).empty()) { blank = false; break; }
-    if (blank) continue;  // blank or trailing empty lines
-    ++n_records;
+      if (!Trim(f).empty()) return false;
+    return true;
+  }
+
+  void NoteBad(int line, int col, const std::string& what) {
+    if (first_bad_line_ != 0) return;
+    first_bad_line_ = line;
+    first_bad_col_ = col;
+    first_bad_what_ = what;
+  }
+
+  // A row of text with the header's number of fields; false (dropped) otherwise.
+  bool Screened(const std::vector<std::string>& row, int line, const CsvRecordReader& reader) {
     bool has_binary = false;
     for (const auto& f : row)
       if (HasControlBytes(f)) { has_binary = true; break; }
@@ -717,132 +753,171 @@ RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const std::string& n
       const std::string reason = has_binary                       ? "binary data"
                                  : reader.quoted_field_too_long() ? "quoted field too long"
                                                                   : "unterminated quote";
-      ++raw.dropped[reason];
-      note_bad(line, 0, reason);
-      continue;
+      ++raw_.dropped[reason];
+      NoteBad(line, 0, reason);
+      return false;
     }
-    if (row.size() != header.size()) {
-      ++raw.dropped["wrong number of fields"];
-      note_bad(line, 0,
-               "wrong number of fields: " + std::to_string(row.size()) + " instead of " +
-                   std::to_string(header.size()));
-      continue;
+    if (row.size() != header_.size()) {
+      ++raw_.dropped["wrong number of fields"];
+      NoteBad(line, 0,
+              "wrong number of fields: " + std::to_string(row.size()) + " instead of " +
+                  std::to_string(header_.size()));
+      return false;
     }
-    // Typecode consistency is a property of the file, checked on every row.
-    if (type_col) {
-      const std::string tc = Trim(row[type_col->index]);
-      if (!tc.empty()) {
-        if (raw.typecode.empty()) {
-          raw.typecode = tc;
-          typecode_line = line;
-        } else if (Upper(tc) != Upper(raw.typecode)) {  // designators are case-insensitive
-          throw DataError(name, line, type_col->index + 1,
-                          "mixed aircraft types: typecode " + Quoted(tc) + " here, " + Quoted(raw.typecode) +
-                              " since line " +
-                              std::to_string(typecode_line) + " (one aircraft per file)");
-        }
-      }
-    }
-    bool drop = false;
-    for (size_t k = 0; k < bound.size() && !drop; ++k) {
-      const Bound& b = bound[k];
-      const std::string& cell = row[b.index];
-      const int col = b.index + 1;
-      const std::string label = b.def->name;
-      if (b.def->kind == Kind::kText) {
-        const std::string v = Trim(cell);
-        std::string& dst = raw.*(b.def->text_target);
-        if (dst.empty()) {
-          dst = v;
-        } else if (label == "icao24" && !v.empty() && Upper(v) != Upper(dst)) {
-          // Another aircraft's row (a file of several, or two interleaved): a
-          // climb is one aircraft's, so only the first address's rows are used.
-          if (other_icao24.empty()) other_icao24 = v;
-          ++raw.dropped["another aircraft (icao24 other than the file's first)"];
-          drop = true;
-        }
-        continue;
-      }
-      if (b.def->kind == Kind::kTime) {
-        const std::string s = Trim(cell);
-        double t;
-        if (s.empty()) {
-          ++raw.dropped["missing timestamp"];
-          note_bad(line, col, "missing timestamp");
-          drop = true;
-        } else if (b.unit.epoch_ms ? ParseNumber(s, false, &t) != NumParse::kOk : !ParseTimestamp(s, &t)) {
-          ++raw.dropped["invalid timestamp"];
-          note_bad(line, col, "invalid timestamp " + Quoted(s) + " in column " + std::to_string(col) + " (" +
-                                  header[b.index] + ")");
-          drop = true;
-        } else {
-          values[k] = b.unit.epoch_ms ? t / 1000.0 : t;
-        }
-        continue;
-      }
-      double v;
-      switch (ParseNumber(cell, decimal_comma, &v)) {
-        case NumParse::kOk:
-          values[k] = b.unit.scale * v + b.unit.offset;
-          break;
-        case NumParse::kMissing:
-          values[k] = trajectory::kMissing;
-          break;
-        case NumParse::kNonFinite: {
-          values[k] = trajectory::kMissing;
-          const std::string reason = "non-finite " + label;
-          if (++raw.bad_cells[reason] == 1) first_line_of_bad_cell[reason] = line;
-          break;
-        }
-        case NumParse::kGarbage:
-          if (b.required) {
-            ++raw.dropped["non-numeric " + label];
-            note_bad(line, col, "non-numeric " + label + " " + Quoted(Trim(cell)) + " in column " +
-                                    std::to_string(col) + " (" + header[b.index] + ")");
-            drop = true;
-          } else {
-            values[k] = trajectory::kMissing;
-            const std::string reason = "non-numeric " + label;
-            if (++raw.bad_cells[reason] == 1) first_line_of_bad_cell[reason] = line;
-          }
-          break;
-      }
-    }
-    if (drop) continue;
-    const size_t ts_k = static_cast<size_t>(ts_col - bound.data());
-    const double t = values[ts_k];
-    if (t < last_time) {
-      std::ostringstream msg;
-      msg.precision(15);
-      msg << "timestamp goes backwards: " << Quoted(Trim(row[ts_col->index])) << " is " << (last_time - t)
-          << " s before the row on line " << last_time_line << " (rows must be sorted by time)";
-      throw DataError(name, line, ts_col->index + 1, msg.str());
-    }
-    if (t == last_time) {
-      ++raw.dropped["duplicate timestamp"];
-      continue;
-    }
-    last_time = t;
-    last_time_line = line;
-    raw.line.push_back(line);
-    for (size_t k = 0; k < bound.size(); ++k)
-      if (bound[k].def->target) (raw.*(bound[k].def->target)).push_back(values[k]);
+    return true;
   }
 
-  if (reader.size_limit_hit()) throw DataError(name, reader.line() + 1, 0, FileTooLarge(opts.max_file_bytes));
-  if (raw.time_s.empty()) {
-    if (n_records == 0) throw DataError(name, 1, 0, "header only: no data rows");
-    throw DataError(name, first_bad_line, first_bad_col, "no usable row; first problem: " + first_bad_what);
+  // Typecode consistency is a property of the file, checked on every row.
+  void CheckTypecode(const std::vector<std::string>& row, int line) {
+    if (!b_.typecode) return;
+    const std::string tc = Trim(row[b_.typecode->index]);
+    if (tc.empty()) return;
+    if (raw_.typecode.empty()) {
+      raw_.typecode = tc;
+      typecode_line_ = line;
+    } else if (Upper(tc) != Upper(raw_.typecode)) {  // designators are case-insensitive
+      throw DataError(name_, line, b_.typecode->index + 1,
+                      "mixed aircraft types: typecode " + Quoted(tc) + " here, " + Quoted(raw_.typecode) +
+                          " since line " + std::to_string(typecode_line_) + " (one aircraft per file)");
+    }
   }
-  for (const auto& [reason, n] : raw.bad_cells)
-    raw.warnings.push_back(std::to_string(n) + " cell(s) with " + reason + " read as missing (first on line " +
-                           std::to_string(first_line_of_bad_cell[reason]) + ")");
-  for (const auto& [reason, n] : raw.dropped)
-    raw.warnings.push_back(std::to_string(n) + " row(s) dropped: " + reason);
-  if (!other_icao24.empty())
-    raw.warnings.push_back("several icao24 addresses in one file (" + Quoted(raw.icao24) + ", " +
-                           Quoted(other_icao24) + ", ...): only the rows of " + Quoted(raw.icao24) +
-                           ", the first, are used; give each aircraft its own file to fit the others");
+
+  // The row's cells into values_ (text columns into raw_); false when the row is dropped.
+  bool ParseCells(const std::vector<std::string>& row, int line) {
+    for (size_t k = 0; k < b_.columns.size(); ++k) {
+      const BoundColumn& c = b_.columns[k];
+      const std::string& cell = row[c.index];
+      const bool ok = c.def->kind == Kind::kText   ? ReadText(c, cell)
+                      : c.def->kind == Kind::kTime ? ReadTime(c, cell, line, &values_[k])
+                                                   : ReadNumber(c, cell, line, &values_[k]);
+      if (!ok) return false;
+    }
+    return true;
+  }
+
+  bool ReadText(const BoundColumn& c, const std::string& cell) {
+    const std::string v = Trim(cell);
+    std::string& dst = raw_.*(c.def->text_target);
+    if (dst.empty()) {
+      dst = v;
+    } else if (c.def->text_target == &RawTrajectory::icao24 && !v.empty() && Upper(v) != Upper(dst)) {
+      // Another aircraft's row (a file of several, or two interleaved): a
+      // climb is one aircraft's, so only the first address's rows are used.
+      if (other_icao24_.empty()) other_icao24_ = v;
+      ++raw_.dropped["another aircraft (icao24 other than the file's first)"];
+      return false;
+    }
+    return true;
+  }
+
+  bool ReadTime(const BoundColumn& c, const std::string& cell, int line, double* value) {
+    const std::string s = Trim(cell);
+    const int col = c.index + 1;
+    double t;
+    if (s.empty()) {
+      ++raw_.dropped["missing timestamp"];
+      NoteBad(line, col, "missing timestamp");
+      return false;
+    }
+    if (c.unit.epoch_ms ? ParseNumber(s, false, &t) != NumParse::kOk : !ParseTimestamp(s, &t)) {
+      ++raw_.dropped["invalid timestamp"];
+      NoteBad(line, col, "invalid timestamp " + Quoted(s) + " in column " + std::to_string(col) + " (" +
+                             header_[c.index] + ")");
+      return false;
+    }
+    *value = c.unit.epoch_ms ? t / 1000.0 : t;
+    return true;
+  }
+
+  bool ReadNumber(const BoundColumn& c, const std::string& cell, int line, double* value) {
+    const std::string label = c.def->name;
+    const int col = c.index + 1;
+    double v;
+    switch (ParseNumber(cell, decimal_comma_, &v)) {
+      case NumParse::kOk:
+        *value = c.unit.scale * v + c.unit.offset;
+        break;
+      case NumParse::kMissing:
+        *value = trajectory::kMissing;
+        break;
+      case NumParse::kNonFinite:
+        *value = trajectory::kMissing;
+        CountBadCell("non-finite " + label, line);
+        break;
+      case NumParse::kGarbage:
+        if (c.required) {
+          ++raw_.dropped["non-numeric " + label];
+          NoteBad(line, col, "non-numeric " + label + " " + Quoted(Trim(cell)) + " in column " + std::to_string(col) +
+                                 " (" + header_[c.index] + ")");
+          return false;
+        }
+        *value = trajectory::kMissing;
+        CountBadCell("non-numeric " + label, line);
+        break;
+    }
+    return true;
+  }
+
+  void CountBadCell(const std::string& reason, int line) {
+    if (++raw_.bad_cells[reason] == 1) first_line_of_bad_cell_[reason] = line;
+  }
+
+  // A parsed row appended in time order; a repeated instant is dropped.
+  void Append(const std::vector<std::string>& row, int line) {
+    const BoundColumn& ts = b_.columns[b_.timestamp];
+    const double t = values_[b_.timestamp];
+    if (t < last_time_) {
+      std::ostringstream msg;
+      msg.precision(15);
+      msg << "timestamp goes backwards: " << Quoted(Trim(row[ts.index])) << " is " << (last_time_ - t)
+          << " s before the row on line " << last_time_line_ << " (rows must be sorted by time)";
+      throw DataError(name_, line, ts.index + 1, msg.str());
+    }
+    if (t == last_time_) {
+      ++raw_.dropped["duplicate timestamp"];
+      return;
+    }
+    last_time_ = t;
+    last_time_line_ = line;
+    raw_.line.push_back(line);
+    for (size_t k = 0; k < b_.columns.size(); ++k)
+      if (b_.columns[k].def->target) (raw_.*(b_.columns[k].def->target)).push_back(values_[k]);
+  }
+
+  const std::string& name_;
+  const std::vector<std::string>& header_;
+  const ColumnBinding& b_;
+  const bool decimal_comma_;
+  RawTrajectory& raw_;
+  std::vector<double> values_;
+  int n_records_ = 0;
+  int first_bad_line_ = 0, first_bad_col_ = 0;
+  std::string first_bad_what_;
+  int typecode_line_ = 0;
+  double last_time_ = -INFINITY;
+  int last_time_line_ = 0;
+  std::map<std::string, int> first_line_of_bad_cell_;
+  std::string other_icao24_;
+};
+
+}  // namespace
+
+RawTrajectory ReadTrajectoryCsvFromStream(std::istream& in, const std::string& name, const CsvReadOptions& opts) {
+  std::string why;
+  if (!opts.Validate(&why)) throw std::invalid_argument("ReadTrajectoryCsv: invalid CsvReadOptions: " + why);
+  RawTrajectory raw;
+  raw.file = name;
+  CsvRecordReader reader(in, ',');
+  reader.set_multiline_quotes(false);  // no trajectory cell holds a line break: one row per line
+  reader.set_max_bytes(opts.max_file_bytes);
+  char delimiter = ',';
+  const std::vector<std::string> header = ReadHeader(reader, name, opts, &delimiter);
+  const ColumnBinding binding = BindColumns(header, name, opts);
+  RowReader rows(name, header, binding, delimiter, &raw);
+  std::vector<std::string> row;
+  while (reader.Next(&row)) rows.Read(row, reader.line(), reader);
+  if (reader.size_limit_hit()) throw DataError(name, reader.line() + 1, 0, FileTooLarge(opts.max_file_bytes));
+  rows.Finish();
   return raw;
 }
 

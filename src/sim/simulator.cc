@@ -739,7 +739,10 @@ uint64_t FlightSeed(uint64_t seed, int index) {
 
 // ----- Simulation -----------------------------------------------------------------------------
 
-SimulatedFlight SimulateClimb(const aircraft::AircraftSpec& ac, const SimOptions& opt_in) {
+namespace {
+
+// The aircraft and the options can be simulated together. @throw std::invalid_argument naming why not.
+void CheckCanSimulate(const aircraft::AircraftSpec& ac, const SimOptions& opt_in) {
   std::string why;
   if (!opt_in.Validate(&why)) throw std::invalid_argument("SimulateClimb: " + why);
   std::string a = opt_in.typecode, b = ac.typecode;
@@ -754,38 +757,19 @@ SimulatedFlight SimulateClimb(const aircraft::AircraftSpec& ac, const SimOptions
     throw std::invalid_argument("SimulateClimb: fuelburn needs the ICAO climb-out fuel flow of engine '" +
                                 ac.engine.name + "', which the database lacks");
 
-  SimulatedFlight out;
-  out.options = opt_in;
-  SimOptions& opt = out.options;
-  opt.typecode = ac.typecode;
-  if (opt.icao24.empty()) opt.icao24 = HexIcao(opt.seed);
-  if (opt.callsign.empty()) opt.callsign = SimCallsign(opt.seed);
-  opt.start_epoch_s = std::round(opt.start_epoch_s);
-  out.schedule = opt.schedule;
-  const SpeedSchedule& sched = out.schedule;
+}
 
-  Rng rng_obs(SubSeed(opt.seed, 1));
-  Rng rng_eff(SubSeed(opt.seed, 2));
-
-  Model model(ac, opt, sched);
-  out.k = model.k();
-  EffectRecord& rec = out.effects;
-  rec.effects = opt.effects;
-  rec.total_dT_K = model.dT();
-  rec.thrust_factor_effective = model.thrust_factor();
-  const double h0 = opt.start_alt_ft * kFoot_m, h_end = opt.end_alt_ft * kFoot_m;
-  // Drawn always, so that switching effects on or off leaves the other draws unchanged.
-  const double bank_u = Uniform01(rng_eff);
-  if (opt.effects.bank_rad != 0) rec.bank_trigger_alt_m = h0 + (0.15 + 0.40 * bank_u) * (h_end - h0);
-
-  // Initial state.
-  State s;
+// The state and mode at the start altitude: speed schedule segments already
+// completed there are skipped, and flaps already retracted are up.
+void StartState(const SimOptions& opt, const SpeedSchedule& sched, const Model& model, State* state, Mode* mode_out) {
+  const double h0 = opt.start_alt_ft * kFoot_m;
+  State& s = *state;
+  Mode& mode = *mode_out;
   s.h = h0;
   s.z = h0;
   s.m = opt.mass_kg;
   s.psi = opt.start_heading_deg * kDeg_rad;
   s.v = TasOfCas(sched.initial_cas_mps, h0, model.dT(), nullptr);
-  Mode mode;
   mode.flaps = opt.effects.config_dcd0 != 0 || opt.effects.config_k_factor != 1.0;
   {
     // Skip segments already completed at the start (e.g. start above the acceleration altitude).
@@ -800,11 +784,17 @@ SimulatedFlight SimulateClimb(const aircraft::AircraftSpec& ac, const SimOptions
       s.v = TasOfCas(sched.segments[mode.segment].cas_mps, h0, model.dT(), nullptr);
     if (mode.flaps && h0 >= opt.effects.config_retract_alt_m) mode.flaps = false;
   }
-  if (mode.flaps) rec.config_retract_time_s = kNaN;
+}
 
+// The truth, on the grid t_k = k dt from the start to above the end altitude,
+// with the effects' times recorded. @throw std::runtime_error if the type
+// cannot fly the schedule or does not reach the end altitude in time.
+void IntegrateClimb(const SimOptions& opt, Model& model, State s, Mode mode, SimulatedFlight* out) {
+  const double h_end = opt.end_alt_ft * kFoot_m;
+  EffectRecord& rec = out->effects;
   // Integrate on the grid t_k = k dt.
   const double dt = opt.integration_dt_s;
-  TruthSeries& tr = out.truth;
+  TruthSeries& tr = out->truth;
   bool was_flaps = mode.flaps;
   for (long k = 0;; ++k) {
     const double t_rel = static_cast<double>(k) * dt;
@@ -829,12 +819,18 @@ SimulatedFlight SimulateClimb(const aircraft::AircraftSpec& ac, const SimOptions
     model.Step(t_rel, dt, &s, &mode);
   }
   rec.fuel_burnt_kg = tr.mass_kg.front() - tr.mass_kg.back();
+}
 
-  // ----- Observations.
+// The ADS-B (and optional Mode S) observations of the truth: irregular
+// updates with jitter and gaps, noise, quantisation and a stream's lag. A
+// fixed number of draws per update, so that options leave the other draws alone.
+void ObserveClimb(const aircraft::AircraftSpec& ac, const SimOptions& opt, Rng& rng_obs, SimulatedFlight* out) {
+  const TruthSeries& tr = out->truth;
+  const double dt = opt.integration_dt_s;
   const ObservationOptions& o = opt.obs;
   const bool q = o.quantise;
   TruthInterp interp(tr, dt);
-  trajectory::RawTrajectory& raw = out.observed;
+  trajectory::RawTrajectory& raw = out->observed;
   raw.typecode = ac.typecode;
   raw.icao24 = opt.icao24;
   raw.callsign = opt.callsign;
@@ -886,12 +882,48 @@ SimulatedFlight SimulateClimb(const aircraft::AircraftSpec& ac, const SimOptions
     }
     if (o.roll)  // quantised only: a noise draw here would change every other simulated column
       raw.roll_rad.push_back(Quantise(interp.At(tr.bank_rad, t) / kDeg_rad, o.roll_step_deg, q) * kDeg_rad);
-    out.mass_at_obs_kg.push_back(interp.At(tr.mass_kg, t));
+    out->mass_at_obs_kg.push_back(interp.At(tr.mass_kg, t));
 
     double step_s = opt.obs_interval_s + o.interval_jitter_s * (2.0 * u_jit - 1.0);
     if (u_gap < o.gap_probability) step_s += o.gap_min_s + (o.gap_max_s - o.gap_min_s) * u_len;
     t_ms += std::max(1L, std::lround(step_s * 1000.0));
   }
+}
+
+}  // namespace
+
+SimulatedFlight SimulateClimb(const aircraft::AircraftSpec& ac, const SimOptions& opt_in) {
+  CheckCanSimulate(ac, opt_in);
+  SimulatedFlight out;
+  out.options = opt_in;
+  SimOptions& opt = out.options;
+  opt.typecode = ac.typecode;
+  if (opt.icao24.empty()) opt.icao24 = HexIcao(opt.seed);
+  if (opt.callsign.empty()) opt.callsign = SimCallsign(opt.seed);
+  opt.start_epoch_s = std::round(opt.start_epoch_s);
+  out.schedule = opt.schedule;
+  const SpeedSchedule& sched = out.schedule;
+
+  Rng rng_obs(SubSeed(opt.seed, 1));
+  Rng rng_eff(SubSeed(opt.seed, 2));
+
+  Model model(ac, opt, sched);
+  out.k = model.k();
+  EffectRecord& rec = out.effects;
+  rec.effects = opt.effects;
+  rec.total_dT_K = model.dT();
+  rec.thrust_factor_effective = model.thrust_factor();
+  const double h0 = opt.start_alt_ft * kFoot_m, h_end = opt.end_alt_ft * kFoot_m;
+  // Drawn always, so that switching effects on or off leaves the other draws unchanged.
+  const double bank_u = Uniform01(rng_eff);
+  if (opt.effects.bank_rad != 0) rec.bank_trigger_alt_m = h0 + (0.15 + 0.40 * bank_u) * (h_end - h0);
+
+  State s;
+  Mode mode;
+  StartState(opt, sched, model, &s, &mode);
+  if (mode.flaps) rec.config_retract_time_s = kNaN;
+  IntegrateClimb(opt, model, s, mode, &out);
+  ObserveClimb(ac, opt, rng_obs, &out);
   return out;
 }
 
