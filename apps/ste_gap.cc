@@ -65,7 +65,7 @@ void AddOptions(CLI::App& app, GapCli* c) {
   app.add_flag("--force", c->force, "Write into --out even if it holds files ste_gap did not write (they are kept)");
   cli::AddAircraftTableOptions(app, &c->aircraft_file, &c->engines_file);
   cli::AddThrustLevelOptions(app, &c->thrust_cli);
-  app.add_option("--effects", c->effects, "Candidate effects, comma-separated (default: all)");
+  app.add_option("--effects", c->effects, "Candidate effects, comma-separated (default: all):\n" + gap::EffectVocabulary());
   app.add_option("--folds", go.folds, "Cross-validation folds over flights")
       ->check(CLI::Range(2, 100))
       ->capture_default_str();
@@ -208,7 +208,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "ste_gap: diagnose the sim-to-real gap of the kinematic STE model on ADS-B climbs: measure how far the\n"
       "flights are from flights simulated from the fitted model, locate the misfit, fit each candidate effect\n"
-      "(wind, temperature, derate, thrust, bank, config, fuelburn, lag, compressibility), score it by cross-validation\n"
+      "(" + gap::ToString(gap::AllEffects(), ", ") + "), score it by cross-validation\n"
       "over flights and report the effect(s) that explain the gap. Writes DIR/gap.json and DIR/report.md.\n"
       "Exit codes: 0 ok, 64 bad options, 65 bad data, 66 no input, 70 internal error or a base fit that did not\n"
       "converge (gap.json says so), 71 a resource limit, 73 cannot write (or --out\n"

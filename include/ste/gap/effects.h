@@ -17,12 +17,46 @@ namespace ste::gap {
 enum class Effect { kWind, kTemperature, kDerate, kThrust, kBank, kConfig, kFuelBurn, kLag, kCompressibility };
 using EffectSet = std::vector<Effect>;
 
+// Effects that trade against each other, and against the masses and C_D0, in
+// a climb: ADS-B data may show that one of them is there without telling which.
+struct ConfoundedFamily {
+  const char* name;
+  const char* separated_by;  // the data that would tell the members apart
+};
+
+// A parameter an effect adds, as it appears in FitSummary::parameters, with
+// the prior its fitted value is judged against (the model's table,
+// model/effect_priors.h): Normal(mean, sd); for the thrust level log f ~
+// Normal(log f_base, sd) about the base model's level; none for a lag, a
+// shift found by search that the plausibility check bounds.
+struct EffectParameter {
+  const char* name;
+  enum Prior { kNormal, kLogAboutBaseLevel, kNoPrior } prior;
+  double mean, sd;
+};
+
+// Everything the diagnosis and its outputs say about one effect, in one row.
+struct EffectInfo {
+  Effect effect;
+  const char* name;     // the vocabulary name (--effects, gap.json)
+  const char* summary;  // one line for --help and the docs
+  std::vector<EffectParameter> parameters;
+  const ConfoundedFamily* family;  // nullptr: a shape of its own
+};
+// The effects in their order (wind, temperature, derate, thrust, bank,
+// config, fuelburn, lag, compressibility); AllEffects, ToString, FromString,
+// FamilyOf, PriorDistance and EffectVocabulary read it.
+const std::vector<EffectInfo>& EffectTable();
+const EffectInfo& Info(Effect e);
+// "name: summary" per effect, one per line, for --help.
+std::string EffectVocabulary();
+
 // wind, temperature, derate, thrust, bank, config, fuelburn, lag, compressibility (this order).
 const std::vector<Effect>& AllEffects();
 const char* ToString(Effect e);
 bool FromString(const std::string& name, Effect* e);
-// "wind+bank"; "none" for the empty set.
-std::string ToString(const EffectSet& s);
+// "wind+bank"; "none" for the empty set; `separator` between the names.
+std::string ToString(const EffectSet& s, const char* separator = "+");
 // Comma-separated names. @throw std::invalid_argument naming an unknown effect.
 EffectSet ParseEffects(const std::string& list);
 
@@ -31,20 +65,11 @@ model::ModelOptions WithEffects(const model::ModelOptions& base, const EffectSet
 bool Contains(const EffectSet& s, Effect e);
 
 // How many prior sd the fitted value of an effect parameter (a key of
-// FitSummary::parameters) lies from its prior mean, from the model's prior
-// table (model::EffectPrior). The thrust level's prior is on its log, about the
-// base model's level. The wind at 10,000 ft is w0 + w1, whose prior sd is
-// sqrt(2) that of each. NaN for `lag_s`: a shift found by search, with no prior
-// (the plausibility check bounds it). @throw std::invalid_argument for a name
-// no effect has.
+// FitSummary::parameters) lies from its prior mean (EffectParameter): the wind
+// at 10,000 ft is w0 + w1, whose prior sd is sqrt(2) that of each; NaN for
+// `lag_s`. @throw std::invalid_argument for a name no effect has.
 double PriorDistance(const std::string& parameter, double value, const model::ModelOptions& base);
 
-// Effects that trade against each other, and against the masses and C_D0, in
-// a climb: ADS-B data may show that one of them is there without telling which.
-struct ConfoundedFamily {
-  const char* name;
-  const char* separated_by;  // the data that would tell the members apart
-};
 // The family of `e`, or nullptr for an effect with a shape of its own.
 const ConfoundedFamily* FamilyOf(Effect e);
 

@@ -1,9 +1,13 @@
 // Effect vocabulary parsing and the stream shifts of the lag candidate.
 #include "ste/gap/effects.h"
+#include "ste/gap/set_fit.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
+#include <string>
+#include <vector>
 
 namespace ste::gap {
 namespace {
@@ -87,6 +91,25 @@ TEST(Effects, PriorDistanceUsesEachParametersOwnPrior) {
   EXPECT_NEAR(PriorDistance("wind_10000ft_mps", 30.0, base), 2.0 / std::sqrt(2.0), 1e-12);  // w0 + w1
   EXPECT_TRUE(std::isnan(PriorDistance("lag_s", 30.0, base)));
   EXPECT_THROW(PriorDistance("wind_mps", 1.0, base), std::invalid_argument);
+}
+
+// One row per effect, in the enum's order, with unique names; the parameters
+// the fits report (set_fit.h's shared blocks, the per-flight ones) each have a
+// row, so none is judged against another's prior.
+TEST(Effects, TheTableCoversEveryEffectAndEveryReportedParameter) {
+  const auto& table = EffectTable();
+  ASSERT_EQ(table.size(), static_cast<size_t>(Effect::kCompressibility) + 1);
+  std::set<std::string> names, parameters;
+  for (size_t k = 0; k < table.size(); ++k) {
+    EXPECT_EQ(static_cast<size_t>(table[k].effect), k);
+    EXPECT_TRUE(names.insert(table[k].name).second) << table[k].name;
+    EXPECT_FALSE(std::string(table[k].summary).empty());
+    for (const EffectParameter& p : table[k].parameters) EXPECT_TRUE(parameters.insert(p.name).second) << p.name;
+  }
+  std::vector<std::string> reported = SharedBlockNames();
+  for (const char* n : {"dT_K", "wind_sea_level_mps", "wind_10000ft_mps", "lag_s"}) reported.push_back(n);
+  for (const std::string& n : reported) EXPECT_EQ(parameters.count(n), 1u) << n;
+  EXPECT_NE(EffectVocabulary().find("compressibility: "), std::string::npos);
 }
 
 }  // namespace
