@@ -82,7 +82,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   wc.note = text(11);
   r.wind_checks = {wc};
   r.verdict = {text(12)};
-  r.verdict_basis = text(13);
+  r.verdict_basis = static_cast<ste::gap::VerdictBasis>(text(13).size() % 4);  // a code now, not text
   r.reference_polar.note = text(14);
   CheckJson(ste::gap::GapJson(r));
   Require(IsValidUtf8(ste::gap::GapMarkdown(r, {text(15)})));
