@@ -47,6 +47,29 @@ static_assert(kDrag == 0, "kScaledChannel is in Channel order");
 // Threads for the independent fits of the candidates and of each greedy step.
 constexpr int kWorkers = 2;
 
+// One or two flights are scored in sample, not cross-validated: a candidate
+// must then gain this many times the share a cross-validated one must.
+constexpr double kInSampleGainFactor = 3.0;
+// A gain below this share of the base misfit per step is no mark on the
+// residuals (and a base refit that removes more is worth a note).
+constexpr double kNegligibleGainShare = 0.01;
+// A held-out score below this is no mark; a parameter this many prior sd from
+// its prior mean is reported as moving against its prior.
+constexpr double kNoMarkScore = 2.0;
+constexpr double kPriorShiftSd = 2.0;
+// A turn: a track rate above this (bank needs one to leave a mark).
+constexpr double kTurnRate_degps = 0.5;
+// The reference flights: the fitted C_D0 with a floor (a C_D0 piled at 0 flies
+// no climb that resembles the data), the fitted masses kept above OEW, and a
+// climb from 1,000 ft below the window (at most 1,500 ft) to 1,500 ft above it.
+constexpr double kMinReferenceCd0 = 0.005;
+constexpr double kMinReferenceMassOverOew = 1.02;
+constexpr double kReferenceStartBelowWindow_ft = 1000.0, kReferenceMaxStart_ft = 1500.0;
+constexpr double kReferenceEndAboveWindow_ft = 1500.0;
+// A candidate on the reference polar must save this share of the
+// likelihood-ratio bound of its added parameters under the published prior.
+constexpr double kReferencePolarGainShare = 0.5;
+
 // Blocks per flight: one per 30 steps, at least one.
 int BlocksOf(const trajectory::FlightSeries& f) { return std::max(1, static_cast<int>(f.size()) / 30); }
 
@@ -218,13 +241,14 @@ ReferenceSet ReferenceFlights(const aircraft::AircraftSpec& ac, const SetFit& ba
       sim::FleetOptions fo;
       fo.typecode = ac.typecode;
       fo.seed = o.seed;
-      fo.cd0 = std::max(base.summary.cd0, 0.005);
+      fo.cd0 = std::max(base.summary.cd0, kMinReferenceCd0);
       fo.oswald_e = base.summary.e;
-      fo.mass_min_kg = fo.mass_max_kg = std::clamp(base.flight_mass_kg[i], ac.oew_kg * 1.02, ac.mtow_kg);
+      fo.mass_min_kg = fo.mass_max_kg =
+          std::clamp(base.flight_mass_kg[i], ac.oew_kg * kMinReferenceMassOverOew, ac.mtow_kg);
       fo.base.effects.fuelburn = mo.fuel_burn ? 1.0 : 0.0;
       fo.base.obs_interval_s = base.model->flights[i].dt_s;  // the data's update interval
-      fo.base.start_alt_ft = std::min(o.preprocess.climb_floor_ft - 1000.0, 1500.0);
-      fo.base.end_alt_ft = o.preprocess.climb_ceiling_ft + 1500.0;
+      fo.base.start_alt_ft = std::min(o.preprocess.climb_floor_ft - kReferenceStartBelowWindow_ft, kReferenceMaxStart_ft);
+      fo.base.end_alt_ft = o.preprocess.climb_ceiling_ft + kReferenceEndAboveWindow_ft;
       try {
         const sim::SimulatedFlight sf = sim::SimulateFleetFlight(ac, fo, index);
         trajectory::FlightSeries fs = trajectory::Preprocess(sf.observed, o.preprocess);
@@ -326,7 +350,7 @@ ReferencePolarCheck CheckAgainstPublishedPolars(const aircraft::AircraftSpec& ac
         rc.effect = todo[i]->effects.front();
         rc.fit = todo[i]->fit;
         rc.added_parameters = std::max(1, todo[i]->added_parameters);
-        rc.min_gain = 0.5 * LikelihoodRatioThreshold(o, n_candidates, rc.added_parameters);
+        rc.min_gain = kReferencePolarGainShare * LikelihoodRatioThreshold(o, n_candidates, rc.added_parameters);
         rc.fit_with_reference = dr.FitAll({rc.effect}).summary;
         return rc;
       });
@@ -475,7 +499,7 @@ class DiagnosisRun {
     std::pair<size_t, SetFit> out{ref.flights.size(), SetFit{}};
     if (ref.flights.empty()) return out;
     FitStart st;
-    st.cd0 = std::max(base_.summary.cd0, 0.005);
+    st.cd0 = std::max(base_.summary.cd0, kMinReferenceCd0);
     st.e = base_.summary.e;
     for (size_t j = 0; j < ref.flights.size(); ++j) st.mass_by_file[ref.flights[j].file] = ref.mass_kg[j];
     out.second = FitSet(ac_, ref.flights, base_options_, {}, st, false);
@@ -543,7 +567,7 @@ class DiagnosisRun {
 
   bool AnyTurn() const {
     return std::any_of(base_.misfits.begin(), base_.misfits.end(), [](const StepMisfit& s) {
-      return std::fabs(s.track_rate_radps) > 0.5 * units::kDeg_rad;
+      return std::fabs(s.track_rate_radps) > kTurnRate_degps * units::kDeg_rad;
     });
   }
 
@@ -588,7 +612,7 @@ class DiagnosisRun {
     c.cv_gain = sc.gain;
     c.cv_gain_se = sc.se;
     SetInSample(*base_on_path, full, AddedParameters(s, {}, flights_), &c);
-    if (c.base_refit_gain > 0.01 * base_.summary.misfit.per_step)
+    if (c.base_refit_gain > kNegligibleGainShare * base_.summary.misfit.per_step)
       AddNote(&c, "the base model refitted from this fit's point removes " + Fmt(c.base_refit_gain) +
                       " per step itself (the optimiser's, not the effect's): the in-sample gain is measured against that fit");
     c.score = sc.score;
@@ -608,10 +632,11 @@ class DiagnosisRun {
     std::string shifts;
     for (const auto& [name, v] : fit.parameters) {
       const double z = PriorDistance(name, v, base_options_);
-      if (std::fabs(z) >= 2.0) shifts += (shifts.empty() ? "" : "; ") + name + " " + Fmt(v) + " (" + Fmt(z, 1) +
+      if (std::fabs(z) >= kPriorShiftSd) shifts += (shifts.empty() ? "" : "; ") + name + " " + Fmt(v) + " (" + Fmt(z, 1) +
                                          " prior sd from its prior mean)";
     }
-    if (e == Effect::kBank && !AnyTurn()) AddNote(c, "no turns in the data (track rate below 0.5 deg/s): no mark possible");
+    if (e == Effect::kBank && !AnyTurn())
+      AddNote(c, "no turns in the data (track rate below " + Fmt(kTurnRate_degps, 1) + " deg/s): no mark possible");
     if (e == Effect::kConfig)
       AddNote(c, fit.flaps_at_acceleration ? "flaps retracting where each flight's first acceleration starts (below 6,000 ft)"
                                            : "flaps retracting at 4,000 ft");
@@ -656,7 +681,7 @@ class DiagnosisRun {
   bool PassesTests(const Candidate& c) const {
     if (!c.applicable || !c.implausible.empty() || !(c.cv_gain > 0)) return false;
     // One or two flights: no cross-validation, so a larger in-sample gain is asked for.
-    if (!c.cross_validated) return c.cv_gain >= 3.0 * gain_needed_;
+    if (!c.cross_validated) return c.cv_gain >= kInSampleGainFactor * gain_needed_;
     return PassesHeldOut(c) && PassesInSample(c);
   }
   bool Passes(const Candidate& c) const { return PassesTests(c) && c.not_identifiable.empty(); }
@@ -781,7 +806,8 @@ class DiagnosisRun {
     rep_.score_threshold = score_needed_;
     // One or two flights: scored in sample, against three times the share (see PassesTests).
     rep_.gain_threshold =
-        (flights_.size() >= kMinCrossValidationFlights ? 1.0 : 3.0) * o_.min_gain_share * rep_.before.per_step;
+        (flights_.size() >= kMinCrossValidationFlights ? 1.0 : kInSampleGainFactor) * o_.min_gain_share *
+        rep_.before.per_step;
     rep_.chosen = chosen;
     for (Effect e : chosen) rep_.verdict.push_back(ToString(e));
     if (rep_.verdict.empty()) rep_.verdict.push_back("none");
@@ -817,7 +843,8 @@ class DiagnosisRun {
                         Fmt(LikelihoodRatioThreshold(o_, n_candidates_, c.added_parameters), 1) +
                         "): its per-flight parameters absorb what globals fitted without a flight miss; not counted");
       const bool no_mark =
-          c.cross_validated ? std::fabs(c.score) < 2.0 : std::fabs(c.cv_gain) < 0.01 * rep_.before.per_step;
+          c.cross_validated ? std::fabs(c.score) < kNoMarkScore
+                            : std::fabs(c.cv_gain) < kNegligibleGainShare * rep_.before.per_step;
       if (!no_mark) continue;
       // The effect leaves no mark on the residuals of these data: not identifiable from them.
       const Effect e = c.effects.front();

@@ -4,9 +4,14 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cctype>
+#include <fstream>
 #include <set>
 #include <string>
+
+#include "test_util.h"
 
 namespace ste::fit {
 namespace {
@@ -21,6 +26,20 @@ TEST(Finding, EveryCodeHasItsOwnSnakeCaseName) {
     names.insert(name);
   }
   EXPECT_EQ(names.size(), static_cast<size_t>(last + 1));
+}
+
+// The schema of summary.json lists exactly the codes the library writes.
+TEST(Finding, TheSummarySchemaListsEveryCode) {
+  std::ifstream in(test::SourcePath("docs/schemas/summary.schema.json"));
+  ASSERT_TRUE(in) << "docs/schemas/summary.schema.json";
+  const nlohmann::json schema = nlohmann::json::parse(in);
+  std::set<std::string> listed;
+  for (const auto& c : schema.at("properties").at("findings").at("items").at("properties").at("code").at("enum"))
+    listed.insert(c.get<std::string>());
+  std::set<std::string> written;
+  for (int c = 0; c <= static_cast<int>(FindingCode::kInterrupted); ++c)
+    written.insert(ToString(static_cast<FindingCode>(c)));
+  EXPECT_EQ(listed, written);
 }
 
 TEST(Finding, ContainsAndMessages) {
