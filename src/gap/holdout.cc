@@ -11,13 +11,12 @@
 namespace ste::gap {
 namespace {
 
-// C_D0, e and the shared effect parameters of a training fit, as FitStart::globals.
+// C_D0, e and the effect parameters of a training fit, as FitStart::globals
+// (which holds the shared ones fixed and ignores the per-flight means).
 std::map<std::string, double> Globals(const FitSummary& f) {
-  std::map<std::string, double> g = {{"cd0", f.cd0}, {"e", f.e}};
-  for (const std::string& name : SharedBlockNames()) {
-    const auto it = f.parameters.find(name);
-    if (it != f.parameters.end()) g[name] = it->second;
-  }
+  std::map<std::string, double> g(f.parameters.begin(), f.parameters.end());
+  g["cd0"] = f.cd0;
+  g["e"] = f.e;
   return g;
 }
 

@@ -6,18 +6,6 @@
 
 namespace ste::gap {
 
-const std::vector<std::string>& SharedBlockNames() {
-  static const std::vector<std::string> names = {"thrust_factor", "flap_dcd0", "fuel_factor", "critical_mach",
-                                                 "thrust_level"};
-  return names;
-}
-
-// The shared blocks in the order of SharedBlockNames (-1: absent).
-std::vector<int> SharedBlocks(const model::SteModel& m) {
-  return {m.effect_blocks.thrust_factor, m.effect_blocks.flap_dcd0, m.effect_blocks.fuel_factor,
-          m.effect_blocks.critical_mach, m.thrust_level_block};
-}
-
 model::ModelOptions WithFormOf(model::ModelOptions options, const FitSummary& fit) {
   options.effects.config_at_acceleration = options.effects.config && fit.flaps_at_acceleration;
   return options;
@@ -52,12 +40,11 @@ SetFit FitSet(const aircraft::AircraftSpec& ac, std::vector<trajectory::FlightSe
     x0[polar] = start.globals.at("cd0");
     x0[polar + 1] = start.globals.at("e");
     m.program.SetConstant(m.polar_block);
-    const auto shared = SharedBlocks(m);
-    for (size_t i = 0; i < shared.size(); ++i) {
-      const auto it = start.globals.find(SharedBlockNames()[i]);
-      if (shared[i] < 0 || it == start.globals.end()) continue;
-      x0[m.program.block(shared[i]).offset] = it->second;
-      m.program.SetConstant(shared[i]);
+    for (int b : m.SharedEffectBlocks()) {
+      const auto it = start.globals.find(m.program.block(b).name);
+      if (it == start.globals.end()) continue;
+      x0[m.program.block(b).offset] = it->second;
+      m.program.SetConstant(b);
     }
   }
   fit::MapOptions mo;
@@ -79,13 +66,11 @@ SetFit FitSet(const aircraft::AircraftSpec& ac, std::vector<trajectory::FlightSe
   out.flight_mass_kg = r.flight_mass_kg;
   out.globals["cd0"] = r.cd0;
   out.globals["e"] = r.e;
-  const auto shared = SharedBlocks(m);
-  for (size_t i = 0; i < shared.size(); ++i)
-    if (shared[i] >= 0) {
-      const double v = r.x[m.program.block(shared[i]).offset];
-      out.globals[SharedBlockNames()[i]] = v;
-      s.parameters[SharedBlockNames()[i]] = v;
-    }
+  for (int b : m.SharedEffectBlocks()) {
+    const double v = r.x[m.program.block(b).offset];
+    out.globals[m.program.block(b).name] = v;
+    s.parameters[m.program.block(b).name] = v;
+  }
   // Per-flight effect parameters: their means over flights.
   double dt_sum = 0, w0 = 0, w1 = 0;
   int n_dt = 0, n_w = 0;

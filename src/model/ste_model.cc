@@ -429,6 +429,14 @@ double SteModel::MeanMass(const double* x, int f) const {
   return s / n;
 }
 
+std::vector<int> SteModel::SharedEffectBlocks() const {
+  std::vector<int> out;
+  for (int b : {effect_blocks.thrust_factor, effect_blocks.flap_dcd0, effect_blocks.fuel_factor,
+                effect_blocks.critical_mach, thrust_level_block})
+    if (b >= 0) out.push_back(b);
+  return out;
+}
+
 int SteModel::num_steps() const {
   int n = 0;
   for (const auto& f : flights) n += static_cast<int>(f.size());

@@ -40,8 +40,9 @@ struct FitSummary {
 struct FitStart {
   double cd0 = NAN, e = NAN;                   // NaN: the model's own start
   std::map<std::string, double> mass_by_file;  // initial mass per flight file
-  // Globals held fixed (withheld flights): "cd0", "e" and the block names of
-  // the shared effects in the model (SharedBlockNames); all must be present.
+  // Globals held fixed (withheld flights): "cd0", "e" and the values of the
+  // model's shared effect blocks by name (SteModel::SharedEffectBlocks); a
+  // block without a value starts free. Other keys are ignored.
   bool fix_globals = false;
   std::map<std::string, double> globals;
   // A MAP point to start from, matched by block name (same flights, no shift),
@@ -63,9 +64,6 @@ struct SetFit {
 // `options` with the effect forms a fit was made with (the config effect's
 // retraction rule), so that held-out fits use the form the full fit chose.
 model::ModelOptions WithFormOf(model::ModelOptions options, const FitSummary& fit);
-
-// thrust_factor, flap_dcd0, fuel_factor, critical_mach.
-const std::vector<std::string>& SharedBlockNames();
 
 // Fits `flights` (one stream shifted by `lag`, ShiftStream) under `options`.
 // global: allow the NLopt global start. @throw std::out_of_range if

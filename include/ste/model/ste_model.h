@@ -92,6 +92,10 @@ struct SteModel {
   // step as the fit evaluates it (effects included), so delta_cd / sigma_cd is
   // the fitted residual at each step with a Delta C_D term.
   std::vector<StepRecord> Steps(const double* x, int f) const;
+  // The shared blocks of the effect terms and of a sampled thrust level, each
+  // one element named as its parameter (thrust_factor, flap_dcd0, fuel_factor,
+  // critical_mach, thrust_level): what a diagnosis reports and holds fixed.
+  std::vector<int> SharedEffectBlocks() const;
   int num_steps() const;
   int num_drag_terms() const;
 

@@ -1,6 +1,7 @@
 // Effect vocabulary parsing and the stream shifts of the lag candidate.
 #include "ste/gap/effects.h"
 #include "ste/gap/set_fit.h"
+#include "ste/model/ste_model.h"
 
 #include <gtest/gtest.h>
 
@@ -106,7 +107,12 @@ TEST(Effects, TheTableCoversEveryEffectAndEveryReportedParameter) {
     EXPECT_FALSE(std::string(table[k].summary).empty());
     for (const EffectParameter& p : table[k].parameters) EXPECT_TRUE(parameters.insert(p.name).second) << p.name;
   }
-  std::vector<std::string> reported = SharedBlockNames();
+  const model::ModelOptions every = WithEffects(model::ModelOptions{}, AllEffects());  // thrust: a sampled level
+  std::vector<std::string> reported;
+  const model::SteModel m =
+      model::BuildSteModel(aircraft::AircraftDatabase::Builtin().Find("A320"), {Ramp(20)}, every);
+  for (int b : m.SharedEffectBlocks()) reported.push_back(m.program.block(b).name);
+  EXPECT_EQ(reported.size(), 5u);
   for (const char* n : {"dT_K", "wind_sea_level_mps", "wind_10000ft_mps", "lag_s"}) reported.push_back(n);
   for (const std::string& n : reported) EXPECT_EQ(parameters.count(n), 1u) << n;
   EXPECT_NE(EffectVocabulary().find("compressibility: "), std::string::npos);
