@@ -20,13 +20,16 @@ target_link_libraries(ste_fuzz_input PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB)
 target_compile_options(ste_fuzz_input PRIVATE -fsanitize=fuzzer-no-link ${STE_FUZZ_SANITIZERS})
 
 # The writers of text from inputs (gap report, held-out check, drag-polar table).
+# The effects' vocabulary comes from their plug-ins (src/model/effects/).
+file(GLOB STE_FUZZ_EFFECT_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/model/effects/*.cc)
 add_library(ste_fuzz_writers STATIC
   ${PROJECT_SOURCE_DIR}/src/gap/report.cc
   ${PROJECT_SOURCE_DIR}/src/gap/effects.cc
-  ${PROJECT_SOURCE_DIR}/src/fit/phase_table.cc)
+  ${PROJECT_SOURCE_DIR}/src/fit/phase_table.cc
+  ${STE_FUZZ_EFFECT_SOURCES})
 target_compile_features(ste_fuzz_writers PUBLIC cxx_std_17)
 target_include_directories(ste_fuzz_writers PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(ste_fuzz_writers PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_link_libraries(ste_fuzz_writers PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Ceres::ceres)
 target_compile_options(ste_fuzz_writers PRIVATE -fsanitize=fuzzer-no-link ${STE_FUZZ_SANITIZERS})
 
 foreach(name fuzz_trajectory_csv fuzz_preprocess fuzz_manifest fuzz_report_writers)

@@ -57,8 +57,6 @@ constexpr double kNegligibleGainShare = 0.01;
 // its prior mean is reported as moving against its prior.
 constexpr double kNoMarkScore = 2.0;
 constexpr double kPriorShiftSd = 2.0;
-// A turn: a track rate above this (bank needs one to leave a mark).
-constexpr double kTurnRate_degps = 0.5;
 // The reference flights: the fitted C_D0 with a floor (a C_D0 piled at 0 flies
 // no climb that resembles the data), the fitted masses kept above OEW, and a
 // climb from 1,000 ft below the window (at most 1,500 ft) to 1,500 ft above it.
@@ -202,13 +200,13 @@ class Diagnoser {
       if (!have || f.summary.misfit.per_step < best.summary.misfit.per_step) best = std::move(f);
       have = true;
     };
-    const bool config = Contains(s, Effect::kConfig);
+    const bool two_forms = HasAlternativeForm(s);
     for (bool at_acceleration : {false, true}) {
-      if (at_acceleration && !config) break;
+      if (at_acceleration && !two_forms) break;
       model::ModelOptions mo = model_options(s);
       mo.effects.config_at_acceleration = at_acceleration;
       keep(FitSet(ac_, flights, mo, {}, st, global && !at_acceleration));
-      if (!Contains(s, Effect::kLag)) continue;
+      if (!HasDataShift(s)) continue;
       for (LagStream stream : AllLagStreams())
         for (int steps = -o_.max_lag_steps; steps <= o_.max_lag_steps; ++steps)
           if (steps != 0) keep(FitSet(ac_, flights, mo, {steps, stream}, st, false));
@@ -342,7 +340,7 @@ ReferencePolarCheck CheckAgainstPublishedPolars(const aircraft::AircraftSpec& ac
   const FitSummary base_with_reference = dr.FitAll({}).summary;
   std::vector<const Candidate*> todo;
   for (const Candidate& c : candidates)
-    if (c.applicable && !Contains(c.effects, Effect::kLag) && c.not_identifiable.empty()) todo.push_back(&c);
+    if (c.applicable && !HasDataShift(c.effects) && c.not_identifiable.empty()) todo.push_back(&c);
   const int n_candidates = static_cast<int>(o.candidates.size());
   const std::vector<ReferenceCandidate> fits =
       ParallelMap<ReferenceCandidate>(static_cast<int>(todo.size()), kWorkers, [&](int i) {
@@ -555,20 +553,9 @@ class DiagnosisRun {
   // Why a candidate cannot apply to these data ("" if it can): what it would
   // fit is measured in every flight.
   std::string NotApplicable(Effect e) const {
-    auto every = [&](auto has) { return std::all_of(flights_.begin(), flights_.end(), has); };
-    if (e == Effect::kWind && every([](const auto& f) { return trajectory::IsAirRelative(f.airspeed_source); }))
-      return "every flight has airspeed: the wind is measured (groundspeed - airspeed), not fitted";
-    if (e == Effect::kTemperature && every([](const auto& f) { return !f.temperature_obs_K.empty(); }))
-      return "every flight has a temperature column: no ISA deviation to fit";
-    if (e == Effect::kBank && every([](const auto& f) { return !f.load_factor.empty(); }))
-      return "every flight has a roll column: its load factor is in the base model";
-    return "";
-  }
-
-  bool AnyTurn() const {
-    return std::any_of(base_.misfits.begin(), base_.misfits.end(), [](const StepMisfit& s) {
-      return std::fabs(s.track_rate_radps) > kTurnRate_degps * units::kDeg_rad;
-    });
+    const bool applies_to_none =
+        std::none_of(flights_.begin(), flights_.end(), [&](const auto& f) { return e->AppliesTo(f); });
+    return applies_to_none ? e->WhyNotApplicable() : "";
   }
 
   // One candidate against the base model: its full-data fit, its held-out
@@ -597,7 +584,7 @@ class DiagnosisRun {
     // start for the base.
     SetFit base_refit;
     const SetFit* base_on_path = &base_;
-    if (e != Effect::kLag && full.model && full.summary.converged) {
+    if (!e->is_data_shift() && full.model && full.summary.converged) {
       FitStart st;
       st.from = full.model.get();
       st.from_x = &full.x;
@@ -619,10 +606,7 @@ class DiagnosisRun {
     c.cross_validated = sc.cross_validated;
     DescribeForm(e, full.summary, &c);
     MarkImplausible(&c);
-    if (e == Effect::kWind || e == Effect::kTemperature)
-      c.not_identifiable = std::string("a per-flight ") + (e == Effect::kWind ? "wind" : "ISA deviation") +
-                           " fitted without " + (e == Effect::kWind ? "airspeed" : "a temperature column") +
-                           " trades against the flight's mass and C_D0: its value is not identified";
+    c.not_identifiable = e->NotIdentifiable();
     return ev;
   }
 
@@ -635,12 +619,10 @@ class DiagnosisRun {
       if (std::fabs(z) >= kPriorShiftSd) shifts += (shifts.empty() ? "" : "; ") + name + " " + Fmt(v) + " (" + Fmt(z, 1) +
                                          " prior sd from its prior mean)";
     }
-    if (e == Effect::kBank && !AnyTurn())
-      AddNote(c, "no turns in the data (track rate below " + Fmt(kTurnRate_degps, 1) + " deg/s): no mark possible");
-    if (e == Effect::kConfig)
-      AddNote(c, fit.flaps_at_acceleration ? "flaps retracting where each flight's first acceleration starts (below 6,000 ft)"
-                                           : "flaps retracting at 4,000 ft");
-    if (e == Effect::kLag)
+    const std::string no_mark = e->NoMarkPossible(flights_);
+    if (!no_mark.empty()) AddNote(c, no_mark);
+    if (e->has_alternative_form()) AddNote(c, e->FormNote(fit.flaps_at_acceleration));
+    if (e->is_data_shift())
       AddNote(c, "best shift " + std::to_string(fit.lag.steps) + " step(s) of the " + ToString(fit.lag.stream) +
                      (fit.lag.stream == LagStream::kGroundspeed ? " (against altitude and vertical rate)" : " (against altitude)"));
     c->prior_shifts = shifts;
@@ -848,10 +830,7 @@ class DiagnosisRun {
       if (!no_mark) continue;
       // The effect leaves no mark on the residuals of these data: not identifiable from them.
       const Effect e = c.effects.front();
-      const std::string why = e == Effect::kWind ? " (without airspeed a wind trades off against the flight's mass and C_D0)"
-                              : e == Effect::kDerate || e == Effect::kThrust || e == Effect::kFuelBurn
-                                  ? " (it trades off against C_D0 and mass)"
-                                  : "";
+      const std::string why = e->NoMarkReason();
       AddNote(&c, "no mark on the residuals: not identifiable from these data" + why);
       if (!c.prior_shifts.empty())
         rep_.notes.push_back(c.effect + ": no mark on the residuals, but its parameter moves against its prior: " +

@@ -5,88 +5,22 @@
 #include <stdexcept>
 
 #include "ste/internal/text.h"
-#include "ste/model/effect_priors.h"
 
 namespace ste::gap {
 
-namespace {
+const std::vector<Effect>& AllEffects() { return model::AllEffectIds(); }
 
-// A lower thrust (derate, thrust level), a warmer day (less thrust, thinner
-// air) and a burning mass all change the excess power smoothly over a climb,
-// as a heavier aircraft or a higher C_D0 does: only data on the mass, the
-// fuel or the air, or a segment where thrust matters less, separate them.
-const ConfoundedFamily kThrustAndMass = {
-    "thrust and mass",
-    "a known mass (a mass column), fuel flow, airspeed with a temperature column, or the idle descent of the same "
-    "flights"};
+const char* ToString(Effect e) { return e->name(); }
 
-using P = EffectParameter;
-constexpr double kWindSd = model::kWindPrior.sd;
-
-}  // namespace
-
-const std::vector<EffectInfo>& EffectTable() {
-  // clang-format off
-  static const std::vector<EffectInfo> table = {
-      {Effect::kWind, "wind",
-       "per flight, flights without airspeed: an along-track wind w(h) = w0 + w1 h / 10,000 ft in the groundspeed",
-       {{"wind_sea_level_mps", P::kNormal, model::kWindPrior.mean, kWindSd},
-        {"wind_10000ft_mps", P::kNormal, 2 * model::kWindPrior.mean, std::sqrt(2.0) * kWindSd}},  // w0 + w1
-       nullptr},
-      {Effect::kTemperature, "temperature",
-       "per flight, flights without a temperature column: an ISA deviation dT (density, Mach, thrust)",
-       {{"dT_K", P::kNormal, model::kDeltaTPrior.mean, model::kDeltaTPrior.sd}}, &kThrustAndMass},
-      {Effect::kDerate, "derate", "shared: a factor on the maximum-climb thrust, at most 1.3",
-       {{"thrust_factor", P::kNormal, model::kThrustFactorPrior.mean, model::kThrustFactorPrior.sd}}, &kThrustAndMass},
-      {Effect::kThrust, "thrust", "shared: the thrust level, sampled with a wide prior about the base model's",
-       {{"thrust_level", P::kLogAboutBaseLevel, 0.0, model::kThrustCandidateLogSd}}, &kThrustAndMass},
-      {Effect::kBank, "bank", "the load factor of turns, from the track rate (no parameter)", {}, nullptr},
-      {Effect::kConfig, "config", "shared: a flap Delta C_D0 below the flaps' retraction altitude",
-       {{"flap_dcd0", P::kNormal, model::kFlapDcd0Prior.mean, model::kFlapDcd0Prior.sd}}, nullptr},
-      {Effect::kFuelBurn, "fuelburn", "shared: a factor on the ICAO fuel flow the mass loses",
-       {{"fuel_factor", P::kNormal, model::kFuelFactorPrior.mean, model::kFuelFactorPrior.sd}}, &kThrustAndMass},
-      {Effect::kLag, "lag", "a time shift of the velocity message or the groundspeed against the altitude",
-       {{"lag_s", P::kNoPrior, 0.0, 0.0}}, nullptr},
-      {Effect::kCompressibility, "compressibility", "shared: the critical Mach of a wave drag 20 (M - M_cr)^4",
-       {{"critical_mach", P::kNormal, model::kCriticalMachPrior.mean, model::kCriticalMachPrior.sd}}, nullptr},
-  };
-  // clang-format on
-  return table;
-}
-
-const EffectInfo& Info(Effect e) {
-  for (const EffectInfo& i : EffectTable())
-    if (i.effect == e) return i;
-  throw std::logic_error("gap::Info: an effect without an entry in EffectTable");
-}
-
-const std::vector<Effect>& AllEffects() {
-  static const std::vector<Effect> all = [] {
-    std::vector<Effect> v;
-    for (const EffectInfo& i : EffectTable()) v.push_back(i.effect);
-    return v;
-  }();
-  return all;
-}
-
-const char* ToString(Effect e) { return Info(e).name; }
-
-const ConfoundedFamily* FamilyOf(Effect e) { return Info(e).family; }
+const ConfoundedFamily* FamilyOf(Effect e) { return e->family(); }
 
 std::string EffectVocabulary() {
   std::string out;
-  for (const EffectInfo& i : EffectTable()) out += std::string(out.empty() ? "" : "\n") + i.name + ": " + i.summary;
+  for (Effect e : AllEffects()) out += std::string(out.empty() ? "" : "\n") + e->name() + ": " + e->summary();
   return out;
 }
 
-bool FromString(const std::string& name, Effect* e) {
-  for (Effect x : AllEffects())
-    if (name == ToString(x)) {
-      *e = x;
-      return true;
-    }
-  return false;
-}
+bool FromString(const std::string& name, Effect* e) { return model::FindEffect(name, e); }
 
 std::string ToString(const EffectSet& s, const char* separator) {
   if (s.empty()) return "none";
@@ -113,16 +47,18 @@ EffectSet ParseEffects(const std::string& list) {
 
 bool Contains(const EffectSet& s, Effect e) { return std::find(s.begin(), s.end(), e) != s.end(); }
 
+bool HasDataShift(const EffectSet& s) {
+  return std::any_of(s.begin(), s.end(), [](Effect e) { return e->is_data_shift(); });
+}
+
+bool HasAlternativeForm(const EffectSet& s) {
+  return std::any_of(s.begin(), s.end(), [](Effect e) { return e->has_alternative_form(); });
+}
+
 model::ModelOptions WithEffects(const model::ModelOptions& base, const EffectSet& s) {
   model::ModelOptions o = base;
-  o.effects.wind = Contains(s, Effect::kWind);
-  o.effects.temperature = Contains(s, Effect::kTemperature);
-  o.effects.derate = Contains(s, Effect::kDerate);
-  o.effects.thrust = Contains(s, Effect::kThrust);
-  o.effects.bank = Contains(s, Effect::kBank);
-  o.effects.config = Contains(s, Effect::kConfig);
-  o.effects.fuelburn = Contains(s, Effect::kFuelBurn);
-  o.effects.compressibility = Contains(s, Effect::kCompressibility);
+  o.effects.active.clear();
+  for (Effect e : s) o.effects.Add(e);
   return o;
 }
 
@@ -167,13 +103,13 @@ trajectory::FlightSeries ShiftStream(const trajectory::FlightSeries& f, StreamSh
 }
 
 double PriorDistance(const std::string& parameter, double value, const model::ModelOptions& base) {
-  for (const EffectInfo& i : EffectTable())
-    for (const EffectParameter& p : i.parameters) {
+  for (Effect e : AllEffects())
+    for (const model::ReportedParameter& p : e->reported()) {
       if (parameter != p.name) continue;
       switch (p.prior) {
-        case EffectParameter::kNormal: return (value - p.mean) / p.sd;
-        case EffectParameter::kLogAboutBaseLevel: return std::log(value / base.thrust_level.mean) / p.sd;
-        case EffectParameter::kNoPrior: return NAN;
+        case model::ReportedParameter::kNormal: return (value - p.mean) / p.sd;
+        case model::ReportedParameter::kLogAboutBaseLevel: return std::log(value / base.thrust_level.mean) / p.sd;
+        case model::ReportedParameter::kNoPrior: return NAN;
       }
     }
   throw std::invalid_argument("PriorDistance: no effect has a parameter named '" + parameter + "'");

@@ -28,7 +28,7 @@ std::vector<double> Withheld(const aircraft::AircraftSpec& ac, const std::vector
   st.globals = Globals(training);
   st.cd0 = training.cd0;
   st.e = training.e;
-  const SetFit f = FitSet(ac, test, WithFormOf(WithEffects(base, s), training), Contains(s, Effect::kLag) ? training.lag : StreamShift{}, st, false);
+  const SetFit f = FitSet(ac, test, WithFormOf(WithEffects(base, s), training), HasDataShift(s) ? training.lag : StreamShift{}, st, false);
   std::vector<double> out;
   for (size_t j = 0; j < test.size(); ++j) out.push_back(PenalisedMisfit(f.summary.misfit.per_flight[j], s, test[j]));
   return out;

@@ -1,13 +1,21 @@
 #include "ste/gap/set_fit.h"
 
+#include <algorithm>
 #include <cmath>
+#include <map>
+#include <string>
+#include <utility>
 
 #include "ste/fit/map_fit.h"
 
 namespace ste::gap {
 
+namespace {
+bool HasAlternativeForm(const model::EffectTerms& effects) { return gap::HasAlternativeForm(effects.active); }
+}  // namespace
+
 model::ModelOptions WithFormOf(model::ModelOptions options, const FitSummary& fit) {
-  options.effects.config_at_acceleration = options.effects.config && fit.flaps_at_acceleration;
+  options.effects.config_at_acceleration = HasAlternativeForm(options.effects) && fit.flaps_at_acceleration;
   return options;
 }
 
@@ -58,7 +66,7 @@ SetFit FitSet(const aircraft::AircraftSpec& ac, std::vector<trajectory::FlightSe
   s.cost = r.cost;
   s.converged = r.converged;
   s.lag = lag;
-  s.flaps_at_acceleration = options.effects.config && options.effects.config_at_acceleration;
+  s.flaps_at_acceleration = HasAlternativeForm(options.effects) && options.effects.config_at_acceleration;
   out.misfits = Misfits(m, r.x.data());
   out.model = model_ptr;
   out.x = r.x;
@@ -71,36 +79,30 @@ SetFit FitSet(const aircraft::AircraftSpec& ac, std::vector<trajectory::FlightSe
     out.globals[m.program.block(b).name] = v;
     s.parameters[m.program.block(b).name] = v;
   }
-  // Per-flight effect parameters: their means over flights.
-  double dt_sum = 0, w0 = 0, w1 = 0;
-  int n_dt = 0, n_w = 0;
-  auto widen = [&s](const char* name, double v) {
+  // Per-flight effect parameters, as each effect reports them
+  // (Effect::ReportedValues of its first per-flight block): their means and
+  // ranges over flights.
+  std::map<std::string, std::pair<double, int>> sums;
+  auto widen = [&s](const std::string& name, double v) {
     auto [it, fresh] = s.parameter_range.try_emplace(name, v, v);
     if (!fresh) it->second = {std::min(it->second.first, v), std::max(it->second.second, v)};
   };
-  for (size_t f = 0; f < m.flights.size(); ++f) {
-    const model::FlightLayout& lay = m.layout[f];
-    if (lay.delta_t_block >= 0) {
-      const double v = r.x[m.program.block(lay.delta_t_block).offset];
-      dt_sum += v;
-      ++n_dt;
-      widen("dT_K", v);
+  for (size_t f = 0; f < m.flights.size(); ++f)
+    for (size_t i = 0; i < options.effects.active.size(); ++i) {
+      const std::vector<int>& blocks = m.layout[f].effect_blocks[i];
+      if (blocks.empty()) continue;
+      const model::ParameterBlock& b = m.program.block(blocks.front());
+      const model::Effect& e = *options.effects.active[i];
+      const std::vector<model::ReportedParameter> reported = e.reported();
+      const std::vector<double> values = e.ReportedValues(r.x.data() + b.offset, b.size);
+      for (size_t k = 0; k < reported.size() && k < values.size(); ++k) {
+        auto& [sum, n] = sums[reported[k].name];
+        sum += values[k];
+        ++n;
+        widen(reported[k].name, values[k]);
+      }
     }
-    if (lay.wind_block >= 0) {
-      const double a = r.x[m.program.block(lay.wind_block).offset];
-      const double b = r.x[m.program.block(lay.wind_block).offset + 1];
-      w0 += a;
-      w1 += b;
-      ++n_w;
-      widen("wind_sea_level_mps", a);
-      widen("wind_10000ft_mps", a + b);
-    }
-  }
-  if (n_dt) s.parameters["dT_K"] = dt_sum / n_dt;
-  if (n_w) {
-    s.parameters["wind_sea_level_mps"] = w0 / n_w;
-    s.parameters["wind_10000ft_mps"] = (w0 + w1) / n_w;  // w(h) = w0 + w1 h / 3048 m
-  }
+  for (const auto& [name, sum_n] : sums) s.parameters[name] = sum_n.first / sum_n.second;
   if (lag_steps != 0) s.parameters["lag_s"] = lag_steps * flights.front().dt_s;
   for (const auto& f : m.flights) out.files.push_back(f.file);
   return out;
@@ -108,14 +110,14 @@ SetFit FitSet(const aircraft::AircraftSpec& ac, std::vector<trajectory::FlightSe
 
 int PerFlightParameters(const EffectSet& s, const trajectory::FlightSeries& f) {
   int p = 0;
-  if (Contains(s, Effect::kWind) && !trajectory::IsAirRelative(f.airspeed_source)) p += 2;
-  if (Contains(s, Effect::kTemperature) && f.temperature_obs_K.empty()) p += 1;
+  for (Effect e : s) p += e->added_flight_parameters(f);
   return p;
 }
 
 int SharedParameters(const EffectSet& s) {
-  return Contains(s, Effect::kDerate) + Contains(s, Effect::kThrust) + Contains(s, Effect::kConfig) + Contains(s, Effect::kFuelBurn) +
-         Contains(s, Effect::kCompressibility) + Contains(s, Effect::kLag);
+  int p = 0;
+  for (Effect e : s) p += e->added_shared_parameters();
+  return p;
 }
 
 int AddedParameters(const EffectSet& s, const EffectSet& reference, const std::vector<trajectory::FlightSeries>& flights) {

@@ -8,8 +8,15 @@
 namespace ste::model {
 std::unique_ptr<KinematicFusedGradient> KinematicFusedGradient::Create(const SteModel& m) {
   const ModelOptions& o = m.options;
-  if (o.kind != ModelKind::kKinematic || o.mass_model == MassModel::kTied || o.effects.any()) return nullptr;
+  if (o.kind != ModelKind::kKinematic || o.mass_model == MassModel::kTied) return nullptr;
+  const bool effects = o.effects.any();
+  for (EffectId id : o.effects.active)  // its own speed observation: not the fused one
+    if (id->observes_speed() && std::any_of(m.flights.begin(), m.flights.end(), [&](const auto& f) { return id->AppliesTo(f); }))
+      return nullptr;
   std::unique_ptr<KinematicFusedGradient> g(new KinematicFusedGradient(m));
+  const std::vector<int> shared = m.SharedEffectBlocks();
+  if (effects)
+    for (int b : shared) g->effect_shared_.push_back(m.program.block(b).offset);
   g->cd0_ = m.program.block(m.polar_block).offset;
   g->level_ = m.thrust_level_block >= 0 ? m.program.block(m.thrust_level_block).offset : -1;
   g->inv_sigma_h_ = 1.0 / o.obs_sigma_h_m;
@@ -34,7 +41,22 @@ std::unique_ptr<KinematicFusedGradient> KinematicFusedGradient::Create(const Ste
       const bool interior = t > 0 && t + 1 < n;
       s.has_vs = interior && t < f.vs_obs_mps.size() && std::isfinite(f.vs_obs_mps[t]);
       if (s.has_vs) s.vs_obs = f.vs_obs_mps[t];
-      if (interior) {
+      if (interior && effects) {
+        std::vector<int> blocks;
+        KinematicEffectDragResidual r = m.EffectDragStep(static_cast<int>(fi), t, &blocks);
+        if (r.num_effect_slots() > kMaxEffectSlots) return nullptr;
+        std::vector<EffectSlot> slots;
+        for (size_t k = 5; k < blocks.size(); ++k) {
+          EffectSlot es;
+          es.offset = m.program.block(blocks[k]).offset;
+          const auto it = std::find(shared.begin(), shared.end(), blocks[k]);
+          if (it != shared.end()) es.shared = static_cast<int>(it - shared.begin());
+          slots.push_back(es);
+        }
+        s.effect_drag = static_cast<int>(g->effect_drag_.size());
+        g->effect_drag_.push_back(std::move(r));
+        g->effect_slots_.push_back(std::move(slots));
+      } else if (interior) {
         const bool tau_observed = !f.temperature_obs_K.empty() && std::isfinite(f.temperature_obs_K[t]);
         s.drag = static_cast<int>(g->drag_.size());
         g->drag_.emplace_back(m.context, o.sigma_cd, f.dt_s, lay.burned_kg[t],
@@ -65,8 +87,36 @@ std::unique_ptr<KinematicFusedGradient> KinematicFusedGradient::Create(const Ste
   return g;
 }
 
-bool KinematicFusedGradient::AccumulateChunk(const double* x, const Chunk& c, double* sum_out, double* g_polar,
-                                             double* grad) const {
+bool KinematicFusedGradient::AccumulateEffectStep(const double* x, int index, double cd0, double e, double mass,
+                                                  double h, double v, double vs, double accel, ChunkSums* sums,
+                                                  double* r_out, double* g_base, double* grad) const {
+  // Jet slots 0-6: C_D0, e, mass, h, V, VS, a; 7...: the step's effect parameters.
+  using J = EffectJet;
+  const std::vector<EffectSlot>& slots = effect_slots_[index];
+  const J polar[2] = {J(cd0, 0), J(e, 1)}, m(mass, 2), state[2] = {J(h, 3), J(v, 4)};
+  J extra[kMaxEffectSlots];
+  const J* p[5 + kMaxEffectSlots] = {polar, &m, nullptr, state, nullptr};
+  for (size_t k = 0; k < slots.size(); ++k) {
+    extra[k] = J(x[slots[k].offset], 7 + static_cast<int>(k));
+    p[5 + k] = &extra[k];
+  }
+  J r;
+  if (!effect_drag_[index].Residual(p, J(vs, 5), J(accel, 6), &r) || !std::isfinite(r.a)) return false;
+  *r_out = r.a;
+  if (!grad) return true;
+  for (int i = 0; i < 7; ++i) g_base[i] = r.a * r.v[i];
+  for (size_t k = 0; k < slots.size(); ++k) {
+    const double gk = r.a * r.v[7 + k];
+    if (slots[k].shared >= 0)
+      sums->g_effects[slots[k].shared] += gk;
+    else
+      grad[slots[k].offset] += gk;  // the flight's own block: no other chunk writes it
+  }
+  return true;
+}
+
+bool KinematicFusedGradient::AccumulateChunk(const double* x, const Chunk& c, ChunkSums* sums, double* grad) const {
+  double* g_polar = sums->g_polar;
   // Width 8 for the 8 quantities: whole SIMD registers (the last slot stays 0
   // when the thrust level is held fixed).
   using J8 = ceres::Jet<double, 8>;
@@ -88,7 +138,7 @@ bool KinematicFusedGradient::AccumulateChunk(const double* x, const Chunk& c, do
         grad[s.state] += rh * inv_sigma_h_;
         grad[s.state + 1] += rv * inv_sigma_v_;
       }
-      if (s.drag < 0) continue;
+      if (s.drag < 0 && s.effect_drag < 0) continue;
       const int ip = fl.steps[t - 1].state, in = fl.steps[t + 1].state;
       // Smoothness (random walk of the first derivatives).
       const double sh = (x[in] - 2.0 * h + x[ip]) * fl.w_h, sv = (x[in + 1] - 2.0 * v + x[ip + 1]) * fl.w_v;
@@ -109,6 +159,24 @@ bool KinematicFusedGradient::AccumulateChunk(const double* x, const Chunk& c, do
         gvs += r * inv_sigma_vs_;
       }
       // Delta C_D.
+      if (s.effect_drag >= 0) {
+        double r, gb[7];
+        if (!AccumulateEffectStep(x, s.effect_drag, cd0, e, mass, h, v, vs, accel, sums, &r, gb, grad)) return false;
+        sum += r * r;
+        if (!grad) continue;
+        g_polar[0] += gb[0];
+        g_polar[1] += gb[1];
+        grad[fl.mass] += gb[2];
+        grad[s.state] += gb[3];
+        grad[s.state + 1] += gb[4];
+        gvs += gb[5];
+        gaccel += gb[6];
+        grad[in] += gvs * fl.inv_2dt;
+        grad[ip] -= gvs * fl.inv_2dt;
+        grad[in + 1] += gaccel * fl.inv_2dt;
+        grad[ip + 1] -= gaccel * fl.inv_2dt;
+        continue;
+      }
       const KinematicDragResidual& d = drag_[s.drag];
       if (grad) {
         J8 r;
@@ -137,7 +205,7 @@ bool KinematicFusedGradient::AccumulateChunk(const double* x, const Chunk& c, do
       }
     }
   }
-  *sum_out = sum;
+  sums->sum = sum;
   return true;
 }
 
@@ -150,23 +218,27 @@ bool KinematicFusedGradient::CostAndGradient(const double* x, double* cost, doub
   const int nc = static_cast<int>(chunks_.size());
   thread_local std::vector<ChunkSums> part;  // the caller's; workers see it through `p`
   part.assign(nc, ChunkSums{});
+  for (ChunkSums& c : part) c.g_effects.assign(effect_shared_.size(), 0.0);
   ChunkSums* p = part.data();
 #if defined(_OPENMP)
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (threads_ > 1 && nc > 1)
 #endif
-  for (int k = 0; k < nc; ++k) p[k].ok = AccumulateChunk(x, chunks_[k], &p[k].sum, p[k].g_polar, grad);
+  for (int k = 0; k < nc; ++k) p[k].ok = AccumulateChunk(x, chunks_[k], &p[k], grad);
   double sum = 0.0, g_cd0 = 0.0, g_e = 0.0, g_level = 0.0;
+  std::vector<double> g_effects(effect_shared_.size(), 0.0);
   for (const ChunkSums& c : part) {
     if (!c.ok) return false;
     sum += c.sum;
     g_cd0 += c.g_polar[0];
     g_e += c.g_polar[1];
     g_level += c.g_polar[2];
+    for (size_t j = 0; j < g_effects.size(); ++j) g_effects[j] += c.g_effects[j];
   }
   if (grad) {
     grad[cd0_] += g_cd0;
     grad[cd0_ + 1] += g_e;
-    if (level_ >= 0) grad[level_] += g_level;
+    if (level_ >= 0) grad[level_] += g_level;  // effect steps carry the level in g_effects instead
+    for (size_t j = 0; j < g_effects.size(); ++j) grad[effect_shared_[j]] += g_effects[j];
   }
   *cost = 0.5 * sum;
   if (grad == nullptr) {

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "ste/model/effect.h"
+
 namespace ste::model {
 
 const char* ToString(ModelKind k) { return k == ModelKind::kPaper ? "paper" : "kinematic"; }
@@ -33,7 +35,8 @@ bool FromString(const std::string& s, MassModel* m) {
 ThrustLevel ModelOptions::EffectiveThrustLevel() const {
   ThrustLevel f = thrust_level;
   if (kind != ModelKind::kKinematic) f.log_sd = 0.0;  // the paper's model holds f at its mean
-  else if (effects.thrust) f.log_sd = std::max(f.log_sd, kThrustCandidateLogSd);
+  else
+    for (EffectId e : effects.active) e->AdjustThrustLevel(&f);
   return f;
 }
 

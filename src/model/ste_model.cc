@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "ste/model/effect.h"
 #include "ste/model/effect_residuals.h"
 #include "ste/model/state_prior_normaliser.h"
 #include "ste/units.h"
@@ -41,27 +42,6 @@ double WindAcceleration(const trajectory::FlightSeries& f, size_t t) {
 
 double RollLoadFactor(const trajectory::FlightSeries& f, size_t t) {
   return t < f.load_factor.size() && std::isfinite(f.load_factor[t]) ? f.load_factor[t] : 1.0;
-}
-
-double FlapRetractionAltitude(const trajectory::FlightSeries& f, double fallback_m) {
-  constexpr double kAccelerating_mps2 = 0.15;  // the phase threshold of docs/gap.md
-  constexpr double kSustained_s = 20.0;
-  constexpr double kCleanUpBelow_m = 6000.0 * units::kFoot_m;
-  const size_t n = f.size();
-  const size_t w = std::max<size_t>(1, static_cast<size_t>(std::lround(kSustained_s / std::max(f.dt_s, 1e-3))));
-  if (f.accel_mps2.size() < n || n < w) return fallback_m;
-  double sum = 0;
-  for (size_t t = 0; t < w; ++t) sum += f.accel_mps2[t];
-  for (size_t t = 0;; ++t) {  // window [t, t + w)
-    if (f.altitude_m[t] >= kCleanUpBelow_m) break;
-    if (sum / w > kAccelerating_mps2) {  // the window holds it: where within the window it starts
-      for (size_t k = t; k < t + w; ++k)
-        if (f.accel_mps2[k] > kAccelerating_mps2) return f.altitude_m[k];
-    }
-    if (t + w >= n) break;
-    sum += f.accel_mps2[t + w] - f.accel_mps2[t];
-  }
-  return fallback_m;
 }
 
 namespace {
@@ -109,22 +89,34 @@ std::string BlockName(const char* what, int flight, size_t step = SIZE_MAX) {
   return name;
 }
 
-// A one-element block with a Normal prior and bounds.
-int AddScalarBlock(SteModel& m, const std::string& name, const EffectPrior& p, int flight) {
-  const int b = m.program.AddBlock(name, {p.mean});
-  m.program.SetBounds(b, 0, p.lower, p.upper);
-  const double mu[1] = {p.mean}, sigma[1] = {p.sd};
-  m.program.AddTerm(NormalPrior<1>::Create(mu, sigma), {b}, ResidualTerm::kPrior, flight, -1);
+// An effect's block with its prior on each element and its bounds (none
+// when both are infinite); started at the prior mean.
+int AddEffectBlock(SteModel& m, const std::string& name, const EffectBlock& spec, int flight) {
+  const EffectPrior& p = spec.prior;
+  const int b = m.program.AddBlock(name, std::vector<double>(spec.size, p.mean));
+  for (int i = 0; i < spec.size; ++i)
+    if (std::isfinite(p.lower) || std::isfinite(p.upper)) m.program.SetBounds(b, i, p.lower, p.upper);
+  const std::vector<double> mu(spec.size, p.mean), sigma(spec.size, p.sd);
+  ceres::CostFunction* prior = nullptr;
+  switch (spec.size) {
+    case 1: prior = NormalPrior<1>::Create(mu.data(), sigma.data()); break;
+    case 2: prior = NormalPrior<2>::Create(mu.data(), sigma.data()); break;
+    case 3: prior = NormalPrior<3>::Create(mu.data(), sigma.data()); break;
+    case 4: prior = NormalPrior<4>::Create(mu.data(), sigma.data()); break;
+    default: throw std::logic_error("AddEffectBlock: an effect block of more than 4 elements");
+  }
+  m.program.AddTerm(prior, {b}, ResidualTerm::kPrior, flight, -1);
   return b;
 }
 
+// The shared blocks of the active effects that extend the model, in registry order.
 void AddSharedEffectBlocks(SteModel& m) {
-  const EffectTerms& e = m.options.effects;
-  EffectBlocks& b = m.effect_blocks;
-  if (e.derate) b.thrust_factor = AddScalarBlock(m, kThrustFactorPrior.name, kThrustFactorPrior, -1);
-  if (e.config) b.flap_dcd0 = AddScalarBlock(m, kFlapDcd0Prior.name, kFlapDcd0Prior, -1);
-  if (e.fuelburn) b.fuel_factor = AddScalarBlock(m, kFuelFactorPrior.name, kFuelFactorPrior, -1);
-  if (e.compressibility) b.critical_mach = AddScalarBlock(m, kCriticalMachPrior.name, kCriticalMachPrior, -1);
+  for (EffectId id : m.options.effects.active) {
+    std::vector<int>& blocks = m.shared_effect_blocks.emplace_back();
+    if (!id->extends_the_model()) continue;
+    for (const EffectBlock& spec : id->blocks())
+      if (!spec.per_flight) blocks.push_back(AddEffectBlock(m, spec.prior.name, spec, -1));
+  }
 }
 
 // The thrust level f: a shared block with its log-normal prior when sampled,
@@ -218,13 +210,6 @@ void BuildPaperFlight(SteModel& m, int fi) {
   }
 }
 
-// Where flight fi's flaps retract for the config effect (EffectTerms::config_at_acceleration).
-double FlapAltitude(const SteModel& m, int fi) {
-  const EffectTerms& eff = m.options.effects;
-  return eff.config && eff.config_at_acceleration ? FlapRetractionAltitude(m.flights[fi], eff.config_alt_m)
-                                                  : eff.config_alt_m;
-}
-
 // The Delta C_D term of kinematic step t of flight fi as the model fits it:
 // its blocks ({cd0, e}, the mass, {h, V} at t-1, t, t+1, then one per effect
 // slot), slots and data. The builder makes the term from it and Steps()
@@ -232,20 +217,44 @@ double FlapAltitude(const SteModel& m, int fi) {
 // ends (no term) the neighbouring blocks are clamped to the flight.
 struct KinematicDragTerm {
   std::vector<int> blocks;
-  EffectSlots slots;
-  EffectStepData data;
+  std::vector<int> effect_block_sizes;  // of blocks[5...]
+  EffectStepHooks hooks;
+  KinematicStepData data;
 };
 
-KinematicDragTerm KinematicDragTermAt(const SteModel& m, int fi, size_t t, double flap_alt_m) {
+// The active effects of flight fi that extend its steps, with the index of each in effects.active.
+template <typename Visit>
+void ForEachStepEffect(const SteModel& m, int fi, Visit visit) {
+  const std::vector<EffectId>& active = m.options.effects.active;
+  for (size_t i = 0; i < active.size(); ++i)
+    if (active[i]->extends_the_model() && active[i]->AppliesTo(m.flights[fi])) visit(i, *active[i]);
+}
+
+// Each flight's constants of its step effects (Effect::FlightConstants), once per flight.
+std::vector<double> FlightConstantsOf(const SteModel& m, int fi, std::vector<int>* first) {
+  std::vector<double> out;
+  ForEachStepEffect(m, fi, [&](size_t, const Effect& e) {
+    first->push_back(static_cast<int>(out.size()));
+    const std::vector<double> c = e.FlightConstants(m.flights[fi], m.options);
+    out.insert(out.end(), c.begin(), c.end());
+  });
+  return out;
+}
+
+KinematicDragTerm KinematicDragTermAt(const SteModel& m, int fi, size_t t, const std::vector<double>& constants,
+                                      const std::vector<int>& first_constant) {
   const trajectory::FlightSeries& f = m.flights[fi];
   const FlightLayout& lay = m.layout[fi];
   const ModelOptions& o = m.options;
-  const EffectTerms& eff = o.effects;
   const size_t n = f.size(), lo = t == 0 ? 0 : t - 1, hi = t + 1 == n ? t : t + 1;
   KinematicDragTerm term;
-  KinematicStepData& d = term.data.step;
+  KinematicStepData& d = term.data;
   int mass_b = lay.mass_block;
-  d.burned_kg = eff.fuelburn ? lay.burned_icao_kg[t] : lay.burned_kg[t];
+  d.burned_kg = lay.burned_kg[t];
+  d.wind_accel_mps2 = WindAcceleration(f, t);
+  d.load_factor = RollLoadFactor(f, t);
+  const StepInput input{f, t, lay.burned_icao_kg.empty() ? 0.0 : lay.burned_icao_kg[t]};
+  ForEachStepEffect(m, fi, [&](size_t, const Effect& e) { e.PrepareStep(input, &d); });
   if (!lay.step_mass_blocks.empty()) {  // tied: the step's own mass carries the burn (interior steps)
     const int last = static_cast<int>(lay.step_mass_blocks.size()) - 1;
     mass_b = lay.step_mass_blocks[std::clamp(static_cast<int>(t) - 1, 0, last)];
@@ -255,25 +264,39 @@ KinematicDragTerm KinematicDragTermAt(const SteModel& m, int fi, size_t t, doubl
   const bool tau_observed = !f.temperature_obs_K.empty() && std::isfinite(f.temperature_obs_K[t]);
   d.tau_obs_K = tau_observed ? f.temperature_obs_K[t] : -1.0;
   d.dT_K = o.dT_K;
-  d.wind_accel_mps2 = WindAcceleration(f, t);
-  d.load_factor = RollLoadFactor(f, t);
-  // The bank effect infers the bank from the track rate where no roll was recorded.
-  if (eff.bank && f.load_factor.empty() && t < f.track_rate_radps.size() && std::isfinite(f.track_rate_radps[t])) {
-    const double turn = f.tas_mps[t] * f.track_rate_radps[t] / physics::kG0_mps2;  // tan(bank)
-    d.load_factor = std::sqrt(1.0 + turn * turn);
-  }
-  term.data.flap_alt_m = flap_alt_m;
-  auto slot = [&](int block, int* where) {
-    if (block < 0) return;
-    *where = static_cast<int>(term.blocks.size());
+  // The effects' blocks: every shared one first, then the flight's, each in
+  // registry order, then a sampled thrust level.
+  auto slot = [&](int block) {
     term.blocks.push_back(block);
+    term.effect_block_sizes.push_back(m.program.block(block).size);
+    return static_cast<int>(term.blocks.size()) - 1;
   };
-  slot(m.effect_blocks.thrust_factor, &term.slots.thrust_factor);
-  slot(m.effect_blocks.flap_dcd0, &term.slots.flap_dcd0);
-  slot(m.effect_blocks.fuel_factor, &term.slots.fuel_factor);
-  slot(m.effect_blocks.critical_mach, &term.slots.critical_mach);
-  slot(lay.delta_t_block, &term.slots.delta_t);
-  slot(m.thrust_level_block, &term.slots.thrust_level);
+  term.hooks.constants = constants;
+  size_t k = 0;
+  ForEachStepEffect(m, fi, [&](size_t, const Effect& e) {
+    EffectHook h;
+    h.effect = &e;
+    h.first_constant = first_constant[k++];
+    term.hooks.hooks.push_back(h);
+  });
+  for (bool per_flight : {false, true}) {
+    k = 0;
+    ForEachStepEffect(m, fi, [&](size_t i, const Effect& e) {
+      EffectHook& h = term.hooks.hooks[k++];
+      const std::vector<EffectBlock> specs = e.blocks();
+      h.slots.resize(specs.size(), -1);
+      const std::vector<int>& blocks = per_flight ? lay.effect_blocks[i] : m.shared_effect_blocks[i];
+      size_t b = 0;
+      for (size_t j = 0; j < specs.size(); ++j)
+        if (specs[j].per_flight == per_flight) {
+          const int block = blocks[b++];
+          if (specs[j].in_step) h.slots[j] = slot(block);
+        }
+    });
+  }
+  for (EffectHook& h : term.hooks.hooks)  // the blocks that enter the step, in Effect::blocks() order
+    h.slots.erase(std::remove(h.slots.begin(), h.slots.end(), -1), h.slots.end());
+  if (m.thrust_level_block >= 0) term.hooks.thrust_level = slot(m.thrust_level_block);
   return term;
 }
 
@@ -283,30 +306,34 @@ void BuildKinematicFlight(SteModel& m, int fi) {
   FlightLayout& lay = m.layout[fi];
   const size_t n = f.size();
   lay.mass_block = AddMassBlock(m, BlockName("mass", fi), fi, -1);
-  const EffectTerms& eff = o.effects;
-  if (eff.temperature && f.temperature_obs_K.empty())
-    lay.delta_t_block = AddScalarBlock(m, BlockName("dT", fi), kDeltaTPrior, fi);
-  if (eff.wind && !trajectory::IsAirRelative(f.airspeed_source)) {
-    lay.wind_block = m.program.AddBlock(BlockName("wind", fi), {0.0, 0.0});
-    const double mean[2] = {kWindPrior.mean, kWindPrior.mean}, sd[2] = {kWindPrior.sd, kWindPrior.sd};
-    m.program.AddTerm(NormalPrior<2>::Create(mean, sd), {lay.wind_block}, ResidualTerm::kPrior, fi, -1);
-  }
+  // The effects' per-flight blocks; an effect that observes the speed itself
+  // (a wind in the groundspeed) replaces the base model's speed observation.
+  lay.effect_blocks.assign(o.effects.active.size(), {});
+  const Effect* speed_effect = nullptr;
+  int speed_block = -1;
+  ForEachStepEffect(m, fi, [&](size_t i, const Effect& e) {
+    for (const EffectBlock& spec : e.blocks())
+      if (spec.per_flight) lay.effect_blocks[i].push_back(AddEffectBlock(m, BlockName(spec.prior.name, fi), spec, fi));
+    if (e.observes_speed() && !lay.effect_blocks[i].empty()) speed_effect = &e, speed_block = lay.effect_blocks[i][0];
+  });
   for (size_t t = 0; t < n; ++t) {
     const int sb = m.program.AddBlock(BlockName("state", fi, t),
                                       {f.altitude_m[t], f.tas_mps[t]});
     lay.state_blocks.push_back(sb);
     const double h_obs = trajectory::ObservedOr(f.altitude_obs_m, t, f.altitude_m[t]);
     const double v_obs = trajectory::ObservedOr(f.tas_obs_mps, t, f.tas_mps[t]);
-    const bool wind = lay.wind_block >= 0;  // the speed observed is groundspeed = V + w(h)
-    const double mean[2] = {h_obs, v_obs}, sd[2] = {o.obs_sigma_h_m, wind ? 0.0 : o.obs_sigma_v_mps};
+    const double mean[2] = {h_obs, v_obs}, sd[2] = {o.obs_sigma_h_m, speed_effect ? 0.0 : o.obs_sigma_v_mps};
     m.program.AddTerm(NormalPrior<2>::Create(mean, sd), {sb}, ResidualTerm::kObservation, fi, static_cast<int>(t),
                       ResidualTerm::kAltitudeAndSpeed);
-    if (wind)
-      m.program.AddTerm(WindSpeedObservation::Create(v_obs, o.obs_sigma_v_mps), {sb, lay.wind_block},
+    if (speed_effect)
+      m.program.AddTerm(speed_effect->SpeedObservation(v_obs, o.obs_sigma_v_mps), {sb, speed_block},
                         ResidualTerm::kObservation, fi, static_cast<int>(t), ResidualTerm::kGroundspeed);
   }
-  const double flap_alt_m = FlapAltitude(m, fi);
+  std::vector<int> first_constant;
+  const std::vector<double> constants = FlightConstantsOf(m, fi, &first_constant);
+  lay.step_burned_kg.resize(n);
   for (size_t t = 0; t < n; ++t) {
+    lay.step_burned_kg[t] = KinematicDragTermAt(m, fi, t, constants, first_constant).data.burned_kg;
     if (t == 0 || t + 1 == n) {
       lay.drag_terms.push_back(-1);
       continue;
@@ -328,12 +355,13 @@ void BuildKinematicFlight(SteModel& m, int fi) {
                         ResidualTerm::kPrior, fi, step);
       lay.step_mass_blocks.push_back(mass_b);
     }
-    const KinematicDragTerm term = KinematicDragTermAt(m, fi, t, flap_alt_m);
-    const KinematicStepData& d = term.data.step;
+    KinematicDragTerm term = KinematicDragTermAt(m, fi, t, constants, first_constant);
+    const KinematicStepData& d = term.data;
     lay.drag_terms.push_back(static_cast<int>(m.program.terms().size()));
     ceres::CostFunction* cost = nullptr;
-    if (eff.any())
-      cost = KinematicEffectDragResidual::Create(m.context, o.sigma_cd, f.dt_s, term.slots, term.data);
+    if (o.effects.any())
+      cost = KinematicEffectDragResidual::Create(m.context, o.sigma_cd, f.dt_s, std::move(term.hooks), term.data,
+                                                 term.effect_block_sizes);
     else if (m.thrust_level_block >= 0)
       cost = KinematicLevelDragResidual::Create(m.context, o.sigma_cd, f.dt_s, d.burned_kg, d.tau_obs_K, d.dT_K,
                                                 d.wind_accel_mps2, d.load_factor);
@@ -417,9 +445,39 @@ double SteModel::StepMass(const double* x, int f, int t) const {
     return x[program.block(lay.step_mass_blocks[idx]).offset];
   }
   const double m_f = x[program.block(lay.mass_block).offset];
-  if (effect_blocks.fuel_factor >= 0)
-    return m_f - x[program.block(effect_blocks.fuel_factor).offset] * lay.burned_icao_kg[t];
-  return m_f - lay.burned_kg[t];
+  if (!options.effects.any() || lay.step_burned_kg.empty()) return m_f - lay.burned_kg[t];
+  return m_f - FlightModifiers(x, f).fuel_factor * lay.step_burned_kg[t];
+}
+
+StepModifiers<double> SteModel::FlightModifiers(const double* x, int f) const {
+  StepModifiers<double> mod;
+  ForEachStepEffect(*this, f, [&](size_t i, const Effect& e) {
+    const double* blocks[kMaxEffectBlocks];
+    size_t k = 0, shared = 0, own = 0;
+    for (const EffectBlock& spec : e.blocks()) {
+      const int b = spec.per_flight ? layout[f].effect_blocks[i][own++] : shared_effect_blocks[i][shared++];
+      if (spec.in_step) blocks[k++] = x + program.block(b).offset;
+    }
+    e.ModifyStep(blocks, &mod);
+  });
+  return mod;
+}
+
+KinematicEffectDragResidual SteModel::EffectDragStep(int fi, size_t t, std::vector<int>* blocks) const {
+  std::vector<int> first_constant;
+  const std::vector<double> constants = FlightConstantsOf(*this, fi, &first_constant);
+  KinematicDragTerm term = KinematicDragTermAt(*this, fi, t, constants, first_constant);
+  *blocks = term.blocks;
+  return KinematicEffectDragResidual(context, options.sigma_cd, flights[fi].dt_s, std::move(term.hooks), term.data);
+}
+
+int SteModel::EffectBlockOf(EffectId e, int f) const {
+  const std::vector<EffectId>& active = options.effects.active;
+  const auto it = std::find(active.begin(), active.end(), e);
+  if (it == active.end()) return -1;
+  const size_t i = it - active.begin();
+  const std::vector<int>& blocks = f < 0 ? shared_effect_blocks[i] : layout[f].effect_blocks[i];
+  return blocks.empty() ? -1 : blocks.front();
 }
 
 double SteModel::MeanMass(const double* x, int f) const {
@@ -431,9 +489,8 @@ double SteModel::MeanMass(const double* x, int f) const {
 
 std::vector<int> SteModel::SharedEffectBlocks() const {
   std::vector<int> out;
-  for (int b : {effect_blocks.thrust_factor, effect_blocks.flap_dcd0, effect_blocks.fuel_factor,
-                effect_blocks.critical_mach, thrust_level_block})
-    if (b >= 0) out.push_back(b);
+  for (const std::vector<int>& blocks : shared_effect_blocks) out.insert(out.end(), blocks.begin(), blocks.end());
+  if (thrust_level_block >= 0) out.push_back(thrust_level_block);
   return out;
 }
 
@@ -497,7 +554,8 @@ void SteModel::FillKinematicSteps(const double* x, int fi, std::vector<StepRecor
   const trajectory::FlightSeries& f = flights[fi];
   const FlightLayout& lay = layout[fi];
   const size_t n = f.size();
-  const double flap_alt_m = FlapAltitude(*this, fi);
+  std::vector<int> first_constant;
+  const std::vector<double> constants = FlightConstantsOf(*this, fi, &first_constant);
   std::vector<const double*> p;
   for (size_t t = 0; t < n; ++t) {
     StepRecord& r = (*out)[t];
@@ -512,10 +570,10 @@ void SteModel::FillKinematicSteps(const double* x, int fi, std::vector<StepRecor
     r.vs_mps = (sh[0] - sl[0]) / span;  // the pressure-altitude rate, beside its observation
     r.accel_mps2 = (sh[1] - sl[1]) / span;
     // The step as the fit evaluates it, effects included (KinematicDragTermAt).
-    const KinematicDragTerm term = KinematicDragTermAt(*this, fi, t, flap_alt_m);
+    KinematicDragTerm term = KinematicDragTermAt(*this, fi, t, constants, first_constant);
     p.clear();
     for (int b : term.blocks) p.push_back(x + program.block(b).offset);
-    const KinematicEffectDragResidual step(context, options.sigma_cd, f.dt_s, term.slots, term.data);
+    const KinematicEffectDragResidual step(context, options.sigma_cd, f.dt_s, std::move(term.hooks), term.data);
     KinematicStep<double> k;
     if (!step.Step(p.data(), r.vs_mps, r.accel_mps2, &k)) {
       // Outside the physics (only at an end step, where no term constrains it): no energy balance.

@@ -1,57 +1,30 @@
-// The vocabulary of candidate unmodelled effects of the sim-to-real diagnosis,
-// and how each one extends the kinematic STE model: a model term
-// (model::EffectTerms) or, for a time lag, a shift of one data stream.
+// The vocabulary of candidate unmodelled effects of the sim-to-real diagnosis:
+// the effects of the model's registry (model/effect_registry.h), each a
+// plug-in of the kinematic STE model or, for a time lag, a shift of one data
+// stream. Everything said here of an effect is read from its plug-in.
 //
-//   gap::EffectSet s = {gap::Effect::kWind};
+//   gap::EffectSet s = {model::effects::Wind()};
 //   model::ModelOptions o = gap::WithEffects(base, s);
 #pragma once
 
 #include <string>
 #include <vector>
 
+#include "ste/model/effect_registry.h"
 #include "ste/model/model_options.h"
 #include "ste/trajectory/flight.h"
 
 namespace ste::gap {
 
-enum class Effect { kWind, kTemperature, kDerate, kThrust, kBank, kConfig, kFuelBurn, kLag, kCompressibility };
+using Effect = model::EffectId;
 using EffectSet = std::vector<Effect>;
+using model::ConfoundedFamily;
 
-// Effects that trade against each other, and against the masses and C_D0, in
-// a climb: ADS-B data may show that one of them is there without telling which.
-struct ConfoundedFamily {
-  const char* name;
-  const char* separated_by;  // the data that would tell the members apart
-};
-
-// A parameter an effect adds, as it appears in FitSummary::parameters, with
-// the prior its fitted value is judged against (the model's table,
-// model/effect_priors.h): Normal(mean, sd); for the thrust level log f ~
-// Normal(log f_base, sd) about the base model's level; none for a lag, a
-// shift found by search that the plausibility check bounds.
-struct EffectParameter {
-  const char* name;
-  enum Prior { kNormal, kLogAboutBaseLevel, kNoPrior } prior;
-  double mean, sd;
-};
-
-// Everything the diagnosis and its outputs say about one effect, in one row.
-struct EffectInfo {
-  Effect effect;
-  const char* name;     // the vocabulary name (--effects, gap.json)
-  const char* summary;  // one line for --help and the docs
-  std::vector<EffectParameter> parameters;
-  const ConfoundedFamily* family;  // nullptr: a shape of its own
-};
-// The effects in their order (wind, temperature, derate, thrust, bank,
-// config, fuelburn, lag, compressibility); AllEffects, ToString, FromString,
-// FamilyOf, PriorDistance and EffectVocabulary read it.
-const std::vector<EffectInfo>& EffectTable();
-const EffectInfo& Info(Effect e);
 // "name: summary" per effect, one per line, for --help.
 std::string EffectVocabulary();
 
-// wind, temperature, derate, thrust, bank, config, fuelburn, lag, compressibility (this order).
+// Every registered effect, in registry order (wind, temperature, derate,
+// thrust, bank, config, fuelburn, lag, compressibility).
 const std::vector<Effect>& AllEffects();
 const char* ToString(Effect e);
 bool FromString(const std::string& name, Effect* e);
@@ -60,14 +33,18 @@ std::string ToString(const EffectSet& s, const char* separator = "+");
 // Comma-separated names. @throw std::invalid_argument naming an unknown effect.
 EffectSet ParseEffects(const std::string& list);
 
-// The base options with the model terms of `s` switched on (lag has none).
+// The base options with the model terms of `s` switched on (a lag has none).
 model::ModelOptions WithEffects(const model::ModelOptions& base, const EffectSet& s);
 bool Contains(const EffectSet& s, Effect e);
+// Whether `s` holds a shift of the data (Effect::is_data_shift: the lag), and
+// an effect with two forms to profile over (Effect::has_alternative_form).
+bool HasDataShift(const EffectSet& s);
+bool HasAlternativeForm(const EffectSet& s);
 
 // How many prior sd the fitted value of an effect parameter (a key of
-// FitSummary::parameters) lies from its prior mean (EffectParameter): the wind
-// at 10,000 ft is w0 + w1, whose prior sd is sqrt(2) that of each; NaN for
-// `lag_s`. @throw std::invalid_argument for a name no effect has.
+// FitSummary::parameters) lies from its prior mean (model::ReportedParameter):
+// NaN for a parameter without a prior (`lag_s`). @throw std::invalid_argument
+// for a name no effect reports.
 double PriorDistance(const std::string& parameter, double value, const model::ModelOptions& base);
 
 // The family of `e`, or nullptr for an effect with a shape of its own.

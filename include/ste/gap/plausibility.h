@@ -22,8 +22,8 @@ struct PlausibleRange {
   const char* why;        // what the bounds stand for
 };
 
-// One range per effect parameter (thrust_factor, thrust_level, flap_dcd0,
-// fuel_factor, critical_mach, dT_K, wind_sea_level_mps, wind_10000ft_mps).
+// One range per reported effect parameter, as each effect states it
+// (model::ReportedParameter), in registry order.
 const std::vector<PlausibleRange>& PlausibleRanges();
 
 // "" when every parameter of `fit` with a range lies in it (or is absent);

@@ -40,7 +40,7 @@ model::ModelOptions WithPublishedCd0Prior(model::ModelOptions options);
 // likelihood-ratio bound of the misfit tests for its added parameters (at least
 // one), since twice the saving in -log posterior plays the likelihood ratio's part.
 struct ReferenceCandidate {
-  Effect effect = Effect::kWind;
+  Effect effect;
   FitSummary fit, fit_with_reference;
   double min_gain = 0;
   int added_parameters = 1;

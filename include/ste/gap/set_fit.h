@@ -5,7 +5,7 @@
 // the result and its parameters by name.
 //
 //   gap::FitStart st;                       // defaults: prior start, everything free
-//   gap::SetFit f = gap::FitSet(ac, flights, gap::WithEffects(base, {gap::Effect::kConfig}), {}, st, true);
+//   gap::SetFit f = gap::FitSet(ac, flights, gap::WithEffects(base, {model::effects::Config()}), {}, st, true);
 //   f.summary.misfit.per_step; f.globals.at("flap_dcd0");
 #pragma once
 

@@ -9,52 +9,54 @@
 #include <ceres/dynamic_autodiff_cost_function.h>
 
 #include <cmath>
+#include <utility>
+#include <vector>
 
-#include "ste/model/effect_priors.h"
+#include "ste/model/effect.h"
 #include "ste/model/residuals.h"
 
 namespace ste::model {
 
-// Where the optional effect blocks sit in the residual's block list (-1: absent).
-// Blocks 0-4 are {cd0, e}, {mass}, {h, V} at t-1, t, t+1, as in KinematicDragResidual.
-struct EffectSlots {
-  int thrust_factor = -1;  // shared {f}: T = f T_max
-  int flap_dcd0 = -1;      // shared {dC_D0} below the flap altitude
-  int fuel_factor = -1;    // shared {c}: mass = m_f - c burned_icao
-  int critical_mach = -1;  // shared {M_cr}: wave drag 20 (M - M_cr)^4 above it
-  int delta_t = -1;        // per flight {dT} [K]
-  int thrust_level = -1;   // shared {f} of a sampled ThrustLevel: T = f T_max (times the derate factor)
+// Where an effect's blocks sit in a drag term's block list. Blocks 0-4 are
+// {cd0, e}, {mass}, {h, V} at t-1, t, t+1, as in KinematicDragResidual; the
+// effects' blocks follow.
+struct EffectHook {
+  const Effect* effect = nullptr;
+  std::vector<int> slots;  // the effect's blocks at this step, in the order of Effect::blocks()
+  int first_constant = 0;  // its Effect::FlightConstants in EffectStepHooks::constants
+};
+
+// The effects of one drag term: their hooks in registry order, the constants
+// they read, and where a sampled thrust level sits (-1: held fixed).
+struct EffectStepHooks {
+  std::vector<EffectHook> hooks;
+  std::vector<double> constants;
+  int thrust_level = -1;
   int count() const {
-    return (thrust_factor >= 0) + (flap_dcd0 >= 0) + (fuel_factor >= 0) + (critical_mach >= 0) + (delta_t >= 0) +
-           (thrust_level >= 0);
+    int n = thrust_level >= 0;
+    for (const EffectHook& h : hooks) n += static_cast<int>(h.slots.size());
+    return n;
   }
 };
 
-// A step's data with the effects': where the flaps of the config effect retract.
-struct EffectStepData {
-  KinematicStepData step;  // burned_kg is the ICAO-flow burn when the fuel effect scales it;
-                           // load_factor may come from the bank effect's track rate
-  double flap_alt_m = 1219.2;
-};
+// At most this many blocks per effect at a step.
+inline constexpr int kMaxEffectBlocks = 4;
 
-// The kinematic step (EvaluateKinematicStep) with the effect parameters of
-// `slots`: a thrust factor and level, a flap C_D0 below the retraction
-// altitude, a factor on the fuel burned, a critical Mach of the wave drag, a
-// per-flight ISA deviation. With no slot it equals KinematicDragResidual (tested).
+// The kinematic step (EvaluateKinematicStep) with the effects' hooks: each
+// active effect modifies the step (Effect::ModifyStep) and shifts its C_D0
+// (Effect::ShiftCd0), in registry order. With no effect it equals
+// KinematicDragResidual (tested).
 class KinematicEffectDragResidual {
  public:
-  KinematicEffectDragResidual(const AeroContext& ctx, double sigma_cd, double dt_s, const EffectSlots& slots,
-                              const EffectStepData& data)
-      : ctx_(ctx), inv_sigma_(1.0 / sigma_cd), inv_2dt_(0.5 / dt_s), slots_(slots), data_(data) {}
+  KinematicEffectDragResidual(const AeroContext& ctx, double sigma_cd, double dt_s, EffectStepHooks hooks,
+                              const KinematicStepData& data)
+      : ctx_(ctx), inv_sigma_(1.0 / sigma_cd), inv_2dt_(0.5 / dt_s), hooks_(std::move(hooks)), data_(data) {}
 
   template <typename T>
   bool operator()(T const* const* p, T* residual) const {
     const T vs = (p[4][0] - p[2][0]) * T(inv_2dt_);
     const T accel = (p[4][1] - p[2][1]) * T(inv_2dt_);
-    KinematicStep<T> s;
-    if (!Step(p, vs, accel, &s)) return false;
-    residual[0] = s.aero.delta_cd() * T(inv_sigma_);
-    return true;
+    return Residual(p, vs, accel, residual);
   }
 
   // The step at the state p[3] = {h, V} with the rates vs and accel (the
@@ -62,34 +64,44 @@ class KinematicEffectDragResidual {
   // flight's ends). The blocks p[2] and p[4] are not read.
   template <typename T>
   bool Step(T const* const* p, const T& vs, const T& accel, KinematicStep<T>* out) const {
-    using std::tanh;
     StepModifiers<T> mod;
-    if (slots_.thrust_factor >= 0) mod.thrust_factor = p[slots_.thrust_factor][0];
-    if (slots_.thrust_level >= 0) mod.thrust_level = p[slots_.thrust_level][0];
-    if (slots_.delta_t >= 0) mod.delta_t_K = p[slots_.delta_t][0];
-    if (slots_.fuel_factor >= 0) mod.fuel_factor = p[slots_.fuel_factor][0];
-    auto cd0_of_step = [&](const T& cd0, const T& h, const T& v, const T& tau) {
+    if (hooks_.thrust_level >= 0) mod.thrust_level = p[hooks_.thrust_level][0];
+    const T* mine[kMaxEffectBlocks];
+    auto gather = [&](const EffectHook& h) {
+      for (size_t i = 0; i < h.slots.size(); ++i) mine[i] = p[h.slots[i]];
+      return static_cast<EffectParameters<T>>(mine);
+    };
+    for (const EffectHook& h : hooks_.hooks) h.effect->ModifyStep(gather(h), &mod);
+    auto cd0_of_step = [&](const T& cd0, const T& h_m, const T& v, const T& tau) {
       T c = cd0;
-      if (slots_.flap_dcd0 >= 0)  // flaps below the retraction altitude, a 100 ft wide step
-        c += p[slots_.flap_dcd0][0] * T(0.5) * (T(1.0) - tanh((h - T(data_.flap_alt_m)) / T(30.48)));
-      if (slots_.critical_mach >= 0) {  // Lock's wave drag above the critical Mach
-        const T x = v / physics::SpeedOfSoundFromTemperature(tau) - p[slots_.critical_mach][0];
-        if (x > T(0.0)) c += T(20.0) * x * x * x * x;
-      }
+      for (const EffectHook& h : hooks_.hooks)
+        if (h.effect->shifts_cd0())
+          h.effect->ShiftCd0(gather(h), hooks_.constants.data() + h.first_constant, h_m, v, tau, &c);
       return c;
     };
-    return EvaluateKinematicStep(ctx_, data_.step, p[0][0], p[0][1], p[1][0], p[3][0], p[3][1], vs, accel, mod, out,
+    return EvaluateKinematicStep(ctx_, data_, p[0][0], p[0][1], p[1][0], p[3][0], p[3][1], vs, accel, mod, out,
                                  cd0_of_step);
   }
 
-  // blocks: the five base blocks, then one block of size 1 per present slot
-  // (at most 15 parameters: one pass of width-16 Jets).
-  static ceres::CostFunction* Create(const AeroContext& ctx, double sigma_cd, double dt_s, const EffectSlots& slots,
-                                     const EffectStepData& data) {
+  // The residual at the state p[3] with the rates vs and accel (Step).
+  template <typename T>
+  bool Residual(T const* const* p, const T& vs, const T& accel, T* residual) const {
+    KinematicStep<T> s;
+    if (!Step(p, vs, accel, &s)) return false;
+    residual[0] = s.aero.delta_cd() * T(inv_sigma_);
+    return true;
+  }
+  // How many effect slots the step reads (blocks after the five base blocks).
+  int num_effect_slots() const { return hooks_.count(); }
+
+  // blocks: the five base blocks, then one block of size 1 per effect slot
+  // (Jets of width 16: one pass up to 15 parameters, more passes beyond).
+  static ceres::CostFunction* Create(const AeroContext& ctx, double sigma_cd, double dt_s, EffectStepHooks hooks,
+                                     const KinematicStepData& data, const std::vector<int>& effect_block_sizes) {
     auto* c = new ceres::DynamicAutoDiffCostFunction<KinematicEffectDragResidual, 16>(
-        new KinematicEffectDragResidual(ctx, sigma_cd, dt_s, slots, data));
+        new KinematicEffectDragResidual(ctx, sigma_cd, dt_s, std::move(hooks), data));
     for (int s : {2, 1, 2, 2, 2}) c->AddParameterBlock(s);
-    for (int i = 0; i < slots.count(); ++i) c->AddParameterBlock(1);
+    for (int s : effect_block_sizes) c->AddParameterBlock(s);
     c->SetNumResiduals(1);
     return c;
   }
@@ -97,8 +109,8 @@ class KinematicEffectDragResidual {
  private:
   AeroContext ctx_;
   double inv_sigma_, inv_2dt_;
-  EffectSlots slots_;
-  EffectStepData data_;
+  EffectStepHooks hooks_;
+  KinematicStepData data_;
 };
 
 // Groundspeed observation with an along-track wind: r = (V + w0 + w1 h / 3048 m - gs_obs) / sigma.

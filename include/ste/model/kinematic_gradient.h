@@ -6,7 +6,10 @@
 // differentiated with Jets over the 8 quantities it depends on (C_D0, e, mass,
 // h, V, VS, a and the thrust level when it is sampled; width 8, whole SIMD
 // registers) through
-// the same KinematicDragResidual::Residual the Ceres cost uses. Priors and
+// the same KinematicDragResidual::Residual the Ceres cost uses. A model with
+// candidate effects (ModelOptions::effects) differentiates its Delta C_D
+// terms through KinematicEffectDragResidual with Jets of width 16 (the 7
+// quantities and up to kMaxEffectSlots effect parameters). Priors and
 // anything else go through the generic path. Tests check the result against
 // ModelProgram::CostAndGradient.
 //
@@ -23,8 +26,10 @@ namespace ste::model {
 
 class KinematicFusedGradient {
  public:
-  // Null unless `model` is the kinematic model with one mass per flight and no
-  // effect terms (the others take the generic path). Keeps a reference to `model`.
+  // Null unless `model` is the kinematic model with one mass per flight, and
+  // its effects leave the speed observation alone (a wind replaces it) and
+  // read at most kMaxEffectSlots parameters per step: the others take the
+  // generic path. Keeps a reference to `model`.
   static std::unique_ptr<KinematicFusedGradient> Create(const SteModel& model);
 
   // 0.5 sum r^2 and its gradient (grad: num_parameters() entries, or null for
@@ -36,6 +41,7 @@ class KinematicFusedGradient {
   // thread evaluates.
   void SetThreads(int threads) { threads_ = threads < 1 ? 1 : threads; }
   static constexpr int kChunkSteps = 2048;
+  static constexpr int kMaxEffectSlots = 9;  // 7 + 9 = 16, the Jet width of an effect step
 
  private:
   struct Step {
@@ -44,6 +50,12 @@ class KinematicFusedGradient {
     double vs_obs = 0;             // observed vertical rate (has_vs)
     bool has_vs = false, has_drag = false;
     int drag = -1;                 // index into drag_ (interior steps)
+    int effect_drag = -1;          // index into effect_drag_ (interior steps of an effect model)
+  };
+  // Where an effect step's slot sits in x, and where its gradient goes.
+  struct EffectSlot {
+    int offset = 0;
+    int shared = -1;  // index into ChunkSums::g_effects; -1: a block of the flight's own (in place)
   };
   struct Flight {
     int mass = 0;  // offset of the flight's mass
@@ -55,10 +67,14 @@ class KinematicFusedGradient {
   };
   struct ChunkSums {
     double sum = 0.0, g_polar[3] = {0.0, 0.0, 0.0};  // C_D0, e, thrust level
+    std::vector<double> g_effects;                    // the shared effect parameters (effect_shared_)
     bool ok = true;
   };
   explicit KinematicFusedGradient(const SteModel& model) : model_(model) {}
-  bool AccumulateChunk(const double* x, const Chunk& c, double* sum, double* g_polar, double* grad) const;
+  bool AccumulateChunk(const double* x, const Chunk& c, ChunkSums* sums, double* grad) const;
+  // The Delta C_D of an effect step and its gradient; false where it cannot be evaluated.
+  bool AccumulateEffectStep(const double* x, int index, double cd0, double e, double mass, double h, double v,
+                            double vs, double accel, ChunkSums* sums, double* r, double* g_base, double* grad) const;
 
   const SteModel& model_;
   int cd0_ = 0;     // offset of {cd0, e}
@@ -66,6 +82,9 @@ class KinematicFusedGradient {
   double inv_sigma_h_ = 0, inv_sigma_v_ = 0, inv_sigma_vs_ = 0;
   std::vector<Flight> flights_;
   std::vector<KinematicDragResidual> drag_;
+  std::vector<KinematicEffectDragResidual> effect_drag_;
+  std::vector<std::vector<EffectSlot>> effect_slots_;  // per effect step
+  std::vector<int> effect_shared_;                     // offsets of the shared effect parameters
   std::vector<int> other_terms_;  // evaluated by the program
   std::vector<Chunk> chunks_;
   int threads_ = 1;

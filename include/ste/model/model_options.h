@@ -5,6 +5,7 @@
 #include <string>
 
 #include "ste/aircraft/aircraft_db.h"
+#include "ste/model/effect_id.h"
 #include "ste/physics/thrust.h"
 
 namespace ste::model {
@@ -26,29 +27,6 @@ const char* ToString(ModelKind k);
 bool FromString(const std::string& s, ModelKind* k);
 const char* ToString(MassModel m);
 bool FromString(const std::string& s, MassModel* m);
-
-// Candidate unmodelled effects (the sim-to-real diagnosis, ste_gap): each adds
-// a small parameterised term to the kinematic model, fitted with it. A time
-// lag between data streams is a shift of the data, not a model term.
-struct EffectTerms {
-  bool wind = false;         // per flight: along-track wind w(h) = w0 + w1 h / 3048 m [m/s],
-                             // prior N(0, 15) each; groundspeed = V + w(h). Flights without airspeed only.
-  bool temperature = false;  // per flight: ISA deviation dT [K], prior N(0, 10)
-  bool derate = false;       // shared: thrust factor, prior N(1, 0.1) in [0.5, 1.3]
-  bool bank = false;         // load factor sqrt(1 + (V dpsi/dt / g)^2) from the track rate; no parameter
-  bool config = false;       // shared: flap Delta C_D0 below config_alt_m, prior N(0, 0.05), >= 0
-  bool fuelburn = false;     // shared: factor on the ICAO fuel flow, prior N(1, 1) in [0, 5]
-  bool compressibility = false;  // shared: critical Mach of the wave drag 20 (M - M_cr)^4, prior N(0.75, 0.05)
-  // shared: the thrust level of ThrustLevel sampled with a wide two-sided prior,
-  // log f ~ N(log f_base, kThrustCandidateLogSd), whatever the base model holds.
-  bool thrust = false;
-  double config_alt_m = 1219.2;  // 4,000 ft
-  // The flaps retract where each flight's first sustained acceleration starts
-  // below 6,000 ft (FlapRetractionAltitude), at config_alt_m for a flight
-  // without one; false: at config_alt_m for every flight.
-  bool config_at_acceleration = false;
-  bool any() const { return wind || temperature || derate || bank || config || fuelburn || compressibility; }
-};
 
 // Prior sd of log f of the `thrust` candidate: a level within a factor
 // exp(+-2 x 0.15) = 0.74-1.35 of the base at two sd.
@@ -120,6 +98,8 @@ struct ModelOptions {
   // instead of a (PaperDeltaAcceleration). Same posterior, no thin curved shell.
   bool paper_delta_states = false;
   physics::ThrustForm thrust_form = physics::ThrustForm::kSmooth;
+  // Candidate unmodelled effects of the sim-to-real diagnosis (ste_gap), each
+  // a plug-in of the kinematic model (model/effect.h, model/effect_registry.h).
   EffectTerms effects;  // kinematic model only
   ThrustLevel thrust_level;
 
@@ -135,8 +115,9 @@ struct ModelOptions {
   double EPriorSd() const;
   // "Normal(0.8, 0.05) truncated to [0.6, 1]" or "uniform on [0.85, 0.99]", for messages.
   std::string EPriorText() const;
-  // The thrust level the model is built with: thrust_level, its prior widened
-  // to kThrustCandidateLogSd when the `thrust` effect is on (kinematic model).
+  // The thrust level the model is built with: thrust_level as the active
+  // effects adjust it (Effect::AdjustThrustLevel: the `thrust` effect widens
+  // its prior to kThrustCandidateLogSd); held at its mean in the paper's model.
   ThrustLevel EffectiveThrustLevel() const;
 };
 

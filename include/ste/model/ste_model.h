@@ -12,6 +12,7 @@
 
 #include "ste/aircraft/aircraft_db.h"
 #include "ste/model/model_options.h"
+#include "ste/model/effect_residuals.h"
 #include "ste/model/program.h"
 #include "ste/model/residuals.h"
 #include "ste/trajectory/flight.h"
@@ -33,12 +34,6 @@ double WindAcceleration(const trajectory::FlightSeries& f, size_t t);
 // (FlightSeries::load_factor), 1 where none was recorded.
 double RollLoadFactor(const trajectory::FlightSeries& f, size_t t);
 
-// Where the config effect's flaps retract on flight f: the altitude at which
-// its first sustained acceleration (dV/dt above 0.15 m/s^2 on average over
-// 20 s) starts below 6,000 ft, where airlines clean up the wing; `fallback_m`
-// for a flight without one.
-double FlapRetractionAltitude(const trajectory::FlightSeries& f, double fallback_m);
-
 struct FlightLayout {
   int mass_block = -1;               // per-flight mass (kPerFlight, kTied); -1 otherwise
   std::vector<int> step_mass_blocks;  // per-step masses (kPerStep, kTied)
@@ -46,16 +41,13 @@ struct FlightLayout {
   std::vector<int> drag_terms;        // index of the Delta C_D term of each step (-1: none)
   std::vector<double> burned_kg;      // fuel burned since the first step
   std::vector<double> tau_K;          // temperature used (observed, or ISA + dT)
-  // Effect terms (ModelOptions::effects): per-flight blocks, -1 when absent.
-  int delta_t_block = -1;             // {dT}
-  int wind_block = -1;                // {w0, w1}
-  std::vector<double> burned_icao_kg; // ICAO-flow fuel burned (the fuel effect scales it)
+  // Per-flight blocks of the active effects (ModelOptions::effects.active, in
+  // that order), in the order of each effect's Effect::blocks(); empty where
+  // an effect adds none or does not apply to the flight.
+  std::vector<std::vector<int>> effect_blocks;
+  std::vector<double> burned_icao_kg;  // ICAO-flow fuel burned (the fuel effect scales it)
+  std::vector<double> step_burned_kg;  // the burn each step's mass loses, as the effects prepare it
   int term_begin = 0, term_end = 0;   // the flight's terms: [term_begin, term_end) of the program
-};
-
-// Shared effect blocks, -1 when absent.
-struct EffectBlocks {
-  int thrust_factor = -1, flap_dcd0 = -1, fuel_factor = -1, critical_mach = -1;
 };
 
 // Everything one step of the fit says, for the per-step output.
@@ -75,7 +67,8 @@ struct SteModel {
   ModelProgram program;
   int polar_block = -1;  // {cd0, e}
   int thrust_level_block = -1;  // {f} when the thrust level is sampled (ThrustLevel::sampled)
-  EffectBlocks effect_blocks;
+  // Shared blocks of the active effects (ModelOptions::effects.active, in that order).
+  std::vector<std::vector<int>> shared_effect_blocks;
   std::vector<FlightLayout> layout;
 
   double Cd0(const double* x) const { return x[program.block(polar_block).offset]; }
@@ -96,12 +89,19 @@ struct SteModel {
   // one element named as its parameter (thrust_factor, flap_dcd0, fuel_factor,
   // critical_mach, thrust_level): what a diagnosis reports and holds fixed.
   std::vector<int> SharedEffectBlocks() const;
+  // The Delta C_D term of kinematic step t of flight f with effects, as the
+  // fit evaluates it, and its blocks (for the sampler's fused gradient).
+  KinematicEffectDragResidual EffectDragStep(int f, size_t t, std::vector<int>* blocks) const;
+  // The first block of effect e: its shared one, or flight f's (f >= 0); -1 if none.
+  int EffectBlockOf(EffectId e, int f = -1) const;
   int num_steps() const;
   int num_drag_terms() const;
 
  private:
   void FillPaperSteps(const double* x, int f, std::vector<StepRecord>* out) const;
   void FillKinematicSteps(const double* x, int f, std::vector<StepRecord>* out) const;
+  // The step modifiers of flight f's active effects at the parameters x (its fuel factor).
+  StepModifiers<double> FlightModifiers(const double* x, int f) const;
 };
 
 // Builds the model. @throw std::invalid_argument on invalid options or an

@@ -19,7 +19,7 @@ std::vector<trajectory::FlightSeries> Simulate(double flap_dcd0, uint64_t seed) 
 
 GapOptions Options() {
   GapOptions o;
-  o.candidates = {Effect::kConfig, Effect::kDerate};
+  o.candidates = {model::effects::Config(), model::effects::Derate()};
   o.folds = 4;
   return o;
 }
@@ -108,7 +108,7 @@ TEST(Diagnose, ThrustLevelWithoutAMarkIsNamedOnTheReferencePolar) {
   e.thrust_level = 1.3;
   const std::vector<trajectory::FlightSeries> flights = test::SimulatedFlights("A320", 4, 23, e, 0.016);
   GapOptions o = Options();
-  o.candidates = {Effect::kThrust, Effect::kDerate, Effect::kConfig};
+  o.candidates = {model::effects::Thrust(), model::effects::Derate(), model::effects::Config()};
   const GapReport r = Diagnose(ac, flights, test::ConstantMassModel(), o);
   ASSERT_TRUE(r.reference_polar.applied) << "base C_D0 " << r.base.cd0;
   EXPECT_LT(r.base.cd0, kPublishedCleanCd0Low);

@@ -28,10 +28,14 @@ TEST(Effects, ParsesNamesAndRejectsUnknownOnes) {
 }
 
 TEST(Effects, SwitchesModelTermsAndLeavesLagToTheData) {
-  const model::ModelOptions o = WithEffects({}, {Effect::kDerate, Effect::kLag});
-  EXPECT_TRUE(o.effects.derate);
-  EXPECT_FALSE(o.effects.wind || o.effects.bank || o.effects.config || o.effects.fuelburn);
-  EXPECT_FALSE(WithEffects({}, {Effect::kLag}).effects.any());
+  const model::ModelOptions o = WithEffects({}, {model::effects::Derate(), model::effects::Lag()});
+  EXPECT_TRUE(o.effects.Has(model::effects::Derate()));
+  EXPECT_TRUE(o.effects.Has(model::effects::Lag()));  // carried, but it adds nothing to the model
+  for (Effect e : {model::effects::Wind(), model::effects::Bank(), model::effects::Config(), model::effects::FuelBurn()})
+    EXPECT_FALSE(o.effects.Has(e)) << ToString(e);
+  EXPECT_TRUE(o.effects.any());
+  EXPECT_FALSE(WithEffects({}, {model::effects::Lag()}).effects.any());
+  EXPECT_FALSE(WithEffects({}, {model::effects::Thrust()}).effects.any());  // it widens the base's level only
 }
 
 trajectory::FlightSeries Ramp(int n) {
@@ -94,18 +98,19 @@ TEST(Effects, PriorDistanceUsesEachParametersOwnPrior) {
   EXPECT_THROW(PriorDistance("wind_mps", 1.0, base), std::invalid_argument);
 }
 
-// One row per effect, in the enum's order, with unique names; the parameters
-// the fits report (set_fit.h's shared blocks, the per-flight ones) each have a
-// row, so none is judged against another's prior.
-TEST(Effects, TheTableCoversEveryEffectAndEveryReportedParameter) {
-  const auto& table = EffectTable();
-  ASSERT_EQ(table.size(), static_cast<size_t>(Effect::kCompressibility) + 1);
+// One entry per effect, in registry order, with unique names; the parameters
+// the fits report (set_fit.h's shared blocks, the per-flight ones) are each
+// reported by exactly one effect, so none is judged against another's prior.
+TEST(Effects, TheRegistryCoversEveryEffectAndEveryReportedParameter) {
+  const std::vector<Effect>& all = AllEffects();
+  ASSERT_EQ(all.size(), model::Registry().size());
   std::set<std::string> names, parameters;
-  for (size_t k = 0; k < table.size(); ++k) {
-    EXPECT_EQ(static_cast<size_t>(table[k].effect), k);
-    EXPECT_TRUE(names.insert(table[k].name).second) << table[k].name;
-    EXPECT_FALSE(std::string(table[k].summary).empty());
-    for (const EffectParameter& p : table[k].parameters) EXPECT_TRUE(parameters.insert(p.name).second) << p.name;
+  for (size_t k = 0; k < all.size(); ++k) {
+    EXPECT_EQ(all[k].index, static_cast<int>(k));
+    EXPECT_TRUE(names.insert(all[k]->name()).second) << all[k]->name();
+    EXPECT_FALSE(std::string(all[k]->summary()).empty());
+    for (const model::ReportedParameter& p : all[k]->reported())
+      EXPECT_TRUE(parameters.insert(p.name).second) << p.name;
   }
   const model::ModelOptions every = WithEffects(model::ModelOptions{}, AllEffects());  // thrust: a sampled level
   std::vector<std::string> reported;

@@ -21,7 +21,7 @@ std::vector<trajectory::FlightSeries> Simulate(double flap_dcd0, uint64_t seed, 
 HoldoutOptions Options() {
   HoldoutOptions o;
   o.folds = 3;  // 6 flights: training sets of 4 (cross-validated over 4 folds), 2 withheld
-  o.gap.candidates = {Effect::kConfig, Effect::kDerate};
+  o.gap.candidates = {model::effects::Config(), model::effects::Derate()};
   o.gap.folds = 4;
   return o;
 }

@@ -81,10 +81,10 @@ TEST(ComparePaired, OnlyBlocksBothHaveArePaired) {
 }
 
 TEST(ConfoundedFamily, TheThrustSideEffectsShareOneFamilyAndTheShapedOnesHaveNone) {
-  const ConfoundedFamily* f = FamilyOf(Effect::kDerate);
+  const ConfoundedFamily* f = FamilyOf(model::effects::Derate());
   ASSERT_NE(f, nullptr);
-  for (Effect e : {Effect::kThrust, Effect::kTemperature, Effect::kFuelBurn}) EXPECT_EQ(FamilyOf(e), f);
-  for (Effect e : {Effect::kWind, Effect::kBank, Effect::kConfig, Effect::kLag, Effect::kCompressibility})
+  for (Effect e : {model::effects::Thrust(), model::effects::Temperature(), model::effects::FuelBurn()}) EXPECT_EQ(FamilyOf(e), f);
+  for (Effect e : {model::effects::Wind(), model::effects::Bank(), model::effects::Config(), model::effects::Lag(), model::effects::Compressibility()})
     EXPECT_EQ(FamilyOf(e), nullptr) << ToString(e);
   EXPECT_NE(std::string(f->separated_by).find("mass"), std::string::npos);
 }

@@ -19,7 +19,7 @@ TEST(Validate, MarkIsMeasuredAgainstTheEffectFreeTwin) {
   o.sets_per_effect = 1;
   o.flights_per_set = 3;
   o.seed = 5;
-  o.gap.candidates = {Effect::kConfig, Effect::kDerate};
+  o.gap.candidates = {model::effects::Config(), model::effects::Derate()};
   o.gap.reference_per_flight = 2;
   const ValidationResult r = RunValidation(o);
   ASSERT_EQ(r.cases.size(), 3u);

@@ -7,8 +7,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <random>
+#include <string>
 
+#include "ste/model/effect_registry.h"
 #include "ste/sim/simulator.h"
 #include "ste/trajectory/preprocess.h"
 
@@ -48,7 +51,8 @@ SteModel Model(int n_flights, bool temperature, bool fuel_burn, bool drop_vs) {
   return BuildSteModel(ac, flights, mo);
 }
 
-void ExpectSameAsProgram(const SteModel& m, unsigned seed) {
+// `at`: values of blocks by name prefix ("dT." for every flight's), instead of a perturbation.
+void ExpectSameAsProgram(const SteModel& m, unsigned seed, const std::map<std::string, double>& at = {}) {
   auto fused = KinematicFusedGradient::Create(m);
   ASSERT_NE(fused, nullptr);
   std::vector<double> x = m.program.initial();
@@ -59,6 +63,8 @@ void ExpectSameAsProgram(const SteModel& m, unsigned seed) {
     for (int i = 0; i < b.size; ++i) {
       if (b.name == "polar") continue;
       x[b.offset + i] += (b.name.rfind("mass", 0) == 0 ? 3000.0 : (i == 0 ? 10.0 : 0.8)) * z(rng);
+      for (const auto& [prefix, v] : at)
+        if (b.name.rfind(prefix, 0) == 0) x[b.offset + i] = v + 0.01 * v * z(rng);
     }
   x[m.program.block(m.polar_block).offset] = 0.024;
   x[m.program.block(m.polar_block).offset + 1] = 0.91;
@@ -128,6 +134,38 @@ TEST(KinematicFusedGradient, NotUsedForOtherModels) {
   ModelOptions paper;
   paper.SetKind(ModelKind::kPaper);
   EXPECT_EQ(KinematicFusedGradient::Create(BuildSteModel(ac, base.flights, paper)), nullptr);
+  // A wind replaces the speed observation of flights without airspeed: not the fused one.
+  ModelOptions wind;
+  wind.effects.Add(effects::Wind());
+  std::vector<trajectory::FlightSeries> groundspeed = base.flights;
+  for (auto& f : groundspeed) f.airspeed_source = trajectory::AirspeedSource::kGroundspeed;
+  EXPECT_EQ(KinematicFusedGradient::Create(BuildSteModel(ac, groundspeed, wind)), nullptr);
+}
+
+// Every registered effect that acts on the step at once (each one's blocks in
+// its own Jet slot, shared ones summed over chunks, the flights' dT in place),
+// with a sampled thrust level: the fused gradient equals the program path.
+TEST(KinematicFusedGradient, EqualsProgramPathWithEveryStepEffect) {
+  SteModel base = Model(2, false, true, false);
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  ModelOptions o;
+  for (EffectId id : AllEffectIds())
+    if (!id->observes_speed()) o.effects.Add(id);
+  o.effects.config_alt_m = 5800 * 0.3048;  // inside the window: the flap step is differentiated
+  const SteModel m = BuildSteModel(ac, base.flights, o);
+  ASSERT_GE(m.thrust_level_block, 0);  // the thrust effect samples the level
+  ExpectSameAsProgram(m, 7,
+                      {{"thrust_factor", 0.93}, {"flap_dcd0", 0.012}, {"fuel_factor", 1.4}, {"critical_mach", 0.42},
+                       {"dT.", 6.0}, {"thrust_level", 1.08}});
+  // With two threads, the same bits.
+  auto fused = KinematicFusedGradient::Create(m);
+  std::vector<double> x = m.program.initial(), g1(x.size()), g2(x.size());
+  double c1, c2;
+  ASSERT_TRUE(fused->CostAndGradient(x.data(), &c1, g1.data()));
+  fused->SetThreads(2);
+  ASSERT_TRUE(fused->CostAndGradient(x.data(), &c2, g2.data()));
+  EXPECT_EQ(c1, c2);
+  EXPECT_EQ(g1, g2);
 }
 
 TEST(KinematicFusedGradient, FailsWhereTheProgramFails) {

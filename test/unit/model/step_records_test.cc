@@ -9,6 +9,7 @@
 #include <random>
 #include <string>
 
+#include "ste/model/effect_registry.h"
 #include "ste/model/ste_model.h"
 #include "ste/physics/atmosphere.h"
 #include "ste/sim/simulator.h"
@@ -97,7 +98,8 @@ int ExpectStepsAreFittedResiduals(const SteModel& m, const std::vector<double>& 
 TEST(SteModelSteps, AreTheFittedResidualWithEveryEffect) {
   ModelOptions o;
   EffectTerms& e = o.effects;
-  e.temperature = e.derate = e.bank = e.config = e.fuelburn = e.compressibility = e.thrust = true;
+  for (EffectId id : AllEffectIds())  // every one that acts on a step (wind: on the groundspeed)
+    if (id != effects::Wind()) e.Add(id);
   e.config_alt_m = 5800 * units::kFoot_m;  // inside the window: both sides of the flap step are checked
   const SteModel m = BuildSteModel(aircraft::AircraftDatabase::Builtin().Find("A320"), Flights(), o);
   ASSERT_GE(m.thrust_level_block, 0);
@@ -105,7 +107,7 @@ TEST(SteModelSteps, AreTheFittedResidualWithEveryEffect) {
   EXPECT_GT(ExpectStepsAreFittedResiduals(m, x), 100);
   // The temperature column carries the fitted ISA deviation of each flight.
   for (int f = 0; f < 2; ++f) {
-    const double dT = x[m.program.block(m.layout[f].delta_t_block).offset];
+    const double dT = x[m.program.block(m.EffectBlockOf(effects::Temperature(), f)).offset];
     const auto steps = m.Steps(x.data(), f);
     for (size_t t = 0; t < steps.size(); t += 7)
       EXPECT_NEAR(steps[t].tau_K, physics::IsaAtmosphere::Temperature(steps[t].h_m, o.dT_K) + dT, 1e-9);
@@ -133,12 +135,12 @@ TEST(SteModelSteps, ThrustCarriesTheLevelAndTheDerate) {
   const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
   ModelOptions plain;
   ModelOptions derated;
-  derated.effects.derate = true;
+  derated.effects.Add(effects::Derate());
   derated.thrust_level.mean = 1.1;
   derated.thrust_level.log_sd = 0.05;
   const SteModel a = BuildSteModel(ac, Flights(), plain), b = BuildSteModel(ac, Flights(), derated);
   std::vector<double> xb = b.program.initial();
-  xb[b.program.block(b.effect_blocks.thrust_factor).offset] = 0.9;
+  xb[b.program.block(b.EffectBlockOf(effects::Derate())).offset] = 0.9;
   xb[b.program.block(b.thrust_level_block).offset] = 1.15;
   // Both start on the same observed states and the same mass.
   std::vector<double> xa = a.program.initial();

@@ -119,11 +119,6 @@ TEST(ThrustLevel, ModelHasABlockOnlyWhenSampled) {
   const auto sa = a.Steps(a.program.initial().data(), 0), sb = b.Steps(xb.data(), 0);
   ASSERT_EQ(sa.size(), sb.size());
   for (size_t t = 0; t < sa.size(); ++t) EXPECT_NEAR(sa[t].thrust_N, sb[t].thrust_N, 1e-9 * sa[t].thrust_N);
-  // The `thrust` candidate widens a held level into a sampled one.
-  ModelOptions candidate = held;
-  candidate.effects.thrust = true;
-  EXPECT_EQ(candidate.EffectiveThrustLevel().log_sd, kThrustCandidateLogSd);
-  EXPECT_GE(BuildSteModel(ac, flights, candidate).thrust_level_block, 0);
   // The paper's model holds f.
   ModelOptions paper = sampled;
   paper.SetKind(ModelKind::kPaper);
