@@ -12,49 +12,11 @@
 
 #include "ste/diagnostics/diagnostics.h"
 #include "ste/internal/json_output.h"
+#include "ste/sim/effect_counterparts.h"
 #include "ste/sim/simulator.h"
-#include "ste/units.h"
 
 namespace ste::gap {
 namespace {
-
-// Draws a magnitude for the effect and switches it on; returns its description.
-std::string SetEffect(const std::string& name, std::mt19937_64& rng, sim::Effects* e) {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  char buf[64];
-  const double sign = u(rng) < 0.5 ? -1.0 : 1.0;
-  if (name == "wind") {
-    const double kt = sign * (15.0 + 20.0 * u(rng));
-    e->wind_ref_mps = kt * units::kKnot_mps;
-    std::snprintf(buf, sizeof buf, "%.0f kt at 10000 ft", kt);
-  } else if (name == "temperature") {
-    e->temperature_dT_K = sign * (8.0 + 12.0 * u(rng));
-    std::snprintf(buf, sizeof buf, "%+.1f K", e->temperature_dT_K);
-  } else if (name == "derate") {
-    e->derate = 0.08 + 0.12 * u(rng);
-    std::snprintf(buf, sizeof buf, "%.0f %% thrust reduction", 100 * e->derate);
-  } else if (name == "thrust") {
-    // Two-sided: 10-22 % in log above or below the model's level (0.80-0.90 or 1.11-1.25).
-    e->thrust_level = std::exp(sign * (0.10 + 0.12 * u(rng)));
-    std::snprintf(buf, sizeof buf, "thrust level x %.3f", e->thrust_level);
-  } else if (name == "bank") {
-    e->bank_rad = (25.0 + 10.0 * u(rng)) * units::kDeg_rad;
-    e->bank_duration_s = 120.0 + 60.0 * u(rng);
-    std::snprintf(buf, sizeof buf, "%.0f deg bank, %.0f s", e->bank_rad / units::kDeg_rad, e->bank_duration_s);
-  } else if (name == "config") {
-    e->config_dcd0 = 0.015 + 0.015 * u(rng);
-    std::snprintf(buf, sizeof buf, "flap dC_D0 %.3f below 4000 ft", e->config_dcd0);
-  } else if (name == "fuelburn") {
-    e->fuelburn = 1.0 + u(rng);
-    std::snprintf(buf, sizeof buf, "%.1f x ICAO flow", e->fuelburn);
-  } else if (name == "lag") {
-    e->lag_s = 2.0 + u(rng);
-    std::snprintf(buf, sizeof buf, "velocity %.1f s late", e->lag_s);
-  } else {
-    return "none";
-  }
-  return buf;
-}
 
 // Standard error of the mean misfit difference between a set and its twin,
 // from paired blocks: each flight's steps in both sets split into the same
@@ -106,7 +68,7 @@ ValidationResult RunValidation(const ValidateOptions& o) {
       fo.typecode = c.type;
       fo.n_flights = o.flights_per_set;
       fo.seed = rng();
-      c.magnitude = SetEffect(effect, rng, &fo.base.effects);
+      c.magnitude = sim::DrawEffectMagnitude(effect, rng, &fo.base.effects);  // "none": no effect
       if (o.gap.progress) o.gap.progress("validation set " + std::to_string(index + 1) + "/" + std::to_string(total) +
                                          ": " + c.type + ", " + c.magnitude);
       std::vector<trajectory::FlightSeries> flights;

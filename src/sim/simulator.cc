@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "ste/physics/atmosphere.h"
+#include "ste/sim/effect_counterparts.h"
 #include "ste/physics/constants.h"
 #include "ste/physics/drag_polar.h"
 #include "ste/physics/thrust.h"
@@ -572,8 +573,11 @@ bool ObservationOptions::Validate(std::string* why) const {
 // ----- Effects --------------------------------------------------------------------------------
 
 const std::vector<std::string>& EffectNames() {
-  static const std::vector<std::string> names = {"wind", "temperature", "derate", "thrust",
-                                                 "bank", "config", "fuelburn", "lag"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (const EffectCounterpart& c : EffectCounterparts()) v.push_back(c.name);
+    return v;
+  }();
   return names;
 }
 
@@ -581,14 +585,8 @@ bool Effects::any() const { return !ActiveNames().empty(); }
 
 std::vector<std::string> Effects::ActiveNames() const {
   std::vector<std::string> n;
-  if (wind_ref_mps != 0) n.push_back("wind");
-  if (temperature_dT_K != 0) n.push_back("temperature");
-  if (derate != 0) n.push_back("derate");
-  if (thrust_level != 1.0) n.push_back("thrust");
-  if (bank_rad != 0) n.push_back("bank");
-  if (config_dcd0 != 0 || config_k_factor != 1.0) n.push_back("config");
-  if (fuelburn != 0) n.push_back("fuelburn");
-  if (lag_s != 0) n.push_back("lag");
+  for (const EffectCounterpart& c : EffectCounterparts())
+    if (c.active(*this)) n.push_back(c.name);
   return n;
 }
 
@@ -632,44 +630,26 @@ bool ParseEffect(const std::string& spec, Effects* e, std::string* why) {
   std::string name, val;
   if (!split(parts[0], &name, &val)) return Fail(why, ctx + "expected name=value" + vocab);
   for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (std::find(EffectNames().begin(), EffectNames().end(), name) == EffectNames().end())
-    return Fail(why, ctx + "unknown effect '" + name + "'" + vocab);
+  const EffectCounterpart* counterpart = FindEffectCounterpart(name);
+  if (!counterpart) return Fail(why, ctx + "unknown effect '" + name + "'" + vocab);
   double x;
   if (!ParseNumber(val, &x)) return Fail(why, ctx + "magnitude '" + val + "' is not a finite number" + vocab);
   Effects t = *e;
-  if (name == "wind") t.wind_ref_mps = x * kKnot_mps;
-  if (name == "temperature") t.temperature_dT_K = x;
-  if (name == "derate") t.derate = x;
-  if (name == "thrust") t.thrust_level = x;
-  if (name == "bank") t.bank_rad = x * kDeg_rad;
-  if (name == "config") t.config_dcd0 = x;
-  if (name == "fuelburn") t.fuelburn = x;
-  if (name == "lag") t.lag_s = x;
-  static const std::map<std::string, std::vector<std::string>> keys = {
-      {"wind", {"ref_ft", "inertia"}}, {"bank", {"duration", "roll_rate"}}, {"config", {"alt_ft", "k"}},
-      {"lag", {"stream"}}, {"temperature", {}}, {"derate", {}}, {"thrust", {}}, {"fuelburn", {}}};
+  counterpart->set(x, &t);
   for (size_t i = 1; i < parts.size(); ++i) {
     std::string k, v;
     if (!split(parts[i], &k, &v)) return Fail(why, ctx + "option '" + parts[i] + "' is not key=value" + vocab);
-    const auto& allowed = keys.at(name);
-    if (std::find(allowed.begin(), allowed.end(), k) == allowed.end()) {
-      std::string list;
-      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    const EffectCounterpartOption* option = nullptr;
+    std::string list;
+    for (const EffectCounterpartOption& o : counterpart->options) {
+      list += (list.empty() ? "" : ", ") + std::string(o.key);
+      if (k == o.key) option = &o;
+    }
+    if (!option)
       return Fail(why, ctx + "unknown option '" + k + "' for " + name + " (allowed: " + (list.empty() ? "none" : list) + ")");
-    }
-    if (k == "stream") {
-      if (!FromString(v, &t.lag_stream))
-        return Fail(why, ctx + "stream '" + v + "' unknown (velocity, vertical_rate, groundspeed, altitude)");
-      continue;
-    }
-    double y;
-    if (!ParseNumber(v, &y)) return Fail(why, ctx + "option " + k + " value '" + v + "' is not a finite number");
-    if (k == "ref_ft") t.wind_ref_alt_m = y * kFoot_m;
-    if (k == "inertia") t.wind_shear_inertia = y != 0.0;
-    if (k == "duration") t.bank_duration_s = y;
-    if (k == "roll_rate") t.bank_roll_rate_radps = y * kDeg_rad;
-    if (k == "alt_ft") t.config_retract_alt_m = y * kFoot_m;
-    if (k == "k") t.config_k_factor = y;
+    std::string bad_value;
+    if (!option->Set(v, &t, &bad_value))
+      return Fail(why, ctx + (option->parse ? "" : "option " + k + " ") + bad_value);
   }
   std::string bad;
   if (!t.Validate(&bad)) return Fail(why, ctx + bad);
