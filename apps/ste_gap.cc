@@ -105,7 +105,18 @@ void AddOptions(CLI::App& app, GapCli* c) {
                "misfit_altitude.png, where.png, candidates.png");
   app.add_option("--validate-sets", vo.sets_per_effect, "Flight sets per effect in --validate")->capture_default_str();
   app.add_option("--validate-flights", vo.flights_per_set, "Flights per set in --validate")->capture_default_str();
-  app.add_option("--validate-types", vo.types, "Aircraft types in --validate")->capture_default_str();
+  app.add_option("--validate-types", vo.types, "Aircraft types in --validate (built-in types, comma- or space-separated)")
+      ->delimiter(',')
+      ->check(CLI::Validator(
+          [](std::string& type) {
+            const aircraft::AircraftDatabase& db = aircraft::AircraftDatabase::Builtin();
+            if (db.Has(type)) return std::string();
+            std::string known;
+            for (const std::string& t : db.Typecodes()) known += (known.empty() ? "" : ", ") + t;
+            return "unknown aircraft type '" + type + "'; built-in types: " + known;
+          },
+          "TYPE"))
+      ->capture_default_str();
   app.add_flag("-q,--quiet", c->quiet, "Print nothing but errors");
 }
 

@@ -16,6 +16,10 @@ fail() { echo "FAIL: $*"; exit 1; }
 [ $? -eq 64 ] || fail "unknown effect: exit code"
 grep -q "'flaps'" "$dir/e1" || fail "unknown effect not named: $(cat "$dir/e1")"
 
+"$gap" --validate --validate-types A320,B7X9 --out "$dir/o1b" 2>"$dir/e1b"
+[ $? -eq 64 ] || fail "unknown --validate-types: exit code"
+grep -q "unknown aircraft type 'B7X9'" "$dir/e1b" || fail "unknown validate type not named: $(cat "$dir/e1b")"
+
 "$gap" --out "$dir/o2" 2>"$dir/e2"
 [ $? -eq 64 ] || fail "no input: exit code"
 
