@@ -63,6 +63,7 @@ ValidationResult RunValidation(const ValidateOptions& o) {
       ValidationCase c;
       c.type = o.types[index % o.types.size()];
       c.truth = effect;
+      if (Effect e; FromString(effect, &e)) c.truth_effects = {e};
       const auto ac = aircraft::AircraftDatabase::Builtin().Find(c.type);
       sim::FleetOptions fo;
       fo.typecode = c.type;
@@ -82,7 +83,7 @@ ValidationResult RunValidation(const ValidateOptions& o) {
       mo.fuel_burn = false;  // like the simulator without the fuel effect: constant mass
       std::vector<StepMisfit> twin_misfits;
       double twin_per_step = NAN;
-      if (effect != "none") {
+      if (!c.truth_effects.empty()) {
         sim::FleetOptions twin = fo;
         twin.base.effects = sim::Effects{};
         std::vector<trajectory::FlightSeries> twin_flights;
@@ -99,6 +100,7 @@ ValidationResult RunValidation(const ValidateOptions& o) {
       go.seed = rng();
       const GapReport r = Diagnose(ac, flights, mo, go);
       c.verdict = r.verdict;
+      c.chosen = r.chosen;
       c.gap_significant = r.gap_significant;
       c.gap_before = r.gap_before;
       c.gap_after = r.gap_after;
@@ -111,7 +113,7 @@ ValidationResult RunValidation(const ValidateOptions& o) {
       }
       c.score_threshold = r.score_threshold;
       c.gain_threshold = r.gain_threshold;
-      if (effect != "none") {
+      if (!c.truth_effects.empty()) {
         c.mark = r.before.per_step - twin_per_step;
         c.twin_misfit = twin_per_step;
         c.mark_se = PairedBlockSe(r.steps_before, twin_misfits);
@@ -128,9 +130,9 @@ ValidationResult RunValidation(const ValidateOptions& o) {
 std::pair<int, int> MarkedAccuracy(const ValidationResult& r) {
   int ok = 0, n = 0;
   for (const auto& c : r.cases)
-    if (c.truth == "none" || c.leaves_mark) {
+    if (c.truth_effects.empty() || c.leaves_mark) {
       ++n;
-      ok += !c.verdict.empty() && c.verdict.front() == c.truth;
+      ok += c.correct();
     }
   return {ok, n};
 }
@@ -138,7 +140,7 @@ std::pair<int, int> MarkedAccuracy(const ValidationResult& r) {
 std::pair<double, int> FoundShrink(const ValidationResult& r) {
   std::vector<double> v;
   for (const auto& c : r.cases)
-    if (c.truth != "none" && !c.verdict.empty() && c.verdict.front() == c.truth && c.gap_before > 0)
+    if (!c.truth_effects.empty() && c.correct() && c.gap_before > 0)
       v.push_back(c.shrink);
   return {Median(v), static_cast<int>(v.size())};
 }
@@ -197,9 +199,9 @@ std::string ValidationMarkdown(const ValidationResult& r) {
     int marked = 0, marked_ok = 0;
     for (const auto& c : r.cases)
       if (c.truth == truth) {
-        const bool m = c.leaves_mark || truth == "none";
+        const bool m = c.leaves_mark || c.truth_effects.empty();
         marked += m;
-        marked_ok += m && !c.verdict.empty() && c.verdict.front() == truth;
+        marked_ok += m && c.correct();
         shrink.push_back(c.shrink);
         before.push_back(c.cd0_before / c.true_cd0 - 1);
         after.push_back(c.cd0_after / c.true_cd0 - 1);
@@ -213,11 +215,10 @@ std::string ValidationMarkdown(const ValidationResult& r) {
   const auto [ok, n] = MarkedAccuracy(r);
   int unmarked = 0, unmarked_own = 0, unmarked_other = 0;
   for (const auto& c : r.cases)
-    if (c.truth != "none" && !c.leaves_mark) {
+    if (!c.truth_effects.empty() && !c.leaves_mark) {
       ++unmarked;
-      const std::string top = c.verdict.empty() ? "none" : c.verdict.front();
-      unmarked_own += top == c.truth;
-      unmarked_other += top != c.truth && top != "none";
+      unmarked_own += c.correct();
+      unmarked_other += c.names_another();
     }
   const auto [shrink, found] = FoundShrink(r);
   s << "\nTop-1 correct where the effect leaves a mark on the residual (base-model misfit above its effect-free "

@@ -35,8 +35,14 @@ struct ValidateOptions {
 };
 
 struct ValidationCase {
-  std::string type, truth, magnitude;  // true effect and its simulated magnitude
+  std::string type, truth, magnitude;  // true effect ("none") and its simulated magnitude
   std::vector<std::string> verdict;
+  EffectSet truth_effects;  // the true effect as the diagnosis names it; empty for none
+  EffectSet chosen;         // the diagnosis's verdict (GapReport::chosen); empty for none
+  // The top-1 verdict is the true effect (`none` for none).
+  bool correct() const { return chosen.empty() ? truth_effects.empty() : EffectSet{chosen.front()} == truth_effects; }
+  // It names an effect, and not the true one.
+  bool names_another() const { return !chosen.empty() && !correct(); }
   bool gap_significant = false;
   double gap_before = 0, gap_after = 0, shrink = 0;
   // The effect's mark: base-model misfit per step on this set minus that on its

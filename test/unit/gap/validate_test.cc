@@ -61,6 +61,9 @@ TEST(Validate, FoundShrinkIsTheMedianOverFoundSetsWithAGap) {
     ValidationCase c;
     c.truth = truth;
     c.verdict = {verdict};
+    Effect e;
+    if (FromString(truth, &e)) c.truth_effects = {e};
+    if (FromString(verdict, &e)) c.chosen = {e};
     c.gap_before = gap_before;
     c.shrink = shrink;
     r.cases.push_back(c);
