@@ -50,7 +50,10 @@ if(STE_NATIVE_ARCH AND NOT STE_COMPILER_HAS_MARCH_NATIVE)
   message(FATAL_ERROR "STE_NATIVE_ARCH: the compiler does not accept -march=native; configure with -DSTE_NATIVE_ARCH=OFF")
 endif()
 
+# The core library, ste::ste: everything but the plots, which run a separate
+# program (gnuplot) and live in their own layer, ste::plots (src/plots/).
 file(GLOB_RECURSE STE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
+list(FILTER STE_SOURCES EXCLUDE REGEX "/src/plots/")
 add_library(ste STATIC ${STE_SOURCES} ${STE_EMBEDDED_SOURCE})
 add_library(ste::ste ALIAS ste)
 target_compile_features(ste PUBLIC cxx_std_17)
@@ -89,6 +92,17 @@ ste_target_sanitizers(ste)
 
 include(SteBuildInfo)
 ste_add_build_info(ste)
+
+# The PNG plots of ste_fit and ste_gap, drawn by gnuplot (an optional run-time
+# tool): the one layer that starts another process.
+file(GLOB STE_PLOT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/plots/*.cc)
+add_library(ste_plots STATIC ${STE_PLOT_SOURCES})
+add_library(ste::plots ALIAS ste_plots)
+set_target_properties(ste_plots PROPERTIES EXPORT_NAME plots POSITION_INDEPENDENT_CODE ON)
+target_include_directories(ste_plots PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(ste_plots PUBLIC ste::ste)
+ste_target_warnings(ste_plots)
+ste_target_sanitizers(ste_plots)
 
 if(STE_BUILD_APPS)
   add_subdirectory(apps)

@@ -21,7 +21,7 @@
 #include "version_and_parse.h"
 #include "ste/fit/phase_table.h"
 #include "ste/fit/pipeline.h"
-#include "ste/fit/plots.h"
+#include "ste/plots/fit_plots.h"
 #include "ste/fit/polar_comparison.h"
 #include "ste/fit/report.h"
 #include "ste/fit/thrust_calibration_record.h"

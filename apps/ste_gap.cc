@@ -18,7 +18,7 @@
 #include "ste/fit/request_check.h"
 #include "ste/gap/diagnose.h"
 #include "ste/gap/holdout.h"
-#include "ste/gap/plots.h"
+#include "ste/plots/gap_plots.h"
 #include "ste/gap/report.h"
 #include "ste/gap/validate.h"
 #include "ste/io/atomic_file.h"

@@ -1,11 +1,11 @@
 # Installs the static library, headers and a CMake package so that
-#   find_package(ste) + target_link_libraries(x ste::ste)
+#   find_package(ste) + target_link_libraries(x ste::ste)   # and ste::plots for the PNG plots
 # works from another project.
 include_guard(GLOBAL)
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-install(TARGETS ste EXPORT steTargets
+install(TARGETS ste ste_plots EXPORT steTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/ste DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

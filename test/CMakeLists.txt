@@ -15,6 +15,11 @@ foreach(dir ${unit_dirs})
   endif()
 endforeach()
 
+# The plots are their own layer (ste::plots), outside the core library.
+if(TARGET ste_test_plots)
+  target_link_libraries(ste_test_plots PRIVATE ste::plots)
+endif()
+
 # The gzip reader's tests write their .csv.gz fixtures with zlib itself.
 if(TARGET ste_test_io)
   target_link_libraries(ste_test_io PRIVATE ZLIB::ZLIB)
@@ -29,3 +34,9 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt)
   add_subdirectory(cli)
 endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/consumer/consumer_test.cmake)
+
+# The layers: the core library starts no process (label "package").
+add_test(NAME package.core_spawns_no_process
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture/core_spawns_no_process.sh ${CMAKE_NM}
+          $<TARGET_FILE:ste> $<TARGET_FILE:ste_plots>)
+set_tests_properties(package.core_spawns_no_process PROPERTIES LABELS package)

@@ -1,6 +1,6 @@
 // WritePlots on a real (tiny) fit: every PNG is written and is a PNG; without
 // gnuplot on PATH the result says so and nothing crashes.
-#include "ste/fit/plots.h"
+#include "ste/plots/fit_plots.h"
 
 #include <unistd.h>
 

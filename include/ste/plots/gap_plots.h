@@ -16,7 +16,7 @@
 #include <string>
 
 #include "ste/gap/diagnose.h"
-#include "ste/internal/gnuplot.h"
+#include "ste/plots/gnuplot.h"
 
 namespace ste::gap {
 

@@ -1,4 +1,4 @@
-#include "ste/gap/plots.h"
+#include "ste/plots/gap_plots.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "ste/internal/gnuplot.h"
+#include "ste/plots/gnuplot.h"
 
 #include <unistd.h>
 

@@ -1,4 +1,4 @@
-#include "ste/fit/plots.h"
+#include "ste/plots/fit_plots.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "ste/internal/gnuplot.h"
+#include "ste/plots/gnuplot.h"
 #include "ste/physics/drag_polar.h"
 
 namespace ste::fit {

@@ -19,7 +19,7 @@
 
 #include "ste/fit/pipeline.h"
 #include "ste/fit/posterior.h"
-#include "ste/internal/gnuplot.h"
+#include "ste/plots/gnuplot.h"
 
 namespace ste::fit {
 
