@@ -7,7 +7,7 @@
 #include <sstream>
 #include <string>
 
-#include "ste/internal/text.h"
+#include "internal/text.h"
 #include "ste/model/model_options.h"
 #include "thrust_level_options.h"
 

@@ -12,7 +12,7 @@
 
 #include "ste/aircraft/thrust_calibration.h"
 #include "ste/fit/pipeline.h"
-#include "ste/internal/text.h"
+#include "internal/text.h"
 
 namespace ste::cli {
 

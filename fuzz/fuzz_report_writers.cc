@@ -15,7 +15,7 @@
 
 #include "ste/fit/phase_table.h"
 #include "ste/gap/report.h"
-#include "ste/internal/text.h"
+#include "internal/text.h"
 
 namespace {
 

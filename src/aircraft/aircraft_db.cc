@@ -1,11 +1,11 @@
-#include "ste/internal/text.h"
+#include "internal/text.h"
 #include "ste/aircraft/aircraft_db.h"
 
 #include <algorithm>
 #include <cctype>
 
-#include "ste/internal/csv_table.h"
-#include "ste/internal/embedded_data.h"
+#include "internal/csv_table.h"
+#include "internal/embedded_data.h"
 #include "ste/io/errors.h"
 
 namespace ste::aircraft {

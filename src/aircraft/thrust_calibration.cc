@@ -4,9 +4,9 @@
 #include <cstdio>
 #include <sstream>
 
-#include "ste/internal/csv_table.h"
-#include "ste/internal/embedded_data.h"
-#include "ste/internal/text.h"
+#include "internal/csv_table.h"
+#include "internal/embedded_data.h"
+#include "internal/text.h"
 #include "ste/io/errors.h"
 
 namespace ste::aircraft {

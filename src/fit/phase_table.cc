@@ -5,8 +5,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "ste/internal/json_output.h"
-#include "ste/internal/text.h"
+#include "internal/json_output.h"
+#include "internal/text.h"
 #include "ste/physics/constants.h"
 
 namespace ste::fit {

@@ -12,9 +12,9 @@
 #include "ste/aircraft/published_polars.h"
 #include "ste/fit/polar_comparison.h"
 #include "ste/fit/posterior.h"
-#include "ste/internal/text.h"
+#include "internal/text.h"
 #include "ste/io/manifest.h"
-#include "ste/internal/threads.h"
+#include "internal/threads.h"
 
 namespace ste::fit {
 namespace {

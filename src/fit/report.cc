@@ -6,10 +6,10 @@
 #include <cstdio>
 #include <sstream>
 
-#include "ste/internal/text.h"
+#include "internal/text.h"
 #include "ste/io/atomic_file.h"
 #include "ste/io/trajectory_csv.h"
-#include "ste/internal/json_output.h"
+#include "internal/json_output.h"
 #include "ste/units.h"
 
 namespace ste::fit {

@@ -18,7 +18,7 @@
 #include "ste/model/ste_model.h"
 #include "ste/sim/simulator.h"
 #include "ste/units.h"
-#include "ste/internal/threads.h"
+#include "internal/threads.h"
 
 namespace ste::gap {
 namespace {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "ste/internal/text.h"
+#include "internal/text.h"
 
 namespace ste::gap {
 

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "ste/internal/text.h"
+#include "internal/text.h"
 
 namespace ste::gap {
 namespace {

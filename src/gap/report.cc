@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <sstream>
 
-#include "ste/internal/json_output.h"
-#include "ste/internal/text.h"
+#include "internal/json_output.h"
+#include "internal/text.h"
 
 namespace ste::gap {
 namespace {

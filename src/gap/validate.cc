@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include "ste/diagnostics/diagnostics.h"
-#include "ste/internal/json_output.h"
+#include "internal/json_output.h"
 #include "ste/sim/effect_counterparts.h"
 #include "ste/sim/simulator.h"
 

@@ -1,4 +1,4 @@
-#include "ste/internal/csv_table.h"
+#include "internal/csv_table.h"
 
 #include <cstdlib>
 #include <fstream>

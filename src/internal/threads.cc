@@ -1,5 +1,5 @@
-// Work shared over threads that the system may refuse; see include/ste/internal/threads.h.
-#include "ste/internal/threads.h"
+// Work shared over threads that the system may refuse; see threads.h.
+#include "internal/threads.h"
 
 #include <system_error>
 #include <thread>

@@ -6,7 +6,7 @@
 #include <iostream>
 #include <vector>
 
-#include "ste/internal/text.h"
+#include "internal/text.h"
 #include "ste/io/errors.h"
 
 namespace ste::io {

@@ -1,5 +1,5 @@
 // Manifest and input-list expansion.
-#include "ste/internal/text.h"
+#include "internal/text.h"
 #include "ste/io/manifest.h"
 
 #include <algorithm>

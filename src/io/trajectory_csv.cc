@@ -1,5 +1,5 @@
 // Trajectory CSV reader: one streaming pass, SI conversion at the boundary.
-#include "ste/internal/text.h"
+#include "internal/text.h"
 #include "ste/io/trajectory_csv.h"
 
 #include <algorithm>

@@ -10,7 +10,7 @@
 #include "ste/mcmc/metropolis.h"
 #include "ste/mcmc/nuts.h"
 #include "ste/mcmc/rng.h"
-#include "ste/internal/threads.h"
+#include "internal/threads.h"
 
 namespace ste::mcmc {
 

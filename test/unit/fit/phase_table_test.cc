@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "ste/internal/csv_table.h"
+#include "internal/csv_table.h"
 #include "test_util.h"
 
 namespace ste::fit {

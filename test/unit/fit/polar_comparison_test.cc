@@ -8,7 +8,7 @@
 
 #include <sstream>
 
-#include "ste/internal/csv_table.h"
+#include "internal/csv_table.h"
 #include "ste/io/errors.h"
 #include "test_util.h"
 

@@ -12,7 +12,7 @@
 
 #include "ste/fit/pipeline.h"
 #include "ste/fit/posterior.h"
-#include "ste/internal/csv_table.h"
+#include "internal/csv_table.h"
 #include "test_util.h"
 
 namespace ste::fit {

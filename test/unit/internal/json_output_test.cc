@@ -1,6 +1,6 @@
 // The JSON files' writer: schema_version first, and text that is not UTF-8 replaced
 // (U+FFFD per invalid byte) in keys and values, so that no input stops a run at its output.
-#include "ste/internal/json_output.h"
+#include "internal/json_output.h"
 
 #include <gtest/gtest.h>
 

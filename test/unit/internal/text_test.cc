@@ -1,5 +1,5 @@
 // Text helpers: input text made valid UTF-8 for JSON, and the short prefixes messages echo.
-#include "ste/internal/text.h"
+#include "internal/text.h"
 
 #include <gtest/gtest.h>
 

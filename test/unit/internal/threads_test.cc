@@ -1,7 +1,7 @@
 // Work shared over threads that the system may refuse: with every new thread
 // refused (a default stack size no memory limit allows), the calling thread
 // does all the work, nothing aborts, and the results are the same.
-#include "ste/internal/threads.h"
+#include "internal/threads.h"
 
 #include <gtest/gtest.h>
 

@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "ste/aircraft/aircraft_db.h"
-#include "ste/internal/csv_table.h"
+#include "internal/csv_table.h"
 #include "test_util.h"
 
 namespace ste::physics {
