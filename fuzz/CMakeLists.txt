@@ -34,6 +34,7 @@ target_compile_options(ste_fuzz_writers PRIVATE -fsanitize=fuzzer-no-link ${STE_
 
 foreach(name fuzz_trajectory_csv fuzz_preprocess fuzz_manifest fuzz_report_writers)
   add_executable(${name} ${name}.cc)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)  # the private helpers (src/internal/)
   if(name STREQUAL "fuzz_report_writers")
     target_link_libraries(${name} PRIVATE ste_fuzz_writers)
   else()
