@@ -31,6 +31,42 @@ const char* ToString(FindingCode code) {
   return "unknown";
 }
 
+const char* ToString(Severity s) {
+  switch (s) {
+    case Severity::kNote: return "note";
+    case Severity::kWarning: return "warning";
+    case Severity::kError: return "error";
+  }
+  return "unknown";
+}
+
+Severity SeverityOf(FindingCode code) {
+  switch (code) {
+    case FindingCode::kStartNotEvaluable:
+    case FindingCode::kNoUsableSolution:
+    case FindingCode::kCostAbsurd:
+    case FindingCode::kLastPointNotEvaluable:
+    case FindingCode::kChainFailed: return Severity::kError;
+    case FindingCode::kSigmaCdAtFloor:
+    case FindingCode::kSolverNotConverged:
+    case FindingCode::kLaplaceFailed:
+    case FindingCode::kLowCd0UncalibratedThrust:
+    case FindingCode::kRhatHigh:
+    case FindingCode::kRhatUnavailable:
+    case FindingCode::kEssBulkLow:
+    case FindingCode::kEssTailLow:
+    case FindingCode::kEbfmiLow:
+    case FindingCode::kDivergences:
+    case FindingCode::kCd0PiledAtZero:
+    case FindingCode::kMassPiledAtBound:
+    case FindingCode::kInterrupted: return Severity::kWarning;
+    case FindingCode::kEOnPriorBound:
+    case FindingCode::kMaxTreeDepth:
+    case FindingCode::kEPiledAtBound: return Severity::kNote;
+  }
+  return Severity::kWarning;
+}
+
 bool Contains(const std::vector<Finding>& findings, FindingCode code) {
   return std::any_of(findings.begin(), findings.end(), [code](const Finding& f) { return f.code == code; });
 }

@@ -414,7 +414,8 @@ MapResult FitMap(model::SteModel& m, const MapOptions& o) {
     r.termination += ", final cost not finite or absurd";
     r.warnings.push_back({FindingCode::kCostAbsurd, "the final cost " + std::to_string(r.cost) +
                                                         " is not finite or absurd for " + std::to_string(NumResiduals(m)) +
-                                                        " residuals: the MAP point is no fit of these data"});
+                                                        " residuals: the MAP point is no fit of these data",
+                          "", {{"cost", r.cost}}});
   }
   if (!s.usable || !r.converged) {
     double c;
@@ -424,7 +425,8 @@ MapResult FitMap(model::SteModel& m, const MapOptions& o) {
   r.e_on_prior_bound = EOnBound(m, r.e).any();
   if (r.e_on_prior_bound)
     r.warnings.push_back({FindingCode::kEOnPriorBound, "e sits on a bound of its prior (" + std::to_string(r.e) +
-                                                           "): the data do not identify it; its value and sd reflect the prior"});
+                                                           "): the data do not identify it; its value and sd reflect the prior",
+                          "e", {{"e", r.e}}});
   if (o.compute_covariance) {
     const auto tc = Clock::now();
     ComputeLaplace(m, x, o, &r);

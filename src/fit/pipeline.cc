@@ -355,7 +355,7 @@ std::vector<Finding> MapWarnings(const TypeFit& fit, const Posterior* posterior)
   for (const Finding& w : fit.map.warnings)
     if (!(HasDraws(posterior) && w.code == FindingCode::kEOnPriorBound)) out.push_back(w);
   if (std::string w = LowCd0ThrustWarning(fit, posterior); !w.empty())
-    out.push_back({FindingCode::kLowCd0UncalibratedThrust, std::move(w)});
+    out.push_back({FindingCode::kLowCd0UncalibratedThrust, std::move(w), "cd0"});
   return out;
 }
 

@@ -39,13 +39,14 @@ double Correlation(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 void CheckSummary(const diagnostics::ParameterSummary& s, std::vector<Finding>* w, const std::string& label = "") {
   const std::string& n = label.empty() ? s.name : label;
   if (std::isfinite(s.rhat) && s.rhat > 1.01)
-    w->push_back({FindingCode::kRhatHigh, n + ": R-hat " + Fmt(s.rhat) + " > 1.01 (chains disagree; run longer or reparameterise)"});
+    w->push_back({FindingCode::kRhatHigh, n + ": R-hat " + Fmt(s.rhat) + " > 1.01 (chains disagree; run longer or reparameterise)",
+                  s.name, {{"rhat", s.rhat}}});
   if (std::isfinite(s.ess_bulk) && s.ess_bulk < 400)
-    w->push_back({FindingCode::kEssBulkLow, n + ": bulk ESS " + Fmt(s.ess_bulk, 3) + " < 400"});
+    w->push_back({FindingCode::kEssBulkLow, n + ": bulk ESS " + Fmt(s.ess_bulk, 3) + " < 400", s.name, {{"ess_bulk", s.ess_bulk}}});
   if (std::isfinite(s.ess_tail) && s.ess_tail < 400)
-    w->push_back({FindingCode::kEssTailLow, n + ": tail ESS " + Fmt(s.ess_tail, 3) + " < 400"});
+    w->push_back({FindingCode::kEssTailLow, n + ": tail ESS " + Fmt(s.ess_tail, 3) + " < 400", s.name, {{"ess_tail", s.ess_tail}}});
   if (!std::isfinite(s.rhat))
-    w->push_back({FindingCode::kRhatUnavailable, n + ": R-hat not available (constant or non-finite draws)"});
+    w->push_back({FindingCode::kRhatUnavailable, n + ": R-hat not available (constant or non-finite draws)", s.name});
 }
 
 // Share of draws within 1 % of the bound's width from a bound.
@@ -133,39 +134,46 @@ void AddWarnings(const model::SteModel& m, int max_depth, Posterior* p) {
     depth += d.max_depth_hits;
     if (std::isfinite(d.ebfmi) && d.ebfmi < 0.3)
       p->warnings.push_back(
-          {FindingCode::kEbfmiLow, "E-BFMI " + Fmt(d.ebfmi, 3) + " < 0.3 in a chain: the energy is poorly explored"});
+          {FindingCode::kEbfmiLow, "E-BFMI " + Fmt(d.ebfmi, 3) + " < 0.3 in a chain: the energy is poorly explored", "",
+           {{"ebfmi", d.ebfmi}}});
     if (!d.error.empty()) p->warnings.push_back({FindingCode::kChainFailed, "a chain failed: " + d.error});
   }
   if (div)
     p->warnings.push_back({FindingCode::kDivergences, std::to_string(div) +
                                                           " divergent transitions after warm-up: the posterior has regions "
-                                                          "the sampler cannot follow; results may be biased"});
+                                                          "the sampler cannot follow; results may be biased",
+                           "", {{"count", static_cast<double>(div)}}});
   if (depth)
-    p->warnings.push_back({FindingCode::kMaxTreeDepth, std::to_string(depth) + " transitions hit the maximum tree depth " +
-                                                           std::to_string(max_depth)});
+    p->warnings.push_back({FindingCode::kMaxTreeDepth,
+                           std::to_string(depth) + " transitions hit the maximum tree depth " + std::to_string(max_depth),
+                           "", {{"count", static_cast<double>(depth)}, {"max_depth", static_cast<double>(max_depth)}}});
   if (n >= 4) {
     const double e_near = ShareNearBound(Column(p->values, 1, n), m.options.e_min, m.options.e_max);
     if (e_near > 0.1)
       p->warnings.push_back({FindingCode::kEPiledAtBound, "e piles against a bound of its prior (" + Fmt(100 * e_near, 3) +
-                                                              " % of draws within 1 % of it): the data do not identify e"});
+                                                              " % of draws within 1 % of it): the data do not identify e",
+                             "e", {{"share", e_near}}});
     if (std::isfinite(p->cd0.q05) && p->cd0.q05 < 1e-3)
       p->warnings.push_back({FindingCode::kCd0PiledAtZero,
                              "C_D0 piles against 0 (5 % quantile " + Fmt(p->cd0.q05, 3) +
                                  "): the data imply less drag than the thrust model allows; see the sim-to-real gap "
-                                 "(wind, thrust setting, mass)"});
+                                 "(wind, thrust setting, mass)",
+                             "cd0", {{"q05", p->cd0.q05}}});
     const aircraft::MassPrior mp = m.aircraft.mass_prior();
     for (int f = 0; f < nf; ++f) {
       const double near = ShareNearBound(Column(p->values, 3 + f, n), mp.lower_kg, mp.upper_kg);
       if (near > 0.1)
         p->warnings.push_back({FindingCode::kMassPiledAtBound, "mass of flight " + flight_names[f] +
                                                                    " piles against the OEW/MTOW bound (" +
-                                                                   Fmt(100 * near, 3) + " % of draws)"});
+                                                                   Fmt(100 * near, 3) + " % of draws)",
+                               "mass_flight." + std::to_string(f + 1), {{"share", near}}});
     }
   }
   if (p->interrupted)
     p->warnings.push_back({FindingCode::kInterrupted, "sampling was interrupted: every chain is cut to the " +
                                                           std::to_string(n) +
-                                                          " draws all chains completed; summaries use those"});
+                                                          " draws all chains completed; summaries use those",
+                           "", {{"draws", static_cast<double>(n)}}});
 }
 
 }  // namespace

@@ -251,8 +251,13 @@ std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const T
   if (posterior) findings.insert(findings.end(), posterior->warnings.begin(), posterior->warnings.end());
   j["warnings"] = ToValidUtf8(Messages(findings));
   j["findings"] = json::array();
-  for (const Finding& f : findings)
-    j["findings"].push_back({{"code", ToString(f.code)}, {"message", ToValidUtf8(f.message)}});
+  for (const Finding& f : findings) {
+    json values = json::object();
+    for (const auto& [name, v] : f.values) values[name] = std::isfinite(v) ? json(v) : json(nullptr);
+    j["findings"].push_back({{"code", ToString(f.code)}, {"severity", ToString(f.severity())},
+                             {"subject", ToValidUtf8(f.subject)}, {"values", values},
+                             {"message", ToValidUtf8(f.message)}});
+  }
   j["map"]["notes"] = MapNotes(fit, posterior);
   if (posterior) {
     j["posterior"] = PosteriorJson(*posterior, req.sampler);

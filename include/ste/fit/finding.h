@@ -1,10 +1,12 @@
-// What a fit found that its user must know: a code that code decides on, and
-// a message for people. summary.json lists each as {code, message} in
+// What a fit found that its user must know: a code that code decides on, how
+// grave it is, what it concerns and its numbers, and a message for people.
+// summary.json lists each as {code, severity, subject, values, message} in
 // `findings`; `warnings` keeps the messages alone (docs/outputs.md).
 //
 //   if (fit::Contains(map.warnings, fit::FindingCode::kEOnPriorBound)) ...
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -40,9 +42,21 @@ enum class FindingCode {
 // The code's stable snake_case name, as written to summary.json: "e_on_prior_bound".
 const char* ToString(FindingCode code);
 
+// kError: the result is not a fit of the data (no usable point, a failed
+// chain); kWarning: a result to use with care (unconverged, low ESS,
+// divergences, an estimate against a bound); kNote: what the data do not
+// say, with the result still sound (e on its prior bound, a tree-depth limit).
+enum class Severity { kNote, kWarning, kError };
+const char* ToString(Severity s);  // "note", "warning", "error"
+// Each code's severity, fixed by the code.
+Severity SeverityOf(FindingCode code);
+
 struct Finding {
   FindingCode code;
   std::string message;
+  std::string subject = "";               // the quantity or flight it concerns ("e", "mass_flight.3"); "" the fit
+  std::map<std::string, double> values = {};  // its numbers ("rhat": 1.03, "share": 0.2)
+  Severity severity() const { return SeverityOf(code); }
 };
 
 bool Contains(const std::vector<Finding>& findings, FindingCode code);

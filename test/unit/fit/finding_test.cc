@@ -42,6 +42,25 @@ TEST(Finding, TheSummarySchemaListsEveryCode) {
   EXPECT_EQ(listed, written);
 }
 
+// The severities as documented: an error is a result that is no fit of the
+// data, a note a limit of what the data say; the schema lists the three.
+TEST(Finding, SeveritiesFollowWhatTheCodeMeansForTheResult) {
+  for (FindingCode c : {FindingCode::kStartNotEvaluable, FindingCode::kNoUsableSolution, FindingCode::kCostAbsurd,
+                        FindingCode::kLastPointNotEvaluable, FindingCode::kChainFailed})
+    EXPECT_EQ(SeverityOf(c), Severity::kError) << ToString(c);
+  for (FindingCode c : {FindingCode::kRhatHigh, FindingCode::kEssBulkLow, FindingCode::kDivergences,
+                        FindingCode::kSolverNotConverged, FindingCode::kCd0PiledAtZero})
+    EXPECT_EQ(SeverityOf(c), Severity::kWarning) << ToString(c);
+  EXPECT_EQ(SeverityOf(FindingCode::kEOnPriorBound), Severity::kNote);
+  std::ifstream in(test::SourcePath("docs/schemas/summary.schema.json"));
+  const nlohmann::json schema = nlohmann::json::parse(in);
+  std::set<std::string> listed, written;
+  for (const auto& c : schema.at("properties").at("findings").at("items").at("properties").at("severity").at("enum"))
+    listed.insert(c.get<std::string>());
+  for (Severity s : {Severity::kNote, Severity::kWarning, Severity::kError}) written.insert(ToString(s));
+  EXPECT_EQ(listed, written);
+}
+
 TEST(Finding, ContainsAndMessages) {
   const std::vector<Finding> f = {{FindingCode::kDivergences, "3 divergent transitions"},
                                   {FindingCode::kEssBulkLow, "cd0: bulk ESS 120 < 400"}};
