@@ -35,7 +35,10 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt)
 endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/consumer/consumer_test.cmake)
 
-# The layers: the core library starts no process (label "package").
+# The layers: every include follows them, and the core library starts no
+# process (label "package").
+add_test(NAME package.layers COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture/layers_test.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(package.layers PROPERTIES LABELS package)
 add_test(NAME package.core_spawns_no_process
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture/core_spawns_no_process.sh ${CMAKE_NM}
           $<TARGET_FILE:ste> $<TARGET_FILE:ste_plots>)
