@@ -51,9 +51,10 @@ if(STE_NATIVE_ARCH AND NOT STE_COMPILER_HAS_MARCH_NATIVE)
 endif()
 
 # The core library, ste::ste: everything but the plots, which run a separate
-# program (gnuplot) and live in their own layer, ste::plots (src/plots/).
+# program (gnuplot) and live in their own layer, ste::plots (src/plots/), and
+# the tools' runs above them, ste::services (src/services/).
 file(GLOB_RECURSE STE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
-list(FILTER STE_SOURCES EXCLUDE REGEX "/src/plots/")
+list(FILTER STE_SOURCES EXCLUDE REGEX "/src/(plots|services)/")
 add_library(ste STATIC ${STE_SOURCES} ${STE_EMBEDDED_SOURCE})
 add_library(ste::ste ALIAS ste)
 target_compile_features(ste PUBLIC cxx_std_17)
@@ -103,6 +104,18 @@ target_include_directories(ste_plots PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(ste_plots PUBLIC ste::ste)
 ste_target_warnings(ste_plots)
 ste_target_sanitizers(ste_plots)
+
+# The tools' runs as library calls (read, fit or diagnose, write the output
+# set, return the exit code): what the apps' mains call after parsing.
+file(GLOB STE_SERVICE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/services/*.cc)
+add_library(ste_services STATIC ${STE_SERVICE_SOURCES})
+add_library(ste::services ALIAS ste_services)
+set_target_properties(ste_services PROPERTIES EXPORT_NAME services POSITION_INDEPENDENT_CODE ON)
+target_include_directories(ste_services PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(ste_services PUBLIC ste::plots PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(ste_services PRIVATE STE_VERSION="${PROJECT_VERSION}")
+ste_target_warnings(ste_services)
+ste_target_sanitizers(ste_services)
 
 if(STE_BUILD_APPS)
   add_subdirectory(apps)

@@ -1,14 +1,13 @@
 // ste_fit: drag polar (C_D0, e, k) and masses of an aircraft type from ADS-B
-// climbs, with the stochastic total-energy model. Thin front end: parse,
-// validate, call the library, print, return an exit code (docs/reliability.md).
+// climbs, with the stochastic total-energy model. Thin front end: parse and
+// validate the options into a services::FitRun, run it, return its exit code
+// (docs/reliability.md).
 #include <CLI/CLI.hpp>
 
 #include <atomic>
 #include <chrono>
 #include <csignal>
-#include <cstdio>
 #include <iostream>
-#include <optional>
 #include <set>
 
 #include "aircraft_table_options.h"
@@ -16,21 +15,12 @@
 #include "e_prior_option.h"
 #include "thrust_level_options.h"
 #include "ste/build_info.h"
-#include "ste/fit/openap_export.h"
 #include "cli_checks.h"
 #include "version_and_parse.h"
-#include "ste/fit/phase_table.h"
 #include "ste/fit/pipeline.h"
-#include "ste/plots/fit_plots.h"
-#include "ste/fit/polar_comparison.h"
-#include "ste/fit/report.h"
-#include "ste/fit/thrust_calibration_record.h"
 #include "ste/fit/request_check.h"
-#include "ste/io/atomic_file.h"
 #include "ste/io/errors.h"
-#include "ste/io/manifest.h"
-#include "ste/io/output_directory.h"
-#include "ste/io/progress.h"
+#include "ste/services/fit_run.h"
 
 namespace {
 
@@ -265,109 +255,6 @@ std::string ApplyOptions(ParsedOptions* p, int* code) {
   return "";
 }
 
-// The all-phase drag-polar row of a type: the posterior if sampled, else the
-// MAP; a MAP that did not converge (often the prior itself) is no polar, and
-// its row has no numbers.
-fit::PhaseRow DragPolarRow(const fit::TypeFit& tf, const fit::Posterior* post) {
-  const int n_flights = static_cast<int>(tf.flight_indices.size());
-  fit::PhaseRow row =
-      post && post->draws_per_chain >= 4
-          ? fit::MakePhaseRow(tf.aircraft, post->cd0.mean, post->cd0.sd, post->k.mean, post->k.sd, post->e.mean,
-                              post->e.sd, n_flights, {}, "posterior")
-      : tf.map.converged ? fit::MakePhaseRow(tf.aircraft, tf.map.cd0, tf.map.laplace.cd0_sd, tf.map.k,
-                                             tf.map.laplace.k_sd, tf.map.e, tf.map.laplace.e_sd, n_flights, {}, "map")
-                         : fit::MakePhaseRow(tf.aircraft, NAN, NAN, NAN, NAN, NAN, NAN, n_flights, {}, "failed");
-  for (const auto& caveat : fit::PolarCaveats(tf, post))
-    row.warning += (row.warning.empty() ? "" : "; ") + caveat;
-  return row;
-}
-
-// The posterior of one type, sampled with a progress bar (stopped by `stop`).
-std::unique_ptr<fit::Posterior> Sample(const fit::TypeFit& tf, const std::string& typecode,
-                                       const mcmc::SamplerOptions& sampler, io::ProgressMode mode) {
-  io::ProgressBar bar("ste_fit " + typecode + " sampling", sampler.chains, mode);
-  const int warmup = sampler.warmup;
-  auto progress = [&bar, warmup](int chain, int it, int total, mcmc::Phase) {
-    bar.Update(chain, it, total, it <= warmup ? "warmup" : "sample");
-  };
-  auto post = std::make_unique<fit::Posterior>(fit::SamplePosterior(tf.model, tf.map, sampler, progress, &g_stop));
-  bar.Finish();
-  return post;
-}
-
-// An interrupted type: its draws so far are kept, and the types after it are
-// written with their MAP points (found before any sampling), unsampled.
-void ReportInterruption(const std::string& typecode, const fit::Posterior* post, bool sampling) {
-  if (post) {
-    std::cerr << "ste_fit: interrupted; the draws made so far are saved and marked incomplete";
-    // chains stopped at different draws: all are cut to the shortest (equal lengths)
-    std::cerr << ", every chain cut to the " << post->draws_per_chain << " draws all chains completed (completed:";
-    for (int n : post->draws_completed) std::cerr << " " << n;
-    std::cerr << ")\n";
-  } else if (sampling) {
-    std::cerr << "ste_fit: type " << typecode << ": interrupted before sampling; its MAP result is written\n";
-  }
-}
-
-// One type's files in `dir`: steps, draws, summary and the plots.
-void WriteTypeOutputs(const std::string& dir, const std::string& typecode, const ParsedOptions& p,
-                      const fit::LoadResult& loaded, const fit::TypeFit& tf, const fit::RunInfo& run,
-                      const fit::Posterior* post, io::OutputDirectory* out) {
-  fit::WriteStepsCsv(tf, out->Path(dir + "/steps.csv"));
-  if (post)
-    for (size_t c = 0; c < post->values.size(); ++c)
-      mcmc::WriteStanCsvWithConfig(out->Path(dir + "/draws_" + std::to_string(c + 1) + ".csv"),
-                                   fit::PosteriorStanCsv(*post, static_cast<int>(c), "ste_" + typecode,
-                                                         fit::FlightNames(tf)));
-  io::WriteFileAtomically(out->Path(dir + "/summary.json"), fit::SummaryJson(p.req, loaded, tf, run, post));
-  if (p.cli.plots) {  // an extra: a failure is reported, the fit's exit code stays
-    const fit::PlotResult pr = fit::WritePlots(tf, post, out->Directory(dir));
-    if (!p.cli.quiet)
-      for (const auto& f : pr.files) std::cout << "  plot " << out->FinalPath(f) << "\n";
-    if (!pr.error.empty()) std::cerr << "ste_fit: plots: " << pr.error << "\n";
-  }
-}
-
-// The run's tables over all types: the drag-polar table and its comparison
-// with published polars, the thrust calibration and the OpenAP export. Returns
-// an exit code other than 0 when a requested table cannot be written.
-int WriteRunTables(const ParsedOptions& p, const std::vector<fit::PhaseRow>& phase_rows,
-                   const std::vector<aircraft::ThrustCalibration>& calibration_records,
-                   const aircraft::AircraftDatabase& db, std::optional<io::OutputDirectory>& out) {
-  const CliOptions& cli = p.cli;
-  auto staged = [&out](const std::string& path) { return out ? out->Path(path) : path; };
-  if (!cli.out_dir.empty() && !phase_rows.empty()) {
-    io::WriteFileAtomically(staged(cli.out_dir + "/drag_polar_table.csv"), fit::PhaseTableCsv(phase_rows));
-    io::WriteFileAtomically(staged(cli.out_dir + "/drag_polar_table.json"), fit::PhaseTableJson(phase_rows));
-    const auto compared = fit::ComparePolars(phase_rows, fit::PolarReferences::Builtin());
-    io::WriteFileAtomically(staged(cli.out_dir + "/drag_polar_report.md"), fit::PolarComparisonMarkdown(compared));
-    io::WriteFileAtomically(staged(cli.out_dir + "/drag_polar_comparison.csv"), fit::PolarComparisonCsv(compared));
-  }
-  if (!cli.write_calibration.empty()) {
-    if (calibration_records.empty()) {
-      if (out) out->Commit();
-      return Fail(io::kExitData, "--write-thrust-calibration: no type could be calibrated; " + cli.write_calibration +
-                                     " not written");
-    }
-    io::WriteFileAtomically(staged(cli.write_calibration), aircraft::ThrustCalibrationCsv(calibration_records));
-    if (!cli.quiet) std::cout << "  thrust calibration " << cli.write_calibration << "\n";
-  }
-  if (!cli.export_openap.empty() && !phase_rows.empty()) {
-    io::MakeDirectories(out ? out->Directory(cli.export_openap) : cli.export_openap);
-    for (const auto& row : phase_rows) {
-      if (row.source == "failed") {
-        std::cerr << "ste_fit: type " << row.typecode << ": no OpenAP drag polar written: its fit failed\n";
-        continue;
-      }
-      const std::string path = cli.export_openap + "/" + fit::OpenapDragPolarFileName(row.typecode);
-      const std::string name = db.Has(row.typecode) ? db.Find(row.typecode).name : "";
-      io::WriteFileAtomically(staged(path), fit::OpenapDragPolarYaml(row, name, "ste_fit " STE_VERSION));
-      if (!cli.quiet) std::cout << "  OpenAP drag polar " << path << "\n";
-    }
-  }
-  return 0;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -390,110 +277,30 @@ int main(int argc, char** argv) {
     int code = 0;
     if (const std::string bad = ApplyOptions(&p, &code); !bad.empty()) return Fail(code, bad);
   }
-  std::string why;
-  aircraft::AircraftDatabase db;  // the built-in tables with --aircraft and --engines laid over them
-  std::optional<io::OutputDirectory> out;  // --out: locked, written through a staging directory
+  services::FitRun run;
+  run.started = t0;
+  run.req = req;
+  run.manifest = cli.manifest;
+  run.out_dir = cli.out_dir;
+  run.aircraft_file = cli.aircraft_file;
+  run.engines_file = cli.engines_file;
+  run.export_openap = cli.export_openap;
+  run.write_calibration = cli.write_calibration;
+  run.plots = cli.plots;
+  run.quiet = cli.quiet;
+  run.force = cli.force;
+  run.jobs = cli.jobs;
+  for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);
   try {
-    db = aircraft::AircraftDatabase::Builtin().WithFiles(cli.aircraft_file, cli.engines_file);
-    if (!cli::ApplyThrustLevelOptions(p.thrust_cli, &req, &why)) return Fail(io::kExitUsage, why);
-    if (!cli.out_dir.empty()) out.emplace(cli.out_dir, "ste_fit", cli.force);
-  } catch (const io::DataError& e) {
+    std::string why;
+    if (!cli::ApplyThrustLevelOptions(p.thrust_cli, &run.req, &why)) return Fail(io::kExitUsage, why);
+  } catch (const io::DataError& e) {  // a calibration file that cannot be read
     return Fail(e.exit_code(), e.what());
   }
-  req.aircraft_db = &db;
-  if (!req.type_override.empty() && !db.Has(req.type_override)) {
-    try {
-      db.Find(req.type_override);
-    } catch (const aircraft::UnknownAircraftError& e) {
-      return Fail(io::kExitConfig, e.what());
-    }
-  }
-
   // From here on SIGINT/SIGTERM stop cleanly: sampling ends at the next
   // iteration, what exists is written and marked interrupted, exit 130.
+  run.stop = &g_stop;
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
-  try {
-    // --manifest names a manifest: report it as one (not as a trajectory without columns).
-    if (!cli.manifest.empty() && !io::IsManifest(cli.manifest)) io::ReadManifest(cli.manifest);
-    fit::LoadResult loaded = fit::LoadFlights(req);
-    if (loaded.flights.empty()) {  // e.g. an empty directory: nothing to read is "no input", not bad data
-      std::string args;
-      for (const auto& a : req.inputs) args += (args.empty() ? "" : ", ") + a;
-      for (const auto& n : loaded.notes) std::cerr << "ste_fit: " << n << "\n";
-      return Fail(io::kExitNoInput, "no trajectory files found in " + args);
-    }
-    int first_error = 0;
-    for (const auto& f : loaded.flights)
-      if (f.usable && !cli.quiet) {  // input findings (units, gaps, ...) the human summary does not show
-        for (const auto& w : f.series.warnings) std::cerr << "ste_fit: warning: " << f.file << ": " << w << "\n";
-      } else if (!f.usable) {
-        std::cerr << "ste_fit: skipped " << f.error << "\n";
-        if (!first_error) first_error = f.exit_code;
-      }
-    std::vector<fit::TypeGroup> groups = fit::GroupByType(loaded);
-    if (groups.empty()) return Fail(first_error ? first_error : io::kExitData, "no usable flight in the input");
-    int failed_types = 0, last_code = 0;
-    std::vector<fit::PhaseRow> phase_rows;
-    std::vector<aircraft::ThrustCalibration> calibration_records;
-    // MAP points of all types, several types at a time; then sampling and
-    // output type by type (the chains of one type use the cores).
-    const io::ProgressMode progress_mode = cli.quiet ? io::ProgressMode::kOff : io::ProgressMode::kAuto;
-    io::ProgressBar map_bar("ste_fit MAP", 1, progress_mode);
-    auto map_progress = [&](int done, int total, const std::string& type) {
-      map_bar.Update(0, done, total, type + " done");
-    };
-    std::vector<fit::TypeOutcome> outcomes = fit::FitTypes(loaded, groups, req, cli.jobs, map_progress);
-    map_bar.Finish();
-    for (size_t gi = 0; gi < groups.size(); ++gi) {
-      const auto& g = groups[gi];
-      if (!outcomes[gi].ok) {
-        std::cerr << "ste_fit: type " << g.typecode << ": " << outcomes[gi].error << "\n";
-        ++failed_types;
-        last_code = outcomes[gi].exit_code;
-        continue;
-      }
-      fit::TypeFit& tf = outcomes[gi].fit;
-      fit::RunInfo run;
-      run.version = STE_VERSION;
-      for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);
-      run.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::unique_ptr<fit::Posterior> post;
-      if (req.sample && !g_stop.load()) post = Sample(tf, g.typecode, req.sampler, progress_mode);
-      run.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      run.interrupted = g_stop.load();
-      if (!cli.quiet) std::cout << fit::HumanSummary(loaded, tf, post.get());
-      if (out) {
-        const std::string dir = groups.size() == 1 ? cli.out_dir : cli.out_dir + "/" + g.typecode;
-        WriteTypeOutputs(dir, g.typecode, p, loaded, tf, run, post.get(), &*out);
-      }
-      if (!cli.write_calibration.empty()) {
-        std::string why_not;
-        if (auto rec = fit::CalibrationRecord(tf, post.get(), &why_not))
-          calibration_records.push_back(*rec);
-        else
-          std::cerr << "ste_fit: type " << g.typecode << ": no thrust calibration record: " << why_not << "\n";
-      }
-      phase_rows.push_back(DragPolarRow(tf, post.get()));
-      if (run.interrupted) ReportInterruption(g.typecode, post.get(), req.sample);
-      if (!tf.map.converged) {
-        ++failed_types;
-        last_code = io::kExitSoftware;
-        std::cerr << "ste_fit: type " << g.typecode << ": the MAP solve did not converge (" << tf.map.termination
-                  << "); results written are marked converged=false\n";
-      }
-    }
-    if (const int rc = WriteRunTables(p, phase_rows, calibration_records, db, out); rc != 0) return rc;
-    if (out) out->Commit();
-    if (g_stop.load()) return io::kExitInterrupted;
-    if (failed_types) return last_code;
-    return 0;
-  } catch (const io::DataError& e) {
-    return Fail(e.exit_code(), out ? out->Shown(e.what()) : std::string(e.what()));
-  } catch (const std::invalid_argument& e) {
-    return Fail(io::kExitConfig, e.what());
-  } catch (const std::exception& e) {
-    if (const std::string resource = io::ResourceFailure(e); !resource.empty()) return Fail(io::kExitOsError, resource);
-    return Fail(io::kExitSoftware, std::string("internal error: ") + e.what());
-  }
+  return services::RunFit(run, std::cout, std::cerr);
 }

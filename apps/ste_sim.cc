@@ -11,60 +11,22 @@
 
 #include "version_and_parse.h"
 #include "cli_checks.h"
-#include <nlohmann/json.hpp>
 
-#include <cmath>
-#include <cstdio>
 #include <ctime>
 #include <iostream>
 #include <sstream>
-#include <optional>
 #include <string>
-#include <vector>
 
 #include "aircraft_table_options.h"
 #include "ste/aircraft/aircraft_db.h"
-#include "ste/build_info.h"
-#include "internal/json_output.h"
-#include "internal/text.h"
-#include "ste/io/atomic_file.h"
-#include "ste/io/errors.h"
-#include "ste/io/output_directory.h"
-#include "ste/io/trajectory_writer.h"
-#include "ste/model/model_options.h"
-#include "ste/physics/drag_polar.h"
+#include "ste/services/sim_run.h"
 #include "ste/sim/simulator.h"
 #include "ste/units.h"
 
 namespace {
 
-using nlohmann::json;
 using ste::units::kFoot_m;
 using ste::units::kKnot_mps;
-
-json ScheduleJson(const ste::sim::SpeedSchedule& s) {
-  json j;
-  j["description"] = s.Describe();
-  j["initial_cas_mps"] = s.initial_cas_mps;
-  j["initial_cas_kt"] = s.initial_cas_mps / kKnot_mps;
-  j["segments"] = json::array();
-  for (const auto& seg : s.segments) {
-    json g;
-    g["kind"] = ste::sim::ToString(seg.kind);
-    g["cas_mps"] = seg.cas_mps;
-    g["cas_kt"] = seg.cas_mps / kKnot_mps;
-    if (seg.kind == ste::sim::SpeedSegmentKind::kHoldCas) {
-      g["end_alt_m"] = std::isfinite(seg.end_alt_m) ? json(seg.end_alt_m) : json(nullptr);  // null: to the end
-      g["end_alt_ft"] = std::isfinite(seg.end_alt_m) ? json(seg.end_alt_m / kFoot_m) : json(nullptr);
-    } else {
-      g["climb_share"] = seg.climb_share;
-    }
-    j["segments"].push_back(g);
-  }
-  return j;
-}
-
-json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 // A library default as --help shows it.
 std::string Str(double v) {
@@ -82,45 +44,9 @@ std::string UtcTime(double epoch_s) {
   return buf;
 }
 
-json EffectsJson(const ste::sim::EffectRecord& r) {
-  const auto& e = r.effects;
-  json j;
-  j["active"] = e.ActiveNames();
-  j["wind_ref_mps"] = e.wind_ref_mps;
-  j["wind_ref_alt_m"] = e.wind_ref_alt_m;
-  j["wind_shear_inertia"] = e.wind_shear_inertia;
-  j["temperature_dT_K"] = e.temperature_dT_K;
-  j["derate"] = e.derate;
-  j["thrust"] = e.thrust_level;
-  j["bank_rad"] = e.bank_rad;
-  j["bank_deg"] = e.bank_rad / ste::units::kDeg_rad;
-  j["bank_duration_s"] = e.bank_duration_s;
-  j["bank_roll_rate_radps"] = e.bank_roll_rate_radps;
-  j["bank_trigger_alt_m"] = Num(r.bank_trigger_alt_m);
-  j["bank_start_time_s"] = Num(r.bank_start_s);
-  j["bank_end_time_s"] = Num(r.bank_end_s);
-  j["config_dcd0"] = e.config_dcd0;
-  j["config_k_factor"] = e.config_k_factor;
-  j["config_retract_alt_m"] = e.config_retract_alt_m;
-  j["config_retract_time_s"] = Num(r.config_retract_time_s);
-  j["fuelburn"] = e.fuelburn;
-  j["fuel_burnt_kg"] = r.fuel_burnt_kg;
-  j["lag_s"] = e.lag_s;
-  j["lag_stream"] = ste::sim::ToString(e.lag_stream);
-  return j;
-}
-
-// The options' parsed values. Defaults are the library's: the option structs'
-// default values, bound directly.
-struct SimCli {
-  ste::sim::FleetOptions fo;
-  std::string type, engine_s = ste::aircraft::ToString(ste::sim::FleetOptions().engine), out_dir, mass_range_s,
-                    aircraft_file, engines_file;
-  double cd0 = ste::sim::FleetOptions::kUseDatabase(), e = ste::sim::OswaldInsideFitPrior();
-  bool no_quantise = false, no_noise = false, fixed_schedule = false, force = false;
-  bool quiet = false;
-  std::vector<std::string> effect_specs;
-};
+// The options' parsed values: the run. Defaults are the library's: the option
+// structs' default values, bound directly.
+using SimCli = ste::services::SimRun;
 
 void AddOptions(CLI::App& app, SimCli* c) {
   using namespace ste;
@@ -211,106 +137,6 @@ void AddOptions(CLI::App& app, SimCli* c) {
   app.add_flag("-q,--quiet", quiet, "print nothing but errors (notes stay in truth.json)");
 }
 
-// truth.json without its flights: the polar, the aircraft, the model, the
-// observation model, and a note when the true e lies where a default fit
-// cannot recover it.
-json TruthJson(const SimCli& c, const ste::aircraft::AircraftSpec& ac, bool e_given, double cd0_true, double m_lo,
-               double m_hi) {
-  using namespace ste;
-  const sim::FleetOptions& fo = c.fo;
-  const sim::SimOptions& so = fo.base;
-  const double e_true = c.e;
-  const double k = physics::InducedDragFactor(e_true, ac.aspect_ratio);
-  const model::ModelOptions fit_defaults;
-  const bool quiet = c.quiet, fixed_schedule = c.fixed_schedule;
-  const std::vector<std::string>& effect_specs = c.effect_specs;
-  json truth;
-  truth["generator"] = std::string("ste_sim ") + STE_VERSION;
-  truth["typecode"] = ac.typecode;
-  truth["engine"] = ac.engine.name;
-  truth["engine_choice"] = aircraft::ToString(fo.engine);
-  truth["seed"] = fo.seed;
-  truth["n_flights"] = fo.n_flights;
-  std::ostringstream e_source;
-  if (e_given)
-    e_source << "--e";
-  else
-    e_source << "default: the centre of ste_fit's default prior of e, " << fit_defaults.EPriorText() << " (OpenAP's e for "
-             << ac.typecode << ": " << sim::DefaultOswald(ac) << ")";
-  truth["polar"] = {{"cd0", cd0_true},
-                    {"e", e_true},
-                    {"e_source", e_source.str()},
-                    {"k", k},
-                    {"aspect_ratio", ac.aspect_ratio}};
-  truth["aircraft"] = {{"wing_area_m2", ac.wing_area_m2}, {"oew_kg", ac.oew_kg}, {"mtow_kg", ac.mtow_kg},
-                       {"n_engines", ac.n_engines}};
-  truth["model"] = {{"thrust_form", "exact"},
-                    {"atmosphere", "isa"},
-                    {"integration_dt_s", so.integration_dt_s},
-                    {"vertical_rate", "pressure-altitude rate (barometric)"},
-                    {"mass_kg", "true mass interpolated at each observation time (row order)"}};
-  truth["mass_range_kg"] = {m_lo, m_hi};
-  truth["randomised_schedule"] = !fixed_schedule;
-  truth["effect_specs"] = effect_specs;
-  const auto& ob = so.obs;
-  truth["observation"] = {{"obs_interval_s", so.obs_interval_s},  {"interval_jitter_s", ob.interval_jitter_s},
-                          {"gap_probability", ob.gap_probability}, {"gap_min_s", ob.gap_min_s},
-                          {"gap_max_s", ob.gap_max_s},            {"quantise", ob.quantise},
-                          {"sigma_altitude_ft", ob.sigma_altitude_ft},
-                          {"sigma_groundspeed_kt", ob.sigma_groundspeed_kt},
-                          {"sigma_vertical_rate_fpm", ob.sigma_vertical_rate_fpm},
-                          {"sigma_track_deg", ob.sigma_track_deg},  {"sigma_position_m", ob.sigma_position_m},
-                          {"sigma_tas_kt", ob.sigma_tas_kt},       {"sigma_temperature_K", ob.sigma_temperature_K},
-                          {"tas", ob.tas},                         {"temperature", ob.temperature},
-                          {"roll", ob.roll}};
-  // A truth outside ste_fit's default prior of e cannot be recovered by a
-  // default fit: its posterior piles against the bound, and along the
-  // C_D0-k-mass ridge C_D0 and the masses move to make up for it.
-  truth["notes"] = json::array();
-  const bool e_outside = e_true < fit_defaults.e_min || e_true > fit_defaults.e_max;
-  const bool e_far = !fit_defaults.e_prior_flat() &&
-                     std::fabs(e_true - fit_defaults.e_prior_mean) > 2.0 * fit_defaults.e_prior_sd;
-  if (e_outside || e_far) {
-    std::ostringstream note;
-    note << "true e " << e_true << (e_outside ? " lies outside" : " lies more than 2 sd from the mean of")
-         << " ste_fit's default prior of e, " << fit_defaults.EPriorText()
-         << (e_outside ? ": a default fit cannot recover it (widen the prior with --e-min/--e-max)"
-                       : ": a climb does not identify e, so a default fit pulls it towards the prior (--e-prior)");
-    truth["notes"].push_back(note.str());
-    if (!quiet) std::cerr << "ste_sim: note: " << note.str() << "\n";
-  }
-  return truth;
-}
-
-// A flight's entry in truth.json.
-json FlightJson(const ste::sim::SimulatedFlight& f, const std::string& name, int i) {
-  using namespace ste;
-  json fj;
-  fj["file"] = internal::ToValidUtf8(name);
-  fj["index"] = i;
-  fj["seed"] = f.options.seed;
-  fj["icao24"] = internal::ToValidUtf8(f.options.icao24);
-  fj["callsign"] = internal::ToValidUtf8(f.options.callsign);
-  fj["n_rows"] = f.observed.size();
-  fj["start_time_s"] = f.truth.time_s.front();
-  fj["end_time_s"] = f.truth.time_s.back();
-  fj["mass_start_kg"] = f.truth.mass_kg.front();
-  fj["mass_end_kg"] = f.truth.mass_kg.back();
-  fj["mass_kg"] = f.mass_at_obs_kg;
-  fj["thrust_factor"] = f.options.thrust_factor;
-  fj["thrust_factor_effective"] = f.effects.thrust_factor_effective;
-  fj["dT_K"] = f.options.dT_K;
-  fj["cd_noise_sd"] = f.options.cd_noise_sd;
-  fj["cd_noise_interval_s"] = f.options.cd_noise_interval_s;
-  fj["total_dT_K"] = f.effects.total_dT_K;
-  fj["start_heading_deg"] = f.options.start_heading_deg;
-  fj["start_alt_ft"] = f.options.start_alt_ft;
-  fj["end_alt_ft"] = f.options.end_alt_ft;
-  fj["schedule"] = ScheduleJson(f.schedule);
-  fj["effects"] = EffectsJson(f.effects);
-  return fj;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -324,134 +150,8 @@ int main(int argc, char** argv) {
       "writable (or holding files ste_sim did not write, without --force, or another run writes there), 78 unknown type or unflyable configuration."};
   SimCli c;
   AddOptions(app, &c);
-  sim::FleetOptions& fo = c.fo;
-  sim::SimOptions& so = fo.base;
-  const std::string &type = c.type, &engine_s = c.engine_s, &out_dir = c.out_dir, &mass_range_s = c.mass_range_s;
-  const double &cd0 = c.cd0, &e = c.e;  // references: bound before parsing
-  const bool& quiet = c.quiet;
   cli::AddVersionFlag(app, "ste_sim");
   if (const int rc = cli::ParseOrExitCode(app, argc, argv); rc >= 0) return rc;
-
-  std::optional<io::OutputDirectory> out;  // locked; written through a staging directory
-  try {
-    fo.typecode = type;
-    fo.cd0 = cd0;
-    fo.oswald_e = e;
-    fo.randomise_schedule = !c.fixed_schedule;
-    if (!aircraft::FromString(engine_s, &fo.engine)) {
-      std::cerr << "ste_sim: --engine '" << engine_s << "' unknown (default, max-thrust)\n";
-      return io::kExitUsage;
-    }
-    if (!mass_range_s.empty()) {
-      double lo, hi;
-      char extra;
-      if (std::sscanf(mass_range_s.c_str(), "%lf,%lf%c", &lo, &hi, &extra) != 2) {
-        std::cerr << "ste_sim: --mass-range '" << mass_range_s << "' must be MIN,MAX in kg, e.g. 250000,350000\n";
-        return io::kExitUsage;
-      }
-      fo.mass_min_kg = lo;
-      fo.mass_max_kg = hi;
-    }
-    const bool custom_mass = !mass_range_s.empty();
-    so.typecode = type;
-    so.obs.quantise = !c.no_quantise;
-    if (c.no_noise) {
-      so.obs.sigma_altitude_ft = so.obs.sigma_groundspeed_kt = so.obs.sigma_vertical_rate_fpm = 0;
-      so.obs.sigma_track_deg = so.obs.sigma_position_m = so.obs.sigma_tas_kt = so.obs.sigma_temperature_K = 0;
-    }
-    for (const auto& spec : c.effect_specs) {
-      std::string why;
-      if (!sim::ParseEffect(spec, &so.effects, &why)) {
-        std::cerr << "ste_sim: --" << why << "\n";
-        return io::kExitUsage;
-      }
-    }
-
-    const aircraft::AircraftDatabase db = aircraft::AircraftDatabase::Builtin().WithFiles(c.aircraft_file, c.engines_file);
-    aircraft::AircraftSpec ac;
-    try {
-      ac = db.Find(type, fo.engine);
-    } catch (const aircraft::UnknownAircraftError& err) {
-      std::string known;
-      for (const auto& t : db.Typecodes()) known += (known.empty() ? "" : ", ") + t;
-      std::cerr << "ste_sim: unknown aircraft type '" << type << "' (known: " << known << ")\n";
-      return io::kExitConfig;
-    }
-    so.typecode = ac.typecode;
-    out.emplace(out_dir, "ste_sim", c.force);  // refuses a foreign or busy directory before simulating
-    // Validate everything before touching the disk.
-    {
-      std::string why;
-      if (custom_mass && !(fo.mass_min_kg >= 0.5 * ac.oew_kg && fo.mass_max_kg <= 1.2 * ac.mtow_kg)) {
-        std::cerr << "ste_sim: --mass-range " << mass_range_s << " kg must lie within [0.5 OEW, 1.2 MTOW] = ["
-                  << 0.5 * ac.oew_kg << ", " << 1.2 * ac.mtow_kg << "] kg for " << ac.typecode << " (OEW "
-                  << ac.oew_kg << " kg, MTOW " << ac.mtow_kg << " kg)\n";
-        return io::kExitUsage;
-      }
-      if (!fo.Validate(&why)) {
-        std::cerr << "ste_sim: " << why << "\n";
-        return io::kExitUsage;
-      }
-      sim::SimOptions probe = so;
-      probe.cd0 = std::isnan(cd0) ? sim::DefaultCd0(ac) : cd0;
-      probe.oswald_e = e;
-      probe.mass_kg = 1.0;
-      if (!probe.Validate(&why)) {
-        std::cerr << "ste_sim: " << why << "\n";
-        return io::kExitUsage;
-      }
-    }
-
-    const std::string dir = out_dir.empty() || out_dir.back() == '/' ? out_dir : out_dir + "/";
-    double m_lo = fo.mass_min_kg, m_hi = fo.mass_max_kg;
-    if (std::isnan(m_lo)) sim::DefaultMassRange(ac, &m_lo, &m_hi);
-    const double cd0_true = std::isnan(cd0) ? sim::DefaultCd0(ac) : cd0;
-    const double e_true = e;
-    const double k = physics::InducedDragFactor(e_true, ac.aspect_ratio);
-
-    json truth = TruthJson(c, ac, app.count("--e") > 0, cd0_true, m_lo, m_hi);
-    truth["flights"] = json::array();
-    std::ostringstream manifest;
-    manifest << "file,typecode\n";
-    // Simulate everything first (keeping only the observations and the truth summary), so that
-    // a flight the aircraft cannot fly leaves no partial output behind.
-    std::vector<trajectory::RawTrajectory> observed;
-    observed.reserve(static_cast<size_t>(fo.n_flights));
-    for (int i = 0; i < fo.n_flights; ++i) {
-      sim::SimulatedFlight f;
-      try {
-        f = sim::SimulateFleetFlight(ac, fo, i);
-      } catch (const std::runtime_error& err) {
-        std::cerr << "ste_sim: flight " << i << ": " << err.what() << "\n";
-        return io::kExitConfig;
-      }
-      const std::string name = ac.typecode + "_sim" + std::to_string(fo.seed) + "_" + std::to_string(i) + ".csv";
-      f.observed.file = name;
-      manifest << name << "," << ac.typecode << "\n";
-      json fj = FlightJson(f, name, i);
-      truth["flights"].push_back(fj);
-      observed.push_back(std::move(f.observed));
-    }
-    for (const auto& obs : observed) io::WriteTrajectoryCsv(obs, out->Path(dir + obs.file));
-    io::WriteFileAtomically(out->Path(dir + "manifest.csv"), manifest.str());
-    io::WriteFileAtomically(out->Path(dir + "truth.json"), internal::VersionedJson(truth, 1));
-    out->Commit();
-    if (!quiet)
-      std::cout << "ste_sim: wrote " << fo.n_flights << " " << ac.typecode << " flights (cd0 " << cd0_true << ", e "
-              << e_true << ", k " << k << ") to " << out_dir << "\n";
-    return io::kExitOk;
-  } catch (const io::DataError& err) {
-    std::cerr << "ste_sim: " << (out ? out->Shown(err.what()) : std::string(err.what())) << "\n";
-    return err.exit_code();
-  } catch (const std::invalid_argument& err) {
-    std::cerr << "ste_sim: " << err.what() << "\n";
-    return io::kExitUsage;
-  } catch (const std::exception& err) {
-    if (const std::string resource = io::ResourceFailure(err); !resource.empty()) {
-      std::cerr << "ste_sim: " << resource << "\n";
-      return io::kExitOsError;
-    }
-    std::cerr << "ste_sim: internal error: " << err.what() << "\n";
-    return io::kExitSoftware;
-  }
+  c.e_given = app.count("--e") > 0;
+  return services::RunSim(c, std::cout, std::cerr);
 }

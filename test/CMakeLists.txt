@@ -15,9 +15,13 @@ foreach(dir ${unit_dirs})
   endif()
 endforeach()
 
-# The plots are their own layer (ste::plots), outside the core library.
+# The plots and the tools' runs are their own layers (ste::plots,
+# ste::services), outside the core library.
 if(TARGET ste_test_plots)
   target_link_libraries(ste_test_plots PRIVATE ste::plots)
+endif()
+if(TARGET ste_test_services)
+  target_link_libraries(ste_test_services PRIVATE ste::services)
 endif()
 
 # The gzip reader's tests write their .csv.gz fixtures with zlib itself.
