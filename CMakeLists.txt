@@ -96,23 +96,10 @@ ste_add_build_info(ste)
 
 # The PNG plots of ste_fit and ste_gap, drawn by gnuplot (an optional run-time
 # tool): the one layer that starts another process.
-file(GLOB STE_PLOT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/plots/*.cc)
-add_library(ste_plots STATIC ${STE_PLOT_SOURCES})
-add_library(ste::plots ALIAS ste_plots)
-set_target_properties(ste_plots PROPERTIES EXPORT_NAME plots POSITION_INDEPENDENT_CODE ON)
-target_include_directories(ste_plots PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(ste_plots PUBLIC ste::ste)
-ste_target_warnings(ste_plots)
-ste_target_sanitizers(ste_plots)
-
+ste_add_layer_library(NAME plots SOURCE_DIR src/plots PUBLIC ste::ste)
 # The tools' runs as library calls (read, fit or diagnose, write the output
 # set, return the exit code): what the apps' mains call after parsing.
-file(GLOB STE_SERVICE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/services/*.cc)
-add_library(ste_services STATIC ${STE_SERVICE_SOURCES})
-add_library(ste::services ALIAS ste_services)
-set_target_properties(ste_services PROPERTIES EXPORT_NAME services POSITION_INDEPENDENT_CODE ON)
-target_include_directories(ste_services PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(ste_services PUBLIC ste::plots PRIVATE nlohmann_json::nlohmann_json)
+ste_add_layer_library(NAME services SOURCE_DIR src/services PUBLIC ste::plots PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(ste_services PRIVATE STE_VERSION="${PROJECT_VERSION}")
 ste_target_warnings(ste_services)
 ste_target_sanitizers(ste_services)

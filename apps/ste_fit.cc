@@ -29,8 +29,6 @@ using namespace ste;
 // Defaults are the library's (the option structs' default values), never repeated here.
 struct CliOptions {
   std::vector<std::string> inputs;
-  std::string manifest;
-  std::string out_dir;
   std::string model = model::ToString(model::ModelOptions().kind);
   std::string mass_model;
   std::string engine = aircraft::ToString(fit::FitRequest().engine_choice);
@@ -40,15 +38,10 @@ struct CliOptions {
   double sigma_cd = model::ModelOptions().sigma_cd;
   bool estimate_sigma_cd = false;
   bool map_only = false;
-  bool plots = false;
-  bool quiet = false;
   bool no_fuel_burn = false, no_state_normaliser = false, ignore_recorded_mass = false, no_wind_shear = false;
   std::string sampler = mcmc::ToString(mcmc::SamplerOptions().algorithm);
   std::string metric = mcmc::ToString(mcmc::SamplerOptions().metric);
   std::string integrator = mcmc::ToString(mcmc::SamplerOptions().integrator);
-  int jobs = 0;
-  bool force = false;
-  std::string aircraft_file, engines_file, export_openap, write_calibration;
   unsigned long long max_file_mb = io::kDefaultMaxFileBytes >> 20;
 };
 
@@ -63,6 +56,7 @@ int Fail(int code, const std::string& msg) {
 // The options' parsed values: the CLI's own, the request's, and the two option groups shared with other tools.
 struct ParsedOptions {
   CliOptions cli;
+  services::FitRun run;  // the run's own fields (outputs, tables, jobs); its request is req, set after validation
   fit::FitRequest req;
   cli::ThrustLevelCli thrust_cli;
   cli::EPriorCli e_prior_cli;
@@ -71,9 +65,10 @@ struct ParsedOptions {
 // Inputs, outputs and the aircraft tables.
 void AddInputOutputOptions(CLI::App& app, ParsedOptions* p) {
   CliOptions& cli = p->cli;
+  services::FitRun& run = p->run;
   fit::FitRequest& req = p->req;
   app.add_option("inputs", cli.inputs, "Trajectory CSV files, directories or manifests");
-  app.add_option("--manifest", cli.manifest, "Manifest CSV (columns file, typecode; paths relative to it)");
+  app.add_option("--manifest", run.manifest, "Manifest CSV (columns file, typecode; paths relative to it)");
   app.add_flag("--allow-outside-manifest", req.allow_outside_manifest,
                "Let manifests name absolute paths and paths outside their folder (refused by default)");
   app.add_option("--max-file-mb", cli.max_file_mb, "Largest input file read [MiB], default 1024")
@@ -82,16 +77,16 @@ void AddInputOutputOptions(CLI::App& app, ParsedOptions* p) {
                "Keep a flight that repeats another's climb (same icao24, overlapping windows); by default the "
                "later one in input order is skipped");
   app.add_option("--type", req.type_override, "ICAO type designator for files without a typecode column (forces it)");
-  app.add_option("--out", cli.out_dir, "Output directory: summary.json and steps.csv (per type in a subfolder if several); "
+  app.add_option("--out", run.out_dir, "Output directory: summary.json and steps.csv (per type in a subfolder if several); "
                                        "an earlier run's files there that this run does not write are removed")
       ->check(cli::NonEmptyPath());
-  app.add_flag("--force", cli.force, "Write into --out even if it holds files ste_fit did not write (they are kept)");
-  cli::AddAircraftTableOptions(app, &cli.aircraft_file, &cli.engines_file);
+  app.add_flag("--force", run.force, "Write into --out even if it holds files ste_fit did not write (they are kept)");
+  cli::AddAircraftTableOptions(app, &run.aircraft_file, &run.engines_file);
   cli::AddThrustLevelOptions(app, &p->thrust_cli);
-  app.add_option("--write-thrust-calibration", cli.write_calibration,
+  app.add_option("--write-thrust-calibration", run.write_calibration,
                  "Also write FILE: a calibration record (the columns of data/thrust_calibration.csv) per type whose "
                  "flights include one with a recorded mass, from the fitted thrust level (posterior, else MAP)");
-  app.add_option("--export-openap", cli.export_openap, "Also write the fitted clean polar of each type as DIR/<type>.yml "
+  app.add_option("--export-openap", run.export_openap, "Also write the fitted clean polar of each type as DIR/<type>.yml "
                                                        "in OpenAP's drag-polar layout (posterior or MAP, sd as comments)");
 }
 
@@ -154,6 +149,7 @@ void AddModelOptions(CLI::App& app, ParsedOptions* p) {
 // The MAP solve, the sampler, and what the run prints and plots.
 void AddRunOptions(CLI::App& app, ParsedOptions* p) {
   CliOptions& cli = p->cli;
+  services::FitRun& run = p->run;
   fit::FitRequest& req = p->req;
   app.add_option("--global-start", cli.global_start, "NLopt global start after the local solve: auto (always up to "
                                                      "20,000 steps, beyond only if the local solve fails or C_D0 ends "
@@ -162,11 +158,11 @@ void AddRunOptions(CLI::App& app, ParsedOptions* p) {
       ->capture_default_str();
   app.add_option("--max-iterations", req.map.max_iterations, "Ceres iterations")->capture_default_str();
   app.add_option("--threads", req.map.threads, "Threads for one Ceres solve")->capture_default_str();
-  app.add_option("--jobs", cli.jobs, "Types whose MAP points are found in parallel; 0 = one per core")
+  app.add_option("--jobs", run.jobs, "Types whose MAP points are found in parallel; 0 = one per core")
       ->check(CLI::Range(0, 256))
       ->capture_default_str();
   app.add_flag("--map-only", cli.map_only, "Stop after the MAP point (Laplace uncertainty only)");
-  app.add_flag("--plots", cli.plots, "Also write PNG plots into --out (needs gnuplot, package gnuplot-nox): "
+  app.add_flag("--plots", run.plots, "Also write PNG plots into --out (needs gnuplot, package gnuplot-nox): "
                                      "trace_density, joint_cd0_k, mass, drag_polar, residuals; a plot failure "
                                      "is reported on stderr and does not change the exit code");
   app.add_option("--sampler", cli.sampler, "Posterior sampler: nuts or metropolis")
@@ -205,13 +201,14 @@ void AddRunOptions(CLI::App& app, ParsedOptions* p) {
   app.add_option("--sampler-threads", req.sampler.threads, "Threads for the chains; 0 = one per chain, sharing the cores")
       ->check(CLI::Range(0, 256))
       ->capture_default_str();
-  app.add_flag("-q,--quiet", cli.quiet, "Print nothing but errors");
+  app.add_flag("-q,--quiet", run.quiet, "Print nothing but errors");
 }
 
 // The options' values into the request, each validated: "" if all are
 // usable, else the message, with its exit code in *code.
 std::string ApplyOptions(ParsedOptions* p, int* code) {
   const CliOptions& cli = p->cli;
+  const services::FitRun& run = p->run;
   fit::FitRequest& req = p->req;
   *code = io::kExitUsage;
   model::ModelKind kind;
@@ -249,9 +246,9 @@ std::string ApplyOptions(ParsedOptions* p, int* code) {
   if (!req.sampler.Validate(&why)) return "sampler options: " + why;
   *code = io::kExitUsage;
   req.inputs = cli.inputs;
-  if (!cli.manifest.empty()) req.inputs.push_back(cli.manifest);
+  if (!run.manifest.empty()) req.inputs.push_back(run.manifest);
   if (req.inputs.empty()) return "no input files (see --help)";
-  if (cli.plots && cli.out_dir.empty()) return "--plots needs --out DIR (where the PNGs go)";
+  if (run.plots && run.out_dir.empty()) return "--plots needs --out DIR (where the PNGs go)";
   return "";
 }
 
@@ -260,7 +257,6 @@ std::string ApplyOptions(ParsedOptions* p, int* code) {
 int main(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   ParsedOptions p;
-  CliOptions& cli = p.cli;
   fit::FitRequest& req = p.req;
   CLI::App app{"ste_fit " STE_VERSION
                ": estimate the drag polar C_D = C_D0 + k C_L^2 (k = 1/(pi A e)) and the masses of one or more\n"
@@ -277,19 +273,9 @@ int main(int argc, char** argv) {
     int code = 0;
     if (const std::string bad = ApplyOptions(&p, &code); !bad.empty()) return Fail(code, bad);
   }
-  services::FitRun run;
+  services::FitRun& run = p.run;
   run.started = t0;
   run.req = req;
-  run.manifest = cli.manifest;
-  run.out_dir = cli.out_dir;
-  run.aircraft_file = cli.aircraft_file;
-  run.engines_file = cli.engines_file;
-  run.export_openap = cli.export_openap;
-  run.write_calibration = cli.write_calibration;
-  run.plots = cli.plots;
-  run.quiet = cli.quiet;
-  run.force = cli.force;
-  run.jobs = cli.jobs;
   for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);
   try {
     std::string why;

@@ -43,3 +43,19 @@ function(ste_add_test)
   ste_target_warnings(${T_NAME})
   gtest_discover_tests(${T_NAME} TEST_PREFIX "${T_NAME}." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
 endfunction()
+
+# ste_add_layer_library(NAME <name> SOURCE_DIR <dir> [PUBLIC <deps...>] [PRIVATE <deps...>])
+# A layer above the core library as its own static library ste_<name>, alias
+# and export name ste::<name>, from the .cc files of <dir>, with the project's
+# warnings and sanitizers and the private headers of src/.
+function(ste_add_layer_library)
+  cmake_parse_arguments(L "" "NAME;SOURCE_DIR" "PUBLIC;PRIVATE" ${ARGN})
+  file(GLOB srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${L_SOURCE_DIR}/*.cc)
+  add_library(ste_${L_NAME} STATIC ${srcs})
+  add_library(ste::${L_NAME} ALIAS ste_${L_NAME})
+  set_target_properties(ste_${L_NAME} PROPERTIES EXPORT_NAME ${L_NAME} POSITION_INDEPENDENT_CODE ON)
+  target_include_directories(ste_${L_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(ste_${L_NAME} PUBLIC ${L_PUBLIC} PRIVATE ${L_PRIVATE})
+  ste_target_warnings(ste_${L_NAME})
+  ste_target_sanitizers(ste_${L_NAME})
+endfunction()

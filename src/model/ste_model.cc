@@ -331,10 +331,13 @@ void BuildKinematicFlight(SteModel& m, int fi) {
   }
   std::vector<int> first_constant;
   const std::vector<double> constants = FlightConstantsOf(m, fi, &first_constant);
-  lay.step_burned_kg.resize(n);
+  // The burn each step's mass loses as the effects prepare it (StepMass reads it
+  // in effect models): the drag term's, and at the ends, which have none, the same rule.
+  const bool effects = o.effects.any();
+  if (effects) lay.step_burned_kg.resize(n);
   for (size_t t = 0; t < n; ++t) {
-    lay.step_burned_kg[t] = KinematicDragTermAt(m, fi, t, constants, first_constant).data.burned_kg;
     if (t == 0 || t + 1 == n) {
+      if (effects) lay.step_burned_kg[t] = KinematicDragTermAt(m, fi, t, constants, first_constant).data.burned_kg;
       lay.drag_terms.push_back(-1);
       continue;
     }
@@ -357,9 +360,10 @@ void BuildKinematicFlight(SteModel& m, int fi) {
     }
     KinematicDragTerm term = KinematicDragTermAt(m, fi, t, constants, first_constant);
     const KinematicStepData& d = term.data;
+    if (effects) lay.step_burned_kg[t] = d.burned_kg;
     lay.drag_terms.push_back(static_cast<int>(m.program.terms().size()));
     ceres::CostFunction* cost = nullptr;
-    if (o.effects.any())
+    if (effects)
       cost = KinematicEffectDragResidual::Create(m.context, o.sigma_cd, f.dt_s, std::move(term.hooks), term.data,
                                                  term.effect_block_sizes);
     else if (m.thrust_level_block >= 0)

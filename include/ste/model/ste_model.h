@@ -46,7 +46,7 @@ struct FlightLayout {
   // an effect adds none or does not apply to the flight.
   std::vector<std::vector<int>> effect_blocks;
   std::vector<double> burned_icao_kg;  // ICAO-flow fuel burned (the fuel effect scales it)
-  std::vector<double> step_burned_kg;  // the burn each step's mass loses, as the effects prepare it
+  std::vector<double> step_burned_kg;  // the burn each step's mass loses, as the effects prepare it (effect models)
   int term_begin = 0, term_end = 0;   // the flight's terms: [term_begin, term_end) of the program
 };
 

@@ -47,7 +47,8 @@ TEST(KinematicEffectDragResidual, GradientWithAllEffects) {
     EffectHook h;
     h.effect = &*id;
     h.first_constant = static_cast<int>(hooks.constants.size());
-    for (double c : id->FlightConstants({}, {})) hooks.constants.push_back(3010.0 + 0 * c);  // inside the flap step
+    const size_t n_constants = id->FlightConstants({}, {}).size();
+    hooks.constants.insert(hooks.constants.end(), n_constants, 3010.0);  // the flaps retract inside this step
     for (const EffectBlock& b : id->blocks()) {
       if (!b.in_step) continue;
       h.slots.push_back(static_cast<int>(blocks.size()));
