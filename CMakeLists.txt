@@ -50,14 +50,36 @@ if(STE_NATIVE_ARCH AND NOT STE_COMPILER_HAS_MARCH_NATIVE)
   message(FATAL_ERROR "STE_NATIVE_ARCH: the compiler does not accept -march=native; configure with -DSTE_NATIVE_ARCH=OFF")
 endif()
 
-# The core library, ste::ste: everything but the plots, which run a separate
-# program (gnuplot) and live in their own layer, ste::plots (src/plots/), and
-# the tools' runs above them, ste::services (src/services/).
-file(GLOB_RECURSE STE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
-list(FILTER STE_SOURCES EXCLUDE REGEX "/src/(plots|services)/")
-add_library(ste STATIC ${STE_SOURCES} ${STE_EMBEDDED_SOURCE})
+# The core library, ste::ste, is the layers of src/ as component libraries,
+# each linking only the layers below it (docs/developers.md, "Layers"):
+#   ste_core_base   physics (headers), diagnostics, the build information
+#   ste_core_io     internal helpers, io, trajectory, the embedded data tables
+#   ste_core_mcmc   the sampler
+#   ste_core_model  aircraft, model (and its effects)
+#   ste_core_fit    fit            ste_core_sim  sim          (side by side)
+#   ste_core_gap    gap
+# Above them, outside ste::ste: ste::plots (the one layer that starts another
+# process, gnuplot) and ste::services (the tools' runs). With the tests on, a
+# link check per component (test/architecture/) links all of its objects
+# against the layers it names alone, so a call up a layer fails the build.
+ste_add_component(NAME core_base DIRS src/diagnostics SOURCES src/build_info.cc
+                  PUBLIC Eigen3::Eigen Ceres::ceres Threads::Threads)
+ste_add_component(NAME core_io DIRS src/internal src/io src/trajectory SOURCES ${STE_EMBEDDED_SOURCE}
+                  PUBLIC ste_core_base PRIVATE ZLIB::ZLIB)
+ste_add_component(NAME core_mcmc DIRS src/mcmc PUBLIC ste_core_io)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(ste_core_mcmc PUBLIC OpenMP::OpenMP_CXX)
+endif()
+ste_add_component(NAME core_model DIRS src/aircraft src/model PUBLIC ste_core_mcmc)
+ste_add_component(NAME core_fit DIRS src/fit PUBLIC ste_core_model PRIVATE NLopt::nlopt_cxx)
+ste_add_component(NAME core_sim DIRS src/sim PUBLIC ste_core_model)
+ste_add_component(NAME core_gap DIRS src/gap PUBLIC ste_core_fit ste_core_sim)
+set(STE_COMPONENTS ste_core_base ste_core_io ste_core_mcmc ste_core_model ste_core_fit ste_core_sim ste_core_gap)
+
+add_library(ste INTERFACE)
 add_library(ste::ste ALIAS ste)
-target_compile_features(ste PUBLIC cxx_std_17)
+target_link_libraries(ste INTERFACE ${STE_COMPONENTS})
+target_compile_features(ste_core_base PUBLIC cxx_std_17)
 # Everything that changes how Eigen's types are laid out, allocated or inlined
 # is a PUBLIC requirement, so a consumer compiles the library's headers exactly
 # as the library did (whatever flags it chose for itself): the alignment of a
@@ -65,44 +87,31 @@ target_compile_features(ste PUBLIC cxx_std_17)
 # leaves those inside ceres::Jet as calls, which slows the sampler's gradient),
 # and the instruction set when STE_NATIVE_ARCH is on.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  target_compile_definitions(ste PUBLIC "EIGEN_STRONG_INLINE=inline __attribute__((always_inline))")
+  target_compile_definitions(ste_core_base PUBLIC "EIGEN_STRONG_INLINE=inline __attribute__((always_inline))")
 endif()
-target_compile_definitions(ste PUBLIC EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MAX_STATIC_ALIGN_BYTES=16)
+target_compile_definitions(ste_core_base PUBLIC EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MAX_STATIC_ALIGN_BYTES=16)
 if(STE_NATIVE_ARCH)
-  target_compile_options(ste PUBLIC -march=native)
+  target_compile_options(ste_core_base PUBLIC -march=native)
   # GCC 12 warns falsely inside its own AVX-512 intrinsics (GCC bug 105593,
   # fixed in 13) wherever Eigen's reductions are inlined.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-    target_compile_options(ste PUBLIC -Wno-maybe-uninitialized)
+    target_compile_options(ste_core_base PUBLIC -Wno-maybe-uninitialized)
   endif()
 endif()
-target_include_directories(ste
+target_include_directories(ste_core_base
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(ste
-  PUBLIC Eigen3::Eigen Ceres::ceres Threads::Threads
-  PRIVATE nlohmann_json::nlohmann_json NLopt::nlopt_cxx)
-if(OpenMP_CXX_FOUND)
-  target_link_libraries(ste PUBLIC OpenMP::OpenMP_CXX)
-endif()
-target_link_libraries(ste PRIVATE ZLIB::ZLIB)
-set_target_properties(ste PROPERTIES POSITION_INDEPENDENT_CODE ON)
-ste_target_warnings(ste)
-ste_target_sanitizers(ste)
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
 include(SteBuildInfo)
-ste_add_build_info(ste)
+ste_add_build_info(ste_core_base)
 
 # The PNG plots of ste_fit and ste_gap, drawn by gnuplot (an optional run-time
 # tool): the one layer that starts another process.
-ste_add_layer_library(NAME plots SOURCE_DIR src/plots PUBLIC ste::ste)
+ste_add_component(NAME plots DIRS src/plots PUBLIC ste)
 # The tools' runs as library calls (read, fit or diagnose, write the output
 # set, return the exit code): what the apps' mains call after parsing.
-ste_add_layer_library(NAME services SOURCE_DIR src/services PUBLIC ste::plots PRIVATE nlohmann_json::nlohmann_json)
+ste_add_component(NAME services DIRS src/services PUBLIC ste_plots)
 target_compile_definitions(ste_services PRIVATE STE_VERSION="${PROJECT_VERSION}")
-ste_target_warnings(ste_services)
-ste_target_sanitizers(ste_services)
 
 if(STE_BUILD_APPS)
   add_subdirectory(apps)

@@ -14,6 +14,7 @@
 #include "clean_config_option.h"
 #include "e_prior_option.h"
 #include "thrust_level_options.h"
+#include "ste/services/exit_codes.h"
 #include "ste/build_info.h"
 #include "cli_checks.h"
 #include "version_and_parse.h"
@@ -210,7 +211,7 @@ std::string ApplyOptions(ParsedOptions* p, int* code) {
   const CliOptions& cli = p->cli;
   const services::FitRun& run = p->run;
   fit::FitRequest& req = p->req;
-  *code = io::kExitUsage;
+  *code = services::kExitUsage;
   model::ModelKind kind;
   model::FromString(cli.model, &kind);
   req.model.SetKind(kind);
@@ -237,14 +238,14 @@ std::string ApplyOptions(ParsedOptions* p, int* code) {
   for (const auto& u : cli.units)
     if (!req.csv.AddUnitSpec(u, &why)) return "--unit " + u + ": " + why;
   if (!req.csv.Validate(&why)) return why;
-  *code = io::kExitConfig;
+  *code = services::kExitConfig;
   if (const std::string bad = fit::CheckRequestValues(req); !bad.empty()) return bad;
   req.csv.max_file_bytes = cli.max_file_mb << 20;
   if (!req.model.Validate(&why)) return "model options: " + why;
   if (!req.map.Validate(&why)) return "solver options: " + why;
   if (!req.preprocess.Validate(&why)) return "preprocessing options: " + why;
   if (!req.sampler.Validate(&why)) return "sampler options: " + why;
-  *code = io::kExitUsage;
+  *code = services::kExitUsage;
   req.inputs = cli.inputs;
   if (!run.manifest.empty()) req.inputs.push_back(run.manifest);
   if (req.inputs.empty()) return "no input files (see --help)";
@@ -279,9 +280,9 @@ int main(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);
   try {
     std::string why;
-    if (!cli::ApplyThrustLevelOptions(p.thrust_cli, &run.req, &why)) return Fail(io::kExitUsage, why);
+    if (!cli::ApplyThrustLevelOptions(p.thrust_cli, &run.req, &why)) return Fail(services::kExitUsage, why);
   } catch (const io::DataError& e) {  // a calibration file that cannot be read
-    return Fail(e.exit_code(), e.what());
+    return Fail(services::ExitCodeFor(e), e.what());
   }
   // From here on SIGINT/SIGTERM stop cleanly: sampling ends at the next
   // iteration, what exists is written and marked interrupted, exit 130.

@@ -11,6 +11,7 @@
 #include "aircraft_table_options.h"
 #include "clean_config_option.h"
 #include "thrust_level_options.h"
+#include "ste/services/exit_codes.h"
 #include "ste/fit/request_check.h"
 #include "ste/gap/effects.h"
 #include "ste/io/errors.h"
@@ -126,17 +127,17 @@ int main(int argc, char** argv) {
   try {
     if (!c.effects.empty()) run.go.candidates = gap::ParseEffects(c.effects);
   } catch (const std::invalid_argument& e) {
-    return Fail(io::kExitUsage, std::string("--effects: ") + e.what());
+    return Fail(services::kExitUsage, std::string("--effects: ") + e.what());
   }
   if (!run.quiet) run.go.progress = [](const std::string& s) { std::cerr << "ste_gap: " << s << "\n"; };
-  if (const std::string bad = fit::CheckRequestValues(run.req); !bad.empty()) return Fail(io::kExitConfig, bad);
+  if (const std::string bad = fit::CheckRequestValues(run.req); !bad.empty()) return Fail(services::kExitConfig, bad);
   run.req.model.fuel_burn = !c.no_fuel_burn;
   run.req.type_override = c.type_override;
   try {
     std::string why;
-    if (!cli::ApplyThrustLevelOptions(c.thrust_cli, &run.req, &why)) return Fail(io::kExitUsage, why);
+    if (!cli::ApplyThrustLevelOptions(c.thrust_cli, &run.req, &why)) return Fail(services::kExitUsage, why);
   } catch (const io::DataError& e) {  // a calibration file that cannot be read
-    return Fail(e.exit_code(), e.what());
+    return Fail(services::ExitCodeFor(e), e.what());
   }
   return services::RunGap(std::move(run), std::cout, std::cerr);
 }

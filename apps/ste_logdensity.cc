@@ -24,6 +24,7 @@
 #include "aircraft_table_options.h"
 #include "clean_config_option.h"
 #include "e_prior_option.h"
+#include "ste/services/exit_codes.h"
 #include "ste/build_info.h"
 #include "ste/fit/pipeline.h"
 #include "ste/fit/request_check.h"
@@ -341,7 +342,7 @@ int main(int argc, char** argv) {
   req.model.SetKind(kind);
   {
     std::string why;
-    if (!cli::ApplyEPriorOptions(e_prior_cli, &req.model, &why)) return Fail(io::kExitUsage, why);
+    if (!cli::ApplyEPriorOptions(e_prior_cli, &req.model, &why)) return Fail(services::kExitUsage, why);
   }
   req.model.sigma_cd = sigma_cd;
   req.model.fuel_burn = !no_fuel_burn;
@@ -350,9 +351,9 @@ int main(int argc, char** argv) {
   req.inputs = inputs;
   req.sample = false;
   std::string why;
-  if (const std::string bad = fit::CheckRequestValues(req); !bad.empty()) return Fail(io::kExitConfig, bad);
-  if (!req.model.Validate(&why)) return Fail(io::kExitConfig, "model options: " + why);
-  if (!req.preprocess.Validate(&why)) return Fail(io::kExitConfig, "preprocessing options: " + why);
+  if (const std::string bad = fit::CheckRequestValues(req); !bad.empty()) return Fail(services::kExitConfig, bad);
+  if (!req.model.Validate(&why)) return Fail(services::kExitConfig, "model options: " + why);
+  if (!req.preprocess.Validate(&why)) return Fail(services::kExitConfig, "preprocessing options: " + why);
   try {
     const aircraft::AircraftDatabase db = aircraft::AircraftDatabase::Builtin().WithFiles(aircraft_file, engines_file);
     req.aircraft_db = &db;
@@ -360,8 +361,8 @@ int main(int argc, char** argv) {
     for (const auto& f : loaded.flights)
       if (!f.usable) std::cerr << "ste_logdensity: skipped " << f.error << "\n";
     std::vector<fit::TypeGroup> groups = fit::GroupByType(loaded);
-    if (groups.empty()) return Fail(io::kExitData, "no usable flight in the input");
-    if (groups.size() > 1) return Fail(io::kExitUsage, "the inputs hold several aircraft types; give one");
+    if (groups.empty()) return Fail(services::kExitData, "no usable flight in the input");
+    if (groups.size() > 1) return Fail(services::kExitUsage, "the inputs hold several aircraft types; give one");
     const fit::TypeGroup& g = groups.front();
     const auto t0 = std::chrono::steady_clock::now();
     fit::TypeFit tf;
@@ -392,13 +393,13 @@ int main(int argc, char** argv) {
       pts = {{"A", xa}, {"B", Inside(m, xb, 1e-3)}};
     } else {
       std::ifstream in(points_file);
-      if (!in) return Fail(io::kExitNoInput, "cannot read " + points_file);
+      if (!in) return Fail(services::kExitNoInput, "cannot read " + points_file);
       const json pj = json::parse(in);
       if (pj.at("layout").get<std::vector<std::string>>() != names)
-        return Fail(io::kExitData, points_file + ": layout differs from the model's");
+        return Fail(services::kExitData, points_file + ": layout differs from the model's");
       for (const auto& [k, v] : pj.at("points").items()) {
         std::vector<double> x = v.get<std::vector<double>>();
-        if (x.size() != names.size()) return Fail(io::kExitData, points_file + ": point " + k + " has the wrong size");
+        if (x.size() != names.size()) return Fail(services::kExitData, points_file + ": point " + k + " has the wrong size");
         pts.emplace_back(k, x);
       }
     }
@@ -424,11 +425,11 @@ int main(int argc, char** argv) {
               << names.size() << " parameters -> " << export_dir << "\n";
     return 0;
   } catch (const io::DataError& e) {
-    return Fail(e.exit_code(), e.what());
+    return Fail(services::ExitCodeFor(e), e.what());
   } catch (const std::invalid_argument& e) {
-    return Fail(io::kExitConfig, e.what());
+    return Fail(services::kExitConfig, e.what());
   } catch (const std::exception& e) {
-    if (const std::string resource = io::ResourceFailure(e); !resource.empty()) return Fail(io::kExitOsError, resource);
-    return Fail(io::kExitSoftware, std::string("internal error: ") + e.what());
+    if (const std::string resource = io::ResourceFailure(e); !resource.empty()) return Fail(services::kExitOsError, resource);
+    return Fail(services::kExitSoftware, std::string("internal error: ") + e.what());
   }
 }

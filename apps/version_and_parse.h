@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "ste/services/exit_codes.h"
 #include "ste/build_info.h"
 #include "ste/io/errors.h"
 
@@ -20,13 +21,13 @@ inline void AddVersionFlag(CLI::App& app, const std::string& tool) {
 }
 
 // Parses the command line. Returns -1 when the run goes on, else the exit
-// code: 0 after --help or --version, io::kExitUsage for a bad option (CLI11
+// code: 0 after --help or --version, services::kExitUsage for a bad option (CLI11
 // has printed why).
 inline int ParseOrExitCode(CLI::App& app, int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : io::kExitUsage;
+    return app.exit(e) == 0 ? 0 : services::kExitUsage;
   }
   return -1;
 }

@@ -44,18 +44,41 @@ function(ste_add_test)
   gtest_discover_tests(${T_NAME} TEST_PREFIX "${T_NAME}." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
 endfunction()
 
-# ste_add_layer_library(NAME <name> SOURCE_DIR <dir> [PUBLIC <deps...>] [PRIVATE <deps...>])
-# A layer above the core library as its own static library ste_<name>, alias
-# and export name ste::<name>, from the .cc files of <dir>, with the project's
-# warnings and sanitizers and the private headers of src/.
-function(ste_add_layer_library)
-  cmake_parse_arguments(L "" "NAME;SOURCE_DIR" "PUBLIC;PRIVATE" ${ARGN})
-  file(GLOB srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${L_SOURCE_DIR}/*.cc)
+# ste_add_component(NAME <name> [DIRS <dirs...>] [SOURCES <files...>]
+#                   [PUBLIC <deps...>] [PRIVATE <deps...>])
+# One layer of the library as the static library ste_<name> (alias and export
+# name ste::<name>) from the .cc files under <dirs> and <files>, with the
+# project's warnings and sanitizers, the private headers of src/ and
+# nlohmann_json privately.
+function(ste_add_component)
+  cmake_parse_arguments(L "" "NAME" "DIRS;SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  set(srcs ${L_SOURCES})
+  foreach(dir ${L_DIRS})
+    file(GLOB_RECURSE dir_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${dir}/*.cc)
+    list(APPEND srcs ${dir_srcs})
+  endforeach()
   add_library(ste_${L_NAME} STATIC ${srcs})
   add_library(ste::${L_NAME} ALIAS ste_${L_NAME})
   set_target_properties(ste_${L_NAME} PROPERTIES EXPORT_NAME ${L_NAME} POSITION_INDEPENDENT_CODE ON)
   target_include_directories(ste_${L_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/src)
-  target_link_libraries(ste_${L_NAME} PUBLIC ${L_PUBLIC} PRIVATE ${L_PRIVATE})
+  target_link_libraries(ste_${L_NAME} PUBLIC ${L_PUBLIC} PRIVATE nlohmann_json::nlohmann_json ${L_PRIVATE})
   ste_target_warnings(ste_${L_NAME})
   ste_target_sanitizers(ste_${L_NAME})
+endfunction()
+
+# ste_add_component_link_check(<target>): an executable that links every
+# object of the component library <target> (whole archive) against the
+# libraries it names and nothing else; a reference to a symbol of a higher
+# layer is an undefined reference, and the build fails naming it.
+function(ste_add_component_link_check target)
+  set(check link_check_${target})
+  set(main ${CMAKE_CURRENT_BINARY_DIR}/${check}.cc)
+  file(CONFIGURE OUTPUT ${main} CONTENT "// Generated: links all of ${target}.\nint main() { return 0; }\n")
+  add_executable(${check} ${main})
+  get_target_property(deps ${target} INTERFACE_LINK_LIBRARIES)
+  if(NOT deps)
+    set(deps "")
+  endif()
+  target_link_libraries(${check} PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,${target}>" ${deps})
+  set_target_properties(${check} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/link_checks)
 endfunction()

@@ -5,7 +5,7 @@ include_guard(GLOBAL)
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-install(TARGETS ste ste_plots ste_services EXPORT steTargets
+install(TARGETS ste ${STE_COMPONENTS} ste_plots ste_services EXPORT steTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/ste DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -43,7 +43,21 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/consumer/consumer_test.cmake)
 # process (label "package").
 add_test(NAME package.layers COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture/layers_test.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(package.layers PROPERTIES LABELS package)
+set(STE_COMPONENT_FILES "")
+foreach(component ${STE_COMPONENTS})
+  list(APPEND STE_COMPONENT_FILES $<TARGET_FILE:${component}>)
+endforeach()
 add_test(NAME package.core_spawns_no_process
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture/core_spawns_no_process.sh ${CMAKE_NM}
-          $<TARGET_FILE:ste> $<TARGET_FILE:ste_plots>)
+          $<TARGET_FILE:ste_plots> ${STE_COMPONENT_FILES})
 set_tests_properties(package.core_spawns_no_process PROPERTIES LABELS package)
+
+# Each component of ste::ste links against the layers below it alone: a call up
+# a layer is an undefined reference and fails the build (cmake/SteHelpers.cmake).
+if(CMAKE_VERSION VERSION_GREATER_EQUAL 3.24)
+  foreach(component ${STE_COMPONENTS} ste_plots ste_services)
+    ste_add_component_link_check(${component})
+  endforeach()
+else()
+  message(STATUS "CMake ${CMAKE_VERSION} < 3.24: the components' link checks are not built")
+endif()

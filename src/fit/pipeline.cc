@@ -39,7 +39,7 @@ void SkipDuplicateClimbs(LoadResult* out) {
     for (size_t i = 0; i < j; ++i) {
       if (!fl[i].usable || fl[i].typecode != fl[j].typecode || !DuplicateClimb(fl[i].series, fl[j].series)) continue;
       fl[j].usable = false;
-      fl[j].exit_code = 0;  // nothing wrong with the file; it is counted once
+      fl[j].error_kind = io::ErrorKind::kNone;  // nothing wrong with the file; it is counted once
       const std::string why = SameClimbContent(fl[i].series, fl[j].series)
                                   ? "identical timestamps and altitudes"
                                   : "icao24 " + fl[j].series.icao24 + ", overlapping windows";
@@ -67,7 +67,7 @@ LoadResult LoadFlights(const FitRequest& req) {
       f.typecode = Upper(!req.type_override.empty() ? req.type_override
                                                     : (!raw.typecode.empty() ? raw.typecode : in.typecode));
       if (f.typecode.empty())
-        throw io::DataError(f.file, 0, 0, "no typecode column and no --type given", io::kExitUsage);
+        throw io::DataError(f.file, 0, 0, "no typecode column and no --type given", io::ErrorKind::kUsage);
       std::vector<std::string> type_notes;
       if (!req.type_override.empty() && !raw.typecode.empty() && Upper(raw.typecode) != f.typecode)
         type_notes.push_back("--type " + f.typecode + " overrides the file's typecode " + raw.typecode +
@@ -88,10 +88,10 @@ LoadResult LoadFlights(const FitRequest& req) {
       f.usable = true;
     } catch (const io::DataError& e) {
       f.error = e.what();
-      f.exit_code = e.exit_code();
+      f.error_kind = e.kind();
     } catch (const std::exception& e) {
       f.error = f.file + ": " + e.what();
-      f.exit_code = io::kExitData;
+      f.error_kind = io::ErrorKind::kData;
     }
     out.flights.push_back(std::move(f));
   }
@@ -254,14 +254,14 @@ std::vector<TypeOutcome> FitTypes(const LoadResult& loaded, const std::vector<Ty
         o.ok = true;
       } catch (const aircraft::UnknownAircraftError& e) {
         o.error = e.what();
-        o.exit_code = io::kExitConfig;
+        o.error_kind = io::ErrorKind::kConfig;
       } catch (const std::invalid_argument& e) {
         o.error = e.what();
-        o.exit_code = io::kExitConfig;
+        o.error_kind = io::ErrorKind::kConfig;
       } catch (const std::exception& e) {
         const std::string resource = io::ResourceFailure(e);
         o.error = resource.empty() ? std::string("internal error: ") + e.what() : resource;
-        o.exit_code = resource.empty() ? io::kExitSoftware : io::kExitOsError;
+        o.error_kind = resource.empty() ? io::ErrorKind::kInternal : io::ErrorKind::kResource;
       }
       const int d = ++done;
       if (progress) {

@@ -39,7 +39,12 @@ json FlightJson(const LoadResult& loaded, const TypeFit& fit, int local_index, c
   f["steps"] = static_cast<int>(s.size());
   f["dt_s"] = s.dt_s;
   f["dropped"] = json::object();
-  for (const auto& kv : s.dropped) f["dropped"][ToValidUtf8(kv.first)] = kv.second;
+  f["dropped_by_code"] = json::object();
+  for (const auto& [reason, e] : s.dropped) {
+    f["dropped"][ToValidUtf8(reason)] = e.count;
+    f["dropped_by_code"][trajectory::DropCodeName(e.code)] =
+        f["dropped_by_code"].value(trajectory::DropCodeName(e.code), 0) + e.count;
+  }
   f["airspeed_source"] = trajectory::ToString(s.airspeed_source);
   f["icao24"] = ToValidUtf8(s.icao24);
   f["callsign"] = ToValidUtf8(s.callsign);
@@ -192,7 +197,7 @@ std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const T
   for (const auto& f : loaded.flights)
     if (!f.usable && (f.typecode.empty() || f.typecode == fit.typecode))
       j["skipped"].push_back(
-          {{"file", ToValidUtf8(f.file)}, {"reason", ToValidUtf8(f.error)}, {"exit_code", f.exit_code}});
+          {{"file", ToValidUtf8(f.file)}, {"reason", ToValidUtf8(f.error)}, {"error_kind", io::ErrorKindName(f.error_kind)}});
   j["steps_used"] = fit.model.num_steps();
   j["drag_terms"] = fit.model.num_drag_terms();
   j["parameters"] = fit.model.program.num_parameters();

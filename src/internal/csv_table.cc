@@ -93,7 +93,7 @@ CsvTable ParseCsvTable(const std::string& text, const std::string& name) {
 
 CsvTable ReadCsvTable(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw io::DataError(path, 0, 0, "cannot open file", io::kExitNoInput);
+  if (!in) throw io::DataError(path, 0, 0, "cannot open file", io::ErrorKind::kNoInput);
   std::ostringstream ss;
   ss << in.rdbuf();
   return ParseCsvTable(ss.str(), path);

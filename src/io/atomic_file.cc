@@ -35,7 +35,7 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
   }
   errno = 0;
   out_.open(tmp_path_, std::ios::binary | std::ios::trunc);
-  if (!out_) throw DataError(path_, 0, 0, "cannot create output file" + Cause(errno), kExitCantCreate);
+  if (!out_) throw DataError(path_, 0, 0, "cannot create output file" + Cause(errno), ErrorKind::kCantCreate);
 }
 
 AtomicFile::~AtomicFile() {
@@ -59,12 +59,12 @@ void AtomicFile::Commit() {
   if (!out_ && !err) err = errno;
   if (!ok || !out_) {
     std::remove(tmp_path_.c_str());
-    throw DataError(path_, 0, 0, "cannot write output file" + Cause(err), kExitCantCreate);
+    throw DataError(path_, 0, 0, "cannot write output file" + Cause(err), ErrorKind::kCantCreate);
   }
   if (std::rename(tmp_path_.c_str(), path_.c_str()) != 0) {
     err = errno;
     std::remove(tmp_path_.c_str());
-    throw DataError(path_, 0, 0, "cannot write output file" + Cause(err), kExitCantCreate);
+    throw DataError(path_, 0, 0, "cannot write output file" + Cause(err), ErrorKind::kCantCreate);
   }
   committed_ = true;
 }
@@ -79,7 +79,7 @@ void MakeDirectories(const std::string& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir))
-    throw DataError(dir, 0, 0, "cannot create output directory: " + ec.message(), kExitCantCreate);
+    throw DataError(dir, 0, 0, "cannot create output directory: " + ec.message(), ErrorKind::kCantCreate);
 }
 
 void RemovePendingTemporaries() {

@@ -72,19 +72,19 @@ InputStream::InputStream(const std::string& path) : name_(InputName(path)) {
     return;
   }
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw DataError(path, 0, 0, "no such file", kExitNoInput);
+  if (!std::filesystem::exists(path, ec)) throw DataError(path, 0, 0, "no such file", ErrorKind::kNoInput);
   if (std::filesystem::is_directory(path, ec))
-    throw DataError(path, 0, 0, "is a directory, not a CSV file", kExitNoInput);
+    throw DataError(path, 0, 0, "is a directory, not a CSV file", ErrorKind::kNoInput);
   if (IsGzipPath(path)) {
     gzip_ = std::make_unique<GzipStreamBuf>(path);
     if (!gzip_->is_open())
-      throw DataError(path, 0, 0, "cannot open file (permission denied or unreadable)", kExitNoInput);
+      throw DataError(path, 0, 0, "cannot open file (permission denied or unreadable)", ErrorKind::kNoInput);
     gzip_stream_ = std::make_unique<std::istream>(gzip_.get());
     stream_ = gzip_stream_.get();
     return;
   }
   file_ = std::make_unique<std::ifstream>(path, std::ios::binary);
-  if (!*file_) throw DataError(path, 0, 0, "cannot open file (permission denied or unreadable)", kExitNoInput);
+  if (!*file_) throw DataError(path, 0, 0, "cannot open file (permission denied or unreadable)", ErrorKind::kNoInput);
   stream_ = file_.get();
 }
 
@@ -98,7 +98,7 @@ void InputStream::ThrowIfCorrupt() {
     while (stream_->read(sink, sizeof sink) || stream_->gcount() > 0) {
     }
   }
-  if (!gzip_->error().empty()) throw DataError(name_, 0, 0, gzip_->error(), kExitNoInput);
+  if (!gzip_->error().empty()) throw DataError(name_, 0, 0, gzip_->error(), ErrorKind::kNoInput);
 }
 
 }  // namespace ste::io

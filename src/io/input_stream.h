@@ -2,9 +2,9 @@
 // a name ending in .gz, the file itself otherwise. Private to the readers in
 // src/io.
 //
-//   io::InputStream in(path);                 // throws DataError(kExitNoInput)
+//   io::InputStream in(path);                 // throws DataError(ErrorKind::kNoInput)
 //   ... read in.stream() ...
-//   in.ThrowIfCorrupt();                      // a damaged .gz: DataError(kExitNoInput)
+//   in.ThrowIfCorrupt();                      // a damaged .gz: DataError(ErrorKind::kNoInput)
 #pragma once
 
 #include <fstream>
@@ -23,7 +23,7 @@ class GzipStreamBuf;
 
 class InputStream {
  public:
-  // @throw DataError kExitNoInput: the file is missing, a directory, or cannot be opened.
+  // @throw DataError ErrorKind::kNoInput: the file is missing, a directory, or cannot be opened.
   explicit InputStream(const std::string& path);
   ~InputStream();
   std::istream& stream() { return *stream_; }
@@ -31,7 +31,7 @@ class InputStream {
   bool gzip() const { return gzip_ != nullptr; }
   // Reads what is left, so that damage after the point where a reader stopped
   // is found too; then throws if the gzip data were damaged or truncated.
-  // @throw DataError kExitNoInput naming the file and zlib's reason.
+  // @throw DataError ErrorKind::kNoInput naming the file and zlib's reason.
   void ThrowIfCorrupt();
 
  private:

@@ -93,9 +93,9 @@ bool IsManifest(const std::string& path) {
 std::vector<InputFile> ReadManifest(const std::string& manifest_path, bool allow_outside_manifest) {
   std::error_code ec;
   if (!fs::is_regular_file(manifest_path, ec))
-    throw DataError(manifest_path, 0, 0, "manifest not found or not a file", kExitNoInput);
+    throw DataError(manifest_path, 0, 0, "manifest not found or not a file", ErrorKind::kNoInput);
   std::ifstream in(manifest_path, std::ios::binary);
-  if (!in) throw DataError(manifest_path, 0, 0, "cannot open manifest", kExitNoInput);
+  if (!in) throw DataError(manifest_path, 0, 0, "cannot open manifest", ErrorKind::kNoInput);
   CsvRecordReader reader(in, ',');
   reader.set_max_bytes(kDefaultMaxFileBytes);
   std::string first;
@@ -134,10 +134,10 @@ std::vector<InputFile> ReadManifest(const std::string& manifest_path, bool allow
     const fs::path p = ResolveListed(manifest_path, folder, file, line, file_col + 1, allow_outside_manifest);
     if (!fs::exists(p, ec))
       throw DataError(manifest_path, line, file_col + 1, "listed file " + Quoted(p.string()) + " does not exist",
-                      kExitNoInput);
+                      ErrorKind::kNoInput);
     if (!fs::is_regular_file(p, ec))
       throw DataError(manifest_path, line, file_col + 1, "listed file " + Quoted(p.string()) + " is not a regular file",
-                      kExitNoInput);
+                      ErrorKind::kNoInput);
     InputFile f;
     f.path = p.lexically_normal().string();
     if (type_col >= 0 && static_cast<int>(row.size()) > type_col) f.typecode = Trim(row[type_col]);
@@ -195,9 +195,9 @@ std::vector<InputFile> ListInputs(const std::vector<std::string>& args, std::vec
         add(InputFile{arg, "", "", 0});
       }
     } else if (ec && ec != std::errc::no_such_file_or_directory) {
-      throw DataError(arg, 0, 0, "cannot be read (" + ec.message() + ")", kExitNoInput);
+      throw DataError(arg, 0, 0, "cannot be read (" + ec.message() + ")", ErrorKind::kNoInput);
     } else {
-      throw DataError(arg, 0, 0, "no such file or directory", kExitNoInput);
+      throw DataError(arg, 0, 0, "no such file or directory", ErrorKind::kNoInput);
     }
   }
   return out;

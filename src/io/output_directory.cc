@@ -66,7 +66,7 @@ void ListFiles(const fs::path& base, const fs::path& dir, std::vector<std::strin
 }
 
 [[noreturn]] void CantCreate(const std::string& path, const std::string& what) {
-  throw DataError(path, 0, 0, what, kExitCantCreate);
+  throw DataError(path, 0, 0, what, ErrorKind::kCantCreate);
 }
 
 // Removes `p` and the directories it leaves empty, up to (not including) base.

@@ -21,6 +21,7 @@ namespace ste::io {
 namespace {
 
 using internal::Trim;
+using trajectory::DropCode;
 using internal::Lower;
 using internal::ShortPrefix;
 using internal::Upper;
@@ -296,10 +297,10 @@ void CheckRegularFileWithin(const std::string& path, unsigned long long max_byte
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);
-  if (ec) throw DataError(path, 0, 0, "cannot read file status (" + ec.message() + ")", kExitNoInput);
+  if (ec) throw DataError(path, 0, 0, "cannot read file status (" + ec.message() + ")", ErrorKind::kNoInput);
   if (!fs::is_regular_file(st))
     throw DataError(path, 0, 0, "not a regular file (a FIFO, device or socket): only regular files are read",
-                    kExitNoInput);
+                    ErrorKind::kNoInput);
   const auto size = fs::file_size(path, ec);
   if (!ec && size > max_bytes) throw DataError(path, 0, 0, FileTooLarge(max_bytes));
 }
@@ -701,7 +702,7 @@ class RowReader {
   void Read(const std::vector<std::string>& row, int line, const CsvRecordReader& reader) {
     if (reader.line_too_long()) {
       ++n_records_;
-      ++raw_.dropped["line too long"];
+      raw_.dropped.Add(DropCode::kLineTooLong, "line too long");
       NoteBad(line, 0, "line longer than " + std::to_string(kMaxLineBytes) + " bytes");
       return;
     }
@@ -722,8 +723,8 @@ class RowReader {
     for (const auto& [reason, n] : raw_.bad_cells)
       raw_.warnings.push_back(std::to_string(n) + " cell(s) with " + reason + " read as missing (first on line " +
                               std::to_string(first_line_of_bad_cell_[reason]) + ")");
-    for (const auto& [reason, n] : raw_.dropped)
-      raw_.warnings.push_back(std::to_string(n) + " row(s) dropped: " + reason);
+    for (const auto& [reason, e] : raw_.dropped)
+      raw_.warnings.push_back(std::to_string(e.count) + " row(s) dropped: " + reason);
     if (!other_icao24_.empty())
       raw_.warnings.push_back("several icao24 addresses in one file (" + Quoted(raw_.icao24) + ", " +
                               Quoted(other_icao24_) + ", ...): only the rows of " + Quoted(raw_.icao24) +
@@ -753,12 +754,12 @@ class RowReader {
       const std::string reason = has_binary                       ? "binary data"
                                  : reader.quoted_field_too_long() ? "quoted field too long"
                                                                   : "unterminated quote";
-      ++raw_.dropped[reason];
+      raw_.dropped.Add(DropCode::kMalformedRow, reason);
       NoteBad(line, 0, reason);
       return false;
     }
     if (row.size() != header_.size()) {
-      ++raw_.dropped["wrong number of fields"];
+      raw_.dropped.Add(DropCode::kWrongFieldCount, "wrong number of fields");
       NoteBad(line, 0,
               "wrong number of fields: " + std::to_string(row.size()) + " instead of " +
                   std::to_string(header_.size()));
@@ -804,7 +805,7 @@ class RowReader {
       // Another aircraft's row (a file of several, or two interleaved): a
       // climb is one aircraft's, so only the first address's rows are used.
       if (other_icao24_.empty()) other_icao24_ = v;
-      ++raw_.dropped["another aircraft (icao24 other than the file's first)"];
+      raw_.dropped.Add(DropCode::kAnotherAircraft, "another aircraft (icao24 other than the file's first)");
       return false;
     }
     return true;
@@ -815,12 +816,12 @@ class RowReader {
     const int col = c.index + 1;
     double t;
     if (s.empty()) {
-      ++raw_.dropped["missing timestamp"];
+      raw_.dropped.Add(DropCode::kMissingTimestamp, "missing timestamp");
       NoteBad(line, col, "missing timestamp");
       return false;
     }
     if (c.unit.epoch_ms ? ParseNumber(s, false, &t) != NumParse::kOk : !ParseTimestamp(s, &t)) {
-      ++raw_.dropped["invalid timestamp"];
+      raw_.dropped.Add(DropCode::kInvalidTimestamp, "invalid timestamp");
       NoteBad(line, col, "invalid timestamp " + Quoted(s) + " in column " + std::to_string(col) + " (" +
                              header_[c.index] + ")");
       return false;
@@ -846,7 +847,7 @@ class RowReader {
         break;
       case NumParse::kGarbage:
         if (c.required) {
-          ++raw_.dropped["non-numeric " + label];
+          raw_.dropped.Add(DropCode::kNonNumericCell, "non-numeric " + label);
           NoteBad(line, col, "non-numeric " + label + " " + Quoted(Trim(cell)) + " in column " + std::to_string(col) +
                                  " (" + header_[c.index] + ")");
           return false;
@@ -874,7 +875,7 @@ class RowReader {
       throw DataError(name_, line, ts.index + 1, msg.str());
     }
     if (t == last_time_) {
-      ++raw_.dropped["duplicate timestamp"];
+      raw_.dropped.Add(DropCode::kDuplicateTimestamp, "duplicate timestamp");
       return;
     }
     last_time_ = t;
@@ -926,9 +927,9 @@ RawTrajectory ReadTrajectoryCsv(const std::string& path, const CsvReadOptions& o
   // within the size limit (a FIFO or a device would never end).
   if (path != kStdinArgument) {
     std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) throw DataError(path, 0, 0, "no such file", kExitNoInput);
+    if (!std::filesystem::exists(path, ec)) throw DataError(path, 0, 0, "no such file", ErrorKind::kNoInput);
     if (std::filesystem::is_directory(path, ec))
-      throw DataError(path, 0, 0, "is a directory, not a CSV file", kExitNoInput);
+      throw DataError(path, 0, 0, "is a directory, not a CSV file", ErrorKind::kNoInput);
     CheckRegularFileWithin(path, opts.max_file_bytes);
   }
   InputStream in(path);

@@ -1,4 +1,5 @@
 #include "ste/services/fit_run.h"
+#include "ste/services/exit_codes.h"
 
 #include <chrono>
 #include <optional>
@@ -108,7 +109,7 @@ int WriteRunTables(std::ostream& out_text, std::ostream& err, const FitRun& p,
   if (!cli.write_calibration.empty()) {
     if (calibration_records.empty()) {
       if (out) out->Commit();
-      return Fail(err, io::kExitData, "--write-thrust-calibration: no type could be calibrated; " + cli.write_calibration +
+      return Fail(err, services::kExitData, "--write-thrust-calibration: no type could be calibrated; " + cli.write_calibration +
                                      " not written");
     }
     io::WriteFileAtomically(staged(cli.write_calibration), aircraft::ThrustCalibrationCsv(calibration_records));
@@ -143,14 +144,14 @@ int RunFit(const FitRun& p, std::ostream& out_text, std::ostream& err) {
     db = aircraft::AircraftDatabase::Builtin().WithFiles(cli.aircraft_file, cli.engines_file);
     if (!cli.out_dir.empty()) out.emplace(cli.out_dir, "ste_fit", cli.force);
   } catch (const io::DataError& e) {
-    return Fail(err, e.exit_code(), e.what());
+    return Fail(err, services::ExitCodeFor(e), e.what());
   }
   req.aircraft_db = &db;
   if (!req.type_override.empty() && !db.Has(req.type_override)) {
     try {
       db.Find(req.type_override);
     } catch (const aircraft::UnknownAircraftError& e) {
-      return Fail(err, io::kExitConfig, e.what());
+      return Fail(err, services::kExitConfig, e.what());
     }
   }
 
@@ -162,7 +163,7 @@ int RunFit(const FitRun& p, std::ostream& out_text, std::ostream& err) {
       std::string args;
       for (const auto& a : req.inputs) args += (args.empty() ? "" : ", ") + a;
       for (const auto& n : loaded.notes) err << "ste_fit: " << n << "\n";
-      return Fail(err, io::kExitNoInput, "no trajectory files found in " + args);
+      return Fail(err, services::kExitNoInput, "no trajectory files found in " + args);
     }
     int first_error = 0;
     for (const auto& f : loaded.flights)
@@ -170,10 +171,10 @@ int RunFit(const FitRun& p, std::ostream& out_text, std::ostream& err) {
         for (const auto& w : f.series.warnings) err << "ste_fit: warning: " << f.file << ": " << w << "\n";
       } else if (!f.usable) {
         err << "ste_fit: skipped " << f.error << "\n";
-        if (!first_error) first_error = f.exit_code;
+        if (!first_error) first_error = services::ExitCodeFor(f.error_kind);
       }
     std::vector<fit::TypeGroup> groups = fit::GroupByType(loaded);
-    if (groups.empty()) return Fail(err, first_error ? first_error : io::kExitData, "no usable flight in the input");
+    if (groups.empty()) return Fail(err, first_error ? first_error : services::kExitData, "no usable flight in the input");
     int failed_types = 0, last_code = 0;
     std::vector<fit::PhaseRow> phase_rows;
     std::vector<aircraft::ThrustCalibration> calibration_records;
@@ -191,7 +192,7 @@ int RunFit(const FitRun& p, std::ostream& out_text, std::ostream& err) {
       if (!outcomes[gi].ok) {
         err << "ste_fit: type " << g.typecode << ": " << outcomes[gi].error << "\n";
         ++failed_types;
-        last_code = outcomes[gi].exit_code;
+        last_code = services::ExitCodeFor(outcomes[gi].error_kind);
         continue;
       }
       fit::TypeFit& tf = outcomes[gi].fit;
@@ -219,23 +220,23 @@ int RunFit(const FitRun& p, std::ostream& out_text, std::ostream& err) {
       if (run.interrupted) ReportInterruption(err, g.typecode, post.get(), req.sample);
       if (!tf.map.converged) {
         ++failed_types;
-        last_code = io::kExitSoftware;
+        last_code = services::kExitSoftware;
         err << "ste_fit: type " << g.typecode << ": the MAP solve did not converge (" << tf.map.termination
                   << "); results written are marked converged=false\n";
       }
     }
     if (const int rc = WriteRunTables(out_text, err, p, phase_rows, calibration_records, db, out); rc != 0) return rc;
     if (out) out->Commit();
-    if (stopped()) return io::kExitInterrupted;
+    if (stopped()) return services::kExitInterrupted;
     if (failed_types) return last_code;
     return 0;
   } catch (const io::DataError& e) {
-    return Fail(err, e.exit_code(), out ? out->Shown(e.what()) : std::string(e.what()));
+    return Fail(err, services::ExitCodeFor(e), out ? out->Shown(e.what()) : std::string(e.what()));
   } catch (const std::invalid_argument& e) {
-    return Fail(err, io::kExitConfig, e.what());
+    return Fail(err, services::kExitConfig, e.what());
   } catch (const std::exception& e) {
-    if (const std::string resource = io::ResourceFailure(e); !resource.empty()) return Fail(err, io::kExitOsError, resource);
-    return Fail(err, io::kExitSoftware, std::string("internal error: ") + e.what());
+    if (const std::string resource = io::ResourceFailure(e); !resource.empty()) return Fail(err, services::kExitOsError, resource);
+    return Fail(err, services::kExitSoftware, std::string("internal error: ") + e.what());
   }
 }
 

@@ -1,4 +1,5 @@
 #include "ste/services/gap_run.h"
+#include "ste/services/exit_codes.h"
 
 #include <cmath>
 #include <optional>
@@ -138,16 +139,16 @@ int RunGap(GapRun c, std::ostream& out, std::ostream& err) {
     }
     req.inputs = c.inputs;
     if (!c.manifest.empty()) req.inputs.push_back(c.manifest);
-    if (req.inputs.empty()) return Fail(err, io::kExitUsage, "no input files (see --help)");
+    if (req.inputs.empty()) return Fail(err, services::kExitUsage, "no input files (see --help)");
     fit::LoadResult loaded = fit::LoadFlights(req);
     int first_error = 0;
     for (const auto& f : loaded.flights)
       if (!f.usable) {
         err << "ste_gap: skipped " << f.error << "\n";
-        if (!first_error) first_error = f.exit_code;
+        if (!first_error) first_error = services::ExitCodeFor(f.error_kind);
       }
     const auto groups = fit::GroupByType(loaded);
-    if (groups.empty()) return Fail(err, first_error ? first_error : io::kExitData, "no usable flight in the input");
+    if (groups.empty()) return Fail(err, first_error ? first_error : services::kExitData, "no usable flight in the input");
     int failed = 0, failed_fits = 0;
     for (const auto& g : groups) {
       const std::string dir = groups.size() > 1 ? c.out_dir + "/" + g.typecode : c.out_dir;
@@ -162,14 +163,14 @@ int RunGap(GapRun c, std::ostream& out, std::ostream& err) {
       }
     }
     outputs->Commit();
-    if (failed) return io::kExitConfig;
-    return failed_fits ? io::kExitSoftware : 0;
+    if (failed) return services::kExitConfig;
+    return failed_fits ? services::kExitSoftware : 0;
   } catch (const io::DataError& e) {
-    return Fail(err, e.exit_code(), outputs ? outputs->Shown(e.what()) : std::string(e.what()));
+    return Fail(err, services::ExitCodeFor(e), outputs ? outputs->Shown(e.what()) : std::string(e.what()));
   } catch (const std::exception& e) {
     if (const std::string resource = io::ResourceFailure(e); !resource.empty())
-      return Fail(err, io::kExitOsError, resource);
-    return Fail(err, io::kExitSoftware, std::string("internal error: ") + e.what());
+      return Fail(err, services::kExitOsError, resource);
+    return Fail(err, services::kExitSoftware, std::string("internal error: ") + e.what());
   }
 }
 

@@ -1,4 +1,5 @@
 #include "ste/services/sim_run.h"
+#include "ste/services/exit_codes.h"
 
 #include <nlohmann/json.hpp>
 
@@ -193,14 +194,14 @@ int RunSim(const SimRun& run, std::ostream& out, std::ostream& err) {
     fo.randomise_schedule = !c.fixed_schedule;
     if (!aircraft::FromString(engine_s, &fo.engine)) {
       err << "ste_sim: --engine '" << engine_s << "' unknown (default, max-thrust)\n";
-      return io::kExitUsage;
+      return services::kExitUsage;
     }
     if (!mass_range_s.empty()) {
       double lo, hi;
       char extra;
       if (std::sscanf(mass_range_s.c_str(), "%lf,%lf%c", &lo, &hi, &extra) != 2) {
         err << "ste_sim: --mass-range '" << mass_range_s << "' must be MIN,MAX in kg, e.g. 250000,350000\n";
-        return io::kExitUsage;
+        return services::kExitUsage;
       }
       fo.mass_min_kg = lo;
       fo.mass_max_kg = hi;
@@ -216,7 +217,7 @@ int RunSim(const SimRun& run, std::ostream& out, std::ostream& err) {
       std::string why;
       if (!sim::ParseEffect(spec, &so.effects, &why)) {
         err << "ste_sim: --" << why << "\n";
-        return io::kExitUsage;
+        return services::kExitUsage;
       }
     }
 
@@ -228,7 +229,7 @@ int RunSim(const SimRun& run, std::ostream& out, std::ostream& err) {
       std::string known;
       for (const auto& t : db.Typecodes()) known += (known.empty() ? "" : ", ") + t;
       err << "ste_sim: unknown aircraft type '" << type << "' (known: " << known << ")\n";
-      return io::kExitConfig;
+      return services::kExitConfig;
     }
     so.typecode = ac.typecode;
     outputs.emplace(out_dir, "ste_sim", c.force);  // refuses a foreign or busy directory before simulating
@@ -239,11 +240,11 @@ int RunSim(const SimRun& run, std::ostream& out, std::ostream& err) {
         err << "ste_sim: --mass-range " << mass_range_s << " kg must lie within [0.5 OEW, 1.2 MTOW] = ["
                   << 0.5 * ac.oew_kg << ", " << 1.2 * ac.mtow_kg << "] kg for " << ac.typecode << " (OEW "
                   << ac.oew_kg << " kg, MTOW " << ac.mtow_kg << " kg)\n";
-        return io::kExitUsage;
+        return services::kExitUsage;
       }
       if (!fo.Validate(&why)) {
         err << "ste_sim: " << why << "\n";
-        return io::kExitUsage;
+        return services::kExitUsage;
       }
       sim::SimOptions probe = so;
       probe.cd0 = std::isnan(cd0) ? sim::DefaultCd0(ac) : cd0;
@@ -251,7 +252,7 @@ int RunSim(const SimRun& run, std::ostream& out, std::ostream& err) {
       probe.mass_kg = 1.0;
       if (!probe.Validate(&why)) {
         err << "ste_sim: " << why << "\n";
-        return io::kExitUsage;
+        return services::kExitUsage;
       }
     }
 
@@ -276,7 +277,7 @@ int RunSim(const SimRun& run, std::ostream& out, std::ostream& err) {
         f = sim::SimulateFleetFlight(ac, fo, i);
       } catch (const std::runtime_error& e) {
         err << "ste_sim: flight " << i << ": " << e.what() << "\n";
-        return io::kExitConfig;
+        return services::kExitConfig;
       }
       const std::string name = ac.typecode + "_sim" + std::to_string(fo.seed) + "_" + std::to_string(i) + ".csv";
       f.observed.file = name;
@@ -292,20 +293,20 @@ int RunSim(const SimRun& run, std::ostream& out, std::ostream& err) {
     if (!quiet)
       out << "ste_sim: wrote " << fo.n_flights << " " << ac.typecode << " flights (cd0 " << cd0_true << ", e "
               << e_true << ", k " << k << ") to " << out_dir << "\n";
-    return io::kExitOk;
+    return services::kExitOk;
   } catch (const io::DataError& e) {
     err << "ste_sim: " << (outputs ? outputs->Shown(e.what()) : std::string(e.what())) << "\n";
-    return e.exit_code();
+    return services::ExitCodeFor(e);
   } catch (const std::invalid_argument& e) {
     err << "ste_sim: " << e.what() << "\n";
-    return io::kExitUsage;
+    return services::kExitUsage;
   } catch (const std::exception& e) {
     if (const std::string resource = io::ResourceFailure(e); !resource.empty()) {
       err << "ste_sim: " << resource << "\n";
-      return io::kExitOsError;
+      return services::kExitOsError;
     }
     err << "ste_sim: internal error: " << e.what() << "\n";
-    return io::kExitSoftware;
+    return services::kExitSoftware;
   }
 }
 

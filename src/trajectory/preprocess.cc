@@ -128,6 +128,8 @@ std::vector<double> DetrendedDeviation(const std::vector<double>& t, const std::
   return dev;
 }
 
+constexpr char kOutsidePiece[] = "grid points outside the longest gap-free piece";
+
 std::string Fmt(double v, int digits = 0) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
@@ -135,9 +137,10 @@ std::string Fmt(double v, int digits = 0) {
 }
 
 // "; dropped: 290 speed out of range (...), ..." for a message on why nothing was left.
-std::string DropSummary(const std::map<std::string, int>& dropped) {
+std::string DropSummary(const DropCounts& dropped) {
   std::string s;
-  for (const auto& [reason, n] : dropped) s += (s.empty() ? "; dropped: " : ", ") + std::to_string(n) + " " + reason;
+  for (const auto& [reason, e] : dropped)
+    s += (s.empty() ? "; dropped: " : ", ") + std::to_string(e.count) + " " + reason;
   return s;
 }
 
@@ -354,14 +357,14 @@ class Preprocessor {
     for (size_t i = 0; i < n_raw_; ++i) {
       const double t = raw_.time_s[i], h = raw_.altitude_m[i], v = speed[i];
       const double vr_i = At(vr_, i), tau_i = At(raw_.temperature_K, i);
-      if (!std::isfinite(t)) { ++dropped["missing time"]; continue; }
-      if (!std::isfinite(h)) { ++dropped["missing altitude"]; continue; }
-      if (!std::isfinite(v)) { ++dropped["missing speed"]; continue; }
-      if (h < kMinAltitude_m || h > kMaxAltitude_m) { ++dropped[altitude_range]; continue; }
-      if (!(v > kMinAirspeed_mps && v < kMaxAirspeed_mps)) { ++dropped[speed_range]; continue; }
-      if (std::abs(vr_i) > kMaxVerticalRate_mps) { ++dropped[vr_range]; continue; }  // NaN: no reading
-      if (tau_i < kMinAirTemperature_K || tau_i > kMaxAirTemperature_K) { ++dropped[temperature_range]; continue; }
-      if (std::abs(At(raw_.roll_rad, i)) > kMaxRoll_rad) { ++dropped[roll_range]; continue; }  // NaN: no reading
+      if (!std::isfinite(t)) { dropped.Add(DropCode::kMissingValue, "missing time"); continue; }
+      if (!std::isfinite(h)) { dropped.Add(DropCode::kMissingValue, "missing altitude"); continue; }
+      if (!std::isfinite(v)) { dropped.Add(DropCode::kMissingValue, "missing speed"); continue; }
+      if (h < kMinAltitude_m || h > kMaxAltitude_m) { dropped.Add(DropCode::kOutOfRange, altitude_range); continue; }
+      if (!(v > kMinAirspeed_mps && v < kMaxAirspeed_mps)) { dropped.Add(DropCode::kOutOfRange, speed_range); continue; }
+      if (std::abs(vr_i) > kMaxVerticalRate_mps) { dropped.Add(DropCode::kOutOfRange, vr_range); continue; }  // NaN: no reading
+      if (tau_i < kMinAirTemperature_K || tau_i > kMaxAirTemperature_K) { dropped.Add(DropCode::kOutOfRange, temperature_range); continue; }
+      if (std::abs(At(raw_.roll_rad, i)) > kMaxRoll_rad) { dropped.Add(DropCode::kOutOfRange, roll_range); continue; }  // NaN: no reading
       if (!idx_.empty() && !(t > raw_.time_s[idx_.back()]))
         throw std::invalid_argument("Preprocess: time_s not strictly increasing at row " + std::to_string(i));
       idx_.push_back(i);
@@ -417,7 +420,7 @@ class Preprocessor {
     }
     idx_.resize(w);
     h_.resize(w);
-    if (n_bad) out_.dropped[reason] += n_bad;
+    if (n_bad) out_.dropped.Add(DropCode::kOutlier, reason, n_bad);
     RebuildTimeAndSpeed();
   }
 
@@ -589,9 +592,9 @@ class Preprocessor {
     LongestRun(valid, &gb, &ge);
     if (n_gap_points > 0) {
       const std::string reason = "grid points in gaps > " + Fmt(opts_.max_gap_s) + " s";
-      out_.dropped[reason] += static_cast<int>(n_gap_points);
+      out_.dropped.Add(DropCode::kGridGap, reason, static_cast<int>(n_gap_points));
       const size_t outside = n_grid - (ge - gb) - n_gap_points;
-      if (outside) out_.dropped["grid points outside the longest gap-free piece"] += static_cast<int>(outside);
+      if (outside) out_.dropped.Add(DropCode::kOutsideKeptPiece, kOutsidePiece, static_cast<int>(outside));
       out_.warnings.push_back("segment cut at gaps longer than " + Fmt(opts_.max_gap_s) + " s: kept " +
                               std::to_string(ge - gb) + " of " + std::to_string(n_grid) + " grid points (" +
                               Utc(ge > gb ? grid[gb] : t_b) + "-" + Utc(ge > gb ? grid[ge - 1] : t_e) + " UTC)");
@@ -684,18 +687,23 @@ class Preprocessor {
       trate_[g] = have_track_ && ftrk[g].n > 0 ? ftrk[g].d1 : std::nan("");
     }
     auto& dropped = out_.dropped;
-    if (n_nofit) dropped["grid points without enough samples for the fit"] += static_cast<int>(n_nofit);
-    if (n_steep) dropped["grid points with |vs| >= airspeed"] += static_cast<int>(n_steep);
+    if (n_nofit)
+      dropped.Add(DropCode::kTooFewSamples, "grid points without enough samples for the fit", static_cast<int>(n_nofit));
+    if (n_steep)
+      dropped.Add(DropCode::kSteeperThanAirspeed, "grid points with |vs| >= airspeed", static_cast<int>(n_steep));
     if (n_lift)
-      dropped["grid points needing a lift coefficient above " + Fmt(kMaxLiftCoefficient) + " at OEW"] +=
-          static_cast<int>(n_lift);
+      dropped.Add(DropCode::kLiftBeyondAnyWing,
+                  "grid points needing a lift coefficient above " + Fmt(kMaxLiftCoefficient) + " at OEW",
+                  static_cast<int>(n_lift));
     if (n_flaps_)
-      dropped["grid points flown with flaps or slats out (C_L above " + Fmt(opts_.max_clean_lift_coefficient, 2) +
-              " at MTOW)"] += static_cast<int>(n_flaps_);
+      dropped.Add(DropCode::kHighLiftDevices,
+                  "grid points flown with flaps or slats out (C_L above " +
+                      Fmt(opts_.max_clean_lift_coefficient, 2) + " at MTOW)",
+                  static_cast<int>(n_flaps_));
     LongestRun(ok, &ob_, &oe_);
     if (oe_ - ob_ < m) {
       const size_t outside = m - (oe_ - ob_) - n_nofit - n_steep - n_lift - n_flaps_;
-      if (outside) dropped["grid points outside the longest gap-free piece"] += static_cast<int>(outside);
+      if (outside) dropped.Add(DropCode::kOutsideKeptPiece, kOutsidePiece, static_cast<int>(outside));
     }
     if (oe_ - ob_ < static_cast<size_t>(opts_.min_grid_points))
       throw DataError(raw_.file, 0, 0,

@@ -520,7 +520,7 @@ const std::vector<Case>& Cases() {
      std::string s = Fitted(1, 1)(e, r, j);
      if (!s.empty()) return s;
      return Expect(j["skipped"][0]["file"].get<std::string>().find("b_bad.csv") != std::string::npos &&
-                   j["skipped"][0]["exit_code"] == 65, "skipped entry " + j["skipped"].dump()); }},
+                   j["skipped"][0]["error_kind"] == "data", "skipped entry " + j["skipped"].dump()); }},
   {"all_inputs_bad", false, [](const Env& e) {
      Write(e, "in/a.csv", ""); Write(e, "in/b.csv", ToCsv(Table{Base(e).header, {}}));
      return std::vector<std::string>{(e.dir / "in" / "a.csv").string(), (e.dir / "in" / "b.csv").string(), "--type", "A319"}; },
@@ -719,7 +719,7 @@ const std::vector<Case>& Cases() {
      std::string s = Fitted(1, 7)(e, r, j);
      if (!s.empty()) return s;
      for (const auto& k : j["skipped"])
-       if (k["reason"].get<std::string>().find("identical timestamps and altitudes") == std::string::npos || k["exit_code"] != 0)
+       if (k["reason"].get<std::string>().find("identical timestamps and altitudes") == std::string::npos || k["error_kind"] != "none")
          return "skipped entry " + k.dump();
      return std::string(); }},
 

@@ -76,7 +76,7 @@ class AircraftDatabase {
   // default engine). A type may name an engine of either table. Either path
   // may be empty (nothing to add).
   // @throw io::DataError naming file, line and column of a bad row (exit code
-  //        kExitData; kExitNoInput for a file that cannot be read).
+  //        ErrorKind::kData; ErrorKind::kNoInput for a file that cannot be read).
   AircraftDatabase WithFiles(const std::string& aircraft_csv, const std::string& engines_csv) const;
   AircraftDatabase WithText(const std::string& aircraft_csv, const std::string& engines_csv,
                             const std::string& aircraft_name = "aircraft.csv",

@@ -85,7 +85,7 @@ struct FlightInput {
   std::string typecode;        // resolved type (file, manifest or --type)
   bool usable = false;
   std::string error;           // why it was skipped
-  int exit_code = 0;           // the error's exit code when skipped
+  io::ErrorKind error_kind = io::ErrorKind::kNone;  // the error's kind when skipped
   trajectory::FlightSeries series;
   int rows_read = 0;
 };
@@ -138,7 +138,7 @@ TypeFit FitType(const LoadResult& loaded, const TypeGroup& group, const FitReque
 struct TypeOutcome {
   bool ok = false;
   std::string error;
-  int exit_code = 0;
+  io::ErrorKind error_kind = io::ErrorKind::kNone;
   TypeFit fit;
 };
 // Fits every group's MAP point, `jobs` types at a time in threads (0: one per

@@ -5,7 +5,7 @@
 // ste_logdensity expose; the options' own Validate() still runs afterwards for
 // everything else.
 //
-//   if (std::string bad = fit::CheckRequestValues(req); !bad.empty()) return Fail(io::kExitConfig, bad);
+//   if (std::string bad = fit::CheckRequestValues(req); !bad.empty()) return Fail(kExitConfig, bad);
 #pragma once
 
 #include <string>

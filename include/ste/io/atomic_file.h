@@ -19,7 +19,7 @@ class AtomicFile {
   AtomicFile& operator=(const AtomicFile&) = delete;
 
   std::ostream& stream() { return out_; }
-  // Flushes, closes and renames. @throw io::DataError (exit kExitCantCreate) on failure.
+  // Flushes, closes and renames. @throw io::DataError (ErrorKind::kCantCreate) on failure.
   void Commit();
   const std::string& path() const { return path_; }
 

@@ -8,29 +8,45 @@
 
 namespace ste::io {
 
-// Process exit codes (sysexits.h values, as stan-dev/stan services use them).
-enum ExitCode : int {
-  kExitOk = 0,
-  kExitUsage = 64,     // bad command line
-  kExitData = 65,      // input data malformed or unusable
-  kExitNoInput = 66,   // input file missing or unreadable
-  kExitSoftware = 70,  // internal error, or a fit that failed to converge
-  kExitOsError = 71,   // the system refused a resource: a thread, memory (a resource limit)
-  kExitCantCreate = 73,  // output could not be written
-  kExitConfig = 78,    // bad configuration (unknown type, invalid option values)
-  kExitInterrupted = 130,  // stopped by SIGINT/SIGTERM
+// What kind of failure an error is. The library classifies; the process exit
+// code each kind maps to is the tools' business (services::ExitCodeFor), so
+// that a program linking the library can report failures its own way.
+enum class ErrorKind {
+  kNone,        // no failure
+  kUsage,       // the request itself is wrong (a missing choice the data do not make)
+  kData,        // input data malformed or unusable
+  kNoInput,     // an input file missing or unreadable
+  kCantCreate,  // an output could not be written
+  kConfig,      // bad configuration (unknown type, invalid option values)
+  kResource,    // the system refused a resource: a thread, memory
+  kInternal,    // an internal error, or a fit that failed to converge
 };
+
+// The kind's name as written in summary.json ("data", "no_input", ...).
+inline const char* ErrorKindName(ErrorKind kind) {
+  switch (kind) {
+    case ErrorKind::kNone: return "none";
+    case ErrorKind::kUsage: return "usage";
+    case ErrorKind::kData: return "data";
+    case ErrorKind::kNoInput: return "no_input";
+    case ErrorKind::kCantCreate: return "cant_create";
+    case ErrorKind::kConfig: return "config";
+    case ErrorKind::kResource: return "resource";
+    case ErrorKind::kInternal: return "internal";
+  }
+  return "internal";
+}
 
 // A problem with input data. line/column are 1-based; 0 means "not applicable".
 class DataError : public std::runtime_error {
  public:
-  DataError(std::string file, int line, int column, const std::string& what, int exit_code = kExitData)
+  DataError(std::string file, int line, int column, const std::string& what, ErrorKind kind = ErrorKind::kData)
       : std::runtime_error(Format(file, line, column, what)),
-        file_(std::move(file)), line_(line), column_(column), exit_code_(exit_code) {}
+        file_(std::move(file)), line_(line), column_(column), kind_(kind) {}
   const std::string& file() const { return file_; }
   int line() const { return line_; }
   int column() const { return column_; }
-  int exit_code() const { return exit_code_; }
+  ErrorKind kind() const { return kind_; }
 
   static std::string Format(const std::string& file, int line, int column, const std::string& what) {
     std::string s = file;
@@ -42,13 +58,13 @@ class DataError : public std::runtime_error {
  private:
   std::string file_;
   int line_, column_;
-  int exit_code_;
+  ErrorKind kind_;
 };
 
 // A failure of the system's resources rather than of the program: a thread the
 // system refused (std::system_error from std::thread, Ceres's thread pool) or
 // memory exhausted (std::bad_alloc). Returns what to tell the user, "" for any
-// other error; the exit code is kExitOsError.
+// other error; its kind is ErrorKind::kResource.
 inline std::string ResourceFailure(const std::exception& e) {
   if (dynamic_cast<const std::bad_alloc*>(&e))
     return "out of memory (a memory limit, ulimit -v?): fewer flights per run, --map-only or fewer --chains need less";

@@ -26,11 +26,11 @@ struct InputFile {
 
 // Read a manifest.
 // @return one entry per non-blank data row, in manifest order.
-// @throw DataError  manifest missing/unreadable (kExitNoInput); no `file` column (line 1,
+// @throw DataError  manifest missing/unreadable (ErrorKind::kNoInput); no `file` column (line 1,
 //        column 0, lists the columns found if they look like names); an empty `file` cell, an
 //        unterminated quote, or (unless allow_outside_manifest) an absolute path or one leaving
-//        the manifest's folder (kExitData); a listed file that does not exist or is not a regular
-//        file (kExitNoInput); each naming the manifest line and column.
+//        the manifest's folder (ErrorKind::kData); a listed file that does not exist or is not a regular
+//        file (ErrorKind::kNoInput); each naming the manifest line and column.
 std::vector<InputFile> ReadManifest(const std::string& manifest_path, bool allow_outside_manifest = false);
 
 // True if `path` is a readable CSV whose header has a `file` column.
@@ -41,7 +41,7 @@ bool IsManifest(const std::string& path);
 // timestamp and altitude columns (e.g. lookup tables beside the data) are skipped (each skip
 // is reported in *notes if given, as are entries that cannot be followed, such as a symbolic
 // link loop). The same resolved file is listed once.
-// @throw DataError  kExitNoInput for an argument that does not exist; manifest errors as above.
+// @throw DataError  ErrorKind::kNoInput for an argument that does not exist; manifest errors as above.
 std::vector<InputFile> ListInputs(const std::vector<std::string>& args, std::vector<std::string>* notes = nullptr,
                                   bool allow_outside_manifest = false);
 

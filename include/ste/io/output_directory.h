@@ -36,7 +36,7 @@ class OutputDirectory {
   // @param dir    output directory ("" is the working directory).
   // @param tool   the writing tool's name, e.g. "ste_fit".
   // @param force  accept files in dir that are not in the record (they are kept).
-  // @throw DataError (kExitCantCreate) naming dir: it cannot be created or
+  // @throw DataError (ErrorKind::kCantCreate) naming dir: it cannot be created or
   //        locked, another run holds it, or it holds files that are not the
   //        earlier run's and force is false.
   OutputDirectory(std::string dir, std::string tool, bool force);
@@ -49,7 +49,7 @@ class OutputDirectory {
   // Where to write the file that will be `final_path`: its place in the
   // staging directory (parent directories created). A path outside dir is
   // returned unchanged (written directly; not part of the set).
-  // @throw DataError (kExitCantCreate) if a parent directory cannot be created.
+  // @throw DataError (ErrorKind::kCantCreate) if a parent directory cannot be created.
   std::string Path(const std::string& final_path) const;
   // The same for a directory that will be `final_dir` (created).
   std::string Directory(const std::string& final_dir) const;
@@ -62,7 +62,7 @@ class OutputDirectory {
   // created), removes the earlier run's files that were not written again
   // (and the directories they leave empty) and saves the record. A run that
   // staged nothing (every type failed) leaves dir as it was.
-  // @throw DataError (kExitCantCreate) naming the path and the cause.
+  // @throw DataError (ErrorKind::kCantCreate) naming the path and the cause.
   void Commit();
 
   const std::string& dir() const { return dir_; }

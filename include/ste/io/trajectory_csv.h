@@ -33,7 +33,7 @@
 //
 // Failure behaviour: every problem that makes the file unusable throws ste::io::DataError
 // with file:line:column (1-based; column 0 = whole line) and, for a missing or unreadable
-// file, exit code kExitNoInput; see ReadTrajectoryCsv.
+// file, kind ErrorKind::kNoInput; see ReadTrajectoryCsv.
 #pragma once
 
 #include <istream>
@@ -91,9 +91,9 @@ std::string InputName(const std::string& path);
 //         vectors. RawTrajectory::dropped counts dropped rows by reason ("non-numeric altitude",
 //         "duplicate timestamp", "line too long", "unterminated quote", ...); bad_cells counts
 //         cells read as missing (NaN/inf text, garbage in an optional column).
-// @throw DataError  kExitNoInput: file missing or unreadable, not a regular file (a FIFO, a
+// @throw DataError  ErrorKind::kNoInput: file missing or unreadable, not a regular file (a FIFO, a
 //         device; "-" reads standard input), or a .gz file that is not gzip data or is damaged
-//         or truncated (the message names the file and zlib's reason). kExitData: a file over
+//         or truncated (the message names the file and zlib's reason). ErrorKind::kData: a file over
 //         opts.max_file_bytes, empty file, header only, binary data, a header line over
 //         kMaxLineBytes or over kMaxColumns columns, missing required column (line 1, column 0,
 //         lists the columns found if they look like names), duplicated column name, no usable

@@ -29,7 +29,7 @@ namespace ste::io {
 
 // Writes `traj` to `path` atomically (io::AtomicFile).
 // @throw std::invalid_argument if column lengths differ from time_s.
-// @throw io::DataError (exit code kExitCantCreate) if the file cannot be written.
+// @throw io::DataError (ErrorKind::kCantCreate) if the file cannot be written.
 void WriteTrajectoryCsv(const trajectory::RawTrajectory& traj, const std::string& path);
 
 // Same, to a stream (no atomicity).

@@ -70,7 +70,7 @@ StanCsvChain MakeStanCsvChain(const SampleResult& result, int chain_index, const
 
 // @throw std::invalid_argument if values' shape does not match column_names or
 //        the inverse metric has the wrong size; io::DataError (exit
-//        kExitCantCreate) naming the path and the cause if it cannot be written.
+//        ErrorKind::kCantCreate) naming the path and the cause if it cannot be written.
 void WriteStanCsv(const std::string& path, const StanCsvChain& chain);
 
 // "<stem>_config.json" beside "<stem>.csv": where CmdStan (with

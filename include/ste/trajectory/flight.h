@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "ste/trajectory/drop_counts.h"
+
 namespace ste::trajectory {
 
 // numeric_limits, not std::nan(""): std::nan is not constexpr (GCC folds it, clang rejects it).
@@ -30,7 +32,7 @@ struct RawTrajectory {
   std::vector<double> roll_rad;     // bank angle, positive right wing down
   std::vector<double> wind_speed_mps, wind_direction_rad;  // direction wind comes FROM
   std::vector<double> mass_kg;      // recorder data only (QAR), never used by the fit
-  std::map<std::string, int> dropped;  // rows dropped while reading, by reason
+  DropCounts dropped;                  // rows dropped while reading, by reason
   std::vector<std::string> warnings;   // non-fatal findings, human readable
   // Cells read as missing (NaN) while the row was kept, by reason ("non-finite track", ...).
   std::map<std::string, int> bad_cells;
@@ -85,7 +87,7 @@ struct FlightSeries {
   std::vector<double> mass_obs_kg;        // recorder mass if present (validation only)
   AirspeedSource airspeed_source = AirspeedSource::kGroundspeed;
   std::vector<std::string> assumptions;    // stated in the output
-  std::map<std::string, int> dropped;      // rows dropped (reading + preprocessing), by reason
+  DropCounts dropped;                      // rows dropped (reading + preprocessing), by reason
   std::vector<std::string> warnings;
   size_t size() const { return time_s.size(); }
 };

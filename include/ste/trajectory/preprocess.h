@@ -99,7 +99,7 @@ struct PreprocessOptions {
 // @param opts  must satisfy opts.Validate()
 // @return the climb segment on a uniform grid; dropped = reader's + preprocessing's
 //         counts; assumptions state the window, grid, smoothing and airspeed source.
-// @throw io::DataError  (kExitData, file = raw.file) no climb through the window ("no climb
+// @throw io::DataError  (ErrorKind::kData, file = raw.file) no climb through the window ("no climb
 //        through 3000-10000 ft: altitude range 224-2400 ft"), no speed values, or fewer than
 //        min_grid_points usable grid points ("no usable climb segment: ...").
 // @throw std::invalid_argument  opts fails Validate().

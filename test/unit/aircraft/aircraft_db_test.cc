@@ -111,7 +111,7 @@ TEST(AircraftDatabaseOverlay, AMissingFileIsNoInput) {
     AircraftDatabase::Builtin().WithFiles("/nonexistent/aircraft.csv", "");
     FAIL() << "no error";
   } catch (const io::DataError& e) {
-    EXPECT_EQ(e.exit_code(), io::kExitNoInput);
+    EXPECT_EQ(e.kind(), io::ErrorKind::kNoInput);
   }
 }
 

@@ -54,7 +54,7 @@ class GzipInputTest : public ::testing::Test {
       ReadTrajectoryCsv(path);
       ADD_FAILURE() << "no error for " << path;
     } catch (const DataError& e) {
-      EXPECT_EQ(e.exit_code(), kExitNoInput) << e.what();
+      EXPECT_EQ(e.kind(), ErrorKind::kNoInput) << e.what();
       EXPECT_EQ(e.file(), path);
       EXPECT_NE(std::string(e.what()).find(reason), std::string::npos) << e.what();
     }

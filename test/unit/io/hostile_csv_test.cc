@@ -75,7 +75,7 @@ TEST(CsvQuotes, AnOpenQuoteCostsOneRowNotTheRowsAfterIt) {
   for (int i = 0; i < 100; ++i) text += Row(i, i == 10 ? "\"AFR64" : i == 60 ? "X\"" : "AFR64JN");
   const auto raw = ReadTrajectoryCsvFromString(text, "open.csv");
   EXPECT_EQ(raw.size(), 99u);
-  EXPECT_EQ(raw.dropped.at("unterminated quote"), 1);
+  EXPECT_EQ(raw.dropped.CountOf("unterminated quote"), 1);
   EXPECT_EQ(raw.line.back(), 101);
   EXPECT_EQ(raw.line[10], 13);  // the row after the dropped one keeps its line number
 }
@@ -93,7 +93,7 @@ TEST(CsvQuotes, QuotedFieldLengthIsBounded) {
   for (int i = 0; i < 20; ++i) text += Row(i, i == 5 ? "\"" + std::string(kMaxQuotedFieldBytes + 1, 'x') + "\"" : "A");
   const auto raw = ReadTrajectoryCsvFromString(text, "longquote.csv");
   EXPECT_EQ(raw.size(), 19u);
-  EXPECT_EQ(raw.dropped.at("quoted field too long"), 1);
+  EXPECT_EQ(raw.dropped.CountOf("quoted field too long"), 1);
 }
 
 TEST(CsvQuotes, ManifestQuotesMaySpanLinesButNotForever) {
@@ -118,7 +118,7 @@ TEST(CsvBounds, OverlongLineIsDroppedAndCounted) {
   for (int i = 0; i < 20; ++i) text += Row(i, i == 3 ? std::string(kMaxLineBytes + 10, 'X') : "A");
   const auto raw = ReadTrajectoryCsvFromString(text, "long.csv");
   EXPECT_EQ(raw.size(), 19u);
-  EXPECT_EQ(raw.dropped.at("line too long"), 1);
+  EXPECT_EQ(raw.dropped.CountOf("line too long"), 1);
   EXPECT_EQ(raw.line[3], 6);  // the rows after it keep their line numbers
 }
 
@@ -187,7 +187,7 @@ TEST_F(HostileInputTest, NonRegularFilesAreRefused) {
     ReadTrajectoryCsv(fifo.string());  // must not block
     FAIL() << "no error";
   } catch (const DataError& e) {
-    EXPECT_EQ(e.exit_code(), kExitNoInput);
+    EXPECT_EQ(e.kind(), ErrorKind::kNoInput);
     EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
   }
   EXPECT_NE(MessageOf([] { ReadTrajectoryCsv("/dev/zero"); }).find("not a regular file"), std::string::npos);
@@ -246,7 +246,7 @@ TEST_F(HostileInputTest, ManifestPathsOutsideItsFolderAreRefused) {
   } catch (const DataError& e) {
     EXPECT_EQ(e.line(), 2);
     EXPECT_EQ(e.column(), 1);
-    EXPECT_EQ(e.exit_code(), kExitData);
+    EXPECT_EQ(e.kind(), ErrorKind::kData);
     EXPECT_NE(std::string(e.what()).find("absolute path"), std::string::npos) << e.what();
   }
   EXPECT_NE(MessageOf([&] { ReadManifest(up); }).find("leaves the manifest's folder"), std::string::npos);
@@ -287,7 +287,7 @@ TEST_F(HostileInputTest, SymlinkLoopInADirectoryIsSkippedWithANote) {
     ListInputs({(dir_ / "in" / "loop.csv").string()});
     FAIL() << "no error";
   } catch (const DataError& e) {
-    EXPECT_EQ(e.exit_code(), kExitNoInput);
+    EXPECT_EQ(e.kind(), ErrorKind::kNoInput);
   }
 }
 

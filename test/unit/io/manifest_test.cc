@@ -58,7 +58,7 @@ TEST_F(ManifestTest, MissingFileNamesTheLine) {
   } catch (const DataError& e) {
     EXPECT_EQ(e.line(), 3);
     EXPECT_EQ(e.column(), 2);
-    EXPECT_EQ(e.exit_code(), kExitNoInput);
+    EXPECT_EQ(e.kind(), ErrorKind::kNoInput);
     EXPECT_NE(std::string(e.what()).find(m + ":3:2: listed file '"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("missing.csv' does not exist"), std::string::npos) << e.what();
   }
@@ -71,7 +71,7 @@ TEST_F(ManifestTest, NoFileColumn) {
     FAIL() << "no error";
   } catch (const DataError& e) {
     EXPECT_EQ(e.line(), 1);
-    EXPECT_EQ(e.exit_code(), kExitData);
+    EXPECT_EQ(e.kind(), ErrorKind::kData);
     EXPECT_NE(std::string(e.what()).find("no 'file' column; columns found: path, typecode"), std::string::npos)
         << e.what();
   }
@@ -79,7 +79,7 @@ TEST_F(ManifestTest, NoFileColumn) {
     ReadManifest((dir_ / "nope.csv").string());
     FAIL() << "no error";
   } catch (const DataError& e) {
-    EXPECT_EQ(e.exit_code(), kExitNoInput);
+    EXPECT_EQ(e.kind(), ErrorKind::kNoInput);
   }
 }
 

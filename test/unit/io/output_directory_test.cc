@@ -81,7 +81,7 @@ TEST_F(OutputDirectoryTest, ForeignFilesAreRefusedUnlessForcedAndThenKept) {
     OutputDirectory r(dir_.string(), "ste_fit", false);
     FAIL() << "no error for a directory holding notes.txt";
   } catch (const DataError& e) {
-    EXPECT_EQ(e.exit_code(), kExitCantCreate);
+    EXPECT_EQ(e.kind(), ErrorKind::kCantCreate);
     EXPECT_NE(std::string(e.what()).find("notes.txt"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("--force"), std::string::npos) << e.what();
   }
@@ -131,7 +131,7 @@ TEST_F(OutputDirectoryTest, ASecondRunIntoTheSameDirectoryIsRefusedWhileTheFirst
     OutputDirectory second(dir_.string(), "ste_fit", false);
     FAIL() << "a second run was let into a directory another run holds";
   } catch (const DataError& e) {
-    EXPECT_EQ(e.exit_code(), kExitCantCreate);
+    EXPECT_EQ(e.kind(), ErrorKind::kCantCreate);
     EXPECT_NE(std::string(e.what()).find("another run"), std::string::npos) << e.what();
   }
   Write(first, (dir_ / "summary.json").string());

@@ -31,7 +31,7 @@ std::string Rows(int n, int t0 = 0) {
 
 // Runs f, expects a DataError whose message contains `text`, with the given line/column.
 void ExpectDataError(const std::function<void()>& f, const std::string& text, int line, int column,
-                     int exit_code = kExitData) {
+                     ErrorKind kind = ErrorKind::kData) {
   try {
     f();
     ADD_FAILURE() << "no DataError; expected '" << text << "'";
@@ -39,7 +39,7 @@ void ExpectDataError(const std::function<void()>& f, const std::string& text, in
     EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
     EXPECT_EQ(e.line(), line) << e.what();
     EXPECT_EQ(e.column(), column) << e.what();
-    EXPECT_EQ(e.exit_code(), exit_code) << e.what();
+    EXPECT_EQ(e.kind(), kind) << e.what();
   }
 }
 
@@ -165,8 +165,8 @@ TEST(TrajectoryCsv, BomCrlfQuotesSemicolons) {
   // A trajectory record is one physical line: the quote left open at the end of line 3 makes
   // that row unterminated, and the rest of the cell on line 4 is a row of the wrong width.
   ASSERT_EQ(q.size(), 2u);
-  EXPECT_EQ(q.dropped.at("unterminated quote"), 1);
-  EXPECT_EQ(q.dropped.at("wrong number of fields"), 1);
+  EXPECT_EQ(q.dropped.CountOf("unterminated quote"), 1);
+  EXPECT_EQ(q.dropped.CountOf("wrong number of fields"), 1);
   EXPECT_EQ(q.callsign, "AB,C");
   EXPECT_EQ(q.line[1], 5);  // line numbers stay those of the file
   EXPECT_NEAR(q.altitude_m[1], 1050 * 0.3048, 1e-12);
@@ -261,8 +261,8 @@ TEST(TrajectoryCsv, NonNumericCells) {
                                  "4,1075,200,up,north\n"
                                  "5,1100,200,0,90\n");
   ASSERT_EQ(raw.size(), 3u);
-  EXPECT_EQ(raw.dropped.at("non-numeric altitude"), 1);
-  EXPECT_EQ(raw.dropped.at("non-numeric groundspeed"), 1);
+  EXPECT_EQ(raw.dropped.CountOf("non-numeric altitude"), 1);
+  EXPECT_EQ(raw.dropped.CountOf("non-numeric groundspeed"), 1);
   EXPECT_EQ(raw.line, (std::vector<int>{2, 5, 6}));
   // Optional columns: the cell is missing, the row kept.
   EXPECT_TRUE(std::isnan(raw.vertical_rate_mps[1]));
@@ -299,7 +299,7 @@ TEST(TrajectoryCsv, TimeOrder) {
                   "t.csv:5:1: timestamp goes backwards: '1527693699' is 1 s before the row on line 4", 5, 1);
   const RawTrajectory dup = Read(std::string(kHeader) + Rows(2) + "1527693699,9999,250,0,90\n" + Rows(1, 2));
   ASSERT_EQ(dup.size(), 3u);
-  EXPECT_EQ(dup.dropped.at("duplicate timestamp"), 1);
+  EXPECT_EQ(dup.dropped.CountOf("duplicate timestamp"), 1);
   EXPECT_NEAR(dup.altitude_m[1], 3050 * 0.3048, 1e-9);  // the first of the duplicates is kept
   EXPECT_EQ(dup.line, (std::vector<int>{2, 3, 5}));
 }
@@ -314,20 +314,20 @@ TEST(TrajectoryCsv, MixedTypecodes) {
 TEST(TrajectoryCsv, WrongFieldCountDropped) {
   const RawTrajectory raw = Read(std::string(kHeader) + Rows(2) + "1527693700,3100,250\n");
   EXPECT_EQ(raw.size(), 2u);
-  EXPECT_EQ(raw.dropped.at("wrong number of fields"), 1);
+  EXPECT_EQ(raw.dropped.CountOf("wrong number of fields"), 1);
 }
 
 TEST(TrajectoryCsv, UnreadableFile) {
   ExpectDataError([] { ReadTrajectoryCsv("/nonexistent/dir/flight.csv"); }, "/nonexistent/dir/flight.csv: no such file",
-                  0, 0, kExitNoInput);
-  ExpectDataError([] { ReadTrajectoryCsv(test::SourcePath("data/examples")); }, "is a directory", 0, 0, kExitNoInput);
+                  0, 0, ErrorKind::kNoInput);
+  ExpectDataError([] { ReadTrajectoryCsv(test::SourcePath("data/examples")); }, "is a directory", 0, 0, ErrorKind::kNoInput);
   // Unreadable by permission (skipped when running as root, who can read anything).
   const std::string p = std::filesystem::temp_directory_path() / "ste_io_unreadable.csv";
   { std::ofstream(p) << kHeader << Rows(1); }
   std::filesystem::permissions(p, std::filesystem::perms::none);
   std::ifstream probe(p);
   if (!probe) {
-    ExpectDataError([&] { ReadTrajectoryCsv(p); }, "cannot open file", 0, 0, kExitNoInput);
+    ExpectDataError([&] { ReadTrajectoryCsv(p); }, "cannot open file", 0, 0, ErrorKind::kNoInput);
   }
   std::filesystem::remove(p);
 }

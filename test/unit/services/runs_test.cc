@@ -12,6 +12,7 @@
 #include <string>
 
 #include "ste/io/errors.h"
+#include "ste/services/exit_codes.h"
 #include "ste/services/fit_run.h"
 #include "ste/services/gap_run.h"
 #include "ste/model/effect_registry.h"
@@ -40,7 +41,7 @@ TEST_F(ServicesTest, SimulateThenFitThenDiagnose) {
   sim.fo.seed = 3;
   sim.out_dir = dir_ + "/sim";
   std::ostringstream out, err;
-  ASSERT_EQ(RunSim(sim, out, err), io::kExitOk) << err.str();
+  ASSERT_EQ(RunSim(sim, out, err), kExitOk) << err.str();
   EXPECT_NE(out.str().find("wrote 2 A320 flights"), std::string::npos) << out.str();
   for (const char* f : {"manifest.csv", "truth.json", "A320_sim3_0.csv", "A320_sim3_1.csv"})
     EXPECT_TRUE(fs::exists(sim.out_dir + "/" + f)) << f;
@@ -51,7 +52,7 @@ TEST_F(ServicesTest, SimulateThenFitThenDiagnose) {
   fit.req.sample = false;
   fit.out_dir = dir_ + "/fit";
   out.str(""), err.str("");
-  ASSERT_EQ(RunFit(fit, out, err), io::kExitOk) << err.str();
+  ASSERT_EQ(RunFit(fit, out, err), kExitOk) << err.str();
   EXPECT_NE(out.str().find("C_D0 = "), std::string::npos) << out.str();
   for (const char* f : {"summary.json", "steps.csv", "drag_polar_table.csv"})
     EXPECT_TRUE(fs::exists(fit.out_dir + "/" + f)) << f;
@@ -62,7 +63,7 @@ TEST_F(ServicesTest, SimulateThenFitThenDiagnose) {
   gap.quiet = true;
   gap.go.candidates = {model::effects::Bank()};
   out.str(""), err.str("");
-  ASSERT_EQ(RunGap(gap, out, err), io::kExitOk) << err.str();
+  ASSERT_EQ(RunGap(gap, out, err), kExitOk) << err.str();
   EXPECT_EQ(out.str(), "");  // quiet
   EXPECT_TRUE(fs::exists(gap.out_dir + "/gap.json"));
   EXPECT_TRUE(fs::exists(gap.out_dir + "/report.md"));
@@ -73,7 +74,7 @@ TEST_F(ServicesTest, BadRequestsGiveTheToolsExitCodesAndNoOutput) {
   sim.type = "X999";
   sim.out_dir = dir_ + "/sim";
   std::ostringstream out, err;
-  EXPECT_EQ(RunSim(sim, out, err), io::kExitConfig);
+  EXPECT_EQ(RunSim(sim, out, err), kExitConfig);
   EXPECT_NE(err.str().find("unknown aircraft type 'X999'"), std::string::npos) << err.str();
   EXPECT_FALSE(fs::exists(sim.out_dir + "/truth.json"));
 
@@ -81,14 +82,14 @@ TEST_F(ServicesTest, BadRequestsGiveTheToolsExitCodesAndNoOutput) {
   fit.req.inputs = {dir_ + "/missing.csv"};
   fit.out_dir = dir_ + "/fit";
   err.str("");
-  EXPECT_NE(RunFit(fit, out, err), io::kExitOk);
+  EXPECT_NE(RunFit(fit, out, err), kExitOk);
   EXPECT_NE(err.str().find("missing.csv"), std::string::npos) << err.str();
   EXPECT_FALSE(fs::exists(fit.out_dir + "/summary.json"));
 
   GapRun gap;
   gap.out_dir = dir_ + "/gap";
   err.str("");
-  EXPECT_EQ(RunGap(gap, out, err), io::kExitUsage);  // no inputs
+  EXPECT_EQ(RunGap(gap, out, err), kExitUsage);  // no inputs
   EXPECT_NE(err.str().find("no input files"), std::string::npos) << err.str();
 }
 

@@ -179,7 +179,7 @@ TEST(TrajectoryWriterTest, UnwritablePathThrowsCantCreate) {
     WriteTrajectoryCsv(f.observed, "/nonexistent_dir_ste/x/flight.csv");
     ADD_FAILURE() << "expected DataError";
   } catch (const DataError& e) {
-    EXPECT_EQ(e.exit_code(), kExitCantCreate);
+    EXPECT_EQ(e.kind(), ErrorKind::kCantCreate);
   }
   trajectory::RawTrajectory bad = f.observed;
   bad.altitude_m.pop_back();

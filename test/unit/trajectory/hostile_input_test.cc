@@ -112,7 +112,7 @@ std::string WithColumn(const std::string& csv, const std::string& name, const st
 TEST(HostileInput, TemperatureOutsideTheAtmosphereDropsTheRow) {
   const std::string csv = WithColumn(Climb(), "temperature", [](int i) { return i >= 100 && i < 104 ? "0" : "270"; });
   const FlightSeries s = Preprocess(io::ReadTrajectoryCsvFromString(csv, "t.csv"));
-  EXPECT_EQ(s.dropped.at("temperature out of range [173 K, 340 K]"), 4);
+  EXPECT_EQ(s.dropped.CountOf("temperature out of range [173 K, 340 K]"), 4);
   const std::string all = WithColumn(Climb(), "temperature", [](int) { return "1e6"; });
   const std::string e = ErrorOf(all);
   EXPECT_NE(e.find("t.csv: no usable climb segment"), std::string::npos) << e;
@@ -150,7 +150,7 @@ TEST(HostileInput, LiftCheckDropsStatesNoWingCanFly) {
   }
   // The same aircraft at 250 kt needs C_L of about 0.4 at OEW: nothing dropped.
   const FlightSeries ok = Preprocess(io::ReadTrajectoryCsvFromString(Climb(), "t.csv"), o);
-  for (const auto& [reason, n] : ok.dropped) EXPECT_EQ(reason.find("lift coefficient"), std::string::npos) << reason;
+  EXPECT_EQ(ok.dropped.Count(DropCode::kLiftBeyondAnyWing), 0);
 }
 
 TEST(HostileInput, ClimbWindowMustLieInTheAltitudeDomain) {

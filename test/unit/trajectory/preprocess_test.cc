@@ -71,7 +71,7 @@ void ExpectDataError(const std::function<void()>& f, const std::string& text) {
     ADD_FAILURE() << "no DataError; expected '" << text << "'";
   } catch (const io::DataError& e) {
     EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
-    EXPECT_EQ(e.exit_code(), io::kExitData);
+    EXPECT_EQ(e.kind(), io::ErrorKind::kData);
   }
 }
 
@@ -175,7 +175,7 @@ TEST(Preprocess, RollColumnGivesTheLoadFactor) {
     ASSERT_NEAR(s.load_factor[i], 1.0 / std::cos(roll_at(t)), 1e-9) << t;  // row 100's neighbours bridge it linearly
   }
   EXPECT_TRUE(saw_missing);
-  EXPECT_EQ(s.dropped.at("roll beyond +-60 deg"), 1);
+  EXPECT_EQ(s.dropped.CountOf("roll beyond +-60 deg"), 1);
   bool stated = false;
   for (const auto& a : s.assumptions) stated |= a.find("roll: the lift carries the load factor") != std::string::npos;
   EXPECT_TRUE(stated);
@@ -289,8 +289,8 @@ TEST(Preprocess, LongGapCutsTheSegment) {
   // h = 3048 m exactly at t = 180 s (sqrt(295.84) = 17.2). Grid from t = 29 to 36180:
   // points 81..36080 (36000) lie inside the gap; the piece after it (36081..36180, 100
   // points) is longer than the one before (29..80, 52 points).
-  EXPECT_EQ(s.dropped.at("grid points in gaps > 30 s"), 36000);
-  EXPECT_EQ(s.dropped.at("grid points outside the longest gap-free piece"), 52);
+  EXPECT_EQ(s.dropped.CountOf("grid points in gaps > 30 s"), 36000);
+  EXPECT_EQ(s.dropped.CountOf("grid points outside the longest gap-free piece"), 52);
   EXPECT_DOUBLE_EQ(s.t0_epoch_s, kT0 + 36081.0);
   EXPECT_EQ(s.size(), 100u);
   EXPECT_FALSE(s.warnings.empty());
@@ -312,14 +312,14 @@ TEST(Preprocess, SpikesRemovedAndCounted) {
   a.tas_mps[12] = 40 * kKnot_mps;                  // below 50 kt
   a.altitude_m[13] = 52000 * kFoot_m;              // above 51,000 ft
   const FlightSeries s = Preprocess(a);
-  EXPECT_EQ(s.dropped.at("altitude spike (> 500 ft off running median)"), 2);
-  EXPECT_EQ(s.dropped.at("vertical-rate spike (> 3000 ft/min off running median)"), 1);
-  EXPECT_EQ(s.dropped.at("TAS spike (> 30 kt off running median)"), 1);
-  EXPECT_EQ(s.dropped.at("missing altitude"), 1);
-  EXPECT_EQ(s.dropped.at("missing speed"), 1);
-  EXPECT_EQ(s.dropped.at("vertical rate out of range (+-15000 ft/min)"), 1);
-  EXPECT_EQ(s.dropped.at("speed out of range (50 kt, 700 kt)"), 1);
-  EXPECT_EQ(s.dropped.at("altitude out of range [-1500 ft, 51000 ft]"), 1);
+  EXPECT_EQ(s.dropped.CountOf("altitude spike (> 500 ft off running median)"), 2);
+  EXPECT_EQ(s.dropped.CountOf("vertical-rate spike (> 3000 ft/min off running median)"), 1);
+  EXPECT_EQ(s.dropped.CountOf("TAS spike (> 30 kt off running median)"), 1);
+  EXPECT_EQ(s.dropped.CountOf("missing altitude"), 1);
+  EXPECT_EQ(s.dropped.CountOf("missing speed"), 1);
+  EXPECT_EQ(s.dropped.CountOf("vertical rate out of range (+-15000 ft/min)"), 1);
+  EXPECT_EQ(s.dropped.CountOf("speed out of range (50 kt, 700 kt)"), 1);
+  EXPECT_EQ(s.dropped.CountOf("altitude out of range [-1500 ft, 51000 ft]"), 1);
   for (size_t i = 0; i < s.size(); ++i) {
     const double t = s.t0_epoch_s - kT0 + s.time_s[i];
     ASSERT_NEAR(s.vs_mps[i], Vs(t), 1e-9);  // the remaining samples are exact
@@ -327,15 +327,20 @@ TEST(Preprocess, SpikesRemovedAndCounted) {
   }
   PreprocessOptions off;
   off.outlier_threshold = 0;
-  EXPECT_EQ(Preprocess(a, off).dropped.count("altitude spike (> 500 ft off running median)"), 0u);
+  EXPECT_EQ(Preprocess(a, off).dropped.Count(DropCode::kOutlier), 0);
   // A scaled threshold is the one the reasons state: the 700 ft spike stays a spike no longer.
   PreprocessOptions lax;
   lax.outlier_threshold = 2;
   const FlightSeries l = Preprocess(a, lax);
-  EXPECT_EQ(l.dropped.count("altitude spike (> 500 ft off running median)"), 0u);
-  EXPECT_EQ(l.dropped.at("altitude spike (> 1000 ft off running median)"), 1);
-  EXPECT_EQ(l.dropped.at("vertical-rate spike (> 6000 ft/min off running median)"), 1);
-  EXPECT_EQ(l.dropped.at("TAS spike (> 60 kt off running median)"), 1);
+  EXPECT_FALSE(l.dropped.Has("altitude spike (> 500 ft off running median)"));
+  EXPECT_EQ(l.dropped.CountOf("altitude spike (> 1000 ft off running median)"), 1);
+  EXPECT_EQ(l.dropped.CountOf("vertical-rate spike (> 6000 ft/min off running median)"), 1);
+  EXPECT_EQ(l.dropped.CountOf("TAS spike (> 60 kt off running median)"), 1);
+  // Whatever threshold the reasons state, the code is the same: the three spikes
+  // and the 700 ft step, which the jump check (an implausible vertical speed)
+  // still removes when the spike limit no longer does.
+  EXPECT_EQ(l.dropped.CountOf("altitude jump (implausible vertical speed)"), 1);
+  EXPECT_EQ(l.dropped.Count(DropCode::kOutlier), 4);
 }
 
 TEST(Preprocess, UnitWarnings) {
@@ -405,7 +410,7 @@ TEST(Preprocess, CleanConfigurationCheckDropsTheLeadingHighLiftPoints) {
   ASSERT_LT(expected + 10, all.size());
   ASSERT_EQ(clean.size(), all.size() - expected);
   EXPECT_NEAR(clean.t0_epoch_s, all.t0_epoch_s + all.time_s[expected], 1e-9);
-  EXPECT_EQ(clean.dropped.at("grid points flown with flaps or slats out (C_L above 0.50 at MTOW)"),
+  EXPECT_EQ(clean.dropped.CountOf("grid points flown with flaps or slats out (C_L above 0.50 at MTOW)"),
             static_cast<int>(expected));
   bool stated = false;
   for (const auto& a : clean.assumptions) stated |= a.find("clean configuration: grid points") != std::string::npos;
