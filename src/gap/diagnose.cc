@@ -317,8 +317,9 @@ void ScaleReferenceToDataNoise(const std::vector<trajectory::FlightSeries>& flig
       if (kScaledChannel[c] && std::isfinite(ratio) && ratio > 0) rep->noise_ratio[c] = ratio;
     }
   } else {
-    rep->notes.push_back("update interval " + Fmt(dt, 1) + " s: the data's own noise level cannot be told from " +
-                         "their misfit at this spacing; the reference is the simulated flights' unscaled");
+    rep->notes.push_back({NoteCode::kNoiseLevelNotMeasured,
+                          "update interval " + Fmt(dt, 1) + " s: the data's own noise level cannot be told from " +
+                              "their misfit at this spacing; the reference is the simulated flights' unscaled"});
   }
   for (StepMisfit& m : *reference)
     for (int c = 0; c < kNumChannels; ++c) m.sq[c] *= rep->noise_ratio[c];
@@ -386,16 +387,20 @@ void SeparateTheBestTwo(HeldOf held_of, double score_needed, Passes passes, GapR
   if (family && family == FamilyOf(b)) {
     sep.family = family->name;
     sep.separated_by = family->separated_by;
-    rep->notes.push_back(versus + ": an effect of the '" + sep.family +
-                         "' family is there, these data do not say which (" + sep.first + " is named as " +
-                         (c[0].added_parameters < c[1].added_parameters ? "the one with fewer parameters"
-                                                                         : "the larger gain") +
-                         "); " + sep.separated_by + " would separate them");
+    rep->notes.push_back({NoteCode::kFamilyNotSeparated,
+                          versus + ": an effect of the '" + sep.family +
+                              "' family is there, these data do not say which (" + sep.first + " is named as " +
+                              (c[0].added_parameters < c[1].added_parameters ? "the one with fewer parameters"
+                                                                              : "the larger gain") +
+                              "); " + sep.separated_by + " would separate them",
+                          versus});
   } else {
-    rep->notes.push_back(versus + ": " + sep.first + " is named as " +
-                         (c[0].added_parameters < c[1].added_parameters ? "the one with fewer parameters"
-                                                                         : "the larger gain") +
-                         ", but " + sep.second + " is not excluded");
+    rep->notes.push_back({NoteCode::kRunnerUpNotExcluded,
+                          versus + ": " + sep.first + " is named as " +
+                              (c[0].added_parameters < c[1].added_parameters ? "the one with fewer parameters"
+                                                                              : "the larger gain") +
+                              ", but " + sep.second + " is not excluded",
+                          versus});
   }
 }
 
@@ -479,8 +484,9 @@ class DiagnosisRun {
     if (base_.summary.converged) return true;
     rep_.verdict_basis = VerdictBasis::kBaseFitFailed;
     rep_.verdict = {"none"};
-    rep_.notes.push_back("the base fit did not converge (cost " + Fmt(base_.summary.cost, 1) +
-                         "): no diagnosis is made; check the data (units, a climb the type can fly) before the gap");
+    rep_.notes.push_back({NoteCode::kBaseFitNotConverged,
+                          "the base fit did not converge (cost " + Fmt(base_.summary.cost, 1) +
+                              "): no diagnosis is made; check the data (units, a climb the type can fly) before the gap"});
     rep_.reference.per_step = rep_.gap_before = rep_.gap_after = rep_.gap_se = NAN;
     rep_.after = rep_.before;
     rep_.after_fit = base_.summary;
@@ -531,14 +537,16 @@ class DiagnosisRun {
       ScaleReferenceToDataNoise(flights_, base_.misfits, &ref_misfits_, &rep_);
       rep_.reference = Measure(ref_misfits_, static_cast<int>(n_reference));
     } else {
-      rep_.notes.push_back("no reference flight could be simulated from the fitted model (it cannot climb): "
-                           "the gap is not defined; candidates are still scored against the base model");
+      rep_.notes.push_back({NoteCode::kNoReferenceFlight,
+                            "no reference flight could be simulated from the fitted model (it cannot climb): "
+                            "the gap is not defined; candidates are still scored against the base model"});
       rep_.reference.per_step = NAN;
     }
     const size_t wanted = flights_.size() * o_.reference_per_flight;
     if (n_reference < wanted && n_reference > 0)
-      rep_.notes.push_back(std::to_string(wanted - n_reference) +
-                           " reference flight(s) could not be simulated and were left out");
+      rep_.notes.push_back({NoteCode::kReferenceFlightsMissing,
+                            std::to_string(wanted - n_reference) +
+                                " reference flight(s) could not be simulated and were left out"});
     // The gap and whether it is significant (block means, both sets).
     rep_.gap_before = rep_.before.per_step - rep_.reference.per_step;
     const auto [mb, sb] = BlockMean(base_.misfits);
@@ -683,10 +691,13 @@ class DiagnosisRun {
     std::stable_sort(rep_.candidates.begin(), rep_.candidates.end(), ranks_before);
     for (const Candidate& c : rep_.candidates)
       if (PassesTests(c) && !c.not_identifiable.empty()) {
-        rep_.unidentified.push_back(c.effect);
-        rep_.notes.push_back(c.effect + " passes the misfit tests (gain " + Fmt(c.cv_gain) +
-                             " per step held out) but is not named: " + c.not_identifiable +
-                             ". Something of its kind is in these flights (a per-flight error of the energy balance)");
+        rep_.unidentified.push_back(c.effects);
+        rep_.notes.push_back({NoteCode::kPassesButNotIdentifiable,
+                              c.effect + " passes the misfit tests (gain " + Fmt(c.cv_gain) +
+                                  " per step held out) but is not named: " + c.not_identifiable +
+                                  ". Something of its kind is in these flights (a per-flight error of the energy "
+                                  "balance)",
+                              c.effect});
       }
     SeparateTheBestTwo([&](const EffectSet& effects) -> const HeldOutMisfit& { return cache_.at(effects).held; },
                        score_needed_, [&](const Candidate& c) { return Passes(c); }, &rep_);
@@ -765,7 +776,8 @@ class DiagnosisRun {
   // checked against the candidates' fits. It never overrides a verdict of the misfit.
   void RunReferencePolarCheck() {
     rep_.reference_polar = CheckAgainstPublishedPolars(ac_, flights_, base_options_, o_, base_, rep_.candidates);
-    if (rep_.reference_polar.applied) rep_.notes.push_back("reference polar: " + rep_.reference_polar.note);
+    if (rep_.reference_polar.applied)
+      rep_.notes.push_back({NoteCode::kReferencePolar, "reference polar: " + rep_.reference_polar.note});
   }
 
   // With no verdict from the misfit, the candidate named on the reference polar, if any.
@@ -798,19 +810,24 @@ class DiagnosisRun {
     if (ref_misfits_.empty()) {
       // said when the reference was measured
     } else if (!std::isfinite(rep_.gap_se))
-      rep_.notes.push_back("too few steps (" + std::to_string(base_.misfits.size()) +
-                           ") to measure the noise of the gap: no effect can be diagnosed");
+      rep_.notes.push_back({NoteCode::kTooFewSteps, "too few steps (" + std::to_string(base_.misfits.size()) +
+                                                        ") to measure the noise of the gap: no effect can be diagnosed"});
     else if (!rep_.gap_significant && rep_.verdict_basis != VerdictBasis::kMisfit && !rep_.unidentified.empty())
-      rep_.notes.push_back("the gap against the reference is within its noise; no effect is named, but the candidate(s) "
-                           "above that are not identifiable improve the held-out fit");
+      rep_.notes.push_back({NoteCode::kGapWithinNoise,
+                            "the gap against the reference is within its noise; no effect is named, but the "
+                            "candidate(s) above that are not identifiable improve the held-out fit"});
     else if (!rep_.gap_significant && rep_.verdict_basis != VerdictBasis::kMisfit)
-      rep_.notes.push_back("the misfit is within the reference level's noise and no effect improves the held-out fit: "
-                           "the residuals are consistent with the base model");
+      rep_.notes.push_back({NoteCode::kGapWithinNoise,
+                            "the misfit is within the reference level's noise and no effect improves the held-out "
+                            "fit: the residuals are consistent with the base model"});
     else if (!rep_.gap_significant)
-      rep_.notes.push_back("the gap against the reference is within its noise, but the effect(s) improve the held-out "
-                           "fit of these flights");
+      rep_.notes.push_back({NoteCode::kGapWithinNoise,
+                            "the gap against the reference is within its noise, but the effect(s) improve the "
+                            "held-out fit of these flights"});
     if (flights_.size() < kMinCrossValidationFlights)
-      rep_.notes.push_back("fewer than 3 flights: candidates are scored in sample with a BIC penalty, not cross-validated");
+      rep_.notes.push_back({NoteCode::kInSampleScoring,
+                            "fewer than 3 flights: candidates are scored in sample with a BIC penalty, not "
+                            "cross-validated"});
   }
 
   // What each candidate not in the verdict shows: a held-out gain its
@@ -833,8 +850,10 @@ class DiagnosisRun {
       const std::string why = e->NoMarkReason();
       AddNote(&c, "no mark on the residuals: not identifiable from these data" + why);
       if (!c.prior_shifts.empty())
-        rep_.notes.push_back(c.effect + ": no mark on the residuals, but its parameter moves against its prior: " +
-                             c.prior_shifts);
+        rep_.notes.push_back({NoteCode::kMovesAgainstPrior,
+                              c.effect + ": no mark on the residuals, but its parameter moves against its prior: " +
+                                  c.prior_shifts,
+                              c.effect});
     }
   }
 

@@ -130,12 +130,17 @@ HoldoutResult Holdout(const aircraft::AircraftSpec& ac, const std::vector<trajec
     any_none = any_none || f.chosen.empty();
     all_same = all_same && f.chosen == res.folds.front().chosen;
   }
-  if (!all_same) res.notes.push_back("the training sets disagree on the verdict: the selection is not stable");
-  if (any_none && all_same) res.notes.push_back("no effect selected on any training set: nothing to carry to the withheld flights (shrink 0)");
+  if (!all_same)
+    res.notes.push_back({NoteCode::kSelectionUnstable, "the training sets disagree on the verdict: the selection is not stable"});
+  if (any_none && all_same)
+    res.notes.push_back({NoteCode::kNothingSelected,
+                         "no effect selected on any training set: nothing to carry to the withheld flights (shrink 0)"});
   if (std::any_of(res.folds.begin(), res.folds.end(), [](const HoldoutFold& f) { return !f.cross_validated; }))
-    res.notes.push_back("training sets of fewer than 3 flights: their effects were selected in sample (BIC penalty)");
+    res.notes.push_back({NoteCode::kInSampleTraining,
+                         "training sets of fewer than 3 flights: their effects were selected in sample (BIC penalty)"});
   if (!(res.gap_before > 0))
-    res.notes.push_back("no gap on the withheld flights against the training reference: shrink not defined (0)");
+    res.notes.push_back({NoteCode::kNoWithheldGap,
+                         "no gap on the withheld flights against the training reference: shrink not defined (0)"});
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

@@ -17,6 +17,14 @@ using internal::ToValidUtf8;  // every text from input goes through it into JSON
 
 json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
+// Each note as {"code", "message", "subject"}.
+json NotesJson(const std::vector<Note>& notes) {
+  json out = json::array();
+  for (const Note& n : notes)
+    out.push_back({{"code", ToString(n.code)}, {"message", ToValidUtf8(n.message)}, {"subject", ToValidUtf8(n.subject)}});
+  return out;
+}
+
 json MeasureJson(const GapMeasure& g) {
   json j;
   j["per_step"] = Num(g.per_step);
@@ -144,9 +152,10 @@ std::string GapJson(const GapReport& r) {
                                 {"separated", sep.separated},
                                 {"family", sep.family},
                                 {"separated_by", sep.separated_by}};
-  j["verdict"]["unidentified"] = r.unidentified;
+  j["verdict"]["unidentified"] = json::array();
+  for (const EffectSet& u : r.unidentified) j["verdict"]["unidentified"].push_back(ToString(u));
   j["verdict"]["shrink"] = Num(r.shrink);
-  j["verdict"]["notes"] = ToValidUtf8(r.notes);
+  j["verdict"]["notes"] = NotesJson(r.notes);
   j["verdict"]["score_threshold"] = Num(r.score_threshold);
   j["verdict"]["gain_threshold"] = Num(r.gain_threshold);
   json where = json::array();
@@ -201,7 +210,7 @@ std::string GapMarkdown(const GapReport& r, const std::vector<std::string>& plot
     s << "`" << r.separation.first << "` is named over the runner-up `" << r.separation.second
       << "` by a paired held-out score of " << F(r.separation.paired.score, 1) << " (gain " << F(r.separation.paired.gain)
       << " per step over " << r.separation.paired.pairs << " withheld blocks).\n\n";
-  for (const auto& n : r.notes) s << "- " << n << "\n";
+  for (const Note& n : r.notes) s << "- " << n.message << "\n";
   s << "\nBase fit: C_D0 " << F(r.base.cd0, 4) << ", e " << F(r.base.e) << ".\n\n";
   link("misfit_altitude.png", "misfit per step along altitude: data before and after the verdict, reference");
   s << "## Where the gap lies\n\nGroups holding more of the excess misfit than of the steps, most concentrated first.\n\n";
@@ -264,7 +273,7 @@ std::string HoldoutJson(const HoldoutResult& h) {
   j["shrink_se"] = Num(h.shrink_se);
   j["gain"] = Num(h.gain);
   j["gain_se"] = Num(h.gain_se);
-  j["notes"] = ToValidUtf8(h.notes);
+  j["notes"] = NotesJson(h.notes);
   json folds = json::array();
   for (const HoldoutFold& f : h.folds)
     folds.push_back({{"train", ToValidUtf8(f.train)}, {"test", ToValidUtf8(f.test)}, {"verdict", f.verdict}, {"cd0", Num(f.cd0)}, {"e", Num(f.e)},
@@ -289,7 +298,7 @@ std::string HoldoutMarkdown(const HoldoutResult& h) {
   s << "**Withheld gap** " << F(h.gap_before) << " -> " << F(h.gap_after) << ", shrink " << F(100 * h.shrink, 0)
     << " % ± " << F(100 * h.shrink_se, 0) << " % (jackknife over flights); misfit gain per step " << F(h.gain)
     << " ± " << F(h.gain_se) << ".\n\n";
-  for (const auto& n : h.notes) s << "- " << n << "\n";
+  for (const Note& n : h.notes) s << "- " << n.message << "\n";
   s << "\n| fold | training verdict | training C_D0, e | reference | withheld flight | gap before | gap after |\n"
        "|---|---|---|---|---|---|---|\n";
   for (const HoldoutFlight& w : h.withheld) {

@@ -80,7 +80,7 @@ bool DiagnoseType(std::ostream& out, std::ostream& err, const aircraft::Aircraft
   model::ModelOptions base = c.req.model;
   base.thrust_level = thrust.level;
   gap::GapReport r = gap::Diagnose(ac, flights, base, c.go);
-  r.notes.insert(r.notes.begin(), "base model: " + thrust.note);
+  r.notes.insert(r.notes.begin(), gap::Note{gap::NoteCode::kBaseModel, "base model: " + thrust.note});
   const bool converged = r.verdict_basis != gap::VerdictBasis::kBaseFitFailed;
   if (!converged)
     err << "ste_gap: type " << g.typecode << ": the base fit did not converge (cost " << r.base.cost

@@ -49,6 +49,7 @@
 #include "ste/aircraft/aircraft_db.h"
 #include "ste/gap/effects.h"
 #include "ste/gap/misfit.h"
+#include "ste/gap/note.h"
 #include "ste/gap/paired.h"
 #include "ste/gap/reference_polar.h"
 #include "ste/gap/set_fit.h"
@@ -169,8 +170,8 @@ struct GapReport {
   // Candidates that pass the misfit tests but are not identifiable
   // (Candidate::not_identifiable): something of their kind is in the data,
   // and they are not named.
-  std::vector<std::string> unidentified;
-  std::vector<std::string> notes;         // what could not be diagnosed and why
+  std::vector<EffectSet> unidentified;
+  std::vector<Note> notes;                // what could not be diagnosed and why
   std::vector<WhereEntry> where;
   std::vector<Candidate> candidates;      // single effects: passing ones by gain, then the rest by score
   std::vector<Candidate> combination;     // the greedy steps after the first

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "ste/gap/diagnose.h"
+#include "ste/gap/note.h"
 
 namespace ste::gap {
 
@@ -50,7 +51,7 @@ struct HoldoutResult {
   // shrink = 1 - max(0, after) / before (0 when before <= 0), its jackknife se
   // over flights; gain = misfit before - after per step, mean and se over flights.
   double gap_before = 0, gap_after = 0, shrink = 0, shrink_se = 0, gain = 0, gain_se = 0;
-  std::vector<std::string> notes;
+  std::vector<Note> notes;
   double seconds = 0;
 };
 

@@ -93,9 +93,7 @@ TEST(Diagnose, ABaseFitThatDidNotConvergeIsNotDiagnosed) {
   EXPECT_EQ(r.verdict[0], "none");
   EXPECT_TRUE(r.candidates.empty());
   EXPECT_TRUE(std::isnan(r.gap_before));
-  bool said = false;
-  for (const auto& n : r.notes) said |= n.find("did not converge") != std::string::npos;
-  EXPECT_TRUE(said);
+  EXPECT_TRUE(Contains(r.notes, NoteCode::kBaseFitNotConverged));
 }
 
 // Thrust 30 % above the model's maximum-climb level (real climbs need about 25 %) on a

@@ -16,7 +16,7 @@ TEST(GapReportUtf8, EveryInputTextIsValidInGapJson) {
   GapReport r;
   r.typecode = "A3\xFF" "19";
   r.flight_names = {kBad};
-  r.notes = {"note about " + kBad};
+  r.notes = {{NoteCode::kReferencePolar, "note about " + kBad, kBad}};
   WhereEntry w;
   w.dimension = "flight";
   w.range = kBad;
@@ -35,6 +35,9 @@ TEST(GapReportUtf8, EveryInputTextIsValidInGapJson) {
   EXPECT_EQ(j["where"][0]["range"], kShown);
   EXPECT_EQ(j["wind_check"][0]["file"], kShown);
   EXPECT_EQ(j["candidates"][0]["note"], "note about " + kShown);
+  EXPECT_EQ(j["verdict"]["notes"][0]["message"], "note about " + kShown);
+  EXPECT_EQ(j["verdict"]["notes"][0]["subject"], kShown);
+  EXPECT_EQ(j["verdict"]["notes"][0]["code"], "reference_polar");
 }
 
 TEST(GapReportUtf8, EveryInputTextIsValidInHoldoutJson) {
@@ -47,13 +50,14 @@ TEST(GapReportUtf8, EveryInputTextIsValidInHoldoutJson) {
   HoldoutFlight w;
   w.file = kBad;
   h.withheld = {w};
-  h.notes = {kBad};
+  h.notes = {{NoteCode::kSelectionUnstable, kBad}};
   nlohmann::json j;
   ASSERT_NO_THROW(j = nlohmann::json::parse(HoldoutJson(h)));
   EXPECT_EQ(j["folds"][0]["train"][0], kShown);
   EXPECT_EQ(j["folds"][0]["test"][0], kShown);
   EXPECT_EQ(j["withheld"][0]["file"], kShown);
-  EXPECT_EQ(j["notes"][0], kShown);
+  EXPECT_EQ(j["notes"][0]["message"], kShown);
+  EXPECT_EQ(j["notes"][0]["code"], "selection_unstable");
 }
 
 }  // namespace
