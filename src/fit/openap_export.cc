@@ -46,7 +46,7 @@ std::string OpenapDragPolarFileName(const std::string& typecode) {
 }
 
 std::string OpenapDragPolarYaml(const PhaseRow& row, const std::string& aircraft_name, const std::string& generator) {
-  const bool posterior = row.source == "posterior";
+  const bool posterior = row.source == EstimateSource::kPosterior;
   const std::string source = posterior ? "posterior mean" : "MAP, Laplace";
   std::string y;
   y += "# Clean drag polar of the " + row.typecode + " fitted by " + generator + " from " +

@@ -27,8 +27,17 @@ double GearDragIncrement(const aircraft::AircraftSpec& ac, double k_uc) {
   return wing_loading * k_uc * std::pow(ac.mtow_kg, -0.215);
 }
 
+const char* ToString(EstimateSource source) {
+  switch (source) {
+    case EstimateSource::kPosterior: return "posterior";
+    case EstimateSource::kMap: return "map";
+    case EstimateSource::kFailed: return "failed";
+  }
+  return "failed";
+}
+
 PhaseRow MakePhaseRow(const aircraft::AircraftSpec& ac, double cd0, double cd0_sd, double k, double k_sd, double e,
-                      double e_sd, int n_flights, const PhaseIncrements& inc, const std::string& source) {
+                      double e_sd, int n_flights, const PhaseIncrements& inc, EstimateSource source) {
   PhaseRow r;
   r.typecode = ac.typecode;
   r.n_flights = n_flights;
@@ -62,7 +71,7 @@ std::string PhaseTableCsv(const std::vector<PhaseRow>& rows) {
     return std::string(buf) + ",";
   };
   for (const auto& r : rows) {
-    s += CsvField(r.typecode) + "," + std::to_string(r.n_flights) + "," + CsvField(r.source) + ",";
+    s += CsvField(r.typecode) + "," + std::to_string(r.n_flights) + "," + CsvField(ToString(r.source)) + ",";
     for (double v : {r.cd0_clean, r.cd0_taxi, r.cd0_to, r.cd0_ic, r.cd0_ap, r.cd0_ld, r.k}) s += cell(v, "%.5f");
     s += cell(r.e, "%.4f") + cell(r.cd0_sd, "%.5f") + cell(r.k_sd, "%.5f") + cell(r.e_sd, "%.4f");
     for (double v : {r.gear_taxi, r.gear_to, r.gear_ld}) s += cell(v, "%.5f");
@@ -75,7 +84,7 @@ std::string PhaseTableJson(const std::vector<PhaseRow>& rows) {
   nlohmann::json list = nlohmann::json::array();
   auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   for (const auto& r : rows)
-    list.push_back({{"typecode", r.typecode}, {"n_flights", r.n_flights}, {"source", r.source},
+    list.push_back({{"typecode", r.typecode}, {"n_flights", r.n_flights}, {"source", ToString(r.source)},
                  {"cd0", {{"clean", num(r.cd0_clean)}, {"taxi", num(r.cd0_taxi)}, {"takeoff", num(r.cd0_to)},
                           {"initial_climb", num(r.cd0_ic)}, {"approach", num(r.cd0_ap)}, {"landing", num(r.cd0_ld)}}},
                  {"cd0_sd", num(r.cd0_sd)}, {"k", num(r.k)}, {"k_sd", num(r.k_sd)}, {"e", num(r.e)},

@@ -167,19 +167,27 @@ aircraft::AircraftSpec ResolveAircraft(const std::string& typecode, const FitReq
   return req.engine_name.empty() ? db.Find(typecode, req.engine_choice) : db.FindWithEngine(typecode, req.engine_name);
 }
 
+const char* ToString(FitRequest::ThrustSource source) {
+  switch (source) {
+    case FitRequest::ThrustSource::kCalibration: return "calibration";
+    case FitRequest::ThrustSource::kNone: return "none";
+    case FitRequest::ThrustSource::kPrior: return "prior";
+  }
+  return "calibration";
+}
+
 ThrustLevelChoice ChooseThrustLevel(const aircraft::AircraftSpec& ac, const FitRequest& req) {
   ThrustLevelChoice c;
+  c.source = req.thrust_source;
   auto level_text = [](const model::ThrustLevel& f) {
     return f.sampled() ? "f ~ LogNormal(log " + Fixed(f.mean, 3) + ", " + Fixed(f.log_sd, 3) + ")"
                        : "f = " + Fixed(f.mean, 3) + " (held)";
   };
   switch (req.thrust_source) {
     case FitRequest::ThrustSource::kNone:
-      c.source = "none";
       c.note = "thrust level: uncalibrated maximum-climb thrust, f = 1 (--thrust-calibration none)";
       return c;
     case FitRequest::ThrustSource::kPrior:
-      c.source = "prior";
       c.level = req.thrust_factor_prior;
       c.note = "thrust level " + level_text(c.level) + " as given (--thrust-factor-prior)";
       return c;
@@ -190,7 +198,6 @@ ThrustLevelChoice ChooseThrustLevel(const aircraft::AircraftSpec& ac, const FitR
   if (!r)
     throw std::invalid_argument("thrust calibration " + table.name() + " has no row for engine " + ac.engine.name +
                                 " and no default row (engine *)");
-  c.source = "calibration";
   c.table = table.name();
   c.record = *r;
   c.engine_matched = !r->is_default();
@@ -322,14 +329,14 @@ constexpr double kLowestPublishedCleanCd0 = aircraft::kPublishedCleanCd0Low;
 // level that no flight of this engine calibrated: the likely cause, named.
 std::string LowCd0ThrustWarning(const TypeFit& fit, const Posterior* posterior) {
   const double cd0 = HasDraws(posterior) ? posterior->cd0.mean : fit.map.cd0;
-  const bool uncalibrated = fit.thrust.source == "none" ||
-                            (fit.thrust.source == "calibration" && !fit.thrust.engine_matched);
+  const bool uncalibrated = fit.thrust.source == FitRequest::ThrustSource::kNone ||
+                            (fit.thrust.source == FitRequest::ThrustSource::kCalibration && !fit.thrust.engine_matched);
   if (!(cd0 < kLowestPublishedCleanCd0) || !uncalibrated) return "";
   // The evidence to quote: the built-in row with the most flights of known mass.
   const aircraft::ThrustCalibration* best = nullptr;
   for (const auto& r : aircraft::ThrustCalibrationTable::Builtin().records())
     if (r.flights > 0 && (!best || r.flights > best->flights)) best = &r;
-  const std::string where = fit.thrust.source == "none" ? std::string("--thrust-calibration none")
+  const std::string where = fit.thrust.source == FitRequest::ThrustSource::kNone ? std::string("--thrust-calibration none")
                                                         : "engine " + fit.aircraft.engine.name + ", which has no calibration";
   char buf[640];
   if (best)

@@ -54,7 +54,7 @@ void AddFlag(std::string* flags, const std::string& what, const Difference& d) {
 }
 
 std::string FinishFlags(std::string flags, const PolarComparison& c) {
-  if (c.source == "failed") flags = std::string("fit failed: no polar") + (flags.empty() ? "" : "; ") + flags;
+  if (c.source == EstimateSource::kFailed) flags = std::string("fit failed: no polar") + (flags.empty() ? "" : "; ") + flags;
   if (c.few_flights()) flags += std::string(flags.empty() ? "" : "; ") + "few flights";
   return flags;
 }
@@ -196,7 +196,7 @@ std::string PolarComparisonMarkdown(const std::vector<PolarComparison>& rows) {
     AddFlag(&flags, "k vs OpenAP", c.openap_k);
     AddFlag(&flags, "e vs paper", c.paper_e);
     AddFlag(&flags, "e vs OpenAP", c.openap_e);
-    s += "| " + c.typecode + " | " + std::to_string(c.n_flights) + " | " + c.source + " | " +
+    s += "| " + c.typecode + " | " + std::to_string(c.n_flights) + " | " + ToString(c.source) + " | " +
          FittedCell(c.paper_cd0[kClean], "%.4f") + " | " + ReferenceCell(c.paper_cd0[kClean], "%.4f", "%+.4f") +
          " | " + ReferenceCell(c.openap_cd0, "%.4f", "%+.4f") + " | " + FittedCell(c.paper_k, "%.4f") + " | " +
          ReferenceCell(c.paper_k, "%.4f", "%+.4f") + " | " + ReferenceCell(c.openap_k, "%.4f", "%+.4f") + " | " +
@@ -233,7 +233,7 @@ std::string PolarComparisonCsv(const std::vector<PolarComparison>& rows) {
       "few_flights\n";
   for (const auto& c : rows) {
     auto line = [&](const std::string& quantity, const char* reference, const Difference& d) {
-      s += CsvField(c.typecode) + "," + std::to_string(c.n_flights) + "," + CsvField(c.source) + "," + quantity +
+      s += CsvField(c.typecode) + "," + std::to_string(c.n_flights) + "," + CsvField(ToString(c.source)) + "," + quantity +
            "," + reference + "," + CsvNumber(d.fitted, "%.5f") + "," + CsvNumber(d.fitted_sd, "%.5f") + "," +
            CsvNumber(d.reference, "%.5f") + "," + CsvNumber(d.diff, "%.5f") + "," + CsvNumber(d.diff_sd, "%.3f") +
            "," + (d.beyond_flag_sd() ? "1" : "0") + "," + (c.few_flights() ? "1" : "0") + "\n";

@@ -230,11 +230,11 @@ std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const T
     for (double c : m.laplace.thrust_factor_mass_corr) j["map"]["thrust_factor_corr_mass"].push_back(Num(c));
   }
   const ThrustLevelChoice& tc = fit.thrust;
-  j["thrust_calibration"] = {{"source", tc.source},
+  j["thrust_calibration"] = {{"source", ToString(tc.source)},
                              {"factor_prior", {{"mean", tc.level.mean}, {"log_sd", tc.level.log_sd},
                                                {"sampled", fit.model.thrust_level_block >= 0}}},
                              {"note", ToValidUtf8(tc.note)}};
-  if (tc.source == "calibration") {
+  if (tc.source == FitRequest::ThrustSource::kCalibration) {
     const aircraft::ThrustCalibration& r = tc.record;
     j["thrust_calibration"]["table"] = ToValidUtf8(tc.table);
     j["thrust_calibration"]["engine_matched"] = tc.engine_matched;
@@ -335,9 +335,9 @@ std::string HumanSummary(const LoadResult& loaded, const TypeFit& fit, const Pos
   }
   if (m.thrust_factor_sampled)
     o << "  thrust factor f = " << pm(m.thrust_factor, m.laplace.thrust_factor_sd, "%.3f") << "   (T = f T_max; prior "
-      << fit.thrust.source << ")\n";
+      << ToString(fit.thrust.source) << ")\n";
   else
-    o << "  thrust factor f = " << Format("%.3f", m.thrust_factor) << "   (held; " << fit.thrust.source << ")\n";
+    o << "  thrust factor f = " << Format("%.3f", m.thrust_factor) << "   (held; " << ToString(fit.thrust.source) << ")\n";
   const std::vector<std::string> names = FlightNames(fit);
   for (size_t i = 0; i < fit.flight_indices.size(); ++i) {
     const auto& sd = m.laplace.flight_mass_sd_kg;

@@ -33,10 +33,11 @@ fit::PhaseRow DragPolarRow(const fit::TypeFit& tf, const fit::Posterior* post) {
   fit::PhaseRow row =
       post && post->draws_per_chain >= 4
           ? fit::MakePhaseRow(tf.aircraft, post->cd0.mean, post->cd0.sd, post->k.mean, post->k.sd, post->e.mean,
-                              post->e.sd, n_flights, {}, "posterior")
+                              post->e.sd, n_flights, {}, fit::EstimateSource::kPosterior)
       : tf.map.converged ? fit::MakePhaseRow(tf.aircraft, tf.map.cd0, tf.map.laplace.cd0_sd, tf.map.k,
-                                             tf.map.laplace.k_sd, tf.map.e, tf.map.laplace.e_sd, n_flights, {}, "map")
-                         : fit::MakePhaseRow(tf.aircraft, NAN, NAN, NAN, NAN, NAN, NAN, n_flights, {}, "failed");
+                                             tf.map.laplace.k_sd, tf.map.e, tf.map.laplace.e_sd, n_flights, {}, fit::EstimateSource::kMap)
+                         : fit::MakePhaseRow(tf.aircraft, NAN, NAN, NAN, NAN, NAN, NAN, n_flights, {},
+                                             fit::EstimateSource::kFailed);
   for (const auto& caveat : fit::PolarCaveats(tf, post))
     row.warning += (row.warning.empty() ? "" : "; ") + caveat;
   return row;
@@ -118,7 +119,7 @@ int WriteRunTables(std::ostream& out_text, std::ostream& err, const FitRun& p,
   if (!cli.export_openap.empty() && !phase_rows.empty()) {
     io::MakeDirectories(out ? out->Directory(cli.export_openap) : cli.export_openap);
     for (const auto& row : phase_rows) {
-      if (row.source == "failed") {
+      if (row.source == fit::EstimateSource::kFailed) {
         err << "ste_fit: type " << row.typecode << ": no OpenAP drag polar written: its fit failed\n";
         continue;
       }

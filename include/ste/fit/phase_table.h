@@ -25,10 +25,19 @@ struct PhaseIncrements {
 // Eq. 7: Delta C_D,gear = (W / S) K_uc m_max^-0.215 with W = MTOW g [N], S [m^2], m_max = MTOW [kg].
 double GearDragIncrement(const aircraft::AircraftSpec& ac, double k_uc);
 
+// Where a row's numbers come from.
+enum class EstimateSource {
+  kPosterior,  // the posterior means and sds
+  kMap,        // the MAP point with its Laplace sds
+  kFailed,     // a MAP that did not converge, unsampled: no numbers
+};
+// "posterior", "map", "failed", as written to the tables.
+const char* ToString(EstimateSource source);
+
 struct PhaseRow {
   std::string typecode;
   int n_flights = 0;
-  std::string source;  // "posterior", "map", or "failed" (a MAP that did not converge, unsampled: no numbers)
+  EstimateSource source = EstimateSource::kMap;
   double cd0_clean = 0, cd0_taxi = 0, cd0_to = 0, cd0_ic = 0, cd0_ap = 0, cd0_ld = 0;
   double cd0_sd = 0;  // the same for every phase
   double k = 0, k_sd = 0, e = 0, e_sd = 0;
@@ -39,7 +48,8 @@ struct PhaseRow {
 };
 
 PhaseRow MakePhaseRow(const aircraft::AircraftSpec& ac, double cd0, double cd0_sd, double k, double k_sd, double e,
-                      double e_sd, int n_flights, const PhaseIncrements& inc, const std::string& source = "map");
+                      double e_sd, int n_flights, const PhaseIncrements& inc,
+                      EstimateSource source = EstimateSource::kMap);
 
 // CSV columns: typecode, n_flights, source, cd0_clean, cd0_taxi, cd0_to, cd0_ic, cd0_ap, cd0_ld, k, e,
 // then cd0_sd, k_sd, e_sd, the gear increments and warning.

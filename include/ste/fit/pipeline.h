@@ -56,7 +56,7 @@ struct FitRequest {
   // With the calibration f is held at the record's factor unless
   // sample_calibrated_level: on climbs alone a free f follows the shape of the
   // thrust model's speed dependence rather than its level (docs/model.md).
-  enum class ThrustSource { kCalibration, kNone, kPrior };
+  enum class ThrustSource { kCalibration, kNone, kPrior };  // ToString: "calibration", "none", "prior"
   ThrustSource thrust_source = ThrustSource::kCalibration;
   bool sample_calibrated_level = false;
   const aircraft::ThrustCalibrationTable* thrust_calibration = nullptr;
@@ -66,11 +66,13 @@ struct FitRequest {
   }
 };
 
+const char* ToString(FitRequest::ThrustSource source);
+
 // Which thrust level a type's fit used and why (summary.json "thrust_calibration").
 struct ThrustLevelChoice {
-  std::string source;        // "calibration", "none", "prior"
-  std::string table;         // the calibration table's name (source "calibration")
-  aircraft::ThrustCalibration record;  // the row used (source "calibration")
+  FitRequest::ThrustSource source = FitRequest::ThrustSource::kCalibration;
+  std::string table;         // the calibration table's name (source kCalibration)
+  aircraft::ThrustCalibration record;  // the row used (source kCalibration)
   bool engine_matched = false;  // the engine has a row of its own (else the "*" row)
   model::ThrustLevel level;
   std::string note;          // one sentence for the assumptions and the output

@@ -69,7 +69,8 @@ struct Difference {
 Difference MakeDifference(double fitted, double fitted_sd, double reference);
 
 struct PolarComparison {
-  std::string typecode, source;
+  std::string typecode;
+  EstimateSource source = EstimateSource::kMap;
   int n_flights = 0;
   std::array<Difference, kPhaseCount> paper_cd0;  // every phase carries the clean C_D0's sd
   Difference paper_k, paper_e;

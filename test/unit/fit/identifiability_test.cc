@@ -16,6 +16,7 @@ namespace {
 // A fit whose MAP sits on the upper bound of e with a Laplace sd spanning the prior.
 TypeFit MapOnBound() {
   TypeFit fit;
+  fit.thrust.engine_matched = true;  // the engine's own calibrated level: no thrust-level caveat
   fit.model.options.UsePaperEPrior();  // flat on [0.85, 0.99]: prior sd 0.14 / sqrt(12)
   fit.model.options.cd0_prior_sd = 0.005;
   fit.map.e = 0.99;

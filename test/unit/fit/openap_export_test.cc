@@ -32,7 +32,7 @@ std::map<std::string, std::string> Entries(const std::string& yaml) {
   return out;
 }
 
-PhaseRow Row(const std::string& source) {
+PhaseRow Row(EstimateSource source) {
   PhaseRow r;
   r.typecode = "B738";
   r.n_flights = 3;
@@ -49,7 +49,7 @@ PhaseRow Row(const std::string& source) {
 TEST(OpenapExport, FileNameIsTheLowerCaseType) { EXPECT_EQ(OpenapDragPolarFileName("B738"), "b738.yml"); }
 
 TEST(OpenapExport, CarriesTheFittedValuesInOpenapsKeys) {
-  const std::string y = OpenapDragPolarYaml(Row("posterior"), "Boeing 737-800", "ste_fit test");
+  const std::string y = OpenapDragPolarYaml(Row(EstimateSource::kPosterior), "Boeing 737-800", "ste_fit test");
   const auto e = Entries(y);
   EXPECT_EQ(e.at("aircraft"), "Boeing 737-800");
   EXPECT_EQ(e.at("clean"), "");
@@ -60,13 +60,13 @@ TEST(OpenapExport, CarriesTheFittedValuesInOpenapsKeys) {
   EXPECT_NE(y.find("cd0:         0.021346   # posterior mean, sd 0.0012"), std::string::npos) << y;
   EXPECT_NE(y.find("# posterior mean, sd not available"), std::string::npos) << y;
   EXPECT_NE(y.find("from 3 flights"), std::string::npos) << y;
-  const std::string m = OpenapDragPolarYaml(Row("map"), "", "ste_fit test");
+  const std::string m = OpenapDragPolarYaml(Row(EstimateSource::kMap), "", "ste_fit test");
   EXPECT_EQ(Entries(m).at("aircraft"), "B738");
   EXPECT_NE(m.find("# MAP, Laplace, sd 0.0031"), std::string::npos) << m;
 }
 
 TEST(OpenapExport, QuotesANameThatIsNotAPlainScalar) {
-  const auto e = Entries(OpenapDragPolarYaml(Row("map"), "Test: \"jet\"", "g"));
+  const auto e = Entries(OpenapDragPolarYaml(Row(EstimateSource::kMap), "Test: \"jet\"", "g"));
   EXPECT_EQ(e.at("aircraft"), "\"Test: \\\"jet\\\"\"");
 }
 

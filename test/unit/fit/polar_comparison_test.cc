@@ -27,7 +27,7 @@ PhaseRow FittedA320(int n_flights = 4) {
   PhaseRow r;
   r.typecode = "A320";
   r.n_flights = n_flights;
-  r.source = "posterior";
+  r.source = EstimateSource::kPosterior;
   r.cd0_clean = 0.0190;
   r.cd0_taxi = 0.0500;
   r.cd0_to = 0.0740;

@@ -83,7 +83,7 @@ TEST(RegressionReal, CalibratedThrustGivesAPlausibleRecorderPolar) {
   const TypeFit f = FitFile("recorder/A320_qar2023_climb.csv", "kinematic", true,
                             FitRequest::ThrustSource::kCalibration);
   EXPECT_TRUE(f.map.converged);
-  EXPECT_EQ(f.thrust.source, "calibration");
+  EXPECT_EQ(f.thrust.source, FitRequest::ThrustSource::kCalibration);
   EXPECT_TRUE(f.thrust.engine_matched);
   EXPECT_GT(f.map.thrust_factor, 1.0);
   EXPECT_GE(f.map.cd0, 0.018);
