@@ -12,6 +12,7 @@ add_library(ste_fuzz_input STATIC
   ${PROJECT_SOURCE_DIR}/src/io/trajectory_csv.cc
   ${PROJECT_SOURCE_DIR}/src/io/input_stream.cc
   ${PROJECT_SOURCE_DIR}/src/io/manifest.cc
+  ${PROJECT_SOURCE_DIR}/src/trajectory/drop_counts.cc
   ${PROJECT_SOURCE_DIR}/src/trajectory/preprocess.cc
   ${PROJECT_SOURCE_DIR}/src/trajectory/smoothing.cc)
 target_compile_features(ste_fuzz_input PUBLIC cxx_std_17)
@@ -25,6 +26,7 @@ file(GLOB STE_FUZZ_EFFECT_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/mo
 add_library(ste_fuzz_writers STATIC
   ${PROJECT_SOURCE_DIR}/src/gap/report.cc
   ${PROJECT_SOURCE_DIR}/src/gap/effects.cc
+  ${PROJECT_SOURCE_DIR}/src/gap/note.cc
   ${PROJECT_SOURCE_DIR}/src/fit/phase_table.cc
   ${STE_FUZZ_EFFECT_SOURCES})
 target_compile_features(ste_fuzz_writers PUBLIC cxx_std_17)

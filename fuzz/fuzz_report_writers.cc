@@ -67,7 +67,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   ste::gap::GapReport r;
   r.typecode = text(2);
   r.flight_names = {text(0), text(3)};
-  r.notes = {text(4), text(5)};
+  r.notes = {{ste::gap::NoteCode::kReferencePolar, text(4), text(5)}};
   ste::gap::WhereEntry w;
   w.dimension = text(6);
   w.range = text(7);
@@ -89,13 +89,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 
   ste::gap::HoldoutResult h;
   h.typecode = text(2);
-  h.notes = {text(4)};
+  h.notes = {{ste::gap::NoteCode::kSelectionUnstable, text(4), text(8)}};
   CheckJson(ste::gap::HoldoutJson(h));
   Require(IsValidUtf8(ste::gap::HoldoutMarkdown(h)));
 
   ste::fit::PhaseRow row;
   row.typecode = text(2);
-  row.source = text(13);
+  row.source = static_cast<ste::fit::EstimateSource>(text(13).size() % 3);  // a code, not text
   row.warning = text(5);
   CheckJson(ste::fit::PhaseTableJson({row}));
   Require(IsValidUtf8(ste::fit::PhaseTableCsv({row})));
