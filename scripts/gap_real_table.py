@@ -75,6 +75,10 @@ def reference_polar(g):
     if not rp or not rp["applied"]:
         return "inside" if rp else "—"
     if not rp["candidate"]:
+        shift = rp.get("mass_shift")
+        if shift is not None:
+            return (f"{rp['base_cd0']:.4f}: no candidate; the base reaches "
+                    f"{rp['base_cd0_with_reference']:.4f} with the masses {100 * shift:+.1f} % ({rp['family']})")
         return f"{rp['base_cd0']:.4f}: no candidate"
     return (f"{rp['base_cd0']:.4f}: {rp['candidate']} "
             f"({rp['base_cd0_with_reference']:.4f} -> {rp['candidate_cd0_with_reference']:.4f})")

@@ -19,6 +19,31 @@ std::string Fmt(double v, int digits = 4) { return internal::Fixed(v, digits); }
 
 std::string Name(Effect e) { return ToString(e); }
 
+// A relative mass change the note calls a move of the masses rather than noise
+// of the refit (1 %: the masses' Laplace sd on one climb is 2-5 %).
+constexpr double kMassShiftWorthNaming = 0.01;
+
+void NoteMassAbsorption(const FitSummary& base, const FitSummary& base_with_reference, ReferencePolarCheck* r) {
+  if (!(base.mean_mass_kg > 0) || !(base_with_reference.mean_mass_kg > 0)) return;
+  if (OutsidePublishedCleanSpan(base_with_reference.cd0)) return;
+  const double shift = base_with_reference.mean_mass_kg / base.mean_mass_kg - 1;
+  // The polar moves in the direction a thrust level would move it only if the
+  // masses move the way that thrust level would: lower C_D0 with more thrust
+  // or less mass, so a C_D0 raised into the span takes the mass down.
+  const bool raised = base_with_reference.cd0 > base.cd0;
+  if (std::fabs(shift) < kMassShiftWorthNaming || (shift < 0) != raised) return;
+  r->mass_shift = shift;
+  r->family = model::kThrustAndMassFamily.name;
+  r->separated_by = model::kThrustAndMassFamily.separated_by;
+  r->note += "; the base model itself reaches C_D0 " + Fmt(base_with_reference.cd0) +
+             " under that prior by moving the masses " + (shift < 0 ? "down " : "up ") +
+             internal::Fixed(100 * std::fabs(shift), 1) + " % (cost +" +
+             internal::Fixed(base_with_reference.cost - base.cost, 2) +
+             "): in these data the thrust level and the masses trade (the '" + r->family +
+             "' family), so the polar is not identified against the mass; " + r->separated_by +
+             " would separate them";
+}
+
 }  // namespace
 
 bool OutsidePublishedCleanSpan(double cd0) {
@@ -92,6 +117,7 @@ ReferencePolarCheck CheckReferencePolar(const FitSummary& base, const FitSummary
   if (!best) {
     r.note += "; no candidate brings C_D0 inside that span and saves enough under the published prior on C_D0, " +
               prior + " (half the likelihood-ratio bound of its added parameters)";
+    NoteMassAbsorption(base, base_with_reference, &r);
     return r;
   }
   r.candidate = Name(best->effect);

@@ -141,6 +141,7 @@ std::string GapJson(const GapReport& r) {
                                      {"separated_by", rp.separated_by},
                                      {"candidate_cd0", Num(rp.candidate_cd0)},
                                      {"shrink", Num(rp.shrink)},
+                                     {"mass_shift", Num(rp.mass_shift)},
                                      {"note", ToValidUtf8(rp.note)}};
   const Separation& sep = r.separation;
   j["verdict"]["separation"] = {{"first", sep.first},

@@ -72,6 +72,11 @@ SetFit FitSet(const aircraft::AircraftSpec& ac, std::vector<trajectory::FlightSe
   out.x = r.x;
   s.misfit = Measure(out.misfits, static_cast<int>(m.flights.size()));
   out.flight_mass_kg = r.flight_mass_kg;
+  if (!r.flight_mass_kg.empty()) {
+    double sum = 0;
+    for (double kg : r.flight_mass_kg) sum += kg;
+    s.mean_mass_kg = sum / static_cast<double>(r.flight_mass_kg.size());
+  }
   out.globals["cd0"] = r.cd0;
   out.globals["e"] = r.e;
   for (int b : m.SharedEffectBlocks()) {

@@ -65,6 +65,11 @@ struct ReferencePolarCheck {
   std::string runner_up;
   bool separated = true;
   std::string family, separated_by;
+  // When no candidate qualifies but the base model itself reaches the span
+  // under the published prior by moving the masses: their relative change
+  // (mean fitted mass with the prior / without - 1), and family and
+  // separated_by name the thrust-and-mass family. NaN otherwise.
+  double mass_shift = NAN;
   // 1 - |log(C_D0 cand / median)| / |log(C_D0 base / median)|, both with the
   // published prior: how much nearer the published median the candidate lets
   // the polar sit (0 when not applied).

@@ -26,6 +26,7 @@ namespace ste::gap {
 
 struct FitSummary {
   double cd0 = 0, e = 0, cost = 0;
+  double mean_mass_kg = NAN;  // the flights' fitted masses, averaged (NaN: none fitted)
   GapMeasure misfit;
   std::map<std::string, double> parameters;      // fitted effect parameters (shared; per-flight means)
   std::map<std::string, double> parameter_sd;    // their Laplace sd where available

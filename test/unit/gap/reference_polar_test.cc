@@ -138,6 +138,44 @@ TEST(ReferencePolar, NamesNoneWhenNothingSavesCost) {
   EXPECT_TRUE(CheckReferencePolar(Fit(0.045), base_failed, {Make("thrust", 0.04, 0.022, 50.0)}).candidate.empty());
 }
 
+FitSummary FitWithMass(double cd0, double cost, double mean_mass_kg) {
+  FitSummary f = Fit(cd0, cost);
+  f.mean_mass_kg = mean_mass_kg;
+  return f;
+}
+
+// No candidate qualifies, but the base model reaches the span under the
+// published prior by taking the masses down: the check says the polar is not
+// identified against the mass and names the thrust-and-mass family.
+TEST(ReferencePolar, MassesThatAbsorbTheLowPolarAreNamedAsTheThrustMassTrade) {
+  const std::vector<ReferenceCandidate> none_saves = {Make("thrust", 0.010, 0.018, 101.0, 1.92)};
+  const ReferencePolarCheck r =
+      CheckReferencePolar(FitWithMass(0.010, 100.0, 60000), FitWithMass(0.018, 101.5, 55000), none_saves);
+  ASSERT_TRUE(r.applied);
+  EXPECT_TRUE(r.candidate.empty());
+  EXPECT_NEAR(r.mass_shift, 55000.0 / 60000.0 - 1, 1e-12);
+  EXPECT_EQ(r.family, model::kThrustAndMassFamily.name);
+  EXPECT_EQ(r.separated_by, model::kThrustAndMassFamily.separated_by);
+  EXPECT_NE(r.note.find("moving the masses down 8.3 % (cost +1.50)"), std::string::npos) << r.note;
+
+  // Not said when the masses stay (under 1 %), when they move the other way, when
+  // the base stays outside the span under the prior, or when no mass was fitted.
+  for (const auto& [with_ref, label] :
+       {std::pair{FitWithMass(0.018, 101.5, 59700), "masses stay"},
+        std::pair{FitWithMass(0.018, 101.5, 65000), "masses up as C_D0 goes up"},
+        std::pair{FitWithMass(0.011, 101.5, 55000), "still below the span"},
+        std::pair{Fit(0.018, 101.5), "no mass"}}) {
+    const ReferencePolarCheck q = CheckReferencePolar(FitWithMass(0.010, 100.0, 60000), with_ref, none_saves);
+    EXPECT_TRUE(std::isnan(q.mass_shift)) << label;
+    EXPECT_TRUE(q.family.empty()) << label;
+  }
+  // A candidate that qualifies is named as before, without the mass note.
+  const ReferencePolarCheck named = CheckReferencePolar(
+      FitWithMass(0.010, 100.0, 60000), FitWithMass(0.018, 101.5, 55000), {Make("thrust", 0.010, 0.022, 98.0, 1.92)});
+  EXPECT_EQ(named.candidate, "thrust");
+  EXPECT_TRUE(std::isnan(named.mass_shift));
+}
+
 // The published prior: the mean and sd of the 20 types of Table VIII
 // (data/reference/paper_table_viii.csv, column cd0_clean), replacing only the C_D0 prior.
 TEST(ReferencePolar, PublishedPriorReplacesOnlyTheCd0Prior) {
