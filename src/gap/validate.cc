@@ -197,8 +197,10 @@ std::string ValidationMarkdown(const ValidationResult& r) {
     }
     std::vector<double> shrink, before, after;
     int marked = 0, marked_ok = 0;
+    bool effect_free = false;  // the cases of this row simulate no effect
     for (const auto& c : r.cases)
       if (c.truth == truth) {
+        effect_free = c.truth_effects.empty();
         const bool m = c.leaves_mark || c.truth_effects.empty();
         marked += m;
         marked_ok += m && c.correct();
@@ -208,7 +210,7 @@ std::string ValidationMarkdown(const ValidationResult& r) {
       }
     char buf[160];
     std::snprintf(buf, sizeof buf, " %d/%d | %s | %d/%d | %.0f %% | %+.0f %% -> %+.0f %% |", ok, n,
-                  truth == "none" ? "—" : (std::to_string(marked) + "/" + std::to_string(n)).c_str(), marked_ok,
+                  effect_free ? "—" : (std::to_string(marked) + "/" + std::to_string(n)).c_str(), marked_ok,
                   marked, 100 * Median(shrink), 100 * Median(before), 100 * Median(after));
     s << buf << "\n";
   }
