@@ -52,6 +52,31 @@ add_test(NAME package.core_spawns_no_process
           $<TARGET_FILE:ste_plots> ${STE_COMPONENT_FILES})
 set_tests_properties(package.core_spawns_no_process PROPERTIES LABELS package)
 
+# The same at the level of symbols, with the symbol named when it fails, and
+# a wrong layering (model without io and mcmc) that must fail.
+set(base $<TARGET_FILE:ste_core_base>)
+set(io $<TARGET_FILE:ste_core_io>)
+set(mcmc $<TARGET_FILE:ste_core_mcmc>)
+set(model $<TARGET_FILE:ste_core_model>)
+set(fitlib $<TARGET_FILE:ste_core_fit>)
+set(simlib $<TARGET_FILE:ste_core_sim>)
+set(gaplib $<TARGET_FILE:ste_core_gap>)
+set(plotslib $<TARGET_FILE:ste_plots>)
+set(core ${base},${io},${mcmc},${model},${fitlib},${simlib},${gaplib})
+add_test(NAME package.component_symbols
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture/component_symbols_test.sh ${CMAKE_NM}
+          ${base}=
+          ${io}=${base}
+          ${mcmc}=${io},${base}
+          ${model}=${mcmc},${io},${base}
+          ${fitlib}=${model},${mcmc},${io},${base}
+          ${simlib}=${model},${mcmc},${io},${base}
+          ${gaplib}=${fitlib},${simlib},${model},${mcmc},${io},${base}
+          ${plotslib}=${core}
+          $<TARGET_FILE:ste_services>=${plotslib},${core}
+          -- ${model}=${base})
+set_tests_properties(package.component_symbols PROPERTIES LABELS package)
+
 # Each component of ste::ste links against the layers below it alone: a call up
 # a layer is an undefined reference and fails the build (cmake/SteHelpers.cmake).
 if(CMAKE_VERSION VERSION_GREATER_EQUAL 3.24)
