@@ -1,7 +1,8 @@
 // SegmentPhases: a synthetic whole flight with known phase boundaries (with the
 // spikes of ADS-B vertical rates), the rules that keep short spells from
 // splitting a phase, and two real whole flights against crossings found
-// independently when the samples were prepared (test/data/real/manifest.csv).
+// independently when the samples were prepared (test/data/real/manifest.csv,
+// data/README.md).
 #include "ste/trajectory/phases.h"
 
 #include <gtest/gtest.h>
@@ -139,6 +140,36 @@ TEST(SegmentPhases, RealWholeFlightsFindTheClimbWindow) {
   EXPECT_EQ(windows, 1) << Names(s);
   EXPECT_EQ(s.back().end, b744.time_s.size());
   for (size_t i = 1; i < s.size(); ++i) EXPECT_EQ(s[i].begin, s[i - 1].end);
+}
+
+// The A320 recorder flight, taxi to taxi at 1 Hz: its phases in the order it
+// flew them, the climb through 3,000-10,000 ft where the recorder's own
+// altitude crosses them (16:22:44-16:25:59 UTC, ../data/README.md), and one
+// cruise at 33,000 ft of more than an hour.
+TEST(SegmentPhases, TheRecorderFlightTaxiToTaxi) {
+  const RawTrajectory qar = io::ReadTrajectoryCsv(test::SourcePath("data/recorder/A320_qar2023_full.csv.gz"));
+  const std::vector<PhaseSegment> s = SegmentPhases(qar);
+  ASSERT_GE(s.size(), 9u) << Names(s);
+  EXPECT_EQ(s.front().phase, FlightPhase::kGround) << Names(s);
+  EXPECT_EQ(s.back().phase, FlightPhase::kGround) << Names(s);
+  int climbs = 0, cruises = 0, descents = 0;
+  for (const PhaseSegment& p : s) {
+    if (p.phase == FlightPhase::kClimb) {
+      ++climbs;
+      EXPECT_NEAR(p.start_s, 1680106964, 2);
+      EXPECT_NEAR(p.end_s, 1680107159, 2);
+    } else if (p.phase == FlightPhase::kCruise) {
+      ++cruises;
+      EXPECT_GT(p.duration_s(), 3600);
+      EXPECT_NEAR(p.altitude_start_m / kFoot_m, 33000, 100);
+    } else if (p.phase == FlightPhase::kDescent) {
+      ++descents;
+      EXPECT_NEAR(p.altitude_end_m / kFoot_m, 10000, 100);
+    }
+  }
+  EXPECT_EQ(climbs, 1) << Names(s);
+  EXPECT_EQ(cruises, 1) << Names(s);
+  EXPECT_EQ(descents, 1) << Names(s);
 }
 
 // The B738's day of experience flights (1 s rows, step climbs with level-offs):
