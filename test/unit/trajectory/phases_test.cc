@@ -1,6 +1,6 @@
 // SegmentPhases: a synthetic whole flight with known phase boundaries (with the
 // spikes of ADS-B vertical rates), the rules that keep short spells from
-// splitting a phase, and two real whole flights against crossings found
+// splitting a phase, and three real whole flights against crossings found
 // independently when the samples were prepared (test/data/real/manifest.csv,
 // data/README.md).
 #include "ste/trajectory/phases.h"
