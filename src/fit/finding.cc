@@ -67,10 +67,6 @@ Severity SeverityOf(FindingCode code) {
   return Severity::kWarning;
 }
 
-bool Contains(const std::vector<Finding>& findings, FindingCode code) {
-  return std::any_of(findings.begin(), findings.end(), [code](const Finding& f) { return f.code == code; });
-}
-
 std::vector<std::string> Messages(const std::vector<Finding>& findings) {
   std::vector<std::string> out;
   out.reserve(findings.size());

@@ -42,8 +42,8 @@ json FlightJson(const LoadResult& loaded, const TypeFit& fit, int local_index, c
   f["dropped_by_code"] = json::object();
   for (const auto& [reason, e] : s.dropped) {
     f["dropped"][ToValidUtf8(reason)] = e.count;
-    f["dropped_by_code"][trajectory::DropCodeName(e.code)] =
-        f["dropped_by_code"].value(trajectory::DropCodeName(e.code), 0) + e.count;
+    const char* code = trajectory::DropCodeName(e.code);
+    f["dropped_by_code"][code] = f["dropped_by_code"].value(code, 0) + e.count;
   }
   f["airspeed_source"] = trajectory::ToString(s.airspeed_source);
   f["icao24"] = ToValidUtf8(s.icao24);

@@ -1,7 +1,5 @@
 #include "ste/gap/note.h"
 
-#include <algorithm>
-
 namespace ste::gap {
 
 const char* ToString(NoteCode code) {
@@ -25,17 +23,6 @@ const char* ToString(NoteCode code) {
     case NoteCode::kNoWithheldGap: return "no_withheld_gap";
   }
   return "unknown";
-}
-
-bool Contains(const std::vector<Note>& notes, NoteCode code) {
-  return std::any_of(notes.begin(), notes.end(), [code](const Note& n) { return n.code == code; });
-}
-
-std::vector<std::string> Messages(const std::vector<Note>& notes) {
-  std::vector<std::string> out;
-  out.reserve(notes.size());
-  for (const Note& n : notes) out.push_back(n.message);
-  return out;
 }
 
 }  // namespace ste::gap

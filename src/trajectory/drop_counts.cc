@@ -30,10 +30,6 @@ void DropCounts::Add(DropCode code, const std::string& reason, int n) {
   it->second.count += n;
 }
 
-void DropCounts::Merge(const DropCounts& other) {
-  for (const auto& [reason, e] : other) Add(e.code, reason, e.count);
-}
-
 int DropCounts::Count(DropCode code) const {
   int n = 0;
   for (const auto& [reason, e] : by_reason_)
@@ -44,12 +40,6 @@ int DropCounts::Count(DropCode code) const {
 int DropCounts::CountOf(const std::string& reason) const {
   const auto it = by_reason_.find(reason);
   return it == by_reason_.end() ? 0 : it->second.count;
-}
-
-int DropCounts::Total() const {
-  int n = 0;
-  for (const auto& [reason, e] : by_reason_) n += e.count;
-  return n;
 }
 
 }  // namespace ste::trajectory

@@ -76,8 +76,7 @@ std::vector<Run> MergedRuns(const Smoothed& s, const PhaseOptions& o) {
     else runs.back().last = k;
   }
   auto duration = [&s](const Run& r) { return s.t[r.last] - s.t[r.first]; };
-  for (bool changed = true; changed && runs.size() > 1;) {
-    changed = false;
+  while (runs.size() > 1) {
     // The shortest run below the minimum goes first, so that a short spell
     // between two long runs of one motion reunites them.
     size_t shortest = runs.size();
@@ -94,7 +93,6 @@ std::vector<Run> MergedRuns(const Smoothed& s, const PhaseOptions& o) {
       else merged.push_back(r);
     }
     runs = std::move(merged);
-    changed = true;
   }
   return runs;
 }

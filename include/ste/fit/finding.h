@@ -6,6 +6,7 @@
 //   if (fit::Contains(map.warnings, fit::FindingCode::kEOnPriorBound)) ...
 #pragma once
 
+#include <algorithm>
 #include <map>
 #include <string>
 #include <vector>
@@ -59,7 +60,12 @@ struct Finding {
   Severity severity() const { return SeverityOf(code); }
 };
 
-bool Contains(const std::vector<Finding>& findings, FindingCode code);
+// Whether any of `items` has `code`: findings here, and every other list of
+// coded entries (gap::Note) through the same template.
+template <class Coded>
+bool Contains(const std::vector<Coded>& items, decltype(Coded::code) code) {
+  return std::any_of(items.begin(), items.end(), [code](const Coded& item) { return item.code == code; });
+}
 // The messages, in order.
 std::vector<std::string> Messages(const std::vector<Finding>& findings);
 

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "ste/fit/finding.h"
+
 namespace ste::gap {
 
 enum class NoteCode {
@@ -38,8 +40,6 @@ struct Note {
   std::string subject = "";  // the candidate ("wind+lag") or quantity it concerns; "" the diagnosis
 };
 
-bool Contains(const std::vector<Note>& notes, NoteCode code);
-// The messages, in order.
-std::vector<std::string> Messages(const std::vector<Note>& notes);
+using fit::Contains;  // Contains(notes, NoteCode::k...)
 
 }  // namespace ste::gap

@@ -49,15 +49,12 @@ class DropCounts {
 
   // Counts n more under `reason`, which keeps the code it was first counted with.
   void Add(DropCode code, const std::string& reason, int n = 1);
-  // Adds every count of `other`.
-  void Merge(const DropCounts& other);
 
   // The count under all reasons of `code`.
   int Count(DropCode code) const;
   // The count under `reason` (0 if none), and whether there is one.
   int CountOf(const std::string& reason) const;
   bool Has(const std::string& reason) const { return by_reason_.count(reason) > 0; }
-  int Total() const;
 
   bool empty() const { return by_reason_.empty(); }
   size_t size() const { return by_reason_.size(); }

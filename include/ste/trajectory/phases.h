@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "ste/trajectory/flight.h"
+#include "ste/units.h"
 
 namespace ste::trajectory {
 
@@ -54,12 +55,12 @@ enum class FlightPhase {
 const char* ToString(FlightPhase phase);
 
 struct PhaseOptions {
-  double min_airborne_groundspeed_mps = 60 * 0.514444;
+  double min_airborne_groundspeed_mps = 60 * units::kKnot_mps;
   double smoothing_half_window_s = 30;
-  double level_vertical_speed_mps = 250 * 0.00508;
+  double level_vertical_speed_mps = 250 * units::kFootPerMinute_mps;
   double min_phase_duration_s = 60;
-  double low_band_top_m = 3000 * 0.3048;
-  double high_band_bottom_m = 10000 * 0.3048;
+  double low_band_top_m = 3000 * units::kFoot_m;
+  double high_band_bottom_m = 10000 * units::kFoot_m;
   double cruise_altitude_fraction = 0.8;
   double min_cruise_duration_s = 300;
 };

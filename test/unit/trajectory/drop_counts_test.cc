@@ -24,18 +24,6 @@ TEST(DropCounts, CountsByReasonAndByCode) {
   EXPECT_EQ(d.Count(DropCode::kOutlier), 3);
   EXPECT_EQ(d.Count(DropCode::kMissingValue), 2);
   EXPECT_EQ(d.Count(DropCode::kGridGap), 0);
-  EXPECT_EQ(d.Total(), 5);
-}
-
-TEST(DropCounts, MergeAddsEveryCount) {
-  DropCounts a, b;
-  a.Add(DropCode::kDuplicateTimestamp, "duplicate timestamp");
-  b.Add(DropCode::kDuplicateTimestamp, "duplicate timestamp", 4);
-  b.Add(DropCode::kGridGap, "grid points in gaps > 30 s", 7);
-  a.Merge(b);
-  EXPECT_EQ(a.CountOf("duplicate timestamp"), 5);
-  EXPECT_EQ(a.Count(DropCode::kGridGap), 7);
-  EXPECT_EQ(a.Total(), 12);
 }
 
 TEST(DropCounts, EveryCodeHasItsOwnName) {
