@@ -44,6 +44,7 @@ struct CliOptions {
   std::string metric = mcmc::ToString(mcmc::SamplerOptions().metric);
   std::string integrator = mcmc::ToString(mcmc::SamplerOptions().integrator);
   unsigned long long max_file_mb = io::kDefaultMaxFileBytes >> 20;
+  std::string phases = "climb";
 };
 
 std::atomic<bool> g_stop{false};
@@ -129,6 +130,17 @@ void AddModelOptions(CLI::App& app, ParsedOptions* p) {
   app.add_option("--cd0-prior-sd", req.model.cd0_prior_sd, "Prior sd of C_D0")->capture_default_str();
   cli::AddEPriorOptions(app, &req.model, &p->e_prior_cli);
   app.add_option("--dT", req.model.dT_K, "ISA temperature deviation assumed without temperature data [K]")
+      ->capture_default_str();
+  app.add_option("--phases", cli.phases,
+                 "Phases of each flight to fit, comma-separated: climb (the 3,000-10,000 ft window), climb-high "
+                 "(above 10,000 ft to the top of climb), descent (above 10,000 ft, idle thrust), descent-low "
+                 "(10,000-3,000 ft, idle thrust). Other than climb alone, each file is cut into its phases and "
+                 "the segments of one flight share its mass (docs/model.md, \"Whole flights\")")
+      ->capture_default_str();
+  app.add_option("--idle-thrust-sd", req.model.idle_thrust.log_sd,
+                 "Prior sd of log f_idle, the idle descents' thrust level (T = f_idle x 7 % of take-off thrust); "
+                 "0 holds it at 1")
+      ->check(CLI::Range(0.0, 2.0))
       ->capture_default_str();
   app.add_option("--climb-floor", req.preprocess.climb_floor_ft, "Lower end of the climb window [ft]")
       ->capture_default_str();
@@ -218,6 +230,8 @@ std::string ApplyOptions(ParsedOptions* p, int* code) {
   if (!cli.mass_model.empty()) model::FromString(cli.mass_model, &req.model.mass_model);
   std::string why;
   if (!cli::ApplyEPriorOptions(p->e_prior_cli, &req.model, &why)) return why;
+  if (!fit::ParsePhases(cli.phases, &req.phases, &why)) return "--phases " + cli.phases + ": " + why;
+  if (req.whole_flight() && kind != model::ModelKind::kKinematic) return "--phases other than climb needs --model kinematic";
   req.model.sigma_cd = cli.sigma_cd;
   req.model.estimate_sigma_cd = cli.estimate_sigma_cd;
   req.model.fuel_burn = !cli.no_fuel_burn;

@@ -85,6 +85,8 @@ void ComputeLaplace(const model::SteModel& m, std::vector<double>& x, const MapO
   std::vector<std::pair<const double*, const double*>> pairs = {{polar, polar}};
   const double* level = m.thrust_level_block >= 0 ? x.data() + m.program.block(m.thrust_level_block).offset : nullptr;
   if (level) pairs.emplace_back(level, level), pairs.emplace_back(polar, level);
+  const double* idle = m.idle_level_block >= 0 ? x.data() + m.program.block(m.idle_level_block).offset : nullptr;
+  if (idle) pairs.emplace_back(idle, idle), pairs.emplace_back(polar, idle);
   for (const auto& lay : m.layout)
     if (lay.mass_block >= 0) {
       const double* mb = x.data() + m.program.block(lay.mass_block).offset;
@@ -127,6 +129,13 @@ void ComputeLaplace(const model::SteModel& m, std::vector<double>& x, const MapO
       cov.GetCovarianceBlock(mb, level, &c);
       L.thrust_factor_mass_corr[fi] = c / (L.flight_mass_sd_kg[fi] * L.thrust_factor_sd);
     }
+  }
+  if (idle) {
+    double vi, ci[2];
+    cov.GetCovarianceBlock(idle, idle, &vi);
+    cov.GetCovarianceBlock(polar, idle, ci);
+    L.idle_thrust_level_sd = vi >= 0 ? std::sqrt(vi) : NAN;
+    L.idle_thrust_level_cd0_corr = ci[0] / (L.cd0_sd * L.idle_thrust_level_sd);
   }
   if (!L.ok) L.message = "covariance of the polar is not positive";
 }
@@ -403,6 +412,8 @@ MapResult FitMap(model::SteModel& m, const MapOptions& o) {
   r.k = m.K(x.data());
   r.thrust_factor = m.ThrustLevel(x.data());
   r.thrust_factor_sampled = m.thrust_level_block >= 0;
+  if (m.has_idle_descent()) r.idle_thrust_level = m.IdleThrustLevel(x.data());
+  r.idle_thrust_level_sampled = m.idle_level_block >= 0;
   r.rms_delta_cd = RmsDeltaCd(m, x.data());
   for (size_t f = 0; f < m.flights.size(); ++f) r.flight_mass_kg.push_back(m.MeanMass(x.data(), static_cast<int>(f)));
   if (!s.usable)

@@ -14,6 +14,7 @@
 #include "ste/fit/posterior.h"
 #include "internal/text.h"
 #include "ste/io/manifest.h"
+#include "ste/io/trajectory_csv.h"
 #include "internal/threads.h"
 
 namespace ste::fit {
@@ -50,6 +51,69 @@ void SkipDuplicateClimbs(LoadResult* out) {
   }
 }
 
+// The requested phases of one whole-flight file, one input per segment, tied
+// by flight_key. A phase the file lacks, or a segment that cannot be
+// preprocessed, is a warning on the file's first series; the file fails only
+// when no segment is left. @throw io::DataError then.
+std::vector<FlightInput> PreprocessPhases(const trajectory::RawTrajectory& raw, trajectory::PreprocessOptions pre,
+                                          const FitRequest& req, const FlightInput& file,
+                                          const std::vector<std::string>& type_notes) {
+  std::vector<FlightInput> out;
+  std::vector<std::string> notes = type_notes, failures;
+  const std::vector<trajectory::PhaseSegment> segments = trajectory::SegmentPhases(raw, req.phase_options);
+  auto add = [&](trajectory::FlightPhase phase, const trajectory::PreprocessOptions& opts) {
+    FlightInput f = file;
+    f.phase = phase;
+    try {
+      f.series = trajectory::Preprocess(raw, opts);
+    } catch (const io::DataError& e) {
+      std::string why = e.what();  // without the file name, which the note's file carries
+      const std::string prefix = raw.file + ": ";
+      if (why.rfind(prefix, 0) == 0) why.erase(0, prefix.size());
+      failures.push_back("the " + std::string(trajectory::ToString(phase)) + " of " +
+                         io::FormatTimestamp(opts.segment_start_s) + " could not be used (" + why + ")");
+      return;
+    }
+    f.series.typecode = f.typecode;
+    f.series.phase = phase;
+    f.series.flight_key = file.file;
+    f.usable = true;
+    out.push_back(std::move(f));
+  };
+  // Every phase, the climb too, is taken from the segmentation: a level-off
+  // within 3,000-10,000 ft is flown at reduced thrust, not at maximum climb,
+  // so it ends one climb segment and the next climb starts a new one.
+  for (trajectory::FlightPhase phase : req.phases) {
+    int found = 0, short_ones = 0;
+    for (const trajectory::PhaseSegment& seg : segments) {
+      if (seg.phase != phase) continue;
+      if (seg.duration_s() < req.min_segment_s) {
+        ++short_ones;
+        continue;
+      }
+      trajectory::PreprocessOptions o = pre;
+      o.segment_start_s = seg.start_s;
+      o.segment_end_s = seg.end_s;
+      o.segment_name = trajectory::ToString(phase);
+      add(phase, o);
+      ++found;
+    }
+    if (found == 0)
+      failures.push_back(std::string("no ") + trajectory::ToString(phase) + " of at least " +
+                         std::to_string(static_cast<int>(req.min_segment_s)) + " s in the file" +
+                         (short_ones > 0 ? " (" + std::to_string(short_ones) + " shorter)" : std::string()));
+  }
+  if (out.empty()) {
+    std::string msg = "none of the requested phases could be used";
+    for (const std::string& n : failures) msg += "; " + n;
+    throw io::DataError(file.file, 0, 0, msg);
+  }
+  for (const std::string& why : failures) notes.push_back(why + ": the flight is fitted without it");
+  std::vector<std::string>& w = out.front().series.warnings;
+  w.insert(w.begin(), notes.begin(), notes.end());
+  return out;
+}
+
 }  // namespace
 
 LoadResult LoadFlights(const FitRequest& req) {
@@ -81,6 +145,12 @@ LoadResult LoadFlights(const FitRequest& req) {
       } catch (const std::exception&) {
       }
       const auto t_pre = Clock::now();
+      if (req.whole_flight()) {
+        std::vector<FlightInput> segments = PreprocessPhases(raw, pre, req, f, type_notes);
+        out.preprocess_seconds += Seconds(t_pre);
+        for (FlightInput& s : segments) out.flights.push_back(std::move(s));
+        continue;
+      }
       f.series = trajectory::Preprocess(raw, pre);
       f.series.warnings.insert(f.series.warnings.begin(), type_notes.begin(), type_notes.end());
       out.preprocess_seconds += Seconds(t_pre);
@@ -133,9 +203,10 @@ std::vector<TypeGroup> GroupByType(const LoadResult& loaded) {
   return out;
 }
 
-std::vector<std::string> FlightNames(const std::vector<std::string>& files) {
+std::vector<std::string> FlightNames(const std::vector<std::string>& files, const std::vector<std::string>& suffixes) {
   std::vector<std::string> stems;
-  for (const std::string& file : files) {
+  for (size_t i = 0; i < files.size(); ++i) {
+    const std::string& file = files[i];
     const size_t slash = file.find_last_of('/');
     std::string stem = slash == std::string::npos ? file : file.substr(slash + 1);
     for (const char* ending : {".csv.gz", ".csv", ".gz"}) {
@@ -146,6 +217,7 @@ std::vector<std::string> FlightNames(const std::vector<std::string>& files) {
         break;
       }
     }
+    if (i < suffixes.size()) stem += suffixes[i];
     stems.push_back(internal::ToValidUtf8(stem));  // names go into CSV, JSON and text outputs
   }
   std::map<std::string, int> count;
@@ -157,14 +229,44 @@ std::vector<std::string> FlightNames(const std::vector<std::string>& files) {
 }
 
 std::vector<std::string> FlightNames(const TypeFit& fit) {
-  std::vector<std::string> files;
-  for (const auto& f : fit.model.flights) files.push_back(f.file);
-  return FlightNames(files);
+  // A whole flight's series are named by file and phase ("<file>:descent"), so
+  // the stem repeats only where a flight has several segments of one phase.
+  std::vector<std::string> files, suffixes;
+  for (const auto& f : fit.model.flights) {
+    files.push_back(f.file);
+    suffixes.push_back(f.flight_key.empty() ? "" : std::string(":") + trajectory::ToString(f.phase));
+  }
+  return FlightNames(files, suffixes);
 }
 
 aircraft::AircraftSpec ResolveAircraft(const std::string& typecode, const FitRequest& req) {
   const auto& db = req.database();
   return req.engine_name.empty() ? db.Find(typecode, req.engine_choice) : db.FindWithEngine(typecode, req.engine_name);
+}
+
+bool ParsePhases(const std::string& text, std::vector<trajectory::FlightPhase>* phases, std::string* why) {
+  using trajectory::FlightPhase;
+  std::vector<FlightPhase> out;
+  size_t begin = 0;
+  while (begin <= text.size()) {
+    const size_t comma = std::min(text.find(',', begin), text.size());
+    const std::string name = text.substr(begin, comma - begin);
+    begin = comma + 1;
+    FlightPhase p;
+    if (!trajectory::FromString(name, &p) ||
+        !(p == FlightPhase::kClimb || p == FlightPhase::kClimbHigh || p == FlightPhase::kDescent ||
+          p == FlightPhase::kDescentLow)) {
+      *why = "'" + name + "' is not a phase with a thrust model (climb, climb-high, descent, descent-low)";
+      return false;
+    }
+    if (std::find(out.begin(), out.end(), p) != out.end()) {
+      *why = "'" + name + "' is named twice";
+      return false;
+    }
+    out.push_back(p);
+  }
+  *phases = std::move(out);
+  return true;
 }
 
 const char* ToString(FitRequest::ThrustSource source) {
@@ -240,6 +342,15 @@ TypeFit FitType(const LoadResult& loaded, const TypeGroup& group, const FitReque
     tf.assumptions.push_back("no temperature data: ISA temperature with deviation " + Fixed(req.model.dT_K, 1) + " K");
   if (req.model.kind == model::ModelKind::kKinematic && req.model.fuel_burn)
     tf.assumptions.push_back("fuel burn from the engine's ICAO climb-out fuel flow scaled by available thrust");
+  if (tf.model.has_idle_descent())
+    tf.assumptions.push_back("descents at idle thrust: f_idle x " + Fixed(100 * physics::TurbofanThrust::kIdleFraction, 0) +
+                             " % of the take-off formula, log f_idle ~ Normal(" + Fixed(std::log(mo.idle_thrust.mean), 2) +
+                             ", " + Fixed(mo.idle_thrust.log_sd, 2) + ")");
+  if (req.whole_flight()) {
+    tf.assumptions.push_back("whole flights: the series of one flight share its mass, less the fuel burned between "
+                             "them (+-" + Fixed(100 * mo.segment_burn.rel_sd, 0) + " %)");
+    tf.phase_sets = FitPhaseSets(tf, req);
+  }
   return tf;
 }
 

@@ -225,6 +225,8 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
     }
   const int level_at = m.thrust_level_block >= 0 ? m.program.block(m.thrust_level_block).offset : -1;
   if (level_at >= 0) p.names.push_back("thrust_factor");
+  const int idle_at = m.idle_level_block >= 0 ? m.program.block(m.idle_level_block).offset : -1;
+  if (idle_at >= 0) p.names.push_back("idle_thrust_level");
 
   std::unique_ptr<model::LaplacePreconditioned> pre;
   // Only these quantities are kept per draw, on their natural scale: the
@@ -241,6 +243,7 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
     for (int f = 0; f < nf; ++f) (*out)[j++] = m.MeanMass(x.data(), f);
     for (int at : step_mass_at) (*out)[j++] = x[at];
     if (level_at >= 0) (*out)[j++] = x[level_at];
+    if (idle_at >= 0) (*out)[j++] = x[idle_at];
   };
   if (reparameterise) {
     pre = std::make_unique<model::LaplacePreconditioned>(target, u0);
@@ -282,7 +285,7 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
   for (int f = 0; f < nf; ++f) p.flight_mass.push_back(summarize(3 + f));
   for (size_t s = 0; s < step_mass_at.size(); ++s) p.step_mass.push_back(summarize(3 + nf + static_cast<int>(s)));
   if (level_at >= 0) {
-    const int j = static_cast<int>(p.names.size()) - 1;
+    const int j = static_cast<int>(p.names.size()) - 1 - (idle_at >= 0);
     p.has_thrust_factor = true;
     p.thrust_factor = summarize(j);
     if (n >= 4) {
@@ -292,6 +295,12 @@ Posterior SamplePosterior(const model::SteModel& m_in, const MapResult& map, con
     }
   }
 
+  if (idle_at >= 0) {
+    const int j = static_cast<int>(p.names.size()) - 1;
+    p.has_idle_thrust_level = true;
+    p.idle_thrust_level = summarize(j);
+    if (n >= 4) p.idle_thrust_level_cd0_corr = Correlation(Column(p.values, j, n), Column(p.values, 0, n));
+  }
   AddWarnings(m, options.max_depth, &p);
   p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return p;

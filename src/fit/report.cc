@@ -46,6 +46,10 @@ json FlightJson(const LoadResult& loaded, const TypeFit& fit, int local_index, c
     f["dropped_by_code"][code] = f["dropped_by_code"].value(code, 0) + e.count;
   }
   f["airspeed_source"] = trajectory::ToString(s.airspeed_source);
+  f["phase"] = trajectory::ToString(s.phase);
+  const model::FlightLayout& lay = fit.model.layout[local_index];
+  if (lay.tie_to >= 0)
+    f["mass_tie"] = {{"to_index", lay.tie_to + 1}, {"burn_kg", lay.tie_burn_kg}, {"burn_sd_kg", lay.tie_burn_sd_kg}};
   f["icao24"] = ToValidUtf8(s.icao24);
   f["callsign"] = ToValidUtf8(s.callsign);
   f["start_epoch_s"] = s.t0_epoch_s;
@@ -109,6 +113,10 @@ json PosteriorJson(const Posterior& p, const mcmc::SamplerOptions& o) {
     j["thrust_factor"]["corr_cd0"] = Num(p.thrust_factor_cd0_corr);
     j["thrust_factor"]["corr_mass"] = json::array();
     for (double c : p.thrust_factor_mass_corr) j["thrust_factor"]["corr_mass"].push_back(Num(c));
+  }
+  if (p.has_idle_thrust_level) {
+    j["idle_thrust_level"] = SummaryJsonOf(p.idle_thrust_level);
+    j["idle_thrust_level"]["corr_cd0"] = Num(p.idle_thrust_level_cd0_corr);
   }
   j["draws_per_chain"] = p.draws_per_chain;
   j["draws_completed_per_chain"] = p.draws_completed;
@@ -229,6 +237,34 @@ std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const T
     j["map"]["thrust_factor_corr_mass"] = json::array();
     for (double c : m.laplace.thrust_factor_mass_corr) j["map"]["thrust_factor_corr_mass"].push_back(Num(c));
   }
+  if (fit.model.has_idle_descent()) {
+    const model::IdleThrustLevel& il = fit.model.options.idle_thrust;
+    j["map"]["idle_thrust_level"] = Num(m.idle_thrust_level);
+    if (m.idle_thrust_level_sampled) {
+      j["map"]["idle_thrust_level_sd"] = Num(m.laplace.idle_thrust_level_sd);
+      j["map"]["idle_thrust_level_corr_cd0"] = Num(m.laplace.idle_thrust_level_cd0_corr);
+    }
+    j["idle_thrust"] = {{"prior", {{"mean", il.mean}, {"log_sd", il.log_sd}, {"lower", il.lower}, {"upper", il.upper},
+                                   {"sampled", m.idle_thrust_level_sampled}}},
+                        {"fraction_of_takeoff", physics::TurbofanThrust::kIdleFraction}};
+  }
+  if (!fit.phase_sets.empty()) {
+    j["phase_sets"] = json::array();
+    for (const PhaseSetFit& s : fit.phase_sets) {
+      json phases = json::array();
+      for (trajectory::FlightPhase p : s.phases) phases.push_back(trajectory::ToString(p));
+      j["phase_sets"].push_back({{"phases", phases}, {"series", s.series}, {"steps", s.steps},
+                                 {"converged", s.converged}, {"cd0", Num(s.cd0)}, {"cd0_sd", Num(s.cd0_sd)},
+                                 {"e", Num(s.e)}, {"e_sd", Num(s.e_sd)}, {"e_on_prior_bound", s.e_on_prior_bound},
+                                 {"cd0_contraction", Num(s.cd0_contraction)}, {"e_contraction", Num(s.e_contraction)},
+                                 {"thrust_factor", Num(s.thrust_factor)}, {"idle_thrust_level", Num(s.idle_thrust_level)},
+                                 {"mean_mass_kg", Num(s.mean_mass_kg)}, {"note", ToValidUtf8(s.note)}});
+    }
+    const PhaseAgreement a = ComparePhases(fit.phase_sets);
+    j["phase_agreement"] = {{"available", a.available}, {"first", a.first}, {"second", a.second},
+                            {"cd0_z", Num(a.cd0_z)}, {"e_z", Num(a.e_z)}, {"agree", a.agree},
+                            {"note", ToValidUtf8(a.note)}};
+  }
   const ThrustLevelChoice& tc = fit.thrust;
   j["thrust_calibration"] = {{"source", ToString(tc.source)},
                              {"factor_prior", {{"mean", tc.level.mean}, {"log_sd", tc.level.log_sd},
@@ -338,6 +374,10 @@ std::string HumanSummary(const LoadResult& loaded, const TypeFit& fit, const Pos
       << ToString(fit.thrust.source) << ")\n";
   else
     o << "  thrust factor f = " << Format("%.3f", m.thrust_factor) << "   (held; " << ToString(fit.thrust.source) << ")\n";
+  if (fit.model.has_idle_descent())
+    o << "  idle thrust level = " << pm(m.idle_thrust_level, m.laplace.idle_thrust_level_sd, "%.3f")
+      << "   (T = level x " << Format("%.2f", physics::TurbofanThrust::kIdleFraction) << " T_takeoff in descents"
+      << (m.idle_thrust_level_sampled ? "" : "; held") << ")\n";
   const std::vector<std::string> names = FlightNames(fit);
   for (size_t i = 0; i < fit.flight_indices.size(); ++i) {
     const auto& sd = m.laplace.flight_mass_sd_kg;
@@ -355,6 +395,7 @@ std::string HumanSummary(const LoadResult& loaded, const TypeFit& fit, const Pos
     o << "    k    = " << q(post->k, "%.4f") << "\n";
     o << "    e    = " << q(post->e, "%.3f") << "\n";
     if (post->has_thrust_factor) o << "    f    = " << q(post->thrust_factor, "%.3f") << "\n";
+    if (post->has_idle_thrust_level) o << "    idle = " << q(post->idle_thrust_level, "%.3f") << "\n";
     for (size_t i = 0; i < post->flight_mass.size(); ++i)
       o << "    mass " << (i < names.size() ? names[i] : std::to_string(i + 1)) << " = "
         << q(post->flight_mass[i], "%.0f", " kg") << "\n";
@@ -362,6 +403,19 @@ std::string HumanSummary(const LoadResult& loaded, const TypeFit& fit, const Pos
     for (const auto& c : post->chains) div += c.divergences;
     o << "    " << div << " divergences, sampling " << Format("%.2f", post->seconds) << " s\n";
     for (const auto& w : post->warnings) o << "  warning: " << w.message << "\n";
+  }
+  if (!fit.phase_sets.empty()) {
+    o << "  by phase (MAP +- Laplace sd; contraction of the prior of e):\n";
+    for (const PhaseSetFit& s : fit.phase_sets) {
+      std::string name;
+      for (trajectory::FlightPhase p : s.phases) name += (name.empty() ? "" : "+") + std::string(trajectory::ToString(p));
+      name.resize(std::max<size_t>(name.size(), 22), ' ');
+      o << "    " << name << " C_D0 " << pm(s.cd0, s.cd0_sd, "%.4f") << "  e "
+        << pm(s.e, s.e_sd, "%.3f") << (s.e_on_prior_bound ? " (bound)" : "") << "  contraction "
+        << Format("%.2f", s.e_contraction) << "  (" << s.series << " series, " << s.steps << " steps)\n";
+    }
+    const PhaseAgreement a = ComparePhases(fit.phase_sets);
+    if (a.available) o << "  " << a.note << "\n";
   }
   o << "  " << AssessIdentifiability(fit, post).verdict << "\n";
   for (const auto& w : MapWarnings(fit, post)) o << "  warning: " << w.message << "\n";

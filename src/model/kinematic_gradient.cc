@@ -19,6 +19,7 @@ std::unique_ptr<KinematicFusedGradient> KinematicFusedGradient::Create(const Ste
     for (int b : shared) g->effect_shared_.push_back(m.program.block(b).offset);
   g->cd0_ = m.program.block(m.polar_block).offset;
   g->level_ = m.thrust_level_block >= 0 ? m.program.block(m.thrust_level_block).offset : -1;
+  g->idle_level_ = m.idle_level_block >= 0 ? m.program.block(m.idle_level_block).offset : -1;
   g->inv_sigma_h_ = 1.0 / o.obs_sigma_h_m;
   g->inv_sigma_v_ = 1.0 / o.obs_sigma_v_mps;
   g->inv_sigma_vs_ = 1.0 / o.obs_sigma_vs_mps;
@@ -28,6 +29,9 @@ std::unique_ptr<KinematicFusedGradient> KinematicFusedGradient::Create(const Ste
     const FlightLayout& lay = m.layout[fi];
     Flight fl;
     fl.mass = m.program.block(lay.mass_block).offset;
+    const int level_block = m.LevelBlockOf(static_cast<int>(fi));
+    fl.level = level_block >= 0 ? m.program.block(level_block).offset : -1;
+    fl.level_sum = level_block >= 0 && level_block == m.idle_level_block ? 3 : 2;
     fl.inv_2dt = 0.5 / f.dt_s;
     const double sqrt_dt = std::sqrt(f.dt_s);
     fl.w_h = 1.0 / (f.dt_s * o.vaccel_walk_sd_mps2 * sqrt_dt);
@@ -59,7 +63,7 @@ std::unique_ptr<KinematicFusedGradient> KinematicFusedGradient::Create(const Ste
       } else if (interior) {
         const bool tau_observed = !f.temperature_obs_K.empty() && std::isfinite(f.temperature_obs_K[t]);
         s.drag = static_cast<int>(g->drag_.size());
-        g->drag_.emplace_back(m.context, o.sigma_cd, f.dt_s, lay.burned_kg[t],
+        g->drag_.emplace_back(m.ContextOf(static_cast<int>(fi)), o.sigma_cd, f.dt_s, lay.burned_kg[t],
                               tau_observed ? f.temperature_obs_K[t] : -1.0, o.dT_K, WindAcceleration(f, t),
                               RollLoadFactor(f, t));
       }
@@ -122,11 +126,11 @@ bool KinematicFusedGradient::AccumulateChunk(const double* x, const Chunk& c, Ch
   using J8 = ceres::Jet<double, 8>;
   double sum = 0.0;  // sum of r^2
   const double cd0 = x[cd0_], e = x[cd0_ + 1];
-  const double level = level_ >= 0 ? x[level_] : 1.0;
-  const J8 level_jet = level_ >= 0 ? J8(level, 7) : J8(1.0);
   for (int fi = c.first; fi < c.last; ++fi) {
     const Flight& fl = flights_[fi];
     const double mass = x[fl.mass];
+    const double level = fl.level >= 0 ? x[fl.level] : 1.0;
+    const J8 level_jet = fl.level >= 0 ? J8(level, 7) : J8(1.0);
     const size_t n = fl.steps.size();
     for (size_t t = 0; t < n; ++t) {
       const Step& s = fl.steps[t];
@@ -187,7 +191,7 @@ bool KinematicFusedGradient::AccumulateChunk(const double* x, const Chunk& c, Ch
         sum += r.a * r.a;
         g_polar[0] += r.a * r.v[0];
         g_polar[1] += r.a * r.v[1];
-        g_polar[2] += r.a * r.v[7];
+        g_polar[fl.level_sum] += r.a * r.v[7];
         grad[fl.mass] += r.a * r.v[2];
         grad[s.state] += r.a * r.v[3];
         grad[s.state + 1] += r.a * r.v[4];
@@ -224,7 +228,7 @@ bool KinematicFusedGradient::CostAndGradient(const double* x, double* cost, doub
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (threads_ > 1 && nc > 1)
 #endif
   for (int k = 0; k < nc; ++k) p[k].ok = AccumulateChunk(x, chunks_[k], &p[k], grad);
-  double sum = 0.0, g_cd0 = 0.0, g_e = 0.0, g_level = 0.0;
+  double sum = 0.0, g_cd0 = 0.0, g_e = 0.0, g_level = 0.0, g_idle = 0.0;
   std::vector<double> g_effects(effect_shared_.size(), 0.0);
   for (const ChunkSums& c : part) {
     if (!c.ok) return false;
@@ -232,12 +236,14 @@ bool KinematicFusedGradient::CostAndGradient(const double* x, double* cost, doub
     g_cd0 += c.g_polar[0];
     g_e += c.g_polar[1];
     g_level += c.g_polar[2];
+    g_idle += c.g_polar[3];
     for (size_t j = 0; j < g_effects.size(); ++j) g_effects[j] += c.g_effects[j];
   }
   if (grad) {
     grad[cd0_] += g_cd0;
     grad[cd0_ + 1] += g_e;
     if (level_ >= 0) grad[level_] += g_level;  // effect steps carry the level in g_effects instead
+    if (idle_level_ >= 0) grad[idle_level_] += g_idle;
     for (size_t j = 0; j < g_effects.size(); ++j) grad[effect_shared_[j]] += g_effects[j];
   }
   *cost = 0.5 * sum;

@@ -90,6 +90,14 @@ bool ModelOptions::Validate(std::string* why) const {
     return fail("the thrust level's mean must lie within its bounds, 0 < lower < upper");
   if (!(std::isfinite(f.log_sd) && f.log_sd >= 0 && f.log_sd <= 1))
     return fail("the thrust level's prior sd of log f must be in [0, 1] (0: held at its mean)");
+  const IdleThrustLevel& idle = idle_thrust;
+  if (!(positive(idle.mean) && idle.lower > 0 && idle.lower < idle.upper && std::isfinite(idle.upper) &&
+        idle.mean >= idle.lower && idle.mean <= idle.upper))
+    return fail("the idle thrust level's mean must lie within its bounds, 0 < lower < upper");
+  if (!(std::isfinite(idle.log_sd) && idle.log_sd >= 0 && idle.log_sd <= 2))
+    return fail("the idle thrust level's prior sd of log f must be in [0, 2] (0: held at its mean)");
+  if (!(segment_burn.rel_sd > 0 && segment_burn.rel_sd <= 1 && positive(segment_burn.min_sd_kg)))
+    return fail("the segment burn's relative sd must be in (0, 1] and its minimum sd positive");
   if (effects.any() && (kind != ModelKind::kKinematic || mass_model == MassModel::kTied))
     return fail("effect terms extend the kinematic model with per-flight masses only");
   return true;

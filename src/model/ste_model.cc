@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <map>
 #include <stdexcept>
 #include <string>
 
@@ -26,8 +27,10 @@ std::vector<double> FuelBurned(const aircraft::AircraftSpec& ac, const AeroConte
   const double ff_ref = ac.engine.fuel_flow_climb_kg_s;
   if (!enabled || ff_ref <= 0) return burned;
   const double f85 = 0.85 * ac.engine.max_thrust_N * ac.n_engines;
+  const bool idle = ctx.regime == ThrustRegime::kIdle;
   auto flow = [&](size_t t) {
-    const double thrust = ctx.thrust.Climb(f.tas_mps[t], f.altitude_m[t], f.vs_mps[t], 0.0);
+    const double thrust = idle ? ctx.thrust.DescentIdle(f.tas_mps[t], f.altitude_m[t], 0.0)
+                               : ctx.thrust.Climb(f.tas_mps[t], f.altitude_m[t], f.vs_mps[t], 0.0);
     return ac.n_engines * ff_ref * level * thrust / f85;
   };
   for (size_t t = 1; t < f.size(); ++t) burned[t] = burned[t - 1] + 0.5 * (flow(t - 1) + flow(t)) * f.dt_s;
@@ -55,7 +58,14 @@ std::vector<double> Temperatures(const trajectory::FlightSeries& f, double dT_K)
   return tau;
 }
 
-void CheckFlight(const trajectory::FlightSeries& f) {
+void CheckFlight(const SteModel& m, const trajectory::FlightSeries& f) {
+  const ThrustRegime regime = RegimeOf(f);  // throws for a phase without a thrust model
+  if (regime == ThrustRegime::kIdle && m.options.kind != ModelKind::kKinematic)
+    throw std::invalid_argument("BuildSteModel: the " + std::string(trajectory::ToString(f.phase)) + " of '" + f.file +
+                                "' needs the kinematic model (the paper's model has climbs only)");
+  if (regime == ThrustRegime::kIdle && m.options.effects.any())
+    throw std::invalid_argument("BuildSteModel: candidate effects are defined on climbs; the " +
+                                std::string(trajectory::ToString(f.phase)) + " of '" + f.file + "' is a descent");
   if (!f.wind_accel_mps2.empty() && f.wind_accel_mps2.size() != f.size())
     throw std::invalid_argument("BuildSteModel: inconsistent wind-shear series length in '" + f.file + "'");
   if (!f.load_factor.empty() && f.load_factor.size() != f.size())
@@ -123,7 +133,10 @@ void AddSharedEffectBlocks(SteModel& m) {
 // else the fixed factor of the context.
 void AddThrustLevel(SteModel& m) {
   const ThrustLevel f = m.options.EffectiveThrustLevel();
-  if (!f.sampled()) {
+  const bool any_climb = std::any_of(m.flights.begin(), m.flights.end(), [](const trajectory::FlightSeries& s) {
+    return RegimeOf(s) == ThrustRegime::kMaxClimb;
+  });
+  if (!f.sampled() || !any_climb) {  // descents alone say nothing of the climb thrust
     m.context.thrust_scale = f.mean;
     return;
   }
@@ -137,6 +150,7 @@ int AddMassBlock(SteModel& m, const std::string& name, int flight, int step) {
   const aircraft::MassPrior p = m.aircraft.mass_prior();
   const int b = m.program.AddBlock(name, {p.mean_kg});
   m.program.SetBounds(b, 0, p.lower_kg, p.upper_kg);
+  if (flight >= 0 && step < 0 && m.layout[flight].tie_to >= 0) return b;  // its prior is the tie (AddMassTies)
   const double mean[1] = {p.mean_kg}, sd[1] = {p.sd_kg};
   m.program.AddTerm(NormalPrior<1>::Create(mean, sd), {b}, ResidualTerm::kPrior, flight, step);
   return b;
@@ -222,6 +236,65 @@ struct KinematicDragTerm {
   KinematicStepData data;
 };
 
+// Idle descents: a context of their own and, when sampled, the idle level's
+// block with its log-normal prior.
+void AddIdleLevel(SteModel& m) {
+  m.idle_context = m.context;
+  m.idle_context.regime = ThrustRegime::kIdle;
+  m.idle_context.thrust_scale = 1.0;
+  if (!m.has_idle_descent()) return;
+  const IdleThrustLevel& f = m.options.idle_thrust;
+  if (!f.sampled()) {
+    m.idle_context.thrust_scale = f.mean;
+    return;
+  }
+  m.idle_level_block = m.program.AddBlock("idle_thrust_level", {f.mean});
+  m.program.SetBounds(m.idle_level_block, 0, f.lower, f.upper);
+  m.program.AddTerm(LogNormalPrior::Create(std::log(f.mean), f.log_sd), {m.idle_level_block}, ResidualTerm::kPrior,
+                    -1, -1);
+}
+
+// Series of one whole flight in time order: each later one is tied to the one
+// before it (FlightLayout::tie_to). Its burn is set once both are built.
+void FindMassTies(SteModel& m) {
+  std::map<std::string, int> last;  // flight_key -> latest series so far
+  std::vector<int> order(m.flights.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return m.flights[a].t0_epoch_s < m.flights[b].t0_epoch_s; });
+  for (int f : order) {
+    const std::string& key = m.flights[f].flight_key;
+    if (key.empty()) continue;
+    const auto it = last.find(key);
+    if (it != last.end()) m.layout[f].tie_to = it->second;
+    last[key] = f;
+  }
+}
+
+// The ties' terms: m_next ~ Normal(m_prev - B, sd_B) (ModelOptions::segment_burn).
+void AddMassTies(SteModel& m) {
+  const ModelOptions& o = m.options;
+  const double max_ld = 0.5 * std::sqrt(M_PI * m.aircraft.aspect_ratio * o.e_prior_mean / o.cd0_prior_mean);
+  const double gap_flow = kGapTsfc_kg_per_Ns * m.aircraft.mass_prior().mean_kg * physics::kG0_mps2 /
+                          (kBestRangeLiftToDragFraction * max_ld);
+  for (size_t fi = 0; fi < m.flights.size(); ++fi) {
+    FlightLayout& lay = m.layout[fi];
+    if (lay.tie_to < 0) continue;
+    const trajectory::FlightSeries &prev = m.flights[lay.tie_to], &cur = m.flights[fi];
+    const FlightLayout& pl = m.layout[lay.tie_to];
+    const double prev_end = prev.t0_epoch_s + (prev.time_s.empty() ? 0.0 : prev.time_s.back());
+    const double gap_s = std::max(0.0, cur.t0_epoch_s - prev_end);
+    lay.tie_burn_kg = (pl.burned_kg.empty() ? 0.0 : pl.burned_kg.back()) + gap_flow * gap_s;
+    lay.tie_burn_sd_kg = std::max(o.segment_burn.rel_sd * lay.tie_burn_kg, o.segment_burn.min_sd_kg);
+    m.program.AddTerm(TiedMassResidual::Create(lay.tie_burn_kg, lay.tie_burn_sd_kg), {pl.mass_block, lay.mass_block},
+                      ResidualTerm::kPrior, static_cast<int>(fi), -1);
+    const aircraft::MassPrior p = m.aircraft.mass_prior();
+    double* x = m.program.mutable_initial().data();
+    x[m.program.block(lay.mass_block).offset] =
+        std::clamp(x[m.program.block(pl.mass_block).offset] - lay.tie_burn_kg, p.lower_kg, p.upper_kg);
+  }
+}
+
 // The active effects of flight fi that extend its steps, with the index of each in effects.active.
 template <typename Visit>
 void ForEachStepEffect(const SteModel& m, int fi, Visit visit) {
@@ -296,7 +369,7 @@ KinematicDragTerm KinematicDragTermAt(const SteModel& m, int fi, size_t t, const
   }
   for (EffectHook& h : term.hooks.hooks)  // the blocks that enter the step, in Effect::blocks() order
     h.slots.erase(std::remove(h.slots.begin(), h.slots.end(), -1), h.slots.end());
-  if (m.thrust_level_block >= 0) term.hooks.thrust_level = slot(m.thrust_level_block);
+  if (m.LevelBlockOf(fi) >= 0) term.hooks.thrust_level = slot(m.LevelBlockOf(fi));
   return term;
 }
 
@@ -363,14 +436,15 @@ void BuildKinematicFlight(SteModel& m, int fi) {
     if (effects) lay.step_burned_kg[t] = d.burned_kg;
     lay.drag_terms.push_back(static_cast<int>(m.program.terms().size()));
     ceres::CostFunction* cost = nullptr;
+    const AeroContext& ctx = m.ContextOf(fi);
     if (effects)
-      cost = KinematicEffectDragResidual::Create(m.context, o.sigma_cd, f.dt_s, std::move(term.hooks), term.data,
+      cost = KinematicEffectDragResidual::Create(ctx, o.sigma_cd, f.dt_s, std::move(term.hooks), term.data,
                                                  term.effect_block_sizes);
-    else if (m.thrust_level_block >= 0)
-      cost = KinematicLevelDragResidual::Create(m.context, o.sigma_cd, f.dt_s, d.burned_kg, d.tau_obs_K, d.dT_K,
+    else if (m.LevelBlockOf(fi) >= 0)
+      cost = KinematicLevelDragResidual::Create(ctx, o.sigma_cd, f.dt_s, d.burned_kg, d.tau_obs_K, d.dT_K,
                                                 d.wind_accel_mps2, d.load_factor);
     else
-      cost = KinematicDragResidual::Create(m.context, o.sigma_cd, f.dt_s, d.burned_kg, d.tau_obs_K, d.dT_K,
+      cost = KinematicDragResidual::Create(ctx, o.sigma_cd, f.dt_s, d.burned_kg, d.tau_obs_K, d.dT_K,
                                            d.wind_accel_mps2, d.load_factor);
     m.program.AddTerm(cost, term.blocks, ResidualTerm::kDragCoefficient, fi, step);
   }
@@ -393,15 +467,19 @@ SteModel BuildSteModel(const aircraft::AircraftSpec& aircraft, std::vector<traje
   m.layout.resize(m.flights.size());
   AddPolarBlock(m);
   AddThrustLevel(m);
+  for (const trajectory::FlightSeries& f : m.flights) CheckFlight(m, f);
+  AddIdleLevel(m);
   AddSharedEffectBlocks(m);
+  if (options.kind == ModelKind::kKinematic) FindMassTies(m);
   for (size_t fi = 0; fi < m.flights.size(); ++fi) {
-    CheckFlight(m.flights[fi]);
     FlightLayout& lay = m.layout[fi];
     lay.tau_K = Temperatures(m.flights[fi], options.dT_K);
     const bool burn = options.fuel_burn && options.kind == ModelKind::kKinematic;
-    const double level = options.EffectiveThrustLevel().mean;
-    lay.burned_kg = FuelBurned(aircraft, m.context, m.flights[fi], burn, level);
-    if (options.effects.any()) lay.burned_icao_kg = FuelBurned(aircraft, m.context, m.flights[fi], true, level);
+    const bool idle = RegimeOf(m.flights[fi]) == ThrustRegime::kIdle;
+    const double level = idle ? options.idle_thrust.mean : options.EffectiveThrustLevel().mean;
+    const AeroContext& ctx = m.ContextOf(static_cast<int>(fi));
+    lay.burned_kg = FuelBurned(aircraft, ctx, m.flights[fi], burn, level);
+    if (options.effects.any()) lay.burned_icao_kg = FuelBurned(aircraft, ctx, m.flights[fi], true, level);
     lay.term_begin = static_cast<int>(m.program.terms().size());
     if (options.kind == ModelKind::kPaper)
       BuildPaperFlight(m, static_cast<int>(fi));
@@ -420,8 +498,28 @@ SteModel BuildSteModel(const aircraft::AircraftSpec& aircraft, std::vector<traje
       m.program.AddTerm(MassLogDetCost::Create(std::move(tables[1]), +1), {mass}, ResidualTerm::kMapOnly, f, -1);
     }
   }
+  AddMassTies(m);
   if (options.use_recorded_mass) AddRecordedMassTerms(m);
   return m;
+}
+
+ThrustRegime RegimeOf(const trajectory::FlightSeries& f) {
+  using trajectory::FlightPhase;
+  switch (f.phase) {
+    case FlightPhase::kClimb:
+    case FlightPhase::kClimbHigh: return ThrustRegime::kMaxClimb;
+    case FlightPhase::kDescent:
+    case FlightPhase::kDescentLow: return ThrustRegime::kIdle;
+    default: break;
+  }
+  throw std::invalid_argument("the " + std::string(trajectory::ToString(f.phase)) + " of '" + f.file +
+                              "' has no thrust model (climbs take the maximum-climb thrust, descents idle; cruise "
+                              "and level flight need fuel flow)");
+}
+
+bool SteModel::has_idle_descent() const {
+  return std::any_of(flights.begin(), flights.end(),
+                     [](const trajectory::FlightSeries& f) { return RegimeOf(f) == ThrustRegime::kIdle; });
 }
 
 double RecordedStartMass(const SteModel& m, int f) {
@@ -472,7 +570,8 @@ KinematicEffectDragResidual SteModel::EffectDragStep(int fi, size_t t, std::vect
   const std::vector<double> constants = FlightConstantsOf(*this, fi, &first_constant);
   KinematicDragTerm term = KinematicDragTermAt(*this, fi, t, constants, first_constant);
   *blocks = term.blocks;
-  return KinematicEffectDragResidual(context, options.sigma_cd, flights[fi].dt_s, std::move(term.hooks), term.data);
+  return KinematicEffectDragResidual(ContextOf(fi), options.sigma_cd, flights[fi].dt_s, std::move(term.hooks),
+                                     term.data);
 }
 
 int SteModel::EffectBlockOf(EffectId e, int f) const {
@@ -577,7 +676,7 @@ void SteModel::FillKinematicSteps(const double* x, int fi, std::vector<StepRecor
     KinematicDragTerm term = KinematicDragTermAt(*this, fi, t, constants, first_constant);
     p.clear();
     for (int b : term.blocks) p.push_back(x + program.block(b).offset);
-    const KinematicEffectDragResidual step(context, options.sigma_cd, f.dt_s, std::move(term.hooks), term.data);
+    const KinematicEffectDragResidual step(ContextOf(fi), options.sigma_cd, f.dt_s, std::move(term.hooks), term.data);
     KinematicStep<double> k;
     if (!step.Step(p.data(), r.vs_mps, r.accel_mps2, &k)) {
       // Outside the physics (only at an end step, where no term constrains it): no energy balance.

@@ -124,6 +124,17 @@ const char* ToString(FlightPhase phase) {
   return "level";
 }
 
+bool FromString(const std::string& s, FlightPhase* phase) {
+  for (FlightPhase p : {FlightPhase::kGround, FlightPhase::kInitialClimb, FlightPhase::kClimb,
+                        FlightPhase::kClimbHigh, FlightPhase::kCruise, FlightPhase::kLevel, FlightPhase::kDescent,
+                        FlightPhase::kDescentLow, FlightPhase::kApproach})
+    if (s == ToString(p)) {
+      *phase = p;
+      return true;
+    }
+  return false;
+}
+
 std::vector<PhaseSegment> SegmentPhases(const RawTrajectory& raw, const PhaseOptions& o) {
   const Smoothed s = Smooth(raw, o);
   std::vector<PhaseSegment> out;

@@ -217,6 +217,8 @@ bool PreprocessOptions::Validate(std::string* why) const {
                 Fmt(climb_ceiling_ft) + ")");
   if (!std::isfinite(climb_floor_ft) || !std::isfinite(climb_ceiling_ft)) return fail("climb window must be finite");
   if (climb_index < 0) return fail("climb_index must be >= 0");
+  if (has_time_segment() && !(segment_start_s < segment_end_s))
+    return fail("segment_start_s must be below segment_end_s (both finite)");
   if (!(grid_step_s >= 0.0) || !std::isfinite(grid_step_s)) return fail("grid_step_s must be >= 0 (0 = auto)");
   if (!(smoothing_window_s > 0.0) || !std::isfinite(smoothing_window_s))
     return fail("smoothing_window_s must be > 0");
@@ -471,6 +473,7 @@ class Preprocessor {
 
   // The requested climb through the window, on a 5-row running median of altitude.
   void FindClimbSegment() {
+    if (opts_.has_time_segment()) return FindTimeSegment();
     const double floor_m = opts_.climb_floor_ft * kFoot_m, ceil_m = opts_.climb_ceiling_ft * kFoot_m;
     const auto hmed = RunningMedian(h_, 2);
     std::vector<std::pair<size_t, size_t>> climbs;
@@ -494,6 +497,22 @@ class Preprocessor {
     if (climbs.size() > 1)
       out_.warnings.push_back("the file has " + std::to_string(climbs.size()) + " climbs through " + window_ +
                               "; climb " + std::to_string(opts_.climb_index) + " used");
+  }
+
+  // The rows of the requested time segment (a phase of a whole flight).
+  void FindTimeSegment() {
+    const std::string name = opts_.segment_name.empty() ? "segment" : opts_.segment_name;
+    window_ = name + " " + Utc(opts_.segment_start_s) + "-" + Utc(opts_.segment_end_s) + " UTC";
+    size_t b = n_, e = 0;
+    for (size_t k = 0; k < n_; ++k)
+      if (t_[k] >= opts_.segment_start_s && t_[k] <= opts_.segment_end_s) b = std::min(b, k), e = k;
+    if (b >= n_ || e <= b)
+      throw DataError(raw_.file, 0, 0, "no usable rows in the " + window_ + DropSummary(out_.dropped));
+    seg_b_ = b;
+    seg_e_ = e;
+    auto line = [&](size_t k) { return std::to_string(raw_.line.empty() ? 0 : raw_.line[idx_[k]]); };
+    out_.assumptions.push_back(name + ": rows from line " + line(b) + " (" + Utc(t_[b]) + " UTC) to line " + line(e) +
+                               " (" + Utc(t_[e]) + " UTC), a phase of the whole flight (phases.h)");
   }
 
   // Altitude gained over rows [b, e] against the vertical_rate column's
@@ -545,9 +564,15 @@ class Preprocessor {
     }
     std::vector<double> seg_v(v_.begin() + seg_b_, v_.begin() + seg_e_ + 1);
     const double med_kt = Median(seg_v) / kKnot_mps;
-    if (med_kt < 80.0 || med_kt > 450.0)
-      out_.warnings.push_back("airspeeds look absurd for a climb through " + window_ + " (median " + Fmt(med_kt) +
-                              " kt): check the speed unit");
+    // Above 10,000 ft a jet flies faster: the bound is also the TAS of 380 kt
+    // CAS (beyond any transport's V_MO) at the segment's median altitude.
+    std::vector<double> seg_h(h_.begin() + seg_b_, h_.begin() + seg_e_ + 1);
+    const double max_kt =
+        std::max(450.0, physics::CasToTas<physics::IsaAtmosphere>(380.0 * kKnot_mps, Median(seg_h), 0.0) / kKnot_mps);
+    if (med_kt < 80.0 || med_kt > max_kt)
+      out_.warnings.push_back("airspeeds look absurd for " +
+                              std::string(opts_.has_time_segment() ? "the " : "a climb through ") + window_ +
+                              " (median " + Fmt(med_kt) + " kt): check the speed unit");
   }
 
   // The uniform grid over the segment, cut to its longest gap-free piece, and

@@ -84,6 +84,14 @@ if(TARGET ste_sim)
   set_tests_properties(cli.thrust.calibration_and_recovery PROPERTIES LABELS cli TIMEOUT 300)
 endif()
 
+# Whole flights: climb and idle descent of the recorder flight, tied masses (label "cli").
+if(TARGET ste_fit)
+  add_test(NAME cli.fit.whole_flight
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/whole_flight_test.sh $<TARGET_FILE_DIR:ste_fit>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cases/whole_flight)
+  set_tests_properties(cli.fit.whole_flight PROPERTIES LABELS cli TIMEOUT 300)
+endif()
+
 # The README's commands, as written, on the bundled files (label "cli").
 if(TARGET ste_fit)
   add_test(NAME cli.readme.commands_run_as_written

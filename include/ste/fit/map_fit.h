@@ -56,6 +56,7 @@ struct LaplaceResult {
   // each flight's mass (NaN when the level is held fixed).
   double thrust_factor_sd = NAN, thrust_factor_cd0_corr = NAN;
   std::vector<double> thrust_factor_mass_corr;
+  double idle_thrust_level_sd = NAN, idle_thrust_level_cd0_corr = NAN;  // a sampled idle level only
 };
 
 struct MapResult {
@@ -74,6 +75,9 @@ struct MapResult {
   double cd0 = NAN, e = NAN, k = NAN;
   double thrust_factor = NAN;  // T = f T_max: the fitted level, or the level held fixed
   bool thrust_factor_sampled = false;
+  // The idle thrust level of idle descents (NaN without one), and whether it was sampled.
+  double idle_thrust_level = NAN;
+  bool idle_thrust_level_sampled = false;
   // e within 0.1 % of its prior's width of a bound (a warning says so). The
   // Laplace sd of e (and of k) is then not a statement about the data, since
   // the mode is the bound, not a stationary point of the density.

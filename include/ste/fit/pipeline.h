@@ -21,6 +21,8 @@
 #include "ste/io/trajectory_csv.h"
 #include "ste/mcmc/run.h"
 #include "ste/model/ste_model.h"
+#include "ste/fit/phase_sets.h"
+#include "ste/trajectory/phases.h"
 #include "ste/trajectory/preprocess.h"
 
 namespace ste::fit {
@@ -39,6 +41,19 @@ struct FitRequest {
   }
   io::CsvReadOptions csv;
   trajectory::PreprocessOptions preprocess;
+  // The phases of each flight to fit (--phases). {kClimb}: the paper's window,
+  // found by preprocess's climb search. Any other set cuts each file into its
+  // phases (trajectory::SegmentPhases) and fits every segment of a requested
+  // phase lasting at least min_segment_s as a series of its own, the series
+  // of one file tied by their masses (model::SegmentBurn). The climb is then
+  // the climbing runs within the paper's window, without its level-offs.
+  // Supported: climb, climb-high, descent, descent-low.
+  std::vector<trajectory::FlightPhase> phases = {trajectory::FlightPhase::kClimb};
+  trajectory::PhaseOptions phase_options;
+  double min_segment_s = 120.0;
+  bool whole_flight() const {
+    return !(phases.size() == 1 && phases.front() == trajectory::FlightPhase::kClimb);
+  }
   model::ModelOptions model;
   MapOptions map;
   mcmc::SamplerOptions sampler;
@@ -68,6 +83,11 @@ struct FitRequest {
 
 const char* ToString(FitRequest::ThrustSource source);
 
+// "climb,descent" -> {kClimb, kDescent}: the phases the model has a thrust for
+// (climb, climb-high, descent, descent-low), each once. false with *why
+// naming the bad entry otherwise.
+bool ParsePhases(const std::string& text, std::vector<trajectory::FlightPhase>* phases, std::string* why);
+
 // Which thrust level a type's fit used and why (summary.json "thrust_calibration").
 struct ThrustLevelChoice {
   FitRequest::ThrustSource source = FitRequest::ThrustSource::kCalibration;
@@ -81,9 +101,10 @@ struct ThrustLevelChoice {
 // when the table has neither the engine nor a "*" row.
 ThrustLevelChoice ChooseThrustLevel(const aircraft::AircraftSpec& aircraft, const FitRequest& req);
 
-// One input file and what became of it.
+// One input file, or one phase segment of a whole-flight file, and what became of it.
 struct FlightInput {
   std::string file;
+  trajectory::FlightPhase phase = trajectory::FlightPhase::kClimb;
   std::string typecode;        // resolved type (file, manifest or --type)
   bool usable = false;
   std::string error;           // why it was skipped
@@ -130,6 +151,8 @@ struct TypeFit {
   MapResult map;
   ThrustLevelChoice thrust;
   std::vector<std::string> assumptions;
+  // Whole flights of more than one phase: each phase alone and the joint fit (FitPhaseSets).
+  std::vector<PhaseSetFit> phase_sets;
 };
 
 // Builds the model of one type and finds its MAP point.
@@ -155,7 +178,9 @@ std::vector<TypeOutcome> FitTypes(const LoadResult& loaded, const std::vector<Ty
 // directory and its .csv / .csv.gz / .gz ending, followed by "#<n>" where
 // several files give the same stem (n = the flight's 1-based position, as in the
 // draws' mass_flight.<n>).
-std::vector<std::string> FlightNames(const std::vector<std::string>& files);
+// suffixes[i], if given, is appended to file i's stem (a whole flight's phase, ":descent").
+std::vector<std::string> FlightNames(const std::vector<std::string>& files,
+                                     const std::vector<std::string>& suffixes = {});
 // The names of a fit's flights, in its order.
 std::vector<std::string> FlightNames(const TypeFit& fit);
 

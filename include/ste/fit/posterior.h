@@ -43,7 +43,8 @@ struct Posterior {
   mcmc::SampleResult raw;  // sampler statistics; its draws are `values` (only those are kept)
   // Quantities written per draw (constrained scale): cd0, e, k, then one mean
   // mass per flight ("mass_flight.<f>"), then per-step masses ("mass_step.<f>.<t>") when the
-  // model has them, then "thrust_factor" when the thrust level is sampled.
+  // model has them, then "thrust_factor" when the thrust level is sampled, then
+  // "idle_thrust_level" when idle descents sample theirs.
   std::vector<std::string> names;
   std::vector<Eigen::MatrixXd> values;  // per chain: draws x names.size()
   diagnostics::ParameterSummary cd0, e, k;
@@ -54,6 +55,10 @@ struct Posterior {
   diagnostics::ParameterSummary thrust_factor;
   double thrust_factor_cd0_corr = NAN;
   std::vector<double> thrust_factor_mass_corr;
+  // The sampled idle thrust level of idle descents, and its correlation with C_D0.
+  bool has_idle_thrust_level = false;
+  diagnostics::ParameterSummary idle_thrust_level;
+  double idle_thrust_level_cd0_corr = NAN;
   std::vector<diagnostics::ParameterSummary> flight_mass;   // per flight
   std::vector<diagnostics::ParameterSummary> step_mass;     // every per-step mass, if any
   std::vector<ChainDiagnostics> chains;

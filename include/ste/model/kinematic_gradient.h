@@ -59,6 +59,8 @@ class KinematicFusedGradient {
   };
   struct Flight {
     int mass = 0;  // offset of the flight's mass
+    int level = -1;     // offset of its sampled thrust level (climb or idle), -1: held fixed
+    int level_sum = 2;  // its slot in ChunkSums::g_polar: 2 the climb's level, 3 the idle level
     double inv_2dt = 0, w_h = 0, w_v = 0;
     std::vector<Step> steps;
   };
@@ -66,7 +68,7 @@ class KinematicFusedGradient {
     int first = 0, last = 0;  // flights [first, last)
   };
   struct ChunkSums {
-    double sum = 0.0, g_polar[3] = {0.0, 0.0, 0.0};  // C_D0, e, thrust level
+    double sum = 0.0, g_polar[4] = {0.0, 0.0, 0.0, 0.0};  // C_D0, e, thrust level, idle thrust level
     std::vector<double> g_effects;                    // the shared effect parameters (effect_shared_)
     bool ok = true;
   };
@@ -78,7 +80,8 @@ class KinematicFusedGradient {
 
   const SteModel& model_;
   int cd0_ = 0;     // offset of {cd0, e}
-  int level_ = -1;  // offset of the sampled thrust level, -1: none
+  int level_ = -1;       // offset of the sampled thrust level, -1: none
+  int idle_level_ = -1;  // offset of the sampled idle thrust level, -1: none
   double inv_sigma_h_ = 0, inv_sigma_v_ = 0, inv_sigma_vs_ = 0;
   std::vector<Flight> flights_;
   std::vector<KinematicDragResidual> drag_;

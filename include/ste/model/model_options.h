@@ -47,6 +47,33 @@ struct ThrustLevel {
   bool sampled() const { return log_sd > 0; }
 };
 
+// Whole flights (docs/model.md, "Whole flights"). An idle descent's thrust is
+// f_idle T_idle(V, h), T_idle OpenAP's 7 % of the take-off formula, with
+// log f_idle ~ Normal(log mean, log_sd): idle thrust is a few percent of
+// take-off thrust and not known better than a factor of about 1.5 (log_sd 0.4:
+// 0.45-2.2 at two sd). log_sd 0 holds it at its mean. Shared by the type.
+struct IdleThrustLevel {
+  double mean = 1.0;
+  double log_sd = 0.4;
+  double lower = 0.1, upper = 5.0;
+  bool sampled() const { return log_sd > 0; }
+};
+
+// Series of one whole flight (FlightSeries::flight_key) share one aircraft:
+// each later series' mass is the one before it less the fuel burned in
+// between, m_next ~ Normal(m_prev - B, sd_B). B is the model's own burn over
+// the earlier series plus the gap between them flown as a cruise: at
+// kGapTsfc_kg_per_Ns against the drag of a jet at its best-range speed, whose
+// lift-to-drag ratio is sqrt(3)/2 of the maximum (V = 3^(1/4) V_md), the
+// maximum from the prior polar. sd_B = max(rel_sd B, min_sd_kg): the climb
+// to cruise, the cruise speed and the engine are not known better.
+inline constexpr double kGapTsfc_kg_per_Ns = 16.5e-6;  // 0.58 lb/(lbf h), a high-bypass turbofan in cruise
+inline constexpr double kBestRangeLiftToDragFraction = 0.8660254037844386;  // sqrt(3) / 2
+struct SegmentBurn {
+  double rel_sd = 0.4;
+  double min_sd_kg = 300.0;
+};
+
 struct ModelOptions {
   ModelKind kind = ModelKind::kKinematic;
   MassModel mass_model = MassModel::kPerFlight;  // set by SetKind(); kPaper uses kPerStep
@@ -102,6 +129,8 @@ struct ModelOptions {
   // a plug-in of the kinematic model (model/effect.h, model/effect_registry.h).
   EffectTerms effects;  // kinematic model only
   ThrustLevel thrust_level;
+  IdleThrustLevel idle_thrust;  // idle descents (FlightPhase::kDescent, kDescentLow)
+  SegmentBurn segment_burn;     // series of one whole flight
 
   // Switches kind and the mass model that goes with it.
   void SetKind(ModelKind k) {

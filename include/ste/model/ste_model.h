@@ -34,6 +34,11 @@ double WindAcceleration(const trajectory::FlightSeries& f, size_t t);
 // (FlightSeries::load_factor), 1 where none was recorded.
 double RollLoadFactor(const trajectory::FlightSeries& f, size_t t);
 
+// The thrust a series' energy balance takes: idle in a descent, maximum climb
+// in a climb (climb, climb-high). @throw std::invalid_argument for a phase the
+// model has no thrust for (ground, initial climb, cruise, level, approach).
+ThrustRegime RegimeOf(const trajectory::FlightSeries& f);
+
 struct FlightLayout {
   int mass_block = -1;               // per-flight mass (kPerFlight, kTied); -1 otherwise
   std::vector<int> step_mass_blocks;  // per-step masses (kPerStep, kTied)
@@ -48,6 +53,10 @@ struct FlightLayout {
   std::vector<double> burned_icao_kg;  // ICAO-flow fuel burned (the fuel effect scales it)
   std::vector<double> step_burned_kg;  // the burn each step's mass loses, as the effects prepare it (effect models)
   int term_begin = 0, term_end = 0;   // the flight's terms: [term_begin, term_end) of the program
+  // A later series of a whole flight: its mass is series tie_to's less
+  // tie_burn_kg (sd tie_burn_sd_kg) instead of the type's prior; -1: none.
+  int tie_to = -1;
+  double tie_burn_kg = 0, tie_burn_sd_kg = 0;
 };
 
 // Everything one step of the fit says, for the per-step output.
@@ -67,6 +76,9 @@ struct SteModel {
   ModelProgram program;
   int polar_block = -1;  // {cd0, e}
   int thrust_level_block = -1;  // {f} when the thrust level is sampled (ThrustLevel::sampled)
+  // Idle descents: their own context (ThrustRegime::kIdle) and sampled level.
+  AeroContext idle_context;
+  int idle_level_block = -1;  // {f_idle} when a series is an idle descent and IdleThrustLevel::sampled
   // Shared blocks of the active effects (ModelOptions::effects.active, in that order).
   std::vector<std::vector<int>> shared_effect_blocks;
   std::vector<FlightLayout> layout;
@@ -78,6 +90,19 @@ struct SteModel {
   double ThrustLevel(const double* x) const {
     return thrust_level_block >= 0 ? x[program.block(thrust_level_block).offset] : context.thrust_scale;
   }
+  // Series f's context (its thrust regime) and the block of its sampled
+  // thrust level (-1: held fixed in the context).
+  const AeroContext& ContextOf(int f) const {
+    return RegimeOf(flights[f]) == ThrustRegime::kIdle ? idle_context : context;
+  }
+  int LevelBlockOf(int f) const {
+    return RegimeOf(flights[f]) == ThrustRegime::kIdle ? idle_level_block : thrust_level_block;
+  }
+  // The idle thrust level f_idle: sampled, or held fixed (has_idle_descent() says whether any series uses it).
+  double IdleThrustLevel(const double* x) const {
+    return idle_level_block >= 0 ? x[program.block(idle_level_block).offset] : idle_context.thrust_scale;
+  }
+  bool has_idle_descent() const;
   // Mass of flight f at step t, and averaged over the flight's window.
   double StepMass(const double* x, int f, int t) const;
   double MeanMass(const double* x, int f) const;

@@ -17,8 +17,15 @@
 
 namespace ste::model {
 
+// Which thrust a step's energy balance takes. kMaxClimb: the Bartel-Young
+// maximum-climb thrust (eq. 10), the climbs. kIdle: the idle thrust of an idle
+// descent, a fraction of the take-off formula (TurbofanThrust::DescentIdleAt);
+// the descent's thrust level multiplies it, as the climb's multiplies T_max.
+enum class ThrustRegime { kMaxClimb, kIdle };
+
 // Aircraft constants one step needs.
 struct AeroContext {
+  ThrustRegime regime = ThrustRegime::kMaxClimb;
   double wing_area_m2 = 0.0;
   double aspect_ratio = 0.0;
   physics::TurbofanThrust thrust;
@@ -48,7 +55,9 @@ StepAir<T> EvaluateAirDirect(const AeroContext& ctx, const T& tas_mps, const T& 
   const T p = physics::IsaAtmosphere::Pressure(h_m);
   a.rho = p / (T(physics::kGasConstantAir) * tau_K);  // eq. 14 with the latent temperature
   a.qs_N = physics::DynamicPressureArea(a.rho, tas_mps, ctx.wing_area_m2);
-  a.thrust_N = ctx.thrust.ClimbAt(tas_mps, h_m, vs_mps, p, a.rho, tau_K) * ctx.thrust_scale;  // eq. 10
+  a.thrust_N = (ctx.regime == ThrustRegime::kIdle ? ctx.thrust.DescentIdleAt(tas_mps, p)
+                                                   : ctx.thrust.ClimbAt(tas_mps, h_m, vs_mps, p, a.rho, tau_K)) *
+               ctx.thrust_scale;  // eq. 10
   return a;
 }
 

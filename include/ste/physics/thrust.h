@@ -175,8 +175,14 @@ class TurbofanThrust {
   // Mach with the sea-level speed of sound (as OpenAP does).
   template <typename Atm = IsaAtmosphere, typename T, typename U = double>
   T Takeoff(const T& tas_mps, const T& h_m, const U& dT_K = 0.0) const {
-    const T delta = Atm::Pressure(h_m, dT_K) / T(kSeaLevelPressure_Pa);
-    const T mach = tas_mps / SpeedOfSound<Atm>(T(0.0), dT_K);
+    return TakeoffAt(tas_mps, Atm::Pressure(h_m, dT_K), SpeedOfSound<Atm>(T(0.0), dT_K));
+  }
+
+  // The same with the static pressure and the sea-level speed of sound given.
+  template <typename T>
+  T TakeoffAt(const T& tas_mps, const T& p_Pa, const T& sea_level_sound_mps) const {
+    const T delta = p_Pa / T(kSeaLevelPressure_Pa);
+    const T mach = tas_mps / sea_level_sound_mps;
     const T a = T(-0.4327) * delta * delta + T(1.3855) * delta + T(0.0472);
     const T z = T(0.9106) * delta * delta * delta - T(1.7736) * delta * delta + T(1.8697) * delta;
     const T x = T(0.1377) * delta * delta * delta - T(0.4374) * delta * delta + T(1.3003) * delta;
@@ -184,10 +190,17 @@ class TurbofanThrust {
     return T(n_engines_ * engine_.max_thrust_N) * ratio;
   }
 
-  // Descent idle thrust [N]: 7 % of the take-off formula at (tas, h) (OpenAP since 2024).
+  // Descent idle thrust [N]: kIdleFraction of the take-off formula at (tas, h) (OpenAP since 2024).
+  static constexpr double kIdleFraction = 0.07;
   template <typename Atm = IsaAtmosphere, typename T, typename U = double>
   T DescentIdle(const T& tas_mps, const T& h_m, const U& dT_K = 0.0) const {
-    return T(0.07) * Takeoff<Atm>(tas_mps, h_m, dT_K);
+    return T(kIdleFraction) * Takeoff<Atm>(tas_mps, h_m, dT_K);
+  }
+  // The same with the static pressure given, in the standard ISA (the sea-level
+  // speed of sound of dT = 0), as the estimator's idle descent evaluates it.
+  template <typename T>
+  T DescentIdleAt(const T& tas_mps, const T& p_Pa) const {
+    return T(kIdleFraction) * TakeoffAt(tas_mps, p_Pa, T(SpeedOfSound<IsaAtmosphere>(0.0, 0.0)));
   }
 
   template <typename Atm, typename U>

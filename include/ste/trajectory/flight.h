@@ -15,6 +15,24 @@ namespace ste::trajectory {
 // numeric_limits, not std::nan(""): std::nan is not constexpr (GCC folds it, clang rejects it).
 inline constexpr double kMissing = std::numeric_limits<double>::quiet_NaN();
 
+// The phases of a flight (phases.h cuts a whole flight into them).
+enum class FlightPhase {
+  kGround,
+  kInitialClimb,  // climb below 3,000 ft
+  kClimb,         // 3,000-10,000 ft: the paper's window
+  kClimbHigh,     // above 10,000 ft to the top of climb
+  kCruise,
+  kLevel,         // a level-off below cruise
+  kDescent,       // above 10,000 ft
+  kDescentLow,    // 10,000-3,000 ft
+  kApproach,      // below 3,000 ft
+};
+
+// "ground", "initial-climb", "climb", "climb-high", "cruise", "level",
+// "descent", "descent-low", "approach".
+const char* ToString(FlightPhase phase);
+bool FromString(const std::string& s, FlightPhase* phase);
+
 // One file's rows, in file order after parsing, converted to SI. Optional
 // columns are empty vectors when the file lacks them; a missing cell is NaN.
 struct RawTrajectory {
@@ -86,6 +104,12 @@ struct FlightSeries {
   std::vector<double> load_factor;
   std::vector<double> mass_obs_kg;        // recorder mass if present (validation only)
   AirspeedSource airspeed_source = AirspeedSource::kGroundspeed;
+  // The phase this series is (kClimb: the paper's window), and the flight it
+  // belongs to: series of one whole flight share flight_key (its file), and
+  // the model ties their masses by the fuel burned between them. Empty: a
+  // flight of its own.
+  FlightPhase phase = FlightPhase::kClimb;
+  std::string flight_key;
   std::vector<std::string> assumptions;    // stated in the output
   DropCounts dropped;                      // rows dropped (reading + preprocessing), by reason
   std::vector<std::string> warnings;

@@ -38,21 +38,8 @@
 
 namespace ste::trajectory {
 
-enum class FlightPhase {
-  kGround,
-  kInitialClimb,  // climb below 3,000 ft
-  kClimb,         // 3,000-10,000 ft: the paper's window
-  kClimbHigh,     // above 10,000 ft to the top of climb
-  kCruise,
-  kLevel,         // a level-off below cruise
-  kDescent,       // above 10,000 ft
-  kDescentLow,    // 10,000-3,000 ft
-  kApproach,      // below 3,000 ft
-};
+// FlightPhase and its names: flight.h (a FlightSeries is one phase of a flight).
 
-// "ground", "initial-climb", "climb", "climb-high", "cruise", "level",
-// "descent", "descent-low", "approach".
-const char* ToString(FlightPhase phase);
 
 struct PhaseOptions {
   double min_airborne_groundspeed_mps = 60 * units::kKnot_mps;

@@ -17,7 +17,8 @@
 //     Altitudes reported 1 ft below a multiple of 25 ft in 25-ft-quantised files are
 //     raised by 1 ft (a known rounding artefact of the feeds).
 //  2. the climb: from the last row at or below the floor to the first row at or above the
-//     ceiling after it, on a 5-row running median of altitude.
+//     ceiling after it, on a 5-row running median of altitude; or the rows of a time segment
+//     (PreprocessOptions::segment_start_s, a phase of a whole flight).
 //  3. a uniform grid over it; grid points inside a gap longer than max_gap_s are not
 //     interpolated: the segment is cut there and the longest piece kept.
 //  4. local polynomial fits (smoothing.h) on the raw cleaned samples for altitude, airspeed
@@ -28,6 +29,8 @@
 //     load factor 1 / cos(roll) of a roll column (FlightSeries::load_factor).
 #pragma once
 
+#include <cmath>
+#include <limits>
 #include <string>
 
 #include "ste/io/errors.h"
@@ -47,6 +50,14 @@ struct PreprocessOptions {
   double climb_floor_ft = 3000.0;    // climb window, pressure altitude
   double climb_ceiling_ft = 10000.0;
   int climb_index = 0;               // which climb through the window (0 = the first)
+  // A segment given by time instead of the climb search of step 2: the rows
+  // with epoch time in [segment_start_s, segment_end_s], e.g. one phase of
+  // SegmentPhases (phases.h). NaN (the default): the climb window above.
+  // segment_name names it in the assumptions and errors ("descent").
+  double segment_start_s = std::numeric_limits<double>::quiet_NaN();
+  double segment_end_s = std::numeric_limits<double>::quiet_NaN();
+  std::string segment_name;
+  bool has_time_segment() const { return !std::isnan(segment_start_s) || !std::isnan(segment_end_s); }
   double grid_step_s = 0.0;          // 0 = auto: median sampling interval rounded to whole s, >= 1
   // Full width of the local polynomial window. 25 ft quantisation is uniform noise of
   // sigma = 25/sqrt(12) ft = 2.2 m, roughly white at 1 s sampling while climbing (the

@@ -124,6 +124,24 @@ TEST(KinematicFusedGradient, EqualsProgramPathWithMissingVerticalRates) {
   ExpectSameAsProgram(Model(2, false, true, true), 3);
 }
 
+// A whole flight: a climb, and two series relabelled as idle descents of the
+// same flight, their masses tied; the climb's level and the idle level both
+// sampled, so both reach their own gradient entries.
+TEST(KinematicFusedGradient, EqualsProgramPathWithIdleDescentsTiedToTheirClimb) {
+  std::vector<trajectory::FlightSeries> flights = Flights(A320Fleet(3, 13));
+  for (size_t i = 0; i < flights.size(); ++i) {
+    flights[i].flight_key = "one flight";
+    flights[i].t0_epoch_s += 3000.0 * i;
+    if (i > 0) flights[i].phase = trajectory::FlightPhase::kDescent;
+  }
+  ModelOptions mo;
+  mo.thrust_level.log_sd = 0.1;
+  const SteModel m = BuildSteModel(aircraft::AircraftDatabase::Builtin().Find("A320"), flights, mo);
+  ASSERT_GE(m.idle_level_block, 0);
+  ASSERT_GE(m.thrust_level_block, 0);
+  ExpectSameAsProgram(m, 5);
+}
+
 TEST(KinematicFusedGradient, NotUsedForOtherModels) {
   const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
   SteModel base = Model(1, false, true, false);

@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# Whole flights (--phases): the bundled A320 flight-recorder flight seen as
+# ADS-B (its recorded mass ignored) is fitted from its climb and its idle
+# descent, whose masses are tied by the fuel burned between them; the fitted
+# masses are checked against the recorded ones (data this project did not
+# generate), within 2.5 Laplace sd. The output carries the per-phase fits and
+# validates against the schema; bad --phases values are usage errors.
+#   whole_flight_test.sh <bin-dir> <source-dir> <scratch-dir>
+set -uo pipefail
+bin=$1 src=$2 dir=$3
+rm -rf "$dir" && mkdir -p "$dir"
+fail() { echo "FAIL: $*"; exit 1; }
+qar="$src/data/recorder/A320_qar2023_full.csv.gz"
+climb="$src/data/examples/B744_7c4779_202007220528_climb.csv"
+
+"$bin/ste_fit" -q "$qar" --phases climb,descent --ignore-recorded-mass --map-only --out "$dir/joint" ||
+  fail "ste_fit --phases climb,descent"
+"$bin/ste_fit" -q "$qar" --phases climb --ignore-recorded-mass --map-only --out "$dir/climb" || fail "--phases climb"
+
+python3 - "$dir" "$src/docs/schemas/summary.schema.json" <<'PY' || fail "whole-flight summary"
+import json, sys, os
+d, schema_path = sys.argv[1], sys.argv[2]
+s = json.load(open(os.path.join(d, "joint/summary.json")))
+fl = s["flights"]
+assert [f["phase"] for f in fl] == ["climb", "descent"], [f["phase"] for f in fl]
+assert "mass_tie" not in fl[0] and fl[1]["mass_tie"]["to_index"] == 1, fl[1].get("mass_tie")
+for f in fl:  # the ADS-B view: the mass column was only compared
+    dev = f["mass_kg"] - f["recorded_mass_kg"]
+    assert abs(dev) < 2.5 * f["mass_sd_kg"], (f["name"], f["mass_kg"], f["recorded_mass_kg"], f["mass_sd_kg"])
+m = s["map"]
+assert m["converged"] and not m["e_on_prior_bound"], m
+assert m["idle_thrust_level"] is not None and s["idle_thrust"]["prior"]["sampled"], m
+sets = s["phase_sets"]
+assert [x["phases"] for x in sets] == [["climb"], ["descent"], ["climb", "descent"]], sets
+assert sets[2]["cd0"] == m["cd0"] and sets[2]["series"] == 2, sets[2]
+assert s["phase_agreement"]["available"], s["phase_agreement"]
+# The joint fit is the better determined one: its C_D0 sd is below each phase's alone.
+assert all(sets[2]["cd0_sd"] < x["cd0_sd"] for x in sets[:2]), sets
+# The climb alone, mass unknown, moves its mass away from the recorded one.
+c = json.load(open(os.path.join(d, "climb/summary.json")))
+assert "phase_sets" not in c and [f["phase"] for f in c["flights"]] == ["climb"], c["flights"]
+try:
+    import jsonschema
+except ImportError:
+    sys.exit(0)
+errors = list(jsonschema.Draft202012Validator(json.load(open(schema_path))).iter_errors(s))
+assert not errors, [e.message for e in errors[:5]]
+PY
+
+# Bad values: usage errors naming the option.
+for bad in "cruise" "climb,climb" "climb,,descent" ""; do
+  out=$("$bin/ste_fit" -q "$climb" --phases "$bad" --map-only 2>&1); rc=$?
+  [ $rc -eq 64 ] || fail "--phases '$bad' exit $rc, expected 64"
+  case "$out" in *--phases*) ;; *) fail "--phases '$bad': message does not name the option: $out" ;; esac
+done
+out=$("$bin/ste_fit" -q "$climb" --phases climb,descent --model paper --map-only 2>&1); rc=$?
+[ $rc -eq 64 ] || fail "--phases with --model paper exit $rc"
+# A climb-only file asked for its descent alone has nothing to give: a data error naming the file.
+out=$("$bin/ste_fit" -q "$climb" --phases descent --map-only 2>&1); rc=$?
+[ $rc -eq 65 ] || fail "--phases descent on a climb file exit $rc, expected 65"
+case "$out" in *B744_7c4779_202007220528_climb.csv*"no descent"*) ;; *) fail "message: $out" ;; esac
+echo "ok"

@@ -1,0 +1,185 @@
+// Idle descents and whole flights in the model: the idle thrust against the
+// take-off formula it is defined by, the idle drag residual against central
+// differences, the mass tie between the series of one flight, and an idle
+// descent integrated here from a known polar (independently of the model's
+// code path: the energy balance solved for the descent rate) whose MAP fit
+// recovers C_D0 and e.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "gradient_check_util.h"
+#include "ste/aircraft/aircraft_db.h"
+#include "ste/fit/map_fit.h"
+#include "ste/model/ste_model.h"
+#include "ste/physics/atmosphere.h"
+#include "ste/sim/simulator.h"
+#include "ste/trajectory/preprocess.h"
+#include "ste/units.h"
+
+namespace ste::model {
+namespace {
+using test_support::A320Context;
+using test_support::EvaluateCost;
+using test_support::ExpectGradientOk;
+
+AeroContext IdleContext() {
+  AeroContext ctx = A320Context();
+  ctx.regime = ThrustRegime::kIdle;
+  return ctx;
+}
+
+TEST(IdleDescent, IdleThrustIsSevenPercentOfTheTakeoffFormula) {
+  const AeroContext ctx = IdleContext();
+  for (double h : {3500.0, 6000.0, 9500.0})
+    for (double v : {150.0, 200.0, 240.0}) {
+      const double tau = physics::IsaAtmosphere::Temperature(h, 0.0);
+      const StepAir<double> air = EvaluateAir(ctx, v, -10.0, tau, h);
+      const double takeoff = ctx.thrust.Takeoff(v, h, 0.0);
+      EXPECT_NEAR(air.thrust_N, 0.07 * takeoff, 1e-9 * takeoff) << h << " " << v;
+      // Far below the maximum-climb thrust at the same point.
+      EXPECT_LT(air.thrust_N, 0.3 * ctx.thrust.Climb(v, h, 0.0, 0.0));
+      EXPECT_GT(air.thrust_N, 0.0);
+    }
+}
+
+TEST(IdleDescent, IdleResidualGradientMatchesCentralDifferences) {
+  const AeroContext ctx = IdleContext();
+  for (double f : {0.5, 1.0, 2.0})
+    for (double tau_obs : {-1.0, 250.0})
+      ExpectGradientOk(KinematicLevelDragResidual::Create(ctx, 0.005, 1.0, 30.0, tau_obs, 0.0),
+                       {{0.022, 0.8}, {62000}, {8008, 200.2}, {8000, 200.0}, {7992, 199.9}, {f}});
+  ExpectGradientOk(KinematicDragResidual::Create(ctx, 0.005, 1.0, 30.0, -1.0, 0.0),
+                   {{0.022, 0.8}, {62000}, {8008, 200.2}, {8000, 200.0}, {7992, 199.9}});
+}
+
+// Two simulated climbs as the series of one flight, the second relabelled a
+// descent an hour later: the model's structure, not its physics, is checked.
+std::vector<trajectory::FlightSeries> ClimbAndDescent() {
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  sim::FleetOptions fo;
+  fo.typecode = "A320";
+  fo.n_flights = 2;
+  fo.seed = 5;
+  std::vector<trajectory::FlightSeries> out;
+  for (const auto& f : sim::SimulateFleet(ac, fo)) {
+    trajectory::PreprocessOptions po;
+    po.climb_floor_ft = 5000;
+    po.climb_ceiling_ft = 6500;
+    out.push_back(trajectory::Preprocess(f.observed, po));
+  }
+  for (auto& s : out) s.flight_key = "one flight";
+  out[1].phase = trajectory::FlightPhase::kDescent;
+  out[1].t0_epoch_s = out[0].t0_epoch_s + out[0].time_s.back() + 3600.0;
+  return out;
+}
+
+TEST(IdleDescent, SeriesOfOneFlightAreTiedByTheFuelBurnedBetween) {
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  ModelOptions o;
+  const SteModel m = BuildSteModel(ac, ClimbAndDescent(), o);
+  ASSERT_GE(m.idle_level_block, 0);
+  EXPECT_EQ(m.LevelBlockOf(1), m.idle_level_block);
+  EXPECT_EQ(m.ContextOf(1).regime, ThrustRegime::kIdle);
+  EXPECT_EQ(m.ContextOf(0).regime, ThrustRegime::kMaxClimb);
+  EXPECT_EQ(m.layout[0].tie_to, -1);
+  ASSERT_EQ(m.layout[1].tie_to, 0);
+  // B = the climb's own burn + an hour at 16.5 mg/(N s) against m g / (0.866 E_max).
+  const double e_max = 0.5 * std::sqrt(M_PI * ac.aspect_ratio * o.e_prior_mean / o.cd0_prior_mean);
+  const double gap = 16.5e-6 * ac.mass_prior().mean_kg * 9.80665 / (std::sqrt(3.0) / 2 * e_max) * 3600.0;
+  EXPECT_NEAR(m.layout[1].tie_burn_kg, m.layout[0].burned_kg.back() + gap, 1e-6 * gap);
+  EXPECT_GT(gap, 1500.0);  // an A320 burns 2-3 t an hour in cruise
+  EXPECT_LT(gap, 3500.0);
+  EXPECT_NEAR(m.layout[1].tie_burn_sd_kg, 0.4 * m.layout[1].tie_burn_kg, 1e-9);
+  // The descent burns at idle: far less than the climb over a similar window.
+  const double climb_rate = m.layout[0].burned_kg.back() / m.flights[0].time_s.back();
+  const double descent_rate = m.layout[1].burned_kg.back() / m.flights[1].time_s.back();
+  EXPECT_LT(descent_rate, 0.3 * climb_rate);
+  // Without a key the series are flights of their own.
+  auto apart = ClimbAndDescent();
+  for (auto& s : apart) s.flight_key.clear();
+  const SteModel a = BuildSteModel(ac, apart, o);
+  EXPECT_EQ(a.layout[1].tie_to, -1);
+}
+
+TEST(IdleDescent, PhasesWithoutAThrustModelAreRefused) {
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  auto flights = ClimbAndDescent();
+  flights[1].phase = trajectory::FlightPhase::kCruise;
+  EXPECT_THROW(BuildSteModel(ac, flights, ModelOptions()), std::invalid_argument);
+  flights[1].phase = trajectory::FlightPhase::kDescent;
+  ModelOptions paper;
+  paper.SetKind(ModelKind::kPaper);
+  EXPECT_THROW(BuildSteModel(ac, flights, paper), std::invalid_argument);
+}
+
+// An idle descent at constant CAS, integrated at 1 s from a known polar,
+// mass and idle thrust: the energy balance (T - D) = m (a + g VS / V) with
+// a = (dV/dh) VS solved for VS at each point (midpoint rule), the thrust
+// from the take-off formula of TurbofanThrust, not from the model's step.
+trajectory::RawTrajectory IntegratedIdleDescent(const aircraft::AircraftSpec& ac, double cd0, double e,
+                                                double mass_kg, double cas_mps) {
+  const physics::TurbofanThrust thrust = ac.MakeThrust(physics::ThrustForm::kSmooth);
+  const double k = 1.0 / (M_PI * ac.aspect_ratio * e), g = 9.80665;
+  auto tas = [&](double h) { return physics::CasToTas<physics::IsaAtmosphere>(cas_mps, h, 0.0); };
+  auto rate = [&](double h) {
+    const double v = tas(h), dv_dh = (tas(h + 1.0) - tas(h - 1.0)) / 2.0;
+    const double qs = 0.5 * physics::IsaAtmosphere::Density(h, 0.0) * v * v * ac.wing_area_m2;
+    double vs = -10.0;
+    for (int it = 0; it < 20; ++it) {  // cos(gamma) in the lift: a fixed point in VS
+      const double cos_g = std::sqrt(1.0 - (vs / v) * (vs / v));
+      const double cl = mass_kg * g * cos_g / qs;
+      const double drag = qs * (cd0 + k * cl * cl);
+      vs = (0.07 * thrust.Takeoff(v, h, 0.0) - drag) / (mass_kg * (dv_dh + g / v));
+    }
+    return vs;
+  };
+  trajectory::RawTrajectory raw;
+  raw.file = "integrated_idle_descent";
+  raw.typecode = ac.typecode;
+  double h = 9500.0, t = 1.7e9;
+  for (int i = 0; h > 3300.0; ++i, t += 1.0) {
+    const double vs = rate(h);
+    raw.line.push_back(i + 2);
+    raw.time_s.push_back(t);
+    raw.altitude_m.push_back(h);
+    raw.tas_mps.push_back(tas(h));
+    raw.groundspeed_mps.push_back(tas(h));
+    raw.vertical_rate_mps.push_back(vs);
+    raw.track_rad.push_back(1.0);
+    raw.mass_kg.push_back(mass_kg);
+    h += rate(h + 0.5 * vs) * 1.0;
+  }
+  return raw;
+}
+
+TEST(IdleDescent, MapOfAnIntegratedIdleDescentRecoversThePolar) {
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  const double cd0 = 0.023, e = 0.74, mass = 62000.0;
+  const trajectory::RawTrajectory raw = IntegratedIdleDescent(ac, cd0, e, mass, 290 * units::kKnot_mps);
+  ASSERT_GT(raw.size(), 300u);
+  trajectory::PreprocessOptions po;
+  po.segment_start_s = raw.time_s.front();
+  po.segment_end_s = raw.time_s.back();
+  po.segment_name = "descent";
+  trajectory::FlightSeries s = trajectory::Preprocess(raw, po);
+  s.phase = trajectory::FlightPhase::kDescent;
+  ASSERT_LT(s.vs_mps[s.size() / 2], -5.0);  // an idle descent: 1,000-3,000 ft/min down
+  ModelOptions o;
+  o.fuel_burn = false;
+  o.idle_thrust.log_sd = 0.0;  // held at OpenAP's 7 %, the level it was integrated with
+  o.e_prior_sd = 0.0;          // flat on [0.6, 1]: e from the descent alone
+  SteModel m = BuildSteModel(ac, {s}, o);
+  const fit::MapResult r = fit::FitMap(m, {});
+  ASSERT_TRUE(r.converged) << r.termination;
+  // C_L runs from about 0.45 at 9.5 km to 0.25 at 3.3 km, so the slope of C_D
+  // in C_L^2 (k) is seen: e and C_D0 both come back (noise-free data: within
+  // 2e-6 and 0.002 on this machine; the bounds leave room for the smoothing's
+  // small bias on other compilers, not for a wrong thrust or lift).
+  EXPECT_NEAR(r.cd0, cd0, 0.0002);
+  EXPECT_NEAR(r.e, e, 0.01);
+  EXPECT_NEAR(r.flight_mass_kg[0], mass, 0.005 * mass);
+}
+
+}  // namespace
+}  // namespace ste::model
