@@ -105,6 +105,27 @@ void AddOptions(CLI::App& app, SimCli* c) {
                  "time between flight starts [s] (flight 0 starts " + UtcTime(so.start_epoch_s) + ")")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1e7));
+  const sim::WholeFlightOptions wf;
+  app.add_flag("--whole-flight", fo.whole_flight,
+               "simulate whole flights: the climb to --cruise-alt, a cruise and an idle descent to --descent-end-alt "
+               "(for ste_fit --phases; --end-alt is then unused)");
+  app.add_option("--cruise-alt", fo.whole.cruise_alt_ft, "whole flights: cruise pressure altitude [ft]")
+      ->capture_default_str()
+      ->check(CLI::Range(12000.0, 45000.0));
+  app.add_option("--cruise-s", fo.whole.cruise_s, "whole flights: cruise duration [s]")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 86400.0));
+  app.add_option("--descent-cas", fo.whole.descent_cas_kt,
+                 "whole flights: CAS of the idle descent, reached at the cruise Mach [kt]")
+      ->capture_default_str()
+      ->check(CLI::Range(200.0, 360.0));
+  app.add_option("--descent-end-alt", fo.whole.end_alt_ft, "whole flights: pressure altitude the descent ends at [ft]")
+      ->capture_default_str()
+      ->check(CLI::Range(1500.0, 40000.0));
+  app.add_option("--idle-thrust", fo.whole.idle_thrust_level,
+                 "whole flights: idle thrust as a multiple of OpenAP's (7 % of the take-off formula)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 5.0));
   app.add_flag("--tas", so.obs.tas, "add a Mode-S-like TAS column [kt, 1 kt steps]");
   app.add_flag("--temperature", so.obs.temperature, "add a static air temperature column [K, 0.25 K steps]");
   app.add_flag("--roll", so.obs.roll, "add a roll angle column [deg, 45/256 deg steps, no noise]");

@@ -116,6 +116,11 @@ json TruthJson(std::ostream& err, const SimRun& c, const aircraft::AircraftSpec&
                     {"vertical_rate", "pressure-altitude rate (barometric)"},
                     {"mass_kg", "true mass interpolated at each observation time (row order)"}};
   truth["mass_range_kg"] = {m_lo, m_hi};
+  if (fo.whole_flight)
+    truth["whole_flight"] = {{"cruise_alt_ft", fo.whole.cruise_alt_ft}, {"cruise_s", fo.whole.cruise_s},
+                             {"descent_cas_kt", fo.whole.descent_cas_kt}, {"end_alt_ft", fo.whole.end_alt_ft},
+                             {"idle_thrust_level", fo.whole.idle_thrust_level},
+                             {"idle_fraction_of_takeoff", physics::TurbofanThrust::kIdleFraction}};
   truth["randomised_schedule"] = !fixed_schedule;
   truth["effect_specs"] = effect_specs;
   const auto& ob = so.obs;

@@ -1,5 +1,6 @@
 // Forward point-mass climb simulator: see include/ste/sim/simulator.h for the model.
 #include "ste/sim/simulator.h"
+#include "ste/sim/whole_flight.h"
 
 #include <ceres/jet.h>
 
@@ -700,6 +701,7 @@ bool FleetOptions::Validate(std::string* why) const {
   if (!std::isnan(mass_min_kg) && !(mass_min_kg > 0 && mass_max_kg >= mass_min_kg))
     return Fail(why, "FleetOptions: need 0 < mass_min_kg <= mass_max_kg");
   if (!(flight_spacing_s >= 0)) return Fail(why, "FleetOptions: flight_spacing_s must be >= 0");
+  if (whole_flight && !whole.Validate(why)) return false;
   return true;
 }
 
@@ -907,6 +909,26 @@ SimulatedFlight SimulateClimb(const aircraft::AircraftSpec& ac, const SimOptions
   return out;
 }
 
+void ObserveTruth(const aircraft::AircraftSpec& ac, SimulatedFlight* out) {
+  Rng rng_obs(SubSeed(out->options.seed, 1));  // the draws SimulateClimb's observations take
+  out->observed = trajectory::RawTrajectory();
+  out->mass_at_obs_kg.clear();
+  ObserveClimb(ac, out->options, rng_obs, out);
+}
+
+bool WholeFlightOptions::Validate(std::string* why) const {
+  if (!(cruise_alt_ft >= 12000 && cruise_alt_ft <= 45000))
+    return Fail(why, "WholeFlightOptions: cruise altitude must be within 12,000-45,000 ft");
+  if (!(cruise_s >= 0 && cruise_s <= 86400)) return Fail(why, "WholeFlightOptions: cruise must last 0-86,400 s");
+  if (!(descent_cas_kt >= 200 && descent_cas_kt <= 360))
+    return Fail(why, "WholeFlightOptions: descent CAS must be within 200-360 kt");
+  if (!(end_alt_ft >= 1500 && end_alt_ft < cruise_alt_ft - 2000))
+    return Fail(why, "WholeFlightOptions: the descent must end at 1,500 ft or above, 2,000 ft below cruise");
+  if (!(idle_thrust_level >= 0 && idle_thrust_level <= 5))
+    return Fail(why, "WholeFlightOptions: idle thrust level must be within [0, 5]");
+  return true;
+}
+
 std::vector<SimulatedFlight> SimulateFleet(const FleetOptions& opt) {
   const aircraft::AircraftSpec ac = aircraft::AircraftDatabase::Builtin().Find(opt.typecode, opt.engine);
   return SimulateFleet(ac, opt);
@@ -932,7 +954,7 @@ SimulatedFlight SimulateFleetFlight(const aircraft::AircraftSpec& ac, const Flee
   if (opt.randomise_schedule) so.schedule = SpeedSchedule::Randomised(fs);
   if (ac.vmo_kt > 0) so.schedule = so.schedule.Capped((ac.vmo_kt - kVmoMargin_kt) * kKnot_mps);
   so.start_epoch_s = opt.base.start_epoch_s + static_cast<double>(i) * opt.flight_spacing_s;
-  return SimulateClimb(ac, so);
+  return opt.whole_flight ? SimulateWholeFlight(ac, so, opt.whole) : SimulateClimb(ac, so);
 }
 
 std::vector<SimulatedFlight> SimulateFleet(const aircraft::AircraftSpec& ac, const FleetOptions& opt) {

@@ -47,6 +47,31 @@ errors = list(jsonschema.Draft202012Validator(json.load(open(schema_path))).iter
 assert not errors, [e.message for e in errors[:5]]
 PY
 
+# Recovery on simulated whole flights (ste_sim --whole-flight, e and C_D0 away
+# from the prior's centre, a flat prior on e): the climb alone leaves e on a
+# bound; climb and idle descent together bring C_D0 and e back within 2.5
+# Laplace sd of the truth.
+[ -x "$bin/ste_sim" ] || { echo "ok (ste_sim not built: recovery skipped)"; exit 0; }
+"$bin/ste_sim" -q --type A320 --flights 5 --seed 4 --whole-flight --e 0.72 --cd0 0.022 --out "$dir/sim" ||
+  fail "ste_sim --whole-flight"
+for ph in climb climb,descent; do
+  "$bin/ste_fit" -q --manifest "$dir/sim/manifest.csv" --phases $ph --thrust-calibration none --e-prior uniform \
+    --map-only --out "$dir/sim-$ph" || fail "ste_fit --phases $ph on simulated whole flights"
+done
+python3 - "$dir" <<'PY' || fail "recovery on simulated whole flights"
+import json, sys, os
+d = sys.argv[1]
+climb = json.load(open(os.path.join(d, "sim-climb/summary.json")))["map"]
+joint = json.load(open(os.path.join(d, "sim-climb,descent/summary.json")))
+m = joint["map"]
+assert climb["e_on_prior_bound"], ("the climb alone identified e", climb["e"])
+assert not m["e_on_prior_bound"], m["e"]
+assert abs(m["cd0"] - 0.022) < 2.5 * m["cd0_sd"], (m["cd0"], m["cd0_sd"])
+assert abs(m["e"] - 0.72) < 2.5 * m["e_sd"], (m["e"], m["e_sd"])
+assert m["e_sd"] < 0.115, m["e_sd"]  # narrower than the flat prior's sd, 0.4 / sqrt(12)
+assert len(joint["flights"]) == 10 and sum(f["phase"] == "descent" for f in joint["flights"]) == 5
+PY
+
 # Bad values: usage errors naming the option.
 for bad in "cruise" "climb,climb" "climb,,descent" ""; do
   out=$("$bin/ste_fit" -q "$climb" --phases "$bad" --map-only 2>&1); rc=$?

@@ -266,6 +266,24 @@ struct SimulatedFlight {
 //        max_duration_s is exceeded (message names time, altitude, thrust and drag).
 SimulatedFlight SimulateClimb(const aircraft::AircraftSpec& ac, const SimOptions& opt);
 
+// A whole flight (whole_flight.h): the climb to cruise_alt_ft, a cruise of
+// cruise_s and an idle descent to end_alt_ft at idle_thrust_level times
+// OpenAP's idle thrust, first at the cruise Mach, then at descent_cas_kt.
+struct WholeFlightOptions {
+  double cruise_alt_ft = 28000.0;
+  double cruise_s = 1200.0;
+  double descent_cas_kt = 290.0;
+  double end_alt_ft = 9000.0;
+  double idle_thrust_level = 1.0;
+  bool Validate(std::string* why) const;
+};
+
+// The observation model of SimulateClimb applied to out->truth, a truth on the
+// uniform grid of out->options.integration_dt_s (e.g. a whole flight the
+// caller continued): replaces out->observed and out->mass_at_obs_kg, with the
+// draws of out->options.seed.
+void ObserveTruth(const aircraft::AircraftSpec& ac, SimulatedFlight* out);
+
 struct FleetOptions {
   std::string typecode;
   aircraft::EngineChoice engine = aircraft::EngineChoice::kDefault;
@@ -281,6 +299,8 @@ struct FleetOptions {
   bool randomise_heading = true;    // initial heading U[0, 360) deg
   double flight_spacing_s = 3600.0; // flight i starts at base.start_epoch_s + i * spacing
   SimOptions base;  // everything else (thrust factor, dT, altitudes, observation, effects)
+  bool whole_flight = false;  // climb, cruise and idle descent (whole_flight.h)
+  WholeFlightOptions whole;
   bool Validate(std::string* why) const;
   static double kUseDatabase() { return std::numeric_limits<double>::quiet_NaN(); }
 };
