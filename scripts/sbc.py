@@ -17,6 +17,12 @@ What it does
   the rank of each true value among L = --rank-draws draws thinned evenly from the pooled chains.
   If the fit is calibrated, every parameter's ranks are uniform on {0..L}.
 
+  --whole-flight: the flights are whole flights (ste_sim --whole-flight: climb, cruise, idle descent) with
+  the idle thrust level drawn from the fit's prior, log f_idle ~ Normal(0, 0.4) truncated to [0.1, 5]
+  (ste_sim --idle-thrust), fitted with --phases climb,descent; the ranks are those of C_D0, e, f_idle and
+  each flight's climb mass (the descents' masses follow from the tie, whose burn is the fit's own model
+  of the cruise, not the simulator's: the check calibrates the fit under that tie).
+
   Uniformity test: Pearson chi-square over --bins equal bins of the rank, df = bins - 1; the p-value and
   the bin counts are printed per parameter. A p-value below 0.01 rejects calibration. The same runs give
   the coverage of the central 90 % posterior interval (expected 0.90; its binomial sd sqrt(0.09 / N) is
@@ -136,6 +142,7 @@ def main():
     ap.add_argument("--sim-cd-noise", type=float, default=0.005,
                     help="sd of ste_sim's drag-coefficient noise (1 s intervals); 0.005 is the fit's sigma_cd, so "
                          "the simulated Delta C_D noise is the one the model assumes (0: noise-free physics)")
+    ap.add_argument("--whole-flight", action="store_true", help="whole flights, fitted with --phases climb,descent")
     ap.add_argument("--chains", type=int, default=4)
     ap.add_argument("--warmup", type=int, default=300)
     ap.add_argument("--draws", type=int, default=250)
@@ -173,10 +180,17 @@ def main():
     oew, mtow = float(ac["oew_kg"]), float(ac["mtow_kg"])
     m_mu, m_sd = 0.5 * (mtow + oew), 0.5 * (mtow - oew)
 
-    params = ["cd0", "e"] + [f"mass_flight.{i + 1}" for i in range(a.flights)]
+    # Whole flights: series 2i+1 is flight i's climb, 2i+2 its descent (the --phases order, one each).
+    series_of = (lambda i: 2 * i + 1) if a.whole_flight else (lambda i: i + 1)
+    params = ["cd0", "e"] + [f"mass_flight.{series_of(i)}" for i in range(a.flights)]
+    if a.whole_flight:
+        params.append("idle_thrust_level")
+        prior_sd_idle = math.sqrt((math.exp(0.16) - 1) * math.exp(0.16))  # LogNormal(0, 0.4); the truncation is far out
     prior_sd = {"cd0": a.cd0_prior_sd,
                 "e": (a.e_max - a.e_min) / math.sqrt(12) if e_sd is None
                 else truncated_normal_sd(e_mu, e_sd, a.e_min, a.e_max)}
+    if a.whole_flight:
+        prior_sd["idle_thrust_level"] = prior_sd_idle
     if a.thrust_log_sd > 0:
         params.append("thrust_factor")
         s2 = a.thrust_log_sd ** 2
@@ -192,6 +206,8 @@ def main():
             masses = [truncated_normal(rng, m_mu, m_sd, oew, mtow) for _ in range(a.flights)]
             level = (math.exp(truncated_normal(rng, 0.0, a.thrust_log_sd, math.log(0.5), math.log(2.0)))
                      if a.thrust_log_sd > 0 else 1.0)
+            idle = (math.exp(truncated_normal(rng, 0.0, 0.4, math.log(0.1), math.log(5.0)))
+                    if a.whole_flight else 1.0)
             sim_seed = rng.randrange(1 << 30)
             sdir, fdir = os.path.join(out, "runs", f"s{r}"), os.path.join(out, "runs", f"f{r}")
             shutil.rmtree(sdir, ignore_errors=True)
@@ -201,7 +217,8 @@ def main():
                 p = subprocess.run([sim, "--type", a.type, "--flights", "1", "--seed", str(sim_seed + i), "--cd0",
                                     f"{cd0:.8g}", "--e", f"{e:.8g}", "--mass-range", f"{m:.3f},{m:.3f}",
                                     "--cd-noise", f"{a.sim_cd_noise:.8g}", "--out", os.path.join(sdir, str(i))]
-                                   + (["--effect", f"thrust={level:.8g}"] if a.thrust_log_sd > 0 else []),
+                                   + (["--effect", f"thrust={level:.8g}"] if a.thrust_log_sd > 0 else [])
+                                   + (["--whole-flight", "--idle-thrust", f"{idle:.8g}"] if a.whole_flight else []),
                                    capture_output=True, text=True)
                 if p.returncode != 0:
                     ok = False
@@ -217,6 +234,8 @@ def main():
                "--warmup", str(a.warmup), "--draws", str(a.draws), "--seed", str(r), "--out", fdir, "-q"]
         if a.model == "kinematic":
             cmd.append("--no-fuel-burn")
+        if a.whole_flight:
+            cmd += ["--phases", "climb,descent"]
         cmd += (["--thrust-factor-prior", f"1,{a.thrust_log_sd:g}"] if a.thrust_log_sd > 0
                 else ["--thrust-calibration", "none"])
         p = subprocess.run(cmd, capture_output=True, text=True)
@@ -226,10 +245,14 @@ def main():
             continue
         cols, rows = read_draws(fdir)
         summary = json.load(open(os.path.join(fdir, "summary.json")))
-        truth = {"cd0": cd0, "e": e, "thrust_factor": level}
+        truth = {"cd0": cd0, "e": e, "thrust_factor": level, "idle_thrust_level": idle}
         # Paper model: per-step masses; its flight mass is the mean over steps of flight i.
         for i, m in enumerate(masses):
-            truth[f"mass_flight.{i + 1}"] = m
+            truth[f"mass_flight.{series_of(i)}"] = m
+        if a.whole_flight and [f["phase"] for f in summary["flights"]] != ["climb", "descent"] * a.flights:
+            failed += 1
+            print(f"replicate {r}: the flights did not give one climb and one descent each", file=sys.stderr)
+            continue
         step = max(1, len(rows) // a.rank_draws)
         thinned = rows[::step][: a.rank_draws]
         rec = {"replicate": r}
@@ -272,6 +295,7 @@ def main():
              f"e ~ {'U' if e_sd is None else f'N({e_mu}, {e_sd}) truncated to '}[{a.e_min}, {a.e_max}], "
              f"mass ~ built-in prior, "
              f"{f'log f ~ N(0, {a.thrust_log_sd:g}) on [0.5, 2]' if a.thrust_log_sd > 0 else 'f = 1'}; "
+             f"{'whole flights (climb, cruise, idle descent; log f_idle ~ N(0, 0.4)), --phases climb,descent; ' if a.whole_flight else ''}"
              f"simulated C_D noise sd {a.sim_cd_noise:g}; {time.time() - t0:.0f} s.", "",
              "| parameter | chi-square p | bin counts | 90 % coverage | mean contraction | verdict |",
              "|---|---|---|---|---|---|"]
