@@ -325,6 +325,7 @@ TypeFit FitType(const LoadResult& loaded, const TypeGroup& group, const FitReque
   for (int i : group.flight_indices) series.push_back(loaded.flights[i].series);
   tf.model = model::BuildSteModel(tf.aircraft, std::move(series), mo);
   tf.map = FitMap(tf.model, req.map);
+  tf.descent_check = CheckDescents(&tf.model, &tf.map, req.map);
   // Assumptions common to the fit, in addition to each flight's own.
   const aircraft::MassPrior mp = tf.aircraft.mass_prior();
   tf.assumptions.push_back("engine " + tf.aircraft.engine.name + " (" +

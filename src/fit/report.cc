@@ -27,6 +27,47 @@ std::string Format(const char* fmt, double v) {
   return buf;
 }
 
+// Whole flights: the idle thrust level, the descents' cuts, each phase alone
+// and the agreement of the single-phase polars.
+void WholeFlightJson(const TypeFit& fit, json* out) {
+  json& j = *out;
+  if (fit.model.has_idle_descent()) {
+    const MapResult& m = fit.map;
+    const model::IdleThrustLevel& il = fit.model.options.idle_thrust;
+    j["map"]["idle_thrust_level"] = Num(m.idle_thrust_level);
+    if (m.idle_thrust_level_sampled) {
+      j["map"]["idle_thrust_level_sd"] = Num(m.laplace.idle_thrust_level_sd);
+      j["map"]["idle_thrust_level_corr_cd0"] = Num(m.laplace.idle_thrust_level_cd0_corr);
+    }
+    j["idle_thrust"] = {{"prior", {{"mean", il.mean}, {"log_sd", il.log_sd}, {"lower", il.lower},
+                                   {"upper", il.upper}, {"sampled", m.idle_thrust_level_sampled}}},
+                        {"fraction_of_takeoff", physics::TurbofanThrust::kIdleFraction}};
+    const std::vector<std::string> names = FlightNames(fit);
+    j["descent_cuts"] = json::array();
+    for (const DescentCut& c : fit.descent_check.cuts)
+      j["descent_cuts"].push_back({{"flight", names[c.series]}, {"index", c.series + 1},
+                                   {"start_timestamp", io::FormatTimestamp(c.start_s)},
+                                   {"end_timestamp", io::FormatTimestamp(c.end_s)}, {"steps", c.steps},
+                                   {"mean_excess_cd", Num(c.mean_excess_cd)}});
+  }
+  if (fit.phase_sets.empty()) return;
+  j["phase_sets"] = json::array();
+  for (const PhaseSetFit& s : fit.phase_sets) {
+    json phases = json::array();
+    for (trajectory::FlightPhase p : s.phases) phases.push_back(trajectory::ToString(p));
+    j["phase_sets"].push_back({{"phases", phases}, {"series", s.series}, {"steps", s.steps},
+                               {"converged", s.converged}, {"cd0", Num(s.cd0)}, {"cd0_sd", Num(s.cd0_sd)},
+                               {"e", Num(s.e)}, {"e_sd", Num(s.e_sd)}, {"e_on_prior_bound", s.e_on_prior_bound},
+                               {"cd0_contraction", Num(s.cd0_contraction)}, {"e_contraction", Num(s.e_contraction)},
+                               {"thrust_factor", Num(s.thrust_factor)}, {"idle_thrust_level", Num(s.idle_thrust_level)},
+                               {"mean_mass_kg", Num(s.mean_mass_kg)}, {"note", ToValidUtf8(s.note)}});
+  }
+  const PhaseAgreement a = ComparePhases(fit.phase_sets);
+  j["phase_agreement"] = {{"available", a.available}, {"first", a.first}, {"second", a.second},
+                          {"cd0_z", Num(a.cd0_z)}, {"e_z", Num(a.e_z)}, {"agree", a.agree},
+                          {"note", ToValidUtf8(a.note)}};
+}
+
 json FlightJson(const LoadResult& loaded, const TypeFit& fit, int local_index, const std::string& name) {
   const FlightInput& in = loaded.flights[fit.flight_indices[local_index]];
   const trajectory::FlightSeries& s = fit.model.flights[local_index];
@@ -237,34 +278,7 @@ std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const T
     j["map"]["thrust_factor_corr_mass"] = json::array();
     for (double c : m.laplace.thrust_factor_mass_corr) j["map"]["thrust_factor_corr_mass"].push_back(Num(c));
   }
-  if (fit.model.has_idle_descent()) {
-    const model::IdleThrustLevel& il = fit.model.options.idle_thrust;
-    j["map"]["idle_thrust_level"] = Num(m.idle_thrust_level);
-    if (m.idle_thrust_level_sampled) {
-      j["map"]["idle_thrust_level_sd"] = Num(m.laplace.idle_thrust_level_sd);
-      j["map"]["idle_thrust_level_corr_cd0"] = Num(m.laplace.idle_thrust_level_cd0_corr);
-    }
-    j["idle_thrust"] = {{"prior", {{"mean", il.mean}, {"log_sd", il.log_sd}, {"lower", il.lower}, {"upper", il.upper},
-                                   {"sampled", m.idle_thrust_level_sampled}}},
-                        {"fraction_of_takeoff", physics::TurbofanThrust::kIdleFraction}};
-  }
-  if (!fit.phase_sets.empty()) {
-    j["phase_sets"] = json::array();
-    for (const PhaseSetFit& s : fit.phase_sets) {
-      json phases = json::array();
-      for (trajectory::FlightPhase p : s.phases) phases.push_back(trajectory::ToString(p));
-      j["phase_sets"].push_back({{"phases", phases}, {"series", s.series}, {"steps", s.steps},
-                                 {"converged", s.converged}, {"cd0", Num(s.cd0)}, {"cd0_sd", Num(s.cd0_sd)},
-                                 {"e", Num(s.e)}, {"e_sd", Num(s.e_sd)}, {"e_on_prior_bound", s.e_on_prior_bound},
-                                 {"cd0_contraction", Num(s.cd0_contraction)}, {"e_contraction", Num(s.e_contraction)},
-                                 {"thrust_factor", Num(s.thrust_factor)}, {"idle_thrust_level", Num(s.idle_thrust_level)},
-                                 {"mean_mass_kg", Num(s.mean_mass_kg)}, {"note", ToValidUtf8(s.note)}});
-    }
-    const PhaseAgreement a = ComparePhases(fit.phase_sets);
-    j["phase_agreement"] = {{"available", a.available}, {"first", a.first}, {"second", a.second},
-                            {"cd0_z", Num(a.cd0_z)}, {"e_z", Num(a.e_z)}, {"agree", a.agree},
-                            {"note", ToValidUtf8(a.note)}};
-  }
+  WholeFlightJson(fit, &j);
   const ThrustLevelChoice& tc = fit.thrust;
   j["thrust_calibration"] = {{"source", ToString(tc.source)},
                              {"factor_prior", {{"mean", tc.level.mean}, {"log_sd", tc.level.log_sd},

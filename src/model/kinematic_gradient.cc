@@ -43,9 +43,12 @@ std::unique_ptr<KinematicFusedGradient> KinematicFusedGradient::Create(const Ste
       s.h_obs = trajectory::ObservedOr(f.altitude_obs_m, t, f.altitude_m[t]);
       s.v_obs = trajectory::ObservedOr(f.tas_obs_mps, t, f.tas_mps[t]);
       const bool interior = t > 0 && t + 1 < n;
+      s.interior = interior;
       s.has_vs = interior && t < f.vs_obs_mps.size() && std::isfinite(f.vs_obs_mps[t]);
       if (s.has_vs) s.vs_obs = f.vs_obs_mps[t];
-      if (interior && effects) {
+      if (interior && f.EnergyExcluded(t)) {
+        // no Delta C_D term: smoothness and the vertical rate only
+      } else if (interior && effects) {
         std::vector<int> blocks;
         KinematicEffectDragResidual r = m.EffectDragStep(static_cast<int>(fi), t, &blocks);
         if (r.num_effect_slots() > kMaxEffectSlots) return nullptr;
@@ -142,7 +145,7 @@ bool KinematicFusedGradient::AccumulateChunk(const double* x, const Chunk& c, Ch
         grad[s.state] += rh * inv_sigma_h_;
         grad[s.state + 1] += rv * inv_sigma_v_;
       }
-      if (s.drag < 0 && s.effect_drag < 0) continue;
+      if (!s.interior) continue;
       const int ip = fl.steps[t - 1].state, in = fl.steps[t + 1].state;
       // Smoothness (random walk of the first derivatives).
       const double sh = (x[in] - 2.0 * h + x[ip]) * fl.w_h, sv = (x[in + 1] - 2.0 * v + x[ip + 1]) * fl.w_v;
@@ -161,6 +164,13 @@ bool KinematicFusedGradient::AccumulateChunk(const double* x, const Chunk& c, Ch
         const double r = (vs - s.vs_obs) * inv_sigma_vs_;
         sum += r * r;
         gvs += r * inv_sigma_vs_;
+      }
+      if (s.drag < 0 && s.effect_drag < 0) {  // an energy-excluded step
+        if (grad) {
+          grad[in] += gvs * fl.inv_2dt;
+          grad[ip] -= gvs * fl.inv_2dt;
+        }
+        continue;
       }
       // Delta C_D.
       if (s.effect_drag >= 0) {

@@ -421,6 +421,11 @@ void BuildKinematicFlight(SteModel& m, int fi) {
     if (t < f.vs_obs_mps.size() && std::isfinite(f.vs_obs_mps[t]))
       m.program.AddTerm(VerticalRateObservation::Create(f.vs_obs_mps[t], o.obs_sigma_vs_mps, f.dt_s), {prev, next},
                         ResidualTerm::kObservation, fi, step, ResidualTerm::kVerticalRate);
+    if (f.EnergyExcluded(t)) {  // the trajectory is fitted there, its energy balance is not
+      if (effects) lay.step_burned_kg[t] = KinematicDragTermAt(m, fi, t, constants, first_constant).data.burned_kg;
+      lay.drag_terms.push_back(-1);
+      continue;
+    }
     if (o.mass_model == MassModel::kTied) {
       const aircraft::MassPrior p = m.aircraft.mass_prior();
       const double burned = lay.burned_kg[t];

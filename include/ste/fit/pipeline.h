@@ -21,6 +21,7 @@
 #include "ste/io/trajectory_csv.h"
 #include "ste/mcmc/run.h"
 #include "ste/model/ste_model.h"
+#include "ste/fit/descent_check.h"
 #include "ste/fit/phase_sets.h"
 #include "ste/trajectory/phases.h"
 #include "ste/trajectory/preprocess.h"
@@ -153,6 +154,8 @@ struct TypeFit {
   std::vector<std::string> assumptions;
   // Whole flights of more than one phase: each phase alone and the joint fit (FitPhaseSets).
   std::vector<PhaseSetFit> phase_sets;
+  // Idle descents: the runs of drag the polar cannot explain, cut before the final MAP (CheckDescents).
+  DescentCheck descent_check;
 };
 
 // Builds the model of one type and finds its MAP point.

@@ -49,6 +49,7 @@ class KinematicFusedGradient {
     double h_obs = 0, v_obs = 0;   // observation means
     double vs_obs = 0;             // observed vertical rate (has_vs)
     bool has_vs = false, has_drag = false;
+    bool interior = false;         // smoothness and the vertical rate (a drag term only if not energy-excluded)
     int drag = -1;                 // index into drag_ (interior steps)
     int effect_drag = -1;          // index into effect_drag_ (interior steps of an effect model)
   };

@@ -110,6 +110,11 @@ struct FlightSeries {
   // flight of its own.
   FlightPhase phase = FlightPhase::kClimb;
   std::string flight_key;
+  // Steps whose energy balance is left out of the fit (non-zero), their
+  // trajectory still fitted: drag the polar cannot explain in a descent
+  // (fit/descent_check.h). Empty: none.
+  std::vector<char> energy_excluded;
+  bool EnergyExcluded(size_t t) const { return t < energy_excluded.size() && energy_excluded[t] != 0; }
   std::vector<std::string> assumptions;    // stated in the output
   DropCounts dropped;                      // rows dropped (reading + preprocessing), by reason
   std::vector<std::string> warnings;

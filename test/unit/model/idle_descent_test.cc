@@ -7,9 +7,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "gradient_check_util.h"
 #include "ste/aircraft/aircraft_db.h"
+#include "ste/fit/descent_check.h"
 #include "ste/fit/map_fit.h"
 #include "ste/model/ste_model.h"
 #include "ste/physics/atmosphere.h"
@@ -117,8 +119,10 @@ TEST(IdleDescent, PhasesWithoutAThrustModelAreRefused) {
 // mass and idle thrust: the energy balance (T - D) = m (a + g VS / V) with
 // a = (dV/dh) VS solved for VS at each point (midpoint rule), the thrust
 // from the take-off formula of TurbofanThrust, not from the model's step.
+// brake_dcd is added to C_D between brake_top_m and brake_bottom_m (speed brakes out).
 trajectory::RawTrajectory IntegratedIdleDescent(const aircraft::AircraftSpec& ac, double cd0, double e,
-                                                double mass_kg, double cas_mps) {
+                                                double mass_kg, double cas_mps, double brake_dcd = 0.0,
+                                                double brake_top_m = 0.0, double brake_bottom_m = 0.0) {
   const physics::TurbofanThrust thrust = ac.MakeThrust(physics::ThrustForm::kSmooth);
   const double k = 1.0 / (M_PI * ac.aspect_ratio * e), g = 9.80665;
   auto tas = [&](double h) { return physics::CasToTas<physics::IsaAtmosphere>(cas_mps, h, 0.0); };
@@ -129,7 +133,8 @@ trajectory::RawTrajectory IntegratedIdleDescent(const aircraft::AircraftSpec& ac
     for (int it = 0; it < 20; ++it) {  // cos(gamma) in the lift: a fixed point in VS
       const double cos_g = std::sqrt(1.0 - (vs / v) * (vs / v));
       const double cl = mass_kg * g * cos_g / qs;
-      const double drag = qs * (cd0 + k * cl * cl);
+      const double brakes = (h <= brake_top_m && h >= brake_bottom_m) ? brake_dcd : 0.0;
+      const double drag = qs * (cd0 + k * cl * cl + brakes);
       vs = (0.07 * thrust.Takeoff(v, h, 0.0) - drag) / (mass_kg * (dv_dh + g / v));
     }
     return vs;
@@ -179,6 +184,57 @@ TEST(IdleDescent, MapOfAnIntegratedIdleDescentRecoversThePolar) {
   EXPECT_NEAR(r.cd0, cd0, 0.0002);
   EXPECT_NEAR(r.e, e, 0.01);
   EXPECT_NEAR(r.flight_mass_kg[0], mass, 0.005 * mass);
+}
+
+// Speed brakes out for 1,000 m of the descent: the MAP fit is pulled off the
+// polar; the descent check finds the run, leaves its energy balance out and
+// the refit is back on the truth.
+TEST(IdleDescent, SpeedBrakesAreFoundAndCutOut) {
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  const double cd0 = 0.023, e = 0.74, mass = 62000.0;
+  const trajectory::RawTrajectory raw =
+      IntegratedIdleDescent(ac, cd0, e, mass, 290 * units::kKnot_mps, 0.025, 7000.0, 6000.0);
+  trajectory::PreprocessOptions po;
+  po.segment_start_s = raw.time_s.front();
+  po.segment_end_s = raw.time_s.back();
+  trajectory::FlightSeries s = trajectory::Preprocess(raw, po);
+  s.phase = trajectory::FlightPhase::kDescent;
+  ModelOptions o;
+  o.fuel_burn = false;
+  o.idle_thrust.log_sd = 0.0;
+  o.e_prior_sd = 0.0;
+  SteModel m = BuildSteModel(ac, {s}, o);
+  fit::MapResult r = fit::FitMap(m, {});
+  ASSERT_TRUE(r.converged);
+  const double biased = std::fabs(r.cd0 - cd0) + std::fabs(r.e - e) * 0.01;
+  const double cd0_before = r.cd0, e_before = r.e;
+  const fit::DescentCheck check = fit::CheckDescents(&m, &r, {});
+  ASSERT_TRUE(check.refitted);
+  ASSERT_EQ(check.cuts.size(), 1u);
+  const fit::DescentCut& c = check.cuts[0];
+  // The brakes were out from 7,000 m to 6,000 m: find those times in the raw rows.
+  double t_top = 0, t_bottom = 0;
+  for (size_t i = 0; i < raw.size(); ++i) {
+    if (raw.altitude_m[i] > 7000.0) t_top = raw.time_s[i];
+    if (raw.altitude_m[i] >= 6000.0) t_bottom = raw.time_s[i];
+  }
+  // The cut covers the brakes but for the smoothing window's blur at its ends (20 s).
+  EXPECT_NEAR(c.start_s, t_top, 25.0);
+  EXPECT_NEAR(c.end_s, t_bottom, 25.0);
+  EXPECT_NEAR(c.mean_excess_cd, 0.025, 0.008);
+  ASSERT_TRUE(r.converged);
+  EXPECT_LT(std::fabs(r.cd0 - cd0) + std::fabs(r.e - e) * 0.01, 0.5 * biased);
+  std::printf("speed brakes: C_D0 %.4f -> %.4f, e %.3f -> %.3f (truth %.4f, %.3f), %d steps cut\n", cd0_before, r.cd0,
+              e_before, r.e, cd0, e, c.steps);
+  EXPECT_NEAR(r.cd0, cd0, 0.0005);
+  EXPECT_NEAR(r.e, e, 0.02);
+  // A clean descent is left alone.
+  const trajectory::RawTrajectory clean = IntegratedIdleDescent(ac, cd0, e, mass, 290 * units::kKnot_mps);
+  trajectory::FlightSeries cs = trajectory::Preprocess(clean, po);
+  cs.phase = trajectory::FlightPhase::kDescent;
+  SteModel mc = BuildSteModel(ac, {cs}, o);
+  fit::MapResult rc = fit::FitMap(mc, {});
+  EXPECT_FALSE(fit::CheckDescents(&mc, &rc, {}).refitted);
 }
 
 }  // namespace
