@@ -193,7 +193,12 @@ class Model {
       }
       p->wind_accel_mps2 = cg * c_along * hdot;
       const double vs_new = theta * hdot;
-      if (!(vs_new > 0.0) || vs_new >= s.v) return false;
+      // Without drag noise a climb that stops climbing cannot fly its schedule. With it, a draw that
+      // briefly puts the drag above the thrust (where the excess thrust is small, as in the
+      // acceleration after FL100) makes the aircraft sink for that interval, as the energy balance
+      // says, instead of ending the flight.
+      const bool sinking_allowed = cd_noise != 0.0 && std::isfinite(vs_new);
+      if (!(vs_new > 0.0 || sinking_allowed) || vs_new >= s.v || vs_new <= -s.v) return false;
       const double gamma_new = std::asin(vs_new / s.v);
       const bool done = std::fabs(gamma_new - gamma) < 1e-14 && std::fabs(vs_new - vs) < 1e-12;
       gamma = gamma_new;

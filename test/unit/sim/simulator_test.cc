@@ -189,6 +189,41 @@ TEST(SimulatorTest, DragCoefficientNoiseIsHeldPerIntervalWithTheAskedSd) {
   EXPECT_FALSE(o.Validate(&why));
 }
 
+// A drag-noise draw that puts the drag above the thrust where the excess is
+// small (the acceleration after FL100 of a heavy A320) sinks the aircraft for
+// that interval instead of ending the flight; the truth's energy balance,
+// noise included, holds there too. Without noise the same flight climbs.
+TEST(SimulatorTest, DragNoiseMaySinkTheClimbForAnInterval) {
+  FleetOptions fo;
+  fo.typecode = "A320";
+  fo.n_flights = 1;
+  fo.seed = 5;
+  fo.cd0 = 0.025;
+  fo.oswald_e = 0.8;
+  fo.mass_min_kg = fo.mass_max_kg = 70000;
+  fo.base.cd_noise_sd = 0.005;
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  const SimulatedFlight f = SimulateFleetFlight(ac, fo, 0);
+  const TruthSeries& t = f.truth;
+  const physics::TurbofanThrust thrust = ac.MakeThrust(physics::ThrustForm::kExact);
+  int sinking = 0;
+  for (size_t i = 0; i < t.size(); ++i) {
+    if (t.vs_mps[i] >= 0) continue;
+    ++sinking;
+    const double v = t.tas_mps[i], drag = t.drag_N[i];
+    EXPECT_NEAR(t.thrust_N[i], thrust.Climb(v, t.altitude_m[i], t.vs_mps[i], 0.0), 1e-6 * t.thrust_N[i]);
+    EXPECT_LT(t.thrust_N[i], drag);  // it sinks because the drag exceeds the thrust
+    const double r = (t.thrust_N[i] - drag) * v - t.mass_kg[i] * v * t.accel_mps2[i] -
+                     t.mass_kg[i] * physics::kG0_mps2 * t.vs_mps[i];
+    EXPECT_LT(std::fabs(r), 1e-8 * drag * v);
+  }
+  EXPECT_GT(sinking, 0);
+  EXPECT_GT(t.altitude_m.back(), fo.base.end_alt_ft * kFoot_m);
+  fo.base.cd_noise_sd = 0.0;
+  const SimulatedFlight quiet = SimulateFleetFlight(ac, fo, 0);
+  for (double vs : quiet.truth.vs_mps) EXPECT_GT(vs, 0.0);
+}
+
 TEST(SimulatorTest, ConstantCasSegmentsHoldCasAndTasGrowsWithAltitude) {
   const SimulatedFlight f = SimulateClimb(B744(), BaseOptions());
   const auto& t = f.truth;
