@@ -19,9 +19,10 @@ What it does
 
   --whole-flight: the flights are whole flights (ste_sim --whole-flight: climb, cruise, idle descent) with
   the idle thrust level drawn from the fit's prior, log f_idle ~ Normal(0, 0.4) truncated to [0.1, 5]
-  (ste_sim --idle-thrust), fitted with --phases climb,descent; the ranks are those of C_D0, e, f_idle and
-  each flight's climb mass (the descents' masses follow from the tie, whose burn is the fit's own model
-  of the cruise, not the simulator's: the check calibrates the fit under that tie).
+  (ste_sim --idle-thrust), fitted with --phases climb,descent and fuel burn (whole flights burn fuel
+  throughout); the ranks are those of C_D0, e, f_idle and each flight's climb mass (its true mass averaged
+  over the fitted window). The descents' masses follow from the tie, whose burn is the fit's own cruise
+  model, not the simulator's fuel law: the check calibrates the fit under that tie.
 
   Uniformity test: Pearson chi-square over --bins equal bins of the rank, df = bins - 1; the p-value and
   the bin counts are printed per parameter. A p-value below 0.01 rejects calibration. The same runs give
@@ -123,6 +124,20 @@ def read_draws(fit_dir):
         for l in lines[1:]:
             rows.append([float(v) for v in l.strip().split(",")])
     return cols, rows
+
+
+def true_window_mass(sim_dir, flight):
+    """A whole flight's true mass averaged over a fitted series' window: ste_sim's truth at its
+    observation times (truth.json flights[0].mass_kg, one per row of the CSV) inside the window."""
+    import datetime
+    truth = json.load(open(os.path.join(sim_dir, "truth.json")))["flights"][0]
+    path = os.path.join(sim_dir, truth["file"])
+    with open(path) as f:
+        times = [datetime.datetime.fromisoformat(r["timestamp"]).timestamp() for r in csv.DictReader(f)]
+    t0 = flight["start_epoch_s"]
+    t1 = t0 + (flight["steps"] - 1) * flight["dt_s"]
+    inside = [m for t, m in zip(times, truth["mass_kg"]) if t0 <= t <= t1]
+    return sum(inside) / len(inside)
 
 
 def main():
@@ -232,7 +247,7 @@ def main():
                str(a.cd0_prior_sd), "--e-prior", a.e_prior, "--e-min", str(a.e_min), "--e-max", str(a.e_max),
                "--chains", str(a.chains),
                "--warmup", str(a.warmup), "--draws", str(a.draws), "--seed", str(r), "--out", fdir, "-q"]
-        if a.model == "kinematic":
+        if a.model == "kinematic" and not a.whole_flight:  # whole flights burn fuel throughout
             cmd.append("--no-fuel-burn")
         if a.whole_flight:
             cmd += ["--phases", "climb,descent"]
@@ -248,7 +263,8 @@ def main():
         truth = {"cd0": cd0, "e": e, "thrust_factor": level, "idle_thrust_level": idle}
         # Paper model: per-step masses; its flight mass is the mean over steps of flight i.
         for i, m in enumerate(masses):
-            truth[f"mass_flight.{series_of(i)}"] = m
+            truth[f"mass_flight.{series_of(i)}"] = (true_window_mass(os.path.join(sdir, str(i)), summary["flights"][2 * i])
+                                                    if a.whole_flight else m)
         if a.whole_flight and [f["phase"] for f in summary["flights"]] != ["climb", "descent"] * a.flights:
             failed += 1
             print(f"replicate {r}: the flights did not give one climb and one descent each", file=sys.stderr)

@@ -20,7 +20,9 @@ using units::kFoot_m;
 using units::kKnot_mps;
 
 constexpr double kEarthRadius_m = 6371000.0;
-constexpr double kClimbOutThrustShare = 0.85;  // ICAO climb-out mode: 85 % of rated thrust
+// Thrust-specific fuel consumption of a high-bypass turbofan, (0.4 + 0.45 M) sqrt(theta) lbm/(lbf h)
+// (Mattingly, Aircraft Engine Design, 2nd ed., eq. 3.55a), theta = T / 288.15 K; 1 lbm/(lbf h) = 28.33 mg/(N s).
+constexpr double kLbPerLbfHour_kg_per_Ns = 0.45359237 / (4.4482216152605 * 3600.0);
 
 // The flight after its climb: the aircraft, the day, and one step's physics.
 class AfterClimb {
@@ -47,7 +49,7 @@ class AfterClimb {
     p.cl = m * kG0_mps2 / QS(p, v);
     p.cd = cd0_ + k_ * p.cl * p.cl;
     p.drag = p.thrust = QS(p, v) * p.cd;
-    p.flow = Flow(p.thrust);
+    p.flow = Flow(p.thrust, v / physics::SpeedOfSoundFromTemperature(p.temp), p.temp);
     return p;
   }
 
@@ -69,7 +71,7 @@ class AfterClimb {
     p.vs = p.hdot * ratio;
     p.gamma = std::asin(p.vs / v);
     p.accel = dv_dh * p.hdot;
-    p.flow = Flow(p.thrust);
+    p.flow = Flow(p.thrust, v / physics::SpeedOfSoundFromTemperature(p.temp), p.temp);
     return p;
   }
 
@@ -82,8 +84,9 @@ class AfterClimb {
     return p;
   }
   double QS(const Point& p, double v) const { return 0.5 * p.rho * v * v * ac_.wing_area_m2; }
-  double Flow(double thrust) const {
-    return ac_.engine.fuel_flow_climb_kg_s * thrust / (kClimbOutThrustShare * ac_.engine.max_thrust_N);
+  // Fuel flow at thrust T and the point's Mach and temperature (Mattingly's law above).
+  static double Flow(double thrust, double mach, double temp_K) {
+    return (0.4 + 0.45 * mach) * std::sqrt(temp_K / 288.15) * kLbPerLbfHour_kg_per_Ns * thrust;
   }
 
   const aircraft::AircraftSpec& ac_;
@@ -145,6 +148,9 @@ SimulatedFlight SimulateWholeFlight(const aircraft::AircraftSpec& ac, const SimO
                                 "simulate them on climbs");
   SimOptions c = climb;
   c.end_alt_ft = wf.cruise_alt_ft;
+  // A whole flight burns fuel throughout: the climb at the fuelburn effect's ICAO law (multiplier 1
+  // unless one was asked for), cruise and descent at a high-bypass turbofan's TSFC.
+  if (c.effects.fuelburn == 0.0 && ac.engine.fuel_flow_climb_kg_s > 0) c.effects.fuelburn = 1.0;
   SimulatedFlight f = SimulateClimb(ac, c);
   TruthSeries& tr = f.truth;
   const AfterClimb air(ac, f.options);

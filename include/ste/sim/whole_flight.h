@@ -13,8 +13,10 @@
 //            (T - D) = m (dV/dh dh/dt + g VS / V) solved for the descent rate (dV/dh of the held
 //            Mach or CAS), cos(gamma) in the lift by fixed-point iteration; RK4 at the climb's
 //            integration step
-//   fuel     cruise and descent burn n_engines x ICAO climb-out flow x T / (0.85 n_engines F00),
-//            the simulator's own fuel model (not the estimator's)
+//   fuel     the climb burns at the fuelburn effect's law (n_engines x ICAO climb-out flow x
+//            T / (0.85 n_engines F00), multiplier 1 unless set); cruise and descent at a high-bypass
+//            turbofan's TSFC, (0.4 + 0.45 M) sqrt(T / 288.15 K) lbm/(lbf h) (Mattingly, Aircraft Engine
+//            Design, eq. 3.55a): the simulator's own fuel model, not the estimator's
 //   path     straight on along the climb's last track; no wind, bank or flaps after the climb
 //            (those effects are refused with whole flights)
 // The truth columns of the cruise and the descent are those of the climb (segment: the climb
