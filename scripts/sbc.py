@@ -200,12 +200,11 @@ def main():
     params = ["cd0", "e"] + [f"mass_flight.{series_of(i)}" for i in range(a.flights)]
     if a.whole_flight:
         params.append("idle_thrust_level")
-        prior_sd_idle = math.sqrt((math.exp(0.16) - 1) * math.exp(0.16))  # LogNormal(0, 0.4); the truncation is far out
     prior_sd = {"cd0": a.cd0_prior_sd,
                 "e": (a.e_max - a.e_min) / math.sqrt(12) if e_sd is None
                 else truncated_normal_sd(e_mu, e_sd, a.e_min, a.e_max)}
-    if a.whole_flight:
-        prior_sd["idle_thrust_level"] = prior_sd_idle
+    if a.whole_flight:  # LogNormal(0, 0.4); its truncation to [0.1, 5] is far out
+        prior_sd["idle_thrust_level"] = math.sqrt((math.exp(0.16) - 1) * math.exp(0.16))
     if a.thrust_log_sd > 0:
         params.append("thrust_factor")
         s2 = a.thrust_log_sd ** 2

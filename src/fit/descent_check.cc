@@ -51,12 +51,13 @@ DescentCheck CheckDescents(model::SteModel* model, MapResult* map, const MapOpti
       const double at = s.t0_epoch_s + s.time_s[t];
       if (at >= c.start_s && at <= c.end_s) s.energy_excluded[t] = 1;
     }
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "%.0f s (%d steps)", c.end_s - c.start_s + s.dt_s, c.steps);
-    s.warnings.push_back(std::string(buf) + " of the descent from " + io::FormatTimestamp(c.start_s) + " to " +
+    char length[48], excess[32];
+    std::snprintf(length, sizeof length, "%.0f s (%d steps)", c.end_s - c.start_s + s.dt_s, c.steps);
+    std::snprintf(excess, sizeof excess, "%.4f", c.mean_excess_cd);
+    s.warnings.push_back(std::string(length) + " of the descent from " + io::FormatTimestamp(c.start_s) + " to " +
                          io::FormatTimestamp(c.end_s) + " left out of the energy balance: drag the clean polar at "
-                         "idle thrust cannot explain (speed brakes, flaps or gear), Delta C_D " +
-                         std::to_string(c.mean_excess_cd).substr(0, 6) + " on average");
+                         "idle thrust cannot explain (speed brakes, flaps or gear), Delta C_D " + excess +
+                         " on average");
   }
   model::SteModel rebuilt = model::BuildSteModel(model->aircraft, std::move(series), model->options);
   // The same blocks in the same order: start from the first MAP point.

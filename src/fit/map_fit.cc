@@ -115,12 +115,16 @@ void ComputeLaplace(const model::SteModel& m, std::vector<double>& x, const MapO
     cov.GetCovarianceBlock(mb, mb, &v);
     L.flight_mass_sd_kg[fi] = v >= 0 ? std::sqrt(v) : NAN;
   }
+  // A level's Laplace sd and its correlation with C_D0.
+  auto level_sd = [&](const double* block, double* sd, double* cd0_corr) {
+    double v, c[2];
+    cov.GetCovarianceBlock(block, block, &v);
+    cov.GetCovarianceBlock(polar, block, c);
+    *sd = v >= 0 ? std::sqrt(v) : NAN;
+    *cd0_corr = c[0] / (L.cd0_sd * *sd);
+  };
   if (level) {
-    double vf, cf[2];
-    cov.GetCovarianceBlock(level, level, &vf);
-    cov.GetCovarianceBlock(polar, level, cf);
-    L.thrust_factor_sd = vf >= 0 ? std::sqrt(vf) : NAN;
-    L.thrust_factor_cd0_corr = cf[0] / (L.cd0_sd * L.thrust_factor_sd);
+    level_sd(level, &L.thrust_factor_sd, &L.thrust_factor_cd0_corr);
     L.thrust_factor_mass_corr.assign(m.layout.size(), NAN);
     for (size_t fi = 0; fi < m.layout.size(); ++fi) {
       if (m.layout[fi].mass_block < 0) continue;
@@ -130,13 +134,7 @@ void ComputeLaplace(const model::SteModel& m, std::vector<double>& x, const MapO
       L.thrust_factor_mass_corr[fi] = c / (L.flight_mass_sd_kg[fi] * L.thrust_factor_sd);
     }
   }
-  if (idle) {
-    double vi, ci[2];
-    cov.GetCovarianceBlock(idle, idle, &vi);
-    cov.GetCovarianceBlock(polar, idle, ci);
-    L.idle_thrust_level_sd = vi >= 0 ? std::sqrt(vi) : NAN;
-    L.idle_thrust_level_cd0_corr = ci[0] / (L.cd0_sd * L.idle_thrust_level_sd);
-  }
+  if (idle) level_sd(idle, &L.idle_thrust_level_sd, &L.idle_thrust_level_cd0_corr);
   if (!L.ok) L.message = "covariance of the polar is not positive";
 }
 

@@ -29,7 +29,7 @@ std::string Format(const char* fmt, double v) {
 
 // Whole flights: the idle thrust level, the descents' cuts, each phase alone
 // and the agreement of the single-phase polars.
-void WholeFlightJson(const TypeFit& fit, json* out) {
+void WholeFlightJson(const TypeFit& fit, const std::vector<std::string>& names, json* out) {
   json& j = *out;
   if (fit.model.has_idle_descent()) {
     const MapResult& m = fit.map;
@@ -42,7 +42,6 @@ void WholeFlightJson(const TypeFit& fit, json* out) {
     j["idle_thrust"] = {{"prior", {{"mean", il.mean}, {"log_sd", il.log_sd}, {"lower", il.lower},
                                    {"upper", il.upper}, {"sampled", m.idle_thrust_level_sampled}}},
                         {"fraction_of_takeoff", physics::TurbofanThrust::kIdleFraction}};
-    const std::vector<std::string> names = FlightNames(fit);
     j["descent_cuts"] = json::array();
     for (const DescentCut& c : fit.descent_check.cuts)
       j["descent_cuts"].push_back({{"flight", names[c.series]}, {"index", c.series + 1},
@@ -278,7 +277,7 @@ std::string SummaryJson(const FitRequest& req, const LoadResult& loaded, const T
     j["map"]["thrust_factor_corr_mass"] = json::array();
     for (double c : m.laplace.thrust_factor_mass_corr) j["map"]["thrust_factor_corr_mass"].push_back(Num(c));
   }
-  WholeFlightJson(fit, &j);
+  WholeFlightJson(fit, names, &j);
   const ThrustLevelChoice& tc = fit.thrust;
   j["thrust_calibration"] = {{"source", ToString(tc.source)},
                              {"factor_prior", {{"mean", tc.level.mean}, {"log_sd", tc.level.log_sd},

@@ -129,6 +129,15 @@ void AddSharedEffectBlocks(SteModel& m) {
   }
 }
 
+// A sampled level (T = level x a thrust model): a shared block within its
+// bounds and its log-normal prior, log level ~ Normal(log mean, log_sd).
+int AddLevelBlock(SteModel& m, const std::string& name, double mean, double log_sd, double lower, double upper) {
+  const int b = m.program.AddBlock(name, {mean});
+  m.program.SetBounds(b, 0, lower, upper);
+  m.program.AddTerm(LogNormalPrior::Create(std::log(mean), log_sd), {b}, ResidualTerm::kPrior, -1, -1);
+  return b;
+}
+
 // The thrust level f: a shared block with its log-normal prior when sampled,
 // else the fixed factor of the context.
 void AddThrustLevel(SteModel& m) {
@@ -140,10 +149,7 @@ void AddThrustLevel(SteModel& m) {
     m.context.thrust_scale = f.mean;
     return;
   }
-  m.thrust_level_block = m.program.AddBlock("thrust_level", {f.mean});
-  m.program.SetBounds(m.thrust_level_block, 0, f.lower, f.upper);
-  m.program.AddTerm(LogNormalPrior::Create(std::log(f.mean), f.log_sd), {m.thrust_level_block}, ResidualTerm::kPrior,
-                    -1, -1);
+  m.thrust_level_block = AddLevelBlock(m, "thrust_level", f.mean, f.log_sd, f.lower, f.upper);
 }
 
 int AddMassBlock(SteModel& m, const std::string& name, int flight, int step) {
@@ -248,10 +254,7 @@ void AddIdleLevel(SteModel& m) {
     m.idle_context.thrust_scale = f.mean;
     return;
   }
-  m.idle_level_block = m.program.AddBlock("idle_thrust_level", {f.mean});
-  m.program.SetBounds(m.idle_level_block, 0, f.lower, f.upper);
-  m.program.AddTerm(LogNormalPrior::Create(std::log(f.mean), f.log_sd), {m.idle_level_block}, ResidualTerm::kPrior,
-                    -1, -1);
+  m.idle_level_block = AddLevelBlock(m, "idle_thrust_level", f.mean, f.log_sd, f.lower, f.upper);
 }
 
 // Series of one whole flight in time order: each later one is tied to the one

@@ -30,7 +30,7 @@ using units::kFootPerMinute_mps;
 using units::kKnot_mps;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kEarthRadius_m = 6371000.0;
+constexpr double kEarthRadius_m = kFlatEarthRadius_m;
 constexpr double kTwoPi = 6.283185307179586476925286766559;
 // ICAO engine certification: the climb-out mode is 85 % of rated thrust.
 constexpr double kClimbOutThrustShare = 0.85;

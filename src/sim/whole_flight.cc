@@ -19,7 +19,7 @@ using units::kDeg_rad;
 using units::kFoot_m;
 using units::kKnot_mps;
 
-constexpr double kEarthRadius_m = 6371000.0;
+constexpr double kEarthRadius_m = kFlatEarthRadius_m;
 // Thrust-specific fuel consumption of a high-bypass turbofan, (0.4 + 0.45 M) sqrt(theta) lbm/(lbf h)
 // (Mattingly, Aircraft Engine Design, 2nd ed., eq. 3.55a), theta = T / 288.15 K; 1 lbm/(lbf h) = 28.33 mg/(N s).
 constexpr double kLbPerLbfHour_kg_per_Ns = 0.45359237 / (4.4482216152605 * 3600.0);

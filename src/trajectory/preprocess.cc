@@ -471,6 +471,9 @@ class Preprocessor {
     n_ = idx_.size();
   }
 
+  // The source line of kept row k, for the assumptions.
+  std::string LineOf(size_t k) const { return std::to_string(raw_.line.empty() ? 0 : raw_.line[idx_[k]]); }
+
   // The requested climb through the window, on a 5-row running median of altitude.
   void FindClimbSegment() {
     if (opts_.has_time_segment()) return FindTimeSegment();
@@ -489,11 +492,10 @@ class Preprocessor {
     if (climbs.size() <= static_cast<size_t>(opts_.climb_index)) ThrowNoClimb(climbs.size());
     seg_b_ = climbs[opts_.climb_index].first;
     seg_e_ = climbs[opts_.climb_index].second;
-    auto line = [&](size_t k) { return std::to_string(raw_.line.empty() ? 0 : raw_.line[idx_[k]]); };
     out_.assumptions.push_back("climb window " + window_ + ": segment from the last row at or below " +
-                               Fmt(opts_.climb_floor_ft) + " ft (line " + line(seg_b_) + ", " + Utc(t_[seg_b_]) +
+                               Fmt(opts_.climb_floor_ft) + " ft (line " + LineOf(seg_b_) + ", " + Utc(t_[seg_b_]) +
                                " UTC) to the first at or above " + Fmt(opts_.climb_ceiling_ft) + " ft (line " +
-                               line(seg_e_) + ", " + Utc(t_[seg_e_]) + " UTC), on a 5-row running median of altitude");
+                               LineOf(seg_e_) + ", " + Utc(t_[seg_e_]) + " UTC), on a 5-row running median of altitude");
     if (climbs.size() > 1)
       out_.warnings.push_back("the file has " + std::to_string(climbs.size()) + " climbs through " + window_ +
                               "; climb " + std::to_string(opts_.climb_index) + " used");
@@ -510,8 +512,7 @@ class Preprocessor {
       throw DataError(raw_.file, 0, 0, "no usable rows in the " + window_ + DropSummary(out_.dropped));
     seg_b_ = b;
     seg_e_ = e;
-    auto line = [&](size_t k) { return std::to_string(raw_.line.empty() ? 0 : raw_.line[idx_[k]]); };
-    out_.assumptions.push_back(name + ": rows from line " + line(b) + " (" + Utc(t_[b]) + " UTC) to line " + line(e) +
+    out_.assumptions.push_back(name + ": rows from line " + LineOf(b) + " (" + Utc(t_[b]) + " UTC) to line " + LineOf(e) +
                                " (" + Utc(t_[e]) + " UTC), a phase of the whole flight (phases.h)");
   }
 

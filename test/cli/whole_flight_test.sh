@@ -36,7 +36,7 @@ assert sets[2]["cd0"] == m["cd0"] and sets[2]["series"] == 2, sets[2]
 assert s["phase_agreement"]["available"], s["phase_agreement"]
 # The joint fit is the better determined one: its C_D0 sd is below each phase's alone.
 assert all(sets[2]["cd0_sd"] < x["cd0_sd"] for x in sets[:2]), sets
-# The climb alone, mass unknown, moves its mass away from the recorded one.
+# The paper's window alone: one climb series, no per-phase fits.
 c = json.load(open(os.path.join(d, "climb/summary.json")))
 assert "phase_sets" not in c and [f["phase"] for f in c["flights"]] == ["climb"], c["flights"]
 try:

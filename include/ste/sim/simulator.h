@@ -46,6 +46,9 @@
 
 namespace ste::sim {
 
+// The radius of the simulator's flat earth around the start point (positions).
+inline constexpr double kFlatEarthRadius_m = 6371000.0;
+
 // ---------------------------------------------------------------------------------------------
 // Speed schedule.
 

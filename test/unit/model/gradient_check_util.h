@@ -13,6 +13,8 @@
 
 #include "ste/aircraft/aircraft_db.h"
 #include "ste/model/residuals.h"
+#include "ste/sim/simulator.h"
+#include "ste/trajectory/preprocess.h"
 
 namespace ste::model::test_support {
 
@@ -25,6 +27,23 @@ inline AeroContext A320Context() {
   c.aspect_ratio = ac.aspect_ratio;
   c.thrust = ac.MakeThrust(physics::ThrustForm::kSmooth);
   return c;
+}
+
+// A320 climbs of a simulated fleet preprocessed over 5,000-6,500 ft: a small
+// model for dense checks of the model's structure and gradients.
+inline std::vector<trajectory::FlightSeries> SimulatedA320Climbs(int n_flights, uint64_t seed,
+                                                                 sim::FleetOptions fo = {}) {
+  fo.typecode = "A320";
+  fo.n_flights = n_flights;
+  fo.seed = seed;
+  std::vector<trajectory::FlightSeries> out;
+  for (const auto& f : sim::SimulateFleet(aircraft::AircraftDatabase::Builtin().Find("A320"), fo)) {
+    trajectory::PreprocessOptions po;
+    po.climb_floor_ft = 5000;
+    po.climb_ceiling_ft = 6500;
+    out.push_back(trajectory::Preprocess(f.observed, po));
+  }
+  return out;
 }
 
 // The single residual of `cost` at `blocks` (the cost is owned and deleted).

@@ -58,18 +58,7 @@ TEST(IdleDescent, IdleResidualGradientMatchesCentralDifferences) {
 // Two simulated climbs as the series of one flight, the second relabelled a
 // descent an hour later: the model's structure, not its physics, is checked.
 std::vector<trajectory::FlightSeries> ClimbAndDescent() {
-  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
-  sim::FleetOptions fo;
-  fo.typecode = "A320";
-  fo.n_flights = 2;
-  fo.seed = 5;
-  std::vector<trajectory::FlightSeries> out;
-  for (const auto& f : sim::SimulateFleet(ac, fo)) {
-    trajectory::PreprocessOptions po;
-    po.climb_floor_ft = 5000;
-    po.climb_ceiling_ft = 6500;
-    out.push_back(trajectory::Preprocess(f.observed, po));
-  }
+  std::vector<trajectory::FlightSeries> out = test_support::SimulatedA320Climbs(2, 5);
   for (auto& s : out) s.flight_key = "one flight";
   out[1].phase = trajectory::FlightPhase::kDescent;
   out[1].t0_epoch_s = out[0].t0_epoch_s + out[0].time_s.back() + 3600.0;

@@ -11,6 +11,7 @@
 #include <random>
 #include <string>
 
+#include "gradient_check_util.h"
 #include "ste/model/effect_registry.h"
 #include "ste/sim/simulator.h"
 #include "ste/trajectory/preprocess.h"
@@ -20,14 +21,7 @@ namespace {
 
 // Simulated A320 climbs preprocessed over 5,000-6,500 ft (a small model for dense checks).
 std::vector<trajectory::FlightSeries> Flights(const sim::FleetOptions& fo) {
-  std::vector<trajectory::FlightSeries> flights;
-  for (const auto& f : sim::SimulateFleet(aircraft::AircraftDatabase::Builtin().Find("A320"), fo)) {
-    trajectory::PreprocessOptions po;
-    po.climb_floor_ft = 5000;
-    po.climb_ceiling_ft = 6500;
-    flights.push_back(trajectory::Preprocess(f.observed, po));
-  }
-  return flights;
+  return test_support::SimulatedA320Climbs(fo.n_flights, fo.seed, fo);
 }
 
 sim::FleetOptions A320Fleet(int n_flights, uint64_t seed) {

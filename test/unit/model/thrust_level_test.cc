@@ -82,21 +82,7 @@ TEST(ThrustLevel, LogNormalPriorIsTheDensityInF) {
   ExpectGradientOk(LogNormalPrior::Create(mu, s), {{1.13}});
 }
 
-std::vector<trajectory::FlightSeries> Flights(int n) {
-  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
-  sim::FleetOptions fo;
-  fo.typecode = "A320";
-  fo.n_flights = n;
-  fo.seed = 3;
-  std::vector<trajectory::FlightSeries> out;
-  for (const auto& f : sim::SimulateFleet(ac, fo)) {
-    trajectory::PreprocessOptions po;
-    po.climb_floor_ft = 5000;
-    po.climb_ceiling_ft = 6500;
-    out.push_back(trajectory::Preprocess(f.observed, po));
-  }
-  return out;
-}
+std::vector<trajectory::FlightSeries> Flights(int n) { return test_support::SimulatedA320Climbs(n, 3); }
 
 TEST(ThrustLevel, ModelHasABlockOnlyWhenSampled) {
   const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
