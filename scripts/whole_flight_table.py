@@ -4,7 +4,8 @@
 What it does
   1. Real whole flights.  For every row of REAL_DIR/manifest.csv with segment == full (--real-dir, the
      folder of the real-flight set), and for the bundled flight-recorder flight
-     data/recorder/A320_qar2023_full.csv.gz (its mass column used, then ignored: the ADS-B view), runs
+     data/recorder/A320_qar2023_full.csv.gz (its mass column used; ignored, the ADS-B view; ignored with
+     its fuel flow tying the climb's and the descent's masses, --fuel-flow per-engine), runs
      ste_fit twice, MAP only:
        --phases climb           the paper's 3,000-10,000 ft window (the default)
        --phases climb,descent   the climbing runs of 3,000-10,000 ft and the idle descent above 10,000 ft,
@@ -124,8 +125,10 @@ def real_section(args, failures):
             for r in csv.DictReader(f):
                 if r.get("segment") == "full":
                     flights.append((r["flight_id"] + f" ({r['typecode']})", os.path.join(args.real_dir, r["file"]), []))
-    flights.append(("A320 recorder flight, recorded mass used", QAR, []))
-    flights.append(("A320 recorder flight, ADS-B view (mass ignored)", QAR, ["--ignore-recorded-mass"]))
+    flights.append(("A320 recorder flight, recorded mass used", QAR, ["--fuel-flow", "ignore"]))
+    flights.append(("A320 recorder flight, ADS-B view (mass ignored)", QAR, ["--ignore-recorded-mass", "--fuel-flow", "ignore"]))
+    flights.append(("A320 recorder flight, mass ignored, fuel flow used", QAR,
+                    ["--ignore-recorded-mass", "--fuel-flow", "per-engine"]))
     rows, notes = [], []
     for i, (name, path, extra) in enumerate(flights):
         out = os.path.join(args.out, f"real{i}")

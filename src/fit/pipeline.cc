@@ -51,6 +51,23 @@ void SkipDuplicateClimbs(LoadResult* out) {
   }
 }
 
+// The engines each fuel-flow value stands for (PreprocessOptions::fuel_flow_engines).
+double FuelFlowEngines(FitRequest::FuelFlowConvention c, const aircraft::AircraftSpec& ac) {
+  switch (c) {
+    case FitRequest::FuelFlowConvention::kTotal: return 1.0;
+    case FitRequest::FuelFlowConvention::kPerEngine: return ac.n_engines;
+    case FitRequest::FuelFlowConvention::kUnstated:
+    case FitRequest::FuelFlowConvention::kIgnore: return 0.0;
+  }
+  return 0.0;
+}
+
+bool HasFuelFlow(const trajectory::RawTrajectory& raw) {
+  for (double v : raw.fuel_flow_kg_s)
+    if (std::isfinite(v)) return true;
+  return false;
+}
+
 // The requested phases of one whole-flight file, one input per segment, tied
 // by flight_key. A phase the file lacks, or a segment that cannot be
 // preprocessed, is a warning on the file's first series; the file fails only
@@ -142,8 +159,13 @@ LoadResult LoadFlights(const FitRequest& req) {
         pre.lift_check_wing_area_m2 = ac.wing_area_m2;
         pre.lift_check_min_mass_kg = ac.mass_prior().lower_kg;
         pre.clean_check_max_mass_kg = ac.mass_prior().upper_kg;
+        pre.fuel_flow_engines = FuelFlowEngines(req.fuel_flow, ac);
       } catch (const std::exception&) {
       }
+      if (req.fuel_flow == FitRequest::FuelFlowConvention::kUnstated && HasFuelFlow(raw))
+        type_notes.push_back(
+            "the fuelflow column is not used: say whether it is per engine or the total "
+            "(--fuel-flow per-engine or --fuel-flow total; --fuel-flow ignore silences this)");
       const auto t_pre = Clock::now();
       if (req.whole_flight()) {
         std::vector<FlightInput> segments = PreprocessPhases(raw, pre, req, f, type_notes);
@@ -242,6 +264,15 @@ std::vector<std::string> FlightNames(const TypeFit& fit) {
 aircraft::AircraftSpec ResolveAircraft(const std::string& typecode, const FitRequest& req) {
   const auto& db = req.database();
   return req.engine_name.empty() ? db.Find(typecode, req.engine_choice) : db.FindWithEngine(typecode, req.engine_name);
+}
+
+bool ParseFuelFlowConvention(const std::string& text, FitRequest::FuelFlowConvention* convention) {
+  using C = FitRequest::FuelFlowConvention;
+  if (text == "total") *convention = C::kTotal;
+  else if (text == "per-engine") *convention = C::kPerEngine;
+  else if (text == "ignore") *convention = C::kIgnore;
+  else return false;
+  return true;
 }
 
 bool ParsePhases(const std::string& text, std::vector<trajectory::FlightPhase>* phases, std::string* why) {

@@ -89,7 +89,14 @@ json FlightJson(const LoadResult& loaded, const TypeFit& fit, int local_index, c
   f["phase"] = trajectory::ToString(s.phase);
   const model::FlightLayout& lay = fit.model.layout[local_index];
   if (lay.tie_to >= 0)
-    f["mass_tie"] = {{"to_index", lay.tie_to + 1}, {"burn_kg", lay.tie_burn_kg}, {"burn_sd_kg", lay.tie_burn_sd_kg}};
+    f["mass_tie"] = {{"to_index", lay.tie_to + 1},
+                     {"burn_kg", lay.tie_burn_kg},
+                     {"burn_sd_kg", lay.tie_burn_sd_kg},
+                     {"burn_source", lay.tie_burn_recorded ? "recorded fuel flow" : "fuel model"}};
+  if (fit.model.options.fuel_burn && fit.model.options.kind == model::ModelKind::kKinematic && !lay.burned_kg.empty())
+    f["fuel_burn"] = {{"source", lay.burn_recorded ? "recorded fuel flow" : "fuel model"},
+                      {"burn_kg", lay.burned_kg.back()},
+                      {"model_burn_kg", lay.model_burn_kg}};
   f["icao24"] = ToValidUtf8(s.icao24);
   f["callsign"] = ToValidUtf8(s.callsign);
   f["start_epoch_s"] = s.t0_epoch_s;
@@ -117,7 +124,7 @@ json FlightJson(const LoadResult& loaded, const TypeFit& fit, int local_index, c
   f["recorded_mass_used"] = mass_observed;
   if (mass_observed)
     assumptions.push_back("recorded mass observes the flight's mass: " + Format("%.0f", m_rec) +
-                          " kg at the first step (the recorded values carried back by the modelled fuel burn), sd " +
+                          " kg at the first step (the recorded values carried back by the fuel burn), sd " +
                           Format("%.1f", 100 * fit.model.options.recorded_mass_rel_sd) + " %");
   else if (std::isfinite(m_rec))
     assumptions.push_back("recorded mass compared with the fit only (not used)");

@@ -172,7 +172,7 @@ bool ParseIso(const std::string& s, double* epoch_s) {
 // ---------------------------------------------------------------- column table
 
 enum class Kind { kTime, kText, kNumeric };
-enum class Dim { kNone, kTime, kLength, kSpeed, kVerticalRate, kAngle, kTemperature, kMass, kPlain };
+enum class Dim { kNone, kTime, kLength, kSpeed, kVerticalRate, kAngle, kTemperature, kMass, kMassFlow, kPlain };
 
 struct ColumnDef {
   const char* name;
@@ -208,6 +208,8 @@ const std::vector<ColumnDef>& Columns() {
       {"wind_direction", {"wind_direction", "winddirection"}, Kind::kNumeric, Dim::kAngle,
        &RawTrajectory::wind_direction_rad, nullptr},
       {"mass", {"mass"}, Kind::kNumeric, Dim::kMass, &RawTrajectory::mass_kg, nullptr},
+      {"fuelflow", {"fuelflow", "fuel_flow"}, Kind::kNumeric, Dim::kMassFlow, &RawTrajectory::fuel_flow_kg_s,
+       nullptr},
   };
   return kCols;
 }
@@ -263,6 +265,12 @@ bool LookupUnit(Dim dim, const std::string& unit_in, UnitMap* out) {
       else if (u == "t") ok = set(1000.0);
       else if (u == "lb" || u == "lbs") ok = set(0.45359237);
       break;
+    case Dim::kMassFlow:
+      if (u == "kg/h") ok = set(1.0 / 3600.0);
+      else if (u == "kg/s") ok = set(1.0);
+      else if (u == "lb/h") ok = set(0.45359237 / 3600.0);
+      else if (u == "t/h") ok = set(1000.0 / 3600.0);
+      break;
     case Dim::kPlain:
       ok = u.empty() || u == "1" || u == "deg";
       break;
@@ -280,6 +288,7 @@ UnitMap DefaultUnit(Dim dim) {
     case Dim::kSpeed: m.scale = units::kKnot_mps; break;
     case Dim::kVerticalRate: m.scale = units::kFootPerMinute_mps; break;
     case Dim::kAngle: m.scale = units::kDeg_rad; break;
+    case Dim::kMassFlow: m.scale = 1.0 / 3600.0; break;  // kg/h, as recorder exports give it
     default: break;
   }
   return m;

@@ -98,6 +98,8 @@ bool ModelOptions::Validate(std::string* why) const {
     return fail("the idle thrust level's prior sd of log f must be in [0, 2] (0: held at its mean)");
   if (!(segment_burn.rel_sd > 0 && segment_burn.rel_sd <= 1 && positive(segment_burn.min_sd_kg)))
     return fail("the segment burn's relative sd must be in (0, 1] and its minimum sd positive");
+  if (!(recorded_burn.rel_sd > 0 && recorded_burn.rel_sd <= 1 && positive(recorded_burn.min_sd_kg)))
+    return fail("the recorded burn's relative sd must be in (0, 1] and its minimum sd positive");
   if (effects.any() && (kind != ModelKind::kKinematic || mass_model == MassModel::kTied))
     return fail("effect terms extend the kinematic model with per-flight masses only");
   return true;

@@ -37,6 +37,13 @@ std::vector<double> FuelBurned(const aircraft::AircraftSpec& ac, const AeroConte
   return burned;
 }
 
+// Fuel burned since the first step [kg], from the recorder's fuel flow.
+std::vector<double> RecordedBurned(const trajectory::FlightSeries& f) {
+  std::vector<double> burned(f.size());
+  for (size_t t = 0; t < f.size(); ++t) burned[t] = f.fuel_used_obs_kg[t] - f.fuel_used_obs_kg.front();
+  return burned;
+}
+
 }  // namespace
 
 double WindAcceleration(const trajectory::FlightSeries& f, size_t t) {
@@ -287,8 +294,14 @@ void AddMassTies(SteModel& m) {
     const FlightLayout& pl = m.layout[lay.tie_to];
     const double prev_end = prev.t0_epoch_s + (prev.time_s.empty() ? 0.0 : prev.time_s.back());
     const double gap_s = std::max(0.0, cur.t0_epoch_s - prev_end);
-    lay.tie_burn_kg = (pl.burned_kg.empty() ? 0.0 : pl.burned_kg.back()) + gap_flow * gap_s;
-    lay.tie_burn_sd_kg = std::max(o.segment_burn.rel_sd * lay.tie_burn_kg, o.segment_burn.min_sd_kg);
+    lay.tie_burn_recorded = o.fuel_burn && trajectory::HasRecordedFuel(prev) && trajectory::HasRecordedFuel(cur);
+    if (lay.tie_burn_recorded) {
+      lay.tie_burn_kg = std::max(0.0, cur.fuel_used_obs_kg.front() - prev.fuel_used_obs_kg.front());
+      lay.tie_burn_sd_kg = std::max(o.recorded_burn.rel_sd * lay.tie_burn_kg, o.recorded_burn.min_sd_kg);
+    } else {
+      lay.tie_burn_kg = (pl.burned_kg.empty() ? 0.0 : pl.burned_kg.back()) + gap_flow * gap_s;
+      lay.tie_burn_sd_kg = std::max(o.segment_burn.rel_sd * lay.tie_burn_kg, o.segment_burn.min_sd_kg);
+    }
     m.program.AddTerm(TiedMassResidual::Create(lay.tie_burn_kg, lay.tie_burn_sd_kg), {pl.mass_block, lay.mass_block},
                       ResidualTerm::kPrior, static_cast<int>(fi), -1);
     const aircraft::MassPrior p = m.aircraft.mass_prior();
@@ -487,6 +500,9 @@ SteModel BuildSteModel(const aircraft::AircraftSpec& aircraft, std::vector<traje
     const double level = idle ? options.idle_thrust.mean : options.EffectiveThrustLevel().mean;
     const AeroContext& ctx = m.ContextOf(static_cast<int>(fi));
     lay.burned_kg = FuelBurned(aircraft, ctx, m.flights[fi], burn, level);
+    lay.model_burn_kg = lay.burned_kg.empty() ? 0.0 : lay.burned_kg.back();
+    lay.burn_recorded = burn && trajectory::HasRecordedFuel(m.flights[fi]);
+    if (lay.burn_recorded) lay.burned_kg = RecordedBurned(m.flights[fi]);
     if (options.effects.any()) lay.burned_icao_kg = FuelBurned(aircraft, ctx, m.flights[fi], true, level);
     lay.term_begin = static_cast<int>(m.program.terms().size());
     if (options.kind == ModelKind::kPaper)

@@ -9,6 +9,7 @@
 
 #include "ste/physics/atmosphere.h"
 #include "ste/physics/constants.h"
+#include "ste/trajectory/fuel_used.h"
 #include "ste/trajectory/smoothing.h"
 #include "ste/units.h"
 
@@ -239,6 +240,8 @@ bool PreprocessOptions::Validate(std::string* why) const {
         (max_clean_lift_coefficient >= kMinCleanLiftCoefficient && max_clean_lift_coefficient <= kMaxLiftCoefficient)))
     return fail("max_clean_lift_coefficient must be 0 (no clean-configuration check) or within [" +
                 Fmt(kMinCleanLiftCoefficient, 1) + ", " + Fmt(kMaxLiftCoefficient, 1) + "]");
+  if (!(fuel_flow_engines >= 0.0 && fuel_flow_engines <= 8.0))
+    return fail("fuel_flow_engines must be within [0, 8] (0 = the fuel-flow column is not used)");
   return true;
 }
 
@@ -318,6 +321,7 @@ class Preprocessor {
     need(raw_.temperature_K, "temperature_K");
     need(raw_.roll_rad, "roll_rad");
     need(raw_.mass_kg, "mass_kg");
+    need(raw_.fuel_flow_kg_s, "fuel_flow_kg_s");
     if (raw_.altitude_m.size() != n_raw_) throw std::invalid_argument("Preprocess: RawTrajectory has no altitude_m");
   }
 
@@ -771,6 +775,15 @@ class Preprocessor {
     if (!vr_.empty()) out_.vs_obs_mps = obs(vr_);
     if (!raw_.temperature_K.empty()) out_.temperature_obs_K = obs(raw_.temperature_K);
     if (!raw_.mass_kg.empty()) out_.mass_obs_kg = obs(raw_.mass_kg);
+    if (opts_.fuel_flow_engines > 0 && !raw_.fuel_flow_kg_s.empty()) {
+      out_.fuel_used_obs_kg = obs(RecordedFuelUsed(raw_, opts_.fuel_flow_engines));
+      out_.assumptions.push_back(
+          HasRecordedFuel(out_)
+              ? "fuel burn from the recorded fuel flow (each value for " + Fmt(opts_.fuel_flow_engines, 0) +
+                    (opts_.fuel_flow_engines == 1 ? " engine: the total)" : " engines: per engine)")
+              : "recorded fuel flow has gaps over " + Fmt(kMaxFuelFlowGap_s, 0) +
+                    " s in this segment: fuel burn from the engine model");
+    }
     if (!raw_.roll_rad.empty()) {
       out_.load_factor = obs(raw_.roll_rad);
       for (double& n : out_.load_factor) {

@@ -3,7 +3,8 @@
 # ADS-B (its recorded mass ignored) is fitted from its climb and its idle
 # descent, whose masses are tied by the fuel burned between them; the fitted
 # masses are checked against the recorded ones (data this project did not
-# generate), within 2.5 Laplace sd. The output carries the per-phase fits and
+# generate), within 2.5 Laplace sd, with the burn between them from the fuel
+# model and from the recorded fuel flow (--fuel-flow per-engine). The output carries the per-phase fits and
 # validates against the schema; bad --phases values are usage errors.
 #   whole_flight_test.sh <bin-dir> <source-dir> <scratch-dir>
 set -uo pipefail
@@ -16,6 +17,8 @@ climb="$src/data/examples/B744_7c4779_202007220528_climb.csv"
 "$bin/ste_fit" -q "$qar" --phases climb,descent --ignore-recorded-mass --map-only --out "$dir/joint" ||
   fail "ste_fit --phases climb,descent"
 "$bin/ste_fit" -q "$qar" --phases climb --ignore-recorded-mass --map-only --out "$dir/climb" || fail "--phases climb"
+"$bin/ste_fit" -q "$qar" --phases climb,descent --ignore-recorded-mass --fuel-flow per-engine --map-only \
+  --out "$dir/fuel" || fail "ste_fit --fuel-flow per-engine"
 
 python3 - "$dir" "$src/docs/schemas/summary.schema.json" <<'PY' || fail "whole-flight summary"
 import json, sys, os
@@ -36,6 +39,23 @@ assert sets[2]["cd0"] == m["cd0"] and sets[2]["series"] == 2, sets[2]
 assert s["phase_agreement"]["available"], s["phase_agreement"]
 # The joint fit is the better determined one: its C_D0 sd is below each phase's alone.
 assert all(sets[2]["cd0_sd"] < x["cd0_sd"] for x in sets[:2]), sets
+# Unstated, the fuelflow column is left alone and the flight says so.
+assert fl[1]["mass_tie"]["burn_source"] == "fuel model", fl[1]["mass_tie"]
+assert any("fuelflow column is not used" in w for w in fl[0]["warnings"]), fl[0]["warnings"]
+# Per engine: the recorded burn ties the masses. The recorder's mass channel
+# (measured apart from the flowmeters) falls between the two series' starts
+# by the difference of their mean recorded masses plus half of each series'
+# own burn; the tie must agree within 2 %, and tighten the descent's mass.
+ff = json.load(open(os.path.join(d, "fuel/summary.json")))["flights"]
+tie = ff[1]["mass_tie"]
+assert tie["burn_source"] == "recorded fuel flow" and ff[0]["fuel_burn"]["source"] == "recorded fuel flow", tie
+drop = (ff[0]["recorded_mass_kg"] + ff[0]["fuel_burn"]["burn_kg"] / 2) - (ff[1]["recorded_mass_kg"] + ff[1]["fuel_burn"]["burn_kg"] / 2)
+assert abs(tie["burn_kg"] - drop) < 0.02 * drop, (tie, drop)
+assert tie["burn_sd_kg"] < 0.1 * fl[1]["mass_tie"]["burn_sd_kg"], (tie, fl[1]["mass_tie"])
+assert ff[1]["mass_sd_kg"] < fl[1]["mass_sd_kg"], (ff[1]["mass_sd_kg"], fl[1]["mass_sd_kg"])
+for f in ff:
+    assert abs(f["mass_kg"] - f["recorded_mass_kg"]) < 2.5 * f["mass_sd_kg"], (f["name"], f["mass_kg"], f["recorded_mass_kg"])
+    assert not any("fuelflow column is not used" in w for w in f["warnings"]), f["warnings"]
 # The paper's window alone: one climb series, no per-phase fits.
 c = json.load(open(os.path.join(d, "climb/summary.json")))
 assert "phase_sets" not in c and [f["phase"] for f in c["flights"]] == ["climb"], c["flights"]
@@ -71,6 +91,10 @@ assert abs(m["e"] - 0.72) < 2.5 * m["e_sd"], (m["e"], m["e_sd"])
 assert m["e_sd"] < 0.115, m["e_sd"]  # narrower than the flat prior's sd, 0.4 / sqrt(12)
 assert len(joint["flights"]) == 10 and sum(f["phase"] == "descent" for f in joint["flights"]) == 5
 PY
+
+out=$("$bin/ste_fit" -q "$qar" --fuel-flow per-cylinder --map-only 2>&1); rc=$?
+[ $rc -eq 64 ] || fail "--fuel-flow per-cylinder exit $rc, expected 64"
+case "$out" in *--fuel-flow*) ;; *) fail "--fuel-flow: message does not name the option: $out" ;; esac
 
 # Bad values: usage errors naming the option.
 for bad in "cruise" "climb,climb" "climb,,descent" ""; do

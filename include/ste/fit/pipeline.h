@@ -55,6 +55,13 @@ struct FitRequest {
   bool whole_flight() const {
     return !(phases.size() == 1 && phases.front() == trajectory::FlightPhase::kClimb);
   }
+  // What a file's fuel-flow column holds (--fuel-flow). Recorder exports give
+  // it per engine or as the total and seldom say which; a factor of two in the
+  // burn is not guessed, so an unstated convention leaves the column unused,
+  // with a warning. Stated, the recorded burn sets each series' mass loss and
+  // ties the masses of one flight's phases (model::RecordedBurn).
+  enum class FuelFlowConvention { kUnstated, kIgnore, kTotal, kPerEngine };
+  FuelFlowConvention fuel_flow = FuelFlowConvention::kUnstated;
   model::ModelOptions model;
   MapOptions map;
   mcmc::SamplerOptions sampler;
@@ -83,6 +90,9 @@ struct FitRequest {
 };
 
 const char* ToString(FitRequest::ThrustSource source);
+
+// "total", "per-engine", "ignore" -> the convention; false otherwise.
+bool ParseFuelFlowConvention(const std::string& text, FitRequest::FuelFlowConvention* convention);
 
 // "climb,descent" -> {kClimb, kDescent}: the phases the model has a thrust for
 // (climb, climb-high, descent, descent-low), each once. false with *why

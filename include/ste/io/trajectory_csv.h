@@ -11,7 +11,9 @@
 //   optional   vertical_rate [ft/min], track [deg], typecode, icao24, callsign,
 //              latitude, longitude [deg], geoaltitude [ft], IAS/CAS/cas [kt], Mach/mach,
 //              heading [deg], roll/bank [deg], temperature [K], wind_speed/windspeed [kt],
-//              wind_direction/winddirection [deg, direction the wind comes from], mass [kg]
+//              wind_direction/winddirection [deg, direction the wind comes from], mass [kg],
+//              fuelflow/fuel_flow [kg/h, as recorded: per engine or total, see
+//              PreprocessOptions::fuel_flow_engines]
 //   anything else is ignored.
 // timestamp: ISO 8601 ("2018-05-30 15:21:38+00:00", "T" separator, "Z", fractional
 // seconds, any +hh:mm / -hh:mm / +hhmm / +hh offset, converted to UTC; no offset = UTC)
@@ -22,7 +24,7 @@
 //   unit spec    "<our name>=<unit>"                       e.g. "altitude=m", "groundspeed=km/h"
 // Our names are the column names above in lower case (timestamp, altitude, groundspeed,
 // vertical_rate, track, typecode, icao24, callsign, latitude, longitude, geoaltitude, tas,
-// cas, mach, heading, roll, temperature, wind_speed, wind_direction, mass). Units accepted:
+// cas, mach, heading, roll, temperature, wind_speed, wind_direction, mass, fuelflow). Units accepted:
 //   timestamp                     iso (default: ISO text or epoch seconds, detected per cell), s, ms
 //   altitude, geoaltitude         ft (default), m, km
 //   groundspeed, tas, cas, wind_speed   kt (default), m/s (mps), km/h (kmh), mph
@@ -30,6 +32,7 @@
 //   track, heading, roll, wind_direction   deg (default), rad
 //   temperature                   K (default), degC (C)
 //   mass                          kg (default), t, lb
+//   fuelflow                      kg/h (default), kg/s, lb/h, t/h
 //
 // Failure behaviour: every problem that makes the file unusable throws ste::io::DataError
 // with file:line:column (1-based; column 0 = whole line) and, for a missing or unreadable

@@ -74,6 +74,16 @@ struct SegmentBurn {
   double min_sd_kg = 300.0;
 };
 
+// Where the series carry a recorded fuel used (a recorder's fuel flow,
+// FlightSeries::fuel_used_obs_kg), it replaces the model's burn within each
+// series and B of the tie between them, sd_B = max(rel_sd B, min_sd_kg): a
+// fuel flowmeter is good to 1-2 % of its reading, and a gap in the record up
+// to a minute long is bridged linearly (trajectory::kMaxFuelFlowGap_s).
+struct RecordedBurn {
+  double rel_sd = 0.02;
+  double min_sd_kg = 30.0;
+};
+
 struct ModelOptions {
   ModelKind kind = ModelKind::kKinematic;
   MassModel mass_model = MassModel::kPerFlight;  // set by SetKind(); kPaper uses kPerStep
@@ -106,7 +116,9 @@ struct ModelOptions {
 
   // Mass: within-flight spread (kTied) and fuel burn (kPerFlight, kTied).
   double mass_within_sd_kg = 0.0;
-  bool fuel_burn = true;  // m_t = m_f - burned; flow from ICAO climb-out flow scaled by thrust
+  // m_t = m_f - burned; flow from the recorded fuel flow where the series has
+  // it (RecordedBurn), else the ICAO climb-out flow scaled by thrust.
+  bool fuel_burn = true;
   // A recorded mass (a `mass` column: flight-recorder data, or an operator's
   // figure) observes the flight's mass: m_f ~ Normal(m_rec, rel_sd m_rec), with
   // m_rec the recorded masses carried back to the first step by the model's own
@@ -131,6 +143,7 @@ struct ModelOptions {
   ThrustLevel thrust_level;
   IdleThrustLevel idle_thrust;  // idle descents (FlightPhase::kDescent, kDescentLow)
   SegmentBurn segment_burn;     // series of one whole flight
+  RecordedBurn recorded_burn;   // ... where the file records the fuel flow
 
   // Switches kind and the mass model that goes with it.
   void SetKind(ModelKind k) {

@@ -44,7 +44,9 @@ struct FlightLayout {
   std::vector<int> step_mass_blocks;  // per-step masses (kPerStep, kTied)
   std::vector<int> state_blocks;      // per-step latent states
   std::vector<int> drag_terms;        // index of the Delta C_D term of each step (-1: none)
-  std::vector<double> burned_kg;      // fuel burned since the first step
+  std::vector<double> burned_kg;      // fuel burned since the first step (recorded or modelled)
+  bool burn_recorded = false;         // burned_kg is the recorded fuel used
+  double model_burn_kg = 0;           // the engine model's burn over the series, for comparison
   std::vector<double> tau_K;          // temperature used (observed, or ISA + dT)
   // Per-flight blocks of the active effects (ModelOptions::effects.active, in
   // that order), in the order of each effect's Effect::blocks(); empty where
@@ -57,6 +59,7 @@ struct FlightLayout {
   // tie_burn_kg (sd tie_burn_sd_kg) instead of the type's prior; -1: none.
   int tie_to = -1;
   double tie_burn_kg = 0, tie_burn_sd_kg = 0;
+  bool tie_burn_recorded = false;  // B from the recorded fuel used (ModelOptions::recorded_burn)
 };
 
 // Everything one step of the fit says, for the per-step output.

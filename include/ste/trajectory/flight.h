@@ -49,7 +49,10 @@ struct RawTrajectory {
   std::vector<double> tas_mps, cas_mps, mach, heading_rad, temperature_K;
   std::vector<double> roll_rad;     // bank angle, positive right wing down
   std::vector<double> wind_speed_mps, wind_direction_rad;  // direction wind comes FROM
-  std::vector<double> mass_kg;      // recorder data only (QAR), never used by the fit
+  std::vector<double> mass_kg;      // recorder data (QAR): an observation of the mass
+  // Recorder fuel flow as the file gives it [kg/s]: per engine or the total,
+  // which the file does not say (PreprocessOptions::fuel_flow_engines).
+  std::vector<double> fuel_flow_kg_s;
   DropCounts dropped;                  // rows dropped while reading, by reason
   std::vector<std::string> warnings;   // non-fatal findings, human readable
   // Cells read as missing (NaN) while the row was kept, by reason ("non-finite track", ...).
@@ -102,7 +105,11 @@ struct FlightSeries {
   // Load factor n = 1 / cos(roll) from a recorded roll angle, 1 at a missing cell; the
   // lift is n m g cos(gamma). Empty if the file has no roll column.
   std::vector<double> load_factor;
-  std::vector<double> mass_obs_kg;        // recorder mass if present (validation only)
+  std::vector<double> mass_obs_kg;        // recorder mass if present
+  // Recorded fuel used since the file's first fuel-flow reading, all engines
+  // [kg] (trajectory::RecordedFuelUsed), NaN where the record has a long gap.
+  // Empty: no fuel flow, or its convention was not stated.
+  std::vector<double> fuel_used_obs_kg;
   AirspeedSource airspeed_source = AirspeedSource::kGroundspeed;
   // The phase this series is (kClimb: the paper's window), and the flight it
   // belongs to: series of one whole flight share flight_key (its file), and
@@ -123,6 +130,14 @@ struct FlightSeries {
 
 // obs[t] where the series has a finite value there, else fallback (observation
 // series may be empty or hold NaN where nothing was observed).
+// Whether the series' recorded fuel used is known at every step.
+inline bool HasRecordedFuel(const FlightSeries& f) {
+  if (f.fuel_used_obs_kg.size() != f.size() || f.fuel_used_obs_kg.empty()) return false;
+  for (double v : f.fuel_used_obs_kg)
+    if (!std::isfinite(v)) return false;
+  return true;
+}
+
 inline double ObservedOr(const std::vector<double>& obs, size_t t, double fallback) {
   return (t < obs.size() && std::isfinite(obs[t])) ? obs[t] : fallback;
 }

@@ -99,6 +99,11 @@ struct PreprocessOptions {
   // 0 for either = no check (fit::LoadFlights sets the mass from the type).
   double clean_check_max_mass_kg = 0.0;
   double max_clean_lift_coefficient = 0.9;
+  // The engines each value of a fuel-flow column stands for: 1 for a total,
+  // the aircraft's engine count for a per-engine record; 0 = the column is not
+  // used. Files rarely say which (fit::FuelFlowConvention); with it the series
+  // carries the fuel used (FlightSeries::fuel_used_obs_kg).
+  double fuel_flow_engines = 0.0;
 
   // false with *why for an empty or inverted climb window or one outside [-1,500 ft,
   // 51,000 ft], negative steps/windows, an order outside 1..3, max_gap_s below the grid step,

@@ -103,7 +103,27 @@ TEST(TrajectoryCsv, QarTasAndMass) {
   EXPECT_NEAR(raw.tas_mps[0], 168.625215134849 * 0.514444, 1e-9);
   EXPECT_NEAR(raw.mass_kg[0], 69635.519241333, 1e-6);
   EXPECT_NEAR(raw.altitude_m[0], 856.984375 * 0.3048, 1e-9);
+  EXPECT_NEAR(raw.fuel_flow_kg_s[0], 3720.26409139205 / 3600.0, 1e-12);  // kg/h by default
   EXPECT_TRUE(raw.track_rad.empty());
+}
+
+// Fuel flow in each unit a recorder export may use, and its second spelling.
+TEST(TrajectoryCsv, FuelFlowUnitsAndAlias) {
+  const std::string rows = "1,1000,250,3600\n2,1000,250,7200\n";
+  EXPECT_DOUBLE_EQ(Read("timestamp,altitude,groundspeed,fuelflow\n" + rows).fuel_flow_kg_s[1], 2.0);
+  EXPECT_DOUBLE_EQ(Read("timestamp,altitude,groundspeed,fuel_flow\n" + rows).fuel_flow_kg_s[0], 1.0);
+  std::string why;
+  for (const auto& [unit, kg_s] : std::vector<std::pair<std::string, double>>{
+           {"kg/s", 3600.0}, {"lb/h", 3600.0 * 0.45359237 / 3600.0}, {"t/h", 1000.0}, {"kg/h", 1.0}}) {
+    CsvReadOptions o;
+    ASSERT_TRUE(o.AddUnitSpec("fuelflow=" + unit, &why)) << why;
+    EXPECT_DOUBLE_EQ(Read("timestamp,altitude,groundspeed,fuelflow\n" + rows, o).fuel_flow_kg_s[0], kg_s) << unit;
+  }
+  CsvReadOptions bad;
+  EXPECT_FALSE(bad.AddUnitSpec("fuelflow=gal/h", &why));  // a volume flow needs a density: not guessed
+  CsvReadOptions mapped;
+  ASSERT_TRUE(mapped.AddColumnSpec("fuelflow=FF_TOTAL", &why)) << why;
+  EXPECT_DOUBLE_EQ(Read("timestamp,altitude,groundspeed,FF_TOTAL\n" + rows, mapped).fuel_flow_kg_s[1], 2.0);
 }
 
 // ------------------------------------------------------------------ timestamps

@@ -93,6 +93,49 @@ TEST(IdleDescent, SeriesOfOneFlightAreTiedByTheFuelBurnedBetween) {
   EXPECT_EQ(a.layout[1].tie_to, -1);
 }
 
+// With a recorded fuel used on both series, B is its difference between the
+// series' starts (sd 2 %), and each series' mass loss is the recorded one: the
+// engine model and the gap's cruise guess are not used.
+TEST(IdleDescent, ARecordedFuelFlowTiesTheMassesInsteadOfTheModel) {
+  const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  ModelOptions o;
+  std::vector<trajectory::FlightSeries> flights = ClimbAndDescent();
+  const double rate_kg_s = 1.5;  // two engines in a climb
+  const double start_of[2] = {100.0, 100.0 + 4200.0 * rate_kg_s / 1.5};
+  for (int k = 0; k < 2; ++k) {
+    trajectory::FlightSeries& s = flights[k];
+    s.fuel_used_obs_kg.resize(s.size());
+    for (size_t t = 0; t < s.size(); ++t) s.fuel_used_obs_kg[t] = start_of[k] + rate_kg_s * s.time_s[t];
+  }
+  const SteModel m = BuildSteModel(ac, flights, o);
+  ASSERT_EQ(m.layout[1].tie_to, 0);
+  EXPECT_TRUE(m.layout[1].tie_burn_recorded);
+  EXPECT_NEAR(m.layout[1].tie_burn_kg, start_of[1] - start_of[0], 1e-9);
+  EXPECT_NEAR(m.layout[1].tie_burn_sd_kg, 0.02 * (start_of[1] - start_of[0]), 1e-9);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_TRUE(m.layout[k].burn_recorded);
+    const size_t n = m.flights[k].size();
+    EXPECT_NEAR(m.layout[k].burned_kg[n - 1], rate_kg_s * m.flights[k].time_s[n - 1], 1e-9);
+    EXPECT_GT(m.layout[k].model_burn_kg, 0.0);  // still computed, for the comparison
+  }
+  // A step's mass is the flight's mass less the recorded burn.
+  const std::vector<double>& x = m.program.initial();
+  const double m0 = x[m.program.block(m.layout[0].mass_block).offset];
+  const int mid = static_cast<int>(m.flights[0].size() / 2);
+  EXPECT_NEAR(m.StepMass(x.data(), 0, mid), m0 - rate_kg_s * m.flights[0].time_s[mid], 1e-6);
+  // A gap in the record (NaN) on either series: back to the model's tie.
+  flights[1].fuel_used_obs_kg[3] = trajectory::kMissing;
+  const SteModel g = BuildSteModel(ac, flights, o);
+  EXPECT_FALSE(g.layout[1].tie_burn_recorded);
+  EXPECT_FALSE(g.layout[1].burn_recorded);
+  EXPECT_TRUE(g.layout[0].burn_recorded);
+  EXPECT_NEAR(g.layout[1].tie_burn_sd_kg, 0.4 * g.layout[1].tie_burn_kg, 1e-9);
+  // Without fuel burn the record is not used either.
+  o.fuel_burn = false;
+  flights[1].fuel_used_obs_kg[3] = 0.0;
+  EXPECT_FALSE(BuildSteModel(ac, flights, o).layout[1].tie_burn_recorded);
+}
+
 TEST(IdleDescent, PhasesWithoutAThrustModelAreRefused) {
   const auto ac = aircraft::AircraftDatabase::Builtin().Find("A320");
   auto flights = ClimbAndDescent();

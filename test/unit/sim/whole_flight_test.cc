@@ -70,16 +70,22 @@ TEST(WholeFlight, CruiseAndIdleDescentHoldTheirEnergyBalance) {
     const bool descending = phase(i) >= 2;
     // The cruise: level, T = D. The descent: T = 1.3 x 7 % of the take-off formula.
     const double thr = descending ? 1.3 * 0.07 * thrust.Takeoff(v, h, 0.0) : drag;
-    if (!descending) EXPECT_NEAR(t.thrust_N[i], drag, 1e-6 * drag);
-    if (!descending) EXPECT_EQ(t.vs_mps[i], 0.0);
+    if (!descending) {
+      EXPECT_NEAR(t.thrust_N[i], drag, 1e-6 * drag);
+      EXPECT_EQ(t.vs_mps[i], 0.0);
+    }
     const double r = (thr - drag) * v - m * v * a - m * physics::kG0_mps2 * vs;
     worst = std::max(worst, std::fabs(r) / (drag * v));
     if (descending) {
       ++descent_steps;
       EXPECT_LT(t.vs_mps[i], -3.0) << i;  // 600 ft/min and more down at idle
       // Mach held above the crossover, CAS below it.
-      if (t.cas_mps[i] < rec.descent_cas_mps - 0.5) EXPECT_NEAR(t.mach[i], rec.cruise_mach, 1e-6);
-      if (t.mach[i] < rec.cruise_mach - 1e-3) EXPECT_NEAR(t.cas_mps[i], rec.descent_cas_mps, 1e-6);
+      if (t.cas_mps[i] < rec.descent_cas_mps - 0.5) {
+        EXPECT_NEAR(t.mach[i], rec.cruise_mach, 1e-6);
+      }
+      if (t.mach[i] < rec.cruise_mach - 1e-3) {
+        EXPECT_NEAR(t.cas_mps[i], rec.descent_cas_mps, 1e-6);
+      }
     }
   }
   EXPECT_GT(descent_steps, 3000u);
@@ -97,8 +103,11 @@ TEST(WholeFlight, ObservedFileCutsIntoTheFlightsPhases) {
   using P = trajectory::FlightPhase;
   EXPECT_EQ(seen, (std::vector<P>{P::kInitialClimb, P::kClimb, P::kClimbHigh, P::kCruise, P::kDescent,
                                   P::kDescentLow}));
-  for (const auto& p : phases)
-    if (p.phase == P::kCruise) EXPECT_NEAR(p.duration_s(), 1200, 90);
+  for (const auto& p : phases) {
+    if (p.phase == P::kCruise) {
+      EXPECT_NEAR(p.duration_s(), 1200, 90);
+    }
+  }
 }
 
 TEST(WholeFlight, EffectsWithoutACounterpartAfterTheClimbAreRefused) {
