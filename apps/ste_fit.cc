@@ -12,6 +12,7 @@
 
 #include "aircraft_table_options.h"
 #include "clean_config_option.h"
+#include "fuel_flow_option.h"
 #include "e_prior_option.h"
 #include "thrust_level_options.h"
 #include "ste/services/exit_codes.h"
@@ -45,7 +46,6 @@ struct CliOptions {
   std::string integrator = mcmc::ToString(mcmc::SamplerOptions().integrator);
   unsigned long long max_file_mb = io::kDefaultMaxFileBytes >> 20;
   std::string phases = "climb";
-  std::string fuel_flow;
 };
 
 std::atomic<bool> g_stop{false};
@@ -110,11 +110,7 @@ void AddModelOptions(CLI::App& app, ParsedOptions* p) {
                "energy balance's acceleration (by default it is in: the inertial acceleration)");
   app.add_flag("--ignore-recorded-mass", cli.ignore_recorded_mass,
                "Do not use a file's mass column as an observation of the flight's mass (compare only)");
-  app.add_option("--fuel-flow", cli.fuel_flow,
-                 "What a fuelflow column (kg/h) holds: per-engine or total; the recorded burn then sets each "
-                 "flight's mass loss and ties the masses of a whole flight's phases. ignore: not used. Unstated, "
-                 "the column is not used and a warning says so")
-      ->check(CLI::IsMember({"per-engine", "total", "ignore"}));
+  cli::AddFuelFlowOption(app, &req);
   app.add_option("--recorded-mass-sd", req.model.recorded_mass_rel_sd,
                  "Relative sd of a recorded mass (mass column) as an observation of the flight's mass")
       ->capture_default_str()
@@ -242,7 +238,6 @@ std::string ApplyOptions(ParsedOptions* p, int* code) {
   req.model.estimate_sigma_cd = cli.estimate_sigma_cd;
   req.model.fuel_burn = !cli.no_fuel_burn;
   req.model.use_recorded_mass = !cli.ignore_recorded_mass;
-  if (!cli.fuel_flow.empty()) fit::ParseFuelFlowConvention(cli.fuel_flow, &req.fuel_flow);
   req.preprocess.wind_shear_from_groundspeed = !cli.no_wind_shear;
   req.model.state_prior_normaliser = !cli.no_state_normaliser;
   req.sample = !cli.map_only;

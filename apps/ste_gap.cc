@@ -10,6 +10,7 @@
 
 #include "aircraft_table_options.h"
 #include "clean_config_option.h"
+#include "fuel_flow_option.h"
 #include "thrust_level_options.h"
 #include "ste/services/exit_codes.h"
 #include "ste/fit/request_check.h"
@@ -75,6 +76,7 @@ void AddOptions(CLI::App& app, GapCli* c) {
   app.add_option("--climb-ceiling", req.preprocess.climb_ceiling_ft, "Upper end of the climb window [ft]")
       ->capture_default_str();
   cli::AddCleanConfigOption(app, &req.preprocess);
+  cli::AddFuelFlowOption(app, &req);
   app.add_flag("--no-fuel-burn", c->no_fuel_burn, "Base model without fuel burn (constant mass per flight)");
   app.add_flag("--validate", run.validate,
                "Blind study instead: simulate flight sets with each effect (and none), diagnose them without "

@@ -136,6 +136,12 @@ def real_section(args, failures):
         joint = fit(args.bin_dir, [path], out + "-joint", "climb,descent", failures, ["--map-only", *extra])
         rows += rows_of(name, base, joint)
         notes.append(f"- {name}: {agreement(joint)}")
+    # The climb above 10,000 ft beside the others, on the flight whose mass and fuel flow are known.
+    name = "A320 recorder flight, with climb-high (mass and fuel flow used)"
+    high = fit(args.bin_dir, [QAR], os.path.join(args.out, "qar-high"), "climb,climb-high,descent", failures,
+               ["--map-only", "--fuel-flow", "per-engine"])
+    rows += rows_of(name, None, high)
+    notes.append(f"- {name}: {agreement(high)}")
     header = ["flight", "phases", "series", "C_D0 ± sd", "e ± sd", "e contraction", "idle level", "masses kg"]
     return table(header, rows) + "\n\nAgreement of the single-phase fits:\n\n" + "\n".join(notes)
 

@@ -15,6 +15,7 @@ const char* ToString(FindingCode code) {
     case FindingCode::kEOnPriorBound: return "e_on_prior_bound";
     case FindingCode::kLaplaceFailed: return "laplace_failed";
     case FindingCode::kLowCd0UncalibratedThrust: return "low_cd0_uncalibrated_thrust";
+    case FindingCode::kHighClimbUnmodelled: return "high_climb_unmodelled";
     case FindingCode::kRhatHigh: return "rhat_high";
     case FindingCode::kRhatUnavailable: return "rhat_unavailable";
     case FindingCode::kEssBulkLow: return "ess_bulk_low";
@@ -51,6 +52,7 @@ Severity SeverityOf(FindingCode code) {
     case FindingCode::kSolverNotConverged:
     case FindingCode::kLaplaceFailed:
     case FindingCode::kLowCd0UncalibratedThrust:
+    case FindingCode::kHighClimbUnmodelled:
     case FindingCode::kRhatHigh:
     case FindingCode::kRhatUnavailable:
     case FindingCode::kEssBulkLow:

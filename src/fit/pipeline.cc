@@ -498,6 +498,21 @@ std::string LowCd0ThrustWarning(const TypeFit& fit, const Posterior* posterior) 
   return buf;
 }
 
+// The climb above 10,000 ft takes the thrust level calibrated below it and
+// the clean polar alone. Flight-recorder climbs need 1.3-1.5 times the
+// maximum-climb thrust there (against 1.12-1.20 below), and above the
+// critical Mach the wave drag grows with Mach as the lift coefficient does,
+// so a fit reads it as induced drag.
+std::string HighClimbWarning(const TypeFit& fit) {
+  int n = 0;
+  for (const trajectory::FlightSeries& s : fit.model.flights) n += s.phase == trajectory::FlightPhase::kClimbHigh;
+  if (n == 0) return {};
+  return std::to_string(n) + " series climb above 10,000 ft, fitted with the thrust level calibrated below it and "
+         "without wave drag: recorder climbs need more thrust there than the calibration gives, and wave drag "
+         "above the critical Mach reads as induced drag, so the climb-high biases C_D0 and e (compare the phases "
+         "alone in phase_sets; docs/model.md, Whole flights)";
+}
+
 }  // namespace
 
 std::vector<Finding> MapWarnings(const TypeFit& fit, const Posterior* posterior) {
@@ -506,6 +521,7 @@ std::vector<Finding> MapWarnings(const TypeFit& fit, const Posterior* posterior)
     if (!(HasDraws(posterior) && w.code == FindingCode::kEOnPriorBound)) out.push_back(w);
   if (std::string w = LowCd0ThrustWarning(fit, posterior); !w.empty())
     out.push_back({FindingCode::kLowCd0UncalibratedThrust, std::move(w), "cd0"});
+  if (std::string w = HighClimbWarning(fit); !w.empty()) out.push_back({FindingCode::kHighClimbUnmodelled, std::move(w), "e"});
   return out;
 }
 

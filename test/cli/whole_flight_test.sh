@@ -19,6 +19,8 @@ climb="$src/data/examples/B744_7c4779_202007220528_climb.csv"
 "$bin/ste_fit" -q "$qar" --phases climb --ignore-recorded-mass --map-only --out "$dir/climb" || fail "--phases climb"
 "$bin/ste_fit" -q "$qar" --phases climb,descent --ignore-recorded-mass --fuel-flow per-engine --map-only \
   --out "$dir/fuel" || fail "ste_fit --fuel-flow per-engine"
+"$bin/ste_fit" -q "$qar" --phases climb-high --fuel-flow per-engine --map-only --out "$dir/high" ||
+  fail "ste_fit --phases climb-high"
 
 python3 - "$dir" "$src/docs/schemas/summary.schema.json" <<'PY' || fail "whole-flight summary"
 import json, sys, os
@@ -56,6 +58,10 @@ assert ff[1]["mass_sd_kg"] < fl[1]["mass_sd_kg"], (ff[1]["mass_sd_kg"], fl[1]["m
 for f in ff:
     assert abs(f["mass_kg"] - f["recorded_mass_kg"]) < 2.5 * f["mass_sd_kg"], (f["name"], f["mass_kg"], f["recorded_mass_kg"])
     assert not any("fuelflow column is not used" in w for w in f["warnings"]), f["warnings"]
+# The climb above 10,000 ft says what it lacks; the climb and descent do not.
+codes = lambda summary: [f["code"] for f in summary["findings"]]
+assert "high_climb_unmodelled" in codes(json.load(open(os.path.join(d, "high/summary.json")))), "no climb-high finding"
+assert "high_climb_unmodelled" not in codes(s), codes(s)
 # The paper's window alone: one climb series, no per-phase fits.
 c = json.load(open(os.path.join(d, "climb/summary.json")))
 assert "phase_sets" not in c and [f["phase"] for f in c["flights"]] == ["climb"], c["flights"]

@@ -25,6 +25,7 @@ enum class FindingCode {
   kLaplaceFailed,          // no Laplace covariance
   // The fit of a type (fit::MapWarnings).
   kLowCd0UncalibratedThrust,  // C_D0 below the published range with an uncalibrated thrust level
+  kHighClimbUnmodelled,       // a climb above 10,000 ft: its thrust level and wave drag are not modelled
   // The posterior (SamplePosterior).
   kRhatHigh,            // R-hat above 1.01
   kRhatUnavailable,     // constant or non-finite draws
