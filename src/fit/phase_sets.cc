@@ -32,6 +32,15 @@ PhaseSetFit Summarise(const model::SteModel& m, const MapResult& r, std::vector<
   for (double v : r.flight_mass_kg) sum += v;
   s.mean_mass_kg = r.flight_mass_kg.empty() ? NAN : sum / r.flight_mass_kg.size();
   if (!r.converged) s.note = "MAP did not converge: " + r.termination;
+  bool descents_only = true, mass_known = false;
+  for (size_t f = 0; f < m.flights.size(); ++f) {
+    descents_only = descents_only && model::RegimeOf(m.flights[f]) == model::ThrustRegime::kIdle;
+    mass_known = mass_known || (m.options.use_recorded_mass && std::isfinite(model::RecordedStartMass(m, static_cast<int>(f))));
+  }
+  s.mass_identified = !(descents_only && !mass_known);
+  if (r.converged && !s.mass_identified)
+    s.note = "a descent alone measures the lift-to-drag ratio: its mass is not identified, and C_D0 and e scale "
+             "with it (the priors set them); its mass comes from the climb it is tied to or a recorded mass";
   return s;
 }
 
@@ -60,9 +69,14 @@ PhaseAgreement ComparePhases(const std::vector<PhaseSetFit>& sets) {
   PhaseAgreement a;
   std::vector<const PhaseSetFit*> single;
   for (const PhaseSetFit& s : sets)
-    if (s.phases.size() == 1 && s.converged && std::isfinite(s.cd0_sd)) single.push_back(&s);
+    if (s.phases.size() == 1 && s.converged && std::isfinite(s.cd0_sd) && s.mass_identified) single.push_back(&s);
   if (single.size() < 2) {
-    a.note = "fewer than two single-phase fits with a Laplace sd";
+    const bool descent_left_out = std::any_of(sets.begin(), sets.end(), [](const PhaseSetFit& s) {
+      return s.phases.size() == 1 && s.converged && !s.mass_identified;
+    });
+    a.note = descent_left_out ? "fewer than two single-phase fits to compare: a descent alone does not identify its "
+                                "mass (without a recorded mass), so its polar is not compared"
+                              : "fewer than two single-phase fits with a Laplace sd";
     return a;
   }
   std::sort(single.begin(), single.end(), [](const PhaseSetFit* x, const PhaseSetFit* y) { return x->cd0_sd < y->cd0_sd; });

@@ -59,7 +59,8 @@ void WholeFlightJson(const TypeFit& fit, const std::vector<std::string>& names, 
                                {"e", Num(s.e)}, {"e_sd", Num(s.e_sd)}, {"e_on_prior_bound", s.e_on_prior_bound},
                                {"cd0_contraction", Num(s.cd0_contraction)}, {"e_contraction", Num(s.e_contraction)},
                                {"thrust_factor", Num(s.thrust_factor)}, {"idle_thrust_level", Num(s.idle_thrust_level)},
-                               {"mean_mass_kg", Num(s.mean_mass_kg)}, {"note", ToValidUtf8(s.note)}});
+                               {"mean_mass_kg", Num(s.mean_mass_kg)}, {"mass_identified", s.mass_identified},
+                               {"note", ToValidUtf8(s.note)}});
   }
   const PhaseAgreement a = ComparePhases(fit.phase_sets);
   j["phase_agreement"] = {{"available", a.available}, {"first", a.first}, {"second", a.second},
@@ -432,10 +433,10 @@ std::string HumanSummary(const LoadResult& loaded, const TypeFit& fit, const Pos
       name.resize(std::max<size_t>(name.size(), 22), ' ');
       o << "    " << name << " C_D0 " << pm(s.cd0, s.cd0_sd, "%.4f") << "  e "
         << pm(s.e, s.e_sd, "%.3f") << (s.e_on_prior_bound ? " (bound)" : "") << "  contraction "
-        << Format("%.2f", s.e_contraction) << "  (" << s.series << " series, " << s.steps << " steps)\n";
+        << Format("%.2f", s.e_contraction) << "  (" << s.series << " series, " << s.steps << " steps)"
+        << (s.mass_identified ? "" : "  mass not identified") << "\n";
     }
-    const PhaseAgreement a = ComparePhases(fit.phase_sets);
-    if (a.available) o << "  " << a.note << "\n";
+    o << "  " << ComparePhases(fit.phase_sets).note << "\n";
   }
   o << "  " << AssessIdentifiability(fit, post).verdict << "\n";
   for (const auto& w : MapWarnings(fit, post)) o << "  warning: " << w.message << "\n";

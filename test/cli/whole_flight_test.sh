@@ -38,7 +38,10 @@ assert m["idle_thrust_level"] is not None and s["idle_thrust"]["prior"]["sampled
 sets = s["phase_sets"]
 assert [x["phases"] for x in sets] == [["climb"], ["descent"], ["climb", "descent"]], sets
 assert sets[2]["cd0"] == m["cd0"] and sets[2]["series"] == 2, sets[2]
-assert s["phase_agreement"]["available"], s["phase_agreement"]
+# The ADS-B view: the descent alone does not identify its mass, so it is not compared.
+desc = [x for x in sets if x["phases"] == ["descent"]][0]
+assert not desc["mass_identified"] and not s["phase_agreement"]["available"], (desc, s["phase_agreement"])
+assert all(x["mass_identified"] for x in sets if x["phases"] != ["descent"]), sets
 # The joint fit is the better determined one: its C_D0 sd is below each phase's alone.
 assert all(sets[2]["cd0_sd"] < x["cd0_sd"] for x in sets[:2]), sets
 # Unstated, the fuelflow column is left alone and the flight says so.

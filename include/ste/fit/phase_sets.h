@@ -29,7 +29,15 @@ struct PhaseSetFit {
   double cd0_contraction = NAN, e_contraction = NAN;
   double thrust_factor = NAN, idle_thrust_level = NAN;
   double mean_mass_kg = NAN;  // the series' fitted masses, averaged
-  std::string note;           // why a set has no numbers
+  // false for descents alone without a recorded mass. An idle descent
+  // measures the lift-to-drag ratio, D / L = C_D0 / C_L + k C_L, and C_L
+  // scales with the mass: a mass s times larger, with C_D0 and e s times
+  // larger, scales every step's Delta C_D by s and changes nothing else (only
+  // the small idle thrust breaks the tie). Along that ridge the mass is set
+  // by the priors and by how the model's sigma_cd compares with the data's
+  // misfit, not by the physics; its C_D0 moves with it.
+  bool mass_identified = true;
+  std::string note;           // why a set has no numbers, or what they do not say
 };
 
 // The single-phase fits of a whole-flight type (its model's series grouped by
@@ -39,8 +47,9 @@ struct PhaseSetFit {
 std::vector<PhaseSetFit> FitPhaseSets(const TypeFit& tf, const FitRequest& req);
 
 // Whether the single-phase polars agree: for the two single-phase fits with
-// the smallest sd of C_D0, z = difference / sqrt(sd_1^2 + sd_2^2) of C_D0 and
-// of e. |z| > 2 says one phase's model does not hold on these flights.
+// the smallest sd of C_D0 whose masses are identified (mass_identified), z =
+// difference / sqrt(sd_1^2 + sd_2^2) of C_D0 and of e. |z| > 2 says one
+// phase's model does not hold on these flights.
 struct PhaseAgreement {
   bool available = false;
   std::string first, second;  // the phases compared

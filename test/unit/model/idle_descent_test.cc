@@ -55,6 +55,28 @@ TEST(IdleDescent, IdleResidualGradientMatchesCentralDifferences) {
                    {{0.022, 0.8}, {62000}, {8008, 200.2}, {8000, 200.0}, {7992, 199.9}});
 }
 
+// Why a descent alone does not identify its mass: without thrust, D / (q S)
+// and C_L both scale with the mass, so the mass s m with C_D0 s and e s gives
+// s times the Delta C_D of (C_D0, e, m) at every step: the same relative misfit
+// (fit::PhaseSetFit::mass_identified). The idle thrust is what breaks it.
+TEST(IdleDescent, WithoutThrustADescentScalesMassWithCd0AndE) {
+  const AeroContext ctx = IdleContext();
+  const std::vector<std::vector<double>> states = {{8008, 200.2}, {8000, 200.0}, {7992, 199.9}};
+  auto residual = [&](double cd0, double e, double m, double level) {
+    std::vector<std::vector<double>> blocks = {{cd0, e}, {m}};
+    blocks.insert(blocks.end(), states.begin(), states.end());
+    blocks.push_back({level});
+    return EvaluateCost(KinematicLevelDragResidual::Create(ctx, 0.005, 1.0, 0.0, -1.0, 0.0), blocks);
+  };
+  const double r = residual(0.022, 0.8, 60000, 0.0);
+  ASSERT_GT(std::fabs(r), 0.1);
+  for (double s : {0.8, 1.15}) {
+    EXPECT_NEAR(residual(0.022 * s, 0.8 * s, 60000 * s, 0.0), s * r, 1e-9 * std::fabs(r)) << s;
+    // With the idle thrust the scaling no longer holds.
+    EXPECT_GT(std::fabs(residual(0.022 * s, 0.8 * s, 60000 * s, 1.0) - s * residual(0.022, 0.8, 60000, 1.0)), 1e-3);
+  }
+}
+
 // Two simulated climbs as the series of one flight, the second relabelled a
 // descent an hour later: the model's structure, not its physics, is checked.
 std::vector<trajectory::FlightSeries> ClimbAndDescent() {
