@@ -8,7 +8,9 @@ What it does
   without it (--no-state-normaliser), first with no drag noise in the simulation and then with the noise
   sd 0.005 the model assumes (--cd-noise 0.005). For every fitted series it compares the fitted mass with
   the simulator's true mass averaged over the series' steps, and tabulates the mean error (kg and %),
-  its spread over the flights, the mean error in Laplace sd (z), and the fitted C_D0 and e.
+  its spread over the flights, the mean error in Laplace sd (z), and the fitted C_D0 and e. Then, on the
+  flights with drag noise, the same with the thrust level sampled under a prior log f ~ N(0, 0.05)
+  (--thrust-factor-prior 1,0.05, the prior of the SBC): where the level trades against the masses.
 
   A descent measures the lift-to-drag ratio only: a mass s times larger with C_D0 and e s times larger
   scales every step's Delta C_D by s (docs/model.md, "A descent alone does not identify its mass"). The
@@ -83,16 +85,17 @@ def mass_errors(summary, truth):
     return out
 
 
-def rows_of(noise, normaliser, phases, s, truth):
+def rows_of(noise, normaliser, level, phases, s, truth):
     m = s["map"]
+    f_txt = f"{m['thrust_factor']:.3f}" if level == "sampled" else "1 (held)"
     rows = []
     for phase, errs in mass_errors(s, truth).items():
         err = [e for e, _, _ in errs]
         pct = [100 * e / t for e, _, t in errs]
         z = [e / sd for e, sd, _ in errs if sd]
-        rows.append([noise, normaliser, phases, phase, f"{statistics.mean(err):+.0f}", f"{statistics.mean(pct):+.1f}",
-                     f"{statistics.pstdev(err):.0f}", f"{statistics.mean(z):+.2f}" if z else "–",
-                     f"{m['cd0']:.4f}", f"{m['e']:.3f}"])
+        rows.append([noise, normaliser, f_txt, phases, phase, f"{statistics.mean(err):+.0f}",
+                     f"{statistics.mean(pct):+.1f}", f"{statistics.pstdev(err):.0f}",
+                     f"{statistics.mean(z):+.2f}" if z else "–", f"{m['cd0']:.4f}", f"{m['e']:.3f}"])
     return rows
 
 
@@ -110,18 +113,26 @@ def main():
                     "--force"], failures):
             continue
         truth = true_masses(sim)
-        for normaliser, extra in (("yes", []), ("no", ["--no-state-normaliser"])):
-            for phases in ("climb", "descent", "climb,descent"):
-                out = os.path.join(args.out, f"fit-{noise}-{normaliser}-{phases}")
-                cmd = [os.path.join(args.bin_dir, "ste_fit"), "-q", "--manifest", os.path.join(sim, "manifest.csv"),
-                       "--phases", phases, "--thrust-calibration", "none", "--map-only", "--out", out, *extra]
-                if run(cmd, failures):
-                    with open(os.path.join(out, "summary.json")) as f:
-                        rows += rows_of(noise, normaliser, phases, json.load(f), truth)
-    header = ["C_D noise sd", "normaliser", "phases fitted", "series", "mass error kg", "error %",
+        levels = [("held", ["--thrust-calibration", "none"])]
+        if noise != "0":
+            levels.append(("sampled", ["--thrust-factor-prior", "1,0.05"]))
+        for level, level_args in levels:
+            for normaliser, extra in (("yes", []), ("no", ["--no-state-normaliser"])):
+                for phases in ("climb", "descent", "climb,descent"):
+                    if level == "sampled" and phases == "descent":
+                        continue  # the climb's thrust level does not enter a descent
+                    out = os.path.join(args.out, f"fit-{noise}-{level}-{normaliser}-{phases}")
+                    cmd = [os.path.join(args.bin_dir, "ste_fit"), "-q", "--manifest",
+                           os.path.join(sim, "manifest.csv"), "--phases", phases, "--map-only", "--out", out,
+                           *level_args, *extra]
+                    if run(cmd, failures):
+                        with open(os.path.join(out, "summary.json")) as f:
+                            rows += rows_of(noise, normaliser, level, phases, json.load(f), truth)
+    header = ["C_D noise sd", "normaliser", "thrust level f", "phases fitted", "series", "mass error kg", "error %",
               "spread kg", "mean z", "C_D0", "e"]
     body = (f"12 simulated A320 whole flights (`ste_sim {' '.join(SIM_ARGS)}`), truth C_D0 {TRUTH['cd0']}, "
-            f"e {TRUTH['e']}, thrust level 1; MAP with `--thrust-calibration none`. Mass error: the fitted mass "
+            f"e {TRUTH['e']}, thrust level 1; MAP, the level held at 1 (`--thrust-calibration none`) or sampled "
+            "(`--thrust-factor-prior 1,0.05`). Mass error: the fitted mass "
             "less the true mass averaged over the series' steps, mean over the flights; spread: its sd over the "
             "flights; z: the error in Laplace sd.\n\n"
             + "| " + " | ".join(header) + " |\n|" + "---|" * len(header) + "\n"

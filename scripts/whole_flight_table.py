@@ -109,7 +109,7 @@ def rows_of(name, base, joint):
 
 def agreement(joint):
     a = (joint or {}).get("phase_agreement")
-    return a["note"] if a and a["available"] else "–"
+    return a["note"] if a else "–"
 
 
 def table(header, rows):

@@ -16,6 +16,7 @@ const char* ToString(FindingCode code) {
     case FindingCode::kLaplaceFailed: return "laplace_failed";
     case FindingCode::kLowCd0UncalibratedThrust: return "low_cd0_uncalibrated_thrust";
     case FindingCode::kHighClimbUnmodelled: return "high_climb_unmodelled";
+    case FindingCode::kSampledLevelWithDescents: return "sampled_level_with_descents";
     case FindingCode::kRhatHigh: return "rhat_high";
     case FindingCode::kRhatUnavailable: return "rhat_unavailable";
     case FindingCode::kEssBulkLow: return "ess_bulk_low";
@@ -53,6 +54,7 @@ Severity SeverityOf(FindingCode code) {
     case FindingCode::kLaplaceFailed:
     case FindingCode::kLowCd0UncalibratedThrust:
     case FindingCode::kHighClimbUnmodelled:
+    case FindingCode::kSampledLevelWithDescents:
     case FindingCode::kRhatHigh:
     case FindingCode::kRhatUnavailable:
     case FindingCode::kEssBulkLow:

@@ -513,6 +513,22 @@ std::string HighClimbWarning(const TypeFit& fit) {
          "alone in phase_sets; docs/model.md, Whole flights)";
 }
 
+// A thrust level sampled beside idle descents. In the climb the level trades
+// against the mass, and the descent, which measures only the lift-to-drag
+// ratio, adds its trajectory prior's pull on the mass through the tie: on
+// simulated whole flights the level and the masses then come out high
+// together (docs/results/descent_mass.md).
+std::string SampledLevelWarning(const TypeFit& fit) {
+  if (fit.model.thrust_level_block < 0 || !fit.model.has_idle_descent()) return {};
+  bool all_masses_known = fit.model.options.use_recorded_mass;
+  for (size_t f = 0; f < fit.model.flights.size() && all_masses_known; ++f)
+    all_masses_known = std::isfinite(model::RecordedStartMass(fit.model, static_cast<int>(f)));
+  if (all_masses_known) return {};  // known masses identify the level (a calibration run)
+  return "the thrust level is sampled beside idle descents: in the climb it trades against the masses, and the "
+         "descents, which measure the lift-to-drag ratio only, pull the masses and with them the level up together "
+         "(docs/results/descent_mass.md); hold the level at its calibration (the default) or use known masses";
+}
+
 }  // namespace
 
 std::vector<Finding> MapWarnings(const TypeFit& fit, const Posterior* posterior) {
@@ -522,6 +538,8 @@ std::vector<Finding> MapWarnings(const TypeFit& fit, const Posterior* posterior)
   if (std::string w = LowCd0ThrustWarning(fit, posterior); !w.empty())
     out.push_back({FindingCode::kLowCd0UncalibratedThrust, std::move(w), "cd0"});
   if (std::string w = HighClimbWarning(fit); !w.empty()) out.push_back({FindingCode::kHighClimbUnmodelled, std::move(w), "e"});
+  if (std::string w = SampledLevelWarning(fit); !w.empty())
+    out.push_back({FindingCode::kSampledLevelWithDescents, std::move(w), "thrust_factor"});
   return out;
 }
 

@@ -21,6 +21,10 @@ climb="$src/data/examples/B744_7c4779_202007220528_climb.csv"
   --out "$dir/fuel" || fail "ste_fit --fuel-flow per-engine"
 "$bin/ste_fit" -q "$qar" --phases climb-high --fuel-flow per-engine --map-only --out "$dir/high" ||
   fail "ste_fit --phases climb-high"
+"$bin/ste_fit" -q "$qar" --phases climb,descent --ignore-recorded-mass --fuel-flow ignore --sample-thrust-factor \
+  --map-only --out "$dir/sampled" || fail "ste_fit --sample-thrust-factor with descents"
+"$bin/ste_fit" -q "$qar" --phases climb,descent --fuel-flow ignore --sample-thrust-factor --map-only \
+  --out "$dir/sampled-known" || fail "ste_fit --sample-thrust-factor with descents and known masses"
 
 python3 - "$dir" "$src/docs/schemas/summary.schema.json" <<'PY' || fail "whole-flight summary"
 import json, sys, os
@@ -65,6 +69,10 @@ for f in ff:
 codes = lambda summary: [f["code"] for f in summary["findings"]]
 assert "high_climb_unmodelled" in codes(json.load(open(os.path.join(d, "high/summary.json")))), "no climb-high finding"
 assert "high_climb_unmodelled" not in codes(s), codes(s)
+# A thrust level sampled beside descents drifts with the masses, unless the masses are known.
+assert "sampled_level_with_descents" in codes(json.load(open(os.path.join(d, "sampled/summary.json"))))
+assert "sampled_level_with_descents" not in codes(json.load(open(os.path.join(d, "sampled-known/summary.json"))))
+assert "sampled_level_with_descents" not in codes(s), codes(s)
 # The paper's window alone: one climb series, no per-phase fits.
 c = json.load(open(os.path.join(d, "climb/summary.json")))
 assert "phase_sets" not in c and [f["phase"] for f in c["flights"]] == ["climb"], c["flights"]

@@ -26,6 +26,7 @@ enum class FindingCode {
   // The fit of a type (fit::MapWarnings).
   kLowCd0UncalibratedThrust,  // C_D0 below the published range with an uncalibrated thrust level
   kHighClimbUnmodelled,       // a climb above 10,000 ft: its thrust level and wave drag are not modelled
+  kSampledLevelWithDescents,  // the climb's thrust level sampled beside idle descents: it drifts up with the masses
   // The posterior (SamplePosterior).
   kRhatHigh,            // R-hat above 1.01
   kRhatUnavailable,     // constant or non-finite draws
