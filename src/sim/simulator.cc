@@ -137,6 +137,9 @@ class Model {
 
   void StartBank(double t_rel) { bank_t0_ = t_rel; }
   bool bank_started() const { return std::isfinite(bank_t0_); }
+  bool HoldingSpeed(const Mode& mode) const {
+    return sched_.segments[mode.segment].kind == SpeedSegmentKind::kHoldCas;
+  }
   double bank_end() const { return bank_t0_ + 2 * RollTime() + opt_.effects.bank_duration_s; }
 
   double Bank(double t_rel) const {
@@ -685,6 +688,8 @@ bool SimOptions::Validate(std::string* why) const {
   if (!(obs.interval_jitter_s < obs_interval_s))
     return Fail(why, "SimOptions: obs.interval_jitter_s must be below obs_interval_s");
   if (!(max_duration_s > 0)) return Fail(why, "SimOptions: max_duration_s must be > 0");
+  if (!(level_off_roc_fpm >= 0 && level_off_roc_fpm <= 3000))
+    return Fail(why, "SimOptions: level_off_roc_fpm must be within [0, 3000] (0: climb to end_alt_ft)");
   if (!std::isfinite(start_epoch_s) || start_epoch_s < 0) return Fail(why, "SimOptions: start_epoch_s must be >= 0");
   if (!(std::fabs(start_lat_deg) < 85 && std::fabs(start_lon_deg) <= 180))
     return Fail(why, "SimOptions: start position out of range (|lat| < 85, |lon| <= 180)");
@@ -798,6 +803,11 @@ void IntegrateClimb(const SimOptions& opt, Model& model, State s, Mode mode, Sim
       was_flaps = false;
     }
     if (s.h > h_end) break;
+    if (opt.level_off_roc_fpm > 0 && s.h > kLevelOffFloor_ft * kFoot_m && model.HoldingSpeed(mode) &&
+        p.vs_mps < opt.level_off_roc_fpm * kFootPerMinute_mps) {  // not in an acceleration of the schedule
+      out->options.end_alt_ft = s.h / kFoot_m;  // its ceiling today
+      break;
+    }
     if (t_rel > opt.max_duration_s) {
       throw std::runtime_error("SimulateClimb: " + opt.typecode + " did not reach " + Fmt("%.0f", opt.end_alt_ft) +
                                " ft within max_duration_s = " + Fmt("%.0f", opt.max_duration_s) + " s (at " +

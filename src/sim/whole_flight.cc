@@ -148,6 +148,9 @@ SimulatedFlight SimulateWholeFlight(const aircraft::AircraftSpec& ac, const SimO
                                 "simulate them on climbs");
   SimOptions c = climb;
   c.end_alt_ft = wf.cruise_alt_ft;
+  // A flight too heavy to reach the cruise altitude levels off where its climb falls below 300 ft/min
+  // (the residual rate that defines a jet's ceiling) and cruises there.
+  if (c.level_off_roc_fpm == 0.0) c.level_off_roc_fpm = kCeilingClimbRate_fpm;
   // A whole flight burns fuel throughout: the climb at the fuelburn effect's ICAO law (multiplier 1
   // unless one was asked for), cruise and descent at a high-bypass turbofan's TSFC.
   if (c.effects.fuelburn == 0.0 && ac.engine.fuel_flow_climb_kg_s > 0) c.effects.fuelburn = 1.0;

@@ -190,6 +190,10 @@ bool ParseEffect(const std::string& spec, Effects* effects, std::string* why);
 // ---------------------------------------------------------------------------------------------
 // Simulation.
 
+// Below this a slow climb is an acceleration or a level-off of the schedule,
+// not the aircraft's ceiling (SimOptions::level_off_roc_fpm).
+inline constexpr double kLevelOffFloor_ft = 12000.0;
+
 struct SimOptions {
   std::string typecode;  // must match the AircraftSpec passed to SimulateClimb (checked)
   aircraft::EngineChoice engine = aircraft::EngineChoice::kDefault;  // recorded; the spec decides
@@ -205,6 +209,11 @@ struct SimOptions {
   double integration_dt_s = 0.1;
   double obs_interval_s = 1.0;        // mean update interval
   double max_duration_s = 7200.0;     // safety stop: throws if the end altitude is not reached
+  // > 0: above kLevelOffFloor_ft a climb holding its speed (not in an
+  // acceleration of the schedule) that falls below this rate [ft/min] ends there, as a flight too heavy for its planned altitude cruises lower
+  // (options.end_alt_ft of the result is then where it levelled off); 0: the
+  // end altitude must be reached.
+  double level_off_roc_fpm = 0.0;
   ObservationOptions obs;
   Effects effects;
   SpeedSchedule schedule = SpeedSchedule::Default();

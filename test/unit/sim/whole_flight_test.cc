@@ -123,3 +123,45 @@ TEST(WholeFlight, EffectsWithoutACounterpartAfterTheClimbAreRefused) {
 
 }  // namespace
 }  // namespace ste::sim
+
+namespace ste::sim {
+namespace {
+
+// A flight too heavy for its cruise altitude levels off where its climb, holding its speed, falls below
+// 300 ft/min (its rate there, from the truth's own altitudes), cruises there and descends; a light one
+// climbs on to the cruise altitude.
+TEST(WholeFlight, AFlightTooHeavyForItsCruiseAltitudeLevelsOffAtItsCeiling) {
+  SimOptions heavy = Climb();
+  heavy.cd0 = 0.026;
+  heavy.mass_kg = 74000;
+  WholeFlightOptions wf;
+  wf.cruise_alt_ft = 35000;
+  WholeFlightRecord rec;
+  const SimulatedFlight f = SimulateWholeFlight(A320(), heavy, wf, &rec);
+  const double ceiling_ft = rec.cruise_alt_m / kFoot_m;
+  EXPECT_LT(ceiling_ft, 33000.0);
+  EXPECT_GT(ceiling_ft, kLevelOffFloor_ft);
+  EXPECT_NEAR(f.options.end_alt_ft, ceiling_ft, 1.0);
+  // The pressure-altitude rate over the last 30 s of the climb: about the ceiling's 300 ft/min.
+  const TruthSeries& t = f.truth;
+  size_t toc = 0;
+  while (t.time_s[toc] < rec.top_of_climb_s - 1e-6) ++toc;
+  const size_t back = static_cast<size_t>(std::lround(30.0 / f.options.integration_dt_s));
+  const double rate_fpm = (t.altitude_m[toc] - t.altitude_m[toc - back]) / kFoot_m / 0.5;
+  EXPECT_GT(rate_fpm, 250.0);
+  EXPECT_LT(rate_fpm, 450.0);
+  EXPECT_GT(rec.end_s, rec.top_of_descent_s);  // cruise and descent follow
+  SimOptions must_reach = heavy;
+  must_reach.level_off_roc_fpm = -1;
+  std::string why;
+  EXPECT_FALSE(must_reach.Validate(&why));
+  // A light aircraft is not stopped short.
+  SimOptions light = Climb();
+  light.mass_kg = 52000;
+  WholeFlightRecord rec_light;
+  SimulateWholeFlight(A320(), light, WholeFlightOptions(), &rec_light);
+  EXPECT_NEAR(rec_light.cruise_alt_m / kFoot_m, WholeFlightOptions().cruise_alt_ft, 200.0);
+}
+
+}  // namespace
+}  // namespace ste::sim
