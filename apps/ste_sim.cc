@@ -126,6 +126,11 @@ void AddOptions(CLI::App& app, SimCli* c) {
                  "whole flights: idle thrust as a multiple of OpenAP's (7 % of the take-off formula)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 5.0));
+  app.add_option("--level-off-rate", fo.whole.level_off_rate_fpm,
+                 "whole flights: a climb that falls below this rate above 12,000 ft (holding its speed) levels off "
+                 "and cruises there, 300 being a jet's ceiling [ft/min]; 0: it must reach --cruise-alt")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 3000.0));
   app.add_flag("--tas", so.obs.tas, "add a Mode-S-like TAS column [kt, 1 kt steps]");
   app.add_flag("--temperature", so.obs.temperature, "add a static air temperature column [K, 0.25 K steps]");
   app.add_flag("--roll", so.obs.roll, "add a roll angle column [deg, 45/256 deg steps, no noise]");

@@ -283,11 +283,16 @@ bool ParsePhases(const std::string& text, std::vector<trajectory::FlightPhase>* 
     const size_t comma = std::min(text.find(',', begin), text.size());
     const std::string name = text.substr(begin, comma - begin);
     begin = comma + 1;
-    FlightPhase p;
-    if (!trajectory::FromString(name, &p) ||
+    FlightPhase p = FlightPhase::kClimb;
+    const bool known = trajectory::FromString(name, &p);
+    if (!known ||
         !(p == FlightPhase::kClimb || p == FlightPhase::kClimbHigh || p == FlightPhase::kDescent ||
           p == FlightPhase::kDescentLow)) {
       *why = "'" + name + "' is not a phase with a thrust model (climb, climb-high, descent, descent-low)";
+      // A cruise flies at T = D with an unknown thrust setting: it measures the drag only through fuel
+      // flow and a thrust-specific fuel consumption, which is what it would then identify.
+      if (known && p == FlightPhase::kCruise)
+        *why += "; a cruise's thrust is its drag at an unknown setting, so it is not fitted (docs/model.md#whole-flights)";
       return false;
     }
     if (std::find(out.begin(), out.end(), p) != out.end()) {

@@ -941,6 +941,8 @@ bool WholeFlightOptions::Validate(std::string* why) const {
     return Fail(why, "WholeFlightOptions: the descent must end at 1,500 ft or above, 2,000 ft below cruise");
   if (!(idle_thrust_level >= 0 && idle_thrust_level <= 5))
     return Fail(why, "WholeFlightOptions: idle thrust level must be within [0, 5]");
+  if (!(level_off_rate_fpm >= 0 && level_off_rate_fpm <= 3000))
+    return Fail(why, "WholeFlightOptions: the level-off rate must be within [0, 3000] ft/min (0: climb to cruise)");
   return true;
 }
 

@@ -148,13 +148,20 @@ SimulatedFlight SimulateWholeFlight(const aircraft::AircraftSpec& ac, const SimO
                                 "simulate them on climbs");
   SimOptions c = climb;
   c.end_alt_ft = wf.cruise_alt_ft;
-  // A flight too heavy to reach the cruise altitude levels off where its climb falls below 300 ft/min
-  // (the residual rate that defines a jet's ceiling) and cruises there.
-  if (c.level_off_roc_fpm == 0.0) c.level_off_roc_fpm = kCeilingClimbRate_fpm;
+  if (wf.level_off_rate_fpm > 0) c.level_off_roc_fpm = wf.level_off_rate_fpm;
   // A whole flight burns fuel throughout: the climb at the fuelburn effect's ICAO law (multiplier 1
   // unless one was asked for), cruise and descent at a high-bypass turbofan's TSFC.
   if (c.effects.fuelburn == 0.0 && ac.engine.fuel_flow_climb_kg_s > 0) c.effects.fuelburn = 1.0;
-  SimulatedFlight f = SimulateClimb(ac, c);
+  SimulatedFlight f;
+  try {
+    f = SimulateClimb(ac, c);
+  } catch (const std::runtime_error& err) {
+    // The climb's own message says where it stalled; a whole flight has a way out it does not.
+    if (c.level_off_roc_fpm > 0) throw;
+    throw std::runtime_error(std::string(err.what()) +
+                             "; a flight too heavy for its cruise altitude levels off with --level-off-rate 300 "
+                             "(WholeFlightOptions::level_off_rate_fpm)");
+  }
   TruthSeries& tr = f.truth;
   const AfterClimb air(ac, f.options);
   const double dt = f.options.integration_dt_s, lat0 = f.options.start_lat_deg;

@@ -287,6 +287,13 @@ struct WholeFlightOptions {
   double descent_cas_kt = 290.0;
   double end_alt_ft = 9000.0;
   double idle_thrust_level = 1.0;
+  // > 0: a flight whose climb, holding its speed above kLevelOffFloor_ft,
+  // falls below this rate [ft/min] levels off there and cruises at that
+  // altitude (300: the residual rate that defines a jet's ceiling); 0: it must
+  // reach cruise_alt_ft, else the simulation fails. Off by default: the
+  // simulator's maximum-climb thrust is the uncalibrated model's, under which
+  // most climbs above FL200 are slower than a real aircraft's.
+  double level_off_rate_fpm = 0.0;
   bool Validate(std::string* why) const;
 };
 

@@ -7,8 +7,8 @@
 //   sim::SimulatedFlight f = sim::SimulateWholeFlight(ac, climb_options, wf);
 //
 // Physics after the climb (all SI, the climb's atmosphere and polar):
-//   ceiling  a climb that falls below 300 ft/min above 12,000 ft ends there: a flight too heavy
-//            for the cruise altitude cruises where it levelled off (options.end_alt_ft says where)
+//   ceiling  with level_off_rate_fpm, a climb that falls below that rate above 12,000 ft ends
+//            there and cruises where it levelled off (options.end_alt_ft says where)
 //   cruise   level at the top-of-climb TAS, T = D, for cruise_s
 //   descent  idle thrust T = idle_thrust_level x TurbofanThrust::DescentIdle(V, h, dT), first at
 //            the cruise Mach until the CAS reaches descent_cas, then at that CAS to end_alt;
@@ -30,11 +30,6 @@
 namespace ste::sim {
 
 // The truth of a whole flight: where each phase starts.
-// The climb rate below which a whole flight's climb ends short of its cruise
-// altitude (SimOptions::level_off_roc_fpm): the residual rate that defines a
-// jet's ceiling.
-inline constexpr double kCeilingClimbRate_fpm = 300.0;
-
 struct WholeFlightRecord {
   double top_of_climb_s = 0, top_of_descent_s = 0, end_s = 0;  // epoch
   double cruise_alt_m = 0, cruise_mach = 0, descent_cas_mps = 0;

@@ -29,6 +29,9 @@ TEST(WholeFlight, PhasesAreParsedAndChecked) {
     EXPECT_FALSE(why.empty());
     EXPECT_EQ(q.size(), 1u) << "left unchanged on an error";
   }
+  // The cruise is refused with its reason.
+  ASSERT_FALSE(ParsePhases("climb,cruise", &p, &why));
+  EXPECT_NE(why.find("unknown setting"), std::string::npos) << why;
   FitRequest req;
   EXPECT_FALSE(req.whole_flight());
   req.phases = {FlightPhase::kDescent};

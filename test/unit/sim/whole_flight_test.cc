@@ -127,15 +127,16 @@ TEST(WholeFlight, EffectsWithoutACounterpartAfterTheClimbAreRefused) {
 namespace ste::sim {
 namespace {
 
-// A flight too heavy for its cruise altitude levels off where its climb, holding its speed, falls below
-// 300 ft/min (its rate there, from the truth's own altitudes), cruises there and descends; a light one
-// climbs on to the cruise altitude.
+// With a level-off rate of 300 ft/min a flight too heavy for its cruise altitude levels off where its
+// climb, holding its speed, falls below it (its rate there, from the truth's own altitudes), cruises
+// there and descends; a light one climbs on to the cruise altitude.
 TEST(WholeFlight, AFlightTooHeavyForItsCruiseAltitudeLevelsOffAtItsCeiling) {
   SimOptions heavy = Climb();
   heavy.cd0 = 0.026;
   heavy.mass_kg = 74000;
   WholeFlightOptions wf;
   wf.cruise_alt_ft = 35000;
+  wf.level_off_rate_fpm = 300;
   WholeFlightRecord rec;
   const SimulatedFlight f = SimulateWholeFlight(A320(), heavy, wf, &rec);
   const double ceiling_ft = rec.cruise_alt_m / kFoot_m;
@@ -151,16 +152,27 @@ TEST(WholeFlight, AFlightTooHeavyForItsCruiseAltitudeLevelsOffAtItsCeiling) {
   EXPECT_GT(rate_fpm, 250.0);
   EXPECT_LT(rate_fpm, 450.0);
   EXPECT_GT(rec.end_s, rec.top_of_descent_s);  // cruise and descent follow
-  SimOptions must_reach = heavy;
-  must_reach.level_off_roc_fpm = -1;
   std::string why;
-  EXPECT_FALSE(must_reach.Validate(&why));
+  WholeFlightOptions bad = wf;
+  bad.level_off_rate_fpm = -1;
+  EXPECT_FALSE(bad.Validate(&why));
   // A light aircraft is not stopped short.
   SimOptions light = Climb();
   light.mass_kg = 52000;
   WholeFlightRecord rec_light;
-  SimulateWholeFlight(A320(), light, WholeFlightOptions(), &rec_light);
-  EXPECT_NEAR(rec_light.cruise_alt_m / kFoot_m, WholeFlightOptions().cruise_alt_ft, 200.0);
+  WholeFlightOptions to_fl280;
+  to_fl280.level_off_rate_fpm = 300;
+  SimulateWholeFlight(A320(), light, to_fl280, &rec_light);
+  EXPECT_NEAR(rec_light.cruise_alt_m / kFoot_m, to_fl280.cruise_alt_ft, 200.0);
+  // Without the rule the heavy one must reach 35,000 ft and cannot: the error says what to do.
+  try {
+    WholeFlightOptions must_reach = wf;
+    must_reach.level_off_rate_fpm = 0;
+    SimulateWholeFlight(A320(), heavy, must_reach);
+    ADD_FAILURE() << "the heavy flight reached 35,000 ft";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("--level-off-rate"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
