@@ -104,7 +104,8 @@ std::vector<FlightInput> PreprocessPhases(const trajectory::RawTrajectory& raw, 
     int found = 0, short_ones = 0;
     for (const trajectory::PhaseSegment& seg : segments) {
       if (seg.phase != phase) continue;
-      if (seg.duration_s() < req.min_segment_s) {
+      const double span_m = std::fabs(seg.altitude_end_m - seg.altitude_start_m);
+      if (seg.duration_s() < req.min_segment_s && span_m < req.min_segment_span_m) {
         ++short_ones;
         continue;
       }
@@ -117,7 +118,9 @@ std::vector<FlightInput> PreprocessPhases(const trajectory::RawTrajectory& raw, 
     }
     if (found == 0)
       failures.push_back(std::string("no ") + trajectory::ToString(phase) + " of at least " +
-                         std::to_string(static_cast<int>(req.min_segment_s)) + " s in the file" +
+                         std::to_string(static_cast<int>(req.min_segment_s)) + " s or " +
+                         std::to_string(static_cast<int>(std::lround(req.min_segment_span_m / units::kFoot_m))) +
+                         " ft in the file" +
                          (short_ones > 0 ? " (" + std::to_string(short_ones) + " shorter)" : std::string()));
   }
   if (out.empty()) {

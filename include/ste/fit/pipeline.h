@@ -45,13 +45,17 @@ struct FitRequest {
   // The phases of each flight to fit (--phases). {kClimb}: the paper's window,
   // found by preprocess's climb search. Any other set cuts each file into its
   // phases (trajectory::SegmentPhases) and fits every segment of a requested
-  // phase lasting at least min_segment_s as a series of its own, the series
-  // of one file tied by their masses (model::SegmentBurn). The climb is then
-  // the climbing runs within the paper's window, without its level-offs.
+  // phase lasting at least min_segment_s, or spanning min_segment_span_m of
+  // altitude, as a series of its own, the series of one file tied by their
+  // masses (model::SegmentBurn). The climb is then the climbing runs within the
+  // paper's window, without its level-offs. The span keeps a light aircraft's
+  // climb through the whole window, which at 4,000 ft/min takes under 120 s;
+  // the duration keeps a slow one; a fragment at a band edge has neither.
   // Supported: climb, climb-high, descent, descent-low.
   std::vector<trajectory::FlightPhase> phases = {trajectory::FlightPhase::kClimb};
   trajectory::PhaseOptions phase_options;
   double min_segment_s = 120.0;
+  double min_segment_span_m = 3000.0 * units::kFoot_m;
   bool whole_flight() const {
     return !(phases.size() == 1 && phases.front() == trajectory::FlightPhase::kClimb);
   }

@@ -6,9 +6,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "ste/fit/pipeline.h"
 #include "ste/io/trajectory_csv.h"
+#include "ste/io/trajectory_writer.h"
+#include "ste/sim/whole_flight.h"
 #include "ste/units.h"
 #include "test_util.h"
 
@@ -65,7 +68,7 @@ TEST(WholeFlight, RecorderFlightGivesItsClimbAndDescentTiedByFile) {
 
 TEST(WholeFlight, EveryClimbOfTheFlightWithoutItsLevelOffs) {
   // The B738 whole flight climbs through 3,000-10,000 ft six times: in
-  // whole-flight mode its climb is every climbing run of at least 120 s, each
+  // whole-flight mode its climb is every climbing run of at least 120 s or 3,000 ft, each
   // a series, none holding a level-off; the paper's window takes the first.
   FitRequest req;
   req.inputs = {test::SourcePath("test/data/real/B738_484506_201805301521_full.csv")};
@@ -97,6 +100,47 @@ TEST(WholeFlight, EveryClimbOfTheFlightWithoutItsLevelOffs) {
     for (const FlightInput& f : loaded.flights) n += f.phase == FlightPhase::kClimb ? f.series.size() : 0;
     return n;
   }());
+}
+
+// A light aircraft climbs through 3,000-10,000 ft in less than the 120 s a
+// segment must otherwise last; spanning the window, its climb is still a series.
+TEST(WholeFlight, ALightAircraftsFastClimbThroughTheWindowIsKept) {
+  sim::SimOptions o;
+  o.typecode = "A320";
+  o.cd0 = 0.016;
+  o.oswald_e = 0.85;
+  o.mass_kg = 43000;  // near OEW
+  o.seed = 28;
+  const aircraft::AircraftSpec ac = aircraft::AircraftDatabase::Builtin().Find("A320");
+  const sim::SimulatedFlight f = sim::SimulateWholeFlight(ac, o, sim::WholeFlightOptions());
+  // The truth's own time through the window.
+  double t3 = NAN, t10 = NAN;
+  for (size_t i = 0; i < f.truth.time_s.size(); ++i) {
+    const double ft = f.truth.altitude_m[i] / units::kFoot_m;
+    if (std::isnan(t3) && ft >= 3000) t3 = f.truth.time_s[i];
+    if (std::isnan(t10) && ft >= 10000) t10 = f.truth.time_s[i];
+  }
+  ASSERT_LT(t10 - t3, 120.0) << "not a fast climb: the test's premise";
+  const std::string path = ::testing::TempDir() + "/ste_light_whole_flight.csv";
+  io::WriteTrajectoryCsv(f.observed, path);
+  FitRequest req;
+  req.inputs = {path};
+  req.phases = {FlightPhase::kClimb, FlightPhase::kDescent};
+  const LoadResult loaded = LoadFlights(req);
+  std::vector<FlightPhase> got;
+  for (const FlightInput& in : loaded.flights) {
+    ASSERT_TRUE(in.usable) << in.error;
+    got.push_back(in.phase);
+  }
+  EXPECT_EQ(got, (std::vector<FlightPhase>{FlightPhase::kClimb, FlightPhase::kDescent}));
+  const trajectory::FlightSeries& c = loaded.flights.front().series;
+  EXPECT_GT((c.altitude_m.back() - c.altitude_m.front()) / units::kFoot_m, 5000);
+  // Without the span rule the same climb is too short.
+  req.min_segment_span_m = 1e9;
+  const LoadResult strict = LoadFlights(req);
+  ASSERT_EQ(strict.flights.size(), 1u);
+  EXPECT_EQ(strict.flights.front().phase, FlightPhase::kDescent);
+  std::remove(path.c_str());
 }
 
 TEST(WholeFlight, SeriesAreNamedByFileAndPhase) {
