@@ -112,8 +112,16 @@ FitData Collect(const TypeFit& fit, const Posterior* post) {
   d.num_flights = static_cast<int>(fit.model.flights.size());
   for (int f = 0; f < d.num_flights; ++f) d.steps.push_back(fit.model.Steps(fit.map.x.data(), f));
   std::string name = fit.aircraft.name.empty() ? "" : " (" + fit.aircraft.name + ")";
+  // Whole flights: the series are phase segments, several to one flight (one file).
+  std::vector<std::string> keys;
+  for (const auto& f : fit.model.flights) {
+    const std::string key = f.flight_key.empty() ? f.file : f.flight_key;
+    if (std::find(keys.begin(), keys.end(), key) == keys.end()) keys.push_back(key);
+  }
+  const int n_flights = static_cast<int>(keys.size());
   d.header = EnhancedLiteral(fit.typecode + name) + ", model " + model::ToString(fit.model.options.kind) + ", " +
-             std::to_string(d.num_flights) + (d.num_flights == 1 ? " flight" : " flights");
+             std::to_string(n_flights) + (n_flights == 1 ? " flight" : " flights") +
+             (n_flights < d.num_flights ? " in " + std::to_string(d.num_flights) + " phase segments" : "");
   if (post && post->draws_per_chain > 0)
     d.chains_note = ", " + std::to_string(post->values.size()) + " chains × " +
                     std::to_string(post->draws_per_chain) + " draws";
@@ -363,18 +371,54 @@ void PlotMass(Plotter& pl, const TypeFit& fit, const Posterior* p, const FitData
   pl.Run("mass.png", 1200, step_panel ? 1100 : 800, s.str());
 }
 
-// 4. C_D against C_L: per-step data cloud, MAP polar and its 5-95 % band.
-void PlotPolar(Plotter& pl, const TypeFit& fit, const Posterior* p, const FitData& d) {
-  const int nf = d.num_flights;
-  std::vector<double> cls, cds;
-  std::ostringstream cloud;
-  for (int f = 0; f < nf; ++f) {
+// What each phase's points are, in the polar's legend.
+const char* PhaseLegend(trajectory::FlightPhase phase) {
+  using trajectory::FlightPhase;
+  switch (phase) {
+    case FlightPhase::kClimb: return "climb, 3,000-10,000 ft";
+    case FlightPhase::kClimbHigh: return "climb above 10,000 ft";
+    case FlightPhase::kDescent: return "idle descent above 10,000 ft";
+    case FlightPhase::kDescentLow: return "idle descent, 10,000-3,000 ft";
+    default: return trajectory::ToString(phase);
+  }
+}
+
+std::vector<PolarCloudGroup> GroupPolarCloud(const TypeFit& fit, const FitData& d) {
+  const auto& flights = fit.model.flights;
+  std::vector<trajectory::FlightPhase> phases;  // in order of first appearance
+  for (const auto& f : flights)
+    if (std::find(phases.begin(), phases.end(), f.phase) == phases.end()) phases.push_back(f.phase);
+  const bool by_phase = phases.size() > 1;
+  std::vector<PolarCloudGroup> groups(by_phase ? phases.size() : flights.size());
+  for (int f = 0; f < d.num_flights; ++f) {
+    const size_t g = by_phase ? static_cast<size_t>(std::find(phases.begin(), phases.end(), flights[f].phase) -
+                                                    phases.begin())
+                              : static_cast<size_t>(f);
     for (const auto& r : d.steps[f])
       if (r.has_drag_term && std::isfinite(r.cl) && std::isfinite(r.cd_energy)) {
-        cloud << Fmt("%.7g", r.cl) << ' ' << Fmt("%.7g", r.cd_energy) << '\n';
-        cls.push_back(r.cl);
-        cds.push_back(r.cd_energy);
+        groups[g].cl.push_back(r.cl);
+        groups[g].cd.push_back(r.cd_energy);
       }
+  }
+  if (by_phase)
+    for (size_t g = 0; g < groups.size(); ++g)
+      groups[g].label = std::string(PhaseLegend(phases[g])) + ": " + std::to_string(groups[g].cl.size()) + " steps";
+  return groups;
+}
+
+// 4. C_D against C_L: per-step data cloud, MAP polar and its 5-95 % band.
+void PlotPolar(Plotter& pl, const TypeFit& fit, const Posterior* p, const FitData& d) {
+  const std::vector<PolarCloudGroup> groups = GroupPolarCloud(fit, d);
+  const int nf = static_cast<int>(groups.size());
+  const bool by_phase = !groups.empty() && !groups.front().label.empty();
+  std::vector<double> cls, cds;
+  std::ostringstream cloud;
+  for (const PolarCloudGroup& g : groups) {
+    for (size_t i = 0; i < g.cl.size(); ++i) {
+      cloud << Fmt("%.7g", g.cl[i]) << ' ' << Fmt("%.7g", g.cd[i]) << '\n';
+      cls.push_back(g.cl[i]);
+      cds.push_back(g.cd[i]);
+    }
     cloud << "\n\n";
   }
   const std::string cloud_file = pl.Data("polar_cloud.dat", cloud.str());
@@ -437,13 +481,20 @@ void PlotPolar(Plotter& pl, const TypeFit& fit, const Posterior* p, const FitDat
   if (have_draws || laplace_band)
     s << GpString(grid_file) << " using 1:3:4 with filledcurves " << fill << " lc rgb '#ff9900' title "
       << GpString(band_title) << ", ";
-  const bool cloud_legend = false;  // one entry for the cloud; several flights are told apart by colour only
-  s << "for [f=0:" << nf - 1 << "] " << GpString(cloud_file) << " index f using 1:2 with points pt 7 ps " << (cls.size() <= 300 ? "1.1" : "0.6") << " lc rgb ('"
-    << alpha << "'.word(colours, f+1)[2:7]) "
-    << (cloud_legend ? "title sprintf('C_D from energy balance, flight %d', f+1)" : "notitle");
-  s << ", NaN with points pt 7 ps 1.1 lc rgb '#1f77b4' title "
-    << GpString(std::string("C_D from the energy balance, per step (at the MAP)") +
-                (nf > 1 ? ", one colour per flight" : ""));
+  // Several flights are told apart by colour only, under one legend entry; several phases each get theirs.
+  const char* point_size = cls.size() <= 300 ? "1.1" : "0.6";
+  if (by_phase) {
+    for (int g = 0; g < nf; ++g)
+      s << (g ? ", " : "") << GpString(cloud_file) << " index " << g << " using 1:2 with points pt 7 ps "
+        << point_size << " lc rgb ('" << alpha << "'.word(colours, " << g + 1 << ")[2:7]) title "
+        << GpString("C_D from the energy balance, " + groups[g].label);
+  } else {
+    s << "for [f=0:" << nf - 1 << "] " << GpString(cloud_file) << " index f using 1:2 with points pt 7 ps "
+      << point_size << " lc rgb ('" << alpha << "'.word(colours, f+1)[2:7]) notitle";
+    s << ", NaN with points pt 7 ps 1.1 lc rgb '#1f77b4' title "
+      << GpString(std::string("C_D from the energy balance, per step (at the MAP)") +
+                  (nf > 1 ? ", one colour per flight" : ""));
+  }
   if (have_draws) s << ", " << GpString(grid_file) << " using 1:5 with lines dt 2 lw 2.5 lc rgb '#c06000' title 'posterior median'";
   s << ", " << GpString(grid_file) << " using 1:2 with lines lw 3 lc rgb 'black' title "
     << GpString("MAP polar: C_{D0} = " + Fmt("%.4f", cd0) + ", k = " + Fmt("%.4f", k) + " (e = " +
@@ -479,7 +530,16 @@ void PlotResiduals(Plotter& pl, const TypeFit& fit, const FitData& d) {
   s << "set title " << GpString(d.header + "\nΔC_D = C_D(energy) - C_D(polar) at the MAP, RMS " +
                                 Fmt("%.4f", fit.map.rms_delta_cd) + ", σ_{cd} = " + Fmt("%.4f", sigma))
     << "\n";
-  s << "set xlabel 'time since start of the climb window [s]'\nset ylabel 'ΔC_D [-]'\n";
+  const bool segments = std::any_of(fit.model.flights.begin(), fit.model.flights.end(),
+                                    [](const trajectory::FlightSeries& f) { return f.phase != trajectory::FlightPhase::kClimb; });
+  if (segments) {  // phase names hold no spaces: one word each
+    std::string words;
+    for (const auto& f : fit.model.flights) words += (words.empty() ? "" : " ") + std::string(trajectory::ToString(f.phase));
+    s << "phases = " << GpString(words) << "\n";
+  }
+  s << (segments ? "set xlabel 'time since the start of each phase segment [s]'\n"
+                 : "set xlabel 'time since start of the climb window [s]'\n")
+    << "set ylabel 'ΔC_D [-]'\n";
   s << "set yrange [" << Fmt("%.5g", -lim) << ":" << Fmt("%.5g", lim) << "]\nset format y '%.3f'\n";
   s << "set key top right opaque box lc rgb '#bbbbbb' font ',11' samplen 2 maxrows 6\n";
   if (outside)
@@ -488,11 +548,19 @@ void PlotResiduals(Plotter& pl, const TypeFit& fit, const FitData& d) {
   s << "plot 0 with lines lc rgb '#555555' lw 1 notitle, " << sigma << " with lines dt 2 lw 2 lc rgb '#d62728' title '±σ_{cd}', "
     << -sigma << " with lines dt 2 lw 2 lc rgb '#d62728' notitle, for [f=0:" << nf - 1 << "] " << GpString(file)
     << " index f using 1:2 with linespoints pt 7 ps 0.5 lw 1 lc rgb word(colours, f+1) "
-    << (nf > 1 && nf <= kMaxLegendEntries ? "title sprintf('flight %d', f+1)" : "notitle") << "\n";
+    << (nf > 1 && nf <= kMaxLegendEntries ? (segments ? "title sprintf('%d: %s', f+1, word(phases, f+1))"
+                                                      : "title sprintf('flight %d', f+1)")
+                                         : "notitle")
+    << "\n";
   pl.Run("residuals.png", 1200, 800, s.str());
 }
 
 }  // namespace
+
+std::vector<PolarCloudGroup> PolarCloudGroups(const TypeFit& fit) {
+  if (fit.model.flights.empty() || fit.map.x.empty()) return {};
+  return GroupPolarCloud(fit, Collect(fit, nullptr));
+}
 
 PlotResult WritePlots(const TypeFit& fit, const Posterior* posterior, const std::string& dir) {
   PlotResult result;

@@ -37,4 +37,15 @@ using PlotResult = internal::PlotResult;  // files written; error (first failure
 //         error message. Never throws for a missing tool or a failed plot.
 PlotResult WritePlots(const TypeFit& fit, const Posterior* posterior, const std::string& dir);
 
+// The per-step points of drag_polar.png (C_L, C_D from the energy balance, at
+// the MAP), grouped as the plot colours them: one group per phase, labelled,
+// when the fit holds more than one phase (whole flights: what range of C_L each
+// phase contributes is what separates C_D0 from k), else one unlabelled group
+// per flight. Steps without a drag term or with a non-finite C_L or C_D are left out.
+struct PolarCloudGroup {
+  std::string label;  // "idle descent above 10,000 ft: 540 steps"; empty for a flight's group
+  std::vector<double> cl, cd;
+};
+std::vector<PolarCloudGroup> PolarCloudGroups(const TypeFit& fit);
+
 }  // namespace ste::fit

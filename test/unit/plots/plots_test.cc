@@ -106,6 +106,44 @@ TEST(WritePlots, MapOnlyWritesPolarResidualsAndMass) {
   EXPECT_FALSE(fs::exists(dir.path() + "/trace_density.png"));
 }
 
+// A whole flight's polar is coloured by phase: each phase its own labelled
+// group, the descent reaching lower C_L than the climb (it flies faster and
+// higher, lighter); a climb-only fit keeps one unlabelled group per flight.
+TEST(WritePlots, AWholeFlightsPolarCloudIsGroupedByPhase) {
+  FitRequest req;
+  req.inputs = {test::SourcePath("data/recorder/A320_qar2023_full.csv.gz")};
+  req.phases = {trajectory::FlightPhase::kClimb, trajectory::FlightPhase::kDescent};
+  const LoadResult loaded = LoadFlights(req);
+  const std::vector<TypeGroup> groups = GroupByType(loaded);
+  ASSERT_EQ(groups.size(), 1u);
+  const TypeFit fit = FitType(loaded, groups.at(0), req);
+  const std::vector<PolarCloudGroup> cloud = PolarCloudGroups(fit);
+  ASSERT_EQ(cloud.size(), 2u);
+  EXPECT_EQ(cloud[0].label.rfind("climb, 3,000-10,000 ft: ", 0), 0u) << cloud[0].label;
+  EXPECT_EQ(cloud[1].label.rfind("idle descent above 10,000 ft: ", 0), 0u) << cloud[1].label;
+  size_t steps = 0;
+  for (const PolarCloudGroup& g : cloud) {
+    ASSERT_EQ(g.cl.size(), g.cd.size());
+    EXPECT_GT(g.cl.size(), 100u);
+    EXPECT_NE(g.label.find(std::to_string(g.cl.size()) + " steps"), std::string::npos) << g.label;
+    steps += g.cl.size();
+  }
+  size_t drag_steps = 0;
+  for (size_t f = 0; f < fit.model.flights.size(); ++f)
+    for (const auto& r : fit.model.Steps(fit.map.x.data(), static_cast<int>(f))) drag_steps += r.has_drag_term;
+  EXPECT_EQ(steps, drag_steps);
+  EXPECT_LT(*std::min_element(cloud[1].cl.begin(), cloud[1].cl.end()),
+            *std::min_element(cloud[0].cl.begin(), cloud[0].cl.end()));
+  const std::vector<PolarCloudGroup> one = PolarCloudGroups(B744Fit().fit);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_TRUE(one[0].label.empty());
+  if (!GnuplotAvailable()) return;
+  ScopedTempDir dir;
+  const PlotResult r = WritePlots(fit, nullptr, dir.path());
+  EXPECT_EQ(r.error, "");
+  EXPECT_TRUE(StartsWithPngSignature(dir.path() + "/drag_polar.png"));
+}
+
 TEST(WritePlots, MissingGnuplotIsReportedNotFatal) {
   const Fixture& fx = B744Fit();
   ScopedTempDir dir, empty_bin;
