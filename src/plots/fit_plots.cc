@@ -105,6 +105,14 @@ struct FitData {
   int num_flights = 0;
   std::string header;  // "B744 (Boeing 747-400), model kinematic, 10 flights"
   std::string chains_note;  // ", 4 chains x 2000 draws" or ", MAP + Laplace"
+  // Whole flights: the series are phase segments, named in legends by their
+  // phase; series_words is the gnuplot assignment of their names (one word each).
+  bool segments = false;
+  std::string series_words;
+  // The legend title of series f+1 inside a gnuplot `for [f=...]`.
+  std::string SeriesTitle() const {
+    return segments ? "title sprintf('%d: %s', f+1, word(series, f+1))" : "title sprintf('flight %d', f+1)";
+  }
 };
 
 FitData Collect(const TypeFit& fit, const Posterior* post) {
@@ -122,6 +130,12 @@ FitData Collect(const TypeFit& fit, const Posterior* post) {
   d.header = EnhancedLiteral(fit.typecode + name) + ", model " + model::ToString(fit.model.options.kind) + ", " +
              std::to_string(n_flights) + (n_flights == 1 ? " flight" : " flights") +
              (n_flights < d.num_flights ? " in " + std::to_string(d.num_flights) + " phase segments" : "");
+  d.segments = std::any_of(fit.model.flights.begin(), fit.model.flights.end(), [](const trajectory::FlightSeries& f) {
+    return f.phase != trajectory::FlightPhase::kClimb;
+  });
+  std::string words;
+  for (const auto& f : fit.model.flights) words += (words.empty() ? "" : " ") + std::string(trajectory::ToString(f.phase));
+  d.series_words = "series = " + GpString(words) + "\n";
   if (post && post->draws_per_chain > 0)
     d.chains_note = ", " + std::to_string(post->values.size()) + " chains × " +
                     std::to_string(post->draws_per_chain) + " draws";
@@ -268,7 +282,7 @@ void PlotMass(Plotter& pl, const TypeFit& fit, const Posterior* p, const FitData
   const bool have_draws = p && p->draws_per_chain >= 4;
   const bool step_panel = have_draws && !p->step_mass.empty();
   std::ostringstream s;
-  s << "colours = " << ColourWords(nf) << "\n";
+  s << "colours = " << ColourWords(nf) << "\n" << d.series_words;
   if (step_panel)
     s << "set multiplot layout 2,1 title " << GpString(d.header + d.chains_note + ": mass") << " font ',15'\n";
   const std::string prior_label = "prior range [OEW, MTOW] = [" + Fmt("%.0f", lo_t) + ", " + Fmt("%.0f", hi_t) + "] t";
@@ -292,7 +306,8 @@ void PlotMass(Plotter& pl, const TypeFit& fit, const Posterior* p, const FitData
       prior << Fmt("%.9g", x) << ' ' << Fmt("%.9g", std::exp(-0.5 * u * u) / (sd * std::sqrt(2 * M_PI) * z)) << '\n';
     }
     const std::string prior_file = pl.Data("mass_prior.dat", prior.str());
-    if (!step_panel) s << "set title " << GpString(d.header + d.chains_note + "\nposterior of the mean mass per flight") << "\n";
+    if (!step_panel) s << "set title " << GpString(d.header + d.chains_note + "\nposterior of the mean mass per " +
+                                                 (d.segments ? "phase segment" : "flight")) << "\n";
     else s << "set title 'posterior of the mean mass per flight' font ',13'\n";
     s << "set object 1 rect from " << lo_t << ", graph 0 to " << hi_t << ", graph 1 behind fc rgb '#eef3fa' fs solid 1.0 noborder\n";
     s << "set xrange [" << lo_t - pad << ":" << hi_t + pad << "]\nset yrange [0:" << Fmt("%.6g", peak * (nf > 4 ? 1.6 : 1.4)) << "]\n";
@@ -308,10 +323,11 @@ void PlotMass(Plotter& pl, const TypeFit& fit, const Posterior* p, const FitData
     s << "set label 1 'OEW' at " << lo_t << ", graph 0.05 right offset -0.5,0 tc rgb '#4a6fa5'\n";
     s << "set label 2 'MTOW' at " << hi_t << ", graph 0.05 left offset 0.5,0 tc rgb '#4a6fa5'\n";
     s << "plot " << GpString(prior_file) << " using 1:2 with lines dt 2 lw 2 lc rgb '#777777' title "
-      << GpString("prior (truncated normal)")
+      << GpString(d.segments ? "prior of a flight's first segment (truncated normal; later ones are tied to it)"
+                             : "prior (truncated normal)")
       << ", for [f=0:" << nf - 1 << "] " << GpString(kde_file)
       << " index f using 1:2 with lines lw 2.2 lc rgb word(colours, f+1) "
-      << (nf <= kMaxLegendEntries ? "title sprintf('flight %d', f+1)" : "notitle")
+      << (nf <= kMaxLegendEntries ? d.SeriesTitle() : "notitle")
       << (nf <= kMaxLegendEntries ? ", NaN with lines dt 3 lw 2 lc rgb '#444444' title 'MAP (dotted)'" : "") << "\n";
   } else {
     // MAP +- Laplace 90 % interval per flight.
@@ -324,10 +340,15 @@ void PlotMass(Plotter& pl, const TypeFit& fit, const Posterior* p, const FitData
           << Fmt("%.9g", m + 1.645 * s_t) << '\n';
     }
     const std::string file = pl.Data("mass_map.dat", pts.str());
-    s << "set title " << GpString(d.header + d.chains_note + "\nMAP mass per flight with Laplace 90 % interval") << "\n";
+    s << "set title " << GpString(d.header + d.chains_note + "\nMAP mass per " + (d.segments ? "phase segment" : "flight") +
+                                   " with Laplace 90 % interval") << "\n";
     s << "set object 1 rect from " << lo_t << ", graph 0 to " << hi_t << ", graph 1 behind fc rgb '#eef3fa' fs solid 1.0 noborder\n";
     s << "set xrange [" << lo_t - pad << ":" << hi_t + pad << "]\nset yrange [0.3:" << nf + 0.7 << "]\n";
-    s << "set ytics 1\nset xlabel 'mass m [t]'\nset ylabel 'flight'\nset key top right opaque box font ',11'\n";
+    s << "set ytics 1\nset xlabel 'mass m [t]'\nset ylabel " << (d.segments ? "'phase segment'" : "'flight'")
+      << "\nset key top right opaque box font ',11'\n";
+    if (d.segments && nf <= kMaxLegendEntries)  // each segment's row named by its phase
+      for (int f = 0; f < nf; ++f)
+        s << "set ytics add (sprintf('%d: %s', " << f + 1 << ", word(series, " << f + 1 << ")) " << f + 1 << ")\n";
     s << "set label 1 " << GpString(prior_label) << " at graph 0.02, graph 0.96 tc rgb '#4a6fa5'\n";
     s << "plot " << GpString(file) << " using 1:2:3:4 with xerrorbars pt 7 ps 1.5 lw 2 lc rgb '#1f77b4' title 'MAP ± 1.645 sd'\n";
   }
@@ -530,14 +551,8 @@ void PlotResiduals(Plotter& pl, const TypeFit& fit, const FitData& d) {
   s << "set title " << GpString(d.header + "\nΔC_D = C_D(energy) - C_D(polar) at the MAP, RMS " +
                                 Fmt("%.4f", fit.map.rms_delta_cd) + ", σ_{cd} = " + Fmt("%.4f", sigma))
     << "\n";
-  const bool segments = std::any_of(fit.model.flights.begin(), fit.model.flights.end(),
-                                    [](const trajectory::FlightSeries& f) { return f.phase != trajectory::FlightPhase::kClimb; });
-  if (segments) {  // phase names hold no spaces: one word each
-    std::string words;
-    for (const auto& f : fit.model.flights) words += (words.empty() ? "" : " ") + std::string(trajectory::ToString(f.phase));
-    s << "phases = " << GpString(words) << "\n";
-  }
-  s << (segments ? "set xlabel 'time since the start of each phase segment [s]'\n"
+  s << d.series_words;
+  s << (d.segments ? "set xlabel 'time since the start of each phase segment [s]'\n"
                  : "set xlabel 'time since start of the climb window [s]'\n")
     << "set ylabel 'ΔC_D [-]'\n";
   s << "set yrange [" << Fmt("%.5g", -lim) << ":" << Fmt("%.5g", lim) << "]\nset format y '%.3f'\n";
@@ -548,9 +563,7 @@ void PlotResiduals(Plotter& pl, const TypeFit& fit, const FitData& d) {
   s << "plot 0 with lines lc rgb '#555555' lw 1 notitle, " << sigma << " with lines dt 2 lw 2 lc rgb '#d62728' title '±σ_{cd}', "
     << -sigma << " with lines dt 2 lw 2 lc rgb '#d62728' notitle, for [f=0:" << nf - 1 << "] " << GpString(file)
     << " index f using 1:2 with linespoints pt 7 ps 0.5 lw 1 lc rgb word(colours, f+1) "
-    << (nf > 1 && nf <= kMaxLegendEntries ? (segments ? "title sprintf('%d: %s', f+1, word(phases, f+1))"
-                                                      : "title sprintf('flight %d', f+1)")
-                                         : "notitle")
+    << (nf > 1 && nf <= kMaxLegendEntries ? d.SeriesTitle() : "notitle")
     << "\n";
   pl.Run("residuals.png", 1200, 800, s.str());
 }
