@@ -13,6 +13,12 @@ double Contraction(double sd, double prior_sd) {
   return std::isfinite(sd) && prior_sd > 0 ? 1.0 - (sd / prior_sd) * (sd / prior_sd) : NAN;
 }
 
+// Contraction of a log-normal level's prior: the Laplace sd of the level over
+// its value is the sd of its log.
+double LogContraction(double sd, double value, double prior_log_sd) {
+  return std::isfinite(sd) && value > 0 ? Contraction(sd / value, prior_log_sd) : NAN;
+}
+
 PhaseSetFit Summarise(const model::SteModel& m, const MapResult& r, std::vector<trajectory::FlightPhase> phases) {
   PhaseSetFit s;
   s.phases = std::move(phases);
@@ -28,6 +34,21 @@ PhaseSetFit Summarise(const model::SteModel& m, const MapResult& r, std::vector<
   s.e_contraction = Contraction(s.e_sd, m.options.EPriorSd());
   s.thrust_factor = r.thrust_factor;
   s.idle_thrust_level = r.idle_thrust_level;
+  bool climbs = false, descents = false;
+  for (const trajectory::FlightSeries& f : m.flights) {
+    const bool idle = model::RegimeOf(f) == model::ThrustRegime::kIdle;
+    descents = descents || idle;
+    climbs = climbs || !idle;
+  }
+  if (climbs && m.options.thrust_level.sampled()) {
+    s.thrust_factor_sd = r.laplace.thrust_factor_sd;
+    s.thrust_factor_contraction = LogContraction(s.thrust_factor_sd, r.thrust_factor, m.options.thrust_level.log_sd);
+  }
+  if (descents && m.options.idle_thrust.sampled()) {
+    s.idle_thrust_level_sd = r.laplace.idle_thrust_level_sd;
+    s.idle_thrust_level_contraction =
+        LogContraction(s.idle_thrust_level_sd, r.idle_thrust_level, m.options.idle_thrust.log_sd);
+  }
   double sum = 0;
   for (double v : r.flight_mass_kg) sum += v;
   s.mean_mass_kg = r.flight_mass_kg.empty() ? NAN : sum / r.flight_mass_kg.size();

@@ -59,6 +59,10 @@ void WholeFlightJson(const TypeFit& fit, const std::vector<std::string>& names, 
                                {"e", Num(s.e)}, {"e_sd", Num(s.e_sd)}, {"e_on_prior_bound", s.e_on_prior_bound},
                                {"cd0_contraction", Num(s.cd0_contraction)}, {"e_contraction", Num(s.e_contraction)},
                                {"thrust_factor", Num(s.thrust_factor)}, {"idle_thrust_level", Num(s.idle_thrust_level)},
+                               {"thrust_factor_sd", Num(s.thrust_factor_sd)},
+                               {"thrust_factor_contraction", Num(s.thrust_factor_contraction)},
+                               {"idle_thrust_level_sd", Num(s.idle_thrust_level_sd)},
+                               {"idle_thrust_level_contraction", Num(s.idle_thrust_level_contraction)},
                                {"mean_mass_kg", Num(s.mean_mass_kg)}, {"mass_identified", s.mass_identified},
                                {"note", ToValidUtf8(s.note)}});
   }
@@ -426,14 +430,21 @@ std::string HumanSummary(const LoadResult& loaded, const TypeFit& fit, const Pos
     for (const auto& w : post->warnings) o << "  warning: " << w.message << "\n";
   }
   if (!fit.phase_sets.empty()) {
-    o << "  by phase (MAP +- Laplace sd; contraction of the prior of e):\n";
+    o << "  by phase (MAP +- Laplace sd; contraction of the prior of e, and of a sampled level's):\n";
     for (const PhaseSetFit& s : fit.phase_sets) {
       std::string name;
       for (trajectory::FlightPhase p : s.phases) name += (name.empty() ? "" : "+") + std::string(trajectory::ToString(p));
       name.resize(std::max<size_t>(name.size(), 22), ' ');
       o << "    " << name << " C_D0 " << pm(s.cd0, s.cd0_sd, "%.4f") << "  e "
         << pm(s.e, s.e_sd, "%.3f") << (s.e_on_prior_bound ? " (bound)" : "") << "  contraction "
-        << Format("%.2f", s.e_contraction) << "  (" << s.series << " series, " << s.steps << " steps)"
+        << Format("%.2f", s.e_contraction);
+      if (std::isfinite(s.thrust_factor_contraction))
+        o << "  f " << pm(s.thrust_factor, s.thrust_factor_sd, "%.3f") << " (contraction "
+          << Format("%.2f", s.thrust_factor_contraction) << ")";
+      if (std::isfinite(s.idle_thrust_level_contraction))
+        o << "  f_idle " << pm(s.idle_thrust_level, s.idle_thrust_level_sd, "%.2f") << " (contraction "
+          << Format("%.2f", s.idle_thrust_level_contraction) << ")";
+      o << "  (" << s.series << " series, " << s.steps << " steps)"
         << (s.mass_identified ? "" : "  mass not identified") << "\n";
     }
     o << "  " << ComparePhases(fit.phase_sets).note << "\n";

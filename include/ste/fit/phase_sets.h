@@ -1,6 +1,6 @@
 // What each phase of whole flights contributes: the type's MAP fit on the
 // series of each requested phase alone, beside the joint fit of all of them,
-// with the prior-to-Laplace contraction of C_D0 and e and the agreement of
+// with the prior-to-Laplace contraction of C_D0, e and the thrust levels, and the agreement of
 // the single-phase polars (docs/model.md, "Whole flights").
 //
 //   std::vector<fit::PhaseSetFit> sets = fit::FitPhaseSets(tf, req);   // after FitType
@@ -28,6 +28,13 @@ struct PhaseSetFit {
   // 1 - (Laplace sd / prior sd)^2: how much the data narrowed the prior.
   double cd0_contraction = NAN, e_contraction = NAN;
   double thrust_factor = NAN, idle_thrust_level = NAN;
+  // A sampled level's Laplace sd and its contraction on the log scale,
+  // 1 - (sd / value / prior log sd)^2; NaN when the level is held, or when the
+  // set has no series it enters (the climb's level in descents alone, the
+  // idle level without a descent). With a recorded mass a climb fixes its
+  // level; without, it trades against the mass and the contraction says so.
+  double thrust_factor_sd = NAN, thrust_factor_contraction = NAN;
+  double idle_thrust_level_sd = NAN, idle_thrust_level_contraction = NAN;
   double mean_mass_kg = NAN;  // the series' fitted masses, averaged
   // false for descents alone without a recorded mass. An idle descent
   // measures the lift-to-drag ratio, D / L = C_D0 / C_L + k C_L, and C_L
