@@ -5,14 +5,16 @@ What it does
   1. Real whole flights.  For every row of REAL_DIR/manifest.csv with segment == full (--real-dir, the
      folder of the real-flight set), and for the bundled flight-recorder flight
      data/recorder/A320_qar2023_full.csv.gz (its mass column used; ignored, the ADS-B view; ignored with
-     its fuel flow tying the climb's and the descent's masses, --fuel-flow per-engine), runs
+     its fuel flow tying the climb's and the descent's masses, --fuel-flow per-engine; with and without
+     its mass and the thrust level sampled under a wide prior away from the calibration,
+     --thrust-factor-prior 1,0.3, to show which phase sets fix the level), runs
      ste_fit twice, MAP only:
        --phases climb           the paper's 3,000-10,000 ft window (the default)
        --phases climb,descent   the climbing runs of 3,000-10,000 ft and the idle descent above 10,000 ft,
                                 the series of the flight tied by their mass; its summary.json carries the
                                 fit of each phase alone beside the joint one (phase_sets)
      and tabulates C_D0, e (with its prior-to-Laplace contraction and whether it sits on a prior bound),
-     the idle thrust level, the fitted masses (against the recorded ones for the recorder flight) and
+     the thrust level f (with its Laplace sd where sampled), the idle thrust level, the fitted masses (against the recorded ones for the recorder flight) and
      the agreement of the single-phase polars (phase_agreement).
   2. Simulated whole flights.  ste_sim --whole-flight, 5 A320 flights (seed 4) with C_D0 0.022 and e 0.72
      (away from the prior's centre), fitted by NUTS (4 chains x 1000 draws) from the climb alone and from
@@ -45,6 +47,9 @@ import results_stamp  # noqa: E402
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 QAR = os.path.join(REPO, "data", "recorder", "A320_qar2023_full.csv.gz")
 SIM_TRUTH = {"cd0": 0.022, "e": 0.72}
+
+
+WIDE_LEVEL_SD = 0.3  # sd of log f of the rows that sample the thrust level
 
 
 def fmt(x, spec, dash="–"):
@@ -90,19 +95,22 @@ def rows_of(name, base, joint):
         m = base["map"]
         rows.append([name, "climb (paper window)", str(len(base["flights"])), pm(m["cd0"], m["cd0_sd"], ".4f"),
                      pm(m["e"], None if m["e_on_prior_bound"] else m["e_sd"], ".3f") + (" (bound)" if m["e_on_prior_bound"] else ""),
-                     fmt(base["identifiability"]["e_contraction"], ".2f"), "–", masses(base)])
+                     fmt(base["identifiability"]["e_contraction"], ".2f"), fmt(m.get("thrust_factor"), ".3f"), "–",
+                     masses(base)])
     if joint:
         for s in joint.get("phase_sets", []):
             label = " + ".join(s["phases"]) + ("" if len(s["phases"]) == 1 else " (joint)")
             e_txt = pm(s["e"], s["e_sd"], ".3f") + (" (bound)" if s["e_on_prior_bound"] else "")
+            level = ("–" if "climb" not in s["phases"] and "climb-high" not in s["phases"]
+                     else pm(s["thrust_factor"], s.get("thrust_factor_sd"), ".3f"))
             rows.append([name, label, str(s["series"]), pm(s["cd0"], s["cd0_sd"], ".4f"), e_txt,
-                         fmt(s["e_contraction"], ".2f"), fmt(s["idle_thrust_level"], ".2f"),
+                         fmt(s["e_contraction"], ".2f"), level, fmt(s["idle_thrust_level"], ".2f"),
                          masses(joint) if len(s["phases"]) > 1 else f"mean {fmt(s['mean_mass_kg'], '.0f')}"])
         if not joint.get("phase_sets"):  # a flight with one phase only
             m = joint["map"]
             rows.append([name, "climb,descent (one phase found)", str(len(joint["flights"])),
                          pm(m["cd0"], m["cd0_sd"], ".4f"), pm(m["e"], m["e_sd"], ".3f"),
-                         fmt(joint["identifiability"]["e_contraction"], ".2f"),
+                         fmt(joint["identifiability"]["e_contraction"], ".2f"), fmt(m.get("thrust_factor"), ".3f"),
                          fmt(m.get("idle_thrust_level"), ".2f"), masses(joint)])
     return rows
 
@@ -129,6 +137,12 @@ def real_section(args, failures):
     flights.append(("A320 recorder flight, ADS-B view (mass ignored)", QAR, ["--ignore-recorded-mass", "--fuel-flow", "ignore"]))
     flights.append(("A320 recorder flight, mass ignored, fuel flow used", QAR,
                     ["--ignore-recorded-mass", "--fuel-flow", "per-engine"]))
+    # The thrust level sampled under a wide prior away from the calibration: what each phase set says of it.
+    flights.append((f"A320 recorder flight, mass and fuel flow used, level f ~ LogNormal(log 1, {WIDE_LEVEL_SD})", QAR,
+                    ["--fuel-flow", "per-engine", "--thrust-factor-prior", f"1,{WIDE_LEVEL_SD}"]))
+    flights.append((f"A320 recorder flight, mass ignored, fuel flow used, level f ~ LogNormal(log 1, {WIDE_LEVEL_SD})",
+                    QAR, ["--ignore-recorded-mass", "--fuel-flow", "per-engine", "--thrust-factor-prior",
+                          f"1,{WIDE_LEVEL_SD}"]))
     rows, notes = [], []
     for i, (name, path, extra) in enumerate(flights):
         out = os.path.join(args.out, f"real{i}")
@@ -142,7 +156,8 @@ def real_section(args, failures):
                ["--map-only", "--fuel-flow", "per-engine"])
     rows += rows_of(name, None, high)
     notes.append(f"- {name}: {agreement(high)}")
-    header = ["flight", "phases", "series", "C_D0 ± sd", "e ± sd", "e contraction", "idle level", "masses kg"]
+    header = ["flight", "phases", "series", "C_D0 ± sd", "e ± sd", "e contraction", "thrust level f", "idle level",
+              "masses kg"]
     return table(header, rows) + "\n\nAgreement of the single-phase fits:\n\n" + "\n".join(notes)
 
 
