@@ -68,6 +68,25 @@ bool HasFuelFlow(const trajectory::RawTrajectory& raw) {
   return false;
 }
 
+// The phases with a thrust model the file holds a qualifying segment of. A
+// file the segmentation cannot read lists none: this is a hint to the user,
+// never a reason to skip the file.
+std::vector<trajectory::FlightPhase> PhasesInFile(const trajectory::RawTrajectory& raw, const FitRequest& req) {
+  using trajectory::FlightPhase;
+  std::vector<FlightPhase> out;
+  try {
+    for (const trajectory::PhaseSegment& seg : trajectory::SegmentPhases(raw, req.phase_options)) {
+      const bool modelled = seg.phase == FlightPhase::kClimb || seg.phase == FlightPhase::kClimbHigh ||
+                            seg.phase == FlightPhase::kDescent || seg.phase == FlightPhase::kDescentLow;
+      if (modelled && req.SegmentQualifies(seg) && std::find(out.begin(), out.end(), seg.phase) == out.end())
+        out.push_back(seg.phase);
+    }
+  } catch (const std::exception&) {
+    out.clear();
+  }
+  return out;
+}
+
 // The requested phases of one whole-flight file, one input per segment, tied
 // by flight_key. A phase the file lacks, or a segment that cannot be
 // preprocessed, is a warning on the file's first series; the file fails only
@@ -104,8 +123,7 @@ std::vector<FlightInput> PreprocessPhases(const trajectory::RawTrajectory& raw, 
     int found = 0, short_ones = 0;
     for (const trajectory::PhaseSegment& seg : segments) {
       if (seg.phase != phase) continue;
-      const double span_m = std::fabs(seg.altitude_end_m - seg.altitude_start_m);
-      if (seg.duration_s() < req.min_segment_s && span_m < req.min_segment_span_m) {
+      if (!req.SegmentQualifies(seg)) {
         ++short_ones;
         continue;
       }
@@ -170,6 +188,7 @@ LoadResult LoadFlights(const FitRequest& req) {
             "the fuelflow column is not used: say whether it is per engine or the total "
             "(--fuel-flow per-engine or --fuel-flow total; --fuel-flow ignore silences this)");
       const auto t_pre = Clock::now();
+      f.phases_in_file = PhasesInFile(raw, req);
       if (req.whole_flight()) {
         std::vector<FlightInput> segments = PreprocessPhases(raw, pre, req, f, type_notes);
         out.preprocess_seconds += Seconds(t_pre);

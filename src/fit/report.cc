@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -92,6 +93,8 @@ json FlightJson(const LoadResult& loaded, const TypeFit& fit, int local_index, c
   }
   f["airspeed_source"] = trajectory::ToString(s.airspeed_source);
   f["phase"] = trajectory::ToString(s.phase);
+  f["phases_in_file"] = json::array();
+  for (trajectory::FlightPhase p : in.phases_in_file) f["phases_in_file"].push_back(trajectory::ToString(p));
   const model::FlightLayout& lay = fit.model.layout[local_index];
   if (lay.tie_to >= 0)
     f["mass_tie"] = {{"to_index", lay.tie_to + 1},
@@ -373,6 +376,42 @@ void WriteStepsCsv(const TypeFit& fit, const std::string& path) {
   out.Commit();
 }
 
+namespace {
+
+// A climb-only fit of files that also hold phases it could fit: say which,
+// and how to ask for them (the default stays the paper's window).
+std::string UnusedPhasesHint(const LoadResult& loaded, const TypeFit& fit) {
+  std::vector<trajectory::FlightPhase> fitted, unused;
+  for (const trajectory::FlightSeries& s : fit.model.flights)
+    if (std::find(fitted.begin(), fitted.end(), s.phase) == fitted.end()) fitted.push_back(s.phase);
+  int files = 0;
+  std::vector<std::string> seen;
+  for (int i : fit.flight_indices) {
+    const FlightInput& in = loaded.flights[i];
+    if (std::find(seen.begin(), seen.end(), in.file) != seen.end()) continue;
+    seen.push_back(in.file);
+    bool more = false;
+    for (trajectory::FlightPhase p : in.phases_in_file)
+      if (std::find(fitted.begin(), fitted.end(), p) == fitted.end()) {
+        more = true;
+        if (std::find(unused.begin(), unused.end(), p) == unused.end()) unused.push_back(p);
+      }
+    files += more;
+  }
+  if (files == 0) return {};
+  std::string names;
+  for (trajectory::FlightPhase p : unused) names += (names.empty() ? "" : ", ") + std::string(trajectory::ToString(p));
+  const bool descent = std::any_of(unused.begin(), unused.end(), [](trajectory::FlightPhase p) {
+    return p == trajectory::FlightPhase::kDescent || p == trajectory::FlightPhase::kDescentLow;
+  });
+  return std::to_string(files) + " of " + std::to_string(seen.size()) + (seen.size() == 1 ? " file" : " files") +
+         (files == 1 ? " also holds " : " also hold ") + names + ", not fitted" +
+         (descent ? ": --phases climb,descent adds the idle descent, which ties the masses (docs/model.md#whole-flights)"
+                  : " (--phases; docs/model.md#whole-flights)");
+}
+
+}  // namespace
+
 std::string HumanSummary(const LoadResult& loaded, const TypeFit& fit, const Posterior* post) {
   std::ostringstream o;
   const MapResult& m = fit.map;
@@ -449,6 +488,7 @@ std::string HumanSummary(const LoadResult& loaded, const TypeFit& fit, const Pos
     }
     o << "  " << ComparePhases(fit.phase_sets).note << "\n";
   }
+  if (std::string hint = UnusedPhasesHint(loaded, fit); !hint.empty()) o << "  " << hint << "\n";
   o << "  " << AssessIdentifiability(fit, post).verdict << "\n";
   for (const auto& w : MapWarnings(fit, post)) o << "  warning: " << w.message << "\n";
   for (const auto& n : MapNotes(fit, post)) o << "  note: " << n << "\n";

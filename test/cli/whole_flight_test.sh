@@ -16,7 +16,13 @@ climb="$src/data/examples/B744_7c4779_202007220528_climb.csv"
 
 "$bin/ste_fit" -q "$qar" --phases climb,descent --ignore-recorded-mass --map-only --out "$dir/joint" ||
   fail "ste_fit --phases climb,descent"
-"$bin/ste_fit" -q "$qar" --phases climb --ignore-recorded-mass --map-only --out "$dir/climb" || fail "--phases climb"
+"$bin/ste_fit" "$qar" --phases climb --ignore-recorded-mass --map-only --out "$dir/climb" > "$dir/climb.txt" 2>&1 ||
+  fail "--phases climb"
+# The climb-only fit of a whole flight says which phases it left unused, and how to add them.
+grep -q "1 of 1 file also holds climb-high, descent, descent-low, not fitted: --phases climb,descent" "$dir/climb.txt" ||
+  fail "no hint of the unused phases: $(cat "$dir/climb.txt")"
+"$bin/ste_fit" "$climb" --map-only --out "$dir/b744" > "$dir/b744.txt" 2>&1 || fail "B744 climb"
+! grep -q "also hold" "$dir/b744.txt" || fail "a climb file was said to hold more: $(cat "$dir/b744.txt")"
 "$bin/ste_fit" -q "$qar" --phases climb,descent --ignore-recorded-mass --fuel-flow per-engine --map-only \
   --out "$dir/fuel" || fail "ste_fit --fuel-flow per-engine"
 "$bin/ste_fit" -q "$qar" --phases climb-high --fuel-flow per-engine --map-only --out "$dir/high" ||
@@ -76,6 +82,10 @@ assert "sampled_level_with_descents" not in codes(s), codes(s)
 # The paper's window alone: one climb series, no per-phase fits.
 c = json.load(open(os.path.join(d, "climb/summary.json")))
 assert "phase_sets" not in c and [f["phase"] for f in c["flights"]] == ["climb"], c["flights"]
+assert c["flights"][0]["phases_in_file"] == ["climb", "climb-high", "descent", "descent-low"], c["flights"][0]
+b = json.load(open(os.path.join(d, "b744/summary.json")))
+assert b["flights"][0]["phases_in_file"] == ["climb"], b["flights"][0]["phases_in_file"]
+assert all(f["phases_in_file"] == s["flights"][0]["phases_in_file"] for f in s["flights"]), s["flights"]
 try:
     import jsonschema
 except ImportError:

@@ -10,6 +10,7 @@
 //   }
 #pragma once
 
+#include <cmath>
 #include <functional>
 #include <map>
 #include <string>
@@ -56,6 +57,10 @@ struct FitRequest {
   trajectory::PhaseOptions phase_options;
   double min_segment_s = 120.0;
   double min_segment_span_m = 3000.0 * units::kFoot_m;
+  // Whether a segment of a phase is long enough to be a series of its own.
+  bool SegmentQualifies(const trajectory::PhaseSegment& seg) const {
+    return seg.duration_s() >= min_segment_s || std::fabs(seg.altitude_end_m - seg.altitude_start_m) >= min_segment_span_m;
+  }
   bool whole_flight() const {
     return !(phases.size() == 1 && phases.front() == trajectory::FlightPhase::kClimb);
   }
@@ -126,6 +131,11 @@ struct FlightInput {
   io::ErrorKind error_kind = io::ErrorKind::kNone;  // the error's kind when skipped
   trajectory::FlightSeries series;
   int rows_read = 0;
+  // The phases with a thrust model that the file holds a segment of (one
+  // that --phases would fit), in time order of their first segment: a climb
+  // file lists climb alone; a whole flight also climb-high and descent, which
+  // a climb-only fit leaves unused (the summary then says so).
+  std::vector<trajectory::FlightPhase> phases_in_file;
 };
 
 struct LoadResult {
