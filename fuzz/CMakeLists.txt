@@ -7,14 +7,14 @@ endif()
 # The input layer only (reader, manifest, preprocessing), built with coverage instrumentation:
 # quicker to build than the whole library and the fuzzer's coverage stays on the code under
 # test. The fuzzer runtime (main) is linked only into the targets.
+# The whole trajectory layer by glob, so that a file added to it is in the fuzz build too.
 set(STE_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+file(GLOB STE_FUZZ_TRAJECTORY_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/trajectory/*.cc)
 add_library(ste_fuzz_input STATIC
   ${PROJECT_SOURCE_DIR}/src/io/trajectory_csv.cc
   ${PROJECT_SOURCE_DIR}/src/io/input_stream.cc
   ${PROJECT_SOURCE_DIR}/src/io/manifest.cc
-  ${PROJECT_SOURCE_DIR}/src/trajectory/drop_counts.cc
-  ${PROJECT_SOURCE_DIR}/src/trajectory/preprocess.cc
-  ${PROJECT_SOURCE_DIR}/src/trajectory/smoothing.cc)
+  ${STE_FUZZ_TRAJECTORY_SOURCES})
 target_compile_features(ste_fuzz_input PUBLIC cxx_std_17)
 target_include_directories(ste_fuzz_input PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(ste_fuzz_input PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB)

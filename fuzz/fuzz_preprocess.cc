@@ -1,5 +1,6 @@
-// libFuzzer target: parse, then Preprocess. Only io::DataError and std::invalid_argument are
-// documented; any other exception escapes and libFuzzer reports it as a crash.
+// libFuzzer target: parse, then segment the flight into its phases (which ste_fit does for every
+// file, to say which phases it holds), then Preprocess. Only io::DataError and std::invalid_argument
+// are documented; any other exception escapes and libFuzzer reports it as a crash.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -8,6 +9,7 @@
 #include <string>
 
 #include "ste/io/trajectory_csv.h"
+#include "ste/trajectory/phases.h"
 #include "ste/trajectory/preprocess.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -19,6 +21,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   opts.min_grid_points = 3;
   try {
     const auto raw = ste::io::ReadTrajectoryCsvFromString(text, "fuzz.csv");
+    // Phases are runs of rows in time order that do not overlap.
+    size_t last_end = 0;
+    for (const auto& p : ste::trajectory::SegmentPhases(raw)) {
+      if (p.begin >= p.end || p.end > raw.time_s.size() || p.begin < last_end || !(p.start_s <= p.end_s))
+        std::abort();
+      last_end = p.end;
+    }
     const auto s = ste::trajectory::Preprocess(raw, opts);
     const size_t n = s.size();
     if (n < 3 || s.altitude_m.size() != n || s.tas_mps.size() != n || s.vs_mps.size() != n ||
