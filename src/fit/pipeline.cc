@@ -535,7 +535,8 @@ std::string HighClimbWarning(const TypeFit& fit) {
   for (const trajectory::FlightSeries& s : fit.model.flights) n += s.phase == trajectory::FlightPhase::kClimbHigh;
   if (n == 0) return {};
   return std::to_string(n) + " series climb above 10,000 ft, fitted with the thrust level calibrated below it and "
-         "without wave drag: recorder climbs need more thrust there than the calibration gives, and wave drag "
+         "without wave drag: recorder climbs need more thrust there than the calibration gives, by a share that "
+         "changes with altitude (docs/results/thrust_profile.md), and wave drag "
          "above the critical Mach reads as induced drag, so the climb-high biases C_D0 and e (compare the phases "
          "alone in phase_sets; docs/model.md, Whole flights)";
 }
