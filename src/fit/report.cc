@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <set>
 #include <sstream>
 
 #include "internal/text.h"
@@ -385,11 +386,10 @@ std::string UnusedPhasesHint(const LoadResult& loaded, const TypeFit& fit) {
   for (const trajectory::FlightSeries& s : fit.model.flights)
     if (std::find(fitted.begin(), fitted.end(), s.phase) == fitted.end()) fitted.push_back(s.phase);
   int files = 0;
-  std::vector<std::string> seen;
+  std::set<std::string> seen;  // a whole flight's series share their file
   for (int i : fit.flight_indices) {
     const FlightInput& in = loaded.flights[i];
-    if (std::find(seen.begin(), seen.end(), in.file) != seen.end()) continue;
-    seen.push_back(in.file);
+    if (!seen.insert(in.file).second) continue;
     bool more = false;
     for (trajectory::FlightPhase p : in.phases_in_file)
       if (std::find(fitted.begin(), fitted.end(), p) == fitted.end()) {

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "ste/plots/gnuplot.h"
@@ -121,11 +122,8 @@ FitData Collect(const TypeFit& fit, const Posterior* post) {
   for (int f = 0; f < d.num_flights; ++f) d.steps.push_back(fit.model.Steps(fit.map.x.data(), f));
   std::string name = fit.aircraft.name.empty() ? "" : " (" + fit.aircraft.name + ")";
   // Whole flights: the series are phase segments, several to one flight (one file).
-  std::vector<std::string> keys;
-  for (const auto& f : fit.model.flights) {
-    const std::string key = f.flight_key.empty() ? f.file : f.flight_key;
-    if (std::find(keys.begin(), keys.end(), key) == keys.end()) keys.push_back(key);
-  }
+  std::set<std::string> keys;
+  for (const auto& f : fit.model.flights) keys.insert(f.flight_key.empty() ? f.file : f.flight_key);
   const int n_flights = static_cast<int>(keys.size());
   d.header = EnhancedLiteral(fit.typecode + name) + ", model " + model::ToString(fit.model.options.kind) + ", " +
              std::to_string(n_flights) + (n_flights == 1 ? " flight" : " flights") +
