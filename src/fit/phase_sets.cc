@@ -34,11 +34,12 @@ PhaseSetFit Summarise(const model::SteModel& m, const MapResult& r, std::vector<
   s.e_contraction = Contraction(s.e_sd, m.options.EPriorSd());
   s.thrust_factor = r.thrust_factor;
   s.idle_thrust_level = r.idle_thrust_level;
-  bool climbs = false, descents = false;
-  for (const trajectory::FlightSeries& f : m.flights) {
-    const bool idle = model::RegimeOf(f) == model::ThrustRegime::kIdle;
+  bool climbs = false, descents = false, mass_known = false;
+  for (size_t f = 0; f < m.flights.size(); ++f) {
+    const bool idle = model::RegimeOf(m.flights[f]) == model::ThrustRegime::kIdle;
     descents = descents || idle;
     climbs = climbs || !idle;
+    mass_known = mass_known || (m.options.use_recorded_mass && std::isfinite(model::RecordedStartMass(m, static_cast<int>(f))));
   }
   if (climbs && m.options.thrust_level.sampled()) {
     s.thrust_factor_sd = r.laplace.thrust_factor_sd;
@@ -53,12 +54,7 @@ PhaseSetFit Summarise(const model::SteModel& m, const MapResult& r, std::vector<
   for (double v : r.flight_mass_kg) sum += v;
   s.mean_mass_kg = r.flight_mass_kg.empty() ? NAN : sum / r.flight_mass_kg.size();
   if (!r.converged) s.note = "MAP did not converge: " + r.termination;
-  bool descents_only = true, mass_known = false;
-  for (size_t f = 0; f < m.flights.size(); ++f) {
-    descents_only = descents_only && model::RegimeOf(m.flights[f]) == model::ThrustRegime::kIdle;
-    mass_known = mass_known || (m.options.use_recorded_mass && std::isfinite(model::RecordedStartMass(m, static_cast<int>(f))));
-  }
-  s.mass_identified = !(descents_only && !mass_known);
+  s.mass_identified = climbs || mass_known;  // descents alone measure only the lift-to-drag ratio
   if (r.converged && !s.mass_identified)
     s.note = "a descent alone measures the lift-to-drag ratio: its mass is not identified, and C_D0 and e scale "
              "with it (the priors set them); its mass comes from the climb it is tied to or a recorded mass";

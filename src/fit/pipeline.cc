@@ -68,22 +68,20 @@ bool HasFuelFlow(const trajectory::RawTrajectory& raw) {
   return false;
 }
 
-// The phases with a thrust model the file holds a qualifying segment of. A
-// file the segmentation cannot read lists none: this is a hint to the user,
-// never a reason to skip the file.
-std::vector<trajectory::FlightPhase> PhasesInFile(const trajectory::RawTrajectory& raw, const FitRequest& req) {
+// The phases ste_fit has a thrust model for (--phases, FitRequest::phases).
+bool IsFittedPhase(trajectory::FlightPhase p) {
   using trajectory::FlightPhase;
-  std::vector<FlightPhase> out;
-  try {
-    for (const trajectory::PhaseSegment& seg : trajectory::SegmentPhases(raw, req.phase_options)) {
-      const bool modelled = seg.phase == FlightPhase::kClimb || seg.phase == FlightPhase::kClimbHigh ||
-                            seg.phase == FlightPhase::kDescent || seg.phase == FlightPhase::kDescentLow;
-      if (modelled && req.SegmentQualifies(seg) && std::find(out.begin(), out.end(), seg.phase) == out.end())
-        out.push_back(seg.phase);
-    }
-  } catch (const std::exception&) {
-    out.clear();
-  }
+  return p == FlightPhase::kClimb || p == FlightPhase::kClimbHigh || p == FlightPhase::kDescent ||
+         p == FlightPhase::kDescentLow;
+}
+
+// The fitted phases the file holds a qualifying segment of, each once, in time order.
+std::vector<trajectory::FlightPhase> PhasesIn(const std::vector<trajectory::PhaseSegment>& segments,
+                                              const FitRequest& req) {
+  std::vector<trajectory::FlightPhase> out;
+  for (const trajectory::PhaseSegment& seg : segments)
+    if (IsFittedPhase(seg.phase) && req.SegmentQualifies(seg) && std::find(out.begin(), out.end(), seg.phase) == out.end())
+      out.push_back(seg.phase);
   return out;
 }
 
@@ -91,12 +89,12 @@ std::vector<trajectory::FlightPhase> PhasesInFile(const trajectory::RawTrajector
 // by flight_key. A phase the file lacks, or a segment that cannot be
 // preprocessed, is a warning on the file's first series; the file fails only
 // when no segment is left. @throw io::DataError then.
-std::vector<FlightInput> PreprocessPhases(const trajectory::RawTrajectory& raw, trajectory::PreprocessOptions pre,
-                                          const FitRequest& req, const FlightInput& file,
-                                          const std::vector<std::string>& type_notes) {
+std::vector<FlightInput> PreprocessPhases(const trajectory::RawTrajectory& raw,
+                                          const std::vector<trajectory::PhaseSegment>& segments,
+                                          trajectory::PreprocessOptions pre, const FitRequest& req,
+                                          const FlightInput& file, const std::vector<std::string>& type_notes) {
   std::vector<FlightInput> out;
   std::vector<std::string> notes = type_notes, failures;
-  const std::vector<trajectory::PhaseSegment> segments = trajectory::SegmentPhases(raw, req.phase_options);
   auto add = [&](trajectory::FlightPhase phase, const trajectory::PreprocessOptions& opts) {
     FlightInput f = file;
     f.phase = phase;
@@ -188,9 +186,17 @@ LoadResult LoadFlights(const FitRequest& req) {
             "the fuelflow column is not used: say whether it is per engine or the total "
             "(--fuel-flow per-engine or --fuel-flow total; --fuel-flow ignore silences this)");
       const auto t_pre = Clock::now();
-      f.phases_in_file = PhasesInFile(raw, req);
+      // Segmented once: a whole-flight fit cuts the file by it; a climb-only fit only reports what
+      // else the file holds, so there a file the segmentation cannot read lists nothing.
+      std::vector<trajectory::PhaseSegment> phase_segments;
+      try {
+        phase_segments = trajectory::SegmentPhases(raw, req.phase_options);
+      } catch (const std::exception&) {
+        if (req.whole_flight()) throw;
+      }
+      f.phases_in_file = PhasesIn(phase_segments, req);
       if (req.whole_flight()) {
-        std::vector<FlightInput> segments = PreprocessPhases(raw, pre, req, f, type_notes);
+        std::vector<FlightInput> segments = PreprocessPhases(raw, phase_segments, pre, req, f, type_notes);
         out.preprocess_seconds += Seconds(t_pre);
         for (FlightInput& s : segments) out.flights.push_back(std::move(s));
         continue;
@@ -307,9 +313,7 @@ bool ParsePhases(const std::string& text, std::vector<trajectory::FlightPhase>* 
     begin = comma + 1;
     FlightPhase p = FlightPhase::kClimb;
     const bool known = trajectory::FromString(name, &p);
-    if (!known ||
-        !(p == FlightPhase::kClimb || p == FlightPhase::kClimbHigh || p == FlightPhase::kDescent ||
-          p == FlightPhase::kDescentLow)) {
+    if (!known || !IsFittedPhase(p)) {
       *why = "'" + name + "' is not a phase with a thrust model (climb, climb-high, descent, descent-low)";
       // A cruise flies at T = D with an unknown thrust setting: it measures the drag only through fuel
       // flow and a thrust-specific fuel consumption, which is what it would then identify.
@@ -526,10 +530,10 @@ std::string LowCd0ThrustWarning(const TypeFit& fit, const Posterior* posterior) 
 }
 
 // The climb above 10,000 ft takes the thrust level calibrated below it and
-// the clean polar alone. Flight-recorder climbs need 1.3-1.5 times the
-// maximum-climb thrust there (against 1.12-1.20 below), and above the
-// critical Mach the wave drag grows with Mach as the lift coefficient does,
-// so a fit reads it as induced drag.
+// the clean polar alone. The recorder climb needs more thrust there, by a
+// share that changes with altitude (docs/results/thrust_profile.md), and
+// above the critical Mach the wave drag grows with Mach as the lift
+// coefficient does, so a fit reads both as induced drag.
 std::string HighClimbWarning(const TypeFit& fit) {
   int n = 0;
   for (const trajectory::FlightSeries& s : fit.model.flights) n += s.phase == trajectory::FlightPhase::kClimbHigh;
