@@ -34,7 +34,6 @@ import datetime
 import json
 import os
 import statistics
-import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -46,12 +45,7 @@ SIM_ARGS = ["--type", "A320", "--flights", "12", "--seed", "4", "--whole-flight"
             "--cd0", str(TRUTH["cd0"]), "--e", str(TRUTH["e"])]
 
 
-def run(cmd, failures):
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != 0:
-        failures.append((" ".join(cmd), p.returncode, p.stderr.strip()[-400:]))
-        return False
-    return True
+run = results_stamp.run_tool
 
 
 def epoch(text):
@@ -137,14 +131,8 @@ def main():
             "flights; z: the error in Laplace sd.\n\n"
             + "| " + " | ".join(header) + " |\n|" + "---|" * len(header) + "\n"
             + "\n".join("| " + " | ".join(r) + " |" for r in rows))
-    if failures:
-        body += "\n\n## Failed runs\n\n" + "\n".join(f"- `{c}` (exit {rc}): {e}" for c, rc, e in failures)
-    with open(os.path.join(args.out, "descent_mass.md"), "w") as f:
-        f.write(body + "\n")
-    print(body)
-    if args.results_page:
-        print("wrote", results_stamp.write_page("descent_mass", body,
-                                                title="Whole flights: the masses from the climb, the descent and both"))
+    results_stamp.publish("descent_mass", body, failures, args.out,
+                          "Whole flights: the masses from the climb, the descent and both", args.results_page)
     return 1 if failures else 0
 
 

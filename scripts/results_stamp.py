@@ -115,6 +115,27 @@ def write_atomically(path, text):
         raise
 
 
+def run_tool(cmd, failures):
+    """Runs one tool command; a failure is appended to failures as (command, exit code, stderr tail)."""
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode != 0:
+        failures.append((" ".join(cmd), p.returncode, p.stderr.strip()[-400:]))
+        return False
+    return True
+
+
+def publish(name, body, failures, out_dir, title, results_page):
+    """A study script's ending: its failed runs appended, the body written to OUT_DIR/<name>.md and
+    printed, and with results_page also docs/results/<name>.md (stamped)."""
+    if failures:
+        body += "\n\n## Failed runs\n\n" + "\n".join(f"- `{c}` (exit {rc}): {e}" for c, rc, e in failures)
+    with open(os.path.join(out_dir, name + ".md"), "w") as f:
+        f.write(body + "\n")
+    print(body)
+    if results_page:
+        print("wrote", write_page(name, body, title=title))
+
+
 def write_page(name, body, title=None, argv=None, exit_code=None):
     """Writes docs/results/<name>.md: a title, the stamp, then body (Markdown). Returns the path."""
     path = page_path(name)

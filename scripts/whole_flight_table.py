@@ -38,7 +38,6 @@ import argparse
 import csv
 import json
 import os
-import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -60,12 +59,7 @@ def pm(x, sd, spec):
     return fmt(x, spec) + ("" if sd is None else " ± " + format(sd, spec))
 
 
-def run(cmd, failures):
-    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    if p.returncode != 0:
-        failures.append((" ".join(cmd), p.returncode, p.stderr.strip()[-400:]))
-        return False
-    return True
+run = results_stamp.run_tool
 
 
 def fit(bin_dir, inputs, out, phases, failures, extra=()):
@@ -205,13 +199,8 @@ def main():
             "phase alone and both together (MAP, Laplace sd). The masses of the joint fit are the climb's and "
             "the descent's; the contraction is 1 - (sd / prior sd)^2 of e.\n\n## Real whole flights\n\n"
             + real_section(args, failures) + "\n\n## Simulated whole flights\n\n" + sim_section(args, failures))
-    if failures:
-        body += "\n\n## Failed runs\n\n" + "\n".join(f"- `{c}` (exit {rc}): {e}" for c, rc, e in failures)
-    with open(os.path.join(args.out, "whole_flights.md"), "w") as f:
-        f.write(body + "\n")
-    print(body)
-    if args.results_page:
-        print("wrote", results_stamp.write_page("whole_flights", body, title="Whole flights: climb, idle descent and both"))
+    results_stamp.publish("whole_flights", body, failures, args.out, "Whole flights: climb, idle descent and both",
+                          args.results_page)
 
 
 if __name__ == "__main__":
