@@ -59,7 +59,8 @@ endif()
 #   ste_core_fit    fit            ste_core_sim  sim          (side by side)
 #   ste_core_gap    gap
 # Above them, outside ste::ste: ste::plots (the one layer that starts another
-# process, gnuplot) and ste::services (the tools' runs). With the tests on, a
+# process, gnuplot), ste::services (the tools' runs) and ste::cli (their
+# command lines). With the tests on, a
 # link check per component (test/architecture/) links all of its objects
 # against the layers it names alone, so a call up a layer fails the build.
 ste_add_component(NAME core_base DIRS src/diagnostics SOURCES src/build_info.cc
@@ -112,6 +113,11 @@ ste_add_component(NAME plots DIRS src/plots PUBLIC ste)
 # set, return the exit code): what the apps' mains call after parsing.
 ste_add_component(NAME services DIRS src/services PUBLIC ste_plots)
 target_compile_definitions(ste_services PRIVATE STE_VERSION="${PROJECT_VERSION}")
+# The tools' command lines as library calls (the options read and validated
+# into a run): what the apps' mains and the Python package share.
+find_package(CLI11 REQUIRED)
+ste_add_component(NAME cli DIRS src/cli PUBLIC ste_services PRIVATE CLI11::CLI11)
+target_compile_definitions(ste_cli PRIVATE STE_VERSION="${PROJECT_VERSION}")
 
 if(STE_BUILD_APPS)
   add_subdirectory(apps)

@@ -1,11 +1,12 @@
 # Installs the static library, headers and a CMake package so that
 #   find_package(ste) + target_link_libraries(x ste::ste)   # and ste::plots for the PNG plots
+# (ste::services and ste::cli: the tools' runs and their command lines)
 # works from another project.
 include_guard(GLOBAL)
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-install(TARGETS ste ${STE_COMPONENTS} ste_plots ste_services EXPORT steTargets
+install(TARGETS ste ${STE_COMPONENTS} ste_plots ste_services ste_cli EXPORT steTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/ste DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libcli11-dev nlohmann-json3-dev libbenchmark-dev zlib1g-dev
   gnuplot-nox
   python3-jsonschema  # the JSON Schema test (test/cli/json_schema_test.sh), run with /usr/bin/python3
+  python3-venv python3-dev  # the Python package (scripts/python_package.sh): its environment and the headers of its module
 )
 if [ "${1:-}" = "--fuzz" ]; then packages+=(clang libclang-rt-14-dev); fi
 

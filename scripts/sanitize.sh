@@ -25,4 +25,5 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp:print_suppressions=0"
 # The held-out tests run 6-9 diagnoses each (over 14 min each under ASan on 2 vCPUs); the same set
 # fits and scores run here in the Diagnose tests.
-ctest --test-dir "$build" --output-on-failure -j "$jobs" -LE slow -E 'Holdout\.' "$@"
+# The Python package's tests load the package's own (unsanitized) build of the engine: not run here.
+ctest --test-dir "$build" --output-on-failure -j "$jobs" -LE '^(slow|python)$' -E 'Holdout\.' "$@"

@@ -12,4 +12,10 @@ if [ -z "${STE_PYTHON:-}" ]; then
   STE_PYTHON=$("$root/scripts/python_readers.sh" "$build/python-readers")
   [ -n "$STE_PYTHON" ] && export STE_PYTHON || echo "test.sh: no cmdstanpy/ArviZ environment; their reader tests will skip"
 fi
+# The Python package, built against the engine just staged (its tests skip where no environment can be
+# made; a package that does not build fails here).
+if [ -z "${STE_PACKAGE_PYTHON:-}" ]; then
+  STE_PACKAGE_PYTHON=$("$root/scripts/python_package.sh" "$build/python-package" "$build")
+  [ -n "$STE_PACKAGE_PYTHON" ] && export STE_PACKAGE_PYTHON || echo "test.sh: no Python package environment; its tests will skip"
+fi
 ctest --test-dir "$build" --output-on-failure -j "${STE_JOBS:-$(nproc)}" "$@"

@@ -74,15 +74,36 @@ add_test(NAME package.component_symbols
           ${gaplib}=${fitlib},${simlib},${model},${mcmc},${io},${base}
           ${plotslib}=${core}
           $<TARGET_FILE:ste_services>=${plotslib},${core}
+          $<TARGET_FILE:ste_cli>=$<TARGET_FILE:ste_services>,${plotslib},${core}
           -- ${model}=${base})
 set_tests_properties(package.component_symbols PROPERTIES LABELS package)
 
 # Each component of ste::ste links against the layers below it alone: a call up
 # a layer is an undefined reference and fails the build (cmake/SteHelpers.cmake).
 if(CMAKE_VERSION VERSION_GREATER_EQUAL 3.24)
-  foreach(component ${STE_COMPONENTS} ste_plots ste_services)
+  foreach(component ${STE_COMPONENTS} ste_plots ste_services ste_cli)
     ste_add_component_link_check(${component})
   endforeach()
 else()
   message(STATUS "CMake ${CMAKE_VERSION} < 3.24: the components' link checks are not built")
+endif()
+
+# The Python package (python/, docs/python.md): each file of its pytest suite
+# as a test, and a fresh `pip install .` as a user makes it, run by the python
+# of scripts/python_package.sh ($STE_PACKAGE_PYTHON, exported by
+# scripts/test.sh after staging the engine), skipped (77) without it (label
+# "python").
+if(TARGET ste_fit AND TARGET ste_sim AND TARGET ste_gap)
+  file(GLOB python_tests CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/python/tests/test_*.py)
+  foreach(file ${python_tests})
+    get_filename_component(name ${file} NAME_WE)
+    string(REGEX REPLACE "^test_" "" name ${name})
+    add_test(NAME python.${name}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python/run_pytest.sh ${file} $<TARGET_FILE_DIR:ste_fit>)
+    set_tests_properties(python.${name} PROPERTIES LABELS python TIMEOUT 900 SKIP_RETURN_CODE 77)
+  endforeach()
+  add_test(NAME python.fresh_install
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python/fresh_install_test.sh ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_BINARY_DIR}/prefix ${CMAKE_CURRENT_BINARY_DIR}/cases/python_fresh_install)
+  set_tests_properties(python.fresh_install PROPERTIES LABELS python TIMEOUT 900 SKIP_RETURN_CODE 77)
 endif()

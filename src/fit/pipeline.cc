@@ -154,18 +154,27 @@ std::vector<FlightInput> PreprocessPhases(const trajectory::RawTrajectory& raw,
 
 LoadResult LoadFlights(const FitRequest& req) {
   LoadResult out;
-  const std::vector<io::InputFile> inputs = io::ListInputs(req.inputs, &out.notes, req.allow_outside_manifest);
-  for (const io::InputFile& in : inputs) {
+  // Every input, a file or a text in memory, as its name, its reader and a manifest's typecode.
+  struct Source {
+    std::string name, manifest_typecode;
+    std::function<trajectory::RawTrajectory()> read;
+  };
+  std::vector<Source> sources;
+  for (const io::InputFile& in : io::ListInputs(req.inputs, &out.notes, req.allow_outside_manifest))
+    sources.push_back({io::InputName(in.path), in.typecode, [&req, path = in.path] { return io::ReadTrajectoryCsv(path, req.csv); }});
+  for (const TextInput& t : req.texts)
+    sources.push_back({t.name, t.typecode, [&req, &t] { return io::ReadTrajectoryCsvFromString(t.text, t.name, req.csv); }});
+  for (const Source& in : sources) {
     FlightInput f;
-    f.file = io::InputName(in.path);
+    f.file = in.name;
     try {
       const auto t_read = Clock::now();
-      trajectory::RawTrajectory raw = io::ReadTrajectoryCsv(in.path, req.csv);
+      trajectory::RawTrajectory raw = in.read();
       out.read_seconds += Seconds(t_read);
       f.rows_read = static_cast<int>(raw.time_s.size());
       // Type: --type forces; else the file's typecode column; else the manifest's.
       f.typecode = Upper(!req.type_override.empty() ? req.type_override
-                                                    : (!raw.typecode.empty() ? raw.typecode : in.typecode));
+                                                    : (!raw.typecode.empty() ? raw.typecode : in.manifest_typecode));
       if (f.typecode.empty())
         throw io::DataError(f.file, 0, 0, "no typecode column and no --type given", io::ErrorKind::kUsage);
       std::vector<std::string> type_notes;
@@ -209,6 +218,8 @@ LoadResult LoadFlights(const FitRequest& req) {
     } catch (const io::DataError& e) {
       f.error = e.what();
       f.error_kind = e.kind();
+      f.error_line = e.line();
+      f.error_column = e.column();
     } catch (const std::exception& e) {
       f.error = f.file + ": " + e.what();
       f.error_kind = io::ErrorKind::kData;

@@ -111,12 +111,20 @@ void ProgressBar::Emit(const std::string& text, bool final_line) {
 }
 
 void ProgressBar::Update(int entry, int done, int total, const std::string& phase) {
-  if (mode_ == ProgressMode::kOff || entry < 0 || entry >= static_cast<int>(done_.size())) return;
+  if ((mode_ == ProgressMode::kOff && !observer_) || entry < 0 || entry >= static_cast<int>(done_.size())) return;
   std::lock_guard<std::mutex> lock(mutex_);
   if (finished_) return;
   done_[entry] = done;
   total_[entry] = total;
   phase_[entry] = phase;
+  if (observer_) {
+    const double f = Fraction();
+    if (f - last_observed_fraction_ >= 0.01) {
+      last_observed_fraction_ = f;
+      observer_(label_, f, false);
+    }
+  }
+  if (mode_ == ProgressMode::kOff) return;
   const auto now = Clock::now();
   const double elapsed_s = std::chrono::duration<double>(now - start_).count();
   if (mode_ == ProgressMode::kTerminal) {
@@ -136,8 +144,10 @@ void ProgressBar::Update(int entry, int done, int total, const std::string& phas
 
 void ProgressBar::Finish() {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (mode_ == ProgressMode::kOff || finished_) return;
+  if (finished_) return;
   finished_ = true;
+  if (observer_) observer_(label_, Fraction(), true);
+  if (mode_ == ProgressMode::kOff) return;
   const double elapsed_s = std::chrono::duration<double>(Clock::now() - start_).count();
   // A finished stage has no ETA; a stopped one keeps it (how far it was from the end).
   Emit(Text(elapsed_s, Fraction() < 1.0), true);

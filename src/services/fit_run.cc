@@ -46,8 +46,9 @@ fit::PhaseRow DragPolarRow(const fit::TypeFit& tf, const fit::Posterior* post) {
 // The posterior of one type, sampled with a progress bar (stopped by `stop`).
 std::unique_ptr<fit::Posterior> Sample(const fit::TypeFit& tf, const std::string& typecode,
                                        const mcmc::SamplerOptions& sampler, io::ProgressMode mode,
-                                       const std::atomic<bool>* stop) {
+                                       const std::atomic<bool>* stop, const io::ProgressObserver& observer) {
   io::ProgressBar bar("ste_fit " + typecode + " sampling", sampler.chains, mode);
+  if (observer) bar.Observe(observer);
   const int warmup = sampler.warmup;
   auto progress = [&bar, warmup](int chain, int it, int total, mcmc::Phase) {
     bar.Update(chain, it, total, it <= warmup ? "warmup" : "sample");
@@ -110,8 +111,9 @@ int WriteRunTables(std::ostream& out_text, std::ostream& err, const FitRun& p,
   if (!cli.write_calibration.empty()) {
     if (calibration_records.empty()) {
       if (out) out->Commit();
-      return Fail(err, services::kExitData, "--write-thrust-calibration: no type could be calibrated; " + cli.write_calibration +
-                                     " not written");
+      const std::string why = "--write-thrust-calibration: no type could be calibrated; " + cli.write_calibration + " not written";
+      if (p.failure) *p.failure = RunFailure{io::ErrorKind::kData, "", 0, 0, why};
+      return Fail(err, services::kExitData, why);
     }
     io::WriteFileAtomically(staged(cli.write_calibration), aircraft::ThrustCalibrationCsv(calibration_records));
     if (!cli.quiet) out_text << "  thrust calibration " << cli.write_calibration << "\n";
@@ -136,6 +138,12 @@ int WriteRunTables(std::ostream& out_text, std::ostream& err, const FitRun& p,
 
 int RunFit(const FitRun& p, std::ostream& out_text, std::ostream& err) {
   const auto t0 = p.started;
+  // A failure: on `err`, and kept in p.failure for a program that asked for it.
+  auto fail = [&p, &err](int code, io::ErrorKind kind, const std::string& msg, const std::string& file = "",
+                         int line = 0, int column = 0) {
+    if (p.failure) *p.failure = RunFailure{kind, file, line, column, msg};
+    return Fail(err, code, msg);
+  };
   const FitRun& cli = p;
   fit::FitRequest req = p.req;
   auto stopped = [&p] { return p.stop && p.stop->load(); };
@@ -145,14 +153,14 @@ int RunFit(const FitRun& p, std::ostream& out_text, std::ostream& err) {
     db = aircraft::AircraftDatabase::Builtin().WithFiles(cli.aircraft_file, cli.engines_file);
     if (!cli.out_dir.empty()) out.emplace(cli.out_dir, "ste_fit", cli.force);
   } catch (const io::DataError& e) {
-    return Fail(err, services::ExitCodeFor(e), e.what());
+    return fail(services::ExitCodeFor(e), e.kind(), e.what(), e.file(), e.line(), e.column());
   }
   req.aircraft_db = &db;
   if (!req.type_override.empty() && !db.Has(req.type_override)) {
     try {
       db.Find(req.type_override);
     } catch (const aircraft::UnknownAircraftError& e) {
-      return Fail(err, services::kExitConfig, e.what());
+      return fail(services::kExitConfig, io::ErrorKind::kConfig, e.what());
     }
   }
 
@@ -164,7 +172,7 @@ int RunFit(const FitRun& p, std::ostream& out_text, std::ostream& err) {
       std::string args;
       for (const auto& a : req.inputs) args += (args.empty() ? "" : ", ") + a;
       for (const auto& n : loaded.notes) err << "ste_fit: " << n << "\n";
-      return Fail(err, services::kExitNoInput, "no trajectory files found in " + args);
+      return fail(services::kExitNoInput, io::ErrorKind::kNoInput, "no trajectory files found in " + args);
     }
     int first_error = 0;
     for (const auto& f : loaded.flights)
@@ -175,14 +183,22 @@ int RunFit(const FitRun& p, std::ostream& out_text, std::ostream& err) {
         if (!first_error) first_error = services::ExitCodeFor(f.error_kind);
       }
     std::vector<fit::TypeGroup> groups = fit::GroupByType(loaded);
-    if (groups.empty()) return Fail(err, first_error ? first_error : services::kExitData, "no usable flight in the input");
+    if (groups.empty()) {
+      const fit::FlightInput* first = nullptr;  // the first skipped flight says why
+      for (const auto& f : loaded.flights)
+        if (!f.usable && !first) first = &f;
+      if (p.failure && first)
+        *p.failure = RunFailure{first->error_kind, first->file, first->error_line, first->error_column, first->error};
+      return Fail(err, first_error ? first_error : services::kExitData, "no usable flight in the input");
+    }
     int failed_types = 0, last_code = 0;
     std::vector<fit::PhaseRow> phase_rows;
     std::vector<aircraft::ThrustCalibration> calibration_records;
     // MAP points of all types, several types at a time; then sampling and
     // output type by type (the chains of one type use the cores).
-    const io::ProgressMode progress_mode = cli.quiet ? io::ProgressMode::kOff : io::ProgressMode::kAuto;
+    const io::ProgressMode progress_mode = cli.quiet ? io::ProgressMode::kOff : p.progress_bars;
     io::ProgressBar map_bar("ste_fit MAP", 1, progress_mode);
+    if (p.progress) map_bar.Observe(p.progress);
     auto map_progress = [&](int done, int total, const std::string& type) {
       map_bar.Update(0, done, total, type + " done");
     };
@@ -194,6 +210,7 @@ int RunFit(const FitRun& p, std::ostream& out_text, std::ostream& err) {
         err << "ste_fit: type " << g.typecode << ": " << outcomes[gi].error << "\n";
         ++failed_types;
         last_code = services::ExitCodeFor(outcomes[gi].error_kind);
+        if (p.failure) *p.failure = RunFailure{outcomes[gi].error_kind, "", 0, 0, "type " + g.typecode + ": " + outcomes[gi].error};
         continue;
       }
       fit::TypeFit& tf = outcomes[gi].fit;
@@ -202,7 +219,7 @@ int RunFit(const FitRun& p, std::ostream& out_text, std::ostream& err) {
       run.command_line = p.command_line;
       run.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       std::unique_ptr<fit::Posterior> post;
-      if (req.sample && !stopped()) post = Sample(tf, g.typecode, req.sampler, progress_mode, p.stop);
+      if (req.sample && !stopped()) post = Sample(tf, g.typecode, req.sampler, progress_mode, p.stop, p.progress);
       run.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       run.interrupted = stopped();
       if (!cli.quiet) out_text << fit::HumanSummary(loaded, tf, post.get());
@@ -224,6 +241,9 @@ int RunFit(const FitRun& p, std::ostream& out_text, std::ostream& err) {
         last_code = services::kExitSoftware;
         err << "ste_fit: type " << g.typecode << ": the MAP solve did not converge (" << tf.map.termination
                   << "); results written are marked converged=false\n";
+        if (p.failure)
+          *p.failure = RunFailure{io::ErrorKind::kInternal, "", 0, 0,
+                                       "type " + g.typecode + ": the MAP solve did not converge (" + tf.map.termination + ")"};
       }
     }
     if (const int rc = WriteRunTables(out_text, err, p, phase_rows, calibration_records, db, out); rc != 0) return rc;
@@ -232,12 +252,14 @@ int RunFit(const FitRun& p, std::ostream& out_text, std::ostream& err) {
     if (failed_types) return last_code;
     return 0;
   } catch (const io::DataError& e) {
-    return Fail(err, services::ExitCodeFor(e), out ? out->Shown(e.what()) : std::string(e.what()));
+    return fail(services::ExitCodeFor(e), e.kind(), out ? out->Shown(e.what()) : std::string(e.what()), e.file(),
+                e.line(), e.column());
   } catch (const std::invalid_argument& e) {
-    return Fail(err, services::kExitConfig, e.what());
+    return fail(services::kExitConfig, io::ErrorKind::kConfig, e.what());
   } catch (const std::exception& e) {
-    if (const std::string resource = io::ResourceFailure(e); !resource.empty()) return Fail(err, services::kExitOsError, resource);
-    return Fail(err, services::kExitSoftware, std::string("internal error: ") + e.what());
+    if (const std::string resource = io::ResourceFailure(e); !resource.empty())
+      return fail(services::kExitOsError, io::ErrorKind::kResource, resource);
+    return fail(services::kExitSoftware, io::ErrorKind::kInternal, std::string("internal error: ") + e.what());
   }
 }
 

@@ -117,6 +117,12 @@ bool DiagnoseType(std::ostream& out, std::ostream& err, const aircraft::Aircraft
 }  // namespace
 
 int RunGap(GapRun c, std::ostream& out, std::ostream& err) {
+  // A failure: on `err`, and kept in c.failure for a program that asked for it.
+  auto fail = [&c, &err](int code, io::ErrorKind kind, const std::string& msg, const std::string& file = "",
+                         int line = 0, int column = 0) {
+    if (c.failure) *c.failure = RunFailure{kind, file, line, column, msg};
+    return Fail(err, code, msg);
+  };
   gap::GapOptions& go = c.go;
   fit::FitRequest& req = c.req;
   go.preprocess = req.preprocess;
@@ -139,7 +145,8 @@ int RunGap(GapRun c, std::ostream& out, std::ostream& err) {
     }
     req.inputs = c.inputs;
     if (!c.manifest.empty()) req.inputs.push_back(c.manifest);
-    if (req.inputs.empty()) return Fail(err, services::kExitUsage, "no input files (see --help)");
+    if (req.inputs.empty() && !c.inputs_in_memory)
+      return fail(services::kExitUsage, io::ErrorKind::kUsage, "no input files (see --help)");
     fit::LoadResult loaded = fit::LoadFlights(req);
     int first_error = 0;
     for (const auto& f : loaded.flights)
@@ -148,29 +155,37 @@ int RunGap(GapRun c, std::ostream& out, std::ostream& err) {
         if (!first_error) first_error = services::ExitCodeFor(f.error_kind);
       }
     const auto groups = fit::GroupByType(loaded);
-    if (groups.empty()) return Fail(err, first_error ? first_error : services::kExitData, "no usable flight in the input");
+    if (groups.empty()) {
+      for (const auto& f : loaded.flights)  // the first skipped flight says why
+        if (!f.usable) {
+          if (c.failure) *c.failure = RunFailure{f.error_kind, f.file, f.error_line, f.error_column, f.error};
+          break;
+        }
+      return Fail(err, first_error ? first_error : services::kExitData, "no usable flight in the input");
+    }
     int failed = 0, failed_fits = 0;
     for (const auto& g : groups) {
       const std::string dir = groups.size() > 1 ? c.out_dir + "/" + g.typecode : c.out_dir;
       try {
         if (!DiagnoseType(out, err, db, loaded, g, c, dir, &*outputs)) ++failed_fits;
-      } catch (const aircraft::UnknownAircraftError& e) {
+      } catch (const std::invalid_argument& e) {  // an unknown type among them
         ++failed;
         err << "ste_gap: type " << g.typecode << ": " << e.what() << "\n";
-      } catch (const std::invalid_argument& e) {
-        ++failed;
-        err << "ste_gap: type " << g.typecode << ": " << e.what() << "\n";
+        if (c.failure) *c.failure = RunFailure{io::ErrorKind::kConfig, "", 0, 0, "type " + g.typecode + ": " + e.what()};
       }
     }
     outputs->Commit();
     if (failed) return services::kExitConfig;
+    if (failed_fits && c.failure)
+      *c.failure = RunFailure{io::ErrorKind::kInternal, "", 0, 0, "a base fit did not converge (gap.json says so)"};
     return failed_fits ? services::kExitSoftware : 0;
   } catch (const io::DataError& e) {
-    return Fail(err, services::ExitCodeFor(e), outputs ? outputs->Shown(e.what()) : std::string(e.what()));
+    return fail(services::ExitCodeFor(e), e.kind(), outputs ? outputs->Shown(e.what()) : std::string(e.what()), e.file(),
+                e.line(), e.column());
   } catch (const std::exception& e) {
     if (const std::string resource = io::ResourceFailure(e); !resource.empty())
-      return Fail(err, services::kExitOsError, resource);
-    return Fail(err, services::kExitSoftware, std::string("internal error: ") + e.what());
+      return fail(services::kExitOsError, io::ErrorKind::kResource, resource);
+    return fail(services::kExitSoftware, io::ErrorKind::kInternal, std::string("internal error: ") + e.what());
   }
 }
 

@@ -300,7 +300,9 @@ int RunSim(const SimRun& run, std::ostream& out, std::ostream& err) {
               << e_true << ", k " << k << ") to " << out_dir << "\n";
     return services::kExitOk;
   } catch (const io::DataError& e) {
-    err << "ste_sim: " << (outputs ? outputs->Shown(e.what()) : std::string(e.what())) << "\n";
+    const std::string shown = outputs ? outputs->Shown(e.what()) : std::string(e.what());
+    if (run.failure) *run.failure = RunFailure{e.kind(), e.file(), e.line(), e.column(), shown};
+    err << "ste_sim: " << shown << "\n";
     return services::ExitCodeFor(e);
   } catch (const std::invalid_argument& e) {
     err << "ste_sim: " << e.what() << "\n";

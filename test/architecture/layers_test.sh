@@ -3,13 +3,13 @@
 # includes headers of its own layer and of layers below it only, and fit and
 # sim (one layer) not each other. Layers:
 #   0 physics diagnostics | 1 internal io trajectory | 2 mcmc | 3 aircraft model
-#   4 fit sim | 5 gap | 6 plots | 7 services
+#   4 fit sim | 5 gap | 6 plots | 7 services | 8 cli
 # (ste/units.h and ste/build_info.h are for everyone.)
 #   layers_test.sh <source-dir>
 set -uo pipefail
 root=$1
 declare -A rank=([physics]=0 [diagnostics]=0 [internal]=1 [io]=1 [trajectory]=1 [mcmc]=2 [aircraft]=3 [model]=3
-                 [fit]=4 [sim]=4 [gap]=5 [plots]=6 [services]=7)
+                 [fit]=4 [sim]=4 [gap]=5 [plots]=6 [services]=7 [cli]=8)
 status=0
 for from in "${!rank[@]}"; do
   for dir in "$root/include/ste/$from" "$root/src/$from"; do

@@ -29,8 +29,19 @@
 
 namespace ste::fit {
 
+// A flight given as CSV text in memory rather than as a file (a program's
+// table, such as the Python package's DataFrames): read by the same reader as
+// a file, so its columns, units and errors are a file's; `name` stands for the
+// file name in every output and message.
+struct TextInput {
+  std::string name;
+  std::string text;
+  std::string typecode;  // as a manifest's typecode column: used when the text has none ("" none)
+};
+
 struct FitRequest {
   std::vector<std::string> inputs;  // files, directories, manifests
+  std::vector<TextInput> texts;     // flights in memory, read after the inputs
   std::string type_override;        // --type: used when a file has no typecode (or to force one)
   aircraft::EngineChoice engine_choice = aircraft::EngineChoice::kDefault;
   std::string engine_name;          // --engine NAME (overrides engine_choice)
@@ -129,6 +140,7 @@ struct FlightInput {
   bool usable = false;
   std::string error;           // why it was skipped
   io::ErrorKind error_kind = io::ErrorKind::kNone;  // the error's kind when skipped
+  int error_line = 0, error_column = 0;  // where in the file, when the error names it (0: not applicable)
   trajectory::FlightSeries series;
   int rows_read = 0;
   // The phases with a thrust model that the file holds a segment of (one

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <chrono>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -26,6 +27,11 @@ enum class ProgressMode {
   kOff,       // nothing
 };
 
+// Told the stage's label and the fraction done (0-1) as the stage advances (at
+// most every 1 %) and once when it finishes: a program's own display of
+// progress (the Python package's callback), whatever the bar's mode.
+using ProgressObserver = std::function<void(const std::string& label, double fraction, bool finished)>;
+
 class ProgressBar {
  public:
   ProgressBar(std::string label, int entries, ProgressMode mode = ProgressMode::kAuto);
@@ -36,6 +42,8 @@ class ProgressBar {
   // Draws the final state (a terminal line is ended; a plain line is written);
   // later calls do nothing.
   void Finish();
+  // Also tells `observer` (called under the bar's lock, from the thread that updates).
+  void Observe(ProgressObserver observer) { observer_ = std::move(observer); }
   bool active() const { return mode_ != ProgressMode::kOff; }
   ProgressMode mode() const { return mode_; }
 
@@ -51,6 +59,8 @@ class ProgressBar {
   std::vector<std::string> phase_;
   std::chrono::steady_clock::time_point start_, last_draw_{};
   double last_line_fraction_ = 0.0;
+  ProgressObserver observer_;
+  double last_observed_fraction_ = -1.0;
   bool finished_ = false;
 };
 

@@ -13,10 +13,14 @@
 
 #include <atomic>
 #include <chrono>
+#include <memory>
 #include <ostream>
 #include <string>
 
 #include "ste/fit/pipeline.h"
+#include "ste/io/errors.h"
+#include "ste/io/progress.h"
+#include "ste/services/run_failure.h"
 
 namespace ste::services {
 
@@ -30,10 +34,20 @@ struct FitRun {
   bool plots = false, quiet = false, force = false;
   int jobs = 0;                 // types fitted at a time (0: as the cores allow)
   std::string command_line;     // recorded in summary.json
+  // A calibration table read from a user's file (--thrust-calibration FILE),
+  // owned here for req.thrust_calibration to point to.
+  std::shared_ptr<const aircraft::ThrustCalibrationTable> calibration_table;
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   // Set (by a signal handler) to stop: sampling ends at the next iteration,
   // what exists is written and marked interrupted, exit 130. nullptr: never.
   const std::atomic<bool>* stop = nullptr;
+  // Told each stage's progress (the MAP points, each type's sampling) as well
+  // as, or with quiet instead of, the bar on `err`. Empty: nothing.
+  io::ProgressObserver progress;
+  io::ProgressMode progress_bars = io::ProgressMode::kAuto;  // the bars on stderr (quiet: off)
+  // Filled when RunFit returns non-zero: the error's kind, its file, line and
+  // column where it names them, and its message. nullptr: not kept.
+  RunFailure* failure = nullptr;
 };
 
 // Runs `run`: progress, warnings and errors to `err` (each line "ste_fit:

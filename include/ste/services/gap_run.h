@@ -11,6 +11,7 @@
 //   const int code = services::RunGap(run, std::cout, std::cerr);
 #pragma once
 
+#include <memory>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -19,6 +20,7 @@
 #include "ste/gap/diagnose.h"
 #include "ste/gap/holdout.h"
 #include "ste/gap/validate.h"
+#include "ste/services/run_failure.h"
 
 namespace ste::services {
 
@@ -35,7 +37,11 @@ struct GapRun {
   int holdout_folds = gap::HoldoutOptions().folds;
   gap::GapOptions go;     // its preprocess is the request's (RunGap sets it)
   gap::ValidateOptions vo;
-  fit::FitRequest req;    // the base model and the thrust level's source
+  fit::FitRequest req;    // the base model and the thrust level's source; flights in memory in req.texts
+  bool inputs_in_memory = false;  // flights come in req.texts, so none need be named
+  // A calibration table read from a user's file, owned here for req.thrust_calibration.
+  std::shared_ptr<const aircraft::ThrustCalibrationTable> calibration_table;
+  RunFailure* failure = nullptr;  // filled when RunGap fails (nullptr: not kept)
 };
 
 // Runs `run`: progress and errors to `err` (each line "ste_gap: ..."), the

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "ste/aircraft/aircraft_db.h"
+#include "ste/services/run_failure.h"
 #include "ste/sim/simulator.h"
 
 namespace ste::services {
@@ -32,6 +33,9 @@ struct SimRun {
   bool e_given = false;  // e was chosen (truth.json says where it came from)
   bool no_quantise = false, no_noise = false, fixed_schedule = false, force = false, quiet = false;
   std::vector<std::string> effect_specs;  // "name=value[,key=value...]" each
+  // Filled when a bad --aircraft or --engines table stops the run, with its
+  // file, line and column (other failures: the message on `err` and the code).
+  RunFailure* failure = nullptr;
 };
 
 // Runs `run`: notes and errors to `err` (each line "ste_sim: ..."), the

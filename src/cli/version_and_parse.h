@@ -4,7 +4,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "ste/services/exit_codes.h"
 #include "ste/build_info.h"
@@ -28,6 +30,22 @@ inline int ParseOrExitCode(CLI::App& app, int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : services::kExitUsage;
+  }
+  return -1;
+}
+
+// The same from a list of arguments (without the program's name), with what
+// CLI11 prints (the help, the version, why an option is bad) put in *message
+// rather than on the terminal.
+inline int ParseOrExitCode(CLI::App& app, const std::vector<std::string>& args, std::string* message) {
+  std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 takes them last first
+  try {
+    app.parse(reversed);
+  } catch (const CLI::ParseError& e) {
+    std::ostringstream out, err;
+    const int code = app.exit(e, out, err) == 0 ? 0 : services::kExitUsage;
+    *message = out.str() + err.str();
+    return code;
   }
   return -1;
 }
