@@ -13,8 +13,13 @@ find_package(nanobind CONFIG REQUIRED)
 
 # The package's version is the library's (pyproject.toml reads it from the
 # project's CMakeLists.txt); an engine of another version is refused.
-find_package(ste ${SKBUILD_PROJECT_VERSION} EXACT CONFIG REQUIRED
+find_package(ste ${SKBUILD_PROJECT_VERSION} EXACT CONFIG
              HINTS ${CMAKE_CURRENT_SOURCE_DIR}/../build/prefix)
+if(NOT ste_FOUND)
+  message(FATAL_ERROR "The engine ${SKBUILD_PROJECT_VERSION} is not built: run ./scripts/run_example.sh (or "
+                      "scripts/build.sh) from the project root first, which stages it in build/prefix, or point "
+                      "to an installed one with pip install . -C cmake.define.CMAKE_PREFIX_PATH=<prefix>")
+endif()
 
 nanobind_add_module(_ste NB_STATIC src/ste_module.cc)
 target_link_libraries(_ste PRIVATE ste::cli ste::services ste::ste)

@@ -18,6 +18,7 @@ docs/ste_fit.md and docs/outputs.md; this package's page is docs/python.md.
 from __future__ import annotations
 
 import os
+import sys
 from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 
 import numpy as np
@@ -69,12 +70,20 @@ def _option_args(options: Dict[str, Any]) -> List[str]:
     return args
 
 
-def _progress_callback(progress: Union[None, bool, Callable[[str, float, bool], Any]]):
-    """The callback given, a tqdm bar per stage when True (and tqdm is installed), or None."""
+def _interactive() -> bool:
+    """Whether someone is watching: a terminal on stderr, or a Jupyter kernel."""
+    return "ipykernel" in sys.modules or (hasattr(sys.stderr, "isatty") and sys.stderr.isatty())
+
+
+def _progress_callback(progress: Union[None, bool, str, Callable[[str, float, bool], Any]]):
+    """The callback given; a tqdm bar per stage for True, or for "auto" when someone is watching and tqdm is
+    installed; else None."""
     if progress is None or progress is False:
         return None
     if callable(progress):
         return progress
+    if progress == "auto" and not _interactive():
+        return None
     try:
         from tqdm.auto import tqdm
     except ImportError:
@@ -94,7 +103,7 @@ def _progress_callback(progress: Union[None, bool, Callable[[str, float, bool], 
 
 def fit(flights: Any, typecode: Optional[str] = None, model: str = "kinematic", map_only: bool = False,
         chains: int = 4, draws: int = 2000, seed: Optional[int] = None,
-        progress: Union[None, bool, Callable[[str, float, bool], Any]] = None, **options: Any) -> FitResult:
+        progress: Union[None, bool, str, Callable[[str, float, bool], Any]] = "auto", **options: Any) -> FitResult:
     """Fits the drag polar and masses of each aircraft type in ``flights``, as ``ste_fit`` does.
 
     Parameters
@@ -114,7 +123,9 @@ def fit(flights: Any, typecode: Optional[str] = None, model: str = "kinematic", 
     chains, draws, seed
         The sampler's chains, kept draws per chain and random seed (the same seed, the same draws).
     progress
-        ``callback(stage, fraction, finished)`` told each stage's progress, or ``True`` for tqdm bars.
+        ``callback(stage, fraction, finished)`` told each stage's progress; ``True`` for tqdm bars;
+        ``"auto"`` (the default) for tqdm bars in a terminal or a notebook when tqdm is installed; ``None``
+        for nothing.
     **options
         Any other option of ``ste_fit`` by its long name with underscores (docs/ste_fit.md):
         ``phases="climb,descent"``, ``thrust_calibration="none"``, ``warmup=500``, ``fuel_flow="total"``,

@@ -17,6 +17,8 @@ from typing import Any, Iterable, List, Sequence, Tuple
 import numpy as np
 import pandas as pd
 
+from ._errors import UsageError
+
 
 @dataclass
 class Inputs:
@@ -91,7 +93,14 @@ def collect(flights: Any) -> Inputs:
         if df is None:
             raise TypeError(f"flights[{n}]: expected a path, a DataFrame or a traffic Flight/Traffic, "
                             f"got {type(item).__name__}")
-        groups = [g for _, g in df.groupby("flight_id", sort=False)] if "flight_id" in df.columns else [df]
+        if "flight_id" in df.columns:
+            groups = [g for _, g in df.groupby("flight_id", sort=False)]
+        else:
+            if "icao24" in df.columns and df["icao24"].dropna().astype(str).str.lower().nunique() > 1:
+                raise UsageError(f"flights[{n}]: a table of several aircraft (icao24) without a flight_id column; "
+                                 "tell its flights apart with one (traffic: Traffic.assign_id())", exit_code=64,
+                                 kind="usage")
+            groups = [df]
         for g in groups:
             name = _flight_name(g, f"table{len(texts) + 1}")
             texts.append((name, table_to_csv(g.drop(columns=["flight_id"], errors="ignore")), ""))

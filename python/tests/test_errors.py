@@ -64,3 +64,10 @@ def test_flights_of_the_wrong_kind_are_a_type_error():
         ste.fit(42)
     with pytest.raises(TypeError, match="result.save"):
         ste.fit(B744, out="somewhere")
+
+
+def test_a_table_of_several_aircraft_needs_flight_ids():
+    a = pd.read_csv(B744)
+    mixed = pd.concat([a, a.assign(icao24="abcdef")], ignore_index=True)
+    with pytest.raises(ste.UsageError, match="flight_id"):
+        ste.fit(mixed, map_only=True)

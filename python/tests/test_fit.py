@@ -143,3 +143,13 @@ def test_progress_callback_sees_each_stage():
     fractions = [f for f, _ in sampling]
     assert fractions == sorted(fractions) and 0 <= fractions[0] < 0.5
     assert sampling[-1] == (1.0, True)
+
+
+def test_progress_true_draws_tqdm_bars(capsys):
+    pytest.importorskip("tqdm")
+    ste.fit(B744, progress=True, **SHORT)
+    err = capsys.readouterr().err
+    assert "B744 sampling" in err and "100%" in err
+    # "auto" draws nothing when nobody watches (pytest's captured stderr is no terminal)
+    ste.fit(B744, map_only=True)
+    assert "MAP" not in capsys.readouterr().err
