@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
-from typing import Any, Iterable, List, Sequence, Tuple
+from typing import Any, Iterable, List, Mapping, Sequence, Tuple
 
 import numpy as np
 import pandas as pd
@@ -76,6 +76,9 @@ def collect(flights: Any) -> Inputs:
     ``Flight`` or ``Traffic``), or a list of any of these.
     """
     items: Sequence[Any]
+    if isinstance(flights, Mapping):
+        raise TypeError("flights: a mapping of groups is for ste.fit_many; ste.fit takes a path, a table or a "
+                        "list of them (list(groups.values()) fits them together)")
     if isinstance(flights, (str, os.PathLike)) or _table_of(flights) is not None:
         items = [flights]
     elif isinstance(flights, Iterable):

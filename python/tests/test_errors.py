@@ -62,6 +62,8 @@ def test_usable_flights_are_used_and_the_rest_counted():
 def test_flights_of_the_wrong_kind_are_a_type_error():
     with pytest.raises(TypeError, match="flights"):
         ste.fit(42)
+    with pytest.raises(TypeError, match="fit_many"):
+        ste.fit({"B744": B744})
     with pytest.raises(TypeError, match="result.save"):
         ste.fit(B744, out="somewhere")
 
