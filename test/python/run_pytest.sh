@@ -13,4 +13,10 @@ if [ -z "$py" ]; then
 fi
 cd "$(dirname "$file")" || exit 1
 # the installed package is tested, never python/ste from the source tree (which has no compiled module)
-STE_BIN_DIR=$bin PYTHONDONTWRITEBYTECODE=1 exec "$py" -m pytest -q -p no:cacheprovider "$(basename "$file")"
+log=$(mktemp)
+trap 'rm -f "$log"' EXIT
+STE_BIN_DIR=$bin PYTHONDONTWRITEBYTECODE=1 "$py" -m pytest -q -rs -p no:cacheprovider "$(basename "$file")" | tee "$log"
+status=${PIPESTATUS[0]}
+# a file whose tests all skipped (an optional library missing) is a skipped test, not a passed one
+if { [ "$status" -eq 0 ] || [ "$status" -eq 5 ]; } && ! grep -qE '[0-9]+ passed' "$log" && grep -qE '[0-9]+ skipped' "$log"; then exit 77; fi
+exit "$status"
