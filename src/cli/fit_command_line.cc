@@ -287,10 +287,7 @@ FitCommandLine ParseFitCommandLine(const std::vector<std::string>& args, bool in
   try {
     std::string why;
     if (!ApplyThrustLevelOptions(p.thrust_cli, &run.req, &why)) return fail(services::kExitUsage, why);
-    if (p.thrust_cli.table) {  // the run owns the table its request points to
-      run.calibration_table = std::make_shared<const aircraft::ThrustCalibrationTable>(std::move(*p.thrust_cli.table));
-      run.req.thrust_calibration = run.calibration_table.get();
-    }
+    run.calibration_table = p.thrust_cli.table;  // the table its request points to, kept alive by the run
   } catch (const io::DataError& e) {  // a calibration file that cannot be read
     return fail(services::ExitCodeFor(e), e.what());
   }

@@ -138,10 +138,7 @@ GapCommandLine ParseGapCommandLine(const std::vector<std::string>& args, bool in
   try {
     std::string why;
     if (!ApplyThrustLevelOptions(c.thrust_cli, &run.req, &why)) return fail(services::kExitUsage, why);
-    if (c.thrust_cli.table) {  // the run owns the table its request points to
-      run.calibration_table = std::make_shared<const aircraft::ThrustCalibrationTable>(std::move(*c.thrust_cli.table));
-      run.req.thrust_calibration = run.calibration_table.get();
-    }
+    run.calibration_table = c.thrust_cli.table;  // the table its request points to, kept alive by the run
   } catch (const io::DataError& e) {  // a calibration file that cannot be read
     return fail(services::ExitCodeFor(e), e.what());
   }

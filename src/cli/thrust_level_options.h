@@ -7,7 +7,7 @@
 
 #include <cmath>
 #include <cstdlib>
-#include <optional>
+#include <memory>
 #include <string>
 
 #include "ste/aircraft/thrust_calibration.h"
@@ -20,7 +20,8 @@ struct ThrustLevelCli {
   std::string calibration;  // empty: the built-in table
   std::string prior;        // "MEAN,SD"
   bool sample = false;      // sample f with the calibration's sd
-  std::optional<aircraft::ThrustCalibrationTable> table;  // a user's table, owned here
+  // A user's table, read by ApplyThrustLevelOptions; the run that points to it shares it.
+  std::shared_ptr<const aircraft::ThrustCalibrationTable> table;
 };
 
 // A whole string as a finite number.
@@ -83,8 +84,9 @@ inline bool ApplyThrustLevelOptions(ThrustLevelCli& t, fit::FitRequest* req, std
   req->thrust_source = fit::FitRequest::ThrustSource::kCalibration;
   req->sample_calibrated_level = t.sample;
   if (!t.calibration.empty()) {
-    t.table = aircraft::ThrustCalibrationTable::FromFile(t.calibration);
-    req->thrust_calibration = &*t.table;
+    t.table = std::make_shared<const aircraft::ThrustCalibrationTable>(
+        aircraft::ThrustCalibrationTable::FromFile(t.calibration));
+    req->thrust_calibration = t.table.get();
   }
   return true;
 }
