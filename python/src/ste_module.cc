@@ -179,14 +179,21 @@ std::function<void(Args...)> PythonCallback(nb::object callable, const char* whe
 
 using Texts = std::vector<std::tuple<std::string, std::string, std::string>>;
 
+// The output set is the result's (save(dir) writes it), so a run is never given --out.
+void RefuseOut(const std::vector<std::string>& args) {
+  for (const std::string& a : args)
+    if (a == "--out" || a.rfind("--out=", 0) == 0)
+      throw std::invalid_argument("--out is not an option here: the result's save(dir) writes the set");
+}
+
 // ste_fit with `args` (its options, without the program's name and --out) on
 // the files they name and on `texts` (name, CSV text, typecode) in memory.
 // `progress(label, fraction, finished)`.
 nb::dict RunFit(const std::vector<std::string>& args, const Texts& texts, nb::object progress) {
+  RefuseOut(args);
   ste::cli::FitCommandLine parsed = ste::cli::ParseFitCommandLine(args, !texts.empty());
   if (parsed.exit_code >= 0) return Refused(parsed.exit_code, parsed.message, "ste_fit");
   ste::services::FitRun& run = parsed.run;
-  if (!run.out_dir.empty()) throw std::invalid_argument("--out is not an option here: the result's save(dir) writes the set");
   for (const auto& [name, text, typecode] : texts) run.req.texts.push_back({name, text, typecode});
   ScratchDirectory scratch;
   run.out_dir = (scratch.path() / "out").string();
@@ -205,8 +212,7 @@ nb::dict RunFit(const std::vector<std::string>& args, const Texts& texts, nb::ob
 nb::dict RunGap(std::vector<std::string> args, const Texts& texts, nb::object progress) {
   ScratchDirectory scratch;
   const std::string out_dir = (scratch.path() / "out").string();
-  for (const std::string& a : args)
-    if (a == "--out") throw std::invalid_argument("--out is not an option here: the result's save(dir) writes the set");
+  RefuseOut(args);
   args.insert(args.begin(), {"--out", out_dir});
   ste::cli::GapCommandLine parsed = ste::cli::ParseGapCommandLine(args, !texts.empty());
   if (parsed.exit_code >= 0) return Refused(parsed.exit_code, parsed.message, "ste_gap");
@@ -224,8 +230,7 @@ nb::dict RunGap(std::vector<std::string> args, const Texts& texts, nb::object pr
 nb::dict RunSim(std::vector<std::string> args) {
   ScratchDirectory scratch;
   const std::string out_dir = (scratch.path() / "out").string();
-  for (const std::string& a : args)
-    if (a == "--out") throw std::invalid_argument("--out is not an option here: the result's save(dir) writes the set");
+  RefuseOut(args);
   args.insert(args.begin(), {"--out", out_dir});
   ste::cli::SimCommandLine parsed = ste::cli::ParseSimCommandLine(args);
   if (parsed.exit_code >= 0) return Refused(parsed.exit_code, parsed.message, "ste_sim");

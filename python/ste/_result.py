@@ -18,7 +18,7 @@ from typing import Any, Dict, List, Mapping, Optional
 import numpy as np
 import pandas as pd
 
-from ._sets import save_set
+from ._sets import save_set, type_prefixes
 
 # Stan's sampler columns and their names in ArviZ's sample_stats group.
 _SAMPLE_STATS = {
@@ -190,16 +190,8 @@ class FitResult:
         self.report = report          # what ste_fit prints: the human summary of each type
         self.log = log                # what it writes on its error stream: warnings, skipped files
         self.interrupted = interrupted
-        # One type: its files at the top; several: one folder per type (as ste_fit --out).
-        if "summary.json" in self.files:
-            typecode = json.loads(self.files["summary.json"])["type"]
-            self.types: Dict[str, TypeResult] = {typecode: TypeResult(typecode, self.files, "")}
-        else:
-            self.types = {}
-            for path in sorted(self.files):
-                head, _, tail = path.partition("/")
-                if tail == "summary.json":
-                    self.types[head] = TypeResult(head, self.files, head + "/")
+        self.types: Dict[str, TypeResult] = {
+            t: TypeResult(t, self.files, prefix) for t, prefix in type_prefixes(self.files, "summary.json", "type").items()}
 
     def _only(self) -> TypeResult:
         if len(self.types) != 1:

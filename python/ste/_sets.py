@@ -44,6 +44,16 @@ def save_set(files: Mapping[str, bytes], directory: "os.PathLike[str] | str") ->
         raise
 
 
+def type_prefixes(files: Mapping[str, bytes], marker: str, type_key: str) -> Dict[str, str]:
+    """Each type of an output set and the prefix of its files: one type's files stand at the top, several
+    types' in a folder each (as the tools write them); ``marker`` is the per-type file (summary.json,
+    gap.json) and ``type_key`` its key holding the type."""
+    if marker in files:
+        return {json.loads(files[marker])[type_key]: ""}
+    return {p.split("/")[0]: p.split("/")[0] + "/" for p in sorted(files)
+            if p.count("/") == 1 and p.endswith("/" + marker)}
+
+
 class Simulation:
     """Simulated flights (``ste_sim``): one DataFrame per flight in the trajectory CSV layout, and the truth."""
 
@@ -89,11 +99,7 @@ class GapResult:
         self.files: Dict[str, bytes] = dict(files)
         self.printed = report   # what ste_gap prints
         self.log = log          # its error stream: stages, warnings, skipped files
-        if "gap.json" in self.files:
-            self._prefixes = {json.loads(self.files["gap.json"])["typecode"]: ""}
-        else:
-            self._prefixes = {p.split("/")[0]: p.split("/")[0] + "/" for p in sorted(self.files)
-                              if p.endswith("/gap.json") and p.count("/") == 1}
+        self._prefixes = type_prefixes(self.files, "gap.json", "typecode")
 
     @property
     def types(self) -> List[str]:

@@ -60,7 +60,7 @@ def test_gap_is_the_tools_diagnosis(tmp_path):
     assert list(mine.candidates()["effect"]) == [c["effect"] for c in cli["candidates"]]
     assert len(mine.where()) == len(cli["where"])
     assert mine.report().startswith("#") and messages
-    assert mine.verdict()["effects"][0] in ("bank", "none", "derate")
+    assert set(mine.candidates()["effect"]) == {"bank", "derate"}  # the candidates asked for, no others
 
 
 def test_gap_errors():
